@@ -1,0 +1,62 @@
+# Project-wide compile settings for srq's own targets. Third-party headers come in through
+# imported targets (SYSTEM includes), so -Werror applies to project code only.
+
+set(SRQ_SOURCE_DIR ${CMAKE_CURRENT_LIST_DIR}/..)
+set(SRQ_DATA_DIR ${SRQ_SOURCE_DIR}/data)
+
+function(srq_target_defaults target)
+  target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic -Werror)
+  if(SRQ_SANITIZE)
+    target_compile_options(${target} PRIVATE -fsanitize=address,undefined -fno-omit-frame-pointer
+                                             -fno-sanitize-recover=undefined)
+    target_link_options(${target} PRIVATE -fsanitize=address,undefined)
+  endif()
+endfunction()
+
+# srq_library(name SOURCES ... DEPS ...): a module library with include/ as its public include dir.
+function(srq_library name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;PUBLIC_DEPS;PRIVATE_DEPS" ${ARGN})
+  add_library(${name} STATIC ${ARG_SOURCES})
+  target_include_directories(${name} PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+  target_link_libraries(${name} PUBLIC ${ARG_PUBLIC_DEPS} PRIVATE ${ARG_PRIVATE_DEPS})
+  srq_target_defaults(${name})
+endfunction()
+
+# srq_executable(name SOURCES ... DEPS ...)
+function(srq_executable name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;DEPS" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES})
+  target_link_libraries(${name} PRIVATE ${ARG_DEPS})
+  srq_target_defaults(${name})
+endfunction()
+
+# srq_test(name SOURCES ... DEPS ... [LABELS ...]): a GoogleTest suite registered with CTest.
+function(srq_test name)
+  cmake_parse_arguments(ARG "" "TIMEOUT" "SOURCES;DEPS;LABELS" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES})
+  target_link_libraries(${name} PRIVATE ${ARG_DEPS} GTest::gtest GTest::gtest_main)
+  target_include_directories(${name} PRIVATE ${SRQ_SOURCE_DIR}/tests)
+  target_compile_definitions(${name} PRIVATE SRQ_DATA_DIR="${SRQ_DATA_DIR}"
+                                             SRQ_SOURCE_DIR="${SRQ_SOURCE_DIR}")
+  srq_target_defaults(${name})
+  if(NOT ARG_TIMEOUT)
+    set(ARG_TIMEOUT 600)
+  endif()
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT ${ARG_TIMEOUT}
+                       LABELS "${ARG_LABELS}")
+endfunction()
+
+# srq_benchmark(name SOURCES ... DEPS ...): a Google Benchmark target (never run by ctest).
+function(srq_benchmark name)
+  if(NOT SRQ_BUILD_BENCHMARKS)
+    return()
+  endif()
+  find_package(benchmark REQUIRED)
+  cmake_parse_arguments(ARG "" "" "SOURCES;DEPS" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES})
+  target_link_libraries(${name} PRIVATE ${ARG_DEPS} benchmark::benchmark)
+  target_include_directories(${name} PRIVATE ${SRQ_SOURCE_DIR}/tests)
+  target_compile_definitions(${name} PRIVATE SRQ_DATA_DIR="${SRQ_DATA_DIR}"
+                                             SRQ_SOURCE_DIR="${SRQ_SOURCE_DIR}")
+  srq_target_defaults(${name})
+endfunction()

@@ -1,0 +1,1 @@
+# srq_eval: see ../shared/DESIGN.md (layout). Targets are added by the issue that builds this module.

@@ -1,0 +1,60 @@
+#pragma once
+// The one exception hierarchy of srq (STYLE 6). Library code throws these with a message naming
+// the input (file, line, key or element id). Services catch srq::Error at the boundary.
+
+#include <stdexcept>
+#include <string>
+
+namespace srq {
+
+/// Base of every error srq throws on purpose.
+class Error : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// Bad input data: a file, message or value that does not meet its documented format.
+class InputError : public Error {
+ public:
+  using Error::Error;
+};
+
+/// A file that cannot be parsed at all (not YAML/XML/JSON/PCD, truncated, wrong record size).
+class ParseError : public InputError {
+ public:
+  using InputError::InputError;
+};
+
+/// A well-formed input whose content is invalid (missing ids, dangling successors, NaN, width <=
+/// 0).
+class ValidationError : public InputError {
+ public:
+  using InputError::InputError;
+};
+
+/// Bad configuration: unknown key, wrong type, value out of range. Names the key path.
+class ConfigError : public InputError {
+ public:
+  using InputError::InputError;
+};
+
+/// A route that cannot be built: unknown lane id, or a lane that is not a successor of the one
+/// before.
+class RouteError : public Error {
+ public:
+  using Error::Error;
+};
+
+/// A function called with arguments outside its documented domain (programmer error made visible).
+class InvalidArgument : public Error {
+ public:
+  using Error::Error;
+};
+
+/// Failure of an I/O or middleware operation (cannot open a file, DDS entity creation failed).
+class IoError : public Error {
+ public:
+  using Error::Error;
+};
+
+}  // namespace srq

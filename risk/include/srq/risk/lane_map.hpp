@@ -1,0 +1,51 @@
+#pragma once
+// Lanes as plain values and the map that holds them (DESIGN: Conventions, Lanes).
+
+#include <string>
+#include <unordered_map>
+#include <vector>
+
+#include "srq/risk/polyline.hpp"
+#include "srq/risk/types.hpp"
+
+namespace srq {
+
+/// One lane: a centerline in the direction of travel, a width and its graph links.
+struct Lane {
+  LaneId id = 0;
+  Polyline centerline;             ///< map frame, direction of travel
+  double width_m = 3.5;            ///< [m] lane width (bound to bound)
+  double speed_limit_mps = 13.89;  ///< [m/s] road speed limit (default 50 km/h)
+  std::vector<LaneId> successors;
+  std::vector<LaneId> predecessors;
+  bool is_intersection = false;  ///< lies inside an intersection (AV2 is_intersection)
+};
+
+/// An immutable collection of lanes with lookup by id and by position.
+class LaneMap {
+ public:
+  LaneMap() = default;
+  /// Validates and indexes the lanes. Missing predecessor links are filled from successors (and
+  /// vice versa), so both directions are always mutual.
+  /// @param source names the input in error messages (a file path, or "<memory>").
+  /// @throws ValidationError on a duplicate id, width_m <= 0 or not finite, a centerline with
+  ///         fewer than 2 points, or a successor/predecessor id that is not in the map.
+  explicit LaneMap(std::vector<Lane> lanes, const std::string& source = "<memory>");
+
+  const std::vector<Lane>& lanes() const { return lanes_; }
+  std::size_t size() const { return lanes_.size(); }
+
+  /// The lane with this id, or nullptr when there is none.
+  const Lane* find(LaneId id) const;
+  /// The lane with this id. @throws ValidationError naming the id when there is none.
+  const Lane& at(LaneId id) const;
+
+  /// Ids of lanes whose centerline passes within radius_m of p, nearest first.
+  std::vector<LaneId> lanesNear(const Position2d& p, double radius_m) const;
+
+ private:
+  std::vector<Lane> lanes_;
+  std::unordered_map<LaneId, std::size_t> index_;
+};
+
+}  // namespace srq

@@ -1,0 +1,79 @@
+#pragma once
+// Reading YAML into Options structs in one place (DESIGN: Parameters; STYLE 5). A Section remembers
+// which keys were read; finish() rejects the rest as unknown, so a misspelled key fails at
+// start-up.
+
+#include <yaml-cpp/yaml.h>
+
+#include <set>
+#include <string>
+#include <vector>
+
+#include "srq/risk/errors.hpp"
+
+namespace srq::config {
+
+class Section {
+ public:
+  /// @param node a YAML map (or null for an absent section)
+  /// @param path key path for messages, e.g. "risk.srq"
+  /// @param file file name for messages
+  Section(YAML::Node node, std::string path, std::string file);
+
+  /// Loads a YAML file. @throws ParseError naming the file if it cannot be read or parsed.
+  static Section fromFile(const std::string& file);
+  /// Parses YAML text (tests, inline scenarios). @throws ParseError.
+  static Section fromString(const std::string& text, const std::string& name);
+
+  bool has(const std::string& key) const;
+  /// Reads key into value if present (value keeps its default otherwise).
+  /// @throws ConfigError naming file and key path on a wrong type.
+  template <typename T>
+  void get(const std::string& key, T& value) {
+    if (has(key)) {
+      value = as<T>(key);
+    }
+  }
+  /// Reads a key that must be present. @throws ConfigError if missing or of the wrong type.
+  template <typename T>
+  T require(const std::string& key) {
+    if (!has(key)) {
+      fail(key, "is required");
+    }
+    return as<T>(key);
+  }
+  /// A child map; an absent key gives an empty section. Marks the key as read.
+  Section child(const std::string& key);
+  /// Children of a sequence key, each as a section ("key[i]"). Absent: empty.
+  std::vector<Section> children(const std::string& key);
+  /// The raw node of a key (marks it read).
+  YAML::Node raw(const std::string& key);
+
+  /// @throws ConfigError naming every key that was not read.
+  void finish() const;
+  /// @throws ConfigError "<file>: <path>.<key>: <what>".
+  [[noreturn]] void fail(const std::string& key, const std::string& what) const;
+
+  const std::string& path() const { return path_; }
+  const std::string& file() const { return file_; }
+  /// "<path>.<key>" (or "key" at top level).
+  std::string keyPath(const std::string& key) const;
+
+ private:
+  template <typename T>
+  T as(const std::string& key) {
+    used_.insert(key);
+    try {
+      return node_[key].as<T>();
+    } catch (const YAML::Exception& e) {
+      fail(key, std::string("has the wrong type (") + e.msg + ")");
+    }
+  }
+
+  YAML::Node node_;
+  std::string path_;
+  std::string file_;
+  std::set<std::string> used_;
+};
+
+}  // namespace srq::config

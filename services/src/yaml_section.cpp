@@ -1,0 +1,96 @@
+#include "srq/services/yaml_section.hpp"
+
+#include <utility>
+
+namespace srq::config {
+
+Section::Section(YAML::Node node, std::string path, std::string file)
+    : node_(std::move(node)), path_(std::move(path)), file_(std::move(file)) {
+  if (node_ && !node_.IsNull() && !node_.IsMap()) {
+    throw ConfigError(file_ + ": " + (path_.empty() ? std::string("top level") : path_) +
+                      ": expected a map of keys");
+  }
+}
+
+Section Section::fromFile(const std::string& file) {
+  YAML::Node root;
+  try {
+    root = YAML::LoadFile(file);
+  } catch (const YAML::BadFile&) {
+    throw ParseError(file + ": cannot open file");
+  } catch (const YAML::Exception& e) {
+    throw ParseError(file + ": not valid YAML: " + e.what());
+  }
+  return {root, "", file};
+}
+
+Section Section::fromString(const std::string& text, const std::string& name) {
+  try {
+    return {YAML::Load(text), "", name};
+  } catch (const YAML::Exception& e) {
+    throw ParseError(name + ": not valid YAML: " + e.what());
+  }
+}
+
+bool Section::has(const std::string& key) const {
+  return node_ && node_.IsMap() && node_[key] && !node_[key].IsNull();
+}
+
+std::string Section::keyPath(const std::string& key) const {
+  return path_.empty() ? key : path_ + "." + key;
+}
+
+Section Section::child(const std::string& key) {
+  used_.insert(key);
+  if (!has(key)) {
+    return {YAML::Node(), keyPath(key), file_};
+  }
+  const YAML::Node node = node_[key];
+  if (!node.IsMap()) {
+    fail(key, "must be a map");
+  }
+  return {node, keyPath(key), file_};
+}
+
+std::vector<Section> Section::children(const std::string& key) {
+  used_.insert(key);
+  std::vector<Section> out;
+  if (!has(key)) {
+    return out;
+  }
+  const YAML::Node seq = node_[key];
+  if (!seq.IsSequence()) {
+    fail(key, "must be a list");
+  }
+  for (std::size_t i = 0; i < seq.size(); ++i) {
+    out.emplace_back(seq[i], keyPath(key) + "[" + std::to_string(i) + "]", file_);
+  }
+  return out;
+}
+
+YAML::Node Section::raw(const std::string& key) {
+  used_.insert(key);
+  return has(key) ? node_[key] : YAML::Node();
+}
+
+void Section::finish() const {
+  if (!node_ || !node_.IsMap()) {
+    return;
+  }
+  std::string unknown;
+  for (const auto& kv : node_) {
+    const auto key = kv.first.as<std::string>();
+    if (!used_.contains(key)) {
+      unknown += (unknown.empty() ? "" : ", ") + keyPath(key);
+    }
+  }
+  if (!unknown.empty()) {
+    throw ConfigError(file_ + ": unknown key(s): " + unknown);
+  }
+}
+
+void Section::fail(const std::string& key, const std::string& what) const {
+  throw ConfigError(file_ + ": " + keyPath(key) + ": " + what);
+}
+
+}  // namespace srq::config

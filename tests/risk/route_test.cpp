@@ -1,0 +1,85 @@
+#include "srq/risk/route.hpp"
+
+#include <gtest/gtest.h>
+
+#include "srq/risk/errors.hpp"
+
+namespace srq {
+namespace {
+
+//  lane 1: (0,0)->(10,0), lane 2: (10,0)->(10,20) (left turn), lane 3: (10,0)->(30,0) (straight)
+//  lane 4: (50,50)->(60,50), unconnected
+LaneMap makeMap() {
+  std::vector<Lane> lanes(4);
+  lanes[0] = Lane{1, Polyline({{0, 0}, {10, 0}}), 3.0, 10.0, {2, 3}, {}, false};
+  lanes[1] = Lane{2, Polyline({{10, 0}, {10, 20}}), 4.0, 8.0, {}, {}, true};
+  lanes[2] = Lane{3, Polyline({{10, 0}, {30, 0}}), 3.5, 12.0, {}, {}, false};
+  lanes[3] = Lane{4, Polyline({{50, 50}, {60, 50}}), 3.5, 12.0, {}, {}, false};
+  return LaneMap(std::move(lanes));
+}
+
+TEST(LaneMap, LinksAreMadeMutual) {
+  const LaneMap map = makeMap();
+  ASSERT_NE(map.find(2), nullptr);
+  EXPECT_EQ(map.find(2)->predecessors, std::vector<LaneId>{1});
+  EXPECT_EQ(map.find(99), nullptr);
+  EXPECT_THROW((void)map.at(99), ValidationError);
+}
+
+TEST(LaneMap, LanesNearSortsByDistance) {
+  const LaneMap map = makeMap();
+  const auto near = map.lanesNear({9.0, 1.0}, 1.5);
+  ASSERT_EQ(near.size(), 3U);
+  EXPECT_EQ(near[0], 1);  // 1.0 m from lane 1 and lane 3, 1.0 m from lane 2: ties by id order
+  EXPECT_TRUE(map.lanesNear({40.0, 40.0}, 1.0).empty());
+}
+
+TEST(LaneMap, RejectsInvalidLanes) {
+  std::vector<Lane> dangling{Lane{1, Polyline({{0, 0}, {1, 0}}), 3.0, 10.0, {7}, {}, false}};
+  EXPECT_THROW(LaneMap(dangling, "x.yaml"), ValidationError);
+  std::vector<Lane> narrow{Lane{1, Polyline({{0, 0}, {1, 0}}), 0.0, 10.0, {}, {}, false}};
+  EXPECT_THROW(LaneMap(narrow, "x.yaml"), ValidationError);
+  std::vector<Lane> dup(2, Lane{1, Polyline({{0, 0}, {1, 0}}), 3.0, 10.0, {}, {}, false});
+  try {
+    LaneMap m(dup, "dup.yaml");
+    FAIL() << "duplicate id accepted";
+  } catch (const ValidationError& e) {
+    EXPECT_NE(std::string(e.what()).find("dup.yaml"), std::string::npos);
+    EXPECT_NE(std::string(e.what()).find("lane 1"), std::string::npos);
+  }
+}
+
+TEST(Route, ConcatenatesConnectedLanes) {
+  const LaneMap map = makeMap();
+  const Route r = Route::build(map, {1, 2});
+  EXPECT_NEAR(r.length_m(), 30.0, 1e-9);
+  EXPECT_EQ(r.path().points().size(), 3U);  // the shared join point is not repeated
+  ASSERT_EQ(r.laneStarts_m().size(), 3U);
+  EXPECT_NEAR(r.laneStarts_m()[1], 10.0, 1e-9);
+  EXPECT_EQ(r.laneIndexAt(5.0), 0U);
+  EXPECT_EQ(r.laneIndexAt(12.0), 1U);
+  EXPECT_DOUBLE_EQ(r.widthAt(12.0), 4.0);
+  EXPECT_DOUBLE_EQ(r.speedLimitAt(3.0), 10.0);
+  const FrenetPoint ego = r.projectEgo({4.0, -0.5});
+  EXPECT_NEAR(ego.s_m, 4.0, 1e-9);
+  EXPECT_NEAR(ego.d_m, -0.5, 1e-9);
+  const FrenetPoint on_second = r.projectEgo({11.0, 15.0});
+  EXPECT_NEAR(on_second.s_m, 25.0, 1e-9);
+  EXPECT_NEAR(on_second.d_m, -1.0, 1e-9);
+}
+
+TEST(Route, DisconnectedLanesAreARouteError) {
+  const LaneMap map = makeMap();
+  EXPECT_THROW(Route::build(map, {1, 4}), RouteError);
+  EXPECT_THROW(Route::build(map, {2, 3}), RouteError);
+  EXPECT_THROW(Route::build(map, {1, 42}), RouteError);
+  EXPECT_THROW(Route::build(map, {}), RouteError);
+  try {
+    (void)Route::build(map, {1, 4});
+  } catch (const RouteError& e) {
+    EXPECT_NE(std::string(e.what()).find("lane 4"), std::string::npos);
+  }
+}
+
+}  // namespace
+}  // namespace srq
