@@ -1,0 +1,1 @@
+# Tests for dds/ (srq_test / srq_benchmark targets).

@@ -1,0 +1,1 @@
+# Tests for eval/ (srq_test / srq_benchmark targets).

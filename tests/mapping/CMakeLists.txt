@@ -1,0 +1,1 @@
+# Tests for mapping/ (srq_test / srq_benchmark targets).

@@ -1,0 +1,1 @@
+# Tests for planning/ (srq_test / srq_benchmark targets).

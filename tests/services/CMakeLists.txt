@@ -1,0 +1,1 @@
+# Tests for services/ (srq_test / srq_benchmark targets).
