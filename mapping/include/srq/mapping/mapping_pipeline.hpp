@@ -1,0 +1,80 @@
+#pragma once
+// One frame of the mapping stage (DESIGN data flow): preprocess -> OctoMap fusion -> visibility
+// raster. Stateful: consecutive frames are fused by pose in one OccupancyMap.
+
+#include <cstddef>
+#include <string>
+
+#include "srq/mapping/occupancy_map.hpp"
+#include "srq/mapping/point_cloud.hpp"
+#include "srq/mapping/preprocess.hpp"
+#include "srq/mapping/visibility_raster.hpp"
+#include "srq/risk/grid.hpp"
+
+namespace srq::mapping {
+
+struct MappingOptions {
+  PreprocessOptions preprocess;
+  OctoMapOptions octomap;
+  VisibilityOptions visibility;
+
+  /// Each part valid, and the parts consistent (e.g. raster height band inside the ranges).
+  bool IsValid(std::string* why) const;
+};
+
+/// Wall-clock time of each stage of processFrame() [ms]. Reading the file is NOT included (the
+/// caller reads; `srq visibility` reports its read time separately).
+struct MappingStageTimes {
+  double preprocess_ms = 0.0;  ///< crop, ego box, transform, VoxelGrid, ground removal
+  double octomap_ms = 0.0;     ///< OccupancyMap::insert
+  double raster_ms = 0.0;      ///< footprint extraction, cleaning, ray casting
+  double total_ms = 0.0;       ///< the whole processFrame()
+};
+
+struct MappingFrameResult {
+  /// Centred on the current sensor origin, map-frame axes, VisibilityOptions geometry.
+  VisibilityGrid visibility;
+  /// [m, map frame z] ground elevation of this frame (see PreprocessResult).
+  FloatGrid ground_elevation;
+  Position3d sensor_origin_map = Position3d::Zero();  ///< [m]
+  PreprocessStats preprocess;
+  InsertStats octomap;
+  std::size_t footprint_cells_raw = 0;    ///< obstacle cells before cleaning
+  std::size_t footprint_cells_clean = 0;  ///< obstacle cells after cleaning
+  std::size_t cells_occupied = 0;
+  std::size_t cells_visible = 0;
+  std::size_t cells_occluded = 0;
+  MappingStageTimes times;
+};
+
+class MappingPipeline {
+ public:
+  /// @throws InvalidArgument naming the bad option if !options.IsValid()
+  explicit MappingPipeline(MappingOptions options);
+
+  /// Processes one cloud given in its own frame.
+  /// @param cloud_pose_map      pose of the cloud frame in the map frame (T_map_cloud)
+  /// @param sensor_origin_cloud lidar origin in the cloud frame [m] (0 for KITTI .bin; AV2: the
+  ///                            up_lidar translation of the ego->sensor calibration)
+  MappingFrameResult processFrame(const PointCloud& cloud, const Pose3d& cloud_pose_map,
+                                  const Position3d& sensor_origin_cloud);
+
+  const OccupancyMap& map() const { return map_; }
+  const MappingOptions& options() const { return options_; }
+  std::size_t framesProcessed() const { return frames_; }
+
+ private:
+  MappingOptions options_;
+  OccupancyMap map_;
+  std::size_t frames_ = 0;
+};
+
+/// The obstacle footprint of `map` on `geometry`: 1 where an occupied voxel's centre lies in the
+/// cell and its height above the local ground (ground_elevation, or fallback_ground_z_m where
+/// that is empty) is within [height_min_m, height_max_m].
+std::vector<std::uint8_t> obstacleFootprint(const OccupancyMap& map, const GridGeometry& geometry,
+                                            const FloatGrid& ground_elevation,
+                                            double fallback_ground_z_m,
+                                            const VisibilityOptions& options);
+
+}  // namespace srq::mapping

@@ -1,0 +1,42 @@
+#pragma once
+// The point-cloud value type of srq::mapping and the 3D pose type (STYLE 1: Eigen types named
+// once). PCL never appears in mapping's public headers; clouds cross module boundaries as this
+// struct.
+
+#include <Eigen/Geometry>
+#include <cstddef>
+#include <vector>
+
+#include "srq/risk/types.hpp"
+
+namespace srq::mapping {
+
+/// A 3D point [m] in whatever frame the owning code documents (cloud frame or map frame).
+using Point3f = Eigen::Vector3f;
+
+/// A rigid 3D transform; `Pose3d T_map_cloud` maps cloud-frame coordinates into the map frame.
+using Pose3d = Eigen::Isometry3d;
+
+/// A lidar point cloud: positions and (optionally) one intensity per point.
+struct PointCloud {
+  std::vector<Point3f> xyz;      ///< [m] point positions
+  std::vector<float> intensity;  ///< [sensor units] same size as xyz, or empty (no intensity)
+
+  std::size_t size() const { return xyz.size(); }
+  bool empty() const { return xyz.empty(); }
+  bool hasIntensity() const { return !intensity.empty() && intensity.size() == xyz.size(); }
+  void reserve(std::size_t n) {
+    xyz.reserve(n);
+    intensity.reserve(n);
+  }
+};
+
+/// Pose from translation [m] and roll/pitch/yaw [rad]: R = Rz(yaw) * Ry(pitch) * Rx(roll)
+/// (ROS/URDF fixed-axis convention).
+Pose3d poseFromXyzRpy(double x_m, double y_m, double z_m, double roll_rad, double pitch_rad,
+                      double yaw_rad);
+
+/// Every point mapped through `pose` (intensities copied).
+PointCloud transformCloud(const PointCloud& cloud, const Pose3d& pose);
+
+}  // namespace srq::mapping
