@@ -1,0 +1,122 @@
+#pragma once
+// Speed limits along the route from occlusion risk, a static stop point, curvature and the road
+// (paper IV-E "Speed Limit" and "Planning"). Pure functions over value types: no I/O, no clocks.
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "srq/risk/route.hpp"
+
+namespace srq::planning {
+
+/// Parameters of computeSpeedLimits(). The paper fixes none of the numbers; each default says
+/// where it comes from. c_th_* are in the units of the route risk profile (the paper's r_c is the
+/// plain sum of the risk of the points of a cluster, eq. weighted average), so they are tied to the
+/// risk module's route sampling step (0.5 m by default) and its risk scale.
+struct SpeedLimitOptions {
+  /// [m] two risk points farther apart than this along s belong to different clusters (paper
+  /// IV-E: "these points should be clustered"; 2 m = 4 route samples of 0.5 m, tuning value).
+  double cluster_gap_m = 2.0;
+  /// [risk] a route point "has occlusion risk" when its risk exceeds this (filters float noise).
+  double min_point_risk = 1e-9;
+  /// [risk] c_th_min: below this total cluster risk r_c there is no occlusion limit (paper eq.
+  /// speed limit; tuning value, paper gives none).
+  double c_th_min = 1.0;
+  /// [risk] c_th_max: at and above this r_c the limit is v_occ_min (paper eq. speed limit).
+  double c_th_max = 100.0;
+  /// [m/s] v_occ_max: the limit at r_c = c_th_min (30 km/h, urban caution speed; tuning).
+  double v_occ_max_mps = 8.33;
+  /// [m/s] v_occ_min: the limit for r_c >= c_th_max; > 0 keeps the ego from freezing (paper IV-E;
+  /// 10 km/h, tuning).
+  double v_occ_min_mps = 2.78;
+  /// [s] lead time of a cluster limit: it is in force from lead_time_s * v_c + lead_min_m before
+  /// p_c (or from the cluster's first point if that is earlier), so the ego is already at or
+  /// under v_c when it reaches p_c and at least lead_time_s / dt knots of the plan see it first.
+  double cluster_lead_time_s = 1.0;
+  /// [m] constant part of the lead distance before p_c (see cluster_lead_time_s).
+  double cluster_lead_min_m = 2.0;
+  /// [m/s^2] comfortable deceleration for the static phantom vehicle's stop point: the limit is
+  /// sqrt(2 a (s_stop - stop_margin_m - s)), so the ego can always stop before it (typical
+  /// comfortable braking 2 m/s^2; tuning).
+  double stop_decel_mps2 = 2.0;
+  /// [m] standoff between the ego's route position and the stop point (ego front overhang plus a
+  /// buffer; tuning). The limit is 0 from s_stop - stop_margin_m on.
+  double stop_margin_m = 2.0;
+  /// [m/s^2] maximum lateral acceleration for the curvature limit sqrt(a_lat_max / kappa) (paper
+  /// IV-E "Planning"; 2 m/s^2 is a common comfort bound).
+  double a_lat_max_mps2 = 2.0;
+  /// [m/s] road speed limit used without a route (50 km/h, the urban default of Lane).
+  double default_road_limit_mps = 13.89;
+  /// [m] sampling step of the combined limit (profile s_m / v_limit_mps and limits.csv).
+  double sample_step_m = 0.5;
+  /// [m] without a route: sampled length beyond the last risk point / stop point.
+  double extend_beyond_m = 150.0;
+
+  /// @param why receives the first violated condition (may be nullptr).
+  bool IsValid(std::string* why) const;
+};
+
+/// One cluster of route points with occlusion risk (paper IV-E, eq. weighted average).
+struct RiskCluster {
+  double s_begin_m = 0.0;     ///< [m] route s of the first point with risk
+  double s_end_m = 0.0;       ///< [m] route s of the last point with risk
+  double weighted_s_m = 0.0;  ///< [m] p_c = sum(r_k p_k) / r_c (paper eq. weighted average)
+  double total_risk = 0.0;    ///< [risk] r_c = sum(r_k)
+  std::size_t num_points = 0;
+  /// [m/s] v_c from the paper's eq. speed limit; +infinity when r_c < c_th_min (no limit).
+  double v_limit_mps = 0.0;
+  /// [m] route s range in which v_limit_mps is in force: [min(s_begin, p_c - lead), s_end].
+  double apply_begin_m = 0.0;
+  double apply_end_m = 0.0;
+  bool hasLimit() const;
+};
+
+/// The combined limit v_limit(s) = min(road, curvature, cluster limits, stop-point limit).
+/// Sampled for output (s_m, v_limit_mps); vLimitAt() and minOver() evaluate the pieces exactly
+/// (cluster intervals and the stop curve are not smeared by the sampling).
+struct SpeedLimitProfile {
+  std::vector<double> s_m;          ///< [m] sample positions, uniform step from s_begin
+  std::vector<double> v_limit_mps;  ///< [m/s] combined limit at s_m
+  /// [m/s] road and curvature limit at s_m (the smooth part before clusters and the stop point).
+  std::vector<double> base_limit_mps;
+  std::vector<RiskCluster> clusters;
+  std::optional<double> stop_s_m;  ///< [m] static phantom vehicle's stop point, if any
+  double stop_decel_mps2 = 2.0;    ///< [m/s^2] copied from the options
+  double stop_margin_m = 2.0;      ///< [m] copied from the options
+
+  /// Combined limit at s [m/s]. Between samples the base limit is the smaller of its two
+  /// neighbours (conservative); before the first / after the last sample the end value holds.
+  double vLimitAt(double s_m) const;
+  /// Minimum of the combined limit over [s0, s1] [m/s] (s0 <= s1), exact for the pieces.
+  double minOver(double s0_m, double s1_m) const;
+};
+
+/// Builds the combined limit.
+/// @param risk_s_m route s of each risk sample [m], non-decreasing
+/// @param risk occlusion risk at each sample (>= 0), same size
+/// @param stop_s_m the static phantom vehicle's stop point (route s) if there is one
+/// @param route nullable: with a route, curvature limit and the lanes' road limits over
+///        [0, route length]; without, options.default_road_limit_mps and no curvature limit over
+///        [0, max(last risk s, stop) + extend_beyond_m]
+/// @throws InvalidArgument on size mismatch, non-finite values, negative risk, decreasing s,
+///         or invalid options (naming the element or option).
+SpeedLimitProfile computeSpeedLimits(const std::vector<double>& risk_s_m,
+                                     const std::vector<double>& risk,
+                                     std::optional<double> stop_s_m, const Route* route,
+                                     const SpeedLimitOptions& options);
+
+/// Clusters route risk (paper IV-E): points with risk > min_point_risk in s order, a new cluster
+/// when the gap to the previous risky point exceeds cluster_gap_m; p_c, r_c and v_c per cluster.
+/// @throws InvalidArgument as computeSpeedLimits.
+std::vector<RiskCluster> clusterRisk(const std::vector<double>& risk_s_m,
+                                     const std::vector<double>& risk,
+                                     const SpeedLimitOptions& options);
+
+/// The paper's eq. speed limit for a total cluster risk r_c [m/s]; +infinity below c_th_min.
+double occlusionSpeedLimit(double total_risk, const SpeedLimitOptions& options);
+
+/// Stop-point limit sqrt(2 a max(0, s_stop - margin - s)) [m/s].
+double stopPointLimit(double s_m, double stop_s_m, double decel_mps2, double margin_m);
+
+}  // namespace srq::planning

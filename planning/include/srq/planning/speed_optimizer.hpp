@@ -1,0 +1,121 @@
+#pragma once
+// Piecewise-jerk speed optimisation (PJSO) along a fixed path with Ceres, after Zhou et al. 2020
+// (Apollo's piecewise-jerk speed optimizer), with the speed limits of paper IV-E as hard
+// constraints. Pure functions over value types: no I/O, no clocks (callers time the solve).
+
+#include <string>
+#include <vector>
+
+#include "srq/planning/discomfort.hpp"
+#include "srq/planning/speed_limits.hpp"
+
+namespace srq::planning {
+
+/// Parameters of planSpeedProfile(). Cost per knot k:
+///   w_accel a_k^2 + w_jerk j_k^2 + w_ref_speed (v_k - min(v_ref, limit_k))^2.
+/// w_accel >= 2 sqrt(w_ref_speed * w_jerk) makes the speed response to a step in v_ref
+/// (over)damped, so the plan approaches v_ref without overshoot (LQR of a double integrator).
+struct PlannerOptions {
+  double dt_s = 0.1;         ///< [s] knot spacing (issue 5 default; Apollo uses 0.1 s too)
+  double horizon_s = 8.0;    ///< [s] planning horizon; round(horizon_s / dt_s) intervals
+  double w_accel = 2.5;      ///< [1/(m/s^2)^2] weight of acceleration (ride comfort)
+  double w_jerk = 1.0;       ///< [1/(m/s^3)^2] weight of jerk (ride comfort)
+  double w_ref_speed = 1.0;  ///< [1/(m/s)^2] weight of deviation from the reference speed
+  double a_min_mps2 = -4.5;  ///< [m/s^2] deceleration bound (Apollo longitudinal accel lower bound)
+  double a_max_mps2 = 2.0;   ///< [m/s^2] acceleration bound (comfortable; Apollo max_acceleration)
+  double j_min_mps3 = -4.0;  ///< [m/s^3] jerk lower bound (Apollo longitudinal jerk lower bound)
+  double j_max_mps3 = 2.0;   ///< [m/s^3] jerk upper bound (Apollo longitudinal jerk upper bound)
+  double v_ref_mps = 13.89;  ///< [m/s] default reference (cruise) speed (50 km/h)
+  /// [m/s] the plan is accepted when v_k <= v_limit(s_k) + this at every knot (issue 5).
+  double limit_tolerance_mps = 0.05;
+  /// [-] outer iterations of the s-dependent limit loop (fix s, solve, re-evaluate the limit).
+  int max_outer_iterations = 8;
+  /// [-] outer iterations that take the limits from the newest s alone; later ones keep the
+  /// running minimum per knot, which makes the loop terminate.
+  int plain_outer_iterations = 3;
+  int max_solver_iterations = 100;  ///< [-] Ceres iterations per solve
+  /// [-] scale of the kinematic equality residuals (a penalty; the result is re-integrated
+  /// exactly from the optimised jerks, and the residual reported).
+  double kinematic_weight = 1e4;
+  /// [m/s, m/s^2] bounds are tightened by this inside the solve so that the exactly re-integrated
+  /// profile still meets them after the (tiny) penalty slack.
+  double bound_margin = 1e-3;
+  /// [m/s] the optimiser's states may differ from the exact integration of its jerks by at most
+  /// this (verified after every solve; larger means the subproblem was infeasible).
+  double kinematic_tolerance = 1e-2;
+
+  /// Number of intervals N; the plan has N + 1 knots.
+  int numIntervals() const;
+  bool IsValid(std::string* why) const;
+};
+
+/// The ego's longitudinal state along the route at t = 0.
+struct PlannerState {
+  double s_m = 0.0;     ///< [m] route s
+  double v_mps = 0.0;   ///< [m/s] speed (>= 0)
+  double a_mps2 = 0.0;  ///< [m/s^2] acceleration
+};
+
+enum class PlanStatus {
+  kOk,  ///< optimised plan meeting every limit within limit_tolerance_mps
+  /// the start cannot meet a limit any more (too fast, too close): the profile is the best
+  /// braking profile at the jerk and deceleration bounds
+  kInfeasibleStart,
+  /// the optimiser did not reach a plan meeting the limits; the profile is the braking fallback
+  kSolverFailure,
+};
+
+/// "ok", "infeasible_start", "solver_failure".
+const char* toString(PlanStatus status);
+
+/// What happened in planSpeedProfile() (STYLE 7): callers check usable before publishing.
+struct PlannerSummary {
+  PlanStatus status = PlanStatus::kSolverFailure;
+  std::string termination;   ///< Ceres termination of the last solve, or why none ran
+  int iterations = 0;        ///< Ceres iterations summed over all solves
+  int outer_iterations = 0;  ///< solves of the s-dependent limit loop
+  double final_cost = 0.0;   ///< comfort + reference cost of the returned profile (no penalties)
+  /// [m/s] max over knots of v_k - v_limit(s_k) (<= 0 when every limit holds)
+  double max_limit_violation_mps = 0.0;
+  /// [m/s^2 or m/s^3] max violation of the acceleration and jerk bounds by the returned profile
+  double max_bound_violation = 0.0;
+  /// max |optimiser state - exact integration of its jerks| over knots (s [m], v [m/s],
+  /// a [m/s^2]); the returned profile itself is integrated exactly
+  double max_kinematic_residual = 0.0;
+  /// kOk and kInfeasibleStart profiles are usable (the latter is the best braking); a
+  /// kSolverFailure profile (the braking fallback) is not.
+  bool usable = false;
+};
+
+/// A piecewise-jerk speed profile: knots t_k = k dt (k = 0..N), jerk j_k constant on
+/// [t_k, t_k+1] (j_mps3[N] = 0), s, v, a integrated exactly from the start state.
+struct SpeedProfile {
+  std::vector<double> t_s;
+  std::vector<double> s_m;
+  std::vector<double> v_mps;
+  std::vector<double> a_mps2;
+  std::vector<double> j_mps3;
+  PlannerSummary summary;
+};
+
+/// Plans the speed along the route (paper IV-E "Planning"): minimise acceleration, jerk and
+/// deviation from min(v_ref, limit) subject to a and j bounds, v >= 0 and v_k <= v_limit(s_k) at
+/// every knot. s is optimised too: the limits are evaluated at the previous solve's s (segment
+/// minimum over [s_k, s_k+1]) and the solve repeated until the check holds.
+/// @throws InvalidArgument on invalid options, a non-finite start, v0 < 0 or v_ref < 0.
+SpeedProfile planSpeedProfile(const SpeedLimitProfile& limits, const PlannerState& start,
+                              double v_ref_mps, const PlannerOptions& options);
+
+/// The best braking profile: jerk at j_min down to a_min, hold, then ease off at j_max so that
+/// a and v reach 0 together; standstill afterwards. Summary filled (status kInfeasibleStart if
+/// it violates a limit, else kOk).
+SpeedProfile brakingProfile(const SpeedLimitProfile& limits, const PlannerState& start,
+                            const PlannerOptions& options);
+
+/// Baseline for scale in the benchmark: one constant deceleration (the smallest that meets every
+/// limit ahead, at most |a_min|) down to the most restrictive limit, then constant speed; constant
+/// speed min(v0, v_ref) if no limit needs braking. No jerk bound (a jumps).
+SpeedProfile constantDecelerationProfile(const SpeedLimitProfile& limits, const PlannerState& start,
+                                         double v_ref_mps, const PlannerOptions& options);
+
+}  // namespace srq::planning
