@@ -1,0 +1,82 @@
+#pragma once
+// Parameters of the risk stage (paper IV-A..IV-D) and the method selector. Every value the paper
+// does not fix has a default here with its unit and where it comes from (DESIGN: Method notes).
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <string_view>
+
+namespace srq::risk {
+
+/// Which risk model assessRisk() runs: the paper's SRQ or one of its two baselines.
+enum class RiskMethod {
+  kSrq,        ///< simplified reachability quantification (paper IV)
+  kParticles,  ///< particle method after Yu et al. 2019 (paper V-A baseline 2)
+  kSetBased,   ///< set-based over-approximation after Koschi & Althoff 2020 (baseline 3)
+};
+
+/// "srq", "particles", "set-based".
+std::string_view toString(RiskMethod method);
+/// Inverse of toString (also accepts "set_based" and "setbased"); nullopt for anything else.
+std::optional<RiskMethod> parseRiskMethod(std::string_view text);
+
+/// Options of the risk stage. Defaults are documented in place.
+struct RiskOptions {
+  /// [s] prediction horizon T_pred: a phantom appearing later than this can still be avoided. Not
+  /// fixed by the paper; 3 s covers perception + planning latency plus a braking reaction.
+  double t_pred_s = 3.0;
+  /// [m/s] maximum speed v_max of a phantom vehicle. 12.5 m/s = 45 km/h = 1.5 x an urban 30 km/h
+  /// limit (paper V: occluded agents drive at up to 1.5 x the road speed limit).
+  double vehicle_v_max_mps = 12.5;
+  /// [m/s] maximum speed of a phantom pedestrian: 6 km/h (paper V: pedestrians at 4-6 km/h).
+  double pedestrian_v_max_mps = 6.0 / 3.6;
+
+  /// [m] step at which lane centerlines are sampled against the raster (issue 4: 0.5 m).
+  double node_step_m = 0.5;
+  /// [m] lanes whose centerline passes within this distance of the ego are searched for nodes.
+  /// 60 m covers the filter distance at urban speeds plus v_max * T_pred upstream.
+  double search_radius_m = 60.0;
+  /// [m] nodes closer than this to an occupied cell are excluded: no agent fits there
+  /// (paper IV-A-1). Half a typical vehicle-to-vehicle gap in a parking row.
+  double node_clearance_m = 0.5;
+
+  /// [m/s^2] ego maximum acceleration for its forward reachable set FRS(x_ego, T_pred) along the
+  /// route (paper IV-A-2: static nodes). 2 m/s^2 is a comfortable urban acceleration.
+  double ego_max_accel_mps2 = 2.0;
+  /// [m] added to half the route lane width to get the route corridor a phantom must enter to
+  /// conflict with the route (0: the corridor is the route lane itself).
+  double corridor_margin_m = 0.0;
+
+  /// [-] share of a phantom's lateral deviation inside its lane: sigma = (w/2) / Z(1 - (1-c)/2)
+  /// (paper IV-D: 90 %).
+  double lateral_confidence = 0.9;
+  /// [sigma] the lateral density w(d) is evaluated out to this many sigmas (beyond: 0). 3 sigma
+  /// keeps 99.7 % of the mass and stops at about one lane width for a 3.5 m lane.
+  double lateral_cutoff_sigma = 3.0;
+
+  /// [s] filter: dynamic PVS (and phantom pedestrians) whose conflict point lies farther ahead
+  /// than max(filter_min_distance_m, filter_time_s * ego speed) are dropped (paper IV-D: "a
+  /// threshold distance proportional to the current velocity"). 5 s of travel.
+  double filter_time_s = 5.0;
+  /// [m] lower bound of the filter distance so that a stopped ego still sees nearby risk.
+  double filter_min_distance_m = 25.0;
+
+  /// Assess phantom pedestrians (paper IV-B-3, IV-D-3).
+  bool pedestrians_enabled = true;
+  /// [m] step of the route risk profile and of the pedestrian approach lines (one per step).
+  double route_step_m = 0.5;
+
+  /// [-] particle baseline: total number of particles N_k (paper V-D: N_k <= 4e4).
+  int particle_count = 40000;
+  /// Particle baseline: seed of its random generator (deterministic results).
+  std::uint64_t particle_seed = 1;
+
+  /// Speed at which the filter distance is evaluated [m].
+  double filterDistance_m(double ego_speed_mps) const;
+
+  /// True when every field is finite and in range; otherwise false and *why names the field.
+  bool IsValid(std::string* why) const;
+};
+
+}  // namespace srq::risk

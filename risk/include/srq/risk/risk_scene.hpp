@@ -1,0 +1,53 @@
+#pragma once
+// The inputs of one risk assessment bundled with the geometry every stage shares: the ego's route
+// s, the route corridor index and each lane's centerline sampled against the visibility raster.
+// Built once per frame, then passed to the stage functions (nodes, zones, profile).
+
+#include <memory>
+
+#include "srq/risk/ego_state.hpp"
+#include "srq/risk/grid.hpp"
+#include "srq/risk/lane_map.hpp"
+#include "srq/risk/risk_options.hpp"
+#include "srq/risk/route.hpp"
+
+namespace srq::risk {
+
+/// A frame's inputs plus shared precomputation. Holds references: map, route, grid and options
+/// must outlive it. Lane samples are computed lazily (a stage touching a lane far from the ego
+/// samples it on first use), so a RiskScene must not be shared between threads.
+class RiskScene {
+ public:
+  /// @throws InvalidArgument if options.IsValid() fails (message names the field), or if the
+  ///         grid's cell count does not match its geometry.
+  RiskScene(const LaneMap& map, const Route& route, const VisibilityGrid& grid, const EgoState& ego,
+            const RiskOptions& options);
+  ~RiskScene();
+  RiskScene(RiskScene&&) noexcept;
+  RiskScene& operator=(RiskScene&&) noexcept;
+  RiskScene(const RiskScene&) = delete;
+  RiskScene& operator=(const RiskScene&) = delete;
+
+  const LaneMap& map() const;
+  const Route& route() const;
+  const VisibilityGrid& grid() const;
+  const EgoState& ego() const;
+  const RiskOptions& options() const;
+
+  /// [m] route s of the ego (projection of its position onto the route path).
+  double egoRouteS_m() const;
+  /// [m] length of the ego's forward reachable set along the route over T_pred:
+  /// v T + a_max T^2 / 2 (paper IV-A-2).
+  double egoReach_m() const;
+  /// [m] filter distance ahead of the ego (RiskOptions::filterDistance_m at the ego speed).
+  double filterDistance_m() const;
+
+  /// Implementation detail shared by the stage sources in risk/src.
+  struct Impl;
+  Impl& impl() const { return *impl_; }
+
+ private:
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace srq::risk
