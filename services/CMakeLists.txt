@@ -6,9 +6,34 @@ srq_library(srq_config
   PUBLIC_DEPS srq_risk yaml-cpp
 )
 
+# Recording manifests and batch progress for `srq process` (offline helper).
+srq_library(srq_recording
+  SOURCES src/recording.cpp src/progress.cpp
+  PUBLIC_DEPS srq_config Eigen3::Eigen
+)
+
 # The `srq` command-line tool: one file per subcommand under cli/, each registering itself.
 srq_executable(srq
   SOURCES
     cli/main.cpp
+    cli/lanes_cmd.cpp
   DEPS srq_config CLI11::CLI11
 )
+
+# DDS layer (issue 7): RAII over the Cyclone C API, message holders, conversions and boundary
+# validation. Service logic sees only these classes, never a raw dds_ handle.
+srq_library(srq_dds
+  SOURCES
+    src/dds/entity.cpp
+    src/dds/qos.cpp
+    src/dds/participant.cpp
+    src/dds/waitset.cpp
+    src/dds/messages.cpp
+    src/dds/convert.cpp
+    src/dds/boundary.cpp
+  PUBLIC_DEPS srq_idl srq_risk Eigen3::Eigen
+  PRIVATE_DEPS spdlog::spdlog
+)
+# mapping::PointCloud is a header-only value type; take mapping's include dir without linking
+# the PCL/OctoMap library into every DDS consumer.
+target_include_directories(srq_dds PUBLIC ${SRQ_SOURCE_DIR}/mapping/include)
