@@ -6,5 +6,11 @@ srq_library(srq_risk
     src/lane_map.cpp
     src/route.cpp
     src/grid.cpp
+    src/lane_io.cpp
+    src/lane_io_yaml.cpp
+    src/lane_io_lanelet2.cpp
+    src/lane_io_av2.cpp
   PUBLIC_DEPS Eigen3::Eigen
+  # Lane file parsers: private, so their headers never reach users of srq_risk.
+  PRIVATE_DEPS yaml-cpp pugixml::pugixml nlohmann_json::nlohmann_json
 )
