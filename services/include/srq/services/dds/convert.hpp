@@ -1,0 +1,122 @@
+#pragma once
+// Conversions between srq value types and the DDS messages, with validation at the boundary.
+// Every from*() checks the message against its documented layout and throws ValidationError
+// naming the offending field ("PointCloud2.row_step: ..."); BoundaryGuard (boundary.hpp) turns
+// that into one log line and a counter, so a service keeps serving.
+//
+// Image conventions (DESIGN: Frames): rasters are row-major with row 0 at the smallest y; images
+// are flipped so that image row 0 is the raster's top row (largest y), +y up, as image export and
+// map_server PGMs. The risk image has exactly the geometry of the rt/visibility OccupancyGrid with
+// the same header.stamp (an Image carries no geometry of its own).
+
+#include <Eigen/Geometry>
+#include <cstdint>
+#include <span>
+#include <string>
+
+#include "srq/mapping/point_cloud.hpp"
+#include "srq/risk/ego_state.hpp"
+#include "srq/risk/grid.hpp"
+#include "srq/services/dds/messages.hpp"
+
+namespace srq::dds {
+
+/// sensor_msgs/PointField datatype constants (ROS 2 PointField.msg).
+namespace point_field {
+inline constexpr std::uint8_t kInt8 = 1;
+inline constexpr std::uint8_t kUint8 = 2;
+inline constexpr std::uint8_t kInt16 = 3;
+inline constexpr std::uint8_t kUint16 = 4;
+inline constexpr std::uint8_t kInt32 = 5;
+inline constexpr std::uint8_t kUint32 = 6;
+inline constexpr std::uint8_t kFloat32 = 7;
+inline constexpr std::uint8_t kFloat64 = 8;
+}  // namespace point_field
+
+/// nav_msgs/OccupancyGrid cell values srq writes (DESIGN: interfaces).
+inline constexpr std::int8_t kGridOccluded = -1;
+inline constexpr std::int8_t kGridVisible = 0;
+inline constexpr std::int8_t kGridOccupied = 100;
+
+/// The ego state as it crosses DDS: a full 3D pose (T_map_ego) plus longitudinal motion.
+struct StampedEgoState {
+  double stamp_s = 0.0;                                        ///< [s]
+  Eigen::Isometry3d pose_map = Eigen::Isometry3d::Identity();  ///< T_map_ego
+  double speed_mps = 0.0;                                      ///< [m/s], >= 0
+  double accel_mps2 = 0.0;                                     ///< [m/s^2]
+
+  /// The planar state risk/ uses: position, yaw (heading of the body x axis), speed, accel.
+  risk::EgoState toRiskEgo() const;
+};
+
+/// A point cloud as it crosses DDS: points in the cloud's own frame.
+struct StampedCloud {
+  HeaderValue header;
+  mapping::PointCloud cloud;
+  std::size_t dropped_non_finite = 0;  ///< points with a NaN/Inf coordinate, dropped
+};
+
+// ---- validation of common parts ------------------------------------------------------------
+
+/// [s] of a header stamp. @throws ValidationError "<what>.stamp.nanosec: ..." if nanosec >= 1e9
+/// or sec < 0.
+double validateStamp(const msg::Time& stamp, const std::string& what);
+
+// ---- outgoing --------------------------------------------------------------------------------
+
+/// Raw risk as sensor_msgs/Image 32FC1 (host byte order, step = 4 width), rows flipped (+y up).
+/// @throws InvalidArgument if values.size() != geometry.cellCount().
+ImageMessage toRiskImage(const FloatGrid& risk, const HeaderValue& header);
+
+/// An 8-bit RGB picture (row 0 = top row, 3 bytes per pixel, no padding) as Image rgb8.
+/// @throws InvalidArgument if rgb.size() != 3 width height.
+ImageMessage toRgbImage(std::uint32_t width, std::uint32_t height,
+                        std::span<const std::uint8_t> rgb, const HeaderValue& header);
+
+/// Visibility as nav_msgs/OccupancyGrid: -1 occluded, 0 visible, 100 occupied; row 0 = smallest
+/// y (no flip); origin = cell (0,0)'s corner, identity orientation, z 0.
+OccupancyGridMessage toOccupancyGrid(const VisibilityGrid& grid, const HeaderValue& header);
+
+/// A cloud as PointCloud2: one row, float32 fields x, y, z (+ intensity if the cloud has it),
+/// host byte order, dense.
+PointCloud2Message toPointCloud2(const mapping::PointCloud& cloud, const HeaderValue& header);
+
+/// The ego state message (frame "map" unless header.frame_id says otherwise).
+EgoStateMessage toEgoStateMessage(const StampedEgoState& ego, const std::string& frame_id);
+
+// ---- incoming (validated) --------------------------------------------------------------------
+
+/// PointCloud2 -> cloud. Fields x, y, z are found by name and must be FLOAT32 with count >= 1;
+/// "intensity" is read when it is FLOAT32. Points with a non-finite coordinate are dropped and
+/// counted.
+/// @throws ValidationError naming the field: missing x/y/z, wrong datatype, field past
+/// point_step, row_step < width * point_step, data size != height * row_step, big-endian data,
+/// bad stamp.
+StampedCloud fromPointCloud2(const msg::PointCloud2& m);
+
+/// EgoState message -> value. The orientation is normalised.
+/// @throws ValidationError naming the field: NaN/Inf position, orientation or speed, a
+/// quaternion of norm outside [0.5, 2], negative speed, bad stamp.
+StampedEgoState fromEgoState(const msg::EgoState& m);
+
+/// Checks an image's sizes: known encoding (32FC1, rgb8, bgr8, mono8), step >= width x channels x
+/// bytes per channel, data size == height x step.
+/// @throws ValidationError naming the field.
+void validateImage(const msg::Image& m);
+
+/// A 32FC1 image -> float raster of `geometry` (rows flipped back, row 0 = smallest y).
+/// @throws ValidationError if the encoding is not 32FC1, sizes differ from geometry, or the
+/// image is invalid (validateImage).
+FloatGrid fromRiskImage(const msg::Image& m, const GridGeometry& geometry);
+
+/// OccupancyGrid -> visibility raster with map_server's thresholds (as
+/// mapping::fromOccupancyGridData): -1 occluded, [0, 19] visible (free_thresh 0.196), [20, 64]
+/// occluded (unknown), [65, 100] occupied (occupied_thresh 0.65).
+/// @throws ValidationError naming the field: width x height != data size, resolution not finite
+/// and > 0, origin not finite, a rotated origin, values above 100 or below -1.
+VisibilityGrid fromOccupancyGrid(const msg::OccupancyGrid& m);
+
+/// The grid geometry of an OccupancyGrid (validated as fromOccupancyGrid does).
+GridGeometry geometryOf(const msg::OccupancyGrid& m);
+
+}  // namespace srq::dds

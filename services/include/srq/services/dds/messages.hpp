@@ -1,0 +1,153 @@
+#pragma once
+// Owning holders for outgoing messages. The generated C structs hold raw char* and sequence
+// pointers; a holder keeps the strings and arrays in C++ containers and view() returns the C
+// struct pointing into them (valid until the holder is modified, moved or destroyed). Writer<T>
+// serialises during write(), so `writer.write(holder.view())` needs no other copy.
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "srq/services/dds/types.hpp"
+
+namespace srq::dds {
+
+/// Header fields in C++ form.
+struct HeaderValue {
+  double stamp_s = 0.0;  ///< [s] since the epoch (or the recording's clock), >= 0
+  std::string frame_id;
+};
+
+class ImageMessage {
+ public:
+  HeaderValue header;
+  std::uint32_t height = 0;  ///< [rows]
+  std::uint32_t width = 0;   ///< [columns]
+  std::string encoding;      ///< "32FC1", "rgb8"
+  bool is_bigendian = false;
+  std::uint32_t step = 0;  ///< [bytes] per row
+  std::vector<std::uint8_t> data;
+
+  const msg::Image& view();
+
+ private:
+  msg::Image msg_{};
+};
+
+class OccupancyGridMessage {
+ public:
+  HeaderValue header;
+  float resolution_m = 0.0F;  ///< [m/cell]
+  std::uint32_t width = 0;    ///< [cells]
+  std::uint32_t height = 0;   ///< [cells]
+  double origin_x_m = 0.0;    ///< [m] map-frame x of cell (0,0)'s lower-left corner
+  double origin_y_m = 0.0;    ///< [m]
+  std::vector<std::int8_t> data;
+
+  const msg::OccupancyGrid& view();
+
+ private:
+  msg::OccupancyGrid msg_{};
+};
+
+/// One PointCloud2 field description.
+struct PointFieldValue {
+  std::string name;
+  std::uint32_t offset = 0;   ///< [bytes]
+  std::uint8_t datatype = 7;  ///< ROS PointField constant (7 = FLOAT32)
+  std::uint32_t count = 1;
+};
+
+class PointCloud2Message {
+ public:
+  HeaderValue header;
+  std::uint32_t height = 1;
+  std::uint32_t width = 0;
+  std::vector<PointFieldValue> fields;
+  bool is_bigendian = false;
+  std::uint32_t point_step = 0;  ///< [bytes]
+  std::uint32_t row_step = 0;    ///< [bytes]
+  std::vector<std::uint8_t> data;
+  bool is_dense = true;
+
+  const msg::PointCloud2& view();
+
+ private:
+  std::vector<msg::PointField> c_fields_;
+  msg::PointCloud2 msg_{};
+};
+
+class EgoStateMessage {
+ public:
+  HeaderValue header;
+  double x_m = 0.0, y_m = 0.0, z_m = 0.0;         ///< [m] position, map frame
+  double qx = 0.0, qy = 0.0, qz = 0.0, qw = 1.0;  ///< orientation
+  double speed_mps = 0.0;                         ///< [m/s]
+  double acceleration_mps2 = 0.0;                 ///< [m/s^2]
+
+  const msg::EgoState& view();
+
+ private:
+  msg::EgoState msg_{};
+};
+
+/// One speed limit interval (srq_msgs SpeedLimit).
+struct SpeedLimitValue {
+  double s_start_m = 0.0;
+  double s_end_m = 0.0;
+  double v_max_mps = 0.0;
+  std::string reason;
+};
+
+class SpeedLimitsMessage {
+ public:
+  HeaderValue header;
+  double ego_s_m = 0.0;
+  std::vector<SpeedLimitValue> limits;
+
+  const msg::SpeedLimits& view();
+
+ private:
+  std::vector<msg::SpeedLimit> c_limits_;
+  msg::SpeedLimits msg_{};
+};
+
+class SpeedProfileMessage {
+ public:
+  HeaderValue header;
+  std::vector<double> t_s, s_m, v_mps, a_mps2, j_mps3;
+  std::string termination;
+  std::int32_t iterations = 0;
+  double final_cost = 0.0;
+  double max_violation_mps = 0.0;
+  bool usable = false;
+  std::string status;
+
+  const msg::SpeedProfile& view();
+
+ private:
+  msg::SpeedProfile msg_{};
+};
+
+class ServiceStatusMessage {
+ public:
+  HeaderValue header;
+  std::string node;
+  std::uint64_t received = 0;
+  std::uint64_t rejected = 0;
+  std::uint64_t published = 0;
+  std::uint64_t failed = 0;
+  std::string last_rejection;
+
+  const msg::ServiceStatus& view();
+
+ private:
+  msg::ServiceStatus msg_{};
+};
+
+/// [s] -> builtin_interfaces Time. @throws InvalidArgument if not finite, negative or past 2038.
+msg::Time toTime(double stamp_s);
+/// builtin_interfaces Time -> [s] (no validation; see validateStamp()).
+double toSeconds(const msg::Time& t);
+
+}  // namespace srq::dds

@@ -1,0 +1,401 @@
+#include "srq/services/dds/convert.hpp"
+
+#include <bit>
+#include <cmath>
+#include <cstring>
+#include <limits>
+#include <optional>
+
+#include "srq/risk/errors.hpp"
+
+namespace srq::dds {
+namespace {
+
+constexpr bool kHostBigEndian = std::endian::native == std::endian::big;
+
+[[noreturn]] void invalid(const std::string& field, const std::string& what) {
+  throw ValidationError(field + ": " + what);
+}
+
+std::string str(const char* s) { return s ? std::string(s) : std::string(); }
+
+bool finite3(double a, double b, double c) {
+  return std::isfinite(a) && std::isfinite(b) && std::isfinite(c);
+}
+
+struct FieldSlot {
+  std::uint32_t offset = 0;
+};
+
+/// The byte offset of a named FLOAT32 field, validated against point_step.
+std::optional<FieldSlot> findFloatField(const msg::PointCloud2& m, const char* name,
+                                        bool required) {
+  for (std::uint32_t i = 0; i < m.fields._length; ++i) {
+    const msg::PointField& f = m.fields._buffer[i];
+    if (str(f.name) != name) {
+      continue;
+    }
+    const std::string where = "PointCloud2.fields[" + std::to_string(i) + "] (" + name + ")";
+    if (f.datatype != point_field::kFloat32) {
+      if (!required) {
+        return std::nullopt;  // e.g. uint16 intensity: not read, not an error
+      }
+      invalid(where + ".datatype", "is " + std::to_string(f.datatype) + ", expected 7 (FLOAT32)");
+    }
+    if (f.count < 1) {
+      invalid(where + ".count", "is 0, expected >= 1");
+    }
+    if (static_cast<std::uint64_t>(f.offset) + 4 > m.point_step) {
+      invalid(where + ".offset", std::to_string(f.offset) + " + 4 bytes exceeds point_step " +
+                                     std::to_string(m.point_step));
+    }
+    return FieldSlot{f.offset};
+  }
+  if (required) {
+    invalid("PointCloud2.fields", std::string("no field named '") + name + "'");
+  }
+  return std::nullopt;
+}
+
+float readFloat(const std::uint8_t* p) {
+  float v = 0.0F;
+  std::memcpy(&v, p, sizeof v);
+  return v;
+}
+
+}  // namespace
+
+risk::EgoState StampedEgoState::toRiskEgo() const {
+  risk::EgoState e;
+  e.position_m = pose_map.translation().head<2>();
+  const Eigen::Vector3d x_axis = pose_map.linear().col(0);
+  e.yaw_rad = std::atan2(x_axis.y(), x_axis.x());
+  e.speed_mps = speed_mps;
+  e.accel_mps2 = accel_mps2;
+  return e;
+}
+
+double validateStamp(const msg::Time& stamp, const std::string& what) {
+  if (stamp.nanosec >= 1000000000U) {
+    invalid(what + ".stamp.nanosec", std::to_string(stamp.nanosec) + " is not below 1e9");
+  }
+  if (stamp.sec < 0) {
+    invalid(what + ".stamp.sec", std::to_string(stamp.sec) + " is negative");
+  }
+  return toSeconds(stamp);
+}
+
+// ---- outgoing ----------------------------------------------------------------------------------
+
+ImageMessage toRiskImage(const FloatGrid& risk, const HeaderValue& header) {
+  const GridGeometry& g = risk.geometry;
+  if (risk.values.size() != g.cellCount()) {
+    throw InvalidArgument("toRiskImage: " + std::to_string(risk.values.size()) + " values for a " +
+                          std::to_string(g.width) + " x " + std::to_string(g.height) + " grid");
+  }
+  ImageMessage img;
+  img.header = header;
+  img.width = static_cast<std::uint32_t>(g.width);
+  img.height = static_cast<std::uint32_t>(g.height);
+  img.encoding = "32FC1";
+  img.is_bigendian = kHostBigEndian;
+  img.step = img.width * static_cast<std::uint32_t>(sizeof(float));
+  img.data.resize(static_cast<std::size_t>(img.step) * img.height);
+  // Flip: image row r shows raster row (height - 1 - r), so +y is up.
+  for (int r = 0; r < g.height; ++r) {
+    const float* src = risk.values.data() + static_cast<std::size_t>(g.height - 1 - r) *
+                                                static_cast<std::size_t>(g.width);
+    std::memcpy(img.data.data() + static_cast<std::size_t>(r) * img.step, src, img.step);
+  }
+  return img;
+}
+
+ImageMessage toRgbImage(std::uint32_t width, std::uint32_t height,
+                        std::span<const std::uint8_t> rgb, const HeaderValue& header) {
+  const std::size_t expected = static_cast<std::size_t>(width) * height * 3;
+  if (rgb.size() != expected) {
+    throw InvalidArgument("toRgbImage: " + std::to_string(rgb.size()) + " bytes for " +
+                          std::to_string(width) + " x " + std::to_string(height) + " x 3");
+  }
+  ImageMessage img;
+  img.header = header;
+  img.width = width;
+  img.height = height;
+  img.encoding = "rgb8";
+  img.is_bigendian = false;
+  img.step = width * 3;
+  img.data.assign(rgb.begin(), rgb.end());
+  return img;
+}
+
+OccupancyGridMessage toOccupancyGrid(const VisibilityGrid& grid, const HeaderValue& header) {
+  const GridGeometry& g = grid.geometry;
+  if (grid.cells.size() != g.cellCount()) {
+    throw InvalidArgument("toOccupancyGrid: " + std::to_string(grid.cells.size()) +
+                          " cells for a " + std::to_string(g.width) + " x " +
+                          std::to_string(g.height) + " grid");
+  }
+  OccupancyGridMessage m;
+  m.header = header;
+  m.resolution_m = static_cast<float>(g.resolution_m);
+  m.width = static_cast<std::uint32_t>(g.width);
+  m.height = static_cast<std::uint32_t>(g.height);
+  m.origin_x_m = g.origin_m.x();
+  m.origin_y_m = g.origin_m.y();
+  m.data.resize(grid.cells.size());
+  for (std::size_t i = 0; i < grid.cells.size(); ++i) {
+    switch (grid.cells[i]) {
+      case CellState::kOccupied:
+        m.data[i] = kGridOccupied;
+        break;
+      case CellState::kVisible:
+        m.data[i] = kGridVisible;
+        break;
+      case CellState::kOccluded:
+        m.data[i] = kGridOccluded;
+        break;
+    }
+  }
+  return m;
+}
+
+PointCloud2Message toPointCloud2(const mapping::PointCloud& cloud, const HeaderValue& header) {
+  PointCloud2Message m;
+  m.header = header;
+  const bool with_i = cloud.hasIntensity();
+  m.fields = {{"x", 0, point_field::kFloat32, 1},
+              {"y", 4, point_field::kFloat32, 1},
+              {"z", 8, point_field::kFloat32, 1}};
+  if (with_i) {
+    m.fields.push_back({"intensity", 12, point_field::kFloat32, 1});
+  }
+  m.point_step = with_i ? 16 : 12;
+  m.height = 1;
+  m.width = static_cast<std::uint32_t>(cloud.size());
+  m.row_step = m.point_step * m.width;
+  m.is_bigendian = kHostBigEndian;
+  m.is_dense = true;
+  m.data.resize(static_cast<std::size_t>(m.row_step));
+  std::uint8_t* out = m.data.data();
+  for (std::size_t i = 0; i < cloud.size(); ++i, out += m.point_step) {
+    std::memcpy(out, cloud.xyz[i].data(), 12);
+    if (with_i) {
+      std::memcpy(out + 12, &cloud.intensity[i], 4);
+    }
+    if (!cloud.xyz[i].allFinite()) {
+      m.is_dense = false;
+    }
+  }
+  return m;
+}
+
+EgoStateMessage toEgoStateMessage(const StampedEgoState& ego, const std::string& frame_id) {
+  EgoStateMessage m;
+  m.header = {ego.stamp_s, frame_id};
+  const Eigen::Vector3d t = ego.pose_map.translation();
+  m.x_m = t.x();
+  m.y_m = t.y();
+  m.z_m = t.z();
+  const Eigen::Quaterniond q(ego.pose_map.linear());
+  m.qx = q.x();
+  m.qy = q.y();
+  m.qz = q.z();
+  m.qw = q.w();
+  m.speed_mps = ego.speed_mps;
+  m.acceleration_mps2 = ego.accel_mps2;
+  return m;
+}
+
+// ---- incoming ----------------------------------------------------------------------------------
+
+StampedCloud fromPointCloud2(const msg::PointCloud2& m) {
+  StampedCloud out;
+  out.header.stamp_s = validateStamp(m.header.stamp, "PointCloud2.header");
+  out.header.frame_id = str(m.header.frame_id);
+  if (m.is_bigendian != kHostBigEndian) {
+    invalid("PointCloud2.is_bigendian", "byte order differs from this host (not supported)");
+  }
+  if (m.point_step == 0) {
+    invalid("PointCloud2.point_step", "is 0");
+  }
+  const std::uint64_t row_bytes = static_cast<std::uint64_t>(m.width) * m.point_step;
+  if (m.row_step < row_bytes) {
+    invalid("PointCloud2.row_step", std::to_string(m.row_step) + " is less than width " +
+                                        std::to_string(m.width) + " x point_step " +
+                                        std::to_string(m.point_step));
+  }
+  const std::uint64_t expected = static_cast<std::uint64_t>(m.height) * m.row_step;
+  if (m.data._length != expected) {
+    invalid("PointCloud2.data", "has " + std::to_string(m.data._length) +
+                                    " bytes, expected height " + std::to_string(m.height) +
+                                    " x row_step " + std::to_string(m.row_step) + " = " +
+                                    std::to_string(expected));
+  }
+  const FieldSlot fx = *findFloatField(m, "x", true);
+  const FieldSlot fy = *findFloatField(m, "y", true);
+  const FieldSlot fz = *findFloatField(m, "z", true);
+  const std::optional<FieldSlot> fi = findFloatField(m, "intensity", false);
+
+  const std::size_t n = static_cast<std::size_t>(m.width) * m.height;
+  out.cloud.xyz.reserve(n);
+  if (fi) {
+    out.cloud.intensity.reserve(n);
+  }
+  for (std::uint32_t r = 0; r < m.height; ++r) {
+    const std::uint8_t* row = m.data._buffer + static_cast<std::size_t>(r) * m.row_step;
+    for (std::uint32_t c = 0; c < m.width; ++c) {
+      const std::uint8_t* p = row + static_cast<std::size_t>(c) * m.point_step;
+      const mapping::Point3f xyz(readFloat(p + fx.offset), readFloat(p + fy.offset),
+                                 readFloat(p + fz.offset));
+      if (!xyz.allFinite()) {
+        ++out.dropped_non_finite;  // NaN padding of organised clouds is normal, not an error
+        continue;
+      }
+      out.cloud.xyz.push_back(xyz);
+      if (fi) {
+        out.cloud.intensity.push_back(readFloat(p + fi->offset));
+      }
+    }
+  }
+  return out;
+}
+
+StampedEgoState fromEgoState(const msg::EgoState& m) {
+  StampedEgoState e;
+  e.stamp_s = validateStamp(m.header.stamp, "EgoState.header");
+  const msg::Point& p = m.pose.position;
+  if (!finite3(p.x, p.y, p.z)) {
+    const char* axis = !std::isfinite(p.x) ? "x" : (!std::isfinite(p.y) ? "y" : "z");
+    invalid(std::string("EgoState.pose.position.") + axis, "is not finite");
+  }
+  const msg::Quaternion& q = m.pose.orientation;
+  if (!finite3(q.x, q.y, q.z) || !std::isfinite(q.w)) {
+    invalid("EgoState.pose.orientation", "is not finite");
+  }
+  const double norm = std::sqrt(q.x * q.x + q.y * q.y + q.z * q.z + q.w * q.w);
+  if (norm < 0.5 || norm > 2.0) {
+    invalid("EgoState.pose.orientation",
+            "norm " + std::to_string(norm) + " is not close to 1 (not a rotation)");
+  }
+  if (!std::isfinite(m.speed_mps) || m.speed_mps < 0.0) {
+    invalid("EgoState.speed_mps", std::to_string(m.speed_mps) + " is not a finite value >= 0");
+  }
+  if (!std::isfinite(m.acceleration_mps2)) {
+    invalid("EgoState.acceleration_mps2", "is not finite");
+  }
+  const Eigen::Quaterniond qn = Eigen::Quaterniond(q.w, q.x, q.y, q.z).normalized();
+  e.pose_map = Eigen::Isometry3d::Identity();
+  e.pose_map.linear() = qn.toRotationMatrix();
+  e.pose_map.translation() = Eigen::Vector3d(p.x, p.y, p.z);
+  e.speed_mps = m.speed_mps;
+  e.accel_mps2 = m.acceleration_mps2;
+  return e;
+}
+
+void validateImage(const msg::Image& m) {
+  validateStamp(m.header.stamp, "Image.header");
+  const std::string enc = str(m.encoding);
+  std::uint32_t pixel_bytes = 0;
+  if (enc == "32FC1") {
+    pixel_bytes = 4;
+  } else if (enc == "rgb8" || enc == "bgr8") {
+    pixel_bytes = 3;
+  } else if (enc == "mono8") {
+    pixel_bytes = 1;
+  } else {
+    invalid("Image.encoding", "'" + enc + "' is not one of 32FC1, rgb8, bgr8, mono8");
+  }
+  const std::uint64_t row = static_cast<std::uint64_t>(m.width) * pixel_bytes;
+  if (m.step < row) {
+    invalid("Image.step", std::to_string(m.step) + " is less than width " +
+                              std::to_string(m.width) + " x " + std::to_string(pixel_bytes) +
+                              " bytes (" + enc + ")");
+  }
+  const std::uint64_t expected = static_cast<std::uint64_t>(m.height) * m.step;
+  if (m.data._length != expected) {
+    invalid("Image.data", "has " + std::to_string(m.data._length) + " bytes, expected height " +
+                              std::to_string(m.height) + " x step " + std::to_string(m.step) +
+                              " = " + std::to_string(expected));
+  }
+}
+
+FloatGrid fromRiskImage(const msg::Image& m, const GridGeometry& geometry) {
+  validateImage(m);
+  if (str(m.encoding) != "32FC1") {
+    invalid("Image.encoding", "'" + str(m.encoding) + "', expected 32FC1 (raw risk)");
+  }
+  if ((m.is_bigendian != 0) != kHostBigEndian) {
+    invalid("Image.is_bigendian", "byte order differs from this host (not supported)");
+  }
+  if (m.width != static_cast<std::uint32_t>(geometry.width) ||
+      m.height != static_cast<std::uint32_t>(geometry.height)) {
+    invalid("Image.width/height", std::to_string(m.width) + " x " + std::to_string(m.height) +
+                                      " differs from the grid's " + std::to_string(geometry.width) +
+                                      " x " + std::to_string(geometry.height));
+  }
+  FloatGrid out = FloatGrid::zeros(geometry);
+  const std::size_t row_bytes = static_cast<std::size_t>(geometry.width) * sizeof(float);
+  for (int r = 0; r < geometry.height; ++r) {
+    std::memcpy(out.values.data() + static_cast<std::size_t>(geometry.height - 1 - r) *
+                                        static_cast<std::size_t>(geometry.width),
+                m.data._buffer + static_cast<std::size_t>(r) * m.step, row_bytes);
+  }
+  return out;
+}
+
+GridGeometry geometryOf(const msg::OccupancyGrid& m) {
+  validateStamp(m.header.stamp, "OccupancyGrid.header");
+  const nav_msgs_msg_dds__MapMetaData_& info = m.info;
+  if (!std::isfinite(info.resolution) || info.resolution <= 0.0F) {
+    invalid("OccupancyGrid.info.resolution",
+            std::to_string(info.resolution) + " is not a finite value > 0");
+  }
+  const msg::Point& o = info.origin.position;
+  if (!finite3(o.x, o.y, o.z)) {
+    invalid("OccupancyGrid.info.origin.position", "is not finite");
+  }
+  const msg::Quaternion& q = info.origin.orientation;
+  // Only axis-aligned grids (DESIGN: rasters use map-frame axes): orientation must be identity.
+  if (!(std::abs(q.x) < 1e-6 && std::abs(q.y) < 1e-6 && std::abs(q.z) < 1e-6 &&
+        std::abs(std::abs(q.w) - 1.0) < 1e-6)) {
+    invalid("OccupancyGrid.info.origin.orientation", "is not the identity (rotated grid)");
+  }
+  if (info.width > static_cast<std::uint32_t>(std::numeric_limits<int>::max()) ||
+      info.height > static_cast<std::uint32_t>(std::numeric_limits<int>::max())) {
+    invalid("OccupancyGrid.info.width/height", "too large");
+  }
+  const std::uint64_t cells = static_cast<std::uint64_t>(info.width) * info.height;
+  if (m.data._length != cells) {
+    invalid("OccupancyGrid.data", "has " + std::to_string(m.data._length) +
+                                      " cells, expected width " + std::to_string(info.width) +
+                                      " x height " + std::to_string(info.height) + " = " +
+                                      std::to_string(cells));
+  }
+  GridGeometry g;
+  g.origin_m = Position2d(o.x, o.y);
+  g.resolution_m = static_cast<double>(info.resolution);
+  g.width = static_cast<int>(info.width);
+  g.height = static_cast<int>(info.height);
+  return g;
+}
+
+VisibilityGrid fromOccupancyGrid(const msg::OccupancyGrid& m) {
+  VisibilityGrid grid;
+  grid.geometry = geometryOf(m);
+  grid.cells.resize(grid.geometry.cellCount());
+  for (std::size_t i = 0; i < grid.cells.size(); ++i) {
+    const std::int8_t v = m.data._buffer[i];
+    if (v > 100 || v < -1) {
+      invalid("OccupancyGrid.data[" + std::to_string(i) + "]",
+              std::to_string(v) + " is outside -1..100");
+    }
+    // map_server thresholds, as mapping::fromOccupancyGridData.
+    grid.cells[i] = v < 0    ? CellState::kOccluded
+                    : v < 20 ? CellState::kVisible
+                    : v < 65 ? CellState::kOccluded
+                             : CellState::kOccupied;
+  }
+  return grid;
+}
+
+}  // namespace srq::dds

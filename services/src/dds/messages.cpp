@@ -1,0 +1,145 @@
+#include "srq/services/dds/messages.hpp"
+
+#include <cmath>
+#include <limits>
+
+#include "srq/risk/errors.hpp"
+
+namespace srq::dds {
+namespace {
+
+// Sequences and strings that point into C++ storage. _release = false: Cyclone never frees them
+// (write() only reads).
+template <typename Seq, typename V>
+void pointSeq(Seq& seq, V& vec) {
+  seq._maximum = static_cast<std::uint32_t>(vec.size());
+  seq._length = static_cast<std::uint32_t>(vec.size());
+  seq._buffer = vec.empty() ? nullptr : vec.data();
+  seq._release = false;
+}
+
+char* cstr(std::string& s) { return s.data(); }
+
+void fillHeader(msg::Header& h, HeaderValue& v) {
+  h.stamp = toTime(v.stamp_s);
+  h.frame_id = cstr(v.frame_id);
+}
+
+}  // namespace
+
+msg::Time toTime(double stamp_s) {
+  if (!std::isfinite(stamp_s) || stamp_s < 0.0 ||
+      stamp_s >= static_cast<double>(std::numeric_limits<std::int32_t>::max())) {
+    throw InvalidArgument("toTime: stamp " + std::to_string(stamp_s) +
+                          " s is not a finite time in [0, 2^31) s");
+  }
+  msg::Time t{};
+  auto sec = static_cast<std::int64_t>(std::floor(stamp_s));
+  auto nsec = static_cast<std::int64_t>(std::llround((stamp_s - static_cast<double>(sec)) * 1e9));
+  if (nsec >= 1000000000) {
+    ++sec;
+    nsec -= 1000000000;
+  }
+  t.sec = static_cast<std::int32_t>(sec);
+  t.nanosec = static_cast<std::uint32_t>(nsec);
+  return t;
+}
+
+double toSeconds(const msg::Time& t) {
+  return static_cast<double>(t.sec) + 1e-9 * static_cast<double>(t.nanosec);
+}
+
+const msg::Image& ImageMessage::view() {
+  fillHeader(msg_.header, header);
+  msg_.height = height;
+  msg_.width = width;
+  msg_.encoding = cstr(encoding);
+  msg_.is_bigendian = is_bigendian ? 1 : 0;
+  msg_.step = step;
+  pointSeq(msg_.data, data);
+  return msg_;
+}
+
+const msg::OccupancyGrid& OccupancyGridMessage::view() {
+  fillHeader(msg_.header, header);
+  msg_.info.map_load_time = msg_.header.stamp;
+  msg_.info.resolution = resolution_m;
+  msg_.info.width = width;
+  msg_.info.height = height;
+  msg_.info.origin.position = msg::Point{origin_x_m, origin_y_m, 0.0};
+  msg_.info.origin.orientation = msg::Quaternion{0.0, 0.0, 0.0, 1.0};
+  pointSeq(msg_.data, data);
+  return msg_;
+}
+
+const msg::PointCloud2& PointCloud2Message::view() {
+  fillHeader(msg_.header, header);
+  msg_.height = height;
+  msg_.width = width;
+  c_fields_.resize(fields.size());
+  for (std::size_t i = 0; i < fields.size(); ++i) {
+    c_fields_[i].name = cstr(fields[i].name);
+    c_fields_[i].offset = fields[i].offset;
+    c_fields_[i].datatype = fields[i].datatype;
+    c_fields_[i].count = fields[i].count;
+  }
+  pointSeq(msg_.fields, c_fields_);
+  msg_.is_bigendian = is_bigendian;
+  msg_.point_step = point_step;
+  msg_.row_step = row_step;
+  pointSeq(msg_.data, data);
+  msg_.is_dense = is_dense;
+  return msg_;
+}
+
+const msg::EgoState& EgoStateMessage::view() {
+  fillHeader(msg_.header, header);
+  msg_.pose.position = msg::Point{x_m, y_m, z_m};
+  msg_.pose.orientation = msg::Quaternion{qx, qy, qz, qw};
+  msg_.speed_mps = speed_mps;
+  msg_.acceleration_mps2 = acceleration_mps2;
+  return msg_;
+}
+
+const msg::SpeedLimits& SpeedLimitsMessage::view() {
+  fillHeader(msg_.header, header);
+  msg_.ego_s_m = ego_s_m;
+  c_limits_.resize(limits.size());
+  for (std::size_t i = 0; i < limits.size(); ++i) {
+    c_limits_[i].s_start_m = limits[i].s_start_m;
+    c_limits_[i].s_end_m = limits[i].s_end_m;
+    c_limits_[i].v_max_mps = limits[i].v_max_mps;
+    c_limits_[i].reason = cstr(limits[i].reason);
+  }
+  pointSeq(msg_.limits, c_limits_);
+  return msg_;
+}
+
+const msg::SpeedProfile& SpeedProfileMessage::view() {
+  fillHeader(msg_.header, header);
+  pointSeq(msg_.t_s, t_s);
+  pointSeq(msg_.s_m, s_m);
+  pointSeq(msg_.v_mps, v_mps);
+  pointSeq(msg_.a_mps2, a_mps2);
+  pointSeq(msg_.j_mps3, j_mps3);
+  msg_.termination = cstr(termination);
+  msg_.iterations = iterations;
+  msg_.final_cost = final_cost;
+  msg_.max_violation_mps = max_violation_mps;
+  msg_.usable = usable;
+  msg_.status = cstr(status);
+  return msg_;
+}
+
+const msg::ServiceStatus& ServiceStatusMessage::view() {
+  fillHeader(msg_.header, header);
+  msg_.node = cstr(node);
+  msg_.received = received;
+  msg_.rejected = rejected;
+  msg_.published = published;
+  msg_.failed = failed;
+  msg_.last_rejection = cstr(last_rejection);
+  return msg_;
+}
+
+}  // namespace srq::dds

@@ -1,0 +1,352 @@
+// Conversions between srq value types and DDS messages, and their boundary validation
+// (services/include/srq/services/dds/convert.hpp).
+
+#include "srq/services/dds/convert.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+#include <limits>
+#include <string>
+
+#include "srq/risk/errors.hpp"
+
+namespace srq::dds {
+namespace {
+
+/// Runs f, expects a ValidationError whose message contains `field`.
+template <typename F>
+void expectRejected(F&& f, const std::string& field) {
+  try {
+    f();
+    FAIL() << "expected ValidationError naming " << field;
+  } catch (const ValidationError& e) {
+    EXPECT_NE(std::string(e.what()).find(field), std::string::npos)
+        << "message '" << e.what() << "' does not name " << field;
+  }
+}
+
+float floatAt(const std::vector<std::uint8_t>& data, std::size_t byte) {
+  float v = 0.0F;
+  std::memcpy(&v, data.data() + byte, 4);
+  return v;
+}
+
+// ---- stamps -----------------------------------------------------------------------------------
+
+TEST(DdsTime, SplitsSecondsAndNanoseconds) {
+  const msg::Time t = toTime(1.5);
+  EXPECT_EQ(t.sec, 1);
+  EXPECT_EQ(t.nanosec, 500000000U);
+  // Rounding up to a full second carries into sec instead of nanosec = 1e9.
+  const msg::Time carry = toTime(2.9999999999);
+  EXPECT_EQ(carry.sec, 3);
+  EXPECT_EQ(carry.nanosec, 0U);
+  EXPECT_DOUBLE_EQ(toSeconds(toTime(1234.25)), 1234.25);
+  EXPECT_THROW(toTime(-1.0), InvalidArgument);
+  EXPECT_THROW(toTime(std::nan("")), InvalidArgument);
+}
+
+TEST(DdsTime, ValidateStampRejectsNanosecondOverflow) {
+  msg::Time t{5, 1000000000U};
+  expectRejected([&] { validateStamp(t, "EgoState.header"); }, "EgoState.header.stamp.nanosec");
+  t = msg::Time{-2, 0};
+  expectRejected([&] { validateStamp(t, "Image.header"); }, "Image.header.stamp.sec");
+}
+
+// ---- risk image -------------------------------------------------------------------------------
+
+// A 3 x 2 raster, value = 10 row + col. Row 0 is the smallest y; the image flips it:
+//   image row 0:  10 11 12   (raster row 1, top)
+//   image row 1:   0  1  2   (raster row 0)
+FloatGrid smallRisk() {
+  GridGeometry g;
+  g.origin_m = {-1.0, 2.0};
+  g.resolution_m = 0.5;
+  g.width = 3;
+  g.height = 2;
+  FloatGrid f = FloatGrid::zeros(g);
+  for (int r = 0; r < 2; ++r) {
+    for (int c = 0; c < 3; ++c) {
+      f.at(CellIndex(c, r)) = static_cast<float>(10 * r + c);
+    }
+  }
+  return f;
+}
+
+TEST(DdsRiskImage, GeometryEncodingAndFlippedRows) {
+  ImageMessage img = toRiskImage(smallRisk(), {12.5, "map"});
+  EXPECT_EQ(img.width, 3U);
+  EXPECT_EQ(img.height, 2U);
+  EXPECT_EQ(img.encoding, "32FC1");
+  EXPECT_EQ(img.step, 12U);
+  ASSERT_EQ(img.data.size(), 24U);
+  EXPECT_FLOAT_EQ(floatAt(img.data, 0), 10.0F);  // image (0,0) = raster (0,1)
+  EXPECT_FLOAT_EQ(floatAt(img.data, 8), 12.0F);  // image (2,0) = raster (2,1)
+  EXPECT_FLOAT_EQ(floatAt(img.data, 12), 0.0F);  // image (0,1) = raster (0,0)
+  const msg::Image& m = img.view();
+  EXPECT_EQ(m.header.stamp.sec, 12);
+  EXPECT_EQ(m.header.stamp.nanosec, 500000000U);
+  EXPECT_STREQ(m.header.frame_id, "map");
+  EXPECT_EQ(m.data._length, 24U);
+  EXPECT_EQ(m.is_bigendian, 0);
+}
+
+TEST(DdsRiskImage, RoundTripIsExact) {
+  const FloatGrid in = smallRisk();
+  ImageMessage img = toRiskImage(in, {1.0, "map"});
+  const FloatGrid out = fromRiskImage(img.view(), in.geometry);
+  EXPECT_EQ(out.values, in.values);
+}
+
+TEST(DdsRiskImage, RejectsSizeMismatches) {
+  const FloatGrid in = smallRisk();
+  ImageMessage img = toRiskImage(in, {1.0, "map"});
+  img.data.pop_back();
+  expectRejected([&] { fromRiskImage(img.view(), in.geometry); }, "Image.data");
+  img = toRiskImage(in, {1.0, "map"});
+  img.step = 8;  // less than width 3 x 4 bytes
+  expectRejected([&] { fromRiskImage(img.view(), in.geometry); }, "Image.step");
+  img = toRiskImage(in, {1.0, "map"});
+  img.encoding = "rgb8";
+  img.step = 9;
+  img.data.resize(18);
+  expectRejected([&] { fromRiskImage(img.view(), in.geometry); }, "Image.encoding");
+  img = toRiskImage(in, {1.0, "map"});
+  GridGeometry other = in.geometry;
+  other.width = 4;
+  expectRejected([&] { fromRiskImage(img.view(), other); }, "Image.width/height");
+  FloatGrid bad = in;
+  bad.values.pop_back();
+  EXPECT_THROW(toRiskImage(bad, {1.0, "map"}), InvalidArgument);
+}
+
+TEST(DdsRgbImage, StepAndSizeCheck) {
+  std::vector<std::uint8_t> rgb(4 * 3 * 3, 7);
+  ImageMessage img = toRgbImage(4, 3, rgb, {0.0, "map"});
+  EXPECT_EQ(img.encoding, "rgb8");
+  EXPECT_EQ(img.step, 12U);
+  EXPECT_NO_THROW(validateImage(img.view()));
+  rgb.pop_back();
+  EXPECT_THROW(toRgbImage(4, 3, rgb, {0.0, "map"}), InvalidArgument);
+  img.encoding = "yuv422";
+  expectRejected([&] { validateImage(img.view()); }, "Image.encoding");
+}
+
+// ---- occupancy grid ---------------------------------------------------------------------------
+
+TEST(DdsOccupancyGrid, ValuesGeometryAndRoundTrip) {
+  GridGeometry g;
+  g.origin_m = {10.0, -5.0};
+  g.resolution_m = 0.25;
+  g.width = 3;
+  g.height = 2;
+  VisibilityGrid v = VisibilityGrid::filled(g, CellState::kOccluded);
+  v.at(CellIndex(1, 0)) = CellState::kVisible;
+  v.at(CellIndex(2, 1)) = CellState::kOccupied;
+  OccupancyGridMessage m = toOccupancyGrid(v, {3.0, "map"});
+  const msg::OccupancyGrid& c = m.view();
+  EXPECT_EQ(c.info.width, 3U);
+  EXPECT_EQ(c.info.height, 2U);
+  EXPECT_FLOAT_EQ(c.info.resolution, 0.25F);
+  EXPECT_DOUBLE_EQ(c.info.origin.position.x, 10.0);
+  EXPECT_DOUBLE_EQ(c.info.origin.position.y, -5.0);
+  EXPECT_DOUBLE_EQ(c.info.origin.orientation.w, 1.0);
+  ASSERT_EQ(c.data._length, 6U);
+  // Row-major, row 0 = smallest y, no flip.
+  const std::vector<std::int8_t> expected{-1, 0, -1, -1, -1, 100};
+  EXPECT_EQ(std::vector<std::int8_t>(c.data._buffer, c.data._buffer + 6), expected);
+  const VisibilityGrid back = fromOccupancyGrid(c);
+  EXPECT_EQ(back.cells, v.cells);
+  EXPECT_DOUBLE_EQ(back.geometry.resolution_m, 0.25);
+  EXPECT_EQ(back.geometry.origin_m, g.origin_m);
+}
+
+TEST(DdsOccupancyGrid, MapServerThresholds) {
+  GridGeometry g;
+  g.width = 5;
+  g.height = 1;
+  OccupancyGridMessage m = toOccupancyGrid(VisibilityGrid::filled(g, CellState::kVisible), {});
+  m.data = {19, 20, 64, 65, -1};
+  const VisibilityGrid v = fromOccupancyGrid(m.view());
+  EXPECT_EQ(v.cells[0], CellState::kVisible);
+  EXPECT_EQ(v.cells[1], CellState::kOccluded);
+  EXPECT_EQ(v.cells[2], CellState::kOccluded);
+  EXPECT_EQ(v.cells[3], CellState::kOccupied);
+  EXPECT_EQ(v.cells[4], CellState::kOccluded);
+}
+
+TEST(DdsOccupancyGrid, RejectsBadFields) {
+  GridGeometry g;
+  g.width = 2;
+  g.height = 2;
+  const VisibilityGrid v = VisibilityGrid::filled(g, CellState::kVisible);
+  OccupancyGridMessage m = toOccupancyGrid(v, {});
+  m.data.push_back(0);
+  expectRejected([&] { fromOccupancyGrid(m.view()); }, "OccupancyGrid.data");
+  m = toOccupancyGrid(v, {});
+  m.data[3] = 101;
+  expectRejected([&] { fromOccupancyGrid(m.view()); }, "OccupancyGrid.data[3]");
+  m = toOccupancyGrid(v, {});
+  m.resolution_m = 0.0F;
+  expectRejected([&] { fromOccupancyGrid(m.view()); }, "OccupancyGrid.info.resolution");
+  m = toOccupancyGrid(v, {});
+  m.origin_x_m = std::numeric_limits<double>::quiet_NaN();
+  expectRejected([&] { fromOccupancyGrid(m.view()); }, "OccupancyGrid.info.origin.position");
+  // A rotated origin: the view() sets identity, so patch the C struct copy.
+  m = toOccupancyGrid(v, {});
+  msg::OccupancyGrid rotated = m.view();
+  rotated.info.origin.orientation = msg::Quaternion{0.0, 0.0, std::sin(0.25), std::cos(0.25)};
+  expectRejected([&] { fromOccupancyGrid(rotated); }, "OccupancyGrid.info.origin.orientation");
+}
+
+// ---- point clouds -----------------------------------------------------------------------------
+
+mapping::PointCloud threePoints(bool with_intensity) {
+  mapping::PointCloud c;
+  c.xyz = {{1.0F, 2.0F, 3.0F}, {-4.5F, 0.25F, 1e3F}, {0.0F, 0.0F, -1.0F}};
+  if (with_intensity) {
+    c.intensity = {0.1F, 0.2F, 0.3F};
+  }
+  return c;
+}
+
+TEST(DdsPointCloud2, RoundTripWithIntensity) {
+  const mapping::PointCloud in = threePoints(true);
+  PointCloud2Message m = toPointCloud2(in, {7.25, "lidar"});
+  EXPECT_EQ(m.point_step, 16U);
+  EXPECT_EQ(m.row_step, 48U);
+  EXPECT_EQ(m.height, 1U);
+  EXPECT_EQ(m.width, 3U);
+  ASSERT_EQ(m.fields.size(), 4U);
+  EXPECT_EQ(m.fields[3].name, "intensity");
+  const StampedCloud out = fromPointCloud2(m.view());
+  EXPECT_DOUBLE_EQ(out.header.stamp_s, 7.25);
+  EXPECT_EQ(out.header.frame_id, "lidar");
+  ASSERT_EQ(out.cloud.size(), 3U);
+  for (std::size_t i = 0; i < 3; ++i) {
+    EXPECT_EQ(out.cloud.xyz[i], in.xyz[i]);
+  }
+  EXPECT_EQ(out.cloud.intensity, in.intensity);
+  EXPECT_EQ(out.dropped_non_finite, 0U);
+}
+
+// A driver-style layout: 32-byte points with fields in another order, a uint16 "ring", and a
+// padded organised cloud (2 rows x 2 points, row_step 72 > 2 x 32).
+//   offset:  0 z | 4 pad | 8 x | 12 pad | 16 y | 20 intensity(uint16) | 22 ring | ... 32
+TEST(DdsPointCloud2, FieldsFoundByNameWithPaddingAndRows) {
+  PointCloud2Message m;
+  m.header = {1.0, "velodyne"};
+  m.fields = {{"z", 0, point_field::kFloat32, 1},
+              {"x", 8, point_field::kFloat32, 1},
+              {"y", 16, point_field::kFloat32, 1},
+              {"intensity", 20, point_field::kUint16, 1},
+              {"ring", 22, point_field::kUint16, 1}};
+  m.point_step = 32;
+  m.width = 2;
+  m.height = 2;
+  m.row_step = 72;
+  m.data.assign(144, 0);
+  auto put = [&](std::size_t row, std::size_t col, float x, float y, float z) {
+    std::uint8_t* p = m.data.data() + row * 72 + col * 32;
+    std::memcpy(p + 0, &z, 4);
+    std::memcpy(p + 8, &x, 4);
+    std::memcpy(p + 16, &y, 4);
+  };
+  put(0, 0, 1, 2, 3);
+  put(0, 1, 4, 5, 6);
+  put(1, 0, std::nanf(""), 0, 0);  // organised-cloud hole
+  put(1, 1, 7, 8, 9);
+  const StampedCloud out = fromPointCloud2(m.view());
+  ASSERT_EQ(out.cloud.size(), 3U);
+  EXPECT_EQ(out.dropped_non_finite, 1U);
+  EXPECT_EQ(out.cloud.xyz[0], mapping::Point3f(1, 2, 3));
+  EXPECT_EQ(out.cloud.xyz[1], mapping::Point3f(4, 5, 6));
+  EXPECT_EQ(out.cloud.xyz[2], mapping::Point3f(7, 8, 9));
+  EXPECT_FALSE(out.cloud.hasIntensity());  // uint16 intensity is not read
+}
+
+TEST(DdsPointCloud2, RejectsInconsistentLayouts) {
+  const mapping::PointCloud in = threePoints(false);
+  PointCloud2Message m = toPointCloud2(in, {1.0, "lidar"});
+  m.fields.pop_back();  // no z
+  expectRejected([&] { fromPointCloud2(m.view()); }, "no field named 'z'");
+
+  m = toPointCloud2(in, {1.0, "lidar"});
+  m.fields[0].datatype = point_field::kFloat64;
+  expectRejected([&] { fromPointCloud2(m.view()); }, "PointCloud2.fields[0] (x).datatype");
+
+  m = toPointCloud2(in, {1.0, "lidar"});
+  m.fields[2].offset = 10;  // 10 + 4 > point_step 12
+  expectRejected([&] { fromPointCloud2(m.view()); }, "PointCloud2.fields[2] (z).offset");
+
+  m = toPointCloud2(in, {1.0, "lidar"});
+  m.row_step = 24;  // < 3 x 12
+  expectRejected([&] { fromPointCloud2(m.view()); }, "PointCloud2.row_step");
+
+  m = toPointCloud2(in, {1.0, "lidar"});
+  m.data.resize(35);
+  expectRejected([&] { fromPointCloud2(m.view()); }, "PointCloud2.data");
+
+  m = toPointCloud2(in, {1.0, "lidar"});
+  m.height = 2;  // data holds one row only
+  expectRejected([&] { fromPointCloud2(m.view()); }, "PointCloud2.data");
+
+  m = toPointCloud2(in, {1.0, "lidar"});
+  m.point_step = 0;
+  expectRejected([&] { fromPointCloud2(m.view()); }, "PointCloud2.point_step");
+
+  m = toPointCloud2(in, {1.0, "lidar"});
+  m.is_bigendian = true;
+  expectRejected([&] { fromPointCloud2(m.view()); }, "PointCloud2.is_bigendian");
+}
+
+// ---- ego state --------------------------------------------------------------------------------
+
+TEST(DdsEgoState, RoundTripAndPlanarView) {
+  StampedEgoState in;
+  in.stamp_s = 100.125;
+  in.pose_map = Eigen::Translation3d(3.0, -4.0, 0.5) *
+                Eigen::AngleAxisd(M_PI / 6.0, Eigen::Vector3d::UnitZ());
+  in.speed_mps = 8.0;
+  in.accel_mps2 = -0.5;
+  EgoStateMessage m = toEgoStateMessage(in, "map");
+  const StampedEgoState out = fromEgoState(m.view());
+  EXPECT_NEAR(out.stamp_s, 100.125, 1e-9);
+  EXPECT_TRUE(out.pose_map.isApprox(in.pose_map, 1e-12));
+  const risk::EgoState e = out.toRiskEgo();
+  EXPECT_NEAR(e.position_m.x(), 3.0, 1e-12);
+  EXPECT_NEAR(e.position_m.y(), -4.0, 1e-12);
+  EXPECT_NEAR(e.yaw_rad, M_PI / 6.0, 1e-12);
+  EXPECT_DOUBLE_EQ(e.speed_mps, 8.0);
+  EXPECT_DOUBLE_EQ(e.accel_mps2, -0.5);
+}
+
+TEST(DdsEgoState, NormalisesSlightlyOffQuaternion) {
+  EgoStateMessage m;
+  m.qw = 1.02;  // norm 1.02: normalised to identity
+  const StampedEgoState out = fromEgoState(m.view());
+  EXPECT_TRUE(out.pose_map.linear().isApprox(Eigen::Matrix3d::Identity(), 1e-12));
+}
+
+TEST(DdsEgoState, RejectsNaNPosesAndBadSpeeds) {
+  EgoStateMessage m;
+  m.y_m = std::numeric_limits<double>::quiet_NaN();
+  expectRejected([&] { fromEgoState(m.view()); }, "EgoState.pose.position.y");
+  m = EgoStateMessage{};
+  m.qz = std::numeric_limits<double>::infinity();
+  expectRejected([&] { fromEgoState(m.view()); }, "EgoState.pose.orientation");
+  m = EgoStateMessage{};
+  m.qw = 0.0;  // zero quaternion
+  expectRejected([&] { fromEgoState(m.view()); }, "EgoState.pose.orientation");
+  m = EgoStateMessage{};
+  m.speed_mps = -1.0;
+  expectRejected([&] { fromEgoState(m.view()); }, "EgoState.speed_mps");
+  m = EgoStateMessage{};
+  m.acceleration_mps2 = std::numeric_limits<double>::quiet_NaN();
+  expectRejected([&] { fromEgoState(m.view()); }, "EgoState.acceleration_mps2");
+}
+
+}  // namespace
+}  // namespace srq::dds
