@@ -6,6 +6,16 @@ srq_library(srq_risk
     src/lane_map.cpp
     src/route.cpp
     src/grid.cpp
+    src/srq.cpp
+    src/risk_options.cpp
+    src/risk_scene.cpp
+    src/nodes.cpp
+    src/phantom_zones.cpp
+    src/risk_map.cpp
+    src/baseline_common.cpp
+    src/particles.cpp
+    src/set_based.cpp
+    src/risk_assessment.cpp
     src/lane_io.cpp
     src/lane_io_yaml.cpp
     src/lane_io_lanelet2.cpp

@@ -1,0 +1,87 @@
+#include "srq/risk/nodes.hpp"
+
+#include <algorithm>
+#include <limits>
+
+#include "nodes_impl.hpp"
+#include "scene_impl.hpp"
+
+namespace srq::risk {
+namespace detail {
+
+NodeSearch searchNodes(const RiskScene& scene) {
+  RiskScene::Impl& m = scene.impl();
+  const RiskOptions& opt = *m.options;
+  NodeSearch out;
+  for (LaneId id : m.near_lanes) {
+    LaneSamples& ls = m.samples(id);
+    if (ls.near_end <= ls.near_begin) {
+      continue;
+    }
+    m.ensure(ls, ls.near_begin, ls.near_end - 1);
+    for (std::size_t i = ls.near_begin + 1; i < ls.near_end; ++i) {
+      const CellState a = ls.state[i - 1];
+      const CellState b = ls.state[i];
+      const bool o_to_v = a == CellState::kOccluded && b == CellState::kVisible;
+      const bool v_to_o = a == CellState::kVisible && b == CellState::kOccluded;
+      if (!o_to_v && !v_to_o) {
+        continue;
+      }
+      // Paper IV-A-1: I = O (boundary) intersected with the centerline; refine between samples.
+      const double s = m.boundaryS(*ls.lane, ls.s(i - 1), ls.s(i), a);
+      IntersectingNode node;
+      node.lane_id = id;
+      node.lane_s_m = s;
+      node.position_m = ls.lane->centerline.pointAt(s);
+      node.transition =
+          o_to_v ? NodeTransition::kOccludedToVisible : NodeTransition::kVisibleToOccluded;
+      // Too close to (or overlapping) another vehicle: no agent fits there.
+      if (m.nearOccupied(node.position_m, opt.node_clearance_m)) {
+        ++out.excluded;
+        continue;
+      }
+      const FrenetPoint f = m.projectOnRoute(node.position_m);
+      node.route_s_m = f.s_m;
+      node.route_d_m = f.d_m;
+      out.nodes.push_back(node);
+    }
+  }
+  // Paper eq. S/D: static if inside FRS(x_ego, T_pred), i.e. in the route corridor between the
+  // ego and its reach along the route.
+  const double reach = m.vehicle_reach_m;
+  std::optional<std::size_t> first_static;
+  for (std::size_t k = 0; k < out.nodes.size(); ++k) {
+    IntersectingNode& n = out.nodes[k];
+    const FrenetPoint f{n.route_s_m, n.route_d_m};
+    n.is_static =
+        m.inCorridor(f) && n.route_s_m >= m.ego_s_m && n.route_s_m <= m.ego_s_m + m.ego_reach_m;
+    // Paper eq. RN/IN: FRS(node, T_pred) meets the route (ahead of the ego).
+    const auto hit = m.firstConflict(n.lane_id, n.lane_s_m, reach);
+    n.is_relevant = hit.has_value();
+    if (hit) {
+      n.conflict_route_s_m = hit->route_s_m;
+      n.conflict_distance_m = hit->distance_m;
+    }
+    if (n.is_static && n.is_relevant &&
+        (!first_static || n.route_s_m < out.nodes[*first_static].route_s_m)) {
+      first_static = k;
+    }
+  }
+  // Only the first static node reached along the route stays relevant (paper IV-A-3).
+  for (std::size_t k = 0; k < out.nodes.size(); ++k) {
+    IntersectingNode& n = out.nodes[k];
+    if (n.is_static && k != first_static) {
+      n.is_relevant = false;
+    }
+  }
+  out.first_static = first_static;
+  return out;
+}
+
+}  // namespace detail
+
+std::vector<IntersectingNode> findNodes(const RiskScene& scene) {
+  return detail::searchNodes(scene).nodes;
+}
+
+}  // namespace srq::risk

@@ -1,0 +1,19 @@
+#pragma once
+// Private to risk/src: node search with the bookkeeping assessRisk reports.
+
+#include <optional>
+#include <vector>
+
+#include "srq/risk/nodes.hpp"
+
+namespace srq::risk::detail {
+
+struct NodeSearch {
+  std::vector<IntersectingNode> nodes;
+  std::size_t excluded = 0;                 // dropped by the clearance rule
+  std::optional<std::size_t> first_static;  // index of the relevant static node
+};
+
+NodeSearch searchNodes(const RiskScene& scene);
+
+}  // namespace srq::risk::detail

@@ -1,0 +1,255 @@
+#include "srq/risk/phantom_zones.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "nodes_impl.hpp"
+#include "scene_impl.hpp"
+#include "srq/risk/srq.hpp"
+#include "zones_impl.hpp"
+
+namespace srq::risk {
+
+double DynamicPvs::longitudinalRisk(double pvs_s_m) const {
+  switch (model) {
+    case PvsModel::kSrq:
+      return srqO(pvs_s_m, s_start_m, s_end_m, v_max_mps, t_pred_s);
+    case PvsModel::kParticles: {
+      if (particle_g.empty() || pvs_s_m < s_start_m) {
+        return 0.0;
+      }
+      const auto bin = static_cast<std::size_t>((pvs_s_m - s_start_m) / particle_bin_m);
+      return bin < particle_g.size() ? length_m() * particle_g[bin] : 0.0;
+    }
+    case PvsModel::kSetBased:
+      return (pvs_s_m >= s_start_m && pvs_s_m <= s_end_m + v_max_mps * t_pred_s) ? 1.0 : 0.0;
+  }
+  return 0.0;
+}
+
+double PedestrianZone::lineRisk(const PedestrianLine& line, double u_m) const {
+  double r = 0.0;
+  for (const PedestrianRun& run : line.runs) {
+    if (set_based) {
+      if (u_m >= run.u_start_m && u_m <= run.u_end_m + reach_m) {
+        return 1.0;
+      }
+      continue;
+    }
+    // Paper IV-D-3: o(s) of eq. o along the approach line, the run as [s_s, s_e].
+    r += srqO(u_m, run.u_start_m, run.u_end_m, v_max_mps, t_pred_s);
+  }
+  return r;
+}
+
+namespace detail {
+namespace {
+
+constexpr int kMaxUpDepth = 32;
+
+struct UpBranch {
+  double length_m = 0.0;
+  std::vector<LanePiece> pieces;  // downstream first
+};
+
+// Walks upstream from lane s `s_hi` on lane `id` while the centerline is occluded and within
+// `budget_m`; at the lane start continues into the predecessor with the longest stretch.
+// `start_index` is the first sample to test (at or below s_hi).
+UpBranch walkUp(RiskScene::Impl& m, LaneId id, double s_hi, long start_index, double pvs_hi,
+                double budget_m, int depth) {
+  UpBranch out;
+  LaneSamples& ls = m.samples(id);
+  if (start_index >= 0) {
+    const double lo = std::max(0.0, std::floor((s_hi - budget_m) / ls.step_m) - 1.0);
+    m.ensure(ls, static_cast<std::size_t>(lo), static_cast<std::size_t>(start_index));
+  }
+  double s_lo = s_hi;
+  bool reached_start = false;
+  long j = start_index;
+  for (; j >= 0; --j) {
+    const double sj = ls.s(static_cast<std::size_t>(j));
+    if (s_hi - sj > budget_m) {
+      s_lo = s_hi - budget_m;  // farther upstream a phantom cannot reach the route in time
+      break;
+    }
+    if (ls.state[static_cast<std::size_t>(j)] != CellState::kOccluded) {
+      // Boundary between the occluded sample j+1 (or s_hi) and the non-occluded sample j.
+      const double s_occ = std::min(s_hi, ls.s(static_cast<std::size_t>(j + 1)));
+      s_lo = m.boundaryS(*ls.lane, s_occ, sj, CellState::kOccluded);
+      s_lo = std::max(s_lo, s_hi - budget_m);
+      break;
+    }
+    s_lo = sj;
+  }
+  if (j < 0) {
+    s_lo = 0.0;
+    reached_start = true;
+  }
+  if (s_hi > s_lo) {
+    out.pieces.push_back({id, s_lo, s_hi, pvs_hi - (s_hi - s_lo)});
+    out.length_m = s_hi - s_lo;
+  }
+  const double left = budget_m - (s_hi - s_lo);
+  if (reached_start && left > 1e-9 && depth < kMaxUpDepth) {
+    UpBranch best;
+    for (LaneId pred : ls.lane->predecessors) {
+      LaneSamples& ps = m.samples(pred);
+      const double len = ps.length_m();
+      UpBranch b = walkUp(m, pred, len, static_cast<long>(ps.size()) - 1, pvs_hi - out.length_m,
+                          left, depth + 1);
+      if (b.length_m > best.length_m) {
+        best = std::move(b);
+      }
+    }
+    out.length_m += best.length_m;
+    out.pieces.insert(out.pieces.end(), best.pieces.begin(), best.pieces.end());
+  }
+  return out;
+}
+
+}  // namespace
+
+std::optional<DynamicPvs> buildDynamicPvs(RiskScene::Impl& m, const IntersectingNode& node,
+                                          std::size_t node_index) {
+  if (!node.conflict_distance_m || node.transition != NodeTransition::kOccludedToVisible) {
+    return std::nullopt;  // upstream of a visible->occluded node is visible: empty PVS
+  }
+  const double reach = m.vehicle_reach_m;
+  const double budget = reach - *node.conflict_distance_m;
+  if (budget <= 0.0) {
+    return std::nullopt;
+  }
+  LaneSamples& ls = m.samples(node.lane_id);
+  // The sample just upstream of the node is occluded by construction.
+  const long start = static_cast<long>(std::floor(node.lane_s_m / ls.step_m));
+  UpBranch up = walkUp(m, node.lane_id, node.lane_s_m, start, node.lane_s_m, budget, 0);
+  if (up.length_m <= 1e-6) {
+    return std::nullopt;
+  }
+  DynamicPvs pvs;
+  pvs.lane_id = node.lane_id;
+  pvs.s_end_m = node.lane_s_m;
+  pvs.s_start_m = node.lane_s_m - up.length_m;
+  pvs.v_max_mps = m.options->vehicle_v_max_mps;
+  pvs.t_pred_s = m.t_pred_s;
+  pvs.conflict_route_s_m = *node.conflict_route_s_m;
+  pvs.conflict_pvs_s_m = node.lane_s_m + *node.conflict_distance_m;
+  pvs.node_index = node_index;
+  std::reverse(up.pieces.begin(), up.pieces.end());
+  pvs.occluded_pieces = std::move(up.pieces);
+  m.reachPieces(node.lane_id, node.lane_s_m, node.lane_s_m, reach, pvs.reach_pieces);
+  const auto hit = m.firstConflict(node.lane_id, node.lane_s_m, reach);
+  pvs.conflict_position_m = hit ? hit->position_m : node.position_m;
+  return pvs;
+}
+
+bool keepAfterFilter(const RiskScene::Impl& m, double conflict_route_s_m,
+                     const std::optional<StaticPvs>& stat) {
+  // Paper IV-D: drop sets whose conflict point is beyond the static node or the threshold
+  // distance proportional to the ego speed.
+  if (stat && conflict_route_s_m > stat->stop_route_s_m) {
+    return false;
+  }
+  return conflict_route_s_m - m.ego_s_m <= m.filter_distance_m;
+}
+
+std::optional<StaticPvs> staticPvsFrom(const std::vector<IntersectingNode>& nodes) {
+  std::optional<StaticPvs> out;
+  for (std::size_t k = 0; k < nodes.size(); ++k) {
+    const IntersectingNode& n = nodes[k];
+    if (n.is_static && n.is_relevant && (!out || n.route_s_m < out->stop_route_s_m)) {
+      out = StaticPvs{n.position_m, n.lane_id, n.lane_s_m, n.route_s_m, k};
+    }
+  }
+  return out;
+}
+
+PedestrianZone pedestrianZone(RiskScene::Impl& m, bool set_based) {
+  const RiskOptions& opt = *m.options;
+  PedestrianZone z;
+  z.v_max_mps = opt.pedestrian_v_max_mps;
+  z.t_pred_s = m.t_pred_s;
+  z.reach_m = opt.pedestrian_v_max_mps * m.t_pred_s;
+  z.line_spacing_m = opt.route_step_m;
+  z.set_based = set_based;
+  if (!opt.pedestrians_enabled) {
+    return z;
+  }
+  const Route& route = *m.route;
+  const double step = opt.route_step_m;
+  const double du = 0.5 * m.grid->geometry.resolution_m;
+  const int n_u = std::max(1, static_cast<int>(std::ceil(z.reach_m / du)));
+  const double s_end = std::min(route.length_m(), m.ego_s_m + m.filter_distance_m);
+  // Lines on the route-step grid (the same s as the route profile samples).
+  for (long k = static_cast<long>(std::ceil(m.ego_s_m / step - 1e-9));
+       static_cast<double>(k) * step <= s_end + 1e-9; ++k) {
+    const double s = static_cast<double>(k) * step;
+    const Position2d c = route.path().pointAt(s);
+    const Vector2d t = route.path().tangentAt(s);
+    const Vector2d left(-t.y(), t.x());
+    for (int side : {1, -1}) {
+      PedestrianLine line;
+      line.route_s_m = s;
+      line.side = side;
+      line.route_point_m = c;
+      line.toward_route = -static_cast<double>(side) * left;
+      line.reach_m = z.reach_m;
+      // Paper eq. PPZ: occluded cells of the BRS of the route. Sample outward from the path;
+      // d = distance from the route, u = reach - d.
+      bool in_run = false;
+      double run_d_near = 0.0;
+      for (int i = 0; i <= n_u; ++i) {
+        const double d = std::min(z.reach_m, i * du);
+        const bool occ =
+            m.stateAt(c + static_cast<double>(side) * d * left) == CellState::kOccluded;
+        if (occ && !in_run) {
+          in_run = true;
+          run_d_near = std::max(0.0, d - 0.5 * du);
+        } else if (!occ && in_run) {
+          in_run = false;
+          const double d_far = d - 0.5 * du;
+          line.runs.push_back({z.reach_m - d_far, z.reach_m - run_d_near});
+        }
+      }
+      if (in_run) {
+        line.runs.push_back({0.0, z.reach_m - run_d_near});
+      }
+      if (!line.runs.empty()) {
+        std::reverse(line.runs.begin(), line.runs.end());  // order by u
+        z.lines.push_back(std::move(line));
+      }
+    }
+  }
+  return z;
+}
+
+}  // namespace detail
+
+PhantomZones inferPhantomZones(const RiskScene& scene, const std::vector<IntersectingNode>& nodes) {
+  RiskScene::Impl& m = scene.impl();
+  PhantomZones z;
+  z.static_pvs = detail::staticPvsFrom(nodes);
+  for (std::size_t k = 0; k < nodes.size(); ++k) {
+    const IntersectingNode& n = nodes[k];
+    if (n.is_static || !n.is_relevant) {
+      continue;
+    }
+    auto pvs = detail::buildDynamicPvs(m, n, k);
+    if (!pvs) {
+      continue;
+    }
+    if (detail::keepAfterFilter(m, pvs->conflict_route_s_m, z.static_pvs)) {
+      z.dynamic_pvs.push_back(std::move(*pvs));
+    } else {
+      ++z.filtered_pvs_count;
+    }
+  }
+  z.ppz = detail::pedestrianZone(m, false);
+  return z;
+}
+
+PedestrianZone phantomPedestrianZone(const RiskScene& scene) {
+  return detail::pedestrianZone(scene.impl(), false);
+}
+
+}  // namespace srq::risk

@@ -1,0 +1,41 @@
+#include "srq/risk/risk_assessment.hpp"
+
+#include "nodes_impl.hpp"
+#include "srq/risk/particles.hpp"
+#include "srq/risk/set_based.hpp"
+#include "zones_impl.hpp"
+
+namespace srq::risk {
+
+RiskResult assessRisk(const RiskScene& scene, RiskMethod method) {
+  if (method == RiskMethod::kParticles) {
+    return assessParticles(scene);
+  }
+  if (method == RiskMethod::kSetBased) {
+    return assessSetBased(scene);
+  }
+  RiskScene::Impl& m = scene.impl();
+  RiskResult r;
+  r.method = RiskMethod::kSrq;
+  r.ego_route_s_m = m.ego_s_m;
+  r.ego_reach_m = m.ego_reach_m;
+  r.filter_distance_m = m.filter_distance_m;
+  detail::NodeSearch ns = detail::searchNodes(scene);  // paper IV-A
+  r.nodes = std::move(ns.nodes);
+  r.excluded_node_count = ns.excluded;
+  PhantomZones z = inferPhantomZones(scene, r.nodes);  // paper IV-B
+  r.dynamic_pvs = std::move(z.dynamic_pvs);
+  r.filtered_pvs_count = z.filtered_pvs_count;
+  r.static_pvs = z.static_pvs;
+  r.ppz = std::move(z.ppz);
+  r.route_profile = computeRouteProfile(r, *m.map, *m.route, *m.options);  // paper IV-C, IV-D
+  return r;
+}
+
+RiskResult assessRisk(const LaneMap& map, const Route& route, const VisibilityGrid& grid,
+                      const EgoState& ego, const RiskOptions& options, RiskMethod method) {
+  const RiskScene scene(map, route, grid, ego, options);
+  return assessRisk(scene, method);
+}
+
+}  // namespace srq::risk

@@ -1,0 +1,238 @@
+#include "srq/risk/risk_map.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <unordered_map>
+
+#include "srq/risk/srq.hpp"
+
+namespace srq::risk {
+namespace {
+
+// One lane piece with what evaluating the field on it needs.
+struct PieceGeom {
+  const Lane* lane = nullptr;
+  LanePiece piece;
+  double sigma_m = 1.0;
+  double cutoff_m = 3.0;  // lateral extent of the field
+  Position2d lo{0.0, 0.0};
+  Position2d hi{0.0, 0.0};
+};
+
+std::vector<PieceGeom> pieceGeoms(const DynamicPvs& pvs, const LaneMap& map,
+                                  const RiskOptions& options) {
+  std::vector<PieceGeom> out;
+  auto add = [&](const LanePiece& pc) {
+    const Lane* lane = map.find(pc.lane_id);
+    if (lane == nullptr || !(pc.lane_s1_m > pc.lane_s0_m)) {
+      return;
+    }
+    PieceGeom g;
+    g.lane = lane;
+    g.piece = pc;
+    g.sigma_m = lateralSigma(lane->width_m, options.lateral_confidence);
+    // Set-based sets cover the lane area; SRQ/particles spread laterally by w(d).
+    g.cutoff_m = pvs.model == PvsModel::kSetBased ? 0.5 * lane->width_m
+                                                  : options.lateral_cutoff_sigma * g.sigma_m;
+    const Polyline part = lane->centerline.slice(pc.lane_s0_m, pc.lane_s1_m);
+    g.lo = part.points().front();
+    g.hi = part.points().front();
+    for (const Position2d& p : part.points()) {
+      g.lo = g.lo.cwiseMin(p);
+      g.hi = g.hi.cwiseMax(p);
+    }
+    g.lo.array() -= g.cutoff_m;
+    g.hi.array() += g.cutoff_m;
+    out.push_back(g);
+  };
+  for (const LanePiece& pc : pvs.occluded_pieces) {
+    add(pc);
+  }
+  for (const LanePiece& pc : pvs.reach_pieces) {
+    add(pc);
+  }
+  return out;
+}
+
+double lateralFactor(const DynamicPvs& pvs, const PieceGeom& g, double d_m) {
+  if (std::abs(d_m) > g.cutoff_m) {
+    return 0.0;
+  }
+  if (pvs.model == PvsModel::kSetBased) {
+    return 1.0;
+  }
+  // Paper eq. r(s, d) = o(s) w(d), w = N(0, sigma^2).
+  const double z = d_m / g.sigma_m;
+  return std::exp(-0.5 * z * z) / (g.sigma_m * std::sqrt(2.0 * std::numbers::pi));
+}
+
+double riskOnPieces(const DynamicPvs& pvs, const std::vector<PieceGeom>& geoms, const Position2d& p,
+                    double tol_m) {
+  double best = 0.0;
+  for (const PieceGeom& g : geoms) {
+    if ((p.array() < g.lo.array()).any() || (p.array() > g.hi.array()).any()) {
+      continue;
+    }
+    const FrenetPoint f = g.lane->centerline.project(p);
+    if (f.s_m < g.piece.lane_s0_m - tol_m || f.s_m > g.piece.lane_s1_m + tol_m) {
+      continue;
+    }
+    const double lat = lateralFactor(pvs, g, f.d_m);
+    if (lat <= 0.0) {
+      continue;
+    }
+    const double s = std::clamp(f.s_m, g.piece.lane_s0_m, g.piece.lane_s1_m);
+    best = std::max(best, pvs.longitudinalRisk(g.piece.pvsS(s)) * lat);
+  }
+  return best;
+}
+
+// Scratch layer that is max-combined within one set and then added to the output.
+class MaxLayer {
+ public:
+  explicit MaxLayer(std::size_t n) : v_(n, 0.0F) {}
+  void put(std::size_t i, float x) {
+    if (x > v_[i]) {
+      if (v_[i] == 0.0F) {
+        touched_.push_back(i);
+      }
+      v_[i] = x;
+    }
+  }
+  void flushInto(std::vector<float>& out) {
+    for (std::size_t i : touched_) {
+      out[i] += v_[i];
+      v_[i] = 0.0F;
+    }
+    touched_.clear();
+  }
+
+ private:
+  std::vector<float> v_;
+  std::vector<std::size_t> touched_;
+};
+
+}  // namespace
+
+double pvsRiskAt(const DynamicPvs& pvs, const LaneMap& map, const RiskOptions& options,
+                 const Position2d& p_m) {
+  return riskOnPieces(pvs, pieceGeoms(pvs, map, options), p_m, 0.05);
+}
+
+double vehicleRiskAt(const RiskResult& result, const LaneMap& map, const RiskOptions& options,
+                     const Position2d& p_m) {
+  double r = 0.0;
+  for (const DynamicPvs& pvs : result.dynamic_pvs) {
+    r += pvsRiskAt(pvs, map, options, p_m);
+  }
+  return r;
+}
+
+RouteRiskProfile computeRouteProfile(const RiskResult& result, const LaneMap& map,
+                                     const Route& route, const RiskOptions& options) {
+  RouteRiskProfile prof;
+  const double step = options.route_step_m;
+  const auto n = static_cast<std::size_t>(std::floor(route.length_m() / step + 1e-9)) + 1;
+  prof.s_m.resize(n);
+  prof.risk.assign(n, 0.0);
+  prof.vehicle_risk.assign(n, 0.0);
+  prof.pedestrian_risk.assign(n, 0.0);
+  std::vector<Position2d> pts(n);
+  for (std::size_t k = 0; k < n; ++k) {
+    prof.s_m[k] = static_cast<double>(k) * step;
+    pts[k] = route.path().pointAt(prof.s_m[k]);
+  }
+  for (const DynamicPvs& pvs : result.dynamic_pvs) {
+    const auto geoms = pieceGeoms(pvs, map, options);
+    for (std::size_t k = 0; k < n; ++k) {
+      prof.vehicle_risk[k] += riskOnPieces(pvs, geoms, pts[k], 0.05);
+    }
+  }
+  // Pedestrian lines sit on the same route-step grid; their risk on the route is the line's
+  // risk at its target point (u = reach).
+  for (const PedestrianLine& line : result.ppz.lines) {
+    const auto k = static_cast<std::size_t>(std::lround(line.route_s_m / step));
+    if (k < n) {
+      prof.pedestrian_risk[k] += result.ppz.lineRisk(line, line.reach_m);
+    }
+  }
+  for (std::size_t k = 0; k < n; ++k) {
+    prof.risk[k] = prof.vehicle_risk[k] + prof.pedestrian_risk[k];
+  }
+  return prof;
+}
+
+FloatGrid paintRiskMap(const RiskResult& result, const LaneMap& map, const Route& route,
+                       const GridGeometry& geometry, const RiskOptions& options) {
+  (void)route;
+  FloatGrid out = FloatGrid::zeros(geometry);
+  const double h = 0.5 * geometry.resolution_m;  // sample spacing: every cell gets hit
+  MaxLayer layer(geometry.cellCount());
+  std::vector<double> lat;
+  for (const DynamicPvs& pvs : result.dynamic_pvs) {
+    for (const PieceGeom& g : pieceGeoms(pvs, map, options)) {
+      const int n_d = static_cast<int>(std::floor(g.cutoff_m / h));
+      lat.resize(static_cast<std::size_t>(2 * n_d + 1));
+      for (int j = -n_d; j <= n_d; ++j) {
+        lat[static_cast<std::size_t>(j + n_d)] = lateralFactor(pvs, g, j * h);
+      }
+      const double len = g.piece.lane_s1_m - g.piece.lane_s0_m;
+      const int n_s = std::max(1, static_cast<int>(std::ceil(len / h)));
+      for (int i = 0; i <= n_s; ++i) {
+        const double s = g.piece.lane_s0_m + len * i / n_s;
+        const double lon = pvs.longitudinalRisk(g.piece.pvsS(s));
+        if (lon <= 0.0) {
+          continue;
+        }
+        const Position2d c = g.lane->centerline.pointAt(s);
+        const Vector2d t = g.lane->centerline.tangentAt(s);
+        const Vector2d nrm(-t.y(), t.x());
+        for (int j = -n_d; j <= n_d; ++j) {
+          const auto cell = geometry.cellOf(c + (j * h) * nrm);
+          if (cell) {
+            layer.put(geometry.linearIndex(*cell),
+                      static_cast<float>(lon * lat[static_cast<std::size_t>(j + n_d)]));
+          }
+        }
+      }
+    }
+    layer.flushInto(out.values);
+  }
+  // Pedestrians: each side is one layer (lines one route step apart do not overlap).
+  const PedestrianZone& z = result.ppz;
+  for (int side : {1, -1}) {
+    for (const PedestrianLine& line : z.lines) {
+      if (line.side != side || line.runs.empty()) {
+        continue;
+      }
+      const Vector2d across(-line.toward_route.y(), line.toward_route.x());
+      const double u0 = line.runs.front().u_start_m;
+      const int n_u = std::max(1, static_cast<int>(std::ceil((line.reach_m - u0) / h)));
+      const int n_t = std::max(1, static_cast<int>(std::floor(0.5 * z.line_spacing_m / h)));
+      for (int i = 0; i <= n_u; ++i) {
+        const double u = u0 + (line.reach_m - u0) * i / n_u;
+        const double r = z.lineRisk(line, u);
+        if (r <= 0.0) {
+          continue;
+        }
+        const Position2d c = line.pointAt(u);
+        for (int j = -n_t; j < n_t; ++j) {
+          const auto cell = geometry.cellOf(c + ((j + 0.5) * h) * across);
+          if (cell) {
+            layer.put(geometry.linearIndex(*cell), static_cast<float>(r));
+          }
+        }
+      }
+    }
+    layer.flushInto(out.values);
+  }
+  if (result.method == RiskMethod::kSetBased) {
+    for (float& v : out.values) {
+      v = std::min(v, 1.0F);  // an indicator: reachable or not
+    }
+  }
+  return out;
+}
+
+}  // namespace srq::risk
