@@ -1,1 +1,14 @@
-# srq_eval: see ../shared/DESIGN.md (layout). Targets are added by the issue that builds this module.
+# srq_eval: the closed-loop simulator that reproduces the paper's Table 1 / Table 2 (issue 8).
+# The simulator pieces that need only the foundation types.
+srq_library(srq_eval_sim
+  SOURCES
+    src/shapes.cpp
+    src/scenario.cpp
+    src/options.cpp
+    src/conflict.cpp
+    src/ego_dynamics.cpp
+    src/lidar.cpp
+    src/metrics.cpp
+  PUBLIC_DEPS srq_risk srq_config
+)
+

@@ -1,0 +1,73 @@
+#pragma once
+// Parameters of the closed-loop simulator. Defaults are the frozen values of
+// eval/config/eval.yaml (which documents why each was chosen).
+
+#include <string>
+
+namespace srq::eval {
+
+/// Time stepping.
+struct SimOptions {
+  double step_s = 0.02;               ///< [s] physics step (ego, agents, collision checks)
+  double replan_period_s = 0.1;       ///< [s] sensing + risk + planning period (10 Hz, issue 8)
+  double min_timing_speed_mps = 1.0;  ///< [m/s] ego speed floor when timing an agent's release
+
+  bool IsValid(std::string* why) const;
+};
+
+/// Ego actuation limits. The planner has its own (tighter) comfort limits; these bound what the
+/// vehicle can do at all.
+struct EgoLimits {
+  double max_accel_mps2 = 2.5;        ///< [m/s^2] largest forward acceleration
+  double emergency_decel_mps2 = 8.0;  ///< [m/s^2] full braking on dry asphalt (~0.8 g)
+  double tracking_jerk_mps3 = 6.0;    ///< [m/s^3] jerk bound while following the plan
+  double emergency_jerk_mps3 = 30.0;  ///< [m/s^3] brake build-up rate in a reactive stop
+  double speed_gain_per_s = 1.0;      ///< [1/s] feedback on plan speed error
+
+  bool IsValid(std::string* why) const;
+};
+
+/// Reactive layer shared by every method: brake for a visible, conflicting real agent.
+struct ReactiveOptions {
+  double delay_s = 0.3;        ///< [s] perception + actuation delay after first detection
+  double time_margin_s = 1.0;  ///< [s] ego must clear the conflict this long before the agent
+  double stop_margin_m = 1.0;  ///< [m] stop this far before the conflict zone
+
+  bool IsValid(std::string* why) const;
+};
+
+enum class SensingMode { kFast, kLidar };
+
+/// Simulated lidar (rays against the world's shapes and the ground).
+struct LidarOptions {
+  int channels = 32;                 ///< [-] vertical beams
+  double min_elevation_deg = -25.0;  ///< [deg] lowest beam
+  double max_elevation_deg = 10.0;   ///< [deg] highest beam
+  double azimuth_step_deg = 0.4;     ///< [deg] horizontal resolution
+  double max_range_m = 60.0;         ///< [m] returns beyond are dropped
+  int min_hits_to_detect = 2;        ///< [-] returns on an agent needed to detect it
+
+  bool IsValid(std::string* why) const;
+};
+
+struct SensingOptions {
+  SensingMode mode = SensingMode::kFast;
+  double grid_size_m = 100.0;       ///< [m] side of the square raster centred on the ego
+  double resolution_m = 0.4;        ///< [m/cell] raster resolution (fast mode)
+  double range_m = 50.0;            ///< [m] sensor range for visibility and detection
+  double min_block_height_m = 0.5;  ///< [m] shapes lower than this do not occlude (fast mode)
+  LidarOptions lidar;
+
+  bool IsValid(std::string* why) const;
+};
+
+struct EvalOptions {
+  SimOptions sim;
+  EgoLimits ego;
+  ReactiveOptions reactive;
+  SensingOptions sensing;
+
+  bool IsValid(std::string* why) const;
+};
+
+}  // namespace srq::eval

@@ -1,0 +1,44 @@
+#include "srq/eval/metrics.hpp"
+
+#include <gtest/gtest.h>
+
+namespace srq::eval {
+namespace {
+
+// Paper V-B: (1/T) int max(0, |a| - 4) dt. Trace of 10 steps of 0.1 s (T = 1 s): two steps at
+// -6 (excess 2 each), one at +5 (excess 1), the rest below 4: integral (2 + 2 + 1) * 0.1 = 0.5,
+// score 0.5 / 1 = 0.5.
+TEST(MetricsTest, DiscomfortIntegralHandComputed) {
+  const std::vector<double> a = {0.0, -6.0, -6.0, 5.0, 3.9, -4.0, 1.0, 0.0, 0.0, 2.0};
+  EXPECT_NEAR(discomfortPiecewiseConstant(a, 0.1), 0.5, 1e-12);
+  EXPECT_NEAR(discomfortPiecewiseConstant(a, 0.1, 5.0), (1.0 + 1.0) * 0.1 / 1.0, 1e-12);
+  EXPECT_EQ(discomfortPiecewiseConstant({}, 0.1), 0.0);
+}
+
+TEST(MetricsTest, SummaryRatesAndTraversal) {
+  std::vector<RunResult> runs(4);
+  for (auto& r : runs) {
+    r.scenario = "s";
+    r.method = "m";
+  }
+  runs[0].through = true;
+  runs[0].through_time_s = 10.0;
+  runs[1].through = true;
+  runs[1].through_time_s = 20.0;
+  runs[2].collided = true;  // excluded from traversal
+  runs[3].frozen = true;    // counts as the 40 s limit
+  runs[0].discomfort = 0.4;
+  RunResult other;
+  other.scenario = "s";
+  other.method = "x";
+  runs.push_back(other);
+  const SummaryRow row = summarize(runs, "s", 1, "m", 40.0);
+  EXPECT_EQ(row.runs, 4);
+  EXPECT_DOUBLE_EQ(row.collision_rate, 0.25);
+  EXPECT_DOUBLE_EQ(row.freeze_rate, 0.25);
+  EXPECT_DOUBLE_EQ(row.traversal_time_s, (10.0 + 20.0 + 40.0) / 3.0);
+  EXPECT_DOUBLE_EQ(row.discomfort, 0.1);
+}
+
+}  // namespace
+}  // namespace srq::eval
