@@ -11,6 +11,20 @@ srq_library(srq_recording
   SOURCES src/recording.cpp src/progress.cpp
   PUBLIC_DEPS srq_config Eigen3::Eigen
 )
+# SrqConfig: every module's Options in one value; loadConfig() reads srq.yaml through the module
+# readers (offline helper).
+target_sources(srq_config PRIVATE src/config.cpp)
+target_link_libraries(srq_config PUBLIC srq_planning)
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src/config_risk.cpp
+   AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src/config_planning.cpp)
+  target_sources(srq_config PRIVATE src/config_load.cpp)
+endif()
+# FramePipeline: one frame through mapping, risk, painting, limits and planning; shared by
+# `srq process`, the DDS perception service and the simulator (offline helper).
+srq_library(srq_pipeline
+  SOURCES src/frame_pipeline.cpp
+  PUBLIC_DEPS srq_config srq_mapping srq_risk srq_planning
+)
 
 # The `srq` command-line tool: one file per subcommand under cli/, each registering itself.
 srq_executable(srq

@@ -1,38 +1,8 @@
 #include "srq/services/config.hpp"
 
 #include "srq/risk/errors.hpp"
-#include "srq/services/config_mapping.hpp"
-#include "srq/services/config_planning.hpp"
-#include "srq/services/config_risk.hpp"
-#include "srq/services/yaml_section.hpp"
 
 namespace srq::services {
-namespace {
-
-SrqConfig readAll(config::Section& root) {
-  SrqConfig cfg;
-  cfg.source = root.file();
-  {
-    config::Section sec = root.child("mapping");
-    config::readMappingOptions(sec, cfg.mapping);
-  }
-  {
-    config::Section sec = root.child("risk");
-    config::readRiskOptions(sec, cfg.risk);
-  }
-  {
-    config::Section sec = root.child("planning");
-    config::readPlanningOptions(sec, cfg.speed_limits, cfg.planner);
-  }
-  root.finish();
-  std::string why;
-  if (!cfg.IsValid(&why)) {
-    throw ConfigError(root.file() + ": " + why);
-  }
-  return cfg;
-}
-
-}  // namespace
 
 bool SrqConfig::IsValid(std::string* why) const {
   std::string w;
@@ -58,15 +28,5 @@ bool SrqConfig::IsValid(std::string* why) const {
 }
 
 SrqConfig defaultConfig() { return SrqConfig{}; }
-
-SrqConfig loadConfig(const std::string& path) {
-  config::Section root = config::Section::fromFile(path);
-  return readAll(root);
-}
-
-SrqConfig loadConfigFromString(const std::string& yaml_text, const std::string& name) {
-  config::Section root = config::Section::fromString(yaml_text, name);
-  return readAll(root);
-}
 
 }  // namespace srq::services

@@ -1,0 +1,156 @@
+#include "srq/services/frame_pipeline.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+#include "srq/risk/errors.hpp"
+#include "srq/risk/risk_assessment.hpp"
+#include "srq/risk/risk_map.hpp"
+
+namespace srq::services {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double msSince(Clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+}
+
+}  // namespace
+
+struct FramePipeline::Impl {
+  SrqConfig config;
+  LaneMap lanes;
+  Route route;
+  risk::RiskMethod method = risk::RiskMethod::kSrq;
+  mapping::MappingPipeline mapping;
+
+  Impl(const SrqConfig& c, LaneMap l, const std::vector<LaneId>& ids, risk::RiskMethod m)
+      : config(c),
+        lanes(std::move(l)),
+        route(Route::build(lanes, ids)),
+        method(m),
+        mapping(c.mapping) {}
+};
+
+FramePipeline::FramePipeline(const SrqConfig& config, LaneMap lanes,
+                             const std::vector<LaneId>& route, risk::RiskMethod method) {
+  std::string why;
+  if (!config.IsValid(&why)) {
+    throw ConfigError(config.source + ": " + why);
+  }
+  impl_ = std::make_unique<Impl>(config, std::move(lanes), route, method);
+}
+
+FramePipeline::~FramePipeline() = default;
+FramePipeline::FramePipeline(FramePipeline&&) noexcept = default;
+FramePipeline& FramePipeline::operator=(FramePipeline&&) noexcept = default;
+
+FrameOutput FramePipeline::process(const FrameInput& in) { return assess(map(in)); }
+
+MappedFrame FramePipeline::map(const FrameInput& in) {
+  const auto t0 = Clock::now();
+  mapping::MappingFrameResult r =
+      impl_->mapping.processFrame(in.cloud, in.cloud_pose_map, in.sensor_origin_cloud);
+  MappedFrame out;
+  out.times.mapping_ms = msSince(t0);
+  out.stamp_s = in.stamp_s;
+  out.ego = in.ego;
+  out.sensor_origin_map = r.sensor_origin_map;
+  out.counts.points_in = in.cloud.size();
+  out.counts.points_mapped = r.preprocess.points_out;
+  out.counts.cells_occupied = r.cells_occupied;
+  out.counts.cells_visible = r.cells_visible;
+  out.counts.cells_occluded = r.cells_occluded;
+  out.visibility = std::move(r.visibility);
+  return out;
+}
+
+FrameOutput FramePipeline::assessVisibility(const VisibilityGrid& visibility,
+                                            const risk::EgoState& ego, double stamp_s) const {
+  MappedFrame m;
+  m.stamp_s = stamp_s;
+  m.ego = ego;
+  m.visibility = visibility;
+  m.counts.cells_occupied = visibility.count(CellState::kOccupied);
+  m.counts.cells_visible = visibility.count(CellState::kVisible);
+  m.counts.cells_occluded = visibility.count(CellState::kOccluded);
+  return assess(std::move(m));
+}
+
+FrameOutput FramePipeline::assess(MappedFrame mapped) const {
+  const SrqConfig& cfg = impl_->config;
+  FrameOutput out;
+  out.stamp_s = mapped.stamp_s;
+  out.ego = mapped.ego;
+  out.sensor_origin_map = mapped.sensor_origin_map;
+  out.times = mapped.times;
+  out.counts = mapped.counts;
+  out.visibility = std::move(mapped.visibility);
+
+  // Risk (paper IV-A..IV-D), then the RiskMap on the visibility raster's geometry.
+  auto t0 = Clock::now();
+  out.risk = risk::assessRisk(impl_->lanes, impl_->route, out.visibility, out.ego, cfg.risk,
+                              impl_->method);
+  out.times.risk_ms = msSince(t0);
+  t0 = Clock::now();
+  out.risk_map =
+      risk::paintRiskMap(out.risk, impl_->lanes, impl_->route, out.visibility.geometry, cfg.risk);
+  out.times.paint_ms = msSince(t0);
+
+  // Ego on the route: the planner's s origin is the route's, so limits and profile share it.
+  const FrenetPoint ego_f = impl_->route.projectEgo(out.ego.position_m);
+  out.ego_route_s_m = ego_f.s_m;
+  out.ego_route_d_m = ego_f.d_m;
+
+  // Speed limits (paper IV-E): route risk clusters, the static stop point, curvature, road.
+  t0 = Clock::now();
+  std::optional<double> stop_s;
+  if (out.risk.static_pvs) {
+    stop_s = out.risk.static_pvs->stop_route_s_m;
+  }
+  out.limits = planning::computeSpeedLimits(out.risk.route_profile.s_m, out.risk.route_profile.risk,
+                                            stop_s, &impl_->route, cfg.speed_limits);
+  out.times.limits_ms = msSince(t0);
+
+  // Speed profile from the ego state. Accelerations derived from recorded poses are noisy; the
+  // planner's start must lie inside its own bounds, so a0 is clamped to [a_min, a_max].
+  t0 = Clock::now();
+  planning::PlannerState start;
+  start.s_m = out.ego_route_s_m;
+  start.v_mps = std::max(0.0, out.ego.speed_mps);
+  start.a_mps2 = std::clamp(std::isfinite(out.ego.accel_mps2) ? out.ego.accel_mps2 : 0.0,
+                            cfg.planner.a_min_mps2, cfg.planner.a_max_mps2);
+  out.profile = planning::planSpeedProfile(out.limits, start, cfg.planner.v_ref_mps, cfg.planner);
+  out.times.plan_ms = msSince(t0);
+
+  out.speed_limit_mps = out.limits.vLimitAt(out.ego_route_s_m);
+  const double lookahead_s = std::min(kLookahead_s, cfg.planner.horizon_s);
+  const double lookahead_m =
+      std::max(start.v_mps, cfg.planner.v_ref_mps) * lookahead_s + cfg.risk.route_step_m;
+  out.min_limit_ahead_mps = out.limits.minOver(out.ego_route_s_m, out.ego_route_s_m + lookahead_m);
+
+  out.counts.nodes = out.risk.nodes.size();
+  for (const auto& n : out.risk.nodes) {
+    out.counts.nodes_static += n.is_static ? 1 : 0;
+    out.counts.nodes_relevant += n.is_relevant ? 1 : 0;
+  }
+  out.counts.dynamic_pvs = out.risk.dynamic_pvs.size();
+  out.counts.pedestrian_lines = out.risk.ppz.lines.size();
+  out.counts.risk_cells = static_cast<std::size_t>(std::count_if(
+      out.risk_map.values.begin(), out.risk_map.values.end(), [](float v) { return v > 0.0F; }));
+  return out;
+}
+
+void FramePipeline::writeFusedMap(const std::string& path) const {
+  impl_->mapping.map().writeBt(path);
+}
+
+const SrqConfig& FramePipeline::config() const { return impl_->config; }
+const LaneMap& FramePipeline::laneMap() const { return impl_->lanes; }
+const Route& FramePipeline::route() const { return impl_->route; }
+risk::RiskMethod FramePipeline::method() const { return impl_->method; }
+std::size_t FramePipeline::framesMapped() const { return impl_->mapping.framesProcessed(); }
+
+}  // namespace srq::services
