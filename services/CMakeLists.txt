@@ -5,6 +5,9 @@ srq_library(srq_config
   SOURCES src/yaml_section.cpp
   PUBLIC_DEPS srq_risk yaml-cpp
 )
+# mapping: section reader (issue 3).
+target_sources(srq_config PRIVATE src/config_mapping.cpp)
+target_link_libraries(srq_config PUBLIC srq_mapping)
 
 # Recording manifests and batch progress for `srq process` (offline helper).
 srq_library(srq_recording
@@ -33,6 +36,9 @@ srq_executable(srq
     cli/lanes_cmd.cpp
   DEPS srq_config CLI11::CLI11
 )
+# srq visibility (issue 3).
+target_sources(srq PRIVATE cli/visibility_cmd.cpp)
+target_link_libraries(srq PRIVATE srq_mapping)
 
 # DDS layer (issue 7): RAII over the Cyclone C API, message holders, conversions and boundary
 # validation. Service logic sees only these classes, never a raw dds_ handle.

@@ -2,6 +2,43 @@
 # Unknown keys are an error at start-up. Sections mirror the Options structs of each module.
 
 mapping:
+  preprocess:
+    min_range_m: 0.0                 # [m] drop points closer than this to the sensor (0 = off)
+    max_range_m: 50.0                # [m] drop points farther than this from the sensor (= OctoMap range)
+    remove_ego_box: true             # [bool] drop returns from the ego vehicle's body
+    ego_box_min_m: [-2.7, -1.1, -2.0]  # [m] ego body box min corner, cloud-frame axes, relative to the sensor
+    ego_box_max_m: [2.7, 1.1, 0.3]   # [m] ego body box max corner (car body around a roof lidar)
+    voxel_leaf_m: 0.2                # [m] PCL VoxelGrid leaf (= OctoMap resolution: no end voxel lost); 0 = off
+    remove_ground: true              # [bool] remove ground returns (slope-bounded elevation grid)
+    ground_cell_m: 1.0               # [m] cell of the ground elevation grid
+    ground_max_slope: 0.2            # [-] steepest ground slope between neighbouring cells (rise/run, 20 %)
+    ground_step_tolerance_m: 0.1     # [m] slack on the slope bound (curbs, range noise)
+    ground_height_threshold_m: 0.2   # [m] points this close above the local ground are ground
+    ground_seed_radius_m: 10.0       # [m] radius around the sensor whose low cells seed the ground height
+    ground_seed_min_depth_m: 1.0     # [m] seed cells must lie at least this far below the sensor
+    azimuth_bins: 720                # [bins] azimuth table of farthest returns (no-return azimuths), 0.5 deg
+  octomap:
+    resolution_m: 0.2                # [m] OcTree leaf size
+    max_range_m: 50.0                # [m] insertion range (longer rays: no hit)
+    prob_hit: 0.7                    # [-] sensor model, occupancy probability of a hit (OctoMap default)
+    prob_miss: 0.4                   # [-] sensor model, occupancy probability of a miss (OctoMap default)
+    clamping_min: 0.1192             # [-] lower clamping probability (OctoMap default)
+    clamping_max: 0.971              # [-] upper clamping probability (OctoMap default)
+    occupancy_threshold: 0.5         # [-] probability above which a voxel is occupied
+    free_space: range_image          # [enum] range_image (fast: clear occupied voxels the scan sees through) | ray_cast (OctoMap rays)
+    range_image_azimuth_bin_rad: 0.0035    # [rad] range image azimuth bin (HDL-64: ~0.17 deg)
+    range_image_elevation_bin_rad: 0.007   # [rad] range image elevation bin (HDL-64: ~0.4 deg)
+    range_image_margin_m: 0.5        # [m] a return must lie this much behind a voxel to clear it
+  visibility:
+    size_x_m: 100.0                  # [m] raster extent along map x, centred on the sensor
+    size_y_m: 100.0                  # [m] raster extent along map y
+    resolution_m: 0.2                # [m/cell] raster resolution
+    height_min_m: 0.3                # [m] obstacle height band above local ground, lower bound
+    height_max_m: 2.5                # [m] obstacle height band above local ground, upper bound
+    max_range_m: 50.0                # [m] line-of-sight range limit
+    no_return_visible_range_m: 20.0  # [m] visible range in azimuths with no lidar return at all
+    min_occluder_area_m2: 0.08       # [m^2] smaller obstacle components are speckle (removed)
+    closing_radius_cells: 1          # [cells] morphological closing radius joining footprint fragments (0 = off)
 
 risk:
 

@@ -32,11 +32,30 @@ struct PointCloud {
 };
 
 /// Pose from translation [m] and roll/pitch/yaw [rad]: R = Rz(yaw) * Ry(pitch) * Rx(roll)
-/// (ROS/URDF fixed-axis convention).
-Pose3d poseFromXyzRpy(double x_m, double y_m, double z_m, double roll_rad, double pitch_rad,
-                      double yaw_rad);
+/// (ROS/URDF fixed-axis convention). Inline, like the rest of this header, so that users of the
+/// value type (DDS conversions) need not link srq_mapping.
+inline Pose3d poseFromXyzRpy(double x_m, double y_m, double z_m, double roll_rad, double pitch_rad,
+                             double yaw_rad) {
+  Pose3d pose = Pose3d::Identity();
+  pose.linear() = (Eigen::AngleAxisd(yaw_rad, Eigen::Vector3d::UnitZ()) *
+                   Eigen::AngleAxisd(pitch_rad, Eigen::Vector3d::UnitY()) *
+                   Eigen::AngleAxisd(roll_rad, Eigen::Vector3d::UnitX()))
+                      .toRotationMatrix();
+  pose.translation() = Eigen::Vector3d(x_m, y_m, z_m);
+  return pose;
+}
 
 /// Every point mapped through `pose` (intensities copied).
-PointCloud transformCloud(const PointCloud& cloud, const Pose3d& pose);
+inline PointCloud transformCloud(const PointCloud& cloud, const Pose3d& pose) {
+  PointCloud out;
+  out.xyz.reserve(cloud.size());
+  const Eigen::Matrix3f r = pose.linear().cast<float>();
+  const Eigen::Vector3f t = pose.translation().cast<float>();
+  for (const auto& p : cloud.xyz) {
+    out.xyz.emplace_back(r * p + t);
+  }
+  out.intensity = cloud.intensity;
+  return out;
+}
 
 }  // namespace srq::mapping

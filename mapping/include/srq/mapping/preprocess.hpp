@@ -26,20 +26,21 @@ struct PreprocessOptions {
   Eigen::Vector3d ego_box_min_m{-2.7, -1.1, -2.0};
   Eigen::Vector3d ego_box_max_m{2.7, 1.1, 0.3};
 
-  /// [m] PCL VoxelGrid leaf size (one centroid per voxel); 0 = no downsampling. 0.1 m is half the
-  /// OctoMap resolution, so every 0.2 m voxel keeps its endpoints.
-  double voxel_leaf_m = 0.1;
+  /// [m] PCL VoxelGrid leaf size (one centroid per voxel, map frame); 0 = no downsampling. Equal
+  /// to the OctoMap resolution (0.2 m): both grids are aligned at multiples of the leaf from the
+  /// map origin, so each centroid falls in the voxel of its points and no end voxel is lost.
+  double voxel_leaf_m = 0.2;
 
   /// Ground removal: grid min-z with slope-bounded propagation outward from the sensor (see
   /// preprocess.cpp for why this and not a single RANSAC plane).
   bool remove_ground = true;
   /// [m] cell size of the ground elevation grid.
   double ground_cell_m = 1.0;
-  /// [-] largest ground slope accepted between neighbouring cells (rise/run); 0.25 = 14 deg, above
-  /// the steepest public streets (~20 %).
-  double ground_max_slope = 0.25;
+  /// [-] largest ground slope accepted between neighbouring cells (rise/run); 0.2 = 11 deg, the
+  /// steep end of public streets (~20 %).
+  double ground_max_slope = 0.2;
   /// [m] slack added to the slope bound (curbs, lidar noise).
-  double ground_step_tolerance_m = 0.2;
+  double ground_step_tolerance_m = 0.1;
   /// [m] a point within this height above the interpolated ground is ground.
   double ground_height_threshold_m = 0.2;
   /// [m] radius around the sensor whose lowest cells seed the ground height.
@@ -64,7 +65,8 @@ struct PreprocessStats {
   std::size_t points_out = 0;                ///< non-ground points returned
 };
 
-/// Everything preprocessing produces for the mapping pipeline (all in the map frame).
+/// Everything preprocessing produces for the mapping pipeline (all in the map frame). Output
+/// clouds carry no intensity (nothing downstream reads it; VoxelGrid runs on x, y, z only).
 struct PreprocessResult {
   PointCloud non_ground;  ///< [m, map frame] obstacle candidates (input of OctoMap insertion)
   PointCloud ground;      ///< [m, map frame] ground returns (free-space evidence)

@@ -19,8 +19,9 @@
 //  * The first obstacle cell a ray visits ends the ray: the obstacle cell itself is OCCUPIED (as
 //    are all footprint cells, seen or not) and the cells behind it stay OCCLUDED, unless another
 //    ray reaches them unblocked. A cell is VISIBLE iff at least one ray reaches it unblocked.
-//  * The sensor's own cell is VISIBLE unless it is an obstacle cell. A ray never leaves the grid
-//    (it ends at its border cell); nothing outside the grid is represented.
+//  * The sensor's own cell is VISIBLE unless it is an obstacle cell, and never blocks (rays start
+//    inside it). A ray never leaves the grid (it ends at its border cell); nothing outside the
+//    grid is represented.
 
 #include <cstdint>
 #include <string>

@@ -1,0 +1,274 @@
+// Preprocessing. PCL appears only here (VoxelGrid) and in cloud_io.cpp.
+//
+// Ground removal: why a slope-bounded elevation grid and not one RANSAC plane. Real streets are not
+// planes: they are crowned, slope along the road, and meet raised sidewalks and driveways, so one
+// plane fitted to a 100 m scan leaves whole stretches of road as "obstacle" (or eats low
+// obstacles). We estimate a local ground height per cell (ground_cell_m) instead: the lowest
+// return of each cell, accepted only if it is within ground_max_slope * cell + tolerance of the
+// ground already estimated for the neighbouring cells closer to the sensor. Cells are visited in
+// order of distance from the sensor, seeded by the lowest cells around it, so the estimate grows
+// outward along the terrain like a flood fill and follows slopes, while a cell whose lowest return
+// is a car body or a wall (too high above its inner neighbours) inherits the neighbours' ground
+// instead. A point is ground if it lies within ground_height_threshold_m of the bilinearly
+// interpolated ground. The same grid is the "above ground" reference of the raster's height band.
+#include "srq/mapping/preprocess.hpp"
+
+#include <pcl/filters/voxel_grid.h>
+#include <pcl/point_cloud.h>
+#include <pcl/point_types.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numbers>
+
+#include "srq/risk/errors.hpp"
+
+namespace srq::mapping {
+namespace {
+
+constexpr float kNoPoint = std::numeric_limits<float>::infinity();
+
+// PCL VoxelGrid (one centroid per occupied leaf). The PCL clouds are thread_local scratch buffers:
+// a fresh 122k-point cloud per frame costs more in page faults than the filter itself. Intensity
+// is not carried through (nothing downstream reads it), so PointXYZ halves the copy.
+PointCloud voxelGrid(const PointCloud& in, double leaf_m) {
+  thread_local pcl::PointCloud<pcl::PointXYZ>::Ptr pc(new pcl::PointCloud<pcl::PointXYZ>);
+  thread_local pcl::PointCloud<pcl::PointXYZ> filtered;
+  pc->resize(in.size());
+  for (std::size_t i = 0; i < in.size(); ++i) {
+    auto& q = (*pc)[i];
+    q.x = in.xyz[i].x();
+    q.y = in.xyz[i].y();
+    q.z = in.xyz[i].z();
+  }
+  pcl::VoxelGrid<pcl::PointXYZ> grid;
+  const auto leaf = static_cast<float>(leaf_m);
+  grid.setLeafSize(leaf, leaf, leaf);
+  grid.setInputCloud(pc);
+  grid.filter(filtered);
+  PointCloud out;
+  out.xyz.reserve(filtered.size());
+  for (const auto& q : filtered) {
+    out.xyz.emplace_back(q.x, q.y, q.z);
+  }
+  return out;
+}
+
+// Ground elevation grid (see the file comment).
+FloatGrid estimateGround(const PointCloud& cloud, const Position3d& sensor,
+                         const PreprocessOptions& o) {
+  const double extent = 2.0 * o.max_range_m + 2.0 * o.ground_cell_m;
+  const GridGeometry g =
+      GridGeometry::centeredOn(sensor.head<2>(), extent, extent, o.ground_cell_m);
+  std::vector<float> min_z(g.cellCount(), kNoPoint);
+  for (const auto& p : cloud.xyz) {
+    const auto c = g.cellOf(Position2d(p.x(), p.y()));
+    if (c) {
+      float& m = min_z[g.linearIndex(*c)];
+      m = std::min(m, p.z());
+    }
+  }
+  // Seed: a low quantile of the cells near the sensor that lie clearly below it.
+  std::vector<float> seeds;
+  const double seed_r2 = o.ground_seed_radius_m * o.ground_seed_radius_m;
+  for (int y = 0; y < g.height; ++y) {
+    for (int x = 0; x < g.width; ++x) {
+      const float m = min_z[g.linearIndex({x, y})];
+      if (m == kNoPoint || m > sensor.z() - o.ground_seed_min_depth_m) {
+        continue;
+      }
+      if ((g.cellCenter({x, y}) - sensor.head<2>()).squaredNorm() <= seed_r2) {
+        seeds.push_back(m);
+      }
+    }
+  }
+  float seed = static_cast<float>(sensor.z() - 1.7);  // nothing seen: a typical roof mount
+  if (!seeds.empty()) {
+    const auto q = seeds.begin() + static_cast<std::ptrdiff_t>(seeds.size() / 4);
+    std::nth_element(seeds.begin(), q, seeds.end());
+    seed = *q;
+  }
+  // Visit cells by distance from the sensor cell.
+  const CellIndex sc = g.cellOfUnchecked(sensor.head<2>());
+  std::vector<std::pair<int, int>> order;  // (squared distance, linear index)
+  order.reserve(g.cellCount());
+  for (int y = 0; y < g.height; ++y) {
+    for (int x = 0; x < g.width; ++x) {
+      const int dx = x - sc.x();
+      const int dy = y - sc.y();
+      order.emplace_back(dx * dx + dy * dy, static_cast<int>(g.linearIndex({x, y})));
+    }
+  }
+  std::sort(order.begin(), order.end());
+  FloatGrid ground = FloatGrid::zeros(g);
+  std::vector<std::uint8_t> assigned(g.cellCount(), 0);
+  const auto bound =
+      static_cast<float>(o.ground_max_slope * o.ground_cell_m + o.ground_step_tolerance_m);
+  for (const auto& [d2, idx] : order) {
+    const int x = idx % g.width;
+    const int y = idx / g.width;
+    float sum = 0.0F;
+    int n = 0;
+    for (int ny = std::max(0, y - 1); ny <= std::min(g.height - 1, y + 1); ++ny) {
+      for (int nx = std::max(0, x - 1); nx <= std::min(g.width - 1, x + 1); ++nx) {
+        const std::size_t j = g.linearIndex({nx, ny});
+        if (assigned[j] != 0U) {
+          sum += ground.values[j];
+          ++n;
+        }
+      }
+    }
+    const float ref = n > 0 ? sum / static_cast<float>(n) : seed;
+    const float m = min_z[static_cast<std::size_t>(idx)];
+    ground.values[static_cast<std::size_t>(idx)] =
+        (m != kNoPoint && m <= ref + bound && m >= ref - bound) ? m : ref;
+    assigned[static_cast<std::size_t>(idx)] = 1;
+  }
+  return ground;
+}
+
+}  // namespace
+
+bool PreprocessOptions::IsValid(std::string* why) const {
+  auto fail = [why](const char* msg) {
+    if (why != nullptr) {
+      *why = msg;
+    }
+    return false;
+  };
+  if (!(min_range_m >= 0.0) || !(max_range_m > min_range_m)) {
+    return fail("preprocess: need 0 <= min_range_m < max_range_m");
+  }
+  if (remove_ego_box && !(ego_box_min_m.array() < ego_box_max_m.array()).all()) {
+    return fail("preprocess: ego_box_min_m must be below ego_box_max_m on every axis");
+  }
+  if (!(voxel_leaf_m >= 0.0)) {
+    return fail("preprocess: voxel_leaf_m must be >= 0");
+  }
+  if (remove_ground &&
+      (!(ground_cell_m > 0.0) || !(ground_max_slope >= 0.0) || !(ground_step_tolerance_m >= 0.0) ||
+       !(ground_height_threshold_m >= 0.0) || !(ground_seed_radius_m > 0.0))) {
+    return fail("preprocess: ground parameters must be positive (cell, seed radius) / >= 0");
+  }
+  if (remove_ground && max_range_m / ground_cell_m > 5000.0) {
+    return fail("preprocess: ground grid too large (max_range_m / ground_cell_m > 5000)");
+  }
+  if (azimuth_bins < 1 || azimuth_bins > 100000) {
+    return fail("preprocess: azimuth_bins must be in [1, 100000]");
+  }
+  return true;
+}
+
+double groundHeightAt(const FloatGrid& ground, const Position2d& p, double fallback_z_m) {
+  const GridGeometry& g = ground.geometry;
+  if (g.width <= 0 || g.height <= 0) {
+    return fallback_z_m;
+  }
+  // Continuous cell coordinates with cell centres at integers.
+  const double u = (p.x() - g.origin_m.x()) / g.resolution_m - 0.5;
+  const double v = (p.y() - g.origin_m.y()) / g.resolution_m - 0.5;
+  const double uc = std::clamp(u, 0.0, static_cast<double>(g.width - 1));
+  const double vc = std::clamp(v, 0.0, static_cast<double>(g.height - 1));
+  const int x0 = std::min(static_cast<int>(uc), g.width - 1);
+  const int y0 = std::min(static_cast<int>(vc), g.height - 1);
+  const int x1 = std::min(x0 + 1, g.width - 1);
+  const int y1 = std::min(y0 + 1, g.height - 1);
+  const double fx = uc - x0;
+  const double fy = vc - y0;
+  const double a = ground.at({x0, y0}) * (1 - fx) + ground.at({x1, y0}) * fx;
+  const double b = ground.at({x0, y1}) * (1 - fx) + ground.at({x1, y1}) * fx;
+  return a * (1 - fy) + b * fy;
+}
+
+PreprocessResult preprocessFrame(const PointCloud& cloud, const Pose3d& cloud_pose_map,
+                                 const Position3d& sensor_origin_cloud,
+                                 const PreprocessOptions& o) {
+  std::string why;
+  if (!o.IsValid(&why)) {
+    throw InvalidArgument(why);
+  }
+  PreprocessResult r;
+  r.stats.points_in = cloud.size();
+  r.azimuth_max_range_m.assign(static_cast<std::size_t>(o.azimuth_bins), 0.0F);
+
+  const Eigen::Matrix3f rot = cloud_pose_map.linear().cast<float>();
+  const Eigen::Vector3f tr = cloud_pose_map.translation().cast<float>();
+  const Eigen::Vector3f s_cloud = sensor_origin_cloud.cast<float>();
+  const Eigen::Vector3f s_map = rot * s_cloud + tr;
+  const Eigen::Vector3f box_min = o.ego_box_min_m.cast<float>();
+  const Eigen::Vector3f box_max = o.ego_box_max_m.cast<float>();
+  const auto min_r2 = static_cast<float>(o.min_range_m * o.min_range_m);
+  const auto max_r2 = static_cast<float>(o.max_range_m * o.max_range_m);
+  const double bins_per_rad = o.azimuth_bins / (2.0 * std::numbers::pi);
+  // Points that survive the crop; a thread_local scratch buffer (no page faults per frame).
+  thread_local PointCloud kept;
+  kept.xyz.clear();
+  kept.intensity.clear();
+  kept.xyz.reserve(cloud.size());
+  for (std::size_t i = 0; i < cloud.size(); ++i) {
+    const Point3f& p = cloud.xyz[i];
+    if (!p.allFinite()) {
+      ++r.stats.points_dropped_nonfinite;
+      continue;
+    }
+    const Eigen::Vector3f rel = p - s_cloud;
+    if (o.remove_ego_box && (rel.array() >= box_min.array()).all() &&
+        (rel.array() <= box_max.array()).all()) {
+      ++r.stats.points_dropped_ego;
+      continue;
+    }
+    const Eigen::Vector3f pm = rot * p + tr;
+    const Eigen::Vector3f dm = pm - s_map;
+    // Farthest return per azimuth, before the range crop (visibility: no-return azimuths).
+    const float hr = std::hypot(dm.x(), dm.y());
+    if (hr > 0.0F) {
+      int bin = static_cast<int>((std::atan2(dm.y(), dm.x()) + std::numbers::pi) * bins_per_rad);
+      bin = std::clamp(bin, 0, o.azimuth_bins - 1);
+      float& best = r.azimuth_max_range_m[static_cast<std::size_t>(bin)];
+      best = std::max(best, hr);
+    }
+    const float d2 = rel.squaredNorm();
+    if (d2 < min_r2 || d2 > max_r2) {
+      ++r.stats.points_dropped_range;
+      continue;
+    }
+    kept.xyz.push_back(pm);
+  }
+  const PointCloud voxelized =
+      (o.voxel_leaf_m > 0.0 && !kept.empty()) ? voxelGrid(kept, o.voxel_leaf_m) : PointCloud{};
+  const PointCloud& pts = (o.voxel_leaf_m > 0.0 && !kept.empty()) ? voxelized : kept;
+  r.stats.points_after_voxel = pts.size();
+
+  if (!o.remove_ground) {
+    r.non_ground = pts;
+  } else {
+    r.ground_elevation = estimateGround(pts, s_map.cast<double>(), o);
+    const auto thr = static_cast<float>(o.ground_height_threshold_m);
+    r.non_ground.xyz.reserve(pts.size());
+    for (const Point3f& p : pts.xyz) {
+      const auto gz = static_cast<float>(
+          groundHeightAt(r.ground_elevation, Position2d(p.x(), p.y()), s_map.z()));
+      ((p.z() - gz < thr) ? r.ground : r.non_ground).xyz.push_back(p);
+    }
+  }
+  r.stats.points_ground = r.ground.size();
+  r.stats.points_out = r.non_ground.size();
+  return r;
+}
+
+PointCloud preprocess(const PointCloud& cloud, const Position3d& sensor_origin,
+                      const PreprocessOptions& options, PreprocessStats* stats) {
+  PreprocessResult r = preprocessFrame(cloud, Pose3d::Identity(), sensor_origin, options);
+  if (stats != nullptr) {
+    *stats = r.stats;
+  }
+  return std::move(r.non_ground);
+}
+
+PointCloud preprocess(const PointCloud& cloud, const PreprocessOptions& options,
+                      PreprocessStats* stats) {
+  return preprocess(cloud, Position3d::Zero(), options, stats);
+}
+
+}  // namespace srq::mapping

@@ -1,0 +1,265 @@
+// 2D visibility by ray casting over the obstacle footprint (edge rules in visibility_raster.hpp).
+#include "srq/mapping/visibility_raster.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <limits>
+#include <numbers>
+
+#include "srq/risk/errors.hpp"
+
+namespace srq::mapping {
+namespace {
+
+// Amanatides & Woo grid traversal in continuous cell coordinates (cell (i, j) = [i, i+1) x
+// [j, j+1)). Calls visit(i, j) for each cell from the start cell to the end cell; visit returns
+// false to stop. Ties (the segment passes exactly through a cell corner) step x first, then y, so
+// the walk is 4-connected and has exactly |di| + |dj| steps.
+template <typename Visit>
+void walkCells(double u0, double v0, double u1, double v1, Visit&& visit) {
+  int i = static_cast<int>(std::floor(u0));
+  int j = static_cast<int>(std::floor(v0));
+  const int i_end = static_cast<int>(std::floor(u1));
+  const int j_end = static_cast<int>(std::floor(v1));
+  const double du = u1 - u0;
+  const double dv = v1 - v0;
+  const int si = du > 0 ? 1 : -1;
+  const int sj = dv > 0 ? 1 : -1;
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  const double t_delta_u = du != 0.0 ? std::abs(1.0 / du) : kInf;
+  const double t_delta_v = dv != 0.0 ? std::abs(1.0 / dv) : kInf;
+  double t_max_u = du != 0.0 ? ((si > 0 ? (i + 1) - u0 : u0 - i) * t_delta_u) : kInf;
+  double t_max_v = dv != 0.0 ? ((sj > 0 ? (j + 1) - v0 : v0 - j) * t_delta_v) : kInf;
+  int left_i = std::abs(i_end - i);
+  int left_j = std::abs(j_end - j);
+  if (!visit(i, j)) {
+    return;
+  }
+  while (left_i > 0 || left_j > 0) {
+    // Step the axis whose boundary comes first; never step past the end cell on an axis.
+    const bool step_u = left_j == 0 || (left_i > 0 && t_max_u <= t_max_v);
+    if (step_u) {
+      i += si;
+      t_max_u += t_delta_u;
+      --left_i;
+    } else {
+      j += sj;
+      t_max_v += t_delta_v;
+      --left_j;
+    }
+    if (!visit(i, j)) {
+      return;
+    }
+  }
+}
+
+}  // namespace
+
+bool VisibilityOptions::IsValid(std::string* why) const {
+  auto fail = [why](const char* msg) {
+    if (why != nullptr) {
+      *why = msg;
+    }
+    return false;
+  };
+  if (!(resolution_m > 0.0) || !(size_x_m >= resolution_m) || !(size_y_m >= resolution_m)) {
+    return fail("visibility: need resolution_m > 0 and size_x_m, size_y_m >= resolution_m");
+  }
+  if (size_x_m / resolution_m * (size_y_m / resolution_m) > 64.0e6) {
+    return fail("visibility: raster larger than 64 M cells");
+  }
+  if (!(height_min_m < height_max_m)) {
+    return fail("visibility: need height_min_m < height_max_m");
+  }
+  if (!(max_range_m > 0.0) || !(no_return_visible_range_m >= 0.0)) {
+    return fail("visibility: need max_range_m > 0 and no_return_visible_range_m >= 0");
+  }
+  if (!(min_occluder_area_m2 >= 0.0)) {
+    return fail("visibility: min_occluder_area_m2 must be >= 0");
+  }
+  if (closing_radius_cells < 0 || closing_radius_cells > 20) {
+    return fail("visibility: closing_radius_cells must be in [0, 20]");
+  }
+  return true;
+}
+
+std::vector<CellIndex> traverseCells(const GridGeometry& g, const Position2d& from_m,
+                                     const Position2d& to_m) {
+  std::vector<CellIndex> out;
+  bool entered = false;
+  walkCells((from_m.x() - g.origin_m.x()) / g.resolution_m,
+            (from_m.y() - g.origin_m.y()) / g.resolution_m,
+            (to_m.x() - g.origin_m.x()) / g.resolution_m,
+            (to_m.y() - g.origin_m.y()) / g.resolution_m, [&](int i, int j) {
+              const CellIndex c(i, j);
+              if (!g.contains(c)) {
+                return !entered;  // skip until inside; stop once the walk leaves the grid
+              }
+              entered = true;
+              out.push_back(c);
+              return true;
+            });
+  return out;
+}
+
+void cleanFootprint(const GridGeometry& g, std::vector<std::uint8_t>& fp,
+                    const VisibilityOptions& o) {
+  if (fp.size() != g.cellCount()) {
+    throw InvalidArgument("cleanFootprint: footprint has " + std::to_string(fp.size()) +
+                          " cells, geometry " + std::to_string(g.cellCount()));
+  }
+  const int w = g.width;
+  const int h = g.height;
+  const int r = o.closing_radius_cells;
+  if (r > 0) {
+    // Closing = dilation then erosion with a (2r+1)^2 square, each separable into row and column
+    // passes. Outside the grid counts as empty for the dilation and as full for the erosion, so
+    // closing never eats obstacles at the border.
+    std::vector<std::uint8_t> tmp(fp.size());
+    auto pass = [&](const std::vector<std::uint8_t>& src, std::vector<std::uint8_t>& dst,
+                    bool along_x, bool dilate) {
+      for (int y = 0; y < h; ++y) {
+        for (int x = 0; x < w; ++x) {
+          std::uint8_t acc = dilate ? 0 : 1;
+          for (int k = -r; k <= r; ++k) {
+            const int xx = along_x ? x + k : x;
+            const int yy = along_x ? y : y + k;
+            const bool inside = xx >= 0 && yy >= 0 && xx < w && yy < h;
+            const std::uint8_t v =
+                inside ? src[static_cast<std::size_t>(yy) * w + xx] : (dilate ? 0 : 1);
+            acc = dilate ? std::max(acc, v) : std::min(acc, v);
+          }
+          dst[static_cast<std::size_t>(y) * w + x] = acc;
+        }
+      }
+    };
+    for (auto& v : fp) {
+      v = v != 0U ? 1 : 0;
+    }
+    pass(fp, tmp, true, true);
+    pass(tmp, fp, false, true);
+    pass(fp, tmp, true, false);
+    pass(tmp, fp, false, false);
+  }
+  const double cell_area = g.resolution_m * g.resolution_m;
+  const auto min_cells =
+      static_cast<std::size_t>(std::ceil(o.min_occluder_area_m2 / cell_area - 1e-9));
+  if (min_cells <= 1) {
+    return;
+  }
+  // 8-connected components; small ones are speckle.
+  std::vector<std::uint8_t> seen(fp.size(), 0);
+  std::vector<std::size_t> stack;
+  std::vector<std::size_t> comp;
+  for (std::size_t start = 0; start < fp.size(); ++start) {
+    if (fp[start] == 0U || seen[start] != 0U) {
+      continue;
+    }
+    comp.clear();
+    stack.assign(1, start);
+    seen[start] = 1;
+    while (!stack.empty()) {
+      const std::size_t idx = stack.back();
+      stack.pop_back();
+      comp.push_back(idx);
+      const int x = static_cast<int>(idx % static_cast<std::size_t>(w));
+      const int y = static_cast<int>(idx / static_cast<std::size_t>(w));
+      for (int dy = -1; dy <= 1; ++dy) {
+        for (int dx = -1; dx <= 1; ++dx) {
+          const int nx = x + dx;
+          const int ny = y + dy;
+          if (nx < 0 || ny < 0 || nx >= w || ny >= h) {
+            continue;
+          }
+          const std::size_t n = static_cast<std::size_t>(ny) * w + nx;
+          if (fp[n] != 0U && seen[n] == 0U) {
+            seen[n] = 1;
+            stack.push_back(n);
+          }
+        }
+      }
+    }
+    if (comp.size() < min_cells) {
+      for (const std::size_t idx : comp) {
+        fp[idx] = 0;
+      }
+    }
+  }
+}
+
+VisibilityGrid computeVisibility(const GridGeometry& g, const std::vector<std::uint8_t>& fp,
+                                 const Position2d& sensor, const VisibilityOptions& o,
+                                 const AzimuthRanges& azimuth_max_range_m) {
+  std::string why;
+  if (!o.IsValid(&why)) {
+    throw InvalidArgument(why);
+  }
+  if (fp.size() != g.cellCount()) {
+    throw InvalidArgument("computeVisibility: footprint has " + std::to_string(fp.size()) +
+                          " cells, geometry " + std::to_string(g.cellCount()));
+  }
+  const auto sensor_cell = g.cellOf(sensor);
+  if (!sensor_cell) {
+    throw InvalidArgument("computeVisibility: sensor position outside the grid");
+  }
+  VisibilityGrid out = VisibilityGrid::filled(g, CellState::kOccluded);
+  for (std::size_t i = 0; i < fp.size(); ++i) {
+    if (fp[i] != 0U) {
+      out.cells[i] = CellState::kOccupied;
+    }
+  }
+  const double res = g.resolution_m;
+  const double su = (sensor.x() - g.origin_m.x()) / res;
+  const double sv = (sensor.y() - g.origin_m.y()) / res;
+  const int w = g.width;
+  const int n_az = static_cast<int>(azimuth_max_range_m.size());
+
+  auto castTo = [&](int ti, int tj) {
+    const double tu = ti + 0.5;
+    const double tv = tj + 0.5;
+    double limit_m = o.max_range_m;
+    if (n_az > 0) {
+      const double az = std::atan2(tv - sv, tu - su);
+      int bin = static_cast<int>((az + std::numbers::pi) * n_az / (2.0 * std::numbers::pi));
+      bin = std::clamp(bin, 0, n_az - 1);
+      if (!(azimuth_max_range_m[static_cast<std::size_t>(bin)] > 0.0F)) {
+        limit_m = std::min(limit_m, o.no_return_visible_range_m);
+      }
+    }
+    const double limit2 = (limit_m / res) * (limit_m / res);  // [cells^2]
+    bool first = true;
+    walkCells(su, sv, tu, tv, [&](int i, int j) {
+      const std::size_t idx = static_cast<std::size_t>(j) * w + i;
+      if (first) {  // the sensor's own cell never blocks (the ray starts inside it)
+        first = false;
+        if (fp[idx] == 0U) {
+          out.cells[idx] = CellState::kVisible;
+        }
+        return true;
+      }
+      const double du = i + 0.5 - su;
+      const double dv = j + 0.5 - sv;
+      if (du * du + dv * dv > limit2 || fp[idx] != 0U) {
+        return false;
+      }
+      out.cells[idx] = CellState::kVisible;
+      return true;
+    });
+  };
+  for (int i = 0; i < g.width; ++i) {
+    castTo(i, 0);
+    if (g.height > 1) {
+      castTo(i, g.height - 1);
+    }
+  }
+  for (int j = 1; j + 1 < g.height; ++j) {
+    castTo(0, j);
+    if (g.width > 1) {
+      castTo(g.width - 1, j);
+    }
+  }
+  return out;
+}
+
+}  // namespace srq::mapping
