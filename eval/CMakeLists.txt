@@ -1,5 +1,6 @@
 # srq_eval: the closed-loop simulator that reproduces the paper's Table 1 / Table 2 (issue 8).
-# The simulator pieces that need only the foundation types.
+# The simulator: world, scenario files, sensing (through the mapping stage), ego, agents,
+# reactive layer, metrics. Knows nothing about the methods.
 srq_library(srq_eval_sim
   SOURCES
     src/shapes.cpp
@@ -9,6 +10,8 @@ srq_library(srq_eval_sim
     src/ego_dynamics.cpp
     src/lidar.cpp
     src/metrics.cpp
-  PUBLIC_DEPS srq_risk srq_config
+    src/sensing.cpp
+    src/episode.cpp
+  PUBLIC_DEPS srq_risk srq_config srq_mapping
 )
 
