@@ -169,20 +169,18 @@ FloatGrid paintRiskMap(const RiskResult& result, const LaneMap& map, const Route
   FloatGrid out = FloatGrid::zeros(geometry);
   const double h = 0.5 * geometry.resolution_m;  // sample spacing: every cell gets hit
   MaxLayer layer(geometry.cellCount());
-  std::vector<double> lat;
   for (const DynamicPvs& pvs : result.dynamic_pvs) {
     for (const PieceGeom& g : pieceGeoms(pvs, map, options)) {
-      const int n_d = static_cast<int>(std::floor(g.cutoff_m / h));
-      lat.resize(static_cast<std::size_t>(2 * n_d + 1));
-      for (int j = -n_d; j <= n_d; ++j) {
-        lat[static_cast<std::size_t>(j + n_d)] = lateralFactor(pvs, g, j * h);
-      }
+      // One cell beyond the cutoff so that cells whose centre is inside get visited.
+      const int n_d = static_cast<int>(std::ceil(g.cutoff_m / h)) + 1;
       const double len = g.piece.lane_s1_m - g.piece.lane_s0_m;
       const int n_s = std::max(1, static_cast<int>(std::ceil(len / h)));
       for (int i = 0; i <= n_s; ++i) {
         const double s = g.piece.lane_s0_m + len * i / n_s;
-        const double lon = pvs.longitudinalRisk(g.piece.pvsS(s));
-        if (lon <= 0.0) {
+        // Skip stretches without support (cheap test at the sample, one cell of slack).
+        if (pvs.longitudinalRisk(g.piece.pvsS(s)) <= 0.0 &&
+            pvs.longitudinalRisk(g.piece.pvsS(s + 2.0 * h)) <= 0.0 &&
+            pvs.longitudinalRisk(g.piece.pvsS(s - 2.0 * h)) <= 0.0) {
           continue;
         }
         const Position2d c = g.lane->centerline.pointAt(s);
@@ -190,9 +188,17 @@ FloatGrid paintRiskMap(const RiskResult& result, const LaneMap& map, const Route
         const Vector2d nrm(-t.y(), t.x());
         for (int j = -n_d; j <= n_d; ++j) {
           const auto cell = geometry.cellOf(c + (j * h) * nrm);
-          if (cell) {
-            layer.put(geometry.linearIndex(*cell),
-                      static_cast<float>(lon * lat[static_cast<std::size_t>(j + n_d)]));
+          if (!cell) {
+            continue;
+          }
+          // The field at the cell centre, in this sample's local Frenet frame: the map holds
+          // r(s, d) at cell centres, the same field the route profile samples.
+          const Vector2d off = geometry.cellCenter(*cell) - c;
+          const double s_c = std::clamp(s + off.dot(t), g.piece.lane_s0_m, g.piece.lane_s1_m);
+          const double v =
+              pvs.longitudinalRisk(g.piece.pvsS(s_c)) * lateralFactor(pvs, g, off.dot(nrm));
+          if (v > 0.0) {
+            layer.put(geometry.linearIndex(*cell), static_cast<float>(v));
           }
         }
       }
@@ -212,14 +218,17 @@ FloatGrid paintRiskMap(const RiskResult& result, const LaneMap& map, const Route
       const int n_t = std::max(1, static_cast<int>(std::floor(0.5 * z.line_spacing_m / h)));
       for (int i = 0; i <= n_u; ++i) {
         const double u = u0 + (line.reach_m - u0) * i / n_u;
-        const double r = z.lineRisk(line, u);
-        if (r <= 0.0) {
-          continue;
-        }
         const Position2d c = line.pointAt(u);
         for (int j = -n_t; j < n_t; ++j) {
           const auto cell = geometry.cellOf(c + ((j + 0.5) * h) * across);
-          if (cell) {
+          if (!cell) {
+            continue;
+          }
+          // Line coordinate of the cell centre (clamped to the line's end at the route).
+          const double u_c =
+              std::min(line.reach_m, u + (geometry.cellCenter(*cell) - c).dot(line.toward_route));
+          const double r = z.lineRisk(line, u_c);
+          if (r > 0.0) {
             layer.put(geometry.linearIndex(*cell), static_cast<float>(r));
           }
         }

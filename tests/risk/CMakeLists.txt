@@ -8,3 +8,14 @@ srq_test(srq_risk_lane_io_tests
   SOURCES lane_io_test.cpp
   DEPS srq_risk nlohmann_json::nlohmann_json
   LABELS risk)
+
+# Risk stage (issue 4): SRQ, nodes, phantom zones, assessRisk (incl. the real AV2 scene through the
+# mapping pipeline) and the two baselines.
+srq_test(srq_risk_tests
+  SOURCES srq_test.cpp nodes_test.cpp phantom_zones_test.cpp risk_assessment_test.cpp
+          baselines_test.cpp
+  DEPS srq_risk srq_mapping
+  LABELS risk)
+srq_benchmark(srq_risk_bench
+  SOURCES risk_bench.cpp
+  DEPS srq_risk srq_mapping)

@@ -1,0 +1,184 @@
+// Phantom agent zone (paper IV-B) and the conflict-point filter (paper IV-D).
+#include "srq/risk/phantom_zones.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "risk/test_utils.hpp"
+#include "srq/risk/srq.hpp"
+
+namespace srq::risk {
+namespace {
+
+using test::Box;
+
+PhantomZones zonesOf(const test::Scene& sc) {
+  const RiskScene scene(sc.map, sc.route, sc.grid, sc.ego, sc.options);
+  return inferPhantomZones(scene, findNodes(scene));
+}
+
+// T-junction (diagram in test_utils.hpp), v_max T = 37.5 m. The node at lane-2 s = 26.5 is
+// 1.75 m from the route corridor, so the PVS may reach 37.5 - 1.75 = 35.75 m upstream: all of
+// lane 2's occluded 26.5 m, then 9.25 m into its predecessor lane 4 (lane-4 s from 10.75 to 20).
+TEST(DynamicPvs, TJunctionWalksUpstreamThroughThePredecessorUntilOutOfReach) {
+  test::Scene sc = test::tJunctionScene();
+  const PhantomZones z = zonesOf(sc);
+  EXPECT_FALSE(z.static_pvs.has_value());
+  ASSERT_EQ(z.dynamic_pvs.size(), 1U);
+  const DynamicPvs& p = z.dynamic_pvs[0];
+  EXPECT_EQ(p.lane_id, 2);
+  EXPECT_NEAR(p.s_end_m, 26.5, 0.03);
+  EXPECT_NEAR(p.s_start_m, 26.5 - 35.75, 0.06);
+  EXPECT_LE(p.length_m(), p.v_max_mps * p.t_pred_s);  // paper IV-C: s_e - s_s <= v_max T
+  EXPECT_NEAR(p.conflict_route_s_m, 30.0, 0.01);
+  EXPECT_NEAR(p.conflict_pvs_s_m, 26.5 + 1.75, 0.05);
+  EXPECT_NEAR(p.conflict_position_m.y(), 1.75, 0.01);
+  ASSERT_EQ(p.occluded_pieces.size(), 2U);
+  EXPECT_EQ(p.occluded_pieces[0].lane_id, 4);
+  EXPECT_NEAR(p.occluded_pieces[0].lane_s0_m, 10.75, 0.06);
+  EXPECT_NEAR(p.occluded_pieces[0].lane_s1_m, 20.0, 1e-9);
+  EXPECT_NEAR(p.occluded_pieces[0].pvs_s0_m, p.s_start_m, 1e-9);
+  EXPECT_EQ(p.occluded_pieces[1].lane_id, 2);
+  EXPECT_NEAR(p.occluded_pieces[1].lane_s0_m, 0.0, 1e-9);
+  EXPECT_NEAR(p.occluded_pieces[1].pvsS(p.occluded_pieces[1].lane_s1_m), p.s_end_m, 1e-9);
+  // Reachable beyond s_e: the rest of lane 2 (3.5 m) and 34 m of lane 3 (= v_max T in total).
+  ASSERT_EQ(p.reach_pieces.size(), 2U);
+  double reach_len = 0.0;
+  for (const auto& pc : p.reach_pieces) {
+    reach_len += pc.lane_s1_m - pc.lane_s0_m;
+  }
+  EXPECT_NEAR(reach_len, 37.5, 1e-9);
+  EXPECT_EQ(p.reach_pieces[1].lane_id, 3);
+  EXPECT_NEAR(p.reach_pieces[1].pvs_s0_m, 30.0, 1e-9);  // lane 3 starts at lane 2's end
+}
+
+TEST(DynamicPvs, StopsWhereTheCenterlineTurnsVisible) {
+  // A second viewpoint sees lane 4 above y = 36: the PVS stops there (6 m into lane 4), before
+  // running out of reach.
+  test::Scene sc = test::tJunctionScene();
+  test::fillBox(sc.grid, Box{18, 36, 22, 55}, CellState::kVisible);
+  const PhantomZones z = zonesOf(sc);
+  ASSERT_EQ(z.dynamic_pvs.size(), 1U);
+  EXPECT_NEAR(z.dynamic_pvs[0].s_start_m, 26.5 - 26.5 - 6.0, 0.05);
+}
+
+TEST(DynamicPvs, ShorterReachGivesAShorterPvs) {
+  test::Scene sc = test::tJunctionScene();
+  sc.options.vehicle_v_max_mps = 5.0;  // v T = 15 m -> 13.25 m upstream of the node
+  const PhantomZones z = zonesOf(sc);
+  ASSERT_EQ(z.dynamic_pvs.size(), 1U);
+  EXPECT_NEAR(z.dynamic_pvs[0].s_start_m, 26.5 - 13.25, 0.06);
+  ASSERT_EQ(z.dynamic_pvs[0].occluded_pieces.size(), 1U);
+}
+
+TEST(DynamicPvs, FilteredWhenTheConflictIsBeyondTheThresholdDistance) {
+  // Ego standing 26 m before the conflict (x = -6, route s = 4): filter distance
+  // max(25 m, 5 s * 0) = 25 m.
+  test::Scene sc = test::tJunctionScene(0.0);
+  sc.ego.position_m = Position2d(-6.0, 0.0);
+  const PhantomZones z = zonesOf(sc);
+  EXPECT_TRUE(z.dynamic_pvs.empty());
+  EXPECT_EQ(z.filtered_pvs_count, 1U);
+  sc.options.filter_min_distance_m = 30.0;
+  EXPECT_EQ(zonesOf(sc).dynamic_pvs.size(), 1U);
+}
+
+// T-junction plus a static phantom on the route before the junction:
+//
+//   ##### | 2 |
+//   E====[occluded x 14..16]=====+=====>   the route is hidden at x in [14, 16]
+//
+// The first static node (route s = 24) lies before the PVS's conflict (route s = 30): the PVS is
+// filtered out (paper IV-D) and the static PVS is the stop point.
+TEST(DynamicPvs, FilteredWhenTheConflictIsBeyondTheStaticNode) {
+  test::Scene sc = test::tJunctionScene(5.0);
+  test::fillBox(sc.grid, Box{14, -1.5, 16, 1.5}, CellState::kOccluded);
+  const PhantomZones z = zonesOf(sc);
+  ASSERT_TRUE(z.static_pvs.has_value());
+  EXPECT_NEAR(z.static_pvs->stop_route_s_m, 24.0, 0.03);
+  EXPECT_TRUE(z.dynamic_pvs.empty());
+  EXPECT_EQ(z.filtered_pvs_count, 1U);
+}
+
+TEST(StaticPvs, LeadVehicleGivesTheStopPoint) {
+  test::Scene sc = test::leadVehicleScene(8.0);
+  const PhantomZones z = zonesOf(sc);
+  ASSERT_TRUE(z.static_pvs.has_value());
+  EXPECT_EQ(z.static_pvs->lane_id, 2);
+  EXPECT_NEAR(z.static_pvs->stop_route_s_m, 30.0 + 5.0 * std::sqrt(2.0), 0.4);
+  EXPECT_NEAR((z.static_pvs->position_m - Position2d(25, 5)).norm(), 0.0, 0.4);
+  EXPECT_TRUE(z.dynamic_pvs.empty());
+}
+
+TEST(DynamicPvs, NoneForASideLaneFlowingAway) {
+  const PhantomZones z = zonesOf(test::sideLaneAwayScene());
+  EXPECT_TRUE(z.dynamic_pvs.empty());
+  EXPECT_EQ(z.filtered_pvs_count, 0U);
+  EXPECT_FALSE(z.static_pvs.has_value());
+}
+
+// Street parking with a gap (diagram in test_utils.hpp).
+TEST(PedestrianZone, BehindParkedCarsAheadOfTheEgoUpToTheFilterDistance) {
+  test::Scene sc = test::streetParkingScene();
+  const RiskScene scene(sc.map, sc.route, sc.grid, sc.ego, sc.options);
+  const PedestrianZone z = phantomPedestrianZone(scene);
+  const double reach = 6.0 / 3.6 * 3.0;
+  EXPECT_NEAR(z.reach_m, reach, 1e-12);
+  ASSERT_FALSE(z.lines.empty());
+  const double filter = scene.filterDistance_m();
+  EXPECT_NEAR(filter, 40.0, 1e-12);  // 5 s * 8 m/s
+  for (const PedestrianLine& line : z.lines) {
+    EXPECT_EQ(line.side, -1) << "nothing hides the left side";
+    EXPECT_GE(line.route_s_m, scene.egoRouteS_m() - 1e-9);
+    EXPECT_LE(line.route_s_m, scene.egoRouteS_m() + filter + 1e-9);
+    for (const PedestrianRun& run : line.runs) {
+      ASSERT_LT(run.u_start_m, run.u_end_m);
+      // Every run is occluded, within v_ped T of the route, and behind the parking row.
+      const Position2d mid = line.pointAt(0.5 * (run.u_start_m + run.u_end_m));
+      EXPECT_EQ(sc.grid.stateAt(mid), CellState::kOccluded);
+      const double x = line.route_s_m - 10.0;
+      const bool beside_car =
+          (x > 5.2 && x < 9.8) || (x > 22.2 && x < 26.8) || (x > 28.2 && x < 32.8);
+      if (beside_car) {  // behind a parked car, not in its shadow in the gap
+        EXPECT_GE(reach - run.u_end_m, 3.75 - 0.2) << "route s " << line.route_s_m;
+      }
+      EXPECT_LE(reach - run.u_start_m, reach + 1e-9);
+    }
+  }
+  auto lineAt = [&](double route_s) -> const PedestrianLine* {
+    for (const auto& l : z.lines) {
+      if (std::abs(l.route_s_m - route_s) < 1e-6) {
+        return &l;
+      }
+    }
+    return nullptr;
+  };
+  // Behind car A (x = 8, route s = 18): hidden from 3.75 m (the car's far side) to 5 m.
+  const PedestrianLine* behind_a = lineAt(18.0);
+  ASSERT_NE(behind_a, nullptr);
+  ASSERT_EQ(behind_a->runs.size(), 1U);
+  EXPECT_NEAR(behind_a->runs[0].u_start_m, 0.0, 1e-9);
+  EXPECT_NEAR(reach - behind_a->runs[0].u_end_m, 3.75, 0.15);
+  // In the gap at x = 21 the sidewalk is seen through the gap down to about y = -4.2.
+  const PedestrianLine* gap = lineAt(31.0);
+  ASSERT_NE(gap, nullptr);
+  EXPECT_GT(reach - gap->runs.back().u_end_m, 3.75 + 0.3);
+  // Hand value of the risk on the route behind car A: o(reach) with [s_s, s_e] = [0, u_e].
+  const double ue = behind_a->runs[0].u_end_m;
+  EXPECT_NEAR(z.lineRisk(*behind_a, reach), srqO(reach, 0.0, ue, 6.0 / 3.6, 3.0), 1e-12);
+  // u_e = 5 - 3.8125 (first sample behind the car): o = 1.1875 * 0.2350 = 0.279.
+  EXPECT_NEAR(z.lineRisk(*behind_a, reach), 0.279, 0.02);
+  // Before the ego (x < 0) nothing is hidden, and no line starts behind the ego.
+  EXPECT_EQ(lineAt(8.0), nullptr);
+}
+
+TEST(PedestrianZone, DisabledByOption) {
+  test::Scene sc = test::streetParkingScene();
+  sc.options.pedestrians_enabled = false;
+  const RiskScene scene(sc.map, sc.route, sc.grid, sc.ego, sc.options);
+  EXPECT_TRUE(phantomPedestrianZone(scene).lines.empty());
+}
+
+}  // namespace
+}  // namespace srq::risk

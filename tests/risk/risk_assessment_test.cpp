@@ -1,0 +1,211 @@
+// assessRisk end to end: route profile, RiskMap, methods, options, and the real AV2 scene.
+#include "srq/risk/risk_assessment.hpp"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "risk/av2_scene.hpp"
+#include "risk/test_utils.hpp"
+#include "srq/risk/srq.hpp"
+
+namespace srq::risk {
+namespace {
+
+double profileAt(const RouteRiskProfile& p, double s, const std::vector<double>& values) {
+  const auto k = static_cast<std::size_t>(std::lround(s / (p.s_m[1] - p.s_m[0])));
+  return values.at(k);
+}
+
+// T-junction (diagram in test_utils.hpp). On lane 3 (route x >= 20) the phantom's path runs
+// along the route, so the route risk is o(s) w(0) with PVS s = 30 + (x - 20) (lane 3 starts at
+// lane 2's end, s = 30 in lane 2's frame).
+TEST(AssessRisk, TJunctionRouteRiskIsOTimesWOnTheMergedLane) {
+  test::Scene sc = test::tJunctionScene();
+  sc.options.pedestrians_enabled = false;
+  const RiskResult r = assessRisk(sc.map, sc.route, sc.grid, sc.ego, sc.options);
+  ASSERT_EQ(r.dynamic_pvs.size(), 1U);
+  const DynamicPvs& p = r.dynamic_pvs[0];
+  const RouteRiskProfile& prof = r.route_profile;
+  ASSERT_EQ(prof.size(), static_cast<std::size_t>(70.0 / 0.5) + 1);
+  const double w0 = lateralWeight(0.0, 3.5);
+  for (double t : {2.0, 5.0, 10.0, 20.0, 30.0}) {
+    const double expected = srqO(30.0 + t, p.s_start_m, p.s_end_m, 12.5, 3.0) * w0;
+    EXPECT_NEAR(profileAt(prof, 30.0 + t, prof.vehicle_risk), expected, 1e-6 * expected + 1e-9)
+        << "t=" << t;
+    // Hand value with [s_s, s_e] = [-9.25, 26.5] (I2/I3 of paper eq. g).
+    EXPECT_NEAR(profileAt(prof, 30.0 + t, prof.vehicle_risk),
+                srqO(30.0 + t, -9.25, 26.5, 12.5, 3.0) * w0, 0.01 * expected);
+  }
+  // Nothing before the corner's lateral reach or beyond s_e + v T = 64 (x = 54).
+  for (double s : {0.0, 10.0, 20.0, 26.0, 64.5, 70.0}) {
+    EXPECT_EQ(profileAt(prof, s, prof.vehicle_risk), 0.0) << "s=" << s;
+  }
+  for (std::size_t k = 0; k < prof.size(); ++k) {
+    EXPECT_DOUBLE_EQ(prof.risk[k], prof.vehicle_risk[k] + prof.pedestrian_risk[k]);
+    EXPECT_EQ(prof.pedestrian_risk[k], 0.0);
+  }
+}
+
+TEST(AssessRisk, RiskMapEqualsTheRouteProfileOnTheRoute) {
+  test::Scene sc = test::tJunctionScene();
+  sc.options.pedestrians_enabled = false;
+  const RiskResult r = assessRisk(sc.map, sc.route, sc.grid, sc.ego, sc.options);
+  const FloatGrid map = paintRiskMap(r, sc.map, sc.route, sc.grid.geometry, sc.options);
+  ASSERT_EQ(map.values.size(), sc.grid.geometry.cellCount());
+  const double peak = *std::max_element(r.route_profile.risk.begin(), r.route_profile.risk.end());
+  ASSERT_GT(peak, 0.0);
+  // The profile is the field at the route path; the map is the same field at cell centres.
+  for (std::size_t k = 0; k < r.route_profile.size(); ++k) {
+    const Position2d p = sc.route.path().pointAt(r.route_profile.s_m[k]);
+    EXPECT_NEAR(vehicleRiskAt(r, sc.map, sc.options, p), r.route_profile.risk[k], 1e-9 * peak);
+  }
+  for (int x = 0; x < sc.grid.geometry.width; ++x) {
+    for (int y : {59, 60}) {  // the two cell rows along the route (y in [-0.25, 0.25])
+      const CellIndex c(x, y);
+      const Position2d centre = sc.grid.geometry.cellCenter(c);
+      EXPECT_NEAR(map.at(c), vehicleRiskAt(r, sc.map, sc.options, centre), 0.02 * peak)
+          << "cell centre " << centre.transpose();
+    }
+  }
+  // The PVS itself is painted along the side lane (x = 20, y = 20: lane 2 s = 10).
+  const double along = map.at(*sc.grid.geometry.cellOf(Position2d(20.01, 20.01)));
+  EXPECT_NEAR(along,
+              srqO(10.0, r.dynamic_pvs[0].s_start_m, r.dynamic_pvs[0].s_end_m, 12.5, 3.0) *
+                  lateralWeight(0.01, 3.5),
+              0.05 * along);
+  // Nothing far from every set.
+  EXPECT_EQ(map.at(*sc.grid.geometry.cellOf(Position2d(-10, 30))), 0.0F);
+}
+
+TEST(AssessRisk, SideLaneFlowingAwayCarriesNoRisk) {
+  test::Scene sc = test::sideLaneAwayScene();
+  sc.options.pedestrians_enabled = false;
+  const RiskResult r = assessRisk(sc.map, sc.route, sc.grid, sc.ego, sc.options);
+  EXPECT_TRUE(r.dynamic_pvs.empty());
+  EXPECT_FALSE(r.static_pvs.has_value());
+  for (double v : r.route_profile.risk) {
+    EXPECT_EQ(v, 0.0);
+  }
+  const FloatGrid map = paintRiskMap(r, sc.map, sc.route, sc.grid.geometry, sc.options);
+  EXPECT_EQ(*std::max_element(map.values.begin(), map.values.end()), 0.0F);
+}
+
+TEST(AssessRisk, LeadVehicleStopsBeforeTheHiddenLane) {
+  test::Scene sc = test::leadVehicleScene();
+  const RiskResult r = assessRisk(sc.map, sc.route, sc.grid, sc.ego, sc.options);
+  ASSERT_TRUE(r.static_pvs.has_value());
+  EXPECT_NEAR(r.static_pvs->stop_route_s_m, 37.07, 0.4);
+  EXPECT_TRUE(r.nodes.at(r.static_pvs->node_index).is_static);
+  for (double v : r.route_profile.vehicle_risk) {
+    EXPECT_EQ(v, 0.0);  // a static phantom is a stop point, not a risk profile
+  }
+}
+
+TEST(AssessRisk, StreetParkingPedestrianRiskBehindTheCars) {
+  test::Scene sc = test::streetParkingScene();
+  const RiskResult r = assessRisk(sc.map, sc.route, sc.grid, sc.ego, sc.options);
+  EXPECT_TRUE(r.dynamic_pvs.empty());
+  const RouteRiskProfile& prof = r.route_profile;
+  // Behind car A (x = 8, s = 18) the line's o(reach) reaches the route.
+  EXPECT_NEAR(profileAt(prof, 18.0, prof.pedestrian_risk), 0.279, 0.02);
+  for (const PedestrianLine& line : r.ppz.lines) {
+    EXPECT_NEAR(profileAt(prof, line.route_s_m, prof.pedestrian_risk),
+                r.ppz.lineRisk(line, line.reach_m), 1e-9);
+  }
+  // Nothing behind the ego or beyond the filter distance (s = 10 + 40).
+  EXPECT_EQ(profileAt(prof, 9.5, prof.risk), 0.0);
+  EXPECT_EQ(profileAt(prof, 50.5, prof.risk), 0.0);
+  // The RiskMap holds the pedestrian risk on the approach line behind car A, not on the left.
+  const FloatGrid map = paintRiskMap(r, sc.map, sc.route, sc.grid.geometry, sc.options);
+  EXPECT_GT(map.at(*sc.grid.geometry.cellOf(Position2d(8.01, -2.9))), 0.0F);
+  EXPECT_EQ(map.at(*sc.grid.geometry.cellOf(Position2d(8.01, 2.9))), 0.0F);
+}
+
+TEST(AssessRisk, SceneOverloadGivesTheSameResult) {
+  test::Scene sc = test::tJunctionScene();
+  const RiskScene scene(sc.map, sc.route, sc.grid, sc.ego, sc.options);
+  const RiskResult a = assessRisk(scene);
+  const RiskResult b = assessRisk(sc.map, sc.route, sc.grid, sc.ego, sc.options);
+  EXPECT_EQ(a.route_profile.risk, b.route_profile.risk);
+  EXPECT_EQ(a.nodes.size(), b.nodes.size());
+}
+
+TEST(RiskMethod, ParseAndPrint) {
+  for (RiskMethod m : {RiskMethod::kSrq, RiskMethod::kParticles, RiskMethod::kSetBased}) {
+    EXPECT_EQ(parseRiskMethod(toString(m)), m);
+  }
+  EXPECT_EQ(parseRiskMethod("set_based"), RiskMethod::kSetBased);
+  EXPECT_FALSE(parseRiskMethod("SRQ").has_value());
+  EXPECT_FALSE(parseRiskMethod("").has_value());
+}
+
+TEST(RiskOptions, DefaultsAreValidAndEachBadFieldIsNamed) {
+  std::string why;
+  EXPECT_TRUE(RiskOptions().IsValid(&why)) << why;
+  struct Case {
+    void (*set)(RiskOptions&);
+    const char* field;
+  };
+  const Case cases[] = {
+      {[](RiskOptions& o) { o.t_pred_s = 0.0; }, "t_pred_s"},
+      {[](RiskOptions& o) { o.vehicle_v_max_mps = -1.0; }, "vehicle_v_max_mps"},
+      {[](RiskOptions& o) { o.pedestrian_v_max_mps = std::nan(""); }, "pedestrian_v_max_mps"},
+      {[](RiskOptions& o) { o.node_step_m = 0.0; }, "node_step_m"},
+      {[](RiskOptions& o) { o.node_clearance_m = -0.1; }, "node_clearance_m"},
+      {[](RiskOptions& o) { o.lateral_confidence = 1.0; }, "lateral_confidence"},
+      {[](RiskOptions& o) { o.route_step_m = 0.0; }, "route_step_m"},
+      {[](RiskOptions& o) { o.particle_count = 0; }, "particle_count"},
+  };
+  for (const Case& c : cases) {
+    RiskOptions o;
+    c.set(o);
+    EXPECT_FALSE(o.IsValid(&why)) << c.field;
+    EXPECT_NE(why.find(c.field), std::string::npos) << why;
+  }
+  EXPECT_NEAR(RiskOptions().filterDistance_m(0.0), 25.0, 1e-12);
+  EXPECT_NEAR(RiskOptions().filterDistance_m(10.0), 50.0, 1e-12);
+}
+
+// The real Argoverse 2 scene (data/av2_7fab2350): its map, a route along the ego's lane through
+// the intersection, and the visibility raster of its first sweep.
+TEST(AssessRisk, Av2SceneEveryNodeLiesOnACenterlineAtAVisibilityBoundary) {
+  const test::Av2Scene av2 = test::loadAv2Scene();
+  ASSERT_GT(av2.grid.count(CellState::kVisible), 1000U);
+  ASSERT_GT(av2.grid.count(CellState::kOccupied), 100U);
+  RiskOptions opt;
+  const RiskResult r = assessRisk(av2.map, av2.route, av2.grid, av2.ego, opt);
+  ASSERT_FALSE(r.nodes.empty());
+  const double h = av2.grid.geometry.resolution_m;
+  for (const IntersectingNode& n : r.nodes) {
+    const Lane& lane = av2.map.at(n.lane_id);
+    EXPECT_LT(lane.centerline.distanceTo(n.position_m), 1e-6) << "lane " << n.lane_id;
+    // Just before and after along the lane: one side visible, the other occluded.
+    // Bisection puts the node within a tenth of a cell of the boundary.
+    const CellState before = av2.grid.stateAt(lane.centerline.pointAt(n.lane_s_m - 0.25 * h));
+    const CellState after = av2.grid.stateAt(lane.centerline.pointAt(n.lane_s_m + 0.25 * h));
+    if (n.transition == NodeTransition::kOccludedToVisible) {
+      EXPECT_EQ(before, CellState::kOccluded) << "lane " << n.lane_id << " s " << n.lane_s_m;
+      EXPECT_EQ(after, CellState::kVisible) << "lane " << n.lane_id << " s " << n.lane_s_m;
+    } else {
+      EXPECT_EQ(before, CellState::kVisible) << "lane " << n.lane_id << " s " << n.lane_s_m;
+      EXPECT_EQ(after, CellState::kOccluded) << "lane " << n.lane_id << " s " << n.lane_s_m;
+    }
+    EXPECT_LE((n.position_m - av2.ego.position_m).norm(), opt.search_radius_m + 1e-6);
+  }
+  for (const DynamicPvs& p : r.dynamic_pvs) {
+    EXPECT_LE(p.length_m(), opt.vehicle_v_max_mps * opt.t_pred_s + 1e-9);
+    EXPECT_GE(p.conflict_route_s_m, r.ego_route_s_m);
+    EXPECT_LE(p.conflict_route_s_m - r.ego_route_s_m, r.filter_distance_m + 1e-9);
+  }
+  for (double v : r.route_profile.risk) {
+    EXPECT_TRUE(std::isfinite(v));
+    EXPECT_GE(v, 0.0);
+  }
+  const FloatGrid map = paintRiskMap(r, av2.map, av2.route, av2.grid.geometry, opt);
+  EXPECT_EQ(map.values.size(), av2.grid.geometry.cellCount());
+}
+
+}  // namespace
+}  // namespace srq::risk

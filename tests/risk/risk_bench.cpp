@@ -1,0 +1,95 @@
+// Benchmarks of the risk stage (issue 4, Performance). Run:
+//   build/risk/tests/risk/srq_risk_bench --benchmark_repetitions=10 \
+//       --benchmark_report_aggregates_only=true
+// BM_Assess/<scene>/<method>: the risk stage without painting (RiskScene + nodes + zones + SRQ +
+// route profile), scenes 0 T-junction, 1 lead vehicle, 2 street parking, 3 side lane, 4 AV2.
+// BM_Paint: painting the RiskMap at 500 x 500 cells. BM_Scaling/<scale>/<method>: occluded area
+// grown with scale (1 = base, 10 = tenfold).
+#include <benchmark/benchmark.h>
+
+#include <memory>
+
+#include "risk/av2_scene.hpp"
+#include "risk/test_utils.hpp"
+
+namespace srq::risk {
+namespace {
+
+struct Inputs {
+  LaneMap map;
+  Route route;
+  VisibilityGrid grid;
+  EgoState ego;
+  RiskOptions options;
+};
+
+const Inputs& sceneInputs(int which) {
+  static std::unique_ptr<Inputs> cache[5];
+  if (!cache[which]) {
+    if (which == 4) {
+      test::Av2Scene a = test::loadAv2Scene();
+      cache[which] = std::make_unique<Inputs>(
+          Inputs{std::move(a.map), std::move(a.route), std::move(a.grid), a.ego, RiskOptions()});
+    } else {
+      test::Scene s = which == 0   ? test::tJunctionScene()
+                      : which == 1 ? test::leadVehicleScene()
+                      : which == 2 ? test::streetParkingScene()
+                                   : test::sideLaneAwayScene();
+      cache[which] = std::make_unique<Inputs>(
+          Inputs{std::move(s.map), std::move(s.route), std::move(s.grid), s.ego, s.options});
+    }
+  }
+  return *cache[which];
+}
+
+const Inputs& scalingInputs(int scale) {
+  static std::unique_ptr<Inputs> cache[11];
+  if (!cache[scale]) {
+    test::Scene s = test::scaledCrossingScene(scale);
+    cache[scale] = std::make_unique<Inputs>(
+        Inputs{std::move(s.map), std::move(s.route), std::move(s.grid), s.ego, s.options});
+  }
+  return *cache[scale];
+}
+
+void run(benchmark::State& state, const Inputs& in, RiskMethod method) {
+  for (auto _ : state) {
+    RiskResult r = assessRisk(in.map, in.route, in.grid, in.ego, in.options, method);
+    benchmark::DoNotOptimize(r.route_profile.risk.data());
+  }
+}
+
+void BM_Assess(benchmark::State& state) {
+  const Inputs& in = sceneInputs(static_cast<int>(state.range(0)));
+  run(state, in, static_cast<RiskMethod>(state.range(1)));
+}
+BENCHMARK(BM_Assess)
+    ->ArgsProduct({{0, 1, 2, 3, 4}, {0, 1, 2}})
+    ->ArgNames({"scene", "method"})
+    ->Unit(benchmark::kMicrosecond);
+
+void BM_Paint(benchmark::State& state) {
+  const Inputs& in = sceneInputs(static_cast<int>(state.range(0)));
+  const RiskResult r = assessRisk(in.map, in.route, in.grid, in.ego, in.options);
+  // 500 x 500 cells at 0.2 m around the ego.
+  const GridGeometry g = GridGeometry::centeredOn(in.ego.position_m, 100.0, 100.0, 0.2);
+  for (auto _ : state) {
+    FloatGrid m = paintRiskMap(r, in.map, in.route, g, in.options);
+    benchmark::DoNotOptimize(m.values.data());
+  }
+}
+BENCHMARK(BM_Paint)->Arg(0)->Arg(2)->Arg(4)->ArgName("scene")->Unit(benchmark::kMicrosecond);
+
+void BM_Scaling(benchmark::State& state) {
+  const Inputs& in = scalingInputs(static_cast<int>(state.range(0)));
+  run(state, in, static_cast<RiskMethod>(state.range(1)));
+}
+BENCHMARK(BM_Scaling)
+    ->ArgsProduct({{1, 2, 5, 10}, {0, 1, 2}})
+    ->ArgNames({"scale", "method"})
+    ->Unit(benchmark::kMicrosecond);
+
+}  // namespace
+}  // namespace srq::risk
+
+BENCHMARK_MAIN();
