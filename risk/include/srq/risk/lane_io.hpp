@@ -70,12 +70,13 @@ struct LaneMapLoadReport {
 /// local transverse Mercator projection whose central meridian is origin_lon_deg, scale factor 1
 /// and false easting/northing chosen so the origin maps to (0, 0); x points east and y north at the
 /// origin. The series (Snyder 1987, "Map Projections: A Working Manual", eqs. 8-9 to 8-10) is
-/// accurate to better than 1 mm within 10 km of the origin, and agrees with Lanelet2's
-/// LocalCartesian (a local ENU tangent plane) to well below 1 cm over such a map. It is NOT
-/// numerically identical to Lanelet2's UtmProjector, which uses the UTM zone's central meridian and
-/// scale 0.9996: those coordinates differ from ours by the meridian convergence (about 0.45 deg at
-/// 8.4 E in zone 32) and a 0.04 % scale. Nodes carrying both `local_x` and `local_y` tags [m] use
-/// those directly (as Autoware maps do).
+/// accurate to better than 1 mm within 10 km of the origin. It agrees with Lanelet2's
+/// LocalCartesian (a local ENU tangent plane) to better than 1 mm within 4.5 km of the origin (the
+/// bundled example map reaches 4.4 km) and to about 1 cm at 10 km, where the two differ by
+/// terms of order d^3 / R^2. It is NOT numerically identical to Lanelet2's UtmProjector, which
+/// uses the UTM zone's central meridian and scale 0.9996: those coordinates differ from ours by the
+/// meridian convergence (about 0.45 deg at 8.4 E in zone 32) and a 0.04 % scale. Nodes carrying
+/// both `local_x` and `local_y` tags [m] use those directly (as Autoware maps do).
 struct Lanelet2Options {
   double origin_lat_deg = 49.0;  ///< [deg] projection origin latitude (Lanelet2 examples: 49.0)
   double origin_lon_deg = 8.4;   ///< [deg] projection origin longitude (Lanelet2 examples: 8.4)
