@@ -51,9 +51,16 @@ srq_library(srq_dds
     src/dds/messages.cpp
     src/dds/convert.cpp
     src/dds/boundary.cpp
-  PUBLIC_DEPS srq_idl srq_risk Eigen3::Eigen
+    src/dds/convert_planning.cpp
+  PUBLIC_DEPS srq_idl srq_risk srq_planning Eigen3::Eigen
   PRIVATE_DEPS spdlog::spdlog
 )
 # mapping::PointCloud is a header-only value type; take mapping's include dir without linking
 # the PCL/OctoMap library into every DDS consumer.
 target_include_directories(srq_dds PUBLIC ${SRQ_SOURCE_DIR}/mapping/include)
+# DDS services' config (own YAML pointing at srq.yaml, see config_dds.hpp) and node logic.
+srq_library(srq_dds_service
+  SOURCES src/config_dds.cpp
+  PUBLIC_DEPS srq_dds srq_config srq_recording srq_pipeline
+  PRIVATE_DEPS spdlog::spdlog
+)

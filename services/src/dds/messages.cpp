@@ -104,12 +104,15 @@ const msg::EgoState& EgoStateMessage::view() {
 const msg::SpeedLimits& SpeedLimitsMessage::view() {
   fillHeader(msg_.header, header);
   msg_.ego_s_m = ego_s_m;
+  msg_.stop_decel_mps2 = stop_decel_mps2;
+  msg_.stop_margin_m = stop_margin_m;
   c_limits_.resize(limits.size());
   for (std::size_t i = 0; i < limits.size(); ++i) {
     c_limits_[i].s_start_m = limits[i].s_start_m;
     c_limits_[i].s_end_m = limits[i].s_end_m;
     c_limits_[i].v_max_mps = limits[i].v_max_mps;
     c_limits_[i].reason = cstr(limits[i].reason);
+    c_limits_[i].risk = limits[i].risk;
   }
   pointSeq(msg_.limits, c_limits_);
   return msg_;

@@ -96,13 +96,16 @@ struct SpeedLimitValue {
   double s_start_m = 0.0;
   double s_end_m = 0.0;
   double v_max_mps = 0.0;
-  std::string reason;
+  std::string reason;  ///< "road", "occlusion", "stop"
+  double risk = 0.0;   ///< [risk] cluster risk r_c of an "occlusion" entry
 };
 
 class SpeedLimitsMessage {
  public:
   HeaderValue header;
-  double ego_s_m = 0.0;
+  double ego_s_m = 0.0;          ///< [m]
+  double stop_decel_mps2 = 2.0;  ///< [m/s^2]
+  double stop_margin_m = 2.0;    ///< [m]
   std::vector<SpeedLimitValue> limits;
 
   const msg::SpeedLimits& view();

@@ -1,0 +1,80 @@
+#pragma once
+// Configuration of the DDS services (srq-perception-service, srq-planner-service): a small YAML
+// file of its own that points at the main srq config (whose top level accepts only mapping, risk
+// and planning) and adds the DDS settings and the scene. Unknown keys are rejected at start-up.
+//
+//   srq_config: srq.yaml      # [path] main srq configuration, relative to this file (omit:
+//   defaults) dds:                      # DdsServiceOptions, see below
+//     domain_id: 0
+//   scene:                    # perception only: EITHER a recording manifest ...
+//     recording: ../../data/samples/av2_7fab2350/recording.yaml
+//   # ... OR inline:
+//   #   lane_map: {file: lanes.yaml, format: yaml}   # yaml | lanelet2 (+ origin: {lat, lon}) | av2
+//   #   route: [1, 2, 3]
+//   #   sensor: {x: 1.35, y: 0, z: 1.64, roll: 0, pitch: 0, yaw: 0}  # T_ego_sensor [m], [rad]
+//   #   cloud_frame: sensor   # sensor | ego: the frame rt/points clouds are given in
+//   #   ego: {length_m: 4.6, width_m: 1.9, center_x_m: 0.0}
+//
+// services/config/srq_service.yaml is the shipped example (every key commented).
+
+#include <cstdint>
+#include <optional>
+#include <string>
+
+#include "srq/risk/lane_map.hpp"
+#include "srq/services/config.hpp"
+#include "srq/services/recording.hpp"
+#include "srq/services/yaml_section.hpp"
+
+namespace srq::services {
+
+/// DDS settings shared by the services (`dds:`).
+struct DdsServiceOptions {
+  /// [-] DDS domain id (0..232). Absent: Cyclone's default domain (0 unless CYCLONEDDS_URI says
+  /// otherwise). Tests give every run its own.
+  std::optional<std::uint32_t> domain_id;
+  /// [-] DDS partition of every topic ("" = the default partition, which ROS 2 uses).
+  std::string partition;
+  /// [s] an input whose stamp lags the newest input stamp by more than this is stale and
+  /// rejected (StampGateOptions; 1 s = 10 lidar frames at 10 Hz).
+  double max_lag_s = 1.0;
+  /// [s] a cloud is paired with the ego state nearest its stamp within this (half a 10 Hz lidar
+  /// period; the replay tool publishes both with the same stamp).
+  double ego_match_s = 0.05;
+  /// [s] wall time a cloud waits for a matching ego state before it is rejected.
+  double ego_wait_s = 1.0;
+  /// [s] period of the status topic rt/srq/status (counters of received/rejected/published).
+  double status_period_s = 1.0;
+  /// [bool] render and publish rt/occlusion_risk/heatmap (rgb8) every frame.
+  bool publish_heatmap = true;
+  /// [frames] KEEP_LAST depth of the inputs and outputs (RELIABLE: a slow reader holds this many
+  /// before the writer blocks).
+  int history_depth = 10;
+
+  bool IsValid(std::string* why) const;
+};
+
+/// A loaded service configuration.
+struct ServiceConfig {
+  std::string file;                 ///< the service config file
+  SrqConfig srq = defaultConfig();  ///< from srq_config (or defaults)
+  DdsServiceOptions dds;            ///< `dds:`
+  /// `scene:`: lane map, route, sensor mounting, cloud frame and ego footprint, as a Recording
+  /// without frames (recording.hpp). Absent when the file has no scene (planner).
+  std::optional<Recording> scene;
+};
+
+/// Reads `dds:` into out; calls sec.finish() and out.IsValid().
+/// @throws ConfigError naming the key.
+void readDdsServiceOptions(config::Section& sec, DdsServiceOptions& out);
+
+/// Loads a service config file; relative paths are relative to its folder.
+/// @throws ParseError / ConfigError naming the file and key (unknown keys included); the errors
+///         of loadConfig() and loadRecording() for the files it points at.
+ServiceConfig loadServiceConfig(const std::string& path);
+
+/// The scene's lane map (yaml, lanelet2 or av2 as the scene says).
+/// @throws the lane loaders' errors naming the file.
+LaneMap loadSceneLaneMap(const Recording& scene);
+
+}  // namespace srq::services

@@ -1,0 +1,187 @@
+#include "srq/services/config_dds.hpp"
+
+#include <cmath>
+#include <filesystem>
+
+#include "srq/mapping/point_cloud.hpp"
+#include "srq/risk/lane_io.hpp"
+
+namespace srq::services {
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string resolve(const fs::path& base, const std::string& p) {
+  const fs::path path(p);
+  return (path.is_absolute() ? path : base / path).lexically_normal().string();
+}
+
+std::string requireFile(config::Section& sec, const fs::path& base, const std::string& key) {
+  const std::string path = resolve(base, sec.require<std::string>(key));
+  if (!fs::is_regular_file(path)) {
+    sec.fail(key, "no such file: " + path);
+  }
+  return path;
+}
+
+Recording readInlineScene(config::Section& sec, const fs::path& base) {
+  Recording rec;
+  rec.manifest_file = sec.file();
+  rec.name = "scene";
+  {
+    config::Section lm = sec.child("lane_map");
+    rec.lane_map.file = requireFile(lm, base, "file");
+    rec.lane_map.format = lm.require<std::string>("format");
+    if (!parseLaneMapFormat(rec.lane_map.format)) {
+      lm.fail("format", "must be yaml, lanelet2 or av2, not '" + rec.lane_map.format + "'");
+    }
+    if (lm.has("origin")) {
+      config::Section origin = lm.child("origin");
+      rec.lane_map.origin_lat_deg = origin.require<double>("lat");
+      rec.lane_map.origin_lon_deg = origin.require<double>("lon");
+      origin.finish();
+    } else if (rec.lane_map.format == "lanelet2") {
+      lm.fail("origin", "is required for format lanelet2 ({lat: .., lon: ..} [deg])");
+    }
+    lm.finish();
+  }
+  rec.route = sec.require<std::vector<LaneId>>("route");
+  if (rec.route.empty()) {
+    sec.fail("route", "must name at least one lane id");
+  }
+  {
+    config::Section s = sec.child("sensor");
+    double x = 0, y = 0, z = 0, roll = 0, pitch = 0, yaw = 0;
+    s.get("x", x);
+    s.get("y", y);
+    s.get("z", z);
+    s.get("roll", roll);
+    s.get("pitch", pitch);
+    s.get("yaw", yaw);
+    for (const double v : {x, y, z, roll, pitch, yaw}) {
+      if (!std::isfinite(v)) {
+        s.fail("x/y/z/roll/pitch/yaw", "must be finite");
+      }
+    }
+    s.finish();
+    rec.sensor_pose_ego = mapping::poseFromXyzRpy(x, y, z, roll, pitch, yaw);
+  }
+  std::string frame = "sensor";
+  sec.get("cloud_frame", frame);
+  if (frame != "sensor" && frame != "ego") {
+    sec.fail("cloud_frame", "must be sensor or ego, not '" + frame + "'");
+  }
+  rec.clouds_in_ego_frame = frame == "ego";
+  {
+    config::Section ego = sec.child("ego");
+    ego.get("length_m", rec.ego_length_m);
+    ego.get("width_m", rec.ego_width_m);
+    ego.get("center_x_m", rec.ego_center_x_m);
+    if (!(rec.ego_length_m > 0.0)) {
+      ego.fail("length_m", "must be > 0");
+    }
+    if (!(rec.ego_width_m > 0.0)) {
+      ego.fail("width_m", "must be > 0");
+    }
+    if (!std::isfinite(rec.ego_center_x_m)) {
+      ego.fail("center_x_m", "must be finite");
+    }
+    ego.finish();
+  }
+  return rec;
+}
+
+}  // namespace
+
+bool DdsServiceOptions::IsValid(std::string* why) const {
+  auto fail = [&](const std::string& w) {
+    if (why) {
+      *why = w;
+    }
+    return false;
+  };
+  // DDSI maps domain d to UDP port 7400 + 250 d; above 232 the ports overflow.
+  if (domain_id && *domain_id > 232) {
+    return fail("domain_id must be in 0..232");
+  }
+  if (!(std::isfinite(max_lag_s) && max_lag_s > 0.0)) {
+    return fail("max_lag_s must be a finite value > 0");
+  }
+  if (!(std::isfinite(ego_match_s) && ego_match_s >= 0.0)) {
+    return fail("ego_match_s must be a finite value >= 0");
+  }
+  if (!(std::isfinite(ego_wait_s) && ego_wait_s >= 0.0)) {
+    return fail("ego_wait_s must be a finite value >= 0");
+  }
+  if (!(std::isfinite(status_period_s) && status_period_s > 0.0)) {
+    return fail("status_period_s must be a finite value > 0");
+  }
+  if (history_depth < 1) {
+    return fail("history_depth must be >= 1");
+  }
+  return true;
+}
+
+void readDdsServiceOptions(config::Section& sec, DdsServiceOptions& out) {
+  if (sec.has("domain_id")) {
+    const int id = sec.require<int>("domain_id");
+    if (id < 0) {
+      sec.fail("domain_id", "must be in 0..232");
+    }
+    out.domain_id = static_cast<std::uint32_t>(id);
+  }
+  sec.get("partition", out.partition);
+  sec.get("max_lag_s", out.max_lag_s);
+  sec.get("ego_match_s", out.ego_match_s);
+  sec.get("ego_wait_s", out.ego_wait_s);
+  sec.get("status_period_s", out.status_period_s);
+  sec.get("publish_heatmap", out.publish_heatmap);
+  sec.get("history_depth", out.history_depth);
+  sec.finish();
+  std::string why;
+  if (!out.IsValid(&why)) {
+    throw ConfigError(sec.file() + ": " + sec.path() + ": " + why);
+  }
+}
+
+ServiceConfig loadServiceConfig(const std::string& path) {
+  config::Section root = config::Section::fromFile(path);
+  const fs::path base = fs::path(path).parent_path();
+  ServiceConfig cfg;
+  cfg.file = path;
+  if (root.has("srq_config")) {
+    const std::string srq_file = requireFile(root, base, "srq_config");
+    cfg.srq = loadConfig(srq_file);
+  }
+  config::Section dds = root.child("dds");
+  readDdsServiceOptions(dds, cfg.dds);
+  if (root.has("scene")) {
+    config::Section scene = root.child("scene");
+    if (scene.has("recording")) {
+      const std::string manifest = resolve(base, scene.require<std::string>("recording"));
+      cfg.scene = loadRecording(manifest);
+      cfg.scene->frames.clear();  // only the scene is used; the frames belong to srq-replay
+    } else {
+      cfg.scene = readInlineScene(scene, base);
+    }
+    scene.finish();
+  }
+  root.finish();
+  return cfg;
+}
+
+LaneMap loadSceneLaneMap(const Recording& scene) {
+  const auto format = parseLaneMapFormat(scene.lane_map.format);
+  if (!format) {
+    throw ConfigError(scene.manifest_file + ": lane_map.format: '" + scene.lane_map.format +
+                      "' is not yaml, lanelet2 or av2");
+  }
+  Lanelet2Options l2;
+  if (scene.lane_map.origin_lat_deg && scene.lane_map.origin_lon_deg) {
+    l2.origin_lat_deg = *scene.lane_map.origin_lat_deg;
+    l2.origin_lon_deg = *scene.lane_map.origin_lon_deg;
+  }
+  return loadLaneMap(scene.lane_map.file, *format, l2);
+}
+
+}  // namespace srq::services
