@@ -1,1 +1,14 @@
-# srq_planning: see ../shared/DESIGN.md (layout). Targets are added by the issue that builds this module.
+# srq_planning: speed limits from risk and the Ceres piecewise-jerk speed optimiser (paper IV-E).
+# Ceres stays private: its headers appear only in src/ (cost functors, the solver), never in
+# include/.
+find_package(Ceres REQUIRED)
+
+srq_library(srq_planning
+  SOURCES
+    src/speed_limits.cpp
+    src/braking_profile.cpp
+    src/speed_optimizer.cpp
+    src/discomfort.cpp
+  PUBLIC_DEPS srq_risk
+  PRIVATE_DEPS Ceres::ceres
+)

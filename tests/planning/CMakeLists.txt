@@ -1,1 +1,14 @@
 # Tests for planning/ (srq_test / srq_benchmark targets).
+# The cost functor tests include planning/src/cost/*.hpp (Ceres stays out of public headers).
+find_package(Ceres REQUIRED)
+
+srq_test(srq_planning_tests
+  SOURCES speed_limits_test.cpp speed_optimizer_test.cpp braking_profile_test.cpp
+          discomfort_test.cpp cost_test.cpp
+  DEPS srq_planning Ceres::ceres
+  LABELS planning)
+target_include_directories(srq_planning_tests PRIVATE ${SRQ_SOURCE_DIR}/planning/src)
+
+srq_benchmark(srq_planning_bench
+  SOURCES planning_bench.cpp
+  DEPS srq_planning)

@@ -26,20 +26,33 @@ struct PlannerOptions {
   double j_min_mps3 = -4.0;  ///< [m/s^3] jerk lower bound (Apollo longitudinal jerk lower bound)
   double j_max_mps3 = 2.0;   ///< [m/s^3] jerk upper bound (Apollo longitudinal jerk upper bound)
   double v_ref_mps = 13.89;  ///< [m/s] default reference (cruise) speed (50 km/h)
+  /// [m/s^2] deceleration of the braking envelope of v_limit that the plan stays under, so it
+  /// slows down for a limit ahead at no more than this (comfortable braking; tuning). If the
+  /// start is above that envelope, the full bound |a_min| is used instead.
+  double limit_decel_mps2 = 2.0;
   /// [m/s] the plan is accepted when v_k <= v_limit(s_k) + this at every knot (issue 5).
   double limit_tolerance_mps = 0.05;
-  /// [-] outer iterations of the s-dependent limit loop (fix s, solve, re-evaluate the limit).
-  int max_outer_iterations = 8;
-  /// [-] outer iterations that take the limits from the newest s alone; later ones keep the
-  /// running minimum per knot, which makes the loop terminate.
-  int plain_outer_iterations = 3;
-  int max_solver_iterations = 100;  ///< [-] Ceres iterations per solve
+  /// [-] outer iterations: each solves one equality-constrained subproblem with Ceres, then
+  /// updates the active set of the bounds and re-evaluates the s-dependent limits at the new s.
+  int max_outer_iterations = 40;
+  /// [-] outer iterations that take the limits from the newest s alone and may release active
+  /// bounds; later ones keep the running minimum of the limit per knot and only add bounds
+  /// (unless the limits are unchanged), which makes the loop terminate.
+  int plain_outer_iterations = 10;
+  int max_solver_iterations = 5;  ///< [-] Ceres iterations per (linear) subproblem
   /// [-] scale of the kinematic equality residuals (a penalty; the result is re-integrated
-  /// exactly from the optimised jerks, and the residual reported).
-  double kinematic_weight = 1e4;
-  /// [m/s, m/s^2] bounds are tightened by this inside the solve so that the exactly re-integrated
-  /// profile still meets them after the (tiny) penalty slack.
-  double bound_margin = 1e-3;
+  /// exactly from the optimised jerks, and the difference verified and reported).
+  double kinematic_weight = 1e5;
+  /// [-] scale of the residuals that hold active jerk bounds as equalities.
+  double constraint_weight = 1e3;
+  /// [-] scale of the regularised (Moreau-Yosida) penalty of the state constraints (speed limit,
+  /// v >= 0, acceleration bounds); moderate so the active set converges, the remaining
+  /// violation removed by shifting the bounds (augmented-Lagrangian repair).
+  double state_constraint_weight = 30.0;
+  /// [m/s, m/s^2] the speed limit and acceleration bounds are tightened by this inside the
+  /// solve; the regularised penalty's slack must stay within it (else the bounds are shifted and
+  /// the solve repeated), so the returned profile meets the untightened bounds.
+  double bound_margin = 0.02;
   /// [m/s] the optimiser's states may differ from the exact integration of its jerks by at most
   /// this (verified after every solve; larger means the subproblem was infeasible).
   double kinematic_tolerance = 1e-2;

@@ -1,0 +1,30 @@
+#pragma once
+// PJSO cost term: jerk on one interval (ride comfort; Zhou et al. 2020, Apollo PJSO).
+
+#include <ceres/sized_cost_function.h>
+
+#include <cmath>
+
+namespace srq::planning::cost {
+
+/// r = sqrt(w_jerk) * j_k on the interval's jerk j_k.
+class JerkCost final : public ceres::SizedCostFunction<1, 1> {
+ public:
+  /// @param weight w_jerk [1/(m/s^3)^2] (>= 0)
+  static ceres::CostFunction* Create(double weight) { return new JerkCost(weight); }
+
+  bool Evaluate(double const* const* parameters, double* residuals,
+                double** jacobians) const override {
+    residuals[0] = sqrt_weight_ * parameters[0][0];
+    if (jacobians != nullptr && jacobians[0] != nullptr) {
+      jacobians[0][0] = sqrt_weight_;
+    }
+    return true;
+  }
+
+ private:
+  explicit JerkCost(double weight) : sqrt_weight_(std::sqrt(weight)) {}
+  double sqrt_weight_;
+};
+
+}  // namespace srq::planning::cost

@@ -1,0 +1,39 @@
+#pragma once
+// PJSO cost term: deviation from the reference speed at one knot (Zhou et al. 2020, Apollo PJSO).
+
+#include <ceres/sized_cost_function.h>
+
+#include <cmath>
+
+namespace srq::planning::cost {
+
+/// r = sqrt(w_ref_speed) * (v_k - v_ref_k) on the knot state x_k = (s, v, a).
+class ReferenceSpeedCost final : public ceres::SizedCostFunction<1, 3> {
+ public:
+  static constexpr int kStateIndexV = 1;  ///< index of v in the knot state (s, v, a)
+
+  /// @param weight w_ref_speed [1/(m/s)^2] (>= 0)
+  /// @param v_ref_mps reference speed at this knot [m/s]
+  static ceres::CostFunction* Create(double weight, double v_ref_mps) {
+    return new ReferenceSpeedCost(weight, v_ref_mps);
+  }
+
+  bool Evaluate(double const* const* parameters, double* residuals,
+                double** jacobians) const override {
+    residuals[0] = sqrt_weight_ * (parameters[0][kStateIndexV] - v_ref_mps_);
+    if (jacobians != nullptr && jacobians[0] != nullptr) {
+      jacobians[0][0] = 0.0;
+      jacobians[0][kStateIndexV] = sqrt_weight_;
+      jacobians[0][2] = 0.0;
+    }
+    return true;
+  }
+
+ private:
+  ReferenceSpeedCost(double weight, double v_ref_mps)
+      : sqrt_weight_(std::sqrt(weight)), v_ref_mps_(v_ref_mps) {}
+  double sqrt_weight_;
+  double v_ref_mps_;
+};
+
+}  // namespace srq::planning::cost

@@ -1,0 +1,653 @@
+// Piecewise-jerk speed optimisation with Ceres (paper IV-E "Planning"; Zhou et al. 2020, Apollo).
+//
+// Formulation. Knots t_k = k dt, k = 0..N. Parameters: the knot states x_k = (s, v, a) (x_0 is
+// the start, held constant) and the interval jerks j_k. Residuals: the piecewise-jerk kinematics
+// as weighted equalities (KinematicResidual), and the costs sqrt(w) a_k, sqrt(w) j_k,
+// sqrt(w) (v_k - min(v_ref, limit_k)). Every inequality is a bound on one parameter, so Ceres
+// keeps it exactly: j_k in [j_min, j_max], a_k in [a_min, a_max], 0 <= v_k <= limit_k. The limit
+// of knot k depends on s_k, which is optimised too: it is fixed to the minimum of v_limit over
+// [s_k, s_k+1] of the previous solution, and the solve repeated until v_k <= v_limit(s_k) holds
+// at every knot of the new solution (outer loop). The returned profile is integrated exactly from
+// the optimised jerks; its difference from the optimiser's states (the penalty slack of the
+// equalities) is verified and reported, and the bounds are tightened by bound_margin inside the
+// solve so the integrated profile still meets them.
+#include "srq/planning/speed_optimizer.hpp"
+
+#include <ceres/problem.h>
+#include <ceres/solver.h>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <limits>
+#include <sstream>
+
+#include "braking_profile.hpp"
+#include "cost/acceleration_cost.hpp"
+#include "cost/active_bound_residual.hpp"
+#include "cost/jerk_cost.hpp"
+#include "cost/kinematic_residual.hpp"
+#include "cost/reference_speed_cost.hpp"
+#include "cost/speed_limit_residual.hpp"
+#include "srq/risk/errors.hpp"
+
+namespace srq::planning {
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+bool fail(std::string* why, const std::string& what) {
+  if (why != nullptr) *why = what;
+  return false;
+}
+
+bool finitePositive(double x) { return std::isfinite(x) && x > 0.0; }
+
+void validate(const PlannerState& start, double v_ref_mps, const PlannerOptions& options) {
+  std::string why;
+  if (!options.IsValid(&why)) {
+    throw InvalidArgument("planner options: " + why);
+  }
+  if (!std::isfinite(start.s_m) || !std::isfinite(start.v_mps) || !std::isfinite(start.a_mps2)) {
+    throw InvalidArgument("planner start state is not finite");
+  }
+  if (start.v_mps < 0.0) {
+    std::ostringstream msg;
+    msg << "planner start speed v0 = " << start.v_mps << " m/s is negative";
+    throw InvalidArgument(msg.str());
+  }
+  if (!std::isfinite(v_ref_mps) || v_ref_mps < 0.0) {
+    std::ostringstream msg;
+    msg << "planner reference speed v_ref = " << v_ref_mps << " m/s must be finite and >= 0";
+    throw InvalidArgument(msg.str());
+  }
+}
+
+SpeedProfile emptyProfile(int n_knots) {
+  SpeedProfile p;
+  const auto n = static_cast<std::size_t>(n_knots);
+  p.t_s.resize(n);
+  p.s_m.resize(n);
+  p.v_mps.resize(n);
+  p.a_mps2.resize(n);
+  p.j_mps3.assign(n, 0.0);
+  return p;
+}
+
+/// s, v, a of the knots integrated exactly from the start and the jerks j[0..N-1].
+SpeedProfile integrateJerks(const PlannerState& start, const std::vector<double>& jerk, double dt) {
+  const int n = static_cast<int>(jerk.size());
+  SpeedProfile p = emptyProfile(n + 1);
+  double s = start.s_m, v = start.v_mps, a = start.a_mps2;
+  for (int k = 0; k <= n; ++k) {
+    const auto i = static_cast<std::size_t>(k);
+    p.t_s[i] = k * dt;
+    p.s_m[i] = s;
+    p.v_mps[i] = v;
+    p.a_mps2[i] = a;
+    if (k == n) break;
+    const double j = jerk[i];
+    p.j_mps3[i] = j;
+    s += v * dt + a * dt * dt / 2.0 + j * dt * dt * dt / 6.0;
+    v += a * dt + j * dt * dt / 2.0;
+    a += j * dt;
+  }
+  return p;
+}
+
+/// Lower / upper acceleration bound of knot k: the option bounds, widened where a start outside
+/// them cannot be brought back in time with the jerk bounds.
+double accelLower(const PlannerState& start, const PlannerOptions& o, double t) {
+  return std::min(o.a_min_mps2, start.a_mps2 + o.j_max_mps3 * t);
+}
+double accelUpper(const PlannerState& start, const PlannerOptions& o, double t) {
+  return std::max(o.a_max_mps2, start.a_mps2 + o.j_min_mps3 * t);
+}
+
+/// Max over knots k >= first of v_k - v_limit(s_k).
+double limitViolation(const SpeedProfile& p, const SpeedLimitProfile& limits, std::size_t first) {
+  double worst = -kInf;
+  for (std::size_t k = first; k < p.v_mps.size(); ++k) {
+    worst = std::max(worst, p.v_mps[k] - limits.vLimitAt(p.s_m[k]));
+  }
+  return worst;
+}
+
+/// Max violation of the a, j and v >= 0 bounds.
+double boundViolation(const SpeedProfile& p, const PlannerState& start, const PlannerOptions& o) {
+  double worst = 0.0;
+  for (std::size_t k = 1; k < p.v_mps.size(); ++k) {
+    const double t = p.t_s[k];
+    worst = std::max(worst, accelLower(start, o, t) - p.a_mps2[k]);
+    worst = std::max(worst, p.a_mps2[k] - accelUpper(start, o, t));
+    worst = std::max(worst, -p.v_mps[k]);
+  }
+  for (std::size_t k = 0; k + 1 < p.j_mps3.size(); ++k) {
+    worst = std::max(worst, o.j_min_mps3 - p.j_mps3[k]);
+    worst = std::max(worst, p.j_mps3[k] - o.j_max_mps3);
+  }
+  return worst;
+}
+
+/// The braking envelope of v_limit: env(s) = min over s' >= s of sqrt(v_limit(s')^2 +
+/// 2 a (s' - s)), on the limit's sample grid (each sample taking the minimum of v_limit up to
+/// the next one). Between samples it is linear where it falls and holds the lower value where it
+/// rises, so env <= v_limit everywhere and the planner's constraint v_k <= env(s_k) implies
+/// v_k <= v_limit(s_k), and the ego is at or under every limit when it reaches it, having braked
+/// at no more than a (the lead-in rule for cluster limits, paper IV-E).
+class SpeedEnvelope {
+ public:
+  struct Piece {
+    double value;   ///< env(s) [m/s]
+    double slope;   ///< d env / d s on the segment [1/s]
+    double offset;  ///< value - slope * s [m/s]
+  };
+
+  SpeedEnvelope(const SpeedLimitProfile& limits, double decel_mps2) : limits_(&limits) {
+    const std::size_t m = limits.s_m.size();
+    env_.assign(m, kInf);
+    for (std::size_t i = m; i-- > 0;) {
+      const double s1 = i + 1 < m ? limits.s_m[i + 1] : limits.s_m[i];
+      double v = limits.minOver(limits.s_m[i], s1);
+      if (i + 1 < m && std::isfinite(env_[i + 1])) {
+        v = std::min(
+            v, std::sqrt(env_[i + 1] * env_[i + 1] + 2.0 * decel_mps2 * (s1 - limits.s_m[i])));
+      }
+      env_[i] = v;
+    }
+  }
+
+  Piece at(double s) const {
+    const std::vector<double>& g = limits_->s_m;
+    const std::size_t m = g.size();
+    if (m < 2) {
+      const double v = limits_->vLimitAt(s);
+      return {v, 0.0, v};
+    }
+    if (s <= g.front()) return {env_.front(), 0.0, env_.front()};
+    if (s >= g.back()) return {env_.back(), 0.0, env_.back()};
+    const auto it = std::upper_bound(g.begin(), g.end(), s);
+    const std::size_t i = static_cast<std::size_t>(it - g.begin()) - 1;
+    const double e0 = env_[i];
+    const double e1 = env_[i + 1];
+    if (!(e1 < e0) || !std::isfinite(e0)) return {e0, 0.0, e0};
+    const double slope = (e1 - e0) / (g[i + 1] - g[i]);
+    const double value = e0 + slope * (s - g[i]);
+    return {value, slope, value - slope * s};
+  }
+
+ private:
+  const SpeedLimitProfile* limits_;
+  std::vector<double> env_;
+};
+
+double referenceAt(double v_ref, double lim) { return std::min(v_ref, lim); }
+
+/// 1/2 sum of the squared comfort and reference residuals of a profile (Ceres' cost convention),
+/// the reference of knot k being min(v_ref, v_limit(s_k)).
+double profileCost(const SpeedProfile& p, const SpeedLimitProfile& limits, double v_ref,
+                   const PlannerOptions& o) {
+  double c = 0.0;
+  for (std::size_t k = 1; k < p.v_mps.size(); ++k) {
+    const double dv = p.v_mps[k] - referenceAt(v_ref, limits.vLimitAt(p.s_m[k]));
+    c += o.w_accel * p.a_mps2[k] * p.a_mps2[k] + o.w_ref_speed * dv * dv;
+  }
+  for (std::size_t k = 0; k + 1 < p.j_mps3.size(); ++k) {
+    c += o.w_jerk * p.j_mps3[k] * p.j_mps3[k];
+  }
+  return 0.5 * c;
+}
+
+/// A cheap limit-aware initial guess: track min(v_ref, envelope ahead) with a first-order speed
+/// controller under the a and j bounds. Exact kinematics.
+SpeedProfile initialGuess(const SpeedEnvelope& env, const PlannerState& start, double v_ref,
+                          const PlannerOptions& o) {
+  const int n = o.numIntervals();
+  const double dt = o.dt_s;
+  constexpr double kSpeedGain = 1.0;  // [1/s] first-order speed tracking
+  std::vector<double> jerk(static_cast<std::size_t>(n), 0.0);
+  double s = start.s_m, v = start.v_mps, a = start.a_mps2;
+  for (int k = 0; k < n; ++k) {
+    // Look one second ahead so the tracking lag does not carry the guess over the envelope.
+    const double target = std::min(v_ref, env.at(s + v * 1.0).value);
+    const double a_des = std::clamp(kSpeedGain * (target - v), o.a_min_mps2, o.a_max_mps2);
+    double j = std::clamp((a_des - a) / dt, o.j_min_mps3, o.j_max_mps3);
+    // Do not roll backwards: ease off so that v stays >= 0 at the next knot.
+    if (v + a * dt + j * dt * dt / 2.0 < 0.0) {
+      j = std::clamp(-2.0 * (v + a * dt) / (dt * dt), o.j_min_mps3, o.j_max_mps3);
+    }
+    jerk[static_cast<std::size_t>(k)] = j;
+    s += v * dt + a * dt * dt / 2.0 + j * dt * dt * dt / 6.0;
+    v += a * dt + j * dt * dt / 2.0;
+    a += j * dt;
+  }
+  return integrateJerks(start, jerk, dt);
+}
+
+/// Active-set state of one constraint pair (lower/upper bound of one quantity).
+enum class Active : signed char { kFree = 0, kLower = -1, kUpper = 1 };
+
+/// Bounds of the subproblem's constrained quantities, already tightened by bound_margin.
+struct SubproblemBounds {
+  std::vector<SpeedEnvelope::Piece> limit;  ///< per knot: v <= offset + slope s (index 0 unused)
+  std::vector<double> a_lo, a_hi;           ///< per knot (index 0 unused)
+  double j_lo = 0.0;
+  double j_hi = 0.0;
+  /// Per-knot shifts of the regularised state constraints into the feasible side (the
+  /// augmented-Lagrangian repair): v <= offset - shift_limit, v >= shift_v, a in
+  /// [a_lo + shift_a_lo, a_hi - shift_a_hi].
+  std::vector<double> shift_limit, shift_v, shift_a_lo, shift_a_hi;
+};
+
+struct ActiveSet {
+  std::vector<Active> limit, v_nonneg, a, j;
+};
+
+struct SolveResult {
+  int iterations = 0;
+  std::string termination;
+  bool ceres_ok = false;
+};
+
+/// One equality-constrained linear least-squares subproblem: costs, kinematics, and every
+/// active bound held as an equality. Solved by Ceres (one Gauss-Newton step is exact).
+SolveResult solveSubproblem(std::vector<std::array<double, 3>>& states, std::vector<double>& jerk,
+                            const SubproblemBounds& bounds, const ActiveSet& active, double v_ref,
+                            const PlannerOptions& o) {
+  const std::size_t n = jerk.size();
+  const double dt = o.dt_s;
+  const double w_c = o.constraint_weight;
+  const double w_s = o.state_constraint_weight;
+  using StateBound = cost::ActiveBoundResidual<3>;
+  using JerkBound = cost::ActiveBoundResidual<1>;
+  ceres::Problem problem;
+  for (std::size_t k = 0; k <= n; ++k) {
+    problem.AddParameterBlock(states[k].data(), 3);
+  }
+  problem.SetParameterBlockConstant(states[0].data());
+  for (std::size_t k = 0; k < n; ++k) {
+    problem.AddParameterBlock(&jerk[k], 1);
+    problem.AddResidualBlock(cost::KinematicResidual::Create(dt, o.kinematic_weight), nullptr,
+                             states[k].data(), &jerk[k], states[k + 1].data());
+    problem.AddResidualBlock(cost::JerkCost::Create(o.w_jerk), nullptr, &jerk[k]);
+    if (active.j[k] != Active::kFree) {
+      const double b = active.j[k] == Active::kUpper ? bounds.j_hi : bounds.j_lo;
+      problem.AddResidualBlock(JerkBound::Create(0, b, w_c), nullptr, &jerk[k]);
+    }
+  }
+  for (std::size_t k = 1; k <= n; ++k) {
+    double* x = states[k].data();
+    const SpeedEnvelope::Piece& lim = bounds.limit[k];
+    problem.AddResidualBlock(cost::AccelerationCost::Create(o.w_accel), nullptr, x);
+    problem.AddResidualBlock(
+        cost::ReferenceSpeedCost::Create(o.w_ref_speed, referenceAt(v_ref, lim.value)), nullptr, x);
+    if (active.limit[k] != Active::kFree) {
+      problem.AddResidualBlock(
+          cost::SpeedLimitResidual::Create(lim.slope, lim.offset - bounds.shift_limit[k], w_s),
+          nullptr, x);
+    } else if (active.v_nonneg[k] != Active::kFree) {
+      problem.AddResidualBlock(StateBound::Create(1, bounds.shift_v[k], w_s), nullptr, x);
+    }
+    if (active.a[k] != Active::kFree) {
+      const double b = active.a[k] == Active::kUpper ? bounds.a_hi[k] - bounds.shift_a_hi[k]
+                                                     : bounds.a_lo[k] + bounds.shift_a_lo[k];
+      problem.AddResidualBlock(StateBound::Create(2, b, w_s), nullptr, x);
+    }
+  }
+  ceres::Solver::Options so;
+  so.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
+  so.sparse_linear_algebra_library_type = ceres::EIGEN_SPARSE;
+  so.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
+  // The subproblem is linear: with an (almost) unbounded trust region the first LM step is the
+  // Gauss-Newton step, which is its exact minimiser.
+  so.initial_trust_region_radius = 1e16;
+  so.max_trust_region_radius = 1e16;
+  so.max_num_iterations = o.max_solver_iterations;
+  so.num_threads = 1;
+  so.logging_type = ceres::SILENT;
+  so.minimizer_progress_to_stdout = false;
+  so.function_tolerance = 1e-10;
+  so.gradient_tolerance = 1e-12;
+  so.parameter_tolerance = 1e-10;
+  ceres::Solver::Summary summary;
+  ceres::Solve(so, &problem, &summary);
+  SolveResult r;
+  r.iterations = static_cast<int>(summary.iterations.size()) - 1;
+  r.termination = ceres::TerminationTypeToString(summary.termination_type);
+  r.ceres_ok = summary.IsSolutionUsable();
+  return r;
+}
+
+/// Primal-dual active-set update of one bound pair at value x. Returns true if it changed.
+/// A free constraint becomes active when violated; an active one is released when the solution
+/// lies strictly inside (its multiplier has the wrong sign) and releases are still allowed.
+bool updateActive(Active& state, double x, double lo, double hi, bool allow_release) {
+  constexpr double kAddTolerance = 1e-9;       // violation that activates a bound
+  constexpr double kReleaseTolerance = 1e-12;  // inside by this much: the multiplier flipped
+  const Active before = state;
+  switch (state) {
+    case Active::kFree:
+      if (x > hi + kAddTolerance) {
+        state = Active::kUpper;
+      } else if (x < lo - kAddTolerance) {
+        state = Active::kLower;
+      }
+      break;
+    case Active::kUpper:
+      if (allow_release && x < hi - kReleaseTolerance) state = Active::kFree;
+      break;
+    case Active::kLower:
+      if (allow_release && x > lo + kReleaseTolerance) state = Active::kFree;
+      break;
+  }
+  return state != before;
+}
+
+void finishSummary(SpeedProfile& p, const SpeedLimitProfile& limits, const PlannerState& start,
+                   double v_ref, const PlannerOptions& o) {
+  p.summary.max_limit_violation_mps = limitViolation(p, limits, 0);
+  p.summary.max_bound_violation = boundViolation(p, start, o);
+  p.summary.final_cost = profileCost(p, limits, v_ref, o);
+}
+
+}  // namespace
+
+int PlannerOptions::numIntervals() const {
+  return std::max(1, static_cast<int>(std::lround(horizon_s / dt_s)));
+}
+
+bool PlannerOptions::IsValid(std::string* why) const {
+  if (!finitePositive(dt_s)) return fail(why, "dt_s must be > 0");
+  if (!finitePositive(horizon_s) || horizon_s < dt_s) return fail(why, "horizon_s must be >= dt_s");
+  if (horizon_s / dt_s > 10000.0) return fail(why, "horizon_s / dt_s must be <= 10000 knots");
+  if (!std::isfinite(w_accel) || w_accel < 0.0) return fail(why, "w_accel must be >= 0");
+  if (!std::isfinite(w_jerk) || w_jerk < 0.0) return fail(why, "w_jerk must be >= 0");
+  if (!std::isfinite(w_ref_speed) || w_ref_speed < 0.0)
+    return fail(why, "w_ref_speed must be >= 0");
+  if (!std::isfinite(a_min_mps2) || a_min_mps2 >= 0.0) return fail(why, "a_min_mps2 must be < 0");
+  if (!std::isfinite(a_max_mps2) || a_max_mps2 <= 0.0) return fail(why, "a_max_mps2 must be > 0");
+  if (!std::isfinite(j_min_mps3) || j_min_mps3 >= 0.0) return fail(why, "j_min_mps3 must be < 0");
+  if (!std::isfinite(j_max_mps3) || j_max_mps3 <= 0.0) return fail(why, "j_max_mps3 must be > 0");
+  if (!std::isfinite(v_ref_mps) || v_ref_mps < 0.0) return fail(why, "v_ref_mps must be >= 0");
+  if (!finitePositive(limit_decel_mps2)) return fail(why, "limit_decel_mps2 must be > 0");
+  if (!std::isfinite(limit_tolerance_mps) || limit_tolerance_mps < 0.0) {
+    return fail(why, "limit_tolerance_mps must be >= 0");
+  }
+  if (max_outer_iterations < 1) return fail(why, "max_outer_iterations must be >= 1");
+  if (plain_outer_iterations < 0) return fail(why, "plain_outer_iterations must be >= 0");
+  if (max_solver_iterations < 1) return fail(why, "max_solver_iterations must be >= 1");
+  if (!finitePositive(kinematic_weight)) return fail(why, "kinematic_weight must be > 0");
+  if (!std::isfinite(bound_margin) || bound_margin < 0.0 ||
+      2.0 * bound_margin >= std::min(-a_min_mps2, a_max_mps2)) {
+    return fail(why, "bound_margin must be >= 0 and small against the acceleration bounds");
+  }
+  if (!finitePositive(constraint_weight)) return fail(why, "constraint_weight must be > 0");
+  if (!finitePositive(state_constraint_weight)) {
+    return fail(why, "state_constraint_weight must be > 0");
+  }
+  if (!finitePositive(kinematic_tolerance)) return fail(why, "kinematic_tolerance must be > 0");
+  return true;
+}
+
+const char* toString(PlanStatus status) {
+  switch (status) {
+    case PlanStatus::kOk:
+      return "ok";
+    case PlanStatus::kInfeasibleStart:
+      return "infeasible_start";
+    case PlanStatus::kSolverFailure:
+      return "solver_failure";
+  }
+  return "unknown";
+}
+
+SpeedProfile brakingProfile(const SpeedLimitProfile& limits, const PlannerState& start,
+                            const PlannerOptions& options) {
+  validate(start, 0.0, options);
+  const detail::PiecewiseJerkMotion motion = detail::maxBraking(start, options);
+  const int n = options.numIntervals();
+  SpeedProfile p = emptyProfile(n + 1);
+  for (int k = 0; k <= n; ++k) {
+    const auto i = static_cast<std::size_t>(k);
+    const double t = k * options.dt_s;
+    const PlannerState x = k == 0 ? start : motion.at(t);
+    p.t_s[i] = t;
+    p.s_m[i] = x.s_m;
+    p.v_mps[i] = x.v_mps;
+    p.a_mps2[i] = x.a_mps2;
+  }
+  // Jerk switches inside intervals: j_k is the mean jerk over [t_k, t_k+1] (within the bounds).
+  for (std::size_t k = 0; k + 1 < p.t_s.size(); ++k) {
+    p.j_mps3[k] = (p.a_mps2[k + 1] - p.a_mps2[k]) / options.dt_s;
+  }
+  finishSummary(p, limits, start, 0.0, options);
+  // Kinematic mismatch of the knot samples against piecewise-constant mean jerks.
+  const SpeedProfile integrated =
+      integrateJerks(start, {p.j_mps3.begin(), p.j_mps3.end() - 1}, options.dt_s);
+  double kin = 0.0;
+  for (std::size_t k = 0; k < p.s_m.size(); ++k) {
+    kin = std::max(
+        {kin, std::abs(integrated.s_m[k] - p.s_m[k]), std::abs(integrated.v_mps[k] - p.v_mps[k])});
+  }
+  p.summary.max_kinematic_residual = kin;
+  p.summary.termination = "braking profile (no optimisation)";
+  p.summary.status = p.summary.max_limit_violation_mps > options.limit_tolerance_mps
+                         ? PlanStatus::kInfeasibleStart
+                         : PlanStatus::kOk;
+  p.summary.usable = true;
+  return p;
+}
+
+SpeedProfile planSpeedProfile(const SpeedLimitProfile& limits, const PlannerState& start,
+                              double v_ref_mps, const PlannerOptions& options) {
+  validate(start, v_ref_mps, options);
+  const double dt = options.dt_s;
+  const double margin = options.bound_margin;
+  SpeedProfile braking = brakingProfile(limits, start, options);
+  if (braking.summary.status == PlanStatus::kInfeasibleStart) {
+    braking.summary.termination = "infeasible start: even the braking profile violates a limit";
+    return braking;
+  }
+  const std::size_t n = static_cast<std::size_t>(options.numIntervals());
+  // The envelope's deceleration: the comfortable one, or the full bound if the start is already
+  // above the comfortable envelope (the braking profile showed the limits can still be met).
+  SpeedEnvelope envelope(limits, options.limit_decel_mps2);
+  if (start.v_mps > envelope.at(start.s_m).value - margin) {
+    envelope = SpeedEnvelope(limits, -options.a_min_mps2);
+  }
+  SpeedProfile current = initialGuess(envelope, start, v_ref_mps, options);
+
+  // Subproblem variables, warm-started from the guess.
+  std::vector<std::array<double, 3>> states(n + 1);
+  std::vector<double> jerk(current.j_mps3.begin(), current.j_mps3.end() - 1);
+  for (std::size_t k = 0; k <= n; ++k) {
+    states[k] = {current.s_m[k], current.v_mps[k], current.a_mps2[k]};
+  }
+  SubproblemBounds bounds;
+  bounds.limit.resize(n + 1);
+  bounds.a_lo.resize(n + 1);
+  bounds.a_hi.resize(n + 1);
+  bounds.j_lo = options.j_min_mps3;
+  bounds.j_hi = options.j_max_mps3;
+  for (std::size_t k = 1; k <= n; ++k) {
+    const double t = static_cast<double>(k) * dt;
+    bounds.a_lo[k] = accelLower(start, options, t) + margin;
+    bounds.a_hi[k] = accelUpper(start, options, t) - margin;
+  }
+  // Linearise each knot's limit at s (exact within the envelope segment); true if any changed.
+  auto linearise = [&]() {
+    bool changed = false;
+    for (std::size_t k = 1; k <= n; ++k) {
+      SpeedEnvelope::Piece p = envelope.at(states[k][0]);
+      p.value -= margin;
+      p.offset -= margin;
+      const SpeedEnvelope::Piece& q = bounds.limit[k];
+      if (std::abs(p.slope - q.slope) > 1e-12 || std::abs(p.offset - q.offset) > 1e-12) {
+        changed = true;
+      }
+      bounds.limit[k] = p;
+    }
+    return changed;
+  };
+  linearise();
+  bounds.shift_limit.assign(n + 1, 0.0);
+  bounds.shift_v.assign(n + 1, 0.0);
+  bounds.shift_a_lo.assign(n + 1, 0.0);
+  bounds.shift_a_hi.assign(n + 1, 0.0);
+  ActiveSet active{
+      std::vector<Active>(n + 1, Active::kFree), std::vector<Active>(n + 1, Active::kFree),
+      std::vector<Active>(n + 1, Active::kFree), std::vector<Active>(n, Active::kFree)};
+  // Semi-smooth Newton on the regularised problem: a state constraint is in the active set
+  // exactly when the current iterate violates its (shifted) bound; a jerk bound follows the
+  // primal-dual rule (released when its multiplier changes sign, in the first iterations only).
+  auto updateAll = [&](bool allow_release) {
+    int changed = 0;
+    for (std::size_t k = 1; k <= n; ++k) {
+      const SpeedEnvelope::Piece& lim = bounds.limit[k];
+      const double g = states[k][1] - lim.slope * states[k][0];
+      changed += updateActive(active.limit[k], g, -kInf, lim.offset - bounds.shift_limit[k], true);
+      changed += updateActive(active.v_nonneg[k], states[k][1], bounds.shift_v[k], kInf, true);
+      changed += updateActive(active.a[k], states[k][2], bounds.a_lo[k] + bounds.shift_a_lo[k],
+                              bounds.a_hi[k] - bounds.shift_a_hi[k], true);
+    }
+    for (std::size_t k = 0; k < n; ++k) {
+      changed += updateActive(active.j[k], jerk[k], bounds.j_lo, bounds.j_hi, allow_release);
+    }
+    return changed;
+  };
+  // Augmented-Lagrangian repair: where the converged regularised solution still violates a
+  // state bound, shift that bound inward by the violation and solve again. Returns the worst
+  // violation before shifting.
+  auto repair = [&]() {
+    double worst = 0.0;
+    auto shift = [&](double violation, double& sh) {
+      if (violation > margin) {
+        sh += violation;
+        worst = std::max(worst, violation);
+      }
+    };
+    for (std::size_t k = 1; k <= n; ++k) {
+      const SpeedEnvelope::Piece& lim = bounds.limit[k];
+      shift(states[k][1] - lim.slope * states[k][0] - lim.offset, bounds.shift_limit[k]);
+      shift(-states[k][1], bounds.shift_v[k]);
+      shift(bounds.a_lo[k] - states[k][2], bounds.shift_a_lo[k]);
+      shift(states[k][2] - bounds.a_hi[k], bounds.shift_a_hi[k]);
+    }
+    return worst;
+  };
+  updateAll(false);  // the guess's violations start active
+
+  int iterations = 0;
+  int outer = 0;
+  int repairs = 0;
+  std::string termination = "not run";
+  bool converged = false;
+  bool failed = false;
+  double kin_worst = 0.0;
+  for (outer = 1; outer <= options.max_outer_iterations; ++outer) {
+    const SolveResult r = solveSubproblem(states, jerk, bounds, active, v_ref_mps, options);
+    iterations += r.iterations;
+    termination = r.termination;
+    if (!r.ceres_ok) {
+      failed = true;
+      break;
+    }
+    // Re-linearise the s-dependent limits at the new s, then update the active set.
+    const bool relinearised = linearise();
+    const int changed = updateAll(outer <= options.plain_outer_iterations);
+    if (changed == 0 && !relinearised) {
+      // Converged for these shifts: done if the unshifted bounds hold (the regularisation's
+      // slack is within the margin they were tightened by).
+      if (repair() <= margin) {
+        converged = true;
+        break;
+      }
+      ++repairs;
+      updateAll(true);
+    }
+  }
+  // The returned profile: the optimised jerks (clamped to their bounds) integrated exactly.
+  for (double& j : jerk) j = std::clamp(j, options.j_min_mps3, options.j_max_mps3);
+  current = integrateJerks(start, jerk, dt);
+  for (std::size_t k = 0; k <= n; ++k) {
+    kin_worst = std::max({kin_worst, std::abs(states[k][0] - current.s_m[k]),
+                          std::abs(states[k][1] - current.v_mps[k]),
+                          std::abs(states[k][2] - current.a_mps2[k])});
+    // Round-off can leave a stopped plan at v = -1e-12: that is standstill.
+    if (current.v_mps[k] < 0.0 && current.v_mps[k] > -margin) current.v_mps[k] = 0.0;
+  }
+  outer = std::min(outer, options.max_outer_iterations);
+  finishSummary(current, limits, start, v_ref_mps, options);
+  current.summary.iterations = iterations;
+  current.summary.outer_iterations = outer;
+  current.summary.max_kinematic_residual = kin_worst;
+  const bool within = current.summary.max_limit_violation_mps <= options.limit_tolerance_mps &&
+                      current.summary.max_bound_violation <= options.limit_tolerance_mps;
+  failed = failed || kin_worst > options.kinematic_tolerance;
+  if (!failed && within) {
+    std::ostringstream msg;
+    msg << (converged ? "converged" : "iteration limit, within tolerance") << " after " << outer
+        << " Ceres subproblem solves, " << repairs << " repair rounds (last: " << termination
+        << ")";
+    current.summary.termination = msg.str();
+    current.summary.status = PlanStatus::kOk;
+    current.summary.usable = true;
+    return current;
+  }
+  // The braking profile meets every limit (checked above): return it, flagged.
+  braking.summary.status = PlanStatus::kSolverFailure;
+  braking.summary.usable = false;
+  braking.summary.iterations = iterations;
+  braking.summary.outer_iterations = outer;
+  std::ostringstream msg;
+  msg << "solver failure (" << termination << ", limit violation "
+      << current.summary.max_limit_violation_mps << " m/s, bound violation "
+      << current.summary.max_bound_violation << ", kinematic residual " << kin_worst
+      << "): braking fallback";
+  braking.summary.termination = msg.str();
+  return braking;
+}
+
+SpeedProfile constantDecelerationProfile(const SpeedLimitProfile& limits, const PlannerState& start,
+                                         double v_ref_mps, const PlannerOptions& options) {
+  validate(start, v_ref_mps, options);
+  const int n = options.numIntervals();
+  const double dt = options.dt_s;
+  const double v0 = start.v_mps;
+  const double reach_m = v0 * n * dt;
+  // The smallest constant deceleration that meets every sampled limit within reach.
+  double decel = 0.0;
+  double floor_v = v0;
+  for (std::size_t i = 0; i < limits.s_m.size(); ++i) {
+    const double d = limits.s_m[i] - start.s_m;
+    if (d < 0.0 || d > reach_m) continue;
+    const double lim = limits.v_limit_mps[i];
+    if (lim < v0) {
+      floor_v = std::min(floor_v, lim);
+      if (d > 0.0) decel = std::max(decel, (v0 * v0 - lim * lim) / (2.0 * d));
+    }
+  }
+  decel = std::min(decel, -options.a_min_mps2);
+  if (decel <= 0.0) floor_v = v0;
+  const double t_switch = decel > 0.0 ? (v0 - floor_v) / decel : 0.0;
+  SpeedProfile p = emptyProfile(n + 1);
+  for (int k = 0; k <= n; ++k) {
+    const auto i = static_cast<std::size_t>(k);
+    const double t = k * dt;
+    const double tb = std::min(t, t_switch);
+    p.t_s[i] = t;
+    p.v_mps[i] = v0 - decel * tb;
+    p.s_m[i] = start.s_m + v0 * tb - 0.5 * decel * tb * tb + floor_v * (t - tb);
+    p.a_mps2[i] = t < t_switch ? -decel : 0.0;
+  }
+  for (std::size_t k = 0; k + 1 < p.t_s.size(); ++k) {
+    p.j_mps3[k] = (p.a_mps2[k + 1] - p.a_mps2[k]) / dt;
+  }
+  p.summary.max_limit_violation_mps = limitViolation(p, limits, 0);
+  p.summary.termination = "constant deceleration baseline";
+  p.summary.status = PlanStatus::kOk;
+  p.summary.usable = true;
+  return p;
+}
+
+}  // namespace srq::planning

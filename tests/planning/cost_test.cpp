@@ -1,0 +1,95 @@
+// Tests for planning/src/cost/*.hpp: every analytic Jacobian against ceres::GradientChecker
+// (numeric differentiation), plus the residual values themselves (STYLE 8).
+#include <ceres/gradient_checker.h>
+#include <gtest/gtest.h>
+
+#include <array>
+#include <cmath>
+#include <memory>
+#include <vector>
+
+#include "cost/acceleration_cost.hpp"
+#include "cost/active_bound_residual.hpp"
+#include "cost/jerk_cost.hpp"
+#include "cost/kinematic_residual.hpp"
+#include "cost/reference_speed_cost.hpp"
+#include "cost/speed_limit_residual.hpp"
+
+namespace srq::planning::cost {
+namespace {
+
+/// Checks the analytic Jacobians of `cost` at `params` with ceres::GradientChecker.
+void expectGradientsMatch(const ceres::CostFunction& cost, std::vector<double*> params) {
+  ceres::NumericDiffOptions numeric;
+  const std::vector<const ceres::Manifold*>* no_manifolds = nullptr;
+  ceres::GradientChecker checker(&cost, no_manifolds, numeric);
+  ceres::GradientChecker::ProbeResults results;
+  EXPECT_TRUE(checker.Probe(params.data(), 1e-8, &results)) << results.error_log;
+}
+
+double evaluate1(const ceres::CostFunction& cost, std::vector<double*> params) {
+  double r = 0.0;
+  EXPECT_TRUE(cost.Evaluate(params.data(), &r, nullptr));
+  return r;
+}
+
+TEST(AccelerationCost, ValueAndGradient) {
+  std::unique_ptr<ceres::CostFunction> cost(AccelerationCost::Create(4.0));
+  std::array<double, 3> x{12.0, 7.0, -1.5};
+  EXPECT_DOUBLE_EQ(evaluate1(*cost, {x.data()}), 2.0 * -1.5);
+  expectGradientsMatch(*cost, {x.data()});
+}
+
+TEST(JerkCost, ValueAndGradient) {
+  std::unique_ptr<ceres::CostFunction> cost(JerkCost::Create(9.0));
+  double j = 0.7;
+  EXPECT_DOUBLE_EQ(evaluate1(*cost, {&j}), 3.0 * 0.7);
+  expectGradientsMatch(*cost, {&j});
+}
+
+TEST(ReferenceSpeedCost, ValueAndGradient) {
+  std::unique_ptr<ceres::CostFunction> cost(ReferenceSpeedCost::Create(0.25, 10.0));
+  std::array<double, 3> x{3.0, 8.0, 0.4};
+  EXPECT_DOUBLE_EQ(evaluate1(*cost, {x.data()}), 0.5 * (8.0 - 10.0));
+  expectGradientsMatch(*cost, {x.data()});
+}
+
+TEST(SpeedLimitResidual, ValueAndGradient) {
+  // v <= 20 - 0.5 s at s = 30: bound 5; v = 6 -> r = w * 1.
+  std::unique_ptr<ceres::CostFunction> cost(SpeedLimitResidual::Create(-0.5, 20.0, 7.0));
+  std::array<double, 3> x{30.0, 6.0, -1.0};
+  EXPECT_DOUBLE_EQ(evaluate1(*cost, {x.data()}), 7.0);
+  expectGradientsMatch(*cost, {x.data()});
+}
+
+TEST(ActiveBoundResidual, ValueAndGradient) {
+  std::unique_ptr<ceres::CostFunction> state(ActiveBoundResidual<3>::Create(2, -4.5, 10.0));
+  std::array<double, 3> x{1.0, 2.0, -4.0};
+  EXPECT_DOUBLE_EQ(evaluate1(*state, {x.data()}), 10.0 * 0.5);
+  expectGradientsMatch(*state, {x.data()});
+  std::unique_ptr<ceres::CostFunction> jerk(ActiveBoundResidual<1>::Create(0, 2.0, 3.0));
+  double j = 1.0;
+  EXPECT_DOUBLE_EQ(evaluate1(*jerk, {&j}), -3.0);
+  expectGradientsMatch(*jerk, {&j});
+}
+
+TEST(KinematicResidual, ZeroOnExactPiecewiseJerkStep) {
+  const double dt = 0.1, j = 1.5;
+  std::unique_ptr<ceres::CostFunction> cost(KinematicResidual::Create(dt, 100.0));
+  std::array<double, 3> x0{5.0, 10.0, -2.0};
+  std::array<double, 3> x1{x0[0] + x0[1] * dt + x0[2] * dt * dt / 2 + j * dt * dt * dt / 6,
+                           x0[1] + x0[2] * dt + j * dt * dt / 2, x0[2] + j * dt};
+  double jj = j;
+  std::array<double, 3> r{};
+  std::vector<double*> params{x0.data(), &jj, x1.data()};
+  ASSERT_TRUE(cost->Evaluate(params.data(), r.data(), nullptr));
+  for (double ri : r) EXPECT_NEAR(ri, 0.0, 1e-12);
+  // Off the manifold: a 0.01 m/s^2 error in a1 shows up scaled by the weight.
+  x1[2] += 0.01;
+  ASSERT_TRUE(cost->Evaluate(params.data(), r.data(), nullptr));
+  EXPECT_NEAR(r[2], 1.0, 1e-9);
+  expectGradientsMatch(*cost, params);
+}
+
+}  // namespace
+}  // namespace srq::planning::cost

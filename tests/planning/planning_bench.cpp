@@ -1,0 +1,68 @@
+// Benchmark of the planning stage (issue 5): the Ceres PJSO over an 80-knot horizon with a risk
+// cluster ahead, against a plain constant-deceleration profile in the same run for scale.
+//   srq_planning_bench --benchmark_repetitions=10 --benchmark_report_aggregates_only=true
+#include <benchmark/benchmark.h>
+
+#include "planning/test_utils.hpp"
+#include "srq/planning/speed_limits.hpp"
+#include "srq/planning/speed_optimizer.hpp"
+
+namespace srq::planning {
+namespace {
+
+SpeedLimitProfile clusterScene() {
+  const auto risk = test::triangularRisk(45.0, 5.0, 5.0);
+  return computeSpeedLimits(risk.s_m, risk.risk, std::nullopt, nullptr, SpeedLimitOptions{});
+}
+
+void BM_PlanSpeedProfileCluster(benchmark::State& state) {
+  const auto limits = clusterScene();
+  const PlannerOptions o;  // dt 0.1 s, horizon 8 s: 80 intervals
+  SpeedProfile p;
+  for (auto _ : state) {
+    p = planSpeedProfile(limits, PlannerState{0.0, 12.0, 0.0}, 12.0, o);
+    benchmark::DoNotOptimize(p.v_mps.data());
+  }
+  state.counters["ceres_iterations"] = p.summary.iterations;
+  state.counters["outer_iterations"] = p.summary.outer_iterations;
+  state.counters["ok"] = p.summary.status == PlanStatus::kOk ? 1 : 0;
+  state.counters["max_violation_mps"] = p.summary.max_limit_violation_mps;
+}
+BENCHMARK(BM_PlanSpeedProfileCluster)->Unit(benchmark::kMillisecond);
+
+void BM_PlanSpeedProfileOpenRoad(benchmark::State& state) {
+  const auto limits = computeSpeedLimits({}, {}, std::nullopt, nullptr, SpeedLimitOptions{});
+  const PlannerOptions o;
+  SpeedProfile p;
+  for (auto _ : state) {
+    p = planSpeedProfile(limits, PlannerState{0.0, 5.0, 0.0}, 12.0, o);
+    benchmark::DoNotOptimize(p.v_mps.data());
+  }
+  state.counters["ceres_iterations"] = p.summary.iterations;
+  state.counters["outer_iterations"] = p.summary.outer_iterations;
+}
+BENCHMARK(BM_PlanSpeedProfileOpenRoad)->Unit(benchmark::kMillisecond);
+
+void BM_ConstantDecelerationCluster(benchmark::State& state) {
+  const auto limits = clusterScene();
+  const PlannerOptions o;
+  for (auto _ : state) {
+    auto p = constantDecelerationProfile(limits, PlannerState{0.0, 12.0, 0.0}, 12.0, o);
+    benchmark::DoNotOptimize(p.v_mps.data());
+  }
+}
+BENCHMARK(BM_ConstantDecelerationCluster)->Unit(benchmark::kMillisecond);
+
+void BM_ComputeSpeedLimits(benchmark::State& state) {
+  const auto risk = test::triangularRisk(45.0, 5.0, 5.0);
+  for (auto _ : state) {
+    auto p = computeSpeedLimits(risk.s_m, risk.risk, 80.0, nullptr, SpeedLimitOptions{});
+    benchmark::DoNotOptimize(p.v_limit_mps.data());
+  }
+}
+BENCHMARK(BM_ComputeSpeedLimits)->Unit(benchmark::kMillisecond);
+
+}  // namespace
+}  // namespace srq::planning
+
+BENCHMARK_MAIN();
