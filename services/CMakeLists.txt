@@ -8,6 +8,17 @@ srq_library(srq_config
 # mapping: section reader (issue 3).
 target_sources(srq_config PRIVATE src/config_mapping.cpp)
 target_link_libraries(srq_config PUBLIC srq_mapping)
+# risk: section reader (issue 4).
+target_sources(srq_config PRIVATE src/config_risk.cpp)
+# Heatmap PNG / float TIFF export shared by `srq risk`, `srq process` and the DDS service
+# (issue 4). OpenCV only inside heatmap.cpp.
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
+srq_library(srq_render
+  SOURCES src/heatmap.cpp
+  PUBLIC_DEPS srq_risk
+  PRIVATE_DEPS opencv_core opencv_imgproc opencv_imgcodecs
+)
+target_include_directories(srq_render SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 
 # Recording manifests and batch progress for `srq process` (offline helper).
 srq_library(srq_recording

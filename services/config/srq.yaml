@@ -41,5 +41,23 @@ mapping:
     closing_radius_cells: 1          # [cells] morphological closing radius joining footprint fragments (0 = off)
 
 risk:
+  # Simplified reachability quantification (paper IV). Values the paper does not fix carry the
+  # choice made in risk/include/srq/risk/risk_options.hpp.
+  t_pred_s: 3.0                # [s] prediction horizon T_pred (perception+planning latency plus a braking reaction; not fixed by the paper)
+  vehicle_v_max_mps: 12.5      # [m/s] phantom vehicle v_max: 45 km/h = 1.5 x a 30 km/h urban limit (paper V: agents up to 1.5 x v_limit)
+  pedestrian_v_max_mps: 1.6666666666666667  # [m/s] phantom pedestrian v_max: 6 km/h (paper V: pedestrians at 4-6 km/h)
+  node_step_m: 0.5             # [m] centerline sampling step against the raster (issue 4)
+  search_radius_m: 60.0        # [m] lanes passing within this distance of the ego are searched for nodes
+  node_clearance_m: 0.5        # [m] nodes closer than this to an occupied cell are excluded (paper IV-A-1: no agent fits)
+  ego_max_accel_mps2: 2.0      # [m/s^2] ego max acceleration for FRS(x_ego, T_pred) along the route (static nodes, paper IV-A-2)
+  corridor_margin_m: 0.0       # [m] added to half the route lane width: the corridor a phantom must enter to conflict
+  lateral_confidence: 0.9      # [-] share of w(d) inside the lane: sigma = (w/2) / Z(0.95) (paper IV-D: 90 %)
+  lateral_cutoff_sigma: 3.0    # [sigma] w(d) is evaluated out to this many sigmas (99.7 % of the mass)
+  filter_time_s: 5.0           # [s] drop PVS / pedestrians whose conflict lies beyond this time at the ego speed (paper IV-D filter)
+  filter_min_distance_m: 25.0  # [m] lower bound of that filter distance (a stopped ego still sees nearby risk)
+  pedestrians_enabled: true    # [bool] assess phantom pedestrians (paper IV-B-3)
+  route_step_m: 0.5            # [m] step of the route risk profile and of the pedestrian approach lines
+  particle_count: 40000        # [-] particle baseline: N_k (paper V-D: N_k <= 4e4)
+  particle_seed: 1             # [-] particle baseline: random seed (deterministic results)
 
 planning:

@@ -1,0 +1,33 @@
+#include "srq/services/config_risk.hpp"
+
+#include <string>
+
+namespace srq::config {
+
+void readRiskOptions(Section& sec, risk::RiskOptions& out) {
+  sec.get("t_pred_s", out.t_pred_s);
+  sec.get("vehicle_v_max_mps", out.vehicle_v_max_mps);
+  sec.get("pedestrian_v_max_mps", out.pedestrian_v_max_mps);
+  sec.get("node_step_m", out.node_step_m);
+  sec.get("search_radius_m", out.search_radius_m);
+  sec.get("node_clearance_m", out.node_clearance_m);
+  sec.get("ego_max_accel_mps2", out.ego_max_accel_mps2);
+  sec.get("corridor_margin_m", out.corridor_margin_m);
+  sec.get("lateral_confidence", out.lateral_confidence);
+  sec.get("lateral_cutoff_sigma", out.lateral_cutoff_sigma);
+  sec.get("filter_time_s", out.filter_time_s);
+  sec.get("filter_min_distance_m", out.filter_min_distance_m);
+  sec.get("pedestrians_enabled", out.pedestrians_enabled);
+  sec.get("route_step_m", out.route_step_m);
+  sec.get("particle_count", out.particle_count);
+  sec.get("particle_seed", out.particle_seed);
+  sec.finish();
+  std::string why;
+  if (!out.IsValid(&why)) {
+    // why starts with the field name, which is also the YAML key.
+    const auto space = why.find(' ');
+    sec.fail(why.substr(0, space), why.substr(space == std::string::npos ? why.size() : space + 1));
+  }
+}
+
+}  // namespace srq::config
