@@ -10,6 +10,7 @@
 #include <cmath>
 #include <cstring>
 #include <fstream>
+#include <sstream>
 #include <vector>
 
 #include "srq/risk/errors.hpp"
@@ -114,13 +115,116 @@ const pcl::PCLPointField* findField(const pcl::PCLPointCloud2& blob, const std::
   return nullptr;
 }
 
-PointCloud readPcd(const std::string& path, CloudReadStats& stats) {
-  {
-    std::ifstream probe(path, std::ios::binary);
-    if (!probe) {
-      throw IoError(path + ": cannot open file");
+// PCL's PCDReader can crash on garbage, so the header is checked here first: known keywords in
+// order up to DATA, consistent field counts, WIDTH * HEIGHT == POINTS, and for binary data a file
+// long enough for all points. @throws ParseError naming the file and the problem.
+void checkPcdHeader(const std::string& path) {
+  std::ifstream in(path, std::ios::binary | std::ios::ate);
+  if (!in) {
+    throw IoError(path + ": cannot open file");
+  }
+  const auto file_size = static_cast<std::size_t>(in.tellg());
+  in.seekg(0);
+  auto bad = [&path](const std::string& what) {
+    return ParseError(path + ": not a valid PCD file (" + what + ")");
+  };
+  std::size_t n_fields = 0;
+  std::vector<long long> sizes;
+  std::vector<long long> counts;
+  long long width = -1;
+  long long height = 1;
+  long long points = -1;
+  std::string line;
+  int line_no = 0;
+  while (std::getline(in, line)) {
+    ++line_no;
+    if (line_no > 64) {
+      throw bad("no DATA line in the first 64 lines");
+    }
+    if (!line.empty() && line.back() == '\r') {
+      line.pop_back();
+    }
+    if (line.empty() || line[0] == '#') {
+      continue;
+    }
+    std::istringstream ls(line);
+    std::string key;
+    ls >> key;
+    std::vector<std::string> vals;
+    for (std::string v; ls >> v;) {
+      vals.push_back(v);
+    }
+    auto toInt = [&](const std::string& v) {
+      std::size_t used = 0;
+      long long x = -1;
+      try {
+        x = std::stoll(v, &used);
+      } catch (const std::exception&) {
+        used = 0;
+      }
+      if (used != v.size() || x < 0) {
+        throw bad("line " + std::to_string(line_no) + ": '" + v + "' is not a count");
+      }
+      return x;
+    };
+    if (key == "VERSION" || key == "VIEWPOINT") {
+    } else if (key == "FIELDS") {
+      n_fields = vals.size();
+    } else if (key == "SIZE") {
+      if (vals.size() != n_fields) {
+        throw bad("SIZE has " + std::to_string(vals.size()) + " entries for " +
+                  std::to_string(n_fields) + " fields");
+      }
+      for (const auto& v : vals) {
+        sizes.push_back(toInt(v));
+      }
+    } else if (key == "TYPE") {
+      if (vals.size() != n_fields) {
+        throw bad("TYPE does not match FIELDS");
+      }
+    } else if (key == "COUNT") {
+      if (vals.size() != n_fields) {
+        throw bad("COUNT does not match FIELDS");
+      }
+      for (const auto& v : vals) {
+        counts.push_back(toInt(v));
+      }
+    } else if (key == "WIDTH" && vals.size() == 1) {
+      width = toInt(vals[0]);
+    } else if (key == "HEIGHT" && vals.size() == 1) {
+      height = toInt(vals[0]);
+    } else if (key == "POINTS" && vals.size() == 1) {
+      points = toInt(vals[0]);
+    } else if (key == "DATA" && vals.size() == 1) {
+      const std::string& mode = vals[0];
+      if (mode != "ascii" && mode != "binary" && mode != "binary_compressed") {
+        throw bad("DATA must be ascii, binary or binary_compressed");
+      }
+      if (n_fields == 0 || width < 0 || points < 0) {
+        throw bad("FIELDS, WIDTH and POINTS must come before DATA");
+      }
+      if (width * height != points) {
+        throw bad("WIDTH x HEIGHT != POINTS");
+      }
+      std::size_t point_bytes = 0;
+      for (std::size_t k = 0; k < sizes.size(); ++k) {
+        point_bytes += static_cast<std::size_t>(sizes[k] * (k < counts.size() ? counts[k] : 1));
+      }
+      const auto header_bytes = static_cast<std::size_t>(in.tellg());
+      if (mode == "binary" &&
+          file_size < header_bytes + static_cast<std::size_t>(points) * point_bytes) {
+        throw bad("binary data shorter than POINTS x point size");
+      }
+      return;
+    } else {
+      throw bad("line " + std::to_string(line_no) + " starts with '" + key.substr(0, 20) + "'");
     }
   }
+  throw bad("no DATA line");
+}
+
+PointCloud readPcd(const std::string& path, CloudReadStats& stats) {
+  checkPcdHeader(path);
   pcl::PCLPointCloud2 blob;
   pcl::PCDReader reader;
   int result = -1;

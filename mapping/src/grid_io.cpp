@@ -139,21 +139,22 @@ VisibilityGrid readVisibilityPgm(const std::string& yaml_path) {
     img_path = fs::path(yaml_path).parent_path() / img_path;
   }
   if (!std::ifstream(img_path)) {
-    throw IoError(img_path.string() + ": cannot open image named by " + yaml_path);
+    throw IoError(yaml_path + ": cannot open its image " + img_path.string());
   }
   cv::Mat img = cv::imread(img_path.string(), cv::IMREAD_UNCHANGED);
   if (img.empty()) {
-    throw ParseError(img_path.string() + ": not a readable image");
+    throw ParseError(yaml_path + ": image " + img_path.string() + " is not a readable image");
   }
   if (img.depth() != CV_8U) {
-    throw ParseError(img_path.string() + ": image must have 8-bit channels");
+    throw ParseError(yaml_path + ": image " + img_path.string() + " must have 8-bit channels");
   }
   if (img.channels() == 3 || img.channels() == 4) {
     cv::Mat grey;
     cv::cvtColor(img, grey, img.channels() == 3 ? cv::COLOR_BGR2GRAY : cv::COLOR_BGRA2GRAY);
     img = grey;
   } else if (img.channels() != 1) {
-    throw ParseError(img_path.string() + ": unsupported channel count");
+    throw ParseError(yaml_path + ": image " + img_path.string() +
+                     " has an unsupported channel count");
   }
   GridGeometry g;
   g.origin_m = Position2d(origin[0], origin[1]);

@@ -103,28 +103,71 @@ FloatGrid estimateGround(const PointCloud& cloud, const Position3d& sensor,
   std::sort(order.begin(), order.end());
   FloatGrid ground = FloatGrid::zeros(g);
   std::vector<std::uint8_t> assigned(g.cellCount(), 0);
-  const auto bound =
-      static_cast<float>(o.ground_max_slope * o.ground_cell_m + o.ground_step_tolerance_m);
+  // [m] distance over which the estimate has not been confirmed by a return: a cell reached after
+  // a gap in the returns (ring spacing grows with range) may differ by slope * (gap + cell).
+  std::vector<float> gap_m(g.cellCount(), 0.0F);
+  const auto slope = static_cast<float>(o.ground_max_slope);
+  const auto cell = static_cast<float>(o.ground_cell_m);
+  const auto tol = static_cast<float>(o.ground_step_tolerance_m);
   for (const auto& [d2, idx] : order) {
     const int x = idx % g.width;
     const int y = idx / g.width;
     float sum = 0.0F;
     int n = 0;
+    float gap = std::numeric_limits<float>::infinity();
     for (int ny = std::max(0, y - 1); ny <= std::min(g.height - 1, y + 1); ++ny) {
       for (int nx = std::max(0, x - 1); nx <= std::min(g.width - 1, x + 1); ++nx) {
         const std::size_t j = g.linearIndex({nx, ny});
         if (assigned[j] != 0U) {
           sum += ground.values[j];
+          gap = std::min(gap, gap_m[j]);
           ++n;
         }
       }
     }
     const float ref = n > 0 ? sum / static_cast<float>(n) : seed;
-    const float m = min_z[static_cast<std::size_t>(idx)];
-    ground.values[static_cast<std::size_t>(idx)] =
-        (m != kNoPoint && m <= ref + bound && m >= ref - bound) ? m : ref;
-    assigned[static_cast<std::size_t>(idx)] = 1;
+    if (n == 0) {
+      gap = 0.0F;
+    }
+    const float bound = slope * (gap + cell) + tol;
+    const auto i = static_cast<std::size_t>(idx);
+    const float m = min_z[i];
+    if (m != kNoPoint && m <= ref + bound && m >= ref - bound) {
+      ground.values[i] = m;
+      gap_m[i] = 0.0F;
+    } else {
+      ground.values[i] = ref;
+      gap_m[i] = gap + cell;
+    }
+    assigned[i] = 1;
   }
+  // Cells between two lidar rings inherited the inner ring's height; on a slope that is a
+  // staircase. Replace each inherited value by the mean of the observed cells within 2 cells
+  // (both rings), which halves the step.
+  FloatGrid smoothed = ground;
+  for (int y = 0; y < g.height; ++y) {
+    for (int x = 0; x < g.width; ++x) {
+      const std::size_t i = g.linearIndex({x, y});
+      if (gap_m[i] == 0.0F) {
+        continue;
+      }
+      float sum = 0.0F;
+      int n = 0;
+      for (int ny = std::max(0, y - 2); ny <= std::min(g.height - 1, y + 2); ++ny) {
+        for (int nx = std::max(0, x - 2); nx <= std::min(g.width - 1, x + 2); ++nx) {
+          const std::size_t j = g.linearIndex({nx, ny});
+          if (gap_m[j] == 0.0F) {
+            sum += ground.values[j];
+            ++n;
+          }
+        }
+      }
+      if (n > 0) {
+        smoothed.values[i] = sum / static_cast<float>(n);
+      }
+    }
+  }
+  ground = std::move(smoothed);
   return ground;
 }
 

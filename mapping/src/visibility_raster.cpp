@@ -114,33 +114,46 @@ void cleanFootprint(const GridGeometry& g, std::vector<std::uint8_t>& fp,
   const int r = o.closing_radius_cells;
   if (r > 0) {
     // Closing = dilation then erosion with a (2r+1)^2 square, each separable into row and column
-    // passes. Outside the grid counts as empty for the dilation and as full for the erosion, so
-    // closing never eats obstacles at the border.
-    std::vector<std::uint8_t> tmp(fp.size());
+    // passes, on a copy padded by 2r empty cells: the erosion of a cell near the border then sees
+    // the true dilation outside the grid, so closing neither eats obstacles at the border nor
+    // grows them there.
+    const int pad = 2 * r;
+    const int pw = w + 2 * pad;
+    const int ph = h + 2 * pad;
+    std::vector<std::uint8_t> a(static_cast<std::size_t>(pw) * ph, 0);
+    std::vector<std::uint8_t> b(a.size(), 0);
+    for (int y = 0; y < h; ++y) {
+      for (int x = 0; x < w; ++x) {
+        a[static_cast<std::size_t>(y + pad) * pw + (x + pad)] =
+            fp[static_cast<std::size_t>(y) * w + x] != 0U ? 1 : 0;
+      }
+    }
     auto pass = [&](const std::vector<std::uint8_t>& src, std::vector<std::uint8_t>& dst,
                     bool along_x, bool dilate) {
-      for (int y = 0; y < h; ++y) {
-        for (int x = 0; x < w; ++x) {
+      for (int y = 0; y < ph; ++y) {
+        for (int x = 0; x < pw; ++x) {
           std::uint8_t acc = dilate ? 0 : 1;
           for (int k = -r; k <= r; ++k) {
             const int xx = along_x ? x + k : x;
             const int yy = along_x ? y : y + k;
-            const bool inside = xx >= 0 && yy >= 0 && xx < w && yy < h;
-            const std::uint8_t v =
-                inside ? src[static_cast<std::size_t>(yy) * w + xx] : (dilate ? 0 : 1);
+            const bool inside = xx >= 0 && yy >= 0 && xx < pw && yy < ph;
+            const std::uint8_t v = inside ? src[static_cast<std::size_t>(yy) * pw + xx] : 0;
             acc = dilate ? std::max(acc, v) : std::min(acc, v);
           }
-          dst[static_cast<std::size_t>(y) * w + x] = acc;
+          dst[static_cast<std::size_t>(y) * pw + x] = acc;
         }
       }
     };
-    for (auto& v : fp) {
-      v = v != 0U ? 1 : 0;
+    pass(a, b, true, true);
+    pass(b, a, false, true);
+    pass(a, b, true, false);
+    pass(b, a, false, false);
+    for (int y = 0; y < h; ++y) {
+      for (int x = 0; x < w; ++x) {
+        fp[static_cast<std::size_t>(y) * w + x] =
+            a[static_cast<std::size_t>(y + pad) * pw + (x + pad)];
+      }
     }
-    pass(fp, tmp, true, true);
-    pass(tmp, fp, false, true);
-    pass(fp, tmp, true, false);
-    pass(tmp, fp, false, false);
   }
   const double cell_area = g.resolution_m * g.resolution_m;
   const auto min_cells =
