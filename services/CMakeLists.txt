@@ -31,6 +31,8 @@ target_sources(srq_config PRIVATE src/config.cpp)
 target_link_libraries(srq_config PUBLIC srq_planning)
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src/config_risk.cpp
    AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src/config_planning.cpp)
+  set(SRQ_HAVE_CONFIG_READERS ON PARENT_SCOPE)
+  set(SRQ_HAVE_CONFIG_READERS ON)
   target_sources(srq_config PRIVATE src/config_load.cpp)
 endif()
 # FramePipeline: one frame through mapping, risk, painting, limits and planning; shared by
@@ -50,6 +52,11 @@ srq_executable(srq
 # srq visibility (issue 3).
 target_sources(srq PRIVATE cli/visibility_cmd.cpp)
 target_link_libraries(srq PRIVATE srq_mapping)
+# srq process (offline helper, issue 6).
+if(SRQ_HAVE_CONFIG_READERS)
+  target_sources(srq PRIVATE cli/process_cmd.cpp)
+  target_link_libraries(srq PRIVATE srq_pipeline srq_recording srq_render Threads::Threads)
+endif()
 
 # DDS layer (issue 7): RAII over the Cyclone C API, message holders, conversions and boundary
 # validation. Service logic sees only these classes, never a raw dds_ handle.

@@ -7,3 +7,22 @@ srq_test(srq_recording_test SOURCES recording_test.cpp progress_test.cpp DEPS sr
 # Config reading (services/src/yaml_section.cpp): unknown keys, wrong types, missing files.
 srq_test(srq_services_config_tests SOURCES yaml_section_test.cpp DEPS srq_config
          LABELS services)
+
+# FramePipeline on the bundled sample recording (offline helper).
+srq_test(srq_frame_pipeline_test SOURCES frame_pipeline_test.cpp DEPS srq_pipeline srq_recording
+         LABELS services)
+
+# The heatmap shows risk exactly where the RiskMap has it (offline helper).
+srq_test(srq_process_heatmap_test SOURCES process_heatmap_test.cpp
+         DEPS srq_pipeline srq_recording srq_render LABELS services)
+# SrqConfig / loadConfig and `srq process` end to end (offline helper). They need the module
+# config readers; the CLI test runs the real srq binary.
+if(SRQ_HAVE_CONFIG_READERS)
+  srq_test(srq_config_test SOURCES config_test.cpp DEPS srq_config LABELS services)
+  find_package(OpenCV REQUIRED COMPONENTS core imgcodecs)
+  srq_test(srq_process_cmd_test SOURCES process_cmd_test.cpp
+           DEPS opencv_core opencv_imgcodecs LABELS services)
+  target_include_directories(srq_process_cmd_test SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+  target_compile_definitions(srq_process_cmd_test PRIVATE SRQ_BINARY="$<TARGET_FILE:srq>")
+  add_dependencies(srq_process_cmd_test srq)
+endif()

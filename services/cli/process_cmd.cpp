@@ -1,0 +1,549 @@
+// `srq process`: offline processing of a recording (issue 6). Every frame goes through the same
+// FramePipeline the DDS perception service uses; per frame a heatmap PNG, the visibility PGM/YAML
+// and risk.tiff are written, per recording frames.csv, the fused OctoMap (.bt) and index.html.
+//
+// Output layout (OUT/):
+//   frames.csv            one row per recording frame (failed frames: status "failed")
+//   index.html            static page: the table and every heatmap in order
+//   fused_map.bt          the OctoMap fused over all mapped frames (octovis opens it)
+//   frame_NNNNNN/heatmap.png, visibility.pgm, visibility.yaml, risk.tiff
+//
+// Robustness: frames.csv is flushed and index.html rewritten (atomically) after every frame, so
+// the outputs are valid at any moment; SIGINT stops after the current frame, writes fused_map.bt
+// and exits 130. A frame that fails (corrupt cloud, ...) is reported, recorded as failed and
+// skipped; the rest are processed and the exit status is 1.
+#include <unistd.h>
+
+#include <CLI/CLI.hpp>
+#include <atomic>
+#include <chrono>
+#include <condition_variable>
+#include <csignal>
+#include <cstdint>
+#include <cstdio>
+#include <deque>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <variant>
+#include <vector>
+
+#include "srq/mapping/cloud_io.hpp"
+#include "srq/mapping/grid_io.hpp"
+#include "srq/risk/errors.hpp"
+#include "srq/risk/lane_io.hpp"
+#include "srq/services/cli_registry.hpp"
+#include "srq/services/config.hpp"
+#include "srq/services/frame_pipeline.hpp"
+#include "srq/services/heatmap.hpp"
+#include "srq/services/progress.hpp"
+#include "srq/services/recording.hpp"
+
+namespace srq::cli {
+namespace {
+
+namespace fs = std::filesystem;
+using services::FrameOutput;
+using services::FramePipeline;
+using services::MappedFrame;
+using services::Recording;
+using services::RecordingFrame;
+using Clock = std::chrono::steady_clock;
+
+double msSince(Clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+}
+
+// ---- SIGINT: stop after the current frame ---------------------------------------------------
+
+std::atomic<bool> g_stop{false};
+extern "C" void onSigint(int /*sig*/) {
+  g_stop.store(true);
+  // A second Ctrl-C ends the process at once.
+  std::signal(SIGINT, SIG_DFL);
+}
+
+/// Installs onSigint for its lifetime and restores the previous handler.
+class SigintGuard {
+ public:
+  SigintGuard() {
+    g_stop.store(false);
+    previous_ = std::signal(SIGINT, onSigint);
+  }
+  ~SigintGuard() { std::signal(SIGINT, previous_); }
+  SigintGuard(const SigintGuard&) = delete;
+  SigintGuard& operator=(const SigintGuard&) = delete;
+
+ private:
+  void (*previous_)(int) = SIG_DFL;
+};
+
+// ---- per-frame records ------------------------------------------------------------------------
+
+struct FrameRecord {
+  std::size_t index = 0;
+  double stamp_s = 0.0;
+  bool ok = false;
+  std::string error;  ///< when !ok
+  std::string dir;    ///< frame_NNNNNN (relative to OUT)
+  std::size_t points = 0;
+  std::size_t nodes = 0;
+  std::size_t pvs = 0;
+  double speed_limit_mps = 0.0;
+  double min_limit_ahead_mps = 0.0;
+  double ego_speed_mps = 0.0;
+  double plan_v_end_mps = 0.0;
+  double max_risk = 0.0;
+  std::string plan_status;
+  double read_ms = 0.0;
+  services::FrameStageTimes times;
+  double render_ms = 0.0;
+  double write_ms = 0.0;
+};
+
+std::string frameDirName(std::size_t index) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "frame_%06zu", index);
+  return buf;
+}
+
+const char* kCsvHeader =
+    "frame,stamp_s,status,points,nodes,pvs,speed_limit_mps,min_limit_ahead_mps,ego_speed_mps,"
+    "plan_v_end_mps,plan_status,max_risk,read_ms,mapping_ms,risk_ms,paint_ms,limits_ms,plan_ms,"
+    "render_ms,write_ms,total_ms";
+
+std::string csvRow(const FrameRecord& r) {
+  char buf[1024];
+  if (!r.ok) {
+    std::snprintf(buf, sizeof buf, "%zu,%.6f,failed,,,,,,,,,,%.3f,,,,,,,,", r.index, r.stamp_s,
+                  r.read_ms);
+    return buf;
+  }
+  const double total = r.read_ms + r.times.total() + r.render_ms + r.write_ms;
+  std::snprintf(buf, sizeof buf,
+                "%zu,%.6f,ok,%zu,%zu,%zu,%.4f,%.4f,%.4f,%.4f,%s,%.6g,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f,"
+                "%.3f,%.3f,%.3f",
+                r.index, r.stamp_s, r.points, r.nodes, r.pvs, r.speed_limit_mps,
+                r.min_limit_ahead_mps, r.ego_speed_mps, r.plan_v_end_mps, r.plan_status.c_str(),
+                r.max_risk, r.read_ms, r.times.mapping_ms, r.times.risk_ms, r.times.paint_ms,
+                r.times.limits_ms, r.times.plan_ms, r.render_ms, r.write_ms, total);
+  return buf;
+}
+
+std::string htmlEscape(const std::string& s) {
+  std::string out;
+  for (char c : s) {
+    switch (c) {
+      case '&':
+        out += "&amp;";
+        break;
+      case '<':
+        out += "&lt;";
+        break;
+      case '>':
+        out += "&gt;";
+        break;
+      case '"':
+        out += "&quot;";
+        break;
+      default:
+        out += c;
+    }
+  }
+  return out;
+}
+
+std::string fmt(const char* f, double v) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, f, v);
+  return buf;
+}
+
+/// The static index page: a summary, the table of frames.csv and the heatmaps in order.
+std::string indexHtml(const Recording& rec, const std::vector<FrameRecord>& records,
+                      std::size_t total_frames, bool finished) {
+  std::ostringstream h;
+  h << "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n<title>srq process: "
+    << htmlEscape(rec.name) << "</title>\n<style>\n"
+    << "body{font-family:sans-serif;margin:1.5em;background:#fafafa;color:#222}\n"
+    << "table{border-collapse:collapse;font-size:0.85em}\n"
+    << "th,td{border:1px solid #bbb;padding:2px 6px;text-align:right}\n"
+    << "th{background:#eee}\ntr.failed td{background:#fdd}\n"
+    << "figure{display:inline-block;margin:0.5em}\nfigure img{max-width:100%;"
+       "border:1px solid #999}\n"
+    << "</style>\n</head>\n<body>\n<h1>srq process: " << htmlEscape(rec.name) << "</h1>\n"
+    << "<p>Recording <code>" << htmlEscape(rec.manifest_file) << "</code>: " << records.size()
+    << " of " << total_frames << " frames " << (finished ? "processed" : "processed so far")
+    << ". Table: <a href=\"frames.csv\">frames.csv</a>; fused OctoMap: "
+       "<a href=\"fused_map.bt\">fused_map.bt</a> (octovis).</p>\n";
+  h << "<table>\n<tr><th>frame</th><th>stamp [s]</th><th>status</th><th>points</th>"
+       "<th>nodes</th><th>PVS</th><th>limit at ego [m/s]</th><th>min limit ahead [m/s]</th>"
+       "<th>ego speed [m/s]</th><th>max risk</th><th>mapping [ms]</th><th>risk [ms]</th>"
+       "<th>paint [ms]</th><th>limits [ms]</th><th>plan [ms]</th><th>render [ms]</th></tr>\n";
+  for (const auto& r : records) {
+    if (!r.ok) {
+      h << "<tr class=\"failed\"><td>" << r.index << "</td><td>" << fmt("%.3f", r.stamp_s)
+        << "</td><td colspan=\"14\" style=\"text-align:left\">failed: " << htmlEscape(r.error)
+        << "</td></tr>\n";
+      continue;
+    }
+    h << "<tr><td><a href=\"#f" << r.index << "\">" << r.index << "</a></td><td>"
+      << fmt("%.3f", r.stamp_s) << "</td><td>ok</td><td>" << r.points << "</td><td>" << r.nodes
+      << "</td><td>" << r.pvs << "</td><td>" << fmt("%.2f", r.speed_limit_mps) << "</td><td>"
+      << fmt("%.2f", r.min_limit_ahead_mps) << "</td><td>" << fmt("%.2f", r.ego_speed_mps)
+      << "</td><td>" << fmt("%.3g", r.max_risk) << "</td><td>" << fmt("%.1f", r.times.mapping_ms)
+      << "</td><td>" << fmt("%.2f", r.times.risk_ms) << "</td><td>" << fmt("%.2f", r.times.paint_ms)
+      << "</td><td>" << fmt("%.2f", r.times.limits_ms) << "</td><td>"
+      << fmt("%.2f", r.times.plan_ms) << "</td><td>" << fmt("%.1f", r.render_ms) << "</td></tr>\n";
+  }
+  h << "</table>\n";
+  for (const auto& r : records) {
+    if (!r.ok) {
+      continue;
+    }
+    h << "<figure id=\"f" << r.index << "\"><img src=\"" << r.dir << "/heatmap.png\" alt=\"frame "
+      << r.index << " heatmap\"><figcaption>frame " << r.index << ", stamp "
+      << fmt("%.3f", r.stamp_s) << " s: <a href=\"" << r.dir
+      << "/risk.tiff\">risk.tiff</a>, <a href=\"" << r.dir
+      << "/visibility.pgm\">visibility.pgm</a></figcaption></figure>\n";
+  }
+  h << "</body>\n</html>\n";
+  return h.str();
+}
+
+/// Writes `text` to a temporary file beside `path` and renames it over `path` (never half-written).
+void writeAtomically(const fs::path& path, const std::string& text) {
+  const fs::path tmp = path.string() + ".tmp";
+  {
+    std::ofstream out(tmp, std::ios::binary);
+    out << text;
+    if (!out) {
+      throw IoError(tmp.string() + ": cannot write");
+    }
+  }
+  std::error_code ec;
+  fs::rename(tmp, path, ec);
+  if (ec) {
+    throw IoError(path.string() + ": cannot replace (" + ec.message() + ")");
+  }
+}
+
+// ---- the two stages ---------------------------------------------------------------------------
+
+/// Stage 1 result: a mapped frame, or the error that stopped it.
+struct Stage1Item {
+  std::size_t index = 0;
+  double read_ms = 0.0;
+  std::optional<MappedFrame> mapped;
+  std::string error;
+};
+
+Stage1Item readAndMap(const Recording& rec, std::size_t k, FramePipeline& pipeline) {
+  const RecordingFrame& f = rec.frames[k];
+  Stage1Item item;
+  item.index = k;
+  try {
+    const auto t0 = Clock::now();
+    services::FrameInput in;
+    in.cloud = mapping::readCloud(f.cloud_file, *mapping::cloudFormatFromName(f.format));
+    item.read_ms = msSince(t0);
+    in.cloud_pose_map = rec.cloudPoseMap(f);
+    in.sensor_origin_cloud = rec.sensorOriginCloud();
+    in.ego = rec.egoState(f);
+    in.stamp_s = f.stamp_s;
+    item.mapped = pipeline.map(in);
+  } catch (const Error& e) {
+    item.error = e.what();
+  }
+  return item;
+}
+
+/// A bounded single-producer single-consumer queue (the --workers 2 hand-over).
+class BoundedQueue {
+ public:
+  explicit BoundedQueue(std::size_t capacity) : capacity_(capacity) {}
+  /// Blocks while full; false if the queue was closed by the consumer.
+  bool push(Stage1Item item) {
+    std::unique_lock lock(mutex_);
+    not_full_.wait(lock, [&] { return items_.size() < capacity_ || closed_; });
+    if (closed_) {
+      return false;
+    }
+    items_.push_back(std::move(item));
+    not_empty_.notify_one();
+    return true;
+  }
+  /// Blocks while empty; nullopt when the producer is done and the queue drained.
+  std::optional<Stage1Item> pop() {
+    std::unique_lock lock(mutex_);
+    not_empty_.wait(lock, [&] { return !items_.empty() || done_; });
+    if (items_.empty()) {
+      return std::nullopt;
+    }
+    Stage1Item item = std::move(items_.front());
+    items_.pop_front();
+    not_full_.notify_one();
+    return item;
+  }
+  void producerDone() {
+    std::lock_guard lock(mutex_);
+    done_ = true;
+    not_empty_.notify_all();
+  }
+  void close() {
+    std::lock_guard lock(mutex_);
+    closed_ = true;
+    not_full_.notify_all();
+  }
+
+ private:
+  std::size_t capacity_;
+  std::deque<Stage1Item> items_;
+  bool done_ = false;
+  bool closed_ = false;
+  std::mutex mutex_;
+  std::condition_variable not_full_;
+  std::condition_variable not_empty_;
+};
+
+struct ProcessArgs {
+  std::string recording;
+  std::string out_dir;
+  std::string config;
+  std::string method = "srq";
+  int workers = 1;
+  bool quiet = false;
+};
+
+/// Speed-limit markers for the heatmap (route s [m], limit [m/s]): the combined limit at the ego,
+/// and for every risk cluster with a limit, where that limit starts to apply and at its
+/// risk-weighted position p_c (paper IV-E), when they lie ahead of the ego on the route.
+std::vector<std::pair<double, double>> speedLimitMarkers(const FrameOutput& o) {
+  std::vector<std::pair<double, double>> markers;
+  markers.emplace_back(o.ego_route_s_m, o.speed_limit_mps);
+  for (const auto& c : o.limits.clusters) {
+    if (!c.hasLimit()) {
+      continue;
+    }
+    for (const double s : {c.apply_begin_m, c.weighted_s_m}) {
+      if (s > o.ego_route_s_m + 2.0) {
+        markers.emplace_back(s, o.limits.vLimitAt(s));
+      }
+    }
+  }
+  return markers;
+}
+
+/// Stage 2 of one frame: risk, limits, plan, rendering and the per-frame files.
+FrameRecord assessAndWrite(const Recording& rec, const FramePipeline& pipeline, const fs::path& out,
+                           Stage1Item item) {
+  FrameRecord r;
+  r.index = item.index;
+  r.stamp_s = rec.frames[item.index].stamp_s;
+  r.read_ms = item.read_ms;
+  r.dir = frameDirName(item.index);
+  if (!item.mapped) {
+    r.error = item.error;
+    return r;
+  }
+  try {
+    const FrameOutput o = pipeline.assess(std::move(*item.mapped));
+    r.times = o.times;
+    r.points = o.counts.points_in;
+    r.nodes = o.counts.nodes;
+    r.pvs = o.counts.pvsCount(o.risk.static_pvs.has_value());
+    r.speed_limit_mps = o.speed_limit_mps;
+    r.min_limit_ahead_mps = o.min_limit_ahead_mps;
+    r.ego_speed_mps = o.ego.speed_mps;
+    r.plan_v_end_mps = o.profile.v_mps.empty() ? 0.0 : o.profile.v_mps.back();
+    r.plan_status = planning::toString(o.profile.summary.status);
+    for (float v : o.risk_map.values) {
+      r.max_risk = std::max(r.max_risk, static_cast<double>(v));
+    }
+
+    const fs::path dir = out / r.dir;
+    fs::create_directories(dir);
+    auto t0 = Clock::now();
+    char title[256];
+    std::snprintf(title, sizeof title,
+                  "%s  frame %zu  t = %.3f s  |  limit %.1f m/s (%.0f km/h), min ahead %.1f m/s",
+                  rec.name.c_str(), r.index, r.stamp_s, r.speed_limit_mps, r.speed_limit_mps * 3.6,
+                  r.min_limit_ahead_mps);
+    services::HeatmapScene scene;
+    scene.visibility = &o.visibility;
+    scene.risk = &o.risk_map;
+    scene.result = &o.risk;
+    scene.map = &pipeline.laneMap();
+    scene.route = &pipeline.route();
+    scene.ego = o.ego;
+    scene.overlay.speed_limits = speedLimitMarkers(o);
+    scene.title = title;
+    services::writeHeatmapPng(scene, (dir / "heatmap.png").string());
+    r.render_ms = msSince(t0);
+    t0 = Clock::now();
+    mapping::writeVisibilityPgm(o.visibility, (dir / "visibility.pgm").string(),
+                                (dir / "visibility.yaml").string());
+    services::writeRiskTiff(o.risk_map, (dir / "risk.tiff").string());
+    r.write_ms = msSince(t0);
+    r.ok = true;
+  } catch (const Error& e) {
+    r.error = e.what();
+  }
+  return r;
+}
+
+void runProcess(const ProcessArgs& a) {
+  if (a.workers != 1 && a.workers != 2) {
+    throw InvalidArgument("--workers: must be 1 or 2, not " + std::to_string(a.workers));
+  }
+  const auto method = risk::parseRiskMethod(a.method);
+  if (!method) {
+    throw InvalidArgument("--method: '" + a.method + "' is not one of srq, particles, set-based");
+  }
+  const services::SrqConfig cfg =
+      a.config.empty() ? services::defaultConfig() : services::loadConfig(a.config);
+  const Recording rec = services::loadRecording(a.recording);
+  const auto lm_format = parseLaneMapFormat(rec.lane_map.format);
+  Lanelet2Options l2;
+  if (rec.lane_map.origin_lat_deg) {
+    l2.origin_lat_deg = *rec.lane_map.origin_lat_deg;
+    l2.origin_lon_deg = *rec.lane_map.origin_lon_deg;
+  }
+  LaneMap lanes = loadLaneMap(rec.lane_map.file, *lm_format, l2);
+  FramePipeline pipeline(cfg, std::move(lanes), rec.route, *method);
+
+  const fs::path out(a.out_dir);
+  std::error_code ec;
+  fs::create_directories(out, ec);
+  if (ec) {
+    throw IoError(a.out_dir + ": cannot create directory (" + ec.message() + ")");
+  }
+  std::ofstream csv(out / "frames.csv", std::ios::binary | std::ios::trunc);
+  if (!csv) {
+    throw IoError((out / "frames.csv").string() + ": cannot write");
+  }
+  csv << kCsvHeader << "\n" << std::flush;
+
+  const std::size_t n = rec.frames.size();
+  std::vector<FrameRecord> records;
+  const bool tty = !a.quiet && services::Progress::isTerminal(STDERR_FILENO);
+  services::Progress progress(n, std::cerr, tty);
+  SigintGuard sigint;
+  std::size_t failed = 0;
+  const auto t_start = Clock::now();
+
+  auto finishFrame = [&](FrameRecord r) {
+    char line[256];
+    if (r.ok) {
+      std::snprintf(line, sizeof line,
+                    "frame %zu/%zu stamp %.3f s: %zu points, %zu nodes, %zu PVS, limit %.2f m/s "
+                    "(%.0f ms)",
+                    r.index + 1, n, r.stamp_s, r.points, r.nodes, r.pvs, r.speed_limit_mps,
+                    r.read_ms + r.times.total() + r.render_ms + r.write_ms);
+    } else {
+      ++failed;
+      std::snprintf(line, sizeof line, "frame %zu/%zu stamp %.3f s: FAILED, skipped: ", r.index + 1,
+                    n, r.stamp_s);
+      progress.message(std::string("srq process: ") + line + r.error);
+    }
+    csv << csvRow(r) << "\n" << std::flush;
+    records.push_back(std::move(r));
+    writeAtomically(out / "index.html", indexHtml(rec, records, n, false));
+    if (!a.quiet) {
+      progress.update(records.size(), line);
+    }
+  };
+
+  if (a.workers == 1) {
+    for (std::size_t k = 0; k < n && !g_stop.load(); ++k) {
+      finishFrame(assessAndWrite(rec, pipeline, out, readAndMap(rec, k, pipeline)));
+    }
+  } else {
+    // Two-stage pipeline: mapping (sequential, it fuses) on a worker thread, risk + rendering of
+    // frame k here while frame k+1 is mapped. Capacity 1: at most one mapped frame waits, so
+    // memory stays bounded and Ctrl-C stops at most one frame later than with one worker.
+    BoundedQueue queue(1);
+    std::exception_ptr mapper_error;
+    std::thread mapper([&] {
+      try {
+        for (std::size_t k = 0; k < n && !g_stop.load(); ++k) {
+          if (!queue.push(readAndMap(rec, k, pipeline))) {
+            break;
+          }
+        }
+      } catch (...) {
+        mapper_error = std::current_exception();
+      }
+      queue.producerDone();
+    });
+    try {
+      while (auto item = queue.pop()) {
+        finishFrame(assessAndWrite(rec, pipeline, out, std::move(*item)));
+        if (g_stop.load()) {
+          break;
+        }
+      }
+    } catch (...) {
+      queue.close();
+      mapper.join();
+      throw;
+    }
+    queue.close();
+    mapper.join();
+    if (mapper_error) {
+      std::rethrow_exception(mapper_error);
+    }
+  }
+  progress.finish();
+
+  pipeline.writeFusedMap((out / "fused_map.bt").string());
+  writeAtomically(out / "index.html", indexHtml(rec, records, n, true));
+  const double wall_s = std::chrono::duration<double>(Clock::now() - t_start).count();
+  const bool interrupted = g_stop.load();
+  std::printf(
+      "srq process: %zu of %zu frames processed, %zu failed, %.2f s wall (%.2f frames/s, "
+      "%d worker%s)%s\n",
+      records.size() - failed, n, failed, wall_s,
+      wall_s > 0 ? static_cast<double>(records.size()) / wall_s : 0.0, a.workers,
+      a.workers == 1 ? "" : "s", interrupted ? ", interrupted" : "");
+  std::printf("srq process: outputs in %s (index.html, frames.csv, fused_map.bt, frame_*/)\n",
+              out.string().c_str());
+  std::fflush(stdout);
+  if (interrupted) {
+    throw ExitStatus{130};
+  }
+  if (failed > 0) {
+    throw ExitStatus{1};
+  }
+}
+
+void addProcessCommand(CLI::App& app) {
+  auto args = std::make_shared<ProcessArgs>();
+  CLI::App* cmd = app.add_subcommand(
+      "process",
+      "Run mapping, risk and planning over every frame of a recording and write heatmaps, "
+      "visibility rasters, risk rasters, frames.csv, the fused OctoMap and index.html");
+  cmd->add_option("--recording", args->recording,
+                  "recording directory (with recording.yaml) or manifest file")
+      ->required();
+  cmd->add_option("--out", args->out_dir, "output directory (created)")->required();
+  cmd->add_option("--config", args->config, "srq YAML config (default: built-in defaults)");
+  cmd->add_option("--workers", args->workers,
+                  "1: sequential; 2: risk + rendering of frame k overlap mapping of frame k+1")
+      ->default_val(1);
+  cmd->add_option("--method", args->method, "risk method: srq, particles, set-based")
+      ->default_val("srq");
+  cmd->add_flag("--quiet", args->quiet, "no progress output (errors and the summary only)");
+  cmd->callback([args] { runProcess(*args); });
+}
+
+const CommandRegistrar kRegisterProcess{50, "process", &addProcessCommand};
+
+}  // namespace
+}  // namespace srq::cli

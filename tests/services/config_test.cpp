@@ -1,0 +1,178 @@
+#include "srq/services/config.hpp"
+
+#include <gtest/gtest.h>
+
+#include <string>
+
+#include "srq/risk/errors.hpp"
+
+namespace srq::services {
+namespace {
+
+const std::string kShipped = SRQ_SOURCE_DIR "/services/config/srq.yaml";
+
+std::string configError(const std::string& yaml) {
+  try {
+    loadConfigFromString(yaml, "my.yaml");
+  } catch (const ConfigError& e) {
+    return e.what();
+  }
+  return "(no ConfigError)";
+}
+
+// The shipped srq.yaml documents the built-in defaults: every value in it equals the default of
+// its Options field, so running with or without --config services/config/srq.yaml is the same.
+// (Fields listed here were every field of the Options structs when this test was written.)
+TEST(Config, ShippedFileLoadsAndEqualsTheDefaults) {
+  const SrqConfig cfg = loadConfig(kShipped);
+  const SrqConfig def = defaultConfig();
+  EXPECT_EQ(cfg.source, kShipped);
+  std::string why;
+  EXPECT_TRUE(cfg.IsValid(&why)) << why;
+#define SRQ_SAME(field) EXPECT_EQ(cfg.field, def.field) << #field " differs from its default"
+  // mapping.preprocess (PreprocessOptions)
+  SRQ_SAME(mapping.preprocess.min_range_m);
+  SRQ_SAME(mapping.preprocess.max_range_m);
+  SRQ_SAME(mapping.preprocess.remove_ego_box);
+  SRQ_SAME(mapping.preprocess.ego_box_min_m);
+  SRQ_SAME(mapping.preprocess.ego_box_max_m);
+  SRQ_SAME(mapping.preprocess.voxel_leaf_m);
+  SRQ_SAME(mapping.preprocess.remove_ground);
+  SRQ_SAME(mapping.preprocess.ground_cell_m);
+  SRQ_SAME(mapping.preprocess.ground_max_slope);
+  SRQ_SAME(mapping.preprocess.ground_step_tolerance_m);
+  SRQ_SAME(mapping.preprocess.ground_height_threshold_m);
+  SRQ_SAME(mapping.preprocess.ground_seed_radius_m);
+  SRQ_SAME(mapping.preprocess.ground_seed_min_depth_m);
+  SRQ_SAME(mapping.preprocess.azimuth_bins);
+  // mapping.octomap (OctoMapOptions)
+  SRQ_SAME(mapping.octomap.resolution_m);
+  SRQ_SAME(mapping.octomap.max_range_m);
+  SRQ_SAME(mapping.octomap.prob_hit);
+  SRQ_SAME(mapping.octomap.prob_miss);
+  SRQ_SAME(mapping.octomap.clamping_min);
+  SRQ_SAME(mapping.octomap.clamping_max);
+  SRQ_SAME(mapping.octomap.occupancy_threshold);
+  SRQ_SAME(mapping.octomap.free_space);
+  SRQ_SAME(mapping.octomap.range_image_azimuth_bin_rad);
+  SRQ_SAME(mapping.octomap.range_image_elevation_bin_rad);
+  SRQ_SAME(mapping.octomap.range_image_margin_m);
+  // mapping.visibility (VisibilityOptions)
+  SRQ_SAME(mapping.visibility.size_x_m);
+  SRQ_SAME(mapping.visibility.size_y_m);
+  SRQ_SAME(mapping.visibility.resolution_m);
+  SRQ_SAME(mapping.visibility.height_min_m);
+  SRQ_SAME(mapping.visibility.height_max_m);
+  SRQ_SAME(mapping.visibility.max_range_m);
+  SRQ_SAME(mapping.visibility.no_return_visible_range_m);
+  SRQ_SAME(mapping.visibility.min_occluder_area_m2);
+  SRQ_SAME(mapping.visibility.closing_radius_cells);
+  // risk (RiskOptions)
+  SRQ_SAME(risk.t_pred_s);
+  SRQ_SAME(risk.vehicle_v_max_mps);
+  SRQ_SAME(risk.pedestrian_v_max_mps);
+  SRQ_SAME(risk.node_step_m);
+  SRQ_SAME(risk.search_radius_m);
+  SRQ_SAME(risk.node_clearance_m);
+  SRQ_SAME(risk.ego_max_accel_mps2);
+  SRQ_SAME(risk.corridor_margin_m);
+  SRQ_SAME(risk.lateral_confidence);
+  SRQ_SAME(risk.lateral_cutoff_sigma);
+  SRQ_SAME(risk.filter_time_s);
+  SRQ_SAME(risk.filter_min_distance_m);
+  SRQ_SAME(risk.pedestrians_enabled);
+  SRQ_SAME(risk.route_step_m);
+  SRQ_SAME(risk.particle_count);
+  SRQ_SAME(risk.particle_seed);
+  // speed_limits (SpeedLimitOptions)
+  SRQ_SAME(speed_limits.cluster_gap_m);
+  SRQ_SAME(speed_limits.min_point_risk);
+  SRQ_SAME(speed_limits.c_th_min);
+  SRQ_SAME(speed_limits.c_th_max);
+  SRQ_SAME(speed_limits.v_occ_max_mps);
+  SRQ_SAME(speed_limits.v_occ_min_mps);
+  SRQ_SAME(speed_limits.cluster_lead_time_s);
+  SRQ_SAME(speed_limits.cluster_lead_min_m);
+  SRQ_SAME(speed_limits.stop_decel_mps2);
+  SRQ_SAME(speed_limits.stop_margin_m);
+  SRQ_SAME(speed_limits.a_lat_max_mps2);
+  SRQ_SAME(speed_limits.default_road_limit_mps);
+  SRQ_SAME(speed_limits.sample_step_m);
+  SRQ_SAME(speed_limits.extend_beyond_m);
+  // planner (PlannerOptions)
+  SRQ_SAME(planner.dt_s);
+  SRQ_SAME(planner.horizon_s);
+  SRQ_SAME(planner.w_accel);
+  SRQ_SAME(planner.w_jerk);
+  SRQ_SAME(planner.w_ref_speed);
+  SRQ_SAME(planner.a_min_mps2);
+  SRQ_SAME(planner.a_max_mps2);
+  SRQ_SAME(planner.j_min_mps3);
+  SRQ_SAME(planner.j_max_mps3);
+  SRQ_SAME(planner.v_ref_mps);
+  SRQ_SAME(planner.limit_decel_mps2);
+  SRQ_SAME(planner.limit_tolerance_mps);
+  SRQ_SAME(planner.max_outer_iterations);
+  SRQ_SAME(planner.plain_outer_iterations);
+  SRQ_SAME(planner.max_solver_iterations);
+  SRQ_SAME(planner.kinematic_weight);
+  SRQ_SAME(planner.constraint_weight);
+  SRQ_SAME(planner.state_constraint_weight);
+  SRQ_SAME(planner.bound_margin);
+  SRQ_SAME(planner.kinematic_tolerance);
+#undef SRQ_SAME
+}
+
+TEST(Config, EmptyTextGivesTheDefaults) {
+  const SrqConfig cfg = loadConfigFromString("", "empty.yaml");
+  EXPECT_EQ(cfg.risk.t_pred_s, defaultConfig().risk.t_pred_s);
+  EXPECT_EQ(cfg.planner.horizon_s, defaultConfig().planner.horizon_s);
+  EXPECT_EQ(cfg.source, "empty.yaml");
+}
+
+TEST(Config, ValuesOverrideTheirDefaultOnly) {
+  const SrqConfig cfg = loadConfigFromString(
+      "risk:\n  t_pred_s: 4.5\nmapping:\n  octomap:\n    resolution_m: 0.4\n"
+      "planning:\n  optimizer:\n    horizon_s: 6.0\n",
+      "override.yaml");
+  EXPECT_EQ(cfg.risk.t_pred_s, 4.5);
+  EXPECT_EQ(cfg.mapping.octomap.resolution_m, 0.4);
+  EXPECT_EQ(cfg.planner.horizon_s, 6.0);
+  EXPECT_EQ(cfg.risk.vehicle_v_max_mps, defaultConfig().risk.vehicle_v_max_mps);
+  EXPECT_EQ(cfg.mapping.visibility.resolution_m, defaultConfig().mapping.visibility.resolution_m);
+}
+
+TEST(Config, MisspelledKeysAreRejectedNamingTheirPath) {
+  EXPECT_NE(configError("risk:\n  t_pred: 3.0\n").find("my.yaml: unknown key(s): risk.t_pred"),
+            std::string::npos);
+  EXPECT_NE(configError("mapping:\n  octomap:\n    resolutoin_m: 0.2\n")
+                .find("mapping.octomap.resolutoin_m"),
+            std::string::npos);
+  EXPECT_NE(configError("planning:\n  optimiser:\n    horizon_s: 8\n").find("planning.optimiser"),
+            std::string::npos);
+  EXPECT_NE(configError("riks:\n  t_pred_s: 3.0\n").find("unknown key(s): riks"),
+            std::string::npos);
+}
+
+TEST(Config, WrongTypesAndInvalidValuesNameTheKey) {
+  EXPECT_NE(configError("risk:\n  t_pred_s: soon\n").find("risk.t_pred_s"), std::string::npos);
+  EXPECT_NE(configError("risk:\n  t_pred_s: -1.0\n").find("t_pred_s"), std::string::npos);
+  EXPECT_NE(configError("mapping: [1, 2]\n").find("mapping"), std::string::npos);
+  EXPECT_THROW(loadConfig(SRQ_SOURCE_DIR "/services/config/no_such_file.yaml"), ParseError);
+}
+
+TEST(Config, IsValidNamesTheSection) {
+  SrqConfig cfg = defaultConfig();
+  std::string why;
+  EXPECT_TRUE(cfg.IsValid(&why)) << why;
+  cfg.planner.dt_s = 0.0;
+  EXPECT_FALSE(cfg.IsValid(&why));
+  EXPECT_EQ(why.rfind("planning.optimizer: ", 0), 0u) << why;
+  cfg = defaultConfig();
+  cfg.mapping.octomap.resolution_m = -1.0;
+  EXPECT_FALSE(cfg.IsValid(&why));
+  EXPECT_EQ(why.rfind("mapping: ", 0), 0u) << why;
+}
+
+}  // namespace
+}  // namespace srq::services

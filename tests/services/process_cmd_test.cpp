@@ -1,0 +1,327 @@
+// `srq process` end to end: the real srq binary (SRQ_BINARY) on the bundled Argoverse 2 sample and
+// on recordings written by the tests.
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <opencv2/imgcodecs.hpp>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "services/test_utils.hpp"
+
+namespace srq {
+namespace {
+
+namespace fs = std::filesystem;
+using test::readText;
+using test::TempDir;
+using test::writeText;
+
+const std::string kSample = SRQ_DATA_DIR "/samples/av2_7fab2350";
+const std::string kAv2 = SRQ_DATA_DIR "/av2_7fab2350";
+
+struct RunResult {
+  int status = -1;  ///< exit status, or 128 + signal
+  std::string out;
+  std::string err;
+};
+
+/// Runs `srq <args>` with stdout/stderr captured in files of `dir`. When `sigint_after_line` is
+/// non-empty, SIGINT is sent once that text appears in stdout+stderr (the frame lines).
+RunResult runSrq(const std::vector<std::string>& args, const TempDir& dir,
+                 const std::string& sigint_after = "") {
+  const std::string out_file = dir.file("stdout.txt");
+  const std::string err_file = dir.file("stderr.txt");
+  const pid_t pid = fork();
+  if (pid == 0) {
+    std::FILE* o = std::freopen(out_file.c_str(), "w", stdout);
+    std::FILE* e = std::freopen(err_file.c_str(), "w", stderr);
+    if (o == nullptr || e == nullptr) {
+      _exit(120);
+    }
+    std::vector<char*> argv;
+    std::string bin = SRQ_BINARY;
+    argv.push_back(bin.data());
+    std::vector<std::string> copy = args;
+    for (auto& a : copy) {
+      argv.push_back(a.data());
+    }
+    argv.push_back(nullptr);
+    execv(bin.c_str(), argv.data());
+    _exit(121);
+  }
+  RunResult r;
+  int wstatus = 0;
+  if (!sigint_after.empty()) {
+    bool sent = false;
+    while (waitpid(pid, &wstatus, WNOHANG) == 0) {
+      if (!sent &&
+          (readText(out_file) + readText(err_file)).find(sigint_after) != std::string::npos) {
+        kill(pid, SIGINT);
+        sent = true;
+      }
+      usleep(5000);
+    }
+  } else {
+    waitpid(pid, &wstatus, 0);
+  }
+  r.status = WIFEXITED(wstatus) ? WEXITSTATUS(wstatus) : 128 + WTERMSIG(wstatus);
+  r.out = readText(out_file);
+  r.err = readText(err_file);
+  return r;
+}
+
+std::vector<std::string> lines(const std::string& text) {
+  std::vector<std::string> out;
+  std::stringstream ss(text);
+  for (std::string l; std::getline(ss, l);) {
+    out.push_back(l);
+  }
+  return out;
+}
+
+std::vector<std::string> cells(const std::string& line) {
+  std::vector<std::string> out;
+  std::stringstream ss(line);
+  for (std::string c; std::getline(ss, c, ',');) {
+    out.push_back(c);
+  }
+  if (!line.empty() && line.back() == ',') {
+    out.emplace_back();
+  }
+  return out;
+}
+
+/// Width and height from a binary PGM (P5) header.
+std::pair<int, int> pgmSize(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::string magic;
+  int w = 0, h = 0, maxval = 0;
+  in >> magic >> w >> h >> maxval;
+  EXPECT_EQ(magic, "P5") << path;
+  EXPECT_EQ(maxval, 255) << path;
+  return {w, h};
+}
+
+/// The bundled sample processed once (1 worker) for the tests that only read its outputs.
+class SampleRun : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = new TempDir("process_sample");
+    out_ = dir_->file("out");
+    result_ = new RunResult(runSrq({"process", "--recording", kSample, "--out", out_}, *dir_));
+  }
+  static void TearDownTestSuite() {
+    delete result_;
+    delete dir_;
+  }
+  static TempDir* dir_;
+  static std::string out_;
+  static RunResult* result_;
+};
+TempDir* SampleRun::dir_ = nullptr;
+std::string SampleRun::out_;
+RunResult* SampleRun::result_ = nullptr;
+
+// The sample has two sweeps; every output exists with the raster's size (100 m at 0.2 m = 500
+// cells, srq.yaml defaults).
+TEST_F(SampleRun, WritesEveryOutputWithTheRightSize) {
+  ASSERT_EQ(result_->status, 0) << result_->err << result_->out;
+  EXPECT_NE(result_->out.find("2 of 2 frames processed, 0 failed"), std::string::npos)
+      << result_->out;
+  for (const char* frame : {"frame_000000", "frame_000001"}) {
+    const fs::path d = fs::path(out_) / frame;
+    const auto [w, h] = pgmSize((d / "visibility.pgm").string());
+    EXPECT_EQ(w, 500);
+    EXPECT_EQ(h, 500);
+    const std::string yaml = readText((d / "visibility.yaml").string());
+    EXPECT_NE(yaml.find("resolution: 0.2"), std::string::npos) << yaml;
+    EXPECT_NE(yaml.find("image: visibility.pgm"), std::string::npos) << yaml;
+
+    const cv::Mat risk = cv::imread((d / "risk.tiff").string(), cv::IMREAD_UNCHANGED);
+    ASSERT_FALSE(risk.empty()) << frame;
+    EXPECT_EQ(risk.type(), CV_32FC1);
+    EXPECT_EQ(risk.cols, 500);
+    EXPECT_EQ(risk.rows, 500);
+    double max_risk = 0.0;
+    cv::minMaxLoc(risk, nullptr, &max_risk);
+    EXPECT_GT(max_risk, 0.0) << "the sample route passes occlusion: some risk expected";
+
+    const cv::Mat png = cv::imread((d / "heatmap.png").string(), cv::IMREAD_COLOR);
+    ASSERT_FALSE(png.empty()) << frame;
+    // The raster (500 x 500 cells) is drawn at >= 1 pixel per cell plus title and colour bar.
+    EXPECT_GE(png.cols, 500);
+    EXPECT_GE(png.rows, 500);
+  }
+  const std::string bt = readText((fs::path(out_) / "fused_map.bt").string());
+  EXPECT_EQ(bt.rfind("# Octomap OcTree binary file", 0), 0u);
+  EXPECT_GT(bt.size(), 10000u);
+}
+
+TEST_F(SampleRun, FramesCsvHasOneRowPerFrame) {
+  const auto rows = lines(readText((fs::path(out_) / "frames.csv").string()));
+  ASSERT_EQ(rows.size(), 3u);  // header + 2 frames
+  const auto header = cells(rows[0]);
+  EXPECT_EQ(header[0], "frame");
+  EXPECT_EQ(header[1], "stamp_s");
+  for (const char* col : {"points", "nodes", "pvs", "speed_limit_mps", "mapping_ms", "risk_ms",
+                          "paint_ms", "limits_ms", "plan_ms", "render_ms"}) {
+    EXPECT_NE(std::find(header.begin(), header.end(), col), header.end()) << col;
+  }
+  for (std::size_t k = 1; k < rows.size(); ++k) {
+    const auto c = cells(rows[k]);
+    ASSERT_EQ(c.size(), header.size()) << rows[k];
+    EXPECT_EQ(c[0], std::to_string(k - 1));
+    EXPECT_EQ(c[2], "ok");
+    EXPECT_GT(std::stoul(c[3]), 90000u) << "AV2 sweeps hold ~99k points";
+  }
+  // The stamps are the sweeps' (ns -> s).
+  EXPECT_EQ(cells(rows[1])[1], "315966265.259836");
+  EXPECT_EQ(cells(rows[2])[1], "315966265.360032");
+}
+
+TEST_F(SampleRun, IndexHtmlShowsTheHeatmapsInOrder) {
+  const std::string html = readText((fs::path(out_) / "index.html").string());
+  const auto a = html.find("frame_000000/heatmap.png");
+  const auto b = html.find("frame_000001/heatmap.png");
+  ASSERT_NE(a, std::string::npos);
+  ASSERT_NE(b, std::string::npos);
+  EXPECT_LT(a, b);
+  EXPECT_NE(html.find("<table>"), std::string::npos);
+  EXPECT_NE(html.find("</html>"), std::string::npos);
+}
+
+// Two workers overlap risk/rendering of frame k with mapping of frame k+1; the results must be
+// the same as with one worker (mapping stays sequential, assess() is a pure function of it).
+TEST_F(SampleRun, TwoWorkersGiveTheSameResults) {
+  ASSERT_EQ(result_->status, 0);
+  TempDir dir2("process_w2");
+  const std::string out2 = dir2.file("out");
+  const RunResult r =
+      runSrq({"process", "--recording", kSample, "--out", out2, "--workers", "2"}, dir2);
+  ASSERT_EQ(r.status, 0) << r.err;
+  for (const char* frame : {"frame_000000", "frame_000001"}) {
+    for (const char* file : {"risk.tiff", "visibility.pgm", "heatmap.png"}) {
+      EXPECT_EQ(readText((fs::path(out_) / frame / file).string()),
+                readText((fs::path(out2) / frame / file).string()))
+          << frame << "/" << file;
+    }
+  }
+  // Same rows up to the timing columns.
+  const auto r1 = lines(readText((fs::path(out_) / "frames.csv").string()));
+  const auto r2 = lines(readText((fs::path(out2) / "frames.csv").string()));
+  ASSERT_EQ(r1.size(), r2.size());
+  const auto header = cells(r1[0]);
+  for (std::size_t k = 1; k < r1.size(); ++k) {
+    const auto a = cells(r1[k]);
+    const auto b = cells(r2[k]);
+    for (std::size_t c = 0; c < header.size(); ++c) {
+      if (header[c].size() > 3 && header[c].substr(header[c].size() - 3) == "_ms") {
+        continue;
+      }
+      EXPECT_EQ(a[c], b[c]) << header[c];
+    }
+  }
+}
+
+/// A recording of the two AV2 sweeps with extra frames between them (copies of sweep 0 at
+/// intermediate stamps, or a truncated file), all inside the poses' span.
+void writeAv2Recording(const TempDir& dir, const std::vector<std::string>& middle_files) {
+  std::string files =
+      "    - {file: " + kAv2 + "/315966265259836000.bin, stamp_ns: 315966265259836000}\n";
+  for (std::size_t k = 0; k < middle_files.size(); ++k) {
+    files += "    - {file: " + middle_files[k] +
+             ", stamp_ns: " + std::to_string(315966265270000000LL + 10000000LL * k) + "}\n";
+  }
+  files += "    - {file: " + kAv2 + "/315966265360032000.bin, stamp_ns: 315966265360032000}\n";
+  writeText(dir.file("recording.yaml"),
+            "clouds:\n  format: kitti\n  frame: ego\n  files:\n" + files + "poses: {file: " + kAv2 +
+                "/sweep_poses_city_SE3_egovehicle.csv}\n"
+                "sensor: {file: " +
+                kAv2 +
+                "/lidar_calibration_egovehicle_SE3_sensor.csv, name: "
+                "up_lidar}\n"
+                "lane_map: {file: " +
+                kAv2 +
+                "/log_map_archive_7fab2350-7eaf-3b7e-a39d-6937a4c1bede"
+                "____PIT_city_47896.json, format: av2}\n"
+                "route: [38114426, 38114349, 38114428, 38114332, 38109824]\n");
+}
+
+// A truncated sweep in the middle (size not a multiple of 16 bytes) is reported naming the file,
+// recorded as failed and skipped; the frames before and after are processed; exit status 1.
+TEST(ProcessCli, CorruptFrameIsReportedAndSkipped) {
+  TempDir dir("process_corrupt");
+  const std::string sweep = readText(kAv2 + "/315966265259836000.bin");
+  writeText(dir.file("truncated.bin"), sweep.substr(0, 16 * 1000 + 7));
+  writeAv2Recording(dir, {dir.file("truncated.bin")});
+  const std::string out = dir.file("out");
+  const RunResult r = runSrq({"process", "--recording", dir.path().string(), "--out", out}, dir);
+  EXPECT_EQ(r.status, 1) << r.err << r.out;
+  EXPECT_NE(r.err.find("frame 2/3"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("truncated.bin"), std::string::npos) << r.err;
+  EXPECT_NE(r.out.find("2 of 3 frames processed, 1 failed"), std::string::npos) << r.out;
+
+  const auto rows = lines(readText(out + "/frames.csv"));
+  ASSERT_EQ(rows.size(), 4u);
+  EXPECT_EQ(cells(rows[1])[2], "ok");
+  EXPECT_EQ(cells(rows[2])[2], "failed");
+  EXPECT_EQ(cells(rows[3])[2], "ok");
+  EXPECT_TRUE(fs::exists(out + "/frame_000000/heatmap.png"));
+  EXPECT_FALSE(fs::exists(out + "/frame_000001"));
+  EXPECT_TRUE(fs::exists(out + "/frame_000002/heatmap.png"));
+  EXPECT_TRUE(fs::exists(out + "/fused_map.bt"));
+  const std::string html = readText(out + "/index.html");
+  EXPECT_NE(html.find("failed: "), std::string::npos);
+  EXPECT_NE(html.find("frame_000002/heatmap.png"), std::string::npos);
+}
+
+// SIGINT after the first frame: the current frame finishes, the outputs stay valid (frames.csv
+// rows = frames written, index.html complete, fused_map.bt written) and the status is 130.
+TEST(ProcessCli, SigintStopsAfterTheCurrentFrame) {
+  TempDir dir("process_sigint");
+  const std::string sweep0 = kAv2 + "/315966265259836000.bin";
+  writeAv2Recording(dir, {sweep0, sweep0, sweep0, sweep0, sweep0, sweep0});
+  const std::string out = dir.file("out");
+  const RunResult r =
+      runSrq({"process", "--recording", dir.path().string(), "--out", out}, dir, "frame 1/8");
+  EXPECT_EQ(r.status, 130) << r.err << r.out;
+  EXPECT_NE(r.out.find("interrupted"), std::string::npos) << r.out;
+  const auto rows = lines(readText(out + "/frames.csv"));
+  ASSERT_GE(rows.size(), 2u);
+  EXPECT_LT(rows.size(), 9u) << "stopped before the end";
+  for (std::size_t k = 1; k < rows.size(); ++k) {
+    EXPECT_EQ(cells(rows[k])[2], "ok");
+    EXPECT_TRUE(fs::exists(out + "/frame_00000" + std::to_string(k - 1) + "/heatmap.png"));
+  }
+  const std::string html = readText(out + "/index.html");
+  EXPECT_NE(html.find("</html>"), std::string::npos);
+  EXPECT_TRUE(fs::exists(out + "/fused_map.bt"));
+}
+
+TEST(ProcessCli, BadArgumentsAndRecordingErrors) {
+  TempDir dir("process_args");
+  RunResult r =
+      runSrq({"process", "--recording", dir.path().string(), "--out", dir.file("o")}, dir);
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find("no recording manifest"), std::string::npos) << r.err;
+  r = runSrq({"process", "--recording", kSample, "--out", dir.file("o"), "--workers", "3"}, dir);
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find("--workers"), std::string::npos) << r.err;
+  writeText(dir.file("bad.yaml"), "risk:\n  t_pred: 3.0\n");
+  r = runSrq(
+      {"process", "--recording", kSample, "--out", dir.file("o"), "--config", dir.file("bad.yaml")},
+      dir);
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find("risk.t_pred"), std::string::npos) << r.err;
+}
+
+}  // namespace
+}  // namespace srq
