@@ -10,6 +10,8 @@ target_sources(srq_config PRIVATE src/config_mapping.cpp)
 target_link_libraries(srq_config PUBLIC srq_mapping)
 # risk: section reader (issue 4).
 target_sources(srq_config PRIVATE src/config_risk.cpp)
+# planning: section reader (issue 5).
+target_sources(srq_config PRIVATE src/config_planning.cpp)
 # Heatmap PNG / float TIFF export shared by `srq risk`, `srq process` and the DDS service
 # (issue 4). OpenCV only inside heatmap.cpp.
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
@@ -52,6 +54,9 @@ srq_executable(srq
 # srq visibility (issue 3).
 target_sources(srq PRIVATE cli/visibility_cmd.cpp)
 target_link_libraries(srq PRIVATE srq_mapping)
+# srq plan (issue 5).
+target_sources(srq PRIVATE cli/plan_cmd.cpp)
+target_link_libraries(srq PRIVATE srq_planning)
 # srq process (offline helper, issue 6).
 if(SRQ_HAVE_CONFIG_READERS)
   target_sources(srq PRIVATE cli/process_cmd.cpp)

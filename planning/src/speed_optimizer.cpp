@@ -249,74 +249,132 @@ struct SolveResult {
   bool ceres_ok = false;
 };
 
-/// One equality-constrained linear least-squares subproblem: costs, kinematics, and every
-/// active bound held as an equality. Solved by Ceres (one Gauss-Newton step is exact).
-SolveResult solveSubproblem(std::vector<std::array<double, 3>>& states, std::vector<double>& jerk,
-                            const SubproblemBounds& bounds, const ActiveSet& active, double v_ref,
-                            const PlannerOptions& o) {
-  const std::size_t n = jerk.size();
-  const double dt = o.dt_s;
-  const double w_c = o.constraint_weight;
-  const double w_s = o.state_constraint_weight;
-  using StateBound = cost::ActiveBoundResidual<3>;
-  using JerkBound = cost::ActiveBoundResidual<1>;
-  ceres::Problem problem;
-  for (std::size_t k = 0; k <= n; ++k) {
-    problem.AddParameterBlock(states[k].data(), 3);
+/// The equality-constrained linear least-squares subproblem: costs, kinematics, and every
+/// active bound held as an equality. One ceres::Problem lives across the outer iterations; only
+/// the residual blocks of bounds whose state or value changed are removed and re-added. Solved by
+/// Ceres (for a linear problem the first Gauss-Newton step is the exact minimiser).
+class Subproblem {
+ public:
+  Subproblem(std::vector<std::array<double, 3>>& states, std::vector<double>& jerk,
+             const PlannerOptions& o)
+      : states_(states), jerk_(jerk), o_(o), problem_(problemOptions()) {
+    const std::size_t n = jerk.size();
+    for (std::size_t k = 0; k <= n; ++k) problem_.AddParameterBlock(states[k].data(), 3);
+    problem_.SetParameterBlockConstant(states[0].data());
+    for (std::size_t k = 0; k < n; ++k) {
+      problem_.AddParameterBlock(&jerk[k], 1);
+      problem_.AddResidualBlock(cost::KinematicResidual::Create(o.dt_s, o.kinematic_weight),
+                                nullptr, states[k].data(), &jerk[k], states[k + 1].data());
+      problem_.AddResidualBlock(cost::JerkCost::Create(o.w_jerk), nullptr, &jerk[k]);
+    }
+    for (std::size_t k = 1; k <= n; ++k) {
+      problem_.AddResidualBlock(cost::AccelerationCost::Create(o.w_accel), nullptr,
+                                states[k].data());
+    }
+    ref_.assign(n + 1, Block{});
+    limit_.assign(n + 1, Block{});
+    v_nonneg_.assign(n + 1, Block{});
+    a_.assign(n + 1, Block{});
+    j_.assign(n, Block{});
+    so_.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
+    so_.sparse_linear_algebra_library_type = ceres::EIGEN_SPARSE;
+    so_.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
+    // Linear problem: with an (almost) unbounded trust region the first LM step is the
+    // Gauss-Newton step, its exact minimiser.
+    so_.initial_trust_region_radius = 1e16;
+    so_.max_trust_region_radius = 1e16;
+    so_.jacobi_scaling = false;
+    so_.max_num_iterations = o.max_solver_iterations;
+    so_.num_threads = 1;
+    so_.logging_type = ceres::SILENT;
+    so_.minimizer_progress_to_stdout = false;
+    so_.function_tolerance = 1e-10;
+    so_.gradient_tolerance = 1e-12;
+    so_.parameter_tolerance = 1e-10;
   }
-  problem.SetParameterBlockConstant(states[0].data());
-  for (std::size_t k = 0; k < n; ++k) {
-    problem.AddParameterBlock(&jerk[k], 1);
-    problem.AddResidualBlock(cost::KinematicResidual::Create(dt, o.kinematic_weight), nullptr,
-                             states[k].data(), &jerk[k], states[k + 1].data());
-    problem.AddResidualBlock(cost::JerkCost::Create(o.w_jerk), nullptr, &jerk[k]);
-    if (active.j[k] != Active::kFree) {
-      const double b = active.j[k] == Active::kUpper ? bounds.j_hi : bounds.j_lo;
-      problem.AddResidualBlock(JerkBound::Create(0, b, w_c), nullptr, &jerk[k]);
+
+  /// Makes the residual blocks match the bounds and active set, then solves.
+  SolveResult solve(const SubproblemBounds& bounds, const ActiveSet& active, double v_ref) {
+    const std::size_t n = jerk_.size();
+    const double w_c = o_.constraint_weight;
+    const double w_s = o_.state_constraint_weight;
+    using StateBound = cost::ActiveBoundResidual<3>;
+    using JerkBound = cost::ActiveBoundResidual<1>;
+    for (std::size_t k = 0; k < n; ++k) {
+      const Active st = active.j[k];
+      const double b = st == Active::kUpper ? bounds.j_hi : bounds.j_lo;
+      sync(j_[k], st != Active::kFree, b, 0.0, [&] {
+        return problem_.AddResidualBlock(JerkBound::Create(0, b, w_c), nullptr, &jerk_[k]);
+      });
+    }
+    for (std::size_t k = 1; k <= n; ++k) {
+      double* x = states_[k].data();
+      const SpeedEnvelope::Piece& lim = bounds.limit[k];
+      const double v_ref_k = referenceAt(v_ref, lim.value);
+      sync(ref_[k], true, v_ref_k, 0.0, [&] {
+        return problem_.AddResidualBlock(cost::ReferenceSpeedCost::Create(o_.w_ref_speed, v_ref_k),
+                                         nullptr, x);
+      });
+      const double offset = lim.offset - bounds.shift_limit[k];
+      sync(limit_[k], active.limit[k] != Active::kFree, offset, lim.slope, [&] {
+        return problem_.AddResidualBlock(cost::SpeedLimitResidual::Create(lim.slope, offset, w_s),
+                                         nullptr, x);
+      });
+      const bool v_on = active.limit[k] == Active::kFree && active.v_nonneg[k] != Active::kFree;
+      sync(v_nonneg_[k], v_on, bounds.shift_v[k], 0.0, [&] {
+        return problem_.AddResidualBlock(StateBound::Create(1, bounds.shift_v[k], w_s), nullptr, x);
+      });
+      const Active sa = active.a[k];
+      const double ba = sa == Active::kUpper ? bounds.a_hi[k] - bounds.shift_a_hi[k]
+                                             : bounds.a_lo[k] + bounds.shift_a_lo[k];
+      const double side = sa == Active::kUpper ? 1.0 : -1.0;
+      sync(a_[k], sa != Active::kFree, ba, side,
+           [&] { return problem_.AddResidualBlock(StateBound::Create(2, ba, w_s), nullptr, x); });
+    }
+    ceres::Solver::Summary summary;
+    ceres::Solve(so_, &problem_, &summary);
+    SolveResult r;
+    r.iterations = static_cast<int>(summary.iterations.size()) - 1;
+    r.termination = ceres::TerminationTypeToString(summary.termination_type);
+    r.ceres_ok = summary.IsSolutionUsable();
+    return r;
+  }
+
+ private:
+  /// A residual block that is present with parameters (p0, p1), or absent.
+  struct Block {
+    ceres::ResidualBlockId id = nullptr;
+    double p0 = 0.0;
+    double p1 = 0.0;
+  };
+
+  static ceres::Problem::Options problemOptions() {
+    ceres::Problem::Options po;
+    po.enable_fast_removal = true;
+    return po;
+  }
+
+  /// Removes / (re-)adds a block so it is present iff `on`, with parameters (p0, p1).
+  template <typename Add>
+  void sync(Block& b, bool on, double p0, double p1, Add add) {
+    if (b.id != nullptr && (!on || b.p0 != p0 || b.p1 != p1)) {
+      problem_.RemoveResidualBlock(b.id);
+      b.id = nullptr;
+    }
+    if (on && b.id == nullptr) {
+      b.id = add();
+      b.p0 = p0;
+      b.p1 = p1;
     }
   }
-  for (std::size_t k = 1; k <= n; ++k) {
-    double* x = states[k].data();
-    const SpeedEnvelope::Piece& lim = bounds.limit[k];
-    problem.AddResidualBlock(cost::AccelerationCost::Create(o.w_accel), nullptr, x);
-    problem.AddResidualBlock(
-        cost::ReferenceSpeedCost::Create(o.w_ref_speed, referenceAt(v_ref, lim.value)), nullptr, x);
-    if (active.limit[k] != Active::kFree) {
-      problem.AddResidualBlock(
-          cost::SpeedLimitResidual::Create(lim.slope, lim.offset - bounds.shift_limit[k], w_s),
-          nullptr, x);
-    } else if (active.v_nonneg[k] != Active::kFree) {
-      problem.AddResidualBlock(StateBound::Create(1, bounds.shift_v[k], w_s), nullptr, x);
-    }
-    if (active.a[k] != Active::kFree) {
-      const double b = active.a[k] == Active::kUpper ? bounds.a_hi[k] - bounds.shift_a_hi[k]
-                                                     : bounds.a_lo[k] + bounds.shift_a_lo[k];
-      problem.AddResidualBlock(StateBound::Create(2, b, w_s), nullptr, x);
-    }
-  }
-  ceres::Solver::Options so;
-  so.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
-  so.sparse_linear_algebra_library_type = ceres::EIGEN_SPARSE;
-  so.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
-  // The subproblem is linear: with an (almost) unbounded trust region the first LM step is the
-  // Gauss-Newton step, which is its exact minimiser.
-  so.initial_trust_region_radius = 1e16;
-  so.max_trust_region_radius = 1e16;
-  so.max_num_iterations = o.max_solver_iterations;
-  so.num_threads = 1;
-  so.logging_type = ceres::SILENT;
-  so.minimizer_progress_to_stdout = false;
-  so.function_tolerance = 1e-10;
-  so.gradient_tolerance = 1e-12;
-  so.parameter_tolerance = 1e-10;
-  ceres::Solver::Summary summary;
-  ceres::Solve(so, &problem, &summary);
-  SolveResult r;
-  r.iterations = static_cast<int>(summary.iterations.size()) - 1;
-  r.termination = ceres::TerminationTypeToString(summary.termination_type);
-  r.ceres_ok = summary.IsSolutionUsable();
-  return r;
-}
+
+  std::vector<std::array<double, 3>>& states_;
+  std::vector<double>& jerk_;
+  const PlannerOptions& o_;
+  ceres::Problem problem_;
+  ceres::Solver::Options so_;
+  std::vector<Block> ref_, limit_, v_nonneg_, a_, j_;
+};
 
 /// Primal-dual active-set update of one bound pair at value x. Returns true if it changed.
 /// A free constraint becomes active when violated; an active one is released when the solution
@@ -535,6 +593,21 @@ SpeedProfile planSpeedProfile(const SpeedLimitProfile& limits, const PlannerStat
     }
     return worst;
   };
+  // True when the current solution meets every bound before tightening by the margin: the
+  // envelope (so v <= v_limit), v >= 0, and the acceleration bounds.
+  auto primalFeasible = [&]() {
+    for (std::size_t k = 1; k <= n; ++k) {
+      const SpeedEnvelope::Piece& lim = bounds.limit[k];
+      if (states[k][1] > lim.value + margin || states[k][1] < -margin ||
+          states[k][2] < bounds.a_lo[k] - margin || states[k][2] > bounds.a_hi[k] + margin) {
+        return false;
+      }
+    }
+    for (double j : jerk) {
+      if (j < bounds.j_lo - 1e-6 || j > bounds.j_hi + 1e-6) return false;
+    }
+    return true;
+  };
   updateAll(false);  // the guess's violations start active
 
   int iterations = 0;
@@ -544,8 +617,9 @@ SpeedProfile planSpeedProfile(const SpeedLimitProfile& limits, const PlannerStat
   bool converged = false;
   bool failed = false;
   double kin_worst = 0.0;
+  Subproblem subproblem(states, jerk, options);
   for (outer = 1; outer <= options.max_outer_iterations; ++outer) {
-    const SolveResult r = solveSubproblem(states, jerk, bounds, active, v_ref_mps, options);
+    const SolveResult r = subproblem.solve(bounds, active, v_ref_mps);
     iterations += r.iterations;
     termination = r.termination;
     if (!r.ceres_ok) {
@@ -555,6 +629,12 @@ SpeedProfile planSpeedProfile(const SpeedLimitProfile& limits, const PlannerStat
     // Re-linearise the s-dependent limits at the new s, then update the active set.
     const bool relinearised = linearise();
     const int changed = updateAll(outer <= options.plain_outer_iterations);
+    if (changed != 0 && primalFeasible()) {
+      // Every untightened bound holds at the new s: the remaining active-set changes would only
+      // refine optimality (release bounds), so stop here (feasible, near-optimal).
+      converged = true;
+      break;
+    }
     if (changed == 0 && !relinearised) {
       // Converged for these shifts: done if the unshifted bounds hold (the regularisation's
       // slack is within the margin they were tightened by).

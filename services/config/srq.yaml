@@ -61,3 +61,41 @@ risk:
   particle_seed: 1             # [-] particle baseline: random seed (deterministic results)
 
 planning:
+  # Driving strategy (paper IV-E). Values the paper does not fix carry the choice documented in
+  # planning/include/srq/planning/{speed_limits,speed_optimizer}.hpp.
+  speed_limits:
+    cluster_gap_m: 2.0             # [m] risk points farther apart than this along s start a new cluster (paper IV-E clustering; tuning)
+    min_point_risk: 1.0e-9         # [risk] a route point has occlusion risk when its risk exceeds this (float noise filter)
+    c_th_min: 100.0                # [risk] c_th_min: no occlusion limit below this cluster total r_c (paper eq. speed limit; tuned to the SRQ scale, 0.5 m route step)
+    c_th_max: 10000.0              # [risk] c_th_max: the limit is v_occ_min above this r_c (paper eq. speed limit; tuning)
+    v_occ_max_mps: 8.33            # [m/s] v_occ_max, the limit at r_c = c_th_min (30 km/h; tuning)
+    v_occ_min_mps: 2.78            # [m/s] v_occ_min, the limit for r_c >= c_th_max; > 0 avoids freezing (10 km/h; paper IV-E)
+    cluster_lead_time_s: 1.0       # [s] a cluster limit is in force from lead_time * v_c + lead_min before p_c (ego at or under it on arrival)
+    cluster_lead_min_m: 2.0        # [m] constant part of that lead distance
+    stop_decel_mps2: 2.0           # [m/s^2] comfortable deceleration of the stop-point limit sqrt(2 a (s_stop - margin - s))
+    stop_margin_m: 2.0             # [m] standoff of the ego's route position before the static phantom vehicle's stop point
+    a_lat_max_mps2: 2.0            # [m/s^2] lateral acceleration of the curvature limit sqrt(a_lat / kappa) (paper IV-E Planning; comfort)
+    default_road_limit_mps: 13.89  # [m/s] road limit without a route (50 km/h)
+    sample_step_m: 0.5             # [m] sampling step of the combined limit (limits.csv, DDS speed limits)
+    extend_beyond_m: 150.0         # [m] without a route: sampled length beyond the last risk point / stop point
+  optimizer:
+    dt_s: 0.1                      # [s] knot spacing of the piecewise-jerk profile (issue 5; Apollo PJSO)
+    horizon_s: 8.0                 # [s] planning horizon (80 intervals at 0.1 s)
+    w_accel: 2.5                   # [1/(m/s^2)^2] acceleration weight; >= 2 sqrt(w_ref_speed w_jerk) gives an overshoot-free approach to v_ref
+    w_jerk: 1.0                    # [1/(m/s^3)^2] jerk weight
+    w_ref_speed: 1.0               # [1/(m/s)^2] weight of the deviation from min(v_ref, limit)
+    a_min_mps2: -4.5               # [m/s^2] deceleration bound (Apollo longitudinal acceleration lower bound)
+    a_max_mps2: 2.0                # [m/s^2] acceleration bound (comfortable; Apollo max_acceleration)
+    j_min_mps3: -4.0               # [m/s^3] jerk lower bound (Apollo longitudinal jerk lower bound)
+    j_max_mps3: 2.0                # [m/s^3] jerk upper bound (Apollo longitudinal jerk upper bound)
+    v_ref_mps: 13.89               # [m/s] default reference (cruise) speed, 50 km/h (srq plan --v-ref overrides)
+    limit_decel_mps2: 2.0          # [m/s^2] the plan stays under the braking envelope of v_limit at this deceleration (comfort; |a_min| if the start is above it)
+    limit_tolerance_mps: 0.05      # [m/s] accepted v_k - v_limit(s_k) at any knot (issue 5)
+    max_outer_iterations: 40       # [-] Ceres subproblem solves (active set and s-dependent limits updated between them)
+    plain_outer_iterations: 10     # [-] solves during which active jerk bounds may be released (afterwards only added: terminates)
+    max_solver_iterations: 5       # [-] Ceres iterations per (linear) subproblem
+    kinematic_weight: 1.0e5        # [-] scale of the piecewise-jerk kinematic equality residuals (verified afterwards)
+    constraint_weight: 1.0e3       # [-] scale of the residuals holding active jerk bounds
+    state_constraint_weight: 30.0  # [-] scale of the regularised penalty of the speed limit, v >= 0 and acceleration bounds
+    bound_margin: 0.02             # [m/s, m/s^2] inner tightening of the speed limit and acceleration bounds (absorbs the penalty slack)
+    kinematic_tolerance: 0.01      # [m, m/s, m/s^2] accepted difference between the solver's states and the exact integration of its jerks

@@ -12,7 +12,7 @@ namespace {
 
 SpeedLimitProfile clusterScene() {
   const auto risk = test::triangularRisk(45.0, 5.0, 5.0);
-  return computeSpeedLimits(risk.s_m, risk.risk, std::nullopt, nullptr, SpeedLimitOptions{});
+  return computeSpeedLimits(risk.s_m, risk.risk, std::nullopt, nullptr, test::sceneLimitOptions());
 }
 
 void BM_PlanSpeedProfileCluster(benchmark::State& state) {
@@ -56,7 +56,7 @@ BENCHMARK(BM_ConstantDecelerationCluster)->Unit(benchmark::kMillisecond);
 void BM_ComputeSpeedLimits(benchmark::State& state) {
   const auto risk = test::triangularRisk(45.0, 5.0, 5.0);
   for (auto _ : state) {
-    auto p = computeSpeedLimits(risk.s_m, risk.risk, 80.0, nullptr, SpeedLimitOptions{});
+    auto p = computeSpeedLimits(risk.s_m, risk.risk, 80.0, nullptr, test::sceneLimitOptions());
     benchmark::DoNotOptimize(p.v_limit_mps.data());
   }
 }

@@ -64,7 +64,7 @@ TEST(ClusterRisk, HandComputedClusters) {
 }
 
 TEST(ClusterRisk, GapEqualToThresholdStaysOneCluster) {
-  SpeedLimitOptions o;
+  SpeedLimitOptions o = test::sceneLimitOptions();
   o.cluster_gap_m = 2.0;
   const auto one = clusterRisk({0.0, 2.0}, {1.0, 1.0}, o);
   EXPECT_EQ(one.size(), 1u);
@@ -111,7 +111,7 @@ TEST(StopPointLimit, ComfortableBrakingCurve) {
 
 //  road 13.89 ........[apply 37.4 ... cluster 40.5 .. 49.5]........ stop 80 (margin 2)
 TEST(ComputeSpeedLimits, CombinesClusterStopAndRoad) {
-  SpeedLimitOptions o;
+  const SpeedLimitOptions o = test::sceneLimitOptions();
   const auto risk = test::triangularRisk(45.0, 5.0, 5.0);  // r_c = 50
   const auto p = computeSpeedLimits(risk.s_m, risk.risk, 80.0, nullptr, o);
   ASSERT_EQ(p.clusters.size(), 1u);

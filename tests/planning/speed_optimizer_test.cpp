@@ -57,7 +57,7 @@ TEST(PlanSpeedProfile, CruisingAtReferenceStaysThere) {
 
 //  v0 = 12 m/s ---------------> [apply .. cluster 40.5 - 49.5, p_c = 45, v_c = 5.58 m/s] ---->
 TEST(PlanSpeedProfile, RiskClusterAheadSlowsBeforeWeightedPosition) {
-  const SpeedLimitOptions lo;
+  const SpeedLimitOptions lo = test::sceneLimitOptions();
   const auto risk = test::triangularRisk(45.0, 5.0, 5.0);
   const auto limits = computeSpeedLimits(risk.s_m, risk.risk, std::nullopt, nullptr, lo);
   ASSERT_EQ(limits.clusters.size(), 1u);
@@ -129,7 +129,7 @@ TEST(PlanSpeedProfile, InfeasibleStartBrakesAtTheBound) {
 }
 
 TEST(PlanSpeedProfile, TooFastForAClusterRightAheadIsInfeasible) {
-  SpeedLimitOptions lo;
+  const SpeedLimitOptions lo = test::sceneLimitOptions();
   const auto risk = test::triangularRisk(8.0, 2.0, 100.0);  // far above c_th_max: v_occ_min
   const auto limits = computeSpeedLimits(risk.s_m, risk.risk, std::nullopt, nullptr, lo);
   const auto p = planSpeedProfile(limits, PlannerState{0.0, 13.0, 0.0}, 13.0, PlannerOptions{});

@@ -30,6 +30,15 @@ inline RiskSamples triangularRisk(double center_m, double half_width_m, double p
   return r;
 }
 
+/// Speed limit options for the hand-made scenes: thresholds on the scale of triangularRisk()
+/// (c_th_min = 1, c_th_max = 100), everything else default.
+inline SpeedLimitOptions sceneLimitOptions() {
+  SpeedLimitOptions o;
+  o.c_th_min = 1.0;
+  o.c_th_max = 100.0;
+  return o;
+}
+
 /// Every knot finite, the jerk and acceleration bounds held (to tol), v >= 0.
 inline void expectFiniteWithinBounds(const SpeedProfile& p, const PlannerOptions& o,
                                      double tol = 1e-6) {

@@ -11,9 +11,12 @@
 namespace srq::planning {
 
 /// Parameters of computeSpeedLimits(). The paper fixes none of the numbers; each default says
-/// where it comes from. c_th_* are in the units of the route risk profile (the paper's r_c is the
-/// plain sum of the risk of the points of a cluster, eq. weighted average), so they are tied to the
-/// risk module's route sampling step (0.5 m by default) and its risk scale.
+/// where it comes from. c_th_* are in the units of the route risk profile: the paper's r_c is the
+/// plain sum of the risk of a cluster's points (eq. weighted average), so they are tied to the
+/// risk module's route sampling step (0.5 m) and risk scale (SRQ: o(s) w(d) in m^2/s per m; a
+/// phantom lane crossing the route contributes about 2 o(s) per metre of lane width: roughly
+/// 10^2 for a 5 m occluded stretch and 10^4 for a 30 m one at v_max 12.5 m/s, T_pred 3 s).
+/// The set-based baseline (risk 0/1) needs its own thresholds (r_c = number of points).
 struct SpeedLimitOptions {
   /// [m] two risk points farther apart than this along s belong to different clusters (paper
   /// IV-E: "these points should be clustered"; 2 m = 4 route samples of 0.5 m, tuning value).
@@ -21,10 +24,10 @@ struct SpeedLimitOptions {
   /// [risk] a route point "has occlusion risk" when its risk exceeds this (filters float noise).
   double min_point_risk = 1e-9;
   /// [risk] c_th_min: below this total cluster risk r_c there is no occlusion limit (paper eq.
-  /// speed limit; tuning value, paper gives none).
-  double c_th_min = 1.0;
-  /// [risk] c_th_max: at and above this r_c the limit is v_occ_min (paper eq. speed limit).
-  double c_th_max = 100.0;
+  /// speed limit; tuning value for the SRQ scale above, paper gives none).
+  double c_th_min = 100.0;
+  /// [risk] c_th_max: above this r_c the limit is v_occ_min (paper eq. speed limit; tuning).
+  double c_th_max = 10000.0;
   /// [m/s] v_occ_max: the limit at r_c = c_th_min (30 km/h, urban caution speed; tuning).
   double v_occ_max_mps = 8.33;
   /// [m/s] v_occ_min: the limit for r_c >= c_th_max; > 0 keeps the ego from freezing (paper IV-E;
