@@ -9,6 +9,12 @@ srq_test(srq_planning_tests
   LABELS planning)
 target_include_directories(srq_planning_tests PRIVATE ${SRQ_SOURCE_DIR}/planning/src)
 
+# The planning: section reader of srq.yaml (services/src/config_planning.cpp).
+srq_test(srq_planning_config_tests
+  SOURCES config_planning_test.cpp
+  DEPS srq_config
+  LABELS planning)
+
 srq_benchmark(srq_planning_bench
   SOURCES planning_bench.cpp
   DEPS srq_planning)
