@@ -54,6 +54,9 @@ srq_executable(srq
 # srq visibility (issue 3).
 target_sources(srq PRIVATE cli/visibility_cmd.cpp)
 target_link_libraries(srq PRIVATE srq_mapping)
+# srq srq-curve and srq risk (issue 4).
+target_sources(srq PRIVATE cli/srq_curve_cmd.cpp cli/risk_cmd.cpp)
+target_link_libraries(srq PRIVATE srq_render)
 # srq plan (issue 5).
 target_sources(srq PRIVATE cli/plan_cmd.cpp)
 target_link_libraries(srq PRIVATE srq_planning)

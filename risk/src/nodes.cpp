@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <limits>
+#include <utility>
 
 #include "nodes_impl.hpp"
 #include "scene_impl.hpp"
@@ -82,6 +83,14 @@ NodeSearch searchNodes(const RiskScene& scene) {
 
 std::vector<IntersectingNode> findNodes(const RiskScene& scene) {
   return detail::searchNodes(scene).nodes;
+}
+
+std::vector<IntersectingNode> findNodes(const RiskScene& scene, std::size_t* excluded_count) {
+  detail::NodeSearch ns = detail::searchNodes(scene);
+  if (excluded_count != nullptr) {
+    *excluded_count = ns.excluded;
+  }
+  return std::move(ns.nodes);
 }
 
 }  // namespace srq::risk

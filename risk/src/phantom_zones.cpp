@@ -6,6 +6,7 @@
 #include "nodes_impl.hpp"
 #include "scene_impl.hpp"
 #include "srq/risk/srq.hpp"
+#include "srq_fast.hpp"
 #include "zones_impl.hpp"
 
 namespace srq::risk {
@@ -13,7 +14,9 @@ namespace srq::risk {
 double DynamicPvs::longitudinalRisk(double pvs_s_m) const {
   switch (model) {
     case PvsModel::kSrq:
-      return srqO(pvs_s_m, s_start_m, s_end_m, v_max_mps, t_pred_s);
+      // Paper eq. o: (s_e - s_s) g(s).
+      return (s_end_m - s_start_m) *
+             detail::srqGUnchecked(pvs_s_m, s_start_m, s_end_m, v_max_mps, t_pred_s);
     case PvsModel::kParticles: {
       if (particle_g.empty() || pvs_s_m < s_start_m) {
         return 0.0;
@@ -37,7 +40,8 @@ double PedestrianZone::lineRisk(const PedestrianLine& line, double u_m) const {
       continue;
     }
     // Paper IV-D-3: o(s) of eq. o along the approach line, the run as [s_s, s_e].
-    r += srqO(u_m, run.u_start_m, run.u_end_m, v_max_mps, t_pred_s);
+    r += (run.u_end_m - run.u_start_m) *
+         detail::srqGUnchecked(u_m, run.u_start_m, run.u_end_m, v_max_mps, t_pred_s);
   }
   return r;
 }
@@ -177,6 +181,7 @@ PedestrianZone pedestrianZone(RiskScene::Impl& m, bool set_based) {
   }
   const Route& route = *m.route;
   const double step = opt.route_step_m;
+  // Two samples per cell along the line: run ends within a quarter cell.
   const double du = 0.5 * m.grid->geometry.resolution_m;
   const int n_u = std::max(1, static_cast<int>(std::ceil(z.reach_m / du)));
   const double s_end = std::min(route.length_m(), m.ego_s_m + m.filter_distance_m);

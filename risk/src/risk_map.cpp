@@ -16,6 +16,7 @@ struct PieceGeom {
   LanePiece piece;
   double sigma_m = 1.0;
   double cutoff_m = 3.0;  // lateral extent of the field
+  Polyline part;          // the piece's stretch of the centerline (lane s = lane_s0_m + part s)
   Position2d lo{0.0, 0.0};
   Position2d hi{0.0, 0.0};
 };
@@ -35,10 +36,10 @@ std::vector<PieceGeom> pieceGeoms(const DynamicPvs& pvs, const LaneMap& map,
     // Set-based sets cover the lane area; SRQ/particles spread laterally by w(d).
     g.cutoff_m = pvs.model == PvsModel::kSetBased ? 0.5 * lane->width_m
                                                   : options.lateral_cutoff_sigma * g.sigma_m;
-    const Polyline part = lane->centerline.slice(pc.lane_s0_m, pc.lane_s1_m);
-    g.lo = part.points().front();
-    g.hi = part.points().front();
-    for (const Position2d& p : part.points()) {
+    g.part = lane->centerline.slice(pc.lane_s0_m, pc.lane_s1_m);
+    g.lo = g.part.points().front();
+    g.hi = g.part.points().front();
+    for (const Position2d& p : g.part.points()) {
       g.lo = g.lo.cwiseMin(p);
       g.hi = g.hi.cwiseMax(p);
     }
@@ -74,7 +75,9 @@ double riskOnPieces(const DynamicPvs& pvs, const std::vector<PieceGeom>& geoms, 
     if ((p.array() < g.lo.array()).any() || (p.array() > g.hi.array()).any()) {
       continue;
     }
-    const FrenetPoint f = g.lane->centerline.project(p);
+    // Projection onto the piece's own stretch (extended at its ends like Polyline::project).
+    FrenetPoint f = g.part.project(p);
+    f.s_m += g.piece.lane_s0_m;
     if (f.s_m < g.piece.lane_s0_m - tol_m || f.s_m > g.piece.lane_s1_m + tol_m) {
       continue;
     }
@@ -167,7 +170,8 @@ FloatGrid paintRiskMap(const RiskResult& result, const LaneMap& map, const Route
                        const GridGeometry& geometry, const RiskOptions& options) {
   (void)route;
   FloatGrid out = FloatGrid::zeros(geometry);
-  const double h = 0.5 * geometry.resolution_m;  // sample spacing: every cell gets hit
+  // Sample spacing below cell / sqrt(2): every cell whose centre is in a set gets visited.
+  const double h = 0.7 * geometry.resolution_m;
   MaxLayer layer(geometry.cellCount());
   for (const DynamicPvs& pvs : result.dynamic_pvs) {
     for (const PieceGeom& g : pieceGeoms(pvs, map, options)) {

@@ -137,8 +137,18 @@ RiskScene::RiskScene(const LaneMap& map, const Route& route, const VisibilityGri
   for (LaneId id : route.laneIds()) {
     max_half_width = std::max(max_half_width, 0.5 * map.at(id).width_m);
   }
-  m.route_index = detail::RouteIndex(route, max_half_width + options.corridor_margin_m + 1.0);
-  m.near_lanes = map.lanesNear(ego.position_m, options.search_radius_m);
+  m.route_index = detail::RouteIndex(route, max_half_width + options.corridor_margin_m + 0.25);
+  // Lanes within the search radius; the triangle inequality skips far lanes without touching
+  // their vertices.
+  for (const Lane& lane : map.lanes()) {
+    const double d0 = (lane.centerline.points().front() - ego.position_m).norm();
+    if (d0 - lane.centerline.length_m() > options.search_radius_m) {
+      continue;
+    }
+    if (lane.centerline.distanceTo(ego.position_m) <= options.search_radius_m) {
+      m.near_lanes.push_back(lane.id);
+    }
+  }
   std::sort(m.near_lanes.begin(), m.near_lanes.end());
 }
 
@@ -345,7 +355,8 @@ void RiskScene::Impl::firstConflictRec(LaneId id, std::size_t i0, double base_m,
       double s_in = ls.s(i);
       for (int it = 0; it < 12 && s_in - s_out > 1e-3; ++it) {
         const double mid = 0.5 * (s_out + s_in);
-        if (inCorridor(projectOnRoute(ls.lane->centerline.pointAt(mid)))) {
+        const auto fm = route_index.project(ls.lane->centerline.pointAt(mid));
+        if (fm && inCorridor(*fm)) {
           s_in = mid;
         } else {
           s_out = mid;

@@ -32,7 +32,7 @@ class RouteIndex {
   };
   std::vector<Segment> segments_;
   Position2d origin_m_{0.0, 0.0};
-  double cell_m_ = 2.0;
+  double cell_m_ = 1.0;
   int nx_ = 0;
   int ny_ = 0;
   std::vector<std::uint32_t> bucket_start_;

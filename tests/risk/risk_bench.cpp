@@ -1,5 +1,5 @@
 // Benchmarks of the risk stage (issue 4, Performance). Run:
-//   build/risk/tests/risk/srq_risk_bench --benchmark_repetitions=10 \
+//   build/risk/tests/risk/srq_risk_bench --benchmark_repetitions=10
 //       --benchmark_report_aggregates_only=true
 // BM_Assess/<scene>/<method>: the risk stage without painting (RiskScene + nodes + zones + SRQ +
 // route profile), scenes 0 T-junction, 1 lead vehicle, 2 street parking, 3 side lane, 4 AV2.

@@ -41,5 +41,7 @@ struct IntersectingNode {
 /// tenth of a cell), drops nodes within options.node_clearance_m of an occupied cell, and
 /// classifies the rest. Sorted by lane id, then lane s.
 std::vector<IntersectingNode> findNodes(const RiskScene& scene);
+/// The same, also counting the nodes dropped by the clearance rule into *excluded_count.
+std::vector<IntersectingNode> findNodes(const RiskScene& scene, std::size_t* excluded_count);
 
 }  // namespace srq::risk
