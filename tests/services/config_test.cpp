@@ -2,7 +2,10 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <string>
+#include <type_traits>
 
 #include "srq/risk/errors.hpp"
 
@@ -20,6 +23,18 @@ std::string configError(const std::string& yaml) {
   return "(no ConfigError)";
 }
 
+/// Equal, doubles up to the 7 significant digits the YAML comments write (6/3.6 = 1.666667).
+template <typename T>
+bool same(const T& a, const T& b) {
+  if constexpr (std::is_floating_point_v<T>) {
+    return std::abs(a - b) <= 1e-6 * std::max(1.0, std::abs(b));
+  } else if constexpr (std::is_same_v<T, Eigen::Vector3d>) {
+    return (a - b).norm() <= 1e-9;
+  } else {
+    return a == b;
+  }
+}
+
 // The shipped srq.yaml documents the built-in defaults: every value in it equals the default of
 // its Options field, so running with or without --config services/config/srq.yaml is the same.
 // (Fields listed here were every field of the Options structs when this test was written.)
@@ -29,7 +44,8 @@ TEST(Config, ShippedFileLoadsAndEqualsTheDefaults) {
   EXPECT_EQ(cfg.source, kShipped);
   std::string why;
   EXPECT_TRUE(cfg.IsValid(&why)) << why;
-#define SRQ_SAME(field) EXPECT_EQ(cfg.field, def.field) << #field " differs from its default"
+#define SRQ_SAME(field) \
+  EXPECT_TRUE(same(cfg.field, def.field)) << #field " differs from its default"
   // mapping.preprocess (PreprocessOptions)
   SRQ_SAME(mapping.preprocess.min_range_m);
   SRQ_SAME(mapping.preprocess.max_range_m);

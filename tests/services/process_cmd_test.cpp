@@ -99,15 +99,30 @@ std::vector<std::string> cells(const std::string& line) {
   return out;
 }
 
-/// Width and height from a binary PGM (P5) header.
+/// Width and height from a binary PGM (P5) header (comment lines skipped); checks that the file
+/// holds exactly width x height bytes of pixels after the header.
 std::pair<int, int> pgmSize(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::string magic;
-  int w = 0, h = 0, maxval = 0;
-  in >> magic >> w >> h >> maxval;
-  EXPECT_EQ(magic, "P5") << path;
-  EXPECT_EQ(maxval, 255) << path;
-  return {w, h};
+  const std::string data = readText(path);
+  std::istringstream in(data);
+  std::vector<int> numbers;
+  std::string token;
+  in >> token;
+  EXPECT_EQ(token, "P5") << path;
+  while (numbers.size() < 3 && in >> token) {
+    if (token[0] == '#') {
+      std::getline(in, token);
+      continue;
+    }
+    numbers.push_back(std::stoi(token));
+  }
+  if (numbers.size() != 3) {
+    ADD_FAILURE() << path << ": bad PGM header";
+    return {0, 0};
+  }
+  EXPECT_EQ(numbers[2], 255) << path;
+  const auto header_end = static_cast<std::size_t>(in.tellg()) + 1;  // one whitespace byte
+  EXPECT_EQ(data.size() - header_end, static_cast<std::size_t>(numbers[0]) * numbers[1]) << path;
+  return {numbers[0], numbers[1]};
 }
 
 /// The bundled sample processed once (1 worker) for the tests that only read its outputs.
