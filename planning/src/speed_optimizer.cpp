@@ -259,17 +259,16 @@ class Subproblem {
              const PlannerOptions& o)
       : states_(states), jerk_(jerk), o_(o), problem_(problemOptions()) {
     const std::size_t n = jerk.size();
-    for (std::size_t k = 0; k <= n; ++k) problem_.AddParameterBlock(states[k].data(), 3);
-    problem_.SetParameterBlockConstant(states[0].data());
+    x_.assign(n + 1, std::array<double, cost::kKnotSize>{});
+    load();
+    for (std::size_t k = 0; k <= n; ++k) problem_.AddParameterBlock(x_[k].data(), cost::kKnotSize);
+    problem_.SetParameterBlockConstant(x_[0].data());
     for (std::size_t k = 0; k < n; ++k) {
-      problem_.AddParameterBlock(&jerk[k], 1);
       problem_.AddResidualBlock(cost::KinematicResidual::Create(o.dt_s, o.kinematic_weight),
-                                nullptr, states[k].data(), &jerk[k], states[k + 1].data());
-      problem_.AddResidualBlock(cost::JerkCost::Create(o.w_jerk), nullptr, &jerk[k]);
-    }
-    for (std::size_t k = 1; k <= n; ++k) {
+                                nullptr, x_[k].data(), x_[k + 1].data());
+      problem_.AddResidualBlock(cost::JerkCost::Create(o.w_jerk), nullptr, x_[k + 1].data());
       problem_.AddResidualBlock(cost::AccelerationCost::Create(o.w_accel), nullptr,
-                                states[k].data());
+                                x_[k + 1].data());
     }
     ref_.assign(n + 1, Block{});
     limit_.assign(n + 1, Block{});
@@ -298,17 +297,18 @@ class Subproblem {
     const std::size_t n = jerk_.size();
     const double w_c = o_.constraint_weight;
     const double w_s = o_.state_constraint_weight;
-    using StateBound = cost::ActiveBoundResidual<3>;
-    using JerkBound = cost::ActiveBoundResidual<1>;
+    using KnotBound = cost::ActiveBoundResidual<cost::kKnotSize>;
+    load();
     for (std::size_t k = 0; k < n; ++k) {
       const Active st = active.j[k];
       const double b = st == Active::kUpper ? bounds.j_hi : bounds.j_lo;
       sync(j_[k], st != Active::kFree, b, 0.0, [&] {
-        return problem_.AddResidualBlock(JerkBound::Create(0, b, w_c), nullptr, &jerk_[k]);
+        return problem_.AddResidualBlock(KnotBound::Create(cost::kJ, b, w_c), nullptr,
+                                         x_[k + 1].data());
       });
     }
     for (std::size_t k = 1; k <= n; ++k) {
-      double* x = states_[k].data();
+      double* x = x_[k].data();
       const SpeedEnvelope::Piece& lim = bounds.limit[k];
       const double v_ref_k = referenceAt(v_ref, lim.value);
       sync(ref_[k], true, v_ref_k, 0.0, [&] {
@@ -322,17 +322,20 @@ class Subproblem {
       });
       const bool v_on = active.limit[k] == Active::kFree && active.v_nonneg[k] != Active::kFree;
       sync(v_nonneg_[k], v_on, bounds.shift_v[k], 0.0, [&] {
-        return problem_.AddResidualBlock(StateBound::Create(1, bounds.shift_v[k], w_s), nullptr, x);
+        return problem_.AddResidualBlock(KnotBound::Create(cost::kV, bounds.shift_v[k], w_s),
+                                         nullptr, x);
       });
       const Active sa = active.a[k];
       const double ba = sa == Active::kUpper ? bounds.a_hi[k] - bounds.shift_a_hi[k]
                                              : bounds.a_lo[k] + bounds.shift_a_lo[k];
       const double side = sa == Active::kUpper ? 1.0 : -1.0;
-      sync(a_[k], sa != Active::kFree, ba, side,
-           [&] { return problem_.AddResidualBlock(StateBound::Create(2, ba, w_s), nullptr, x); });
+      sync(a_[k], sa != Active::kFree, ba, side, [&] {
+        return problem_.AddResidualBlock(KnotBound::Create(cost::kA, ba, w_s), nullptr, x);
+      });
     }
     ceres::Solver::Summary summary;
     ceres::Solve(so_, &problem_, &summary);
+    store();
     SolveResult r;
     r.iterations = static_cast<int>(summary.iterations.size()) - 1;
     r.termination = ceres::TerminationTypeToString(summary.termination_type);
@@ -347,6 +350,20 @@ class Subproblem {
     double p0 = 0.0;
     double p1 = 0.0;
   };
+
+  /// Outer-loop variables -> knot blocks (x_k = s, v, a of knot k and the jerk ending there).
+  void load() {
+    for (std::size_t k = 0; k < x_.size(); ++k) {
+      x_[k] = {states_[k][0], states_[k][1], states_[k][2], k == 0 ? 0.0 : jerk_[k - 1]};
+    }
+  }
+  /// Knot blocks -> outer-loop variables.
+  void store() {
+    for (std::size_t k = 0; k < x_.size(); ++k) {
+      states_[k] = {x_[k][cost::kS], x_[k][cost::kV], x_[k][cost::kA]};
+      if (k > 0) jerk_[k - 1] = x_[k][cost::kJ];
+    }
+  }
 
   static ceres::Problem::Options problemOptions() {
     ceres::Problem::Options po;
@@ -371,6 +388,7 @@ class Subproblem {
   std::vector<std::array<double, 3>>& states_;
   std::vector<double>& jerk_;
   const PlannerOptions& o_;
+  std::vector<std::array<double, cost::kKnotSize>> x_;
   ceres::Problem problem_;
   ceres::Solver::Options so_;
   std::vector<Block> ref_, limit_, v_nonneg_, a_, j_;
@@ -533,21 +551,26 @@ SpeedProfile planSpeedProfile(const SpeedLimitProfile& limits, const PlannerStat
     bounds.a_hi[k] = accelUpper(start, options, t) - margin;
   }
   // Linearise each knot's limit at s (exact within the envelope segment); true if any changed.
-  auto linearise = [&]() {
+  // A knot keeps its line while that line is within a quarter margin of the envelope at the new
+  // s (the margin absorbs it), which saves solves when a knot merely crosses a sample.
+  auto linearise = [&](bool force) {
     bool changed = false;
     for (std::size_t k = 1; k <= n; ++k) {
-      SpeedEnvelope::Piece p = envelope.at(states[k][0]);
+      const double s_k = states[k][0];
+      SpeedEnvelope::Piece p = envelope.at(s_k);
       p.value -= margin;
       p.offset -= margin;
-      const SpeedEnvelope::Piece& q = bounds.limit[k];
-      if (std::abs(p.slope - q.slope) > 1e-12 || std::abs(p.offset - q.offset) > 1e-12) {
-        changed = true;
+      SpeedEnvelope::Piece& q = bounds.limit[k];
+      if (force || std::abs(q.offset + q.slope * s_k - p.value) > 0.25 * margin) {
+        changed = changed || !force;
+        q = p;
+      } else {
+        q.value = q.offset + q.slope * s_k;
       }
-      bounds.limit[k] = p;
     }
     return changed;
   };
-  linearise();
+  linearise(true);
   bounds.shift_limit.assign(n + 1, 0.0);
   bounds.shift_v.assign(n + 1, 0.0);
   bounds.shift_a_lo.assign(n + 1, 0.0);
@@ -627,7 +650,7 @@ SpeedProfile planSpeedProfile(const SpeedLimitProfile& limits, const PlannerStat
       break;
     }
     // Re-linearise the s-dependent limits at the new s, then update the active set.
-    const bool relinearised = linearise();
+    const bool relinearised = linearise(false);
     const int changed = updateAll(outer <= options.plain_outer_iterations);
     if (changed != 0 && primalFeasible()) {
       // Every untightened bound holds at the new s: the remaining active-set changes would only

@@ -12,6 +12,7 @@
 #include "cost/active_bound_residual.hpp"
 #include "cost/jerk_cost.hpp"
 #include "cost/kinematic_residual.hpp"
+#include "cost/knot_state.hpp"
 #include "cost/reference_speed_cost.hpp"
 #include "cost/speed_limit_residual.hpp"
 
@@ -33,23 +34,48 @@ double evaluate1(const ceres::CostFunction& cost, std::vector<double*> params) {
   return r;
 }
 
+/// A deliberately wrong Jacobian (factor 2): the checker must reject it, so the checks above
+/// can fail.
+class WrongJacobian final : public ceres::SizedCostFunction<1, 1> {
+ public:
+  bool Evaluate(double const* const* p, double* r, double** j) const override {
+    r[0] = 3.0 * p[0][0];
+    if (j != nullptr && j[0] != nullptr) j[0][0] = 6.0;
+    return true;
+  }
+};
+
+TEST(GradientChecker, RejectsAWrongJacobian) {
+  WrongJacobian cost;
+  double x = 1.0;
+  std::vector<double*> params{&x};
+  ceres::NumericDiffOptions numeric;
+  const std::vector<const ceres::Manifold*>* no_manifolds = nullptr;
+  ceres::GradientChecker checker(&cost, no_manifolds, numeric);
+  ceres::GradientChecker::ProbeResults results;
+  EXPECT_FALSE(checker.Probe(params.data(), 1e-8, &results));
+}
+
+// Knot blocks are x_k = (s, v, a, j of the interval ending at k); see cost/knot_state.hpp.
+using Knot = std::array<double, kKnotSize>;
+
 TEST(AccelerationCost, ValueAndGradient) {
   std::unique_ptr<ceres::CostFunction> cost(AccelerationCost::Create(4.0));
-  std::array<double, 3> x{12.0, 7.0, -1.5};
+  Knot x{12.0, 7.0, -1.5, 0.3};
   EXPECT_DOUBLE_EQ(evaluate1(*cost, {x.data()}), 2.0 * -1.5);
   expectGradientsMatch(*cost, {x.data()});
 }
 
 TEST(JerkCost, ValueAndGradient) {
   std::unique_ptr<ceres::CostFunction> cost(JerkCost::Create(9.0));
-  double j = 0.7;
-  EXPECT_DOUBLE_EQ(evaluate1(*cost, {&j}), 3.0 * 0.7);
-  expectGradientsMatch(*cost, {&j});
+  Knot x{1.0, 2.0, 3.0, 0.7};
+  EXPECT_DOUBLE_EQ(evaluate1(*cost, {x.data()}), 3.0 * 0.7);
+  expectGradientsMatch(*cost, {x.data()});
 }
 
 TEST(ReferenceSpeedCost, ValueAndGradient) {
   std::unique_ptr<ceres::CostFunction> cost(ReferenceSpeedCost::Create(0.25, 10.0));
-  std::array<double, 3> x{3.0, 8.0, 0.4};
+  Knot x{3.0, 8.0, 0.4, -0.2};
   EXPECT_DOUBLE_EQ(evaluate1(*cost, {x.data()}), 0.5 * (8.0 - 10.0));
   expectGradientsMatch(*cost, {x.data()});
 }
@@ -57,35 +83,34 @@ TEST(ReferenceSpeedCost, ValueAndGradient) {
 TEST(SpeedLimitResidual, ValueAndGradient) {
   // v <= 20 - 0.5 s at s = 30: bound 5; v = 6 -> r = w * 1.
   std::unique_ptr<ceres::CostFunction> cost(SpeedLimitResidual::Create(-0.5, 20.0, 7.0));
-  std::array<double, 3> x{30.0, 6.0, -1.0};
+  Knot x{30.0, 6.0, -1.0, 0.5};
   EXPECT_DOUBLE_EQ(evaluate1(*cost, {x.data()}), 7.0);
   expectGradientsMatch(*cost, {x.data()});
 }
 
 TEST(ActiveBoundResidual, ValueAndGradient) {
-  std::unique_ptr<ceres::CostFunction> state(ActiveBoundResidual<3>::Create(2, -4.5, 10.0));
-  std::array<double, 3> x{1.0, 2.0, -4.0};
-  EXPECT_DOUBLE_EQ(evaluate1(*state, {x.data()}), 10.0 * 0.5);
-  expectGradientsMatch(*state, {x.data()});
-  std::unique_ptr<ceres::CostFunction> jerk(ActiveBoundResidual<1>::Create(0, 2.0, 3.0));
-  double j = 1.0;
-  EXPECT_DOUBLE_EQ(evaluate1(*jerk, {&j}), -3.0);
-  expectGradientsMatch(*jerk, {&j});
+  std::unique_ptr<ceres::CostFunction> accel(
+      ActiveBoundResidual<kKnotSize>::Create(kA, -4.5, 10.0));
+  Knot x{1.0, 2.0, -4.0, 1.0};
+  EXPECT_DOUBLE_EQ(evaluate1(*accel, {x.data()}), 10.0 * 0.5);
+  expectGradientsMatch(*accel, {x.data()});
+  std::unique_ptr<ceres::CostFunction> jerk(ActiveBoundResidual<kKnotSize>::Create(kJ, 2.0, 3.0));
+  EXPECT_DOUBLE_EQ(evaluate1(*jerk, {x.data()}), -3.0);
+  expectGradientsMatch(*jerk, {x.data()});
 }
 
 TEST(KinematicResidual, ZeroOnExactPiecewiseJerkStep) {
   const double dt = 0.1, j = 1.5;
   std::unique_ptr<ceres::CostFunction> cost(KinematicResidual::Create(dt, 100.0));
-  std::array<double, 3> x0{5.0, 10.0, -2.0};
-  std::array<double, 3> x1{x0[0] + x0[1] * dt + x0[2] * dt * dt / 2 + j * dt * dt * dt / 6,
-                           x0[1] + x0[2] * dt + j * dt * dt / 2, x0[2] + j * dt};
-  double jj = j;
+  Knot x0{5.0, 10.0, -2.0, 0.0};
+  Knot x1{x0[kS] + x0[kV] * dt + x0[kA] * dt * dt / 2 + j * dt * dt * dt / 6,
+          x0[kV] + x0[kA] * dt + j * dt * dt / 2, x0[kA] + j * dt, j};
   std::array<double, 3> r{};
-  std::vector<double*> params{x0.data(), &jj, x1.data()};
+  std::vector<double*> params{x0.data(), x1.data()};
   ASSERT_TRUE(cost->Evaluate(params.data(), r.data(), nullptr));
   for (double ri : r) EXPECT_NEAR(ri, 0.0, 1e-12);
   // Off the manifold: a 0.01 m/s^2 error in a1 shows up scaled by the weight.
-  x1[2] += 0.01;
+  x1[kA] += 0.01;
   ASSERT_TRUE(cost->Evaluate(params.data(), r.data(), nullptr));
   EXPECT_NEAR(r[2], 1.0, 1e-9);
   expectGradientsMatch(*cost, params);

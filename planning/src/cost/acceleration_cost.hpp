@@ -5,23 +5,22 @@
 
 #include <cmath>
 
+#include "knot_state.hpp"
+
 namespace srq::planning::cost {
 
-/// r = sqrt(w_accel) * a_k on the knot state x_k = (s, v, a).
-class AccelerationCost final : public ceres::SizedCostFunction<1, 3> {
+/// r = sqrt(w_accel) * a_k on the knot block x_k (knot_state.hpp).
+class AccelerationCost final : public ceres::SizedCostFunction<1, kKnotSize> {
  public:
-  static constexpr int kStateIndexA = 2;  ///< index of a in the knot state (s, v, a)
-
   /// @param weight w_accel [1/(m/s^2)^2] (>= 0)
   static ceres::CostFunction* Create(double weight) { return new AccelerationCost(weight); }
 
   bool Evaluate(double const* const* parameters, double* residuals,
                 double** jacobians) const override {
-    residuals[0] = sqrt_weight_ * parameters[0][kStateIndexA];
+    residuals[0] = sqrt_weight_ * parameters[0][kA];
     if (jacobians != nullptr && jacobians[0] != nullptr) {
-      jacobians[0][0] = 0.0;
-      jacobians[0][1] = 0.0;
-      jacobians[0][kStateIndexA] = sqrt_weight_;
+      for (int i = 0; i < kKnotSize; ++i) jacobians[0][i] = 0.0;
+      jacobians[0][kA] = sqrt_weight_;
     }
     return true;
   }

@@ -5,19 +5,22 @@
 
 #include <cmath>
 
+#include "knot_state.hpp"
+
 namespace srq::planning::cost {
 
-/// r = sqrt(w_jerk) * j_k on the interval's jerk j_k.
-class JerkCost final : public ceres::SizedCostFunction<1, 1> {
+/// r = sqrt(w_jerk) * j on the jerk slot of a knot block x_k (knot_state.hpp).
+class JerkCost final : public ceres::SizedCostFunction<1, kKnotSize> {
  public:
   /// @param weight w_jerk [1/(m/s^3)^2] (>= 0)
   static ceres::CostFunction* Create(double weight) { return new JerkCost(weight); }
 
   bool Evaluate(double const* const* parameters, double* residuals,
                 double** jacobians) const override {
-    residuals[0] = sqrt_weight_ * parameters[0][0];
+    residuals[0] = sqrt_weight_ * parameters[0][kJ];
     if (jacobians != nullptr && jacobians[0] != nullptr) {
-      jacobians[0][0] = sqrt_weight_;
+      for (int i = 0; i < kKnotSize; ++i) jacobians[0][i] = 0.0;
+      jacobians[0][kJ] = sqrt_weight_;
     }
     return true;
   }

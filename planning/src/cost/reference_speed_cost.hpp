@@ -5,13 +5,13 @@
 
 #include <cmath>
 
+#include "knot_state.hpp"
+
 namespace srq::planning::cost {
 
-/// r = sqrt(w_ref_speed) * (v_k - v_ref_k) on the knot state x_k = (s, v, a).
-class ReferenceSpeedCost final : public ceres::SizedCostFunction<1, 3> {
+/// r = sqrt(w_ref_speed) * (v_k - v_ref_k) on the knot block x_k (knot_state.hpp).
+class ReferenceSpeedCost final : public ceres::SizedCostFunction<1, kKnotSize> {
  public:
-  static constexpr int kStateIndexV = 1;  ///< index of v in the knot state (s, v, a)
-
   /// @param weight w_ref_speed [1/(m/s)^2] (>= 0)
   /// @param v_ref_mps reference speed at this knot [m/s]
   static ceres::CostFunction* Create(double weight, double v_ref_mps) {
@@ -20,11 +20,10 @@ class ReferenceSpeedCost final : public ceres::SizedCostFunction<1, 3> {
 
   bool Evaluate(double const* const* parameters, double* residuals,
                 double** jacobians) const override {
-    residuals[0] = sqrt_weight_ * (parameters[0][kStateIndexV] - v_ref_mps_);
+    residuals[0] = sqrt_weight_ * (parameters[0][kV] - v_ref_mps_);
     if (jacobians != nullptr && jacobians[0] != nullptr) {
-      jacobians[0][0] = 0.0;
-      jacobians[0][kStateIndexV] = sqrt_weight_;
-      jacobians[0][2] = 0.0;
+      for (int i = 0; i < kKnotSize; ++i) jacobians[0][i] = 0.0;
+      jacobians[0][kV] = sqrt_weight_;
     }
     return true;
   }

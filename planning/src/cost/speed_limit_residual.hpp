@@ -7,15 +7,14 @@
 
 #include <ceres/sized_cost_function.h>
 
+#include "knot_state.hpp"
+
 namespace srq::planning::cost {
 
-/// r = weight * (v_k - slope * s_k - offset) on the knot state x_k = (s, v, a).
+/// r = weight * (v_k - slope * s_k - offset) on the knot block x_k (knot_state.hpp).
 /// r > 0 at the subproblem's solution: the limit holds the plan back (keep it active).
-class SpeedLimitResidual final : public ceres::SizedCostFunction<1, 3> {
+class SpeedLimitResidual final : public ceres::SizedCostFunction<1, kKnotSize> {
  public:
-  static constexpr int kStateIndexS = 0;
-  static constexpr int kStateIndexV = 1;
-
   /// @param slope d env / d s of the envelope segment [1/s]
   /// @param offset env(s) - slope * s of that segment [m/s]
   /// @param weight scale w (> 0)
@@ -26,11 +25,11 @@ class SpeedLimitResidual final : public ceres::SizedCostFunction<1, 3> {
   bool Evaluate(double const* const* parameters, double* residuals,
                 double** jacobians) const override {
     const double* x = parameters[0];
-    residuals[0] = w_ * (x[kStateIndexV] - slope_ * x[kStateIndexS] - offset_);
+    residuals[0] = w_ * (x[kV] - slope_ * x[kS] - offset_);
     if (jacobians != nullptr && jacobians[0] != nullptr) {
-      jacobians[0][kStateIndexS] = -w_ * slope_;
-      jacobians[0][kStateIndexV] = w_;
-      jacobians[0][2] = 0.0;
+      for (int i = 0; i < kKnotSize; ++i) jacobians[0][i] = 0.0;
+      jacobians[0][kS] = -w_ * slope_;
+      jacobians[0][kV] = w_;
     }
     return true;
   }
