@@ -3,7 +3,12 @@
 // and risk.tiff are written, per recording frames.csv, the fused OctoMap (.bt) and index.html.
 //
 // Output layout (OUT/):
-//   frames.csv            one row per recording frame (failed frames: status "failed")
+//   frames.csv            one row per recording frame (failed frames: status "failed"):
+//                         frame, stamp_s, status, points (read), nodes, pvs (dynamic + static),
+//                         speed_limit_mps (combined limit at the ego), min_limit_ahead_mps,
+//                         ego_speed_mps, plan_v_end_mps, plan_status, max_risk, then stage
+//                         times [ms]: read (cloud file), mapping, risk, paint, limits, plan,
+//                         render (heatmap image), write (PNG encode + PGM/YAML + TIFF), total
 //   index.html            static page: the table and every heatmap in order
 //   fused_map.bt          the OctoMap fused over all mapped frames (octovis opens it)
 //   frame_NNNNNN/heatmap.png, visibility.pgm, visibility.yaml, risk.tiff
@@ -258,7 +263,9 @@ Stage1Item readAndMap(const Recording& rec, std::size_t k, FramePipeline& pipeli
     in.ego = rec.egoState(f);
     in.stamp_s = f.stamp_s;
     item.mapped = pipeline.map(in);
-  } catch (const Error& e) {
+  } catch (const std::exception& e) {
+    // srq::Error names its input; anything else (a third-party reader, bad_alloc) still only
+    // fails this frame.
     item.error = e.what();
   }
   return item;
@@ -375,24 +382,21 @@ FrameRecord assessAndWrite(const Recording& rec, const FramePipeline& pipeline, 
                   "%s  frame %zu  t = %.3f s  |  limit %.1f m/s (%.0f km/h), min ahead %.1f m/s",
                   rec.name.c_str(), r.index, r.stamp_s, r.speed_limit_mps, r.speed_limit_mps * 3.6,
                   r.min_limit_ahead_mps);
-    services::HeatmapScene scene;
-    scene.visibility = &o.visibility;
-    scene.risk = &o.risk_map;
-    scene.result = &o.risk;
-    scene.map = &pipeline.laneMap();
-    scene.route = &pipeline.route();
-    scene.ego = o.ego;
-    scene.overlay.speed_limits = speedLimitMarkers(o);
-    scene.title = title;
-    services::writeHeatmapPng(scene, (dir / "heatmap.png").string());
+    services::HeatmapOverlay overlay;
+    overlay.speed_limits = speedLimitMarkers(o);
+    overlay.title = title;
+    const services::RgbImage image =
+        services::renderHeatmap(o.visibility, o.risk_map, o.risk, pipeline.laneMap(),
+                                pipeline.route(), o.ego, overlay, services::HeatmapOptions{});
     r.render_ms = msSince(t0);
     t0 = Clock::now();
+    services::writePng(image, (dir / "heatmap.png").string());
     mapping::writeVisibilityPgm(o.visibility, (dir / "visibility.pgm").string(),
                                 (dir / "visibility.yaml").string());
     services::writeRiskTiff(o.risk_map, (dir / "risk.tiff").string());
     r.write_ms = msSince(t0);
     r.ok = true;
-  } catch (const Error& e) {
+  } catch (const std::exception& e) {
     r.error = e.what();
   }
   return r;
