@@ -25,6 +25,7 @@
 #include <limits>
 #include <numbers>
 
+#include "fast_math.hpp"
 #include "srq/risk/errors.hpp"
 
 namespace srq::mapping {
@@ -67,8 +68,9 @@ class RangeImage {
 
  private:
   std::size_t bin(const Eigen::Vector3f& d, float r) const {
-    const double az = std::atan2(d.y(), d.x()) + std::numbers::pi;
-    const double el = std::asin(std::clamp(d.z() / r, -1.0F, 1.0F)) + 0.5 * std::numbers::pi;
+    const double az = detail::fastAtan2(d.y(), d.x()) + std::numbers::pi;
+    const double el = detail::fastAtan2(d.z(), std::sqrt(std::max(0.0F, r * r - d.z() * d.z()))) +
+                      0.5 * std::numbers::pi;
     const int a = std::clamp(static_cast<int>(az * az_scale_), 0, az_bins_ - 1);
     const int e = std::clamp(static_cast<int>(el * el_scale_), 0, el_bins_ - 1);
     return static_cast<std::size_t>(e) * static_cast<std::size_t>(az_bins_) +

@@ -22,6 +22,7 @@
 #include <limits>
 #include <numbers>
 
+#include "fast_math.hpp"
 #include "srq/risk/errors.hpp"
 
 namespace srq::mapping {
@@ -89,18 +90,27 @@ FloatGrid estimateGround(const PointCloud& cloud, const Position3d& sensor,
     std::nth_element(seeds.begin(), q, seeds.end());
     seed = *q;
   }
-  // Visit cells by distance from the sensor cell.
+  // Visit cells by distance from the sensor cell. The grid is centred on the sensor, so the
+  // order only depends on the grid size: cached per thread.
   const CellIndex sc = g.cellOfUnchecked(sensor.head<2>());
-  std::vector<std::pair<int, int>> order;  // (squared distance, linear index)
-  order.reserve(g.cellCount());
-  for (int y = 0; y < g.height; ++y) {
-    for (int x = 0; x < g.width; ++x) {
-      const int dx = x - sc.x();
-      const int dy = y - sc.y();
-      order.emplace_back(dx * dx + dy * dy, static_cast<int>(g.linearIndex({x, y})));
+  thread_local std::vector<std::pair<int, int>> order;  // (squared distance, linear index)
+  thread_local int order_key[3] = {-1, -1, -1};
+  if (order_key[0] != g.width || order_key[1] != g.height ||
+      order_key[2] != sc.y() * g.width + sc.x()) {
+    order.clear();
+    order.reserve(g.cellCount());
+    for (int y = 0; y < g.height; ++y) {
+      for (int x = 0; x < g.width; ++x) {
+        const int dx = x - sc.x();
+        const int dy = y - sc.y();
+        order.emplace_back(dx * dx + dy * dy, static_cast<int>(g.linearIndex({x, y})));
+      }
     }
+    std::sort(order.begin(), order.end());
+    order_key[0] = g.width;
+    order_key[1] = g.height;
+    order_key[2] = sc.y() * g.width + sc.x();
   }
-  std::sort(order.begin(), order.end());
   FloatGrid ground = FloatGrid::zeros(g);
   std::vector<std::uint8_t> assigned(g.cellCount(), 0);
   // [m] distance over which the estimate has not been confirmed by a return: a cell reached after
@@ -266,7 +276,8 @@ PreprocessResult preprocessFrame(const PointCloud& cloud, const Pose3d& cloud_po
     // Farthest return per azimuth, before the range crop (visibility: no-return azimuths).
     const float hr = std::hypot(dm.x(), dm.y());
     if (hr > 0.0F) {
-      int bin = static_cast<int>((std::atan2(dm.y(), dm.x()) + std::numbers::pi) * bins_per_rad);
+      int bin =
+          static_cast<int>((detail::fastAtan2(dm.y(), dm.x()) + std::numbers::pi) * bins_per_rad);
       bin = std::clamp(bin, 0, o.azimuth_bins - 1);
       float& best = r.azimuth_max_range_m[static_cast<std::size_t>(bin)];
       best = std::max(best, hr);

@@ -128,19 +128,31 @@ void cleanFootprint(const GridGeometry& g, std::vector<std::uint8_t>& fp,
             fp[static_cast<std::size_t>(y) * w + x] != 0U ? 1 : 0;
       }
     }
+    // One 1D pass of a (2r+1) window along rows or columns via prefix sums (O(1) per cell):
+    // dilation = any cell set in the window, erosion = all 2r+1 set (a window clipped by the
+    // padded buffer's edge counts as not all set).
+    std::vector<int> prefix(static_cast<std::size_t>(std::max(pw, ph)) + 1);
     auto pass = [&](const std::vector<std::uint8_t>& src, std::vector<std::uint8_t>& dst,
                     bool along_x, bool dilate) {
-      for (int y = 0; y < ph; ++y) {
-        for (int x = 0; x < pw; ++x) {
-          std::uint8_t acc = dilate ? 0 : 1;
-          for (int k = -r; k <= r; ++k) {
-            const int xx = along_x ? x + k : x;
-            const int yy = along_x ? y : y + k;
-            const bool inside = xx >= 0 && yy >= 0 && xx < pw && yy < ph;
-            const std::uint8_t v = inside ? src[static_cast<std::size_t>(yy) * pw + xx] : 0;
-            acc = dilate ? std::max(acc, v) : std::min(acc, v);
-          }
-          dst[static_cast<std::size_t>(y) * pw + x] = acc;
+      const int lines = along_x ? ph : pw;
+      const int n = along_x ? pw : ph;
+      const std::size_t stride = along_x ? 1 : static_cast<std::size_t>(pw);
+      for (int l = 0; l < lines; ++l) {
+        const std::size_t base =
+            along_x ? static_cast<std::size_t>(l) * pw : static_cast<std::size_t>(l);
+        prefix[0] = 0;
+        for (int k = 0; k < n; ++k) {
+          prefix[static_cast<std::size_t>(k) + 1] =
+              prefix[static_cast<std::size_t>(k)] +
+              src[base + static_cast<std::size_t>(k) * stride];
+        }
+        for (int k = 0; k < n; ++k) {
+          const int lo = std::max(0, k - r);
+          const int hi = std::min(n - 1, k + r);
+          const int sum =
+              prefix[static_cast<std::size_t>(hi) + 1] - prefix[static_cast<std::size_t>(lo)];
+          dst[base + static_cast<std::size_t>(k) * stride] =
+              dilate ? (sum > 0 ? 1 : 0) : (sum == 2 * r + 1 ? 1 : 0);
         }
       }
     };
