@@ -2,6 +2,21 @@
 // Piecewise-jerk speed optimisation (PJSO) along a fixed path with Ceres, after Zhou et al. 2020
 // (Apollo's piecewise-jerk speed optimizer), with the speed limits of paper IV-E as hard
 // constraints. Pure functions over value types: no I/O, no clocks (callers time the solve).
+//
+// Method (planning/src/speed_optimizer.cpp). One parameter block (s, v, a, j) per knot; the
+// piecewise-jerk kinematics are stiff weighted equality residuals, and the returned profile is
+// the exact integration of the optimised (bound-clamped) jerks, its difference from the solver's
+// states reported. The limit v <= v_limit(s) is imposed as v_k <= env(s_k), env being the
+// braking envelope of v_limit at limit_decel_mps2 (env <= v_limit, so the ego is at or under a
+// limit when it reaches it), linearised at the previous solution's s. The inequalities (limit,
+// v >= 0, a and j bounds) are handled by an active-set loop: each outer iteration solves one
+// linear least-squares subproblem (active bounds as equalities) with Ceres, re-linearises the
+// limit at the new s and updates the active set (semi-smooth Newton on a moderately penalised
+// problem for the state constraints; primal-dual rule for the jerk bounds); where the converged
+// penalty leaves more slack than bound_margin the bounds are shifted inward and the solve
+// repeated. Acceptance is checked on the returned profile: v_k <= v_limit(s_k) +
+// limit_tolerance_mps at every knot, bounds held, kinematic residual within tolerance; else the
+// braking fallback with kSolverFailure.
 
 #include <string>
 #include <vector>
@@ -33,11 +48,10 @@ struct PlannerOptions {
   /// [m/s] the plan is accepted when v_k <= v_limit(s_k) + this at every knot (issue 5).
   double limit_tolerance_mps = 0.05;
   /// [-] outer iterations: each solves one equality-constrained subproblem with Ceres, then
-  /// updates the active set of the bounds and re-evaluates the s-dependent limits at the new s.
+  /// updates the active set of the bounds and re-linearises the s-dependent limit at the new s.
   int max_outer_iterations = 40;
-  /// [-] outer iterations that take the limits from the newest s alone and may release active
-  /// bounds; later ones keep the running minimum of the limit per knot and only add bounds
-  /// (unless the limits are unchanged), which makes the loop terminate.
+  /// [-] outer iterations during which active jerk bounds may be released (primal-dual rule);
+  /// afterwards they are only added, which keeps the jerk active set from cycling.
   int plain_outer_iterations = 10;
   int max_solver_iterations = 5;  ///< [-] Ceres iterations per (linear) subproblem
   /// [-] scale of the kinematic equality residuals (a penalty; the result is re-integrated
@@ -53,8 +67,8 @@ struct PlannerOptions {
   /// solve; the regularised penalty's slack must stay within it (else the bounds are shifted and
   /// the solve repeated), so the returned profile meets the untightened bounds.
   double bound_margin = 0.02;
-  /// [m/s] the optimiser's states may differ from the exact integration of its jerks by at most
-  /// this (verified after every solve; larger means the subproblem was infeasible).
+  /// [m, m/s, m/s^2] the optimiser's final states may differ from the exact integration of its
+  /// jerks by at most this (larger means the subproblem was infeasible: braking fallback).
   double kinematic_tolerance = 1e-2;
 
   /// Number of intervals N; the plan has N + 1 knots.
@@ -101,7 +115,10 @@ struct PlannerSummary {
 };
 
 /// A piecewise-jerk speed profile: knots t_k = k dt (k = 0..N), jerk j_k constant on
-/// [t_k, t_k+1] (j_mps3[N] = 0), s, v, a integrated exactly from the start state.
+/// [t_k, t_k+1] (j_mps3[N] = 0), s, v, a integrated exactly from the start state. Exception: the
+/// braking profile (kInfeasibleStart, kSolverFailure) samples the continuous time-optimal stop,
+/// whose jerk switches inside intervals; its j_k is the mean jerk over the interval, and at
+/// standstill a drops to 0 (max_kinematic_residual reports the mismatch).
 struct SpeedProfile {
   std::vector<double> t_s;
   std::vector<double> s_m;
@@ -113,8 +130,9 @@ struct SpeedProfile {
 
 /// Plans the speed along the route (paper IV-E "Planning"): minimise acceleration, jerk and
 /// deviation from min(v_ref, limit) subject to a and j bounds, v >= 0 and v_k <= v_limit(s_k) at
-/// every knot. s is optimised too: the limits are evaluated at the previous solve's s (segment
-/// minimum over [s_k, s_k+1]) and the solve repeated until the check holds.
+/// every knot (through the braking envelope, see the method note above). s is optimised too: the
+/// limit is re-linearised at each solution's s until the active set and the lines settle. First
+/// checks the braking profile: if even it violates a limit, returns it (kInfeasibleStart).
 /// @throws InvalidArgument on invalid options, a non-finite start, v0 < 0 or v_ref < 0.
 SpeedProfile planSpeedProfile(const SpeedLimitProfile& limits, const PlannerState& start,
                               double v_ref_mps, const PlannerOptions& options);
