@@ -120,39 +120,67 @@ void cleanFootprint(const GridGeometry& g, std::vector<std::uint8_t>& fp,
     const int pad = 2 * r;
     const int pw = w + 2 * pad;
     const int ph = h + 2 * pad;
-    std::vector<std::uint8_t> a(static_cast<std::size_t>(pw) * ph, 0);
-    std::vector<std::uint8_t> b(a.size(), 0);
+    // thread_local scratch: fresh 250k-cell buffers per frame would cost page faults.
+    thread_local std::vector<std::uint8_t> a;
+    thread_local std::vector<std::uint8_t> b;
+    a.assign(static_cast<std::size_t>(pw) * ph, 0);
+    b.assign(a.size(), 0);
     for (int y = 0; y < h; ++y) {
       for (int x = 0; x < w; ++x) {
         a[static_cast<std::size_t>(y + pad) * pw + (x + pad)] =
             fp[static_cast<std::size_t>(y) * w + x] != 0U ? 1 : 0;
       }
     }
-    // One 1D pass of a (2r+1) window along rows or columns via prefix sums (O(1) per cell):
-    // dilation = any cell set in the window, erosion = all 2r+1 set (a window clipped by the
-    // padded buffer's edge counts as not all set).
-    std::vector<int> prefix(static_cast<std::size_t>(std::max(pw, ph)) + 1);
+    // 1D passes of a (2r+1) window: along rows with prefix sums, along columns with running
+    // per-column counts (row by row, cache friendly). Dilation = any cell set in the window,
+    // erosion = all 2r+1 set (a window clipped by the buffer edge is never all set).
+    const int full = 2 * r + 1;
+    std::vector<int> prefix(static_cast<std::size_t>(pw) + 1);
+    std::vector<int> count(static_cast<std::size_t>(pw));
     auto pass = [&](const std::vector<std::uint8_t>& src, std::vector<std::uint8_t>& dst,
                     bool along_x, bool dilate) {
-      const int lines = along_x ? ph : pw;
-      const int n = along_x ? pw : ph;
-      const std::size_t stride = along_x ? 1 : static_cast<std::size_t>(pw);
-      for (int l = 0; l < lines; ++l) {
-        const std::size_t base =
-            along_x ? static_cast<std::size_t>(l) * pw : static_cast<std::size_t>(l);
-        prefix[0] = 0;
-        for (int k = 0; k < n; ++k) {
-          prefix[static_cast<std::size_t>(k) + 1] =
-              prefix[static_cast<std::size_t>(k)] +
-              src[base + static_cast<std::size_t>(k) * stride];
+      auto out = [&](int sum) -> std::uint8_t {
+        return dilate ? (sum > 0 ? 1 : 0) : (sum == full ? 1 : 0);
+      };
+      if (along_x) {
+        for (int y = 0; y < ph; ++y) {
+          const std::uint8_t* row = &src[static_cast<std::size_t>(y) * pw];
+          prefix[0] = 0;
+          for (int x = 0; x < pw; ++x) {
+            prefix[static_cast<std::size_t>(x) + 1] = prefix[static_cast<std::size_t>(x)] + row[x];
+          }
+          std::uint8_t* drow = &dst[static_cast<std::size_t>(y) * pw];
+          for (int x = 0; x < pw; ++x) {
+            const int lo = std::max(0, x - r);
+            const int hi = std::min(pw - 1, x + r);
+            drow[x] = out(prefix[static_cast<std::size_t>(hi) + 1] -
+                          prefix[static_cast<std::size_t>(lo)]);
+          }
         }
-        for (int k = 0; k < n; ++k) {
-          const int lo = std::max(0, k - r);
-          const int hi = std::min(n - 1, k + r);
-          const int sum =
-              prefix[static_cast<std::size_t>(hi) + 1] - prefix[static_cast<std::size_t>(lo)];
-          dst[base + static_cast<std::size_t>(k) * stride] =
-              dilate ? (sum > 0 ? 1 : 0) : (sum == 2 * r + 1 ? 1 : 0);
+        return;
+      }
+      std::fill(count.begin(), count.end(), 0);
+      for (int y = 0; y < std::min(r, ph); ++y) {
+        for (int x = 0; x < pw; ++x) {
+          count[static_cast<std::size_t>(x)] += src[static_cast<std::size_t>(y) * pw + x];
+        }
+      }
+      for (int y = 0; y < ph; ++y) {
+        if (y + r < ph) {
+          const std::uint8_t* add = &src[static_cast<std::size_t>(y + r) * pw];
+          for (int x = 0; x < pw; ++x) {
+            count[static_cast<std::size_t>(x)] += add[x];
+          }
+        }
+        if (y - r - 1 >= 0) {
+          const std::uint8_t* sub = &src[static_cast<std::size_t>(y - r - 1) * pw];
+          for (int x = 0; x < pw; ++x) {
+            count[static_cast<std::size_t>(x)] -= sub[x];
+          }
+        }
+        std::uint8_t* drow = &dst[static_cast<std::size_t>(y) * pw];
+        for (int x = 0; x < pw; ++x) {
+          drow[x] = out(count[static_cast<std::size_t>(x)]);
         }
       }
     };
@@ -174,9 +202,10 @@ void cleanFootprint(const GridGeometry& g, std::vector<std::uint8_t>& fp,
     return;
   }
   // 8-connected components; small ones are speckle.
-  std::vector<std::uint8_t> seen(fp.size(), 0);
-  std::vector<std::size_t> stack;
-  std::vector<std::size_t> comp;
+  thread_local std::vector<std::uint8_t> seen;
+  thread_local std::vector<std::size_t> stack;
+  thread_local std::vector<std::size_t> comp;
+  seen.assign(fp.size(), 0);
   for (std::size_t start = 0; start < fp.size(); ++start) {
     if (fp[start] == 0U || seen[start] != 0U) {
       continue;
