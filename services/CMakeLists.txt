@@ -87,6 +87,14 @@ target_include_directories(srq_dds PUBLIC ${SRQ_SOURCE_DIR}/mapping/include)
 # DDS services' config (own YAML pointing at srq.yaml, see config_dds.hpp) and node logic.
 srq_library(srq_dds_service
   SOURCES src/config_dds.cpp
-  PUBLIC_DEPS srq_dds srq_config srq_recording srq_pipeline
+  PUBLIC_DEPS srq_dds srq_config srq_recording srq_pipeline srq_render
   PRIVATE_DEPS spdlog::spdlog
 )
+target_sources(srq_dds_service PRIVATE
+  src/dds/topics.cpp src/dds/signals.cpp src/dds/perception_node.cpp src/dds/planner_node.cpp)
+srq_executable(srq-perception-service SOURCES srq_perception_service.cpp
+  DEPS srq_dds_service CLI11::CLI11 spdlog::spdlog)
+srq_executable(srq-planner-service SOURCES srq_planner_service.cpp
+  DEPS srq_dds_service CLI11::CLI11 spdlog::spdlog)
+srq_executable(srq-replay SOURCES srq_replay.cpp
+  DEPS srq_dds_service srq_mapping CLI11::CLI11 spdlog::spdlog)

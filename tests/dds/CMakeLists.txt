@@ -3,3 +3,23 @@ srq_test(dds_convert_test SOURCES convert_test.cpp DEPS srq_dds LABELS dds)
 srq_test(dds_boundary_test SOURCES boundary_test.cpp DEPS srq_dds LABELS dds)
 srq_test(dds_reader_writer_test SOURCES reader_writer_test.cpp DEPS srq_dds LABELS dds)
 srq_test(dds_convert_planning_test SOURCES convert_planning_test.cpp DEPS srq_dds LABELS dds)
+srq_test(dds_config_test SOURCES config_dds_test.cpp DEPS srq_dds_service LABELS dds)
+
+# Real processes on loopback DDS: the tests start the service executables themselves.
+srq_test(dds_services_test SOURCES services_test.cpp DEPS srq_dds_service srq_mapping LABELS dds
+         TIMEOUT 300)
+target_compile_definitions(dds_services_test PRIVATE
+  SRQ_PERCEPTION_BIN="$<TARGET_FILE:srq-perception-service>"
+  SRQ_PLANNER_BIN="$<TARGET_FILE:srq-planner-service>"
+  SRQ_REPLAY_BIN="$<TARGET_FILE:srq-replay>")
+add_dependencies(dds_services_test srq-perception-service srq-planner-service srq-replay)
+
+# End-to-end latency benchmark (not a ctest): build target dds_latency_bench, run by hand.
+srq_benchmark(dds_latency_bench SOURCES latency_bench.cpp DEPS srq_dds_service CLI11::CLI11)
+if(TARGET dds_latency_bench)
+  target_compile_definitions(dds_latency_bench PRIVATE
+    SRQ_PERCEPTION_BIN="$<TARGET_FILE:srq-perception-service>"
+    SRQ_PLANNER_BIN="$<TARGET_FILE:srq-planner-service>"
+    SRQ_REPLAY_BIN="$<TARGET_FILE:srq-replay>")
+  add_dependencies(dds_latency_bench srq-perception-service srq-planner-service srq-replay)
+endif()

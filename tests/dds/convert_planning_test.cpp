@@ -24,8 +24,9 @@ void expectRejected(F&& f, const std::string& field) {
   }
 }
 
-// A hand-made base limit with runs: s = 0 1 2 3 4, base = 10 10 5 5 8.
-//   entries: road [0,1]@10, road [2,3]@5, road [4,4]@8; the gap (1,2) takes min(10,5) = 5.
+// A hand-made base limit: s = 0 1 2 3 4, base = 10 10 5 5 8.
+//   entries: road [0,1]@10, [1,2]@10, [2,3]@5, [3,4]@5, [4,4]@8; between samples the smaller
+//   neighbour holds, e.g. v(1.5) = min(10, 5) = 5.
 planning::SpeedLimitProfile handMadeBase() {
   planning::SpeedLimitProfile p;
   p.s_m = {0, 1, 2, 3, 4};
@@ -34,25 +35,26 @@ planning::SpeedLimitProfile handMadeBase() {
   return p;
 }
 
-TEST(DdsSpeedLimits, RoadRunsMergeEqualSamples) {
+TEST(DdsSpeedLimits, OneRoadEntryPerSampleKeepsTheGrid) {
   SpeedLimitsMessage m = toSpeedLimits(handMadeBase(), 0.5, {2.0, "map"});
-  ASSERT_EQ(m.limits.size(), 3U);
+  ASSERT_EQ(m.limits.size(), 5U);
   EXPECT_EQ(m.limits[0].reason, "road");
-  EXPECT_DOUBLE_EQ(m.limits[0].s_start_m, 0.0);
-  EXPECT_DOUBLE_EQ(m.limits[0].s_end_m, 1.0);
-  EXPECT_DOUBLE_EQ(m.limits[0].v_max_mps, 10.0);
-  EXPECT_DOUBLE_EQ(m.limits[1].s_start_m, 2.0);
-  EXPECT_DOUBLE_EQ(m.limits[1].s_end_m, 3.0);
-  EXPECT_DOUBLE_EQ(m.limits[2].s_start_m, 4.0);
-  EXPECT_DOUBLE_EQ(m.limits[2].s_end_m, 4.0);
+  EXPECT_DOUBLE_EQ(m.limits[1].s_start_m, 1.0);
+  EXPECT_DOUBLE_EQ(m.limits[1].s_end_m, 2.0);
+  EXPECT_DOUBLE_EQ(m.limits[2].v_max_mps, 5.0);
+  EXPECT_DOUBLE_EQ(m.limits[4].s_start_m, 4.0);
+  EXPECT_DOUBLE_EQ(m.limits[4].s_end_m, 4.0);
   const StampedLimits back = fromSpeedLimits(m.view());
   EXPECT_DOUBLE_EQ(back.ego_s_m, 0.5);
   EXPECT_DOUBLE_EQ(back.header.stamp_s, 2.0);
   const planning::SpeedLimitProfile orig = handMadeBase();
+  EXPECT_EQ(back.limits.s_m, orig.s_m);
+  EXPECT_EQ(back.limits.base_limit_mps, orig.base_limit_mps);
+  EXPECT_EQ(back.limits.v_limit_mps, orig.v_limit_mps);
   for (double s = -1.0; s <= 5.0; s += 0.25) {
     EXPECT_EQ(back.limits.vLimitAt(s), orig.vLimitAt(s)) << "s = " << s;
   }
-  EXPECT_DOUBLE_EQ(back.limits.vLimitAt(1.5), 5.0);  // the gap takes the smaller neighbour
+  EXPECT_DOUBLE_EQ(back.limits.vLimitAt(1.5), 5.0);
 }
 
 // computeSpeedLimits without a route: constant road limit, one risk cluster at s 30..34 and a
@@ -64,7 +66,9 @@ TEST(DdsSpeedLimits, RoundTripOfComputedLimitsIsExact) {
     s.push_back(0.5 * k);
     r.push_back(s.back() >= 30.0 && s.back() <= 34.0 ? 10.0 : 0.0);
   }
-  const planning::SpeedLimitOptions opts;
+  planning::SpeedLimitOptions opts;
+  opts.c_th_min = 1.0;  // r_c = 9 x 10 = 90 lies between the thresholds: a finite limit
+  opts.c_th_max = 100.0;
   const planning::SpeedLimitProfile orig = planning::computeSpeedLimits(s, r, 50.0, nullptr, opts);
   ASSERT_FALSE(orig.clusters.empty());
   ASSERT_TRUE(orig.clusters[0].hasLimit());
@@ -83,6 +87,8 @@ TEST(DdsSpeedLimits, RoundTripOfComputedLimitsIsExact) {
   EXPECT_EQ(stop, 1U);
 
   const StampedLimits back = fromSpeedLimits(m.view());
+  EXPECT_EQ(back.limits.s_m, orig.s_m);  // the sample grid crosses unchanged
+  EXPECT_EQ(back.limits.v_limit_mps, orig.v_limit_mps);
   ASSERT_TRUE(back.limits.stop_s_m.has_value());
   EXPECT_DOUBLE_EQ(*back.limits.stop_s_m, 50.0);
   for (double q = -3.0; q <= 230.0; q += 0.37) {
@@ -100,7 +106,7 @@ TEST(DdsSpeedLimits, RejectsBadEntries) {
   m.limits[0].s_end_m = -1.0;
   expectRejected([&] { fromSpeedLimits(m.view()); }, "SpeedLimits.limits[0].s_end_m");
   m = base();
-  m.limits[1].s_start_m = 0.5;  // overlaps [0, 1]
+  m.limits[1].s_start_m = 0.0;  // not after sample 0
   expectRejected([&] { fromSpeedLimits(m.view()); }, "SpeedLimits.limits[1].s_start_m");
   m = base();
   m.limits[2].v_max_mps = std::numeric_limits<double>::quiet_NaN();

@@ -33,16 +33,12 @@ SpeedLimitsMessage toSpeedLimits(const planning::SpeedLimitProfile& limits, doub
   m.ego_s_m = ego_s_m;
   m.stop_decel_mps2 = limits.stop_decel_mps2;
   m.stop_margin_m = limits.stop_margin_m;
-  // Runs of equal base limit: within a run every sample and gap has that value, so the run ends
-  // keep vLimitAt() exact (the gap between runs takes the smaller neighbour either way).
-  std::size_t i = 0;
-  while (i < limits.s_m.size()) {
-    std::size_t j = i;
-    while (j + 1 < limits.s_m.size() && limits.base_limit_mps[j + 1] == limits.base_limit_mps[i]) {
-      ++j;
-    }
-    m.limits.push_back({limits.s_m[i], limits.s_m[j], limits.base_limit_mps[i], kLimitRoad, 0.0});
-    i = j + 1;
+  // One "road" entry per base sample, [s_i, s_i+1]: the planner's speed envelope is built on
+  // the sample grid itself, so the grid must cross DDS unchanged (merging equal runs would keep
+  // vLimitAt() but change the plan).
+  for (std::size_t i = 0; i < limits.s_m.size(); ++i) {
+    const double s_end = i + 1 < limits.s_m.size() ? limits.s_m[i + 1] : limits.s_m[i];
+    m.limits.push_back({limits.s_m[i], s_end, limits.base_limit_mps[i], kLimitRoad, 0.0});
   }
   for (const planning::RiskCluster& c : limits.clusters) {
     if (c.hasLimit()) {
@@ -67,7 +63,7 @@ StampedLimits fromSpeedLimits(const msg::SpeedLimits& m) {
   planning::SpeedLimitProfile& p = out.limits;
   p.stop_decel_mps2 = m.stop_decel_mps2;
   p.stop_margin_m = m.stop_margin_m;
-  double last_road_end = -std::numeric_limits<double>::infinity();
+  double last_road_start = -std::numeric_limits<double>::infinity();
   for (std::uint32_t k = 0; k < m.limits._length; ++k) {
     const msg::SpeedLimit& e = m.limits._buffer[k];
     const std::string where = "SpeedLimits.limits[" + std::to_string(k) + "]";
@@ -86,16 +82,12 @@ StampedLimits fromSpeedLimits(const msg::SpeedLimits& m) {
     }
     const std::string reason = str(e.reason);
     if (reason == kLimitRoad) {
-      if (!(e.s_start_m > last_road_end)) {
-        invalid(where + ".s_start_m", "road runs must be sorted and must not overlap");
+      if (!(e.s_start_m > last_road_start)) {
+        invalid(where + ".s_start_m", "road samples must be strictly increasing in s");
       }
-      last_road_end = e.s_end_m;
+      last_road_start = e.s_start_m;
       p.s_m.push_back(e.s_start_m);
       p.base_limit_mps.push_back(e.v_max_mps);
-      if (e.s_end_m > e.s_start_m) {
-        p.s_m.push_back(e.s_end_m);
-        p.base_limit_mps.push_back(e.v_max_mps);
-      }
     } else if (reason == kLimitOcclusion) {
       planning::RiskCluster c;
       c.s_begin_m = e.s_start_m;

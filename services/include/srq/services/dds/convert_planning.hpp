@@ -24,16 +24,17 @@ struct StampedLimits {
   planning::SpeedLimitProfile limits;
 };
 
-/// The combined limit as entries: runs of equal base (road and curvature) limit over the
-/// samples, one "occlusion" entry per cluster with a limit, one "stop" entry for the stop point.
+/// The combined limit as entries: one "road" entry per sample of the base (road and curvature)
+/// limit, [s_i, s_i+1] (the planner's envelope lives on that grid), one "occlusion" entry per
+/// cluster with a limit, one "stop" entry for the stop point.
 /// @throws InvalidArgument if the sample arrays differ in size.
 SpeedLimitsMessage toSpeedLimits(const planning::SpeedLimitProfile& limits, double ego_s_m,
                                  const HeaderValue& header);
 
-/// The inverse: base samples at the ends of each "road" run, clusters from the "occlusion"
+/// The inverse: base samples at each "road" entry's s_start_m, clusters from the "occlusion"
 /// entries, the stop point; v_limit_mps re-evaluated at the samples.
 /// @throws ValidationError naming the field: non-finite or negative values, s_end < s_start,
-/// unknown reason, unsorted or overlapping road runs, no road entry, more than one stop entry,
+/// unknown reason, road samples not strictly increasing, no road entry, more than one stop entry,
 /// stop_decel_mps2 <= 0 or stop_margin_m < 0 with a stop entry, bad stamp, non-finite ego_s_m.
 StampedLimits fromSpeedLimits(const msg::SpeedLimits& m);
 

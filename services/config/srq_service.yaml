@@ -1,0 +1,27 @@
+# srq DDS service configuration: srq-perception-service and srq-planner-service --config F.
+# Every key: # [unit] meaning (default). Unknown keys are an error at start-up. Relative paths are
+# relative to this file. Transport settings come from CYCLONEDDS_URI (cyclonedds-loopback.xml for
+# one host).
+
+srq_config: srq.yaml             # [path] the main srq configuration (omit: built-in defaults)
+
+dds:
+  # domain_id: 0                 # [-] DDS domain id 0..232 (default: Cyclone's default domain, 0)
+  partition: ""                  # [-] DDS partition of every topic ("" = default partition, as ROS 2)
+  max_lag_s: 1.0                 # [s] inputs whose stamp lags the newest input stamp by more are stale (1.0)
+  ego_match_s: 0.05              # [s] a cloud pairs with the ego state nearest its stamp within this (0.05)
+  ego_wait_s: 1.0                # [s] wall time a cloud waits for its ego state before rejection (1.0)
+  status_period_s: 1.0           # [s] heartbeat period of rt/srq/status (1.0; also sent on every change)
+  publish_heatmap: true          # [bool] publish rt/occlusion_risk/heatmap rgb8 every frame (true)
+  history_depth: 10              # [frames] KEEP_LAST depth of every topic, RELIABLE (10)
+
+scene:                           # perception only; the planner ignores it
+  # Lane map, route, sensor mounting, cloud frame and ego footprint from a recording manifest
+  # (services/include/srq/services/recording.hpp) ...
+  recording: ../../data/samples/av2_7fab2350/recording.yaml
+  # ... or inline instead of `recording`:
+  # lane_map: {file: lanes.yaml, format: yaml}   # [path], yaml | lanelet2 (+ origin: {lat, lon} [deg]) | av2
+  # route: [1, 2, 3]                             # [lane ids] each a successor of the one before
+  # sensor: {x: 1.35, y: 0.0, z: 1.64, roll: 0.0, pitch: 0.0, yaw: 0.0}  # [m], [rad] T_ego_sensor
+  # cloud_frame: sensor                          # sensor | ego: frame of rt/points clouds (sensor)
+  # ego: {length_m: 4.6, width_m: 1.9, center_x_m: 0.0}  # [m] footprint; centre ahead of the pose origin

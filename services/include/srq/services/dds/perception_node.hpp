@@ -1,0 +1,48 @@
+#pragma once
+// The perception service's logic (srq-perception-service): rt/points + rt/ego_state in, per frame
+// the FramePipeline result out as rt/speed_limits, rt/occlusion_risk (32FC1), rt/visibility
+// (OccupancyGrid) and rt/occlusion_risk/heatmap (rgb8); counters on rt/srq/status. Every output
+// carries the input cloud's header.stamp.
+//
+// Pairing: a cloud is processed with the ego state nearest its stamp within
+// DdsServiceOptions::ego_match_s; it waits (in arrival order) up to ego_wait_s of wall time for
+// one, then is rejected. Clouds are processed in order, each exactly once (the OctoMap fuses them
+// as `srq process` does), so the outputs equal the offline pipeline's on the same inputs.
+
+#include <atomic>
+#include <chrono>
+#include <deque>
+#include <memory>
+
+#include "srq/services/config_dds.hpp"
+#include "srq/services/dds/boundary.hpp"
+#include "srq/services/dds/convert.hpp"
+#include "srq/services/frame_pipeline.hpp"
+
+namespace srq::dds {
+
+/// The FrameInput the service builds from a cloud and its ego state, exactly as `srq process`
+/// builds it from a recording frame (Recording::cloudPoseMap, sensorOriginCloud, egoState).
+services::FrameInput makeFrameInput(const services::Recording& scene, StampedCloud cloud,
+                                    const StampedEgoState& ego);
+
+class PerceptionNode {
+ public:
+  /// Loads the lane map, builds the pipeline and the DDS entities.
+  /// @throws ConfigError if the config has no scene; the loaders' and IoError from DDS.
+  explicit PerceptionNode(const services::ServiceConfig& config);
+  ~PerceptionNode();
+  PerceptionNode(const PerceptionNode&) = delete;
+  PerceptionNode& operator=(const PerceptionNode&) = delete;
+
+  /// Serves until `stop` is set. Returns the number of frames published.
+  std::uint64_t run(const std::atomic<bool>& stop);
+
+  const BoundaryGuard& guard() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace srq::dds

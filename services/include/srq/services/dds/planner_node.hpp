@@ -1,0 +1,42 @@
+#pragma once
+// The planner service's logic (srq-planner-service): rt/speed_limits + rt/ego_state in,
+// rt/speed_profile out (header.stamp = the limits' stamp), counters on rt/srq/status.
+//
+// For each batch of limits it plans only the newest (older ones are superseded: a restarted
+// planner gets the last TRANSIENT_LOCAL limits and then resumes with the next ones). The start
+// state is s = limits.ego_s_m and the speed and acceleration of the ego state nearest the limits'
+// stamp (within ego_match_s; else the newest ego state), clamped as FramePipeline does, so the
+// profile equals FrameOutput::profile for the same frame.
+
+#include <atomic>
+#include <memory>
+
+#include "srq/planning/speed_optimizer.hpp"
+#include "srq/services/config_dds.hpp"
+#include "srq/services/dds/boundary.hpp"
+#include "srq/services/dds/convert.hpp"
+
+namespace srq::dds {
+
+/// The planner start state from limits and an ego state (FramePipeline's rule: v >= 0, a clamped
+/// to [a_min, a_max], non-finite a -> 0).
+planning::PlannerState plannerStart(double ego_s_m, const StampedEgoState& ego,
+                                    const planning::PlannerOptions& options);
+
+class PlannerNode {
+ public:
+  /// @throws IoError from DDS.
+  explicit PlannerNode(const services::ServiceConfig& config);
+  ~PlannerNode();
+  PlannerNode(const PlannerNode&) = delete;
+  PlannerNode& operator=(const PlannerNode&) = delete;
+
+  /// Serves until `stop` is set. Returns the number of profiles published.
+  std::uint64_t run(const std::atomic<bool>& stop);
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace srq::dds

@@ -1,0 +1,26 @@
+#pragma once
+// srq's DDS topics (ROS 2 naming: "rt/" + ROS topic) and the QoS each uses. Readers and writers
+// of a topic take the same QoS from here, so they always match. All are RELIABLE, KEEP_LAST
+// `depth`, XCDR1; TRANSIENT_LOCAL where a late joiner should get the last value (ego state, the
+// visibility map, limits, profile, status).
+
+#include <string>
+
+#include "srq/services/dds/qos.hpp"
+
+namespace srq::dds::topics {
+
+inline constexpr const char* kPoints = "rt/points";                   ///< PointCloud2 in
+inline constexpr const char* kEgoState = "rt/ego_state";              ///< srq EgoState in
+inline constexpr const char* kRisk = "rt/occlusion_risk";             ///< Image 32FC1 out
+inline constexpr const char* kHeatmap = "rt/occlusion_risk/heatmap";  ///< Image rgb8 out
+inline constexpr const char* kVisibility = "rt/visibility";           ///< OccupancyGrid out
+inline constexpr const char* kSpeedLimits = "rt/speed_limits";        ///< srq SpeedLimits
+inline constexpr const char* kSpeedProfile = "rt/speed_profile";      ///< srq SpeedProfile out
+inline constexpr const char* kStatus = "rt/srq/status";               ///< srq ServiceStatus out
+
+/// The QoS of `topic` (one of the above; others get the volatile standard QoS), with `depth`
+/// and, when not empty, `partition`.
+Qos qosFor(const std::string& topic, int depth, const std::string& partition);
+
+}  // namespace srq::dds::topics

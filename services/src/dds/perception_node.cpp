@@ -1,0 +1,289 @@
+#include "srq/services/dds/perception_node.hpp"
+
+#include <spdlog/spdlog.h>
+
+#include <chrono>
+#include <cmath>
+
+#include "srq/services/dds/convert_planning.hpp"
+#include "srq/services/dds/reader.hpp"
+#include "srq/services/dds/topics.hpp"
+#include "srq/services/dds/waitset.hpp"
+#include "srq/services/dds/writer.hpp"
+#include "srq/services/heatmap.hpp"
+
+namespace srq::dds {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+constexpr const char* kNode = "srq_perception";
+
+double wallNow() {
+  return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
+}
+
+double yawOf(const Eigen::Isometry3d& pose) {
+  const Eigen::Vector3d fwd = pose.linear() * Eigen::Vector3d::UnitX();
+  return std::atan2(fwd.y(), fwd.x());
+}
+
+}  // namespace
+
+services::FrameInput makeFrameInput(const services::Recording& scene, StampedCloud cloud,
+                                    const StampedEgoState& ego) {
+  services::RecordingFrame f;
+  f.stamp_s = cloud.header.stamp_s;
+  f.ego_pose_map = ego.pose_map;
+  f.speed_mps = ego.speed_mps;
+  f.accel_mps2 = ego.accel_mps2;
+  f.yaw_rad = yawOf(ego.pose_map);
+  services::FrameInput in;
+  in.cloud = std::move(cloud.cloud);
+  in.cloud_pose_map = scene.cloudPoseMap(f);
+  in.sensor_origin_cloud = scene.sensorOriginCloud();
+  in.ego = scene.egoState(f);
+  in.stamp_s = f.stamp_s;
+  return in;
+}
+
+namespace {
+
+services::Recording requireScene(const services::ServiceConfig& cfg) {
+  if (!cfg.scene) {
+    throw ConfigError(cfg.file +
+                      ": scene: is required for the perception service (a recording "
+                      "manifest or lane_map/route/sensor)");
+  }
+  return *cfg.scene;
+}
+
+}  // namespace
+
+struct PerceptionNode::Impl {
+  explicit Impl(const services::ServiceConfig& c)
+      : cfg(c),
+        scene(requireScene(c)),
+        pipeline(c.srq, services::loadSceneLaneMap(scene), scene.route),
+        participant(c.dds.domain_id),
+        t_points(participant, topics::kPoints),
+        t_ego(participant, topics::kEgoState),
+        t_risk(participant, topics::kRisk),
+        t_heatmap(participant, topics::kHeatmap),
+        t_visibility(participant, topics::kVisibility),
+        t_limits(participant, topics::kSpeedLimits),
+        t_status(participant, topics::kStatus),
+        r_points(participant, t_points, qos(topics::kPoints)),
+        r_ego(participant, t_ego, qos(topics::kEgoState)),
+        w_risk(participant, t_risk, qos(topics::kRisk)),
+        w_heatmap(participant, t_heatmap, qos(topics::kHeatmap)),
+        w_visibility(participant, t_visibility, qos(topics::kVisibility)),
+        w_limits(participant, t_limits, qos(topics::kSpeedLimits)),
+        w_status(participant, t_status, qos(topics::kStatus)),
+        waitset(participant),
+        guard(kNode),
+        gate(StampGateOptions{c.dds.max_lag_s}) {
+    waitset.attach(r_points);
+    waitset.attach(r_ego);
+    heatmap_options.pixels_per_cell = 1;  // 500 x 500 cells -> ~0.9 MB rgb8 per frame
+  }
+
+  Qos qos(const char* topic) const {
+    return topics::qosFor(topic, cfg.dds.history_depth, cfg.dds.partition);
+  }
+
+  void takeInputs() {
+    r_ego.take([&](const msg::EgoState& m, const SampleInfo&) {
+      guard.accept(topics::kEgoState, [&] {
+        StampedEgoState e = fromEgoState(m);
+        gate.admit(topics::kEgoState, e.stamp_s);
+        egos.push_back(e);
+        if (egos.size() > kMaxEgos) {
+          egos.pop_front();
+        }
+      });
+    });
+    r_points.take([&](const msg::PointCloud2& m, const SampleInfo&) {
+      guard.accept(topics::kPoints, [&] {
+        StampedCloud c = fromPointCloud2(m);
+        gate.admit(topics::kPoints, c.header.stamp_s);
+        if (c.dropped_non_finite > 0) {
+          spdlog::debug("{}: cloud {:.6f}: dropped {} non-finite points", kNode, c.header.stamp_s,
+                        c.dropped_non_finite);
+        }
+        pending.push_back({std::move(c), Clock::now()});
+      });
+    });
+  }
+
+  /// The ego state nearest `stamp` (nullptr if none).
+  const StampedEgoState* nearestEgo(double stamp) const {
+    const StampedEgoState* best = nullptr;
+    for (const StampedEgoState& e : egos) {
+      if (!best || std::abs(e.stamp_s - stamp) < std::abs(best->stamp_s - stamp)) {
+        best = &e;
+      }
+    }
+    return best;
+  }
+
+  void processPending() {
+    while (!pending.empty()) {
+      Pending& p = pending.front();
+      const double stamp = p.cloud.header.stamp_s;
+      const StampedEgoState* ego = nearestEgo(stamp);
+      const bool matched = ego && std::abs(ego->stamp_s - stamp) <= cfg.dds.ego_match_s;
+      if (!matched) {
+        const bool ego_passed = !egos.empty() && egos.back().stamp_s > stamp + cfg.dds.ego_match_s;
+        const bool timed_out =
+            Clock::now() - p.arrived > std::chrono::duration<double>(cfg.dds.ego_wait_s);
+        if (!ego_passed && !timed_out) {
+          return;  // the ego state may still come
+        }
+        guard.reject(topics::kPoints,
+                     "header.stamp: no ego state within ego_match_s " +
+                         std::to_string(cfg.dds.ego_match_s) + " s of the cloud stamp " +
+                         std::to_string(stamp) +
+                         (ego ? " (nearest " + std::to_string(ego->stamp_s - stamp) + " s)"
+                              : std::string(" (none received)")));
+        pending.pop_front();
+        status_dirty = true;
+        continue;
+      }
+      const StampedEgoState e = *ego;
+      StampedCloud cloud = std::move(p.cloud);
+      pending.pop_front();
+      processFrame(std::move(cloud), e);
+    }
+  }
+
+  void processFrame(StampedCloud cloud, const StampedEgoState& ego) {
+    const HeaderValue header{cloud.header.stamp_s, "map"};
+    try {
+      const auto t0 = Clock::now();
+      const services::FrameOutput out =
+          pipeline.process(makeFrameInput(scene, std::move(cloud), ego));
+      const auto t1 = Clock::now();
+      // Limits first: they are the planner's input, the critical path of the stack.
+      SpeedLimitsMessage limits = toSpeedLimits(out.limits, out.ego_route_s_m, header);
+      w_limits.write(limits.view());
+      ImageMessage risk = toRiskImage(out.risk_map, header);
+      w_risk.write(risk.view());
+      OccupancyGridMessage vis = toOccupancyGrid(out.visibility, header);
+      w_visibility.write(vis.view());
+      if (cfg.dds.publish_heatmap) {
+        services::HeatmapOverlay overlay;
+        for (const planning::RiskCluster& c : out.limits.clusters) {
+          if (c.hasLimit()) {
+            overlay.speed_limits.emplace_back(c.weighted_s_m, c.v_limit_mps);
+          }
+        }
+        int w = 0, h = 0;
+        const std::vector<std::uint8_t> rgb =
+            services::renderHeatmapRgb(out.visibility, out.risk_map, out.risk, pipeline.laneMap(),
+                                       pipeline.route(), out.ego, overlay, heatmap_options, &w, &h);
+        ImageMessage heat =
+            toRgbImage(static_cast<std::uint32_t>(w), static_cast<std::uint32_t>(h), rgb, header);
+        w_heatmap.write(heat.view());
+      }
+      guard.countPublished();
+      spdlog::debug("{}: frame {:.6f}: pipeline {:.1f} ms, total {:.1f} ms, v_limit {:.2f} m/s",
+                    kNode, header.stamp_s,
+                    std::chrono::duration<double, std::milli>(t1 - t0).count(),
+                    std::chrono::duration<double, std::milli>(Clock::now() - t0).count(),
+                    out.speed_limit_mps);
+    } catch (const std::exception& e) {
+      guard.countFailure();
+      spdlog::error("{}: frame {:.6f} failed: {}", kNode, header.stamp_s, e.what());
+    }
+    status_dirty = true;
+  }
+
+  void publishStatus() {
+    ServiceStatusMessage s;
+    s.header = {wallNow(), ""};
+    s.node = kNode;
+    s.received = guard.received();
+    s.rejected = guard.rejected();
+    s.published = guard.published();
+    s.failed = guard.failed();
+    s.last_rejection = guard.lastRejection();
+    w_status.write(s.view());
+    last_status = Clock::now();
+    status_dirty = false;
+  }
+
+  static constexpr std::size_t kMaxEgos = 2000;
+  struct Pending {
+    StampedCloud cloud;
+    Clock::time_point arrived;
+  };
+
+  services::ServiceConfig cfg;
+  services::Recording scene;
+  services::FramePipeline pipeline;
+  services::HeatmapOptions heatmap_options;
+  Participant participant;
+  Topic<msg::PointCloud2> t_points;
+  Topic<msg::EgoState> t_ego;
+  Topic<msg::Image> t_risk;
+  Topic<msg::Image> t_heatmap;
+  Topic<msg::OccupancyGrid> t_visibility;
+  Topic<msg::SpeedLimits> t_limits;
+  Topic<msg::ServiceStatus> t_status;
+  Reader<msg::PointCloud2> r_points;
+  Reader<msg::EgoState> r_ego;
+  Writer<msg::Image> w_risk;
+  Writer<msg::Image> w_heatmap;
+  Writer<msg::OccupancyGrid> w_visibility;
+  Writer<msg::SpeedLimits> w_limits;
+  Writer<msg::ServiceStatus> w_status;
+  WaitSet waitset;
+  BoundaryGuard guard;
+  StampGate gate;
+  std::deque<StampedEgoState> egos;
+  std::deque<Pending> pending;
+  Clock::time_point last_status{};
+  bool status_dirty = true;
+};
+
+PerceptionNode::PerceptionNode(const services::ServiceConfig& config)
+    : impl_(std::make_unique<Impl>(config)) {}
+
+PerceptionNode::~PerceptionNode() = default;
+
+const BoundaryGuard& PerceptionNode::guard() const { return impl_->guard; }
+
+std::uint64_t PerceptionNode::run(const std::atomic<bool>& stop) {
+  Impl& s = *impl_;
+  spdlog::info("{}: serving {} on domain {}{}; route of {} lanes", kNode, topics::kPoints,
+               s.participant.domainId(),
+               s.cfg.dds.partition.empty() ? "" : ", partition " + s.cfg.dds.partition,
+               s.scene.route.size());
+  s.publishStatus();
+  const auto period = std::chrono::duration<double>(s.cfg.dds.status_period_s);
+  while (!stop.load()) {
+    s.waitset.wait(std::chrono::milliseconds(50));
+    const std::uint64_t received_before = s.guard.received();
+    try {
+      s.takeInputs();
+    } catch (const IoError& e) {
+      spdlog::error("{}: {}", kNode, e.what());
+    }
+    if (s.guard.received() != received_before) {
+      s.status_dirty = true;
+    }
+    s.processPending();
+    if (s.status_dirty || Clock::now() - s.last_status >= period) {
+      try {
+        s.publishStatus();
+      } catch (const IoError& e) {
+        spdlog::error("{}: {}", kNode, e.what());
+      }
+    }
+  }
+  spdlog::info("{}: stopping: received {}, rejected {}, published {}, failed {}", kNode,
+               s.guard.received(), s.guard.rejected(), s.guard.published(), s.guard.failed());
+  return s.guard.published();
+}
+
+}  // namespace srq::dds

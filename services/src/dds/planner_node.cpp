@@ -1,0 +1,210 @@
+#include "srq/services/dds/planner_node.hpp"
+
+#include <spdlog/spdlog.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <deque>
+#include <optional>
+
+#include "srq/services/dds/convert_planning.hpp"
+#include "srq/services/dds/reader.hpp"
+#include "srq/services/dds/topics.hpp"
+#include "srq/services/dds/waitset.hpp"
+#include "srq/services/dds/writer.hpp"
+
+namespace srq::dds {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+constexpr const char* kNode = "srq_planner";
+
+double wallNow() {
+  return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
+}
+
+}  // namespace
+
+planning::PlannerState plannerStart(double ego_s_m, const StampedEgoState& ego,
+                                    const planning::PlannerOptions& options) {
+  // Same rule as FramePipeline::assess: recorded accelerations are noisy and the start must lie
+  // inside the planner's own bounds.
+  planning::PlannerState start;
+  start.s_m = ego_s_m;
+  start.v_mps = std::max(0.0, ego.speed_mps);
+  start.a_mps2 = std::clamp(std::isfinite(ego.accel_mps2) ? ego.accel_mps2 : 0.0,
+                            options.a_min_mps2, options.a_max_mps2);
+  return start;
+}
+
+struct PlannerNode::Impl {
+  explicit Impl(const services::ServiceConfig& c)
+      : cfg(c),
+        participant(c.dds.domain_id),
+        t_limits(participant, topics::kSpeedLimits),
+        t_ego(participant, topics::kEgoState),
+        t_profile(participant, topics::kSpeedProfile),
+        t_status(participant, topics::kStatus),
+        r_limits(participant, t_limits, qos(topics::kSpeedLimits)),
+        r_ego(participant, t_ego, qos(topics::kEgoState)),
+        w_profile(participant, t_profile, qos(topics::kSpeedProfile)),
+        w_status(participant, t_status, qos(topics::kStatus)),
+        waitset(participant),
+        guard(kNode),
+        gate(StampGateOptions{c.dds.max_lag_s}) {
+    waitset.attach(r_limits);
+    waitset.attach(r_ego);
+  }
+
+  Qos qos(const char* topic) const {
+    return topics::qosFor(topic, cfg.dds.history_depth, cfg.dds.partition);
+  }
+
+  void takeInputs() {
+    r_ego.take([&](const msg::EgoState& m, const SampleInfo&) {
+      guard.accept(topics::kEgoState, [&] {
+        StampedEgoState e = fromEgoState(m);
+        gate.admit(topics::kEgoState, e.stamp_s);
+        egos.push_back(e);
+        if (egos.size() > kMaxEgos) {
+          egos.pop_front();
+        }
+      });
+    });
+    r_limits.take([&](const msg::SpeedLimits& m, const SampleInfo&) {
+      guard.accept(topics::kSpeedLimits, [&] {
+        StampedLimits l = fromSpeedLimits(m);
+        gate.admit(topics::kSpeedLimits, l.header.stamp_s);
+        if (newest) {
+          ++superseded;  // plan only the newest of a batch
+        }
+        newest = std::move(l);
+        newest_arrived = Clock::now();
+      });
+    });
+  }
+
+  const StampedEgoState* egoFor(double stamp) const {
+    const StampedEgoState* best = nullptr;
+    for (const StampedEgoState& e : egos) {
+      if (!best || std::abs(e.stamp_s - stamp) < std::abs(best->stamp_s - stamp)) {
+        best = &e;
+      }
+    }
+    if (best && std::abs(best->stamp_s - stamp) <= cfg.dds.ego_match_s) {
+      return best;
+    }
+    return egos.empty() ? nullptr : &egos.back();  // no match: the newest state
+  }
+
+  void planIfReady() {
+    if (!newest) {
+      return;
+    }
+    const double stamp = newest->header.stamp_s;
+    const StampedEgoState* ego = egoFor(stamp);
+    if (!ego) {
+      if (Clock::now() - newest_arrived > std::chrono::duration<double>(cfg.dds.ego_wait_s)) {
+        guard.reject(topics::kSpeedLimits, "header.stamp: no ego state received to plan from (" +
+                                               std::to_string(stamp) + ")");
+        newest.reset();
+        status_dirty = true;
+      }
+      return;
+    }
+    const StampedLimits limits = std::move(*newest);
+    newest.reset();
+    try {
+      const planning::PlannerState start = plannerStart(limits.ego_s_m, *ego, cfg.srq.planner);
+      const planning::SpeedProfile profile = planning::planSpeedProfile(
+          limits.limits, start, cfg.srq.planner.v_ref_mps, cfg.srq.planner);
+      SpeedProfileMessage m = toSpeedProfile(profile, {stamp, "map"});
+      w_profile.write(m.view());
+      guard.countPublished();
+      if (!profile.summary.usable) {
+        spdlog::warn("{}: profile {:.6f} is not usable: {} ({})", kNode, stamp,
+                     planning::toString(profile.summary.status), profile.summary.termination);
+      }
+    } catch (const std::exception& e) {
+      guard.countFailure();
+      spdlog::error("{}: limits {:.6f}: planning failed: {}", kNode, stamp, e.what());
+    }
+    status_dirty = true;
+  }
+
+  void publishStatus() {
+    ServiceStatusMessage s;
+    s.header = {wallNow(), ""};
+    s.node = kNode;
+    s.received = guard.received();
+    s.rejected = guard.rejected();
+    s.published = guard.published();
+    s.failed = guard.failed();
+    s.last_rejection = guard.lastRejection();
+    w_status.write(s.view());
+    last_status = Clock::now();
+    status_dirty = false;
+  }
+
+  static constexpr std::size_t kMaxEgos = 2000;
+  services::ServiceConfig cfg;
+  Participant participant;
+  Topic<msg::SpeedLimits> t_limits;
+  Topic<msg::EgoState> t_ego;
+  Topic<msg::SpeedProfile> t_profile;
+  Topic<msg::ServiceStatus> t_status;
+  Reader<msg::SpeedLimits> r_limits;
+  Reader<msg::EgoState> r_ego;
+  Writer<msg::SpeedProfile> w_profile;
+  Writer<msg::ServiceStatus> w_status;
+  WaitSet waitset;
+  BoundaryGuard guard;
+  StampGate gate;
+  std::deque<StampedEgoState> egos;
+  std::optional<StampedLimits> newest;
+  Clock::time_point newest_arrived{};
+  std::uint64_t superseded = 0;
+  Clock::time_point last_status{};
+  bool status_dirty = true;
+};
+
+PlannerNode::PlannerNode(const services::ServiceConfig& config)
+    : impl_(std::make_unique<Impl>(config)) {}
+
+PlannerNode::~PlannerNode() = default;
+
+std::uint64_t PlannerNode::run(const std::atomic<bool>& stop) {
+  Impl& s = *impl_;
+  spdlog::info("{}: serving {} on domain {}{}", kNode, topics::kSpeedLimits,
+               s.participant.domainId(),
+               s.cfg.dds.partition.empty() ? "" : ", partition " + s.cfg.dds.partition);
+  s.publishStatus();
+  const auto period = std::chrono::duration<double>(s.cfg.dds.status_period_s);
+  while (!stop.load()) {
+    s.waitset.wait(std::chrono::milliseconds(50));
+    const std::uint64_t received_before = s.guard.received();
+    try {
+      s.takeInputs();
+    } catch (const IoError& e) {
+      spdlog::error("{}: {}", kNode, e.what());
+    }
+    if (s.guard.received() != received_before) {
+      s.status_dirty = true;
+    }
+    s.planIfReady();
+    if (s.status_dirty || Clock::now() - s.last_status >= period) {
+      try {
+        s.publishStatus();
+      } catch (const IoError& e) {
+        spdlog::error("{}: {}", kNode, e.what());
+      }
+    }
+  }
+  spdlog::info("{}: stopping: received {}, rejected {}, published {}, failed {}, superseded {}",
+               kNode, s.guard.received(), s.guard.rejected(), s.guard.published(), s.guard.failed(),
+               s.superseded);
+  return s.guard.published();
+}
+
+}  // namespace srq::dds

@@ -1,0 +1,138 @@
+// srq-replay: publishes a recording's point clouds (rt/points, PointCloud2) and ego states
+// (rt/ego_state) over DDS at a fixed rate, in the recording format of `srq process`
+// (srq/services/recording.hpp). For each frame the ego state goes out first, then the cloud,
+// both with the same header.stamp.
+#include <spdlog/spdlog.h>
+
+#include <CLI/CLI.hpp>
+#include <chrono>
+#include <cstdio>
+#include <optional>
+#include <thread>
+
+#include "srq/mapping/cloud_io.hpp"
+#include "srq/risk/errors.hpp"
+#include "srq/services/dds/convert.hpp"
+#include "srq/services/dds/signals.hpp"
+#include "srq/services/dds/topics.hpp"
+#include "srq/services/dds/writer.hpp"
+#include "srq/services/recording.hpp"
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double wallNow() {
+  return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{
+      "srq-replay: publishes a recording's clouds (rt/points) and ego states (rt/ego_state) over "
+      "DDS. Stamps are the recording's (shifted by whole recording spans when looping) unless "
+      "--restamp."};
+  std::string recording_dir;
+  double rate_hz = 10.0;
+  int loops = 1;
+  double duration_s = 0.0;
+  bool restamp = false;
+  std::optional<int> domain_id;
+  std::string partition;
+  int wait_readers = 0;
+  double wait_timeout_s = 30.0;
+  int depth = 10;
+  app.add_option("--recording", recording_dir, "recording directory (or its recording.yaml)")
+      ->required();
+  app.add_option("--rate", rate_hz, "[Hz] frames per second")->check(CLI::PositiveNumber);
+  app.add_option("--loops", loops, "play the recording this many times")
+      ->check(CLI::PositiveNumber);
+  app.add_option("--duration", duration_s,
+                 "[s] loop the recording for this long instead of --loops (0 = off)");
+  app.add_flag("--restamp", restamp,
+               "stamp every frame with the wall clock at publication (latency measurements)");
+  app.add_option("--domain-id", domain_id, "DDS domain id (default: Cyclone's default)");
+  app.add_option("--partition", partition, "DDS partition (default: none)");
+  app.add_option("--wait-readers", wait_readers,
+                 "wait until this many rt/points readers are matched before starting");
+  app.add_option("--wait-timeout", wait_timeout_s, "[s] bound of --wait-readers");
+  app.add_option("--depth", depth, "KEEP_LAST history depth")->check(CLI::PositiveNumber);
+  CLI11_PARSE(app, argc, argv);
+
+  try {
+    const auto& stop = srq::dds::installStopSignals();
+    const srq::services::Recording rec = srq::services::loadRecording(recording_dir);
+    if (rec.frames.empty()) {
+      throw srq::InputError(rec.manifest_file + ": no frames");
+    }
+    // Read and convert every cloud once: publication timing must not depend on the disk.
+    std::vector<srq::dds::PointCloud2Message> clouds;
+    for (const srq::services::RecordingFrame& f : rec.frames) {
+      const auto format = srq::mapping::cloudFormatFromName(f.format);
+      if (!format) {
+        throw srq::InputError(f.cloud_file + ": unknown cloud format '" + f.format + "'");
+      }
+      const std::string frame_id = rec.clouds_in_ego_frame ? "base_link" : "lidar";
+      clouds.push_back(
+          srq::dds::toPointCloud2(srq::mapping::readCloud(f.cloud_file, *format), {0.0, frame_id}));
+    }
+    if (domain_id && (*domain_id < 0 || *domain_id > 232)) {
+      throw srq::ConfigError("--domain-id: must be in 0..232");
+    }
+    srq::dds::Participant participant(
+        domain_id ? std::optional<std::uint32_t>(static_cast<std::uint32_t>(*domain_id))
+                  : std::nullopt);
+    namespace topics = srq::dds::topics;
+    srq::dds::Topic<srq::dds::msg::PointCloud2> t_points(participant, topics::kPoints);
+    srq::dds::Topic<srq::dds::msg::EgoState> t_ego(participant, topics::kEgoState);
+    srq::dds::Writer<srq::dds::msg::PointCloud2> w_points(
+        participant, t_points, topics::qosFor(topics::kPoints, depth, partition));
+    srq::dds::Writer<srq::dds::msg::EgoState> w_ego(
+        participant, t_ego, topics::qosFor(topics::kEgoState, depth, partition));
+    if (wait_readers > 0 && !w_points.waitForReaders(static_cast<std::size_t>(wait_readers),
+                                                     std::chrono::milliseconds(static_cast<long>(
+                                                         wait_timeout_s * 1e3)))) {
+      throw srq::IoError("srq-replay: fewer than " + std::to_string(wait_readers) +
+                         " rt/points readers after " + std::to_string(wait_timeout_s) + " s");
+    }
+
+    const std::size_t n = rec.frames.size();
+    const double span_s = rec.frames.back().stamp_s - rec.frames.front().stamp_s;
+    const double loop_shift_s =
+        span_s + (n > 1 ? span_s / static_cast<double>(n - 1) : 1.0 / rate_hz);
+    const std::size_t total = duration_s > 0.0
+                                  ? static_cast<std::size_t>(std::llround(duration_s * rate_hz))
+                                  : n * static_cast<std::size_t>(loops);
+    const auto period = std::chrono::duration<double>(1.0 / rate_hz);
+    const auto t0 = Clock::now();
+    std::size_t published = 0;
+    for (std::size_t k = 0; k < total && !stop.load(); ++k) {
+      std::this_thread::sleep_until(
+          t0 + std::chrono::duration_cast<Clock::duration>(period * static_cast<double>(k)));
+      const std::size_t i = k % n;
+      const srq::services::RecordingFrame& f = rec.frames[i];
+      const double stamp =
+          restamp ? wallNow() : f.stamp_s + loop_shift_s * static_cast<double>(k / n);
+      srq::dds::StampedEgoState ego;
+      ego.stamp_s = stamp;
+      ego.pose_map = f.ego_pose_map;
+      ego.speed_mps = f.speed_mps;
+      ego.accel_mps2 = f.accel_mps2;
+      srq::dds::EgoStateMessage em = srq::dds::toEgoStateMessage(ego, "map");
+      w_ego.write(em.view());
+      clouds[i].header.stamp_s = stamp;
+      w_points.write(clouds[i].view());
+      ++published;
+    }
+    // RELIABLE: let the readers acknowledge the tail before the writers go away.
+    w_points.waitForAcks(std::chrono::seconds(10));
+    w_ego.waitForAcks(std::chrono::seconds(10));
+    std::printf("srq-replay: published %zu frames of %s (%zu clouds) at %.2f Hz%s\n", published,
+                rec.name.c_str(), n, rate_hz, stop.load() ? " (interrupted)" : "");
+    return 0;
+  } catch (const srq::Error& e) {
+    std::fprintf(stderr, "srq-replay: error: %s\n", e.what());
+    return 2;
+  }
+}

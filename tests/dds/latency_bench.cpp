@@ -1,0 +1,167 @@
+// End-to-end latency of the DDS stack on loopback (issue 7, Performance): srq-replay --restamp
+// publishes the AV2 sample's clouds at --rate Hz for --duration s; srq-perception-service and
+// srq-planner-service run as separate processes; this program receives rt/speed_limits and
+// rt/speed_profile and reports, per output, latency = reception wall time - header.stamp (the
+// replay's wall clock at publication, same host), lost frames, and the services' RSS growth
+// after warm-up. Not a ctest: run it by hand (see --help).
+
+#include <CLI/CLI.hpp>
+#include <algorithm>
+#include <cstdio>
+#include <fstream>
+#include <map>
+#include <set>
+#include <thread>
+
+#include "dds/service_utils.hpp"
+
+namespace {
+
+using namespace std::chrono_literals;
+using srq::dds::test::ChildProcess;
+
+double wallNow() {
+  return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
+}
+
+/// VmRSS of a process [kB] (0 if unreadable).
+long rssKb(pid_t pid) {
+  std::ifstream in("/proc/" + std::to_string(pid) + "/status");
+  std::string line;
+  while (std::getline(in, line)) {
+    if (line.rfind("VmRSS:", 0) == 0) {
+      return std::stol(line.substr(6));
+    }
+  }
+  return 0;
+}
+
+double quantile(std::vector<double> v, double q) {
+  if (v.empty()) {
+    return std::nan("");
+  }
+  std::sort(v.begin(), v.end());
+  const auto i = static_cast<std::size_t>(std::ceil(q * static_cast<double>(v.size()))) - 1;
+  return v[std::min(i, v.size() - 1)];
+}
+
+void report(const char* what, const std::vector<double>& ms) {
+  std::printf("  %-22s n=%zu  p50 %.1f ms  p90 %.1f ms  p99 %.1f ms  max %.1f ms\n", what,
+              ms.size(), quantile(ms, 0.5), quantile(ms, 0.9), quantile(ms, 0.99),
+              ms.empty() ? std::nan("") : *std::max_element(ms.begin(), ms.end()));
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"dds_latency_bench: cloud -> speed profile latency of the srq DDS services"};
+  double duration_s = 60.0, rate_hz = 10.0, warmup_s = 10.0;
+  int domain = 7;
+  bool heatmap = true;
+  app.add_option("--duration", duration_s, "[s] replay duration");
+  app.add_option("--rate", rate_hz, "[Hz] replay rate");
+  app.add_option("--warmup", warmup_s, "[s] excluded from the statistics; RSS baseline time");
+  app.add_option("--domain-id", domain, "DDS domain id");
+  app.add_option("--heatmap", heatmap, "publish the rgb8 heatmap too (true/false)");
+  CLI11_PARSE(app, argc, argv);
+
+  srq::dds::test::useLoopbackConfig();
+  const std::string dir = srq::dds::test::makeTestDir("latency_bench");
+  const std::string partition = srq::dds::test::uniquePartition("bench");
+  const std::string config =
+      srq::dds::test::writeServiceConfig(dir, static_cast<std::uint32_t>(domain), partition);
+  if (!heatmap) {
+    // writeServiceConfig ends inside `scene:`; rewrite with the heatmap off.
+    std::ifstream in(config);
+    std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    const auto at = text.find("dds:\n");
+    text.insert(at + 5, "  publish_heatmap: false\n");
+    std::ofstream(config) << text;
+  }
+  std::printf("config %s, partition %s\n", config.c_str(), partition.c_str());
+
+  srq::dds::test::OutputCollector out(static_cast<std::uint32_t>(domain), partition, 50);
+  std::vector<std::string> pargs{SRQ_PERCEPTION_BIN, "--config", config, "--log-level", "warn"};
+  std::vector<std::string> largs{SRQ_PLANNER_BIN, "--config", config, "--log-level", "warn"};
+  ChildProcess perception(pargs, dir + "/perception.log");
+  ChildProcess planner(largs, dir + "/planner.log");
+  if (!out.spinUntil(
+          [&] { return out.lastStatus("srq_perception") && out.lastStatus("srq_planner"); }, 60s)) {
+    std::fprintf(stderr, "services did not start\n%s%s", perception.log().c_str(),
+                 planner.log().c_str());
+    return 1;
+  }
+  ChildProcess replay({SRQ_REPLAY_BIN, "--recording", srq::dds::test::kAv2Recording, "--rate",
+                       std::to_string(rate_hz), "--duration", std::to_string(duration_s),
+                       "--restamp", "--domain-id", std::to_string(domain), "--partition", partition,
+                       "--wait-readers", "1", "--depth", "50"},
+                      dir + "/replay.log");
+
+  std::map<double, double> limits_ms, profile_ms;  // stamp -> latency
+  std::size_t seen_limits = 0, seen_profiles = 0;
+  const double t_start = wallNow();
+  long rss_p0 = 0, rss_l0 = 0;
+  bool replay_done = false;
+  double done_at = 0.0;
+  while (true) {
+    out.spinOnce(20ms);
+    const double now = wallNow();
+    for (; seen_limits < out.limits.size(); ++seen_limits) {
+      limits_ms[out.limits[seen_limits].header.stamp_s] =
+          1e3 * (now - out.limits[seen_limits].header.stamp_s);
+    }
+    for (; seen_profiles < out.profiles.size(); ++seen_profiles) {
+      profile_ms[out.profiles[seen_profiles].stamp_s] =
+          1e3 * (now - out.profiles[seen_profiles].stamp_s);
+    }
+    out.limits.clear();
+    out.profiles.clear();
+    out.risk.clear();
+    out.heatmaps.clear();
+    out.visibility.clear();
+    seen_limits = seen_profiles = 0;
+    if (rss_p0 == 0 && now - t_start >= warmup_s) {
+      rss_p0 = rssKb(perception.pid());
+      rss_l0 = rssKb(planner.pid());
+    }
+    if (!replay_done && !replay.running()) {
+      replay_done = true;
+      done_at = now;
+    }
+    if (replay_done && now - done_at > 5.0) {
+      break;
+    }
+    if (now - t_start > duration_s + 120.0) {
+      std::fprintf(stderr, "timeout\n");
+      break;
+    }
+  }
+  const long rss_p1 = rssKb(perception.pid());
+  const long rss_l1 = rssKb(planner.pid());
+  const std::string replay_log = replay.log();
+
+  // Statistics after warm-up (by stamp: publication time).
+  std::vector<double> lim, prof;
+  for (const auto& [stamp, ms] : limits_ms) {
+    if (stamp - t_start >= warmup_s) lim.push_back(ms);
+  }
+  for (const auto& [stamp, ms] : profile_ms) {
+    if (stamp - t_start >= warmup_s) prof.push_back(ms);
+  }
+  const auto expected = static_cast<std::size_t>(std::llround(duration_s * rate_hz));
+  std::printf("replay: %s", replay_log.c_str());
+  std::printf(
+      "frames published %zu, limits received %zu, profiles received %zu, lost %zd\n", expected,
+      limits_ms.size(), profile_ms.size(),
+      static_cast<std::ptrdiff_t>(expected) - static_cast<std::ptrdiff_t>(profile_ms.size()));
+  std::printf("latency after %.0f s warm-up (publication of the cloud -> reception):\n", warmup_s);
+  report("rt/speed_limits", lim);
+  report("rt/speed_profile", prof);
+  auto growth = [](long a, long b) { return a > 0 ? 100.0 * double(b - a) / double(a) : 0.0; };
+  std::printf("RSS perception %ld kB -> %ld kB (%+.2f %%), planner %ld kB -> %ld kB (%+.2f %%)\n",
+              rss_p0, rss_p1, growth(rss_p0, rss_p1), rss_l0, rss_l1, growth(rss_l0, rss_l1));
+  const int pe = perception.terminate(SIGTERM, 20s);
+  const int pl = planner.terminate(SIGTERM, 20s);
+  std::printf("services exit status: perception %d, planner %d\n", pe, pl);
+  return 0;
+}

@@ -1,0 +1,313 @@
+// The DDS services as real processes on loopback DDS (CYCLONEDDS_URI): srq-replay ->
+// srq-perception-service -> srq-planner-service, each test on its own domain and partition.
+//
+//   replay --rt/points, rt/ego_state--> perception --rt/speed_limits--> planner
+//                                          |  rt/occlusion_risk, /heatmap,      |  rt/speed_profile
+//                                          v  rt/visibility, rt/srq/status      v
+//                                       this test (OutputCollector) <-----------+
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <limits>
+
+#include "dds/service_utils.hpp"
+#include "srq/mapping/cloud_io.hpp"
+#include "srq/services/config_dds.hpp"
+#include "srq/services/dds/perception_node.hpp"
+#include "srq/services/dds/planner_node.hpp"
+#include "srq/services/frame_pipeline.hpp"
+
+namespace srq::dds {
+namespace {
+
+using namespace std::chrono_literals;
+using test::ChildProcess;
+
+constexpr auto kServiceTimeout = 120s;  // generous: the AV2 frames take ~0.1-1 s each under load
+
+class DdsServices : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    test::useLoopbackConfig();
+    const std::string name = ::testing::UnitTest::GetInstance()->current_test_info()->name();
+    dir_ = test::makeTestDir(name);
+    partition_ = test::uniquePartition(name);
+    config_ = test::writeServiceConfig(dir_, domain_, partition_);
+  }
+  void TearDown() override {
+    if (!HasFailure()) {
+      std::filesystem::remove_all(dir_);  // keep the logs of a failed test
+    }
+  }
+  std::unique_ptr<ChildProcess> start(const std::string& bin, std::vector<std::string> args,
+                                      const std::string& log) {
+    args.insert(args.begin(), bin);
+    return std::make_unique<ChildProcess>(args, dir_ + "/" + log);
+  }
+  std::unique_ptr<ChildProcess> startPerception() {
+    return start(SRQ_PERCEPTION_BIN, {"--config", config_}, "perception.log");
+  }
+  std::unique_ptr<ChildProcess> startPlanner(const std::string& log = "planner.log") {
+    return start(SRQ_PLANNER_BIN, {"--config", config_}, log);
+  }
+
+  std::uint32_t domain_ = test::testDomain(110, 100);
+  std::string dir_, partition_, config_;
+};
+
+/// What the offline FramePipeline gives for the recording's frames fed exactly as the services
+/// receive them (cloud and ego state through their DDS conversions).
+std::vector<services::FrameOutput> offlineOutputs(const services::ServiceConfig& cfg) {
+  const services::Recording rec = services::loadRecording(test::kAv2Recording);
+  services::FramePipeline pipeline(cfg.srq, services::loadSceneLaneMap(*cfg.scene),
+                                   cfg.scene->route);
+  std::vector<services::FrameOutput> out;
+  for (const services::RecordingFrame& f : rec.frames) {
+    const mapping::PointCloud cloud =
+        mapping::readCloud(f.cloud_file, *mapping::cloudFormatFromName(f.format));
+    PointCloud2Message cm = toPointCloud2(cloud, {f.stamp_s, "base_link"});
+    StampedEgoState ego;
+    ego.stamp_s = f.stamp_s;
+    ego.pose_map = f.ego_pose_map;
+    ego.speed_mps = f.speed_mps;
+    ego.accel_mps2 = f.accel_mps2;
+    EgoStateMessage em = toEgoStateMessage(ego, "map");
+    out.push_back(pipeline.process(
+        makeFrameInput(*cfg.scene, fromPointCloud2(cm.view()), fromEgoState(em.view()))));
+  }
+  return out;
+}
+
+template <typename V>
+const V* byStamp(const std::vector<V>& v, double stamp) {
+  for (const V& x : v) {
+    if (test::sameStamp(x.stamp_s, stamp)) {
+      return &x;
+    }
+  }
+  return nullptr;
+}
+
+// The whole chain on the AV2 sample (2 sweeps), replayed at 5 Hz.
+TEST_F(DdsServices, ReplayPerceptionPlannerMatchTheOfflinePipeline) {
+  test::OutputCollector out(domain_, partition_);
+  auto perception = startPerception();
+  auto planner = startPlanner();
+  ASSERT_TRUE(out.spinUntil(
+      [&] { return out.lastStatus("srq_perception") && out.lastStatus("srq_planner"); },
+      kServiceTimeout))
+      << perception->log() << planner->log();
+
+  auto replay = start(SRQ_REPLAY_BIN,
+                      {"--recording", test::kAv2Recording, "--rate", "5", "--domain-id",
+                       std::to_string(domain_), "--partition", partition_, "--wait-readers", "1"},
+                      "replay.log");
+  ASSERT_TRUE(out.spinUntil(
+      [&] {
+        return out.risk.size() >= 2 && out.visibility.size() >= 2 && out.heatmaps.size() >= 2 &&
+               out.profiles.size() >= 2;
+      },
+      kServiceTimeout))
+      << "risk " << out.risk.size() << ", visibility " << out.visibility.size() << ", profiles "
+      << out.profiles.size() << "\n"
+      << perception->log() << planner->log() << replay->log();
+  ASSERT_TRUE(replay->waitExit(30s));
+  EXPECT_EQ(replay->exitStatus(), 0) << replay->log();
+
+  const services::ServiceConfig cfg = services::loadServiceConfig(config_);
+  const std::vector<services::FrameOutput> expected = offlineOutputs(cfg);
+  ASSERT_EQ(expected.size(), 2U);
+  const int w = static_cast<int>(
+      std::lround(cfg.srq.mapping.visibility.size_x_m / cfg.srq.mapping.visibility.resolution_m));
+  for (const services::FrameOutput& e : expected) {
+    SCOPED_TRACE("frame " + std::to_string(e.stamp_s));
+    const test::ReceivedGrid* vis = byStamp(out.visibility, e.stamp_s);
+    const test::ReceivedImage* risk = byStamp(out.risk, e.stamp_s);
+    const test::ReceivedImage* heat = byStamp(out.heatmaps, e.stamp_s);
+    const test::ReceivedProfile* prof = byStamp(out.profiles, e.stamp_s);
+    ASSERT_TRUE(vis && risk && heat && prof);
+
+    // Geometry: 100 m x 100 m at 0.2 m -> 500 x 500 cells (srq.yaml mapping.visibility).
+    EXPECT_EQ(vis->geometry.width, w);
+    EXPECT_FLOAT_EQ(vis->resolution, static_cast<float>(cfg.srq.mapping.visibility.resolution_m));
+    EXPECT_EQ(vis->geometry.origin_m, e.visibility.geometry.origin_m);
+    EXPECT_EQ(vis->grid.cells, e.visibility.cells);  // exact: same inputs, same code
+
+    EXPECT_EQ(risk->image.encoding, "32FC1");
+    EXPECT_EQ(risk->image.width, static_cast<std::uint32_t>(vis->geometry.width));
+    EXPECT_EQ(risk->image.height, static_cast<std::uint32_t>(vis->geometry.height));
+    EXPECT_EQ(risk->image.step, 4U * risk->image.width);
+    EXPECT_EQ(risk->image.data.size(),
+              static_cast<std::size_t>(risk->image.step) * risk->image.height);
+    EXPECT_EQ(heat->image.encoding, "rgb8");
+    EXPECT_EQ(heat->image.step, 3U * heat->image.width);
+    EXPECT_EQ(heat->image.data.size(),
+              static_cast<std::size_t>(heat->image.step) * heat->image.height);
+
+    // The risk image equals the offline RiskMap. Tolerance: 1e-6 absolute (float32 values; the
+    // same code on the same inputs gives identical bits, the tolerance only guards libm noise).
+    ImageMessage img = risk->image;
+    const FloatGrid got = fromRiskImage(img.view(), vis->geometry);
+    ASSERT_EQ(got.values.size(), e.risk_map.values.size());
+    double max_diff = 0.0;
+    for (std::size_t i = 0; i < got.values.size(); ++i) {
+      max_diff = std::max(max_diff, std::abs(double(got.values[i]) - e.risk_map.values[i]));
+    }
+    EXPECT_LE(max_diff, 1e-6);
+    const auto risky = std::count_if(e.risk_map.values.begin(), e.risk_map.values.end(),
+                                     [](float v) { return v > 0.0F; });
+    EXPECT_GT(risky, 0) << "the sample route passes occlusion: some risk is expected";
+
+    // The planner's profile equals the pipeline's plan for that frame.
+    ASSERT_EQ(prof->profile.v_mps.size(), e.profile.v_mps.size());
+    for (std::size_t k = 0; k < e.profile.v_mps.size(); ++k) {
+      EXPECT_NEAR(prof->profile.v_mps[k], e.profile.v_mps[k], 1e-9);
+      EXPECT_NEAR(prof->profile.s_m[k], e.profile.s_m[k], 1e-9);
+    }
+    EXPECT_EQ(prof->profile.summary.status, e.profile.summary.status);
+  }
+
+  // SIGINT and SIGTERM end the services cleanly (exit status 0).
+  EXPECT_EQ(perception->terminate(SIGINT, 20s), 0) << perception->log();
+  EXPECT_EQ(planner->terminate(SIGTERM, 20s), 0) << planner->log();
+}
+
+// Publishing from the test: one good frame, four bad inputs, one good frame.
+TEST_F(DdsServices, MalformedInputsAreRejectedCountedAndTheNextGoodFrameIsServed) {
+  const services::Recording rec = services::loadRecording(test::kAv2Recording);
+  const services::RecordingFrame& f = rec.frames.front();
+  const mapping::PointCloud cloud =
+      mapping::readCloud(f.cloud_file, *mapping::cloudFormatFromName(f.format));
+
+  test::OutputCollector out(domain_, partition_);
+  Participant p(domain_);
+  Topic<msg::PointCloud2> t_points(p, topics::kPoints);
+  Topic<msg::EgoState> t_ego(p, topics::kEgoState);
+  Writer<msg::PointCloud2> w_points(p, t_points, topics::qosFor(topics::kPoints, 10, partition_));
+  Writer<msg::EgoState> w_ego(p, t_ego, topics::qosFor(topics::kEgoState, 10, partition_));
+  auto perception = startPerception();
+  ASSERT_TRUE(w_points.waitForReaders(1, kServiceTimeout)) << perception->log();
+  ASSERT_TRUE(w_ego.waitForReaders(1, kServiceTimeout)) << perception->log();
+
+  auto publish = [&](double stamp, const std::function<void(PointCloud2Message&)>& spoil_cloud,
+                     const std::function<void(EgoStateMessage&)>& spoil_ego) {
+    StampedEgoState ego;
+    ego.stamp_s = stamp;
+    ego.pose_map = f.ego_pose_map;
+    ego.speed_mps = f.speed_mps;
+    EgoStateMessage em = toEgoStateMessage(ego, "map");
+    if (spoil_ego) {
+      spoil_ego(em);
+    }
+    w_ego.write(em.view());
+    if (spoil_cloud) {
+      PointCloud2Message cm = toPointCloud2(cloud, {stamp, "base_link"});
+      spoil_cloud(cm);
+      w_points.write(cm.view());
+    }
+  };
+  auto good = [](PointCloud2Message&) {};
+
+  publish(100.0, good, nullptr);
+  ASSERT_TRUE(out.spinUntil([&] { return byStamp(out.risk, 100.0) != nullptr; }, kServiceTimeout))
+      << perception->log();
+
+  publish(
+      100.1, [](PointCloud2Message& m) { m.row_step -= 4; }, nullptr);  // sizes do not add up
+  publish(
+      100.2, [](PointCloud2Message& m) { m.fields[2].name = "height"; }, nullptr);  // no z
+  publish(100.3, nullptr,
+          [](EgoStateMessage& m) { m.x_m = std::numeric_limits<double>::quiet_NaN(); });
+  publish(99.0, good, nullptr);  // out of order (ego 99.0 too: stale, both rejected)
+  publish(100.5, good, nullptr);
+
+  ASSERT_TRUE(out.spinUntil([&] { return byStamp(out.risk, 100.5) != nullptr; }, kServiceTimeout))
+      << perception->log();
+  ASSERT_TRUE(out.spinUntil(
+      [&] {
+        const auto* s = out.lastStatus("srq_perception");
+        return s && s->published >= 2;
+      },
+      kServiceTimeout));
+  const test::ReceivedStatus* s = out.lastStatus("srq_perception");
+  // Rejected: cloud 100.1 (row_step), cloud 100.2 (no z), ego 100.3 (NaN x), ego 99.0 (out of
+  // order) and cloud 99.0 (out of order).
+  EXPECT_EQ(s->rejected, 5U) << perception->log();
+  EXPECT_EQ(s->published, 2U);
+  EXPECT_EQ(s->failed, 0U);
+  EXPECT_EQ(byStamp(out.risk, 100.1), nullptr);
+  EXPECT_EQ(byStamp(out.risk, 99.0), nullptr);
+
+  EXPECT_EQ(perception->terminate(SIGTERM, 20s), 0);
+  // One log line per rejection, naming the field.
+  const std::string log = perception->log();
+  EXPECT_EQ(test::countOf(log, "PointCloud2.row_step"), 1U) << log;
+  EXPECT_EQ(test::countOf(log, "no field named 'z'"), 1U) << log;
+  EXPECT_EQ(test::countOf(log, "EgoState.pose.position.x"), 1U) << log;
+  EXPECT_EQ(test::countOf(log, "out of order"), 2U) << log;
+}
+
+// Limits published by the test; the planner is killed (SIGKILL, a crash) and restarted.
+TEST_F(DdsServices, PlannerResumesWithTheNextLimitsAfterARestart) {
+  // Limits without a route: a risk cluster at s 30..34 m (see convert_planning_test).
+  std::vector<double> s, r;
+  for (int k = 0; k <= 120; ++k) {
+    s.push_back(0.5 * k);
+    r.push_back(s.back() >= 30.0 && s.back() <= 34.0 ? 10.0 : 0.0);
+  }
+  const services::ServiceConfig cfg = services::loadServiceConfig(config_);
+  const planning::SpeedLimitProfile limits =
+      planning::computeSpeedLimits(s, r, std::nullopt, nullptr, cfg.srq.speed_limits);
+
+  test::OutputCollector out(domain_, partition_);
+  Participant p(domain_);
+  Topic<msg::SpeedLimits> t_limits(p, topics::kSpeedLimits);
+  Topic<msg::EgoState> t_ego(p, topics::kEgoState);
+  Writer<msg::SpeedLimits> w_limits(p, t_limits,
+                                    topics::qosFor(topics::kSpeedLimits, 10, partition_));
+  Writer<msg::EgoState> w_ego(p, t_ego, topics::qosFor(topics::kEgoState, 10, partition_));
+  auto publish = [&](double stamp, double ego_s, double v) {
+    StampedEgoState ego;
+    ego.stamp_s = stamp;
+    ego.speed_mps = v;
+    EgoStateMessage em = toEgoStateMessage(ego, "map");
+    w_ego.write(em.view());
+    SpeedLimitsMessage lm = toSpeedLimits(limits, ego_s, {stamp, "map"});
+    w_limits.write(lm.view());
+  };
+
+  auto planner = startPlanner("planner1.log");
+  ASSERT_TRUE(w_limits.waitForReaders(1, kServiceTimeout)) << planner->log();
+  publish(1.0, 5.0, 8.0);
+  ASSERT_TRUE(out.spinUntil([&] { return byStamp(out.profiles, 1.0) != nullptr; }, kServiceTimeout))
+      << planner->log();
+  // Same as planning offline from the same limits and start.
+  StampedEgoState ego1;
+  ego1.speed_mps = 8.0;
+  const planning::SpeedProfile want = planning::planSpeedProfile(
+      limits, plannerStart(5.0, ego1, cfg.srq.planner), cfg.srq.planner.v_ref_mps, cfg.srq.planner);
+  const planning::SpeedProfile& got = byStamp(out.profiles, 1.0)->profile;
+  ASSERT_EQ(got.v_mps.size(), want.v_mps.size());
+  for (std::size_t k = 0; k < want.v_mps.size(); ++k) {
+    EXPECT_NEAR(got.v_mps[k], want.v_mps[k], 1e-9);
+  }
+
+  EXPECT_EQ(planner->terminate(SIGKILL, 5s), -SIGKILL);
+  publish(2.0, 10.0, 7.0);  // while no planner runs (kept by TRANSIENT_LOCAL)
+  auto restarted = startPlanner("planner2.log");
+  ASSERT_TRUE(w_limits.waitForReaders(1, kServiceTimeout)) << restarted->log();
+  publish(3.0, 15.0, 6.0);
+  ASSERT_TRUE(out.spinUntil([&] { return byStamp(out.profiles, 3.0) != nullptr; }, kServiceTimeout))
+      << restarted->log();
+  const planning::SpeedProfile& after = byStamp(out.profiles, 3.0)->profile;
+  ASSERT_FALSE(after.s_m.empty());
+  EXPECT_NEAR(after.s_m.front(), 15.0, 1e-9);  // planned from the new limits' ego s
+  EXPECT_NEAR(after.v_mps.front(), 6.0, 1e-9);
+  EXPECT_EQ(restarted->terminate(SIGTERM, 20s), 0) << restarted->log();
+}
+
+}  // namespace
+}  // namespace srq::dds
