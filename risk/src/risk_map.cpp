@@ -91,10 +91,23 @@ double riskOnPieces(const DynamicPvs& pvs, const std::vector<PieceGeom>& geoms, 
   return best;
 }
 
-// Scratch layer that is max-combined within one set and then added to the output.
+// Scratch layer that is max-combined within one set and then added to the output. The buffer is
+// a per-thread scratch kept all-zero between uses (touched cells are reset), so painting does not
+// allocate and fault in a second raster every call.
 class MaxLayer {
  public:
-  explicit MaxLayer(std::size_t n) : v_(n, 0.0F) {}
+  explicit MaxLayer(std::size_t n) : v_(scratch()) {
+    if (v_.size() < n) {
+      v_.resize(n, 0.0F);
+    }
+  }
+  ~MaxLayer() {
+    for (std::size_t i : touched_) {
+      v_[i] = 0.0F;
+    }
+  }
+  MaxLayer(const MaxLayer&) = delete;
+  MaxLayer& operator=(const MaxLayer&) = delete;
   void put(std::size_t i, float x) {
     if (x > v_[i]) {
       if (v_[i] == 0.0F) {
@@ -112,7 +125,11 @@ class MaxLayer {
   }
 
  private:
-  std::vector<float> v_;
+  static std::vector<float>& scratch() {
+    thread_local std::vector<float> buffer;
+    return buffer;
+  }
+  std::vector<float>& v_;
   std::vector<std::size_t> touched_;
 };
 
@@ -172,11 +189,38 @@ FloatGrid paintRiskMap(const RiskResult& result, const LaneMap& map, const Route
   FloatGrid out = FloatGrid::zeros(geometry);
   // Sample spacing below cell / sqrt(2): every cell whose centre is in a set gets visited.
   const double h = 0.7 * geometry.resolution_m;
+  const double res = geometry.resolution_m;
+  const double inv_res = 1.0 / res;
+  const double ox = geometry.origin_m.x();
+  const double oy = geometry.origin_m.y();
   MaxLayer layer(geometry.cellCount());
+  std::vector<double> lut;
   for (const DynamicPvs& pvs : result.dynamic_pvs) {
     for (const PieceGeom& g : pieceGeoms(pvs, map, options)) {
       // One cell beyond the cutoff so that cells whose centre is inside get visited.
       const int n_d = static_cast<int>(std::ceil(g.cutoff_m / h)) + 1;
+      // Lateral factor tabulated on |d| (linear interpolation; the table step is 1/50 of sigma,
+      // relative error < 1e-4).
+      const double lut_step = g.sigma_m / 50.0;
+      const int n_lut = static_cast<int>(std::ceil((g.cutoff_m + 2.0 * h) / lut_step)) + 2;
+      lut.resize(static_cast<std::size_t>(n_lut));
+      for (int q = 0; q < n_lut; ++q) {
+        lut[static_cast<std::size_t>(q)] = lateralFactor(pvs, g, q * lut_step);
+      }
+      const bool step_lateral = pvs.model == PvsModel::kSetBased;
+      auto lateral = [&](double d) {
+        const double a = std::abs(d);
+        if (a > g.cutoff_m) {
+          return 0.0;
+        }
+        if (step_lateral) {
+          return 1.0;
+        }
+        const double q = a / lut_step;
+        const auto q0 = static_cast<std::size_t>(q);
+        const double f = q - static_cast<double>(q0);
+        return (1.0 - f) * lut[q0] + f * lut[q0 + 1];
+      };
       const double len = g.piece.lane_s1_m - g.piece.lane_s0_m;
       const int n_s = std::max(1, static_cast<int>(std::ceil(len / h)));
       for (int i = 0; i <= n_s; ++i) {
@@ -190,19 +234,34 @@ FloatGrid paintRiskMap(const RiskResult& result, const LaneMap& map, const Route
         const Position2d c = g.lane->centerline.pointAt(s);
         const Vector2d t = g.lane->centerline.tangentAt(s);
         const Vector2d nrm(-t.y(), t.x());
+        // Sample position in cell units relative to the grid origin.
+        const double cx = (c.x() - ox) * inv_res;
+        const double cy = (c.y() - oy) * inv_res;
+        const double step_x = h * inv_res * nrm.x();
+        const double step_y = h * inv_res * nrm.y();
         for (int j = -n_d; j <= n_d; ++j) {
-          const auto cell = geometry.cellOf(c + (j * h) * nrm);
-          if (!cell) {
+          const double fx = cx + j * step_x;
+          const double fy = cy + j * step_y;
+          if (fx < 0.0 || fy < 0.0 || fx >= geometry.width || fy >= geometry.height) {
             continue;
           }
+          const int ix = static_cast<int>(fx);
+          const int iy = static_cast<int>(fy);
           // The field at the cell centre, in this sample's local Frenet frame: the map holds
           // r(s, d) at cell centres, the same field the route profile samples.
-          const Vector2d off = geometry.cellCenter(*cell) - c;
-          const double s_c = std::clamp(s + off.dot(t), g.piece.lane_s0_m, g.piece.lane_s1_m);
-          const double v =
-              pvs.longitudinalRisk(g.piece.pvsS(s_c)) * lateralFactor(pvs, g, off.dot(nrm));
+          const double off_x = (ix + 0.5 - cx) * res;
+          const double off_y = (iy + 0.5 - cy) * res;
+          const double lat = lateral(off_x * nrm.x() + off_y * nrm.y());
+          if (lat <= 0.0) {
+            continue;
+          }
+          const double s_c =
+              std::clamp(s + off_x * t.x() + off_y * t.y(), g.piece.lane_s0_m, g.piece.lane_s1_m);
+          const double v = pvs.longitudinalRisk(g.piece.pvsS(s_c)) * lat;
           if (v > 0.0) {
-            layer.put(geometry.linearIndex(*cell), static_cast<float>(v));
+            layer.put(static_cast<std::size_t>(iy) * static_cast<std::size_t>(geometry.width) +
+                          static_cast<std::size_t>(ix),
+                      static_cast<float>(v));
           }
         }
       }
