@@ -20,6 +20,7 @@
 #include <array>
 #include <cmath>
 #include <limits>
+#include <optional>
 #include <sstream>
 
 #include "braking_profile.hpp"
@@ -524,6 +525,14 @@ SpeedProfile planSpeedProfile(const SpeedLimitProfile& limits, const PlannerStat
     braking.summary.termination = "infeasible start: even the braking profile violates a limit";
     return braking;
   }
+  // Already stopping: v reaches 0 before a can return to 0 under j_max, so every plan ends in
+  // standstill within the first interval(s); piecewise jerk cannot represent that, the braking
+  // profile (easing off at j_max, then standstill) is the plan.
+  if (start.v_mps > 0.0 && start.a_mps2 < 0.0 &&
+      start.v_mps < start.a_mps2 * start.a_mps2 / (2.0 * options.j_max_mps3)) {
+    braking.summary.termination = "stopping: v reaches 0 while a < 0; eases off to standstill";
+    return braking;
+  }
   const std::size_t n = static_cast<std::size_t>(options.numIntervals());
   // The envelope's deceleration: the comfortable one, or the full bound if the start is already
   // above the comfortable envelope (the braking profile showed the limits can still be met).
@@ -641,6 +650,27 @@ SpeedProfile planSpeedProfile(const SpeedLimitProfile& limits, const PlannerStat
   bool failed = false;
   double kin_worst = 0.0;
   Subproblem subproblem(states, jerk, options);
+  // The profile of the current solver state: its jerks (clamped to their bounds) integrated
+  // exactly; *kin receives the largest difference from the solver's states.
+  auto exactProfile = [&](double* kin) {
+    std::vector<double> clamped(jerk);
+    for (double& j : clamped) j = std::clamp(j, options.j_min_mps3, options.j_max_mps3);
+    SpeedProfile p = integrateJerks(start, clamped, dt);
+    *kin = 0.0;
+    for (std::size_t k = 0; k <= n; ++k) {
+      *kin = std::max({*kin, std::abs(states[k][0] - p.s_m[k]), std::abs(states[k][1] - p.v_mps[k]),
+                       std::abs(states[k][2] - p.a_mps2[k])});
+      // Round-off can leave a stopped plan at v = -1e-12: that is standstill.
+      if (p.v_mps[k] < 0.0 && p.v_mps[k] > -margin) p.v_mps[k] = 0.0;
+    }
+    return p;
+  };
+  // The latest iterate that met every limit and bound exactly: the answer if the loop ends
+  // without settling (cycling active sets on constrained arcs).
+  std::optional<SpeedProfile> best;
+  constexpr int kRepairEvery = 8;  // [solves] unconditional repair while cycling
+  double best_kin = 0.0;
+  int best_outer = 0;
   for (outer = 1; outer <= options.max_outer_iterations; ++outer) {
     const SolveResult r = subproblem.solve(bounds, active, v_ref_mps);
     iterations += r.iterations;
@@ -648,6 +678,16 @@ SpeedProfile planSpeedProfile(const SpeedLimitProfile& limits, const PlannerStat
     if (!r.ceres_ok) {
       failed = true;
       break;
+    }
+    {
+      double kin = 0.0;
+      SpeedProfile p = exactProfile(&kin);
+      if (kin <= options.kinematic_tolerance && limitViolation(p, limits, 1) <= 0.0 &&
+          boundViolation(p, start, options) <= 1e-9) {
+        best = std::move(p);
+        best_kin = kin;
+        best_outer = outer;
+      }
     }
     // Re-linearise the s-dependent limits at the new s, then update the active set.
     const bool relinearised = linearise(false);
@@ -667,29 +707,42 @@ SpeedProfile planSpeedProfile(const SpeedLimitProfile& limits, const PlannerStat
       }
       ++repairs;
       updateAll(true);
+    } else if (outer % kRepairEvery == 0 && !best) {
+      // Cycling without a feasible iterate (an arc along the envelope): shift the violated
+      // bounds inward anyway, which moves the cycle into the feasible side.
+      if (repair() > margin) {
+        ++repairs;
+        updateAll(true);
+      }
     }
   }
   // The returned profile: the optimised jerks (clamped to their bounds) integrated exactly.
-  for (double& j : jerk) j = std::clamp(j, options.j_min_mps3, options.j_max_mps3);
-  current = integrateJerks(start, jerk, dt);
-  for (std::size_t k = 0; k <= n; ++k) {
-    kin_worst = std::max({kin_worst, std::abs(states[k][0] - current.s_m[k]),
-                          std::abs(states[k][1] - current.v_mps[k]),
-                          std::abs(states[k][2] - current.a_mps2[k])});
-    // Round-off can leave a stopped plan at v = -1e-12: that is standstill.
-    if (current.v_mps[k] < 0.0 && current.v_mps[k] > -margin) current.v_mps[k] = 0.0;
-  }
+  current = exactProfile(&kin_worst);
   outer = std::min(outer, options.max_outer_iterations);
   finishSummary(current, limits, start, v_ref_mps, options);
   current.summary.iterations = iterations;
   current.summary.outer_iterations = outer;
   current.summary.max_kinematic_residual = kin_worst;
-  const bool within = current.summary.max_limit_violation_mps <= options.limit_tolerance_mps &&
-                      current.summary.max_bound_violation <= options.limit_tolerance_mps;
+  bool within = current.summary.max_limit_violation_mps <= options.limit_tolerance_mps &&
+                current.summary.max_bound_violation <= options.limit_tolerance_mps &&
+                kin_worst <= options.kinematic_tolerance;
+  if ((!converged || !within) && best) {
+    // Not settled (or settled slightly outside): fall back to the last exactly feasible iterate.
+    current = std::move(*best);
+    finishSummary(current, limits, start, v_ref_mps, options);
+    current.summary.iterations = iterations;
+    current.summary.outer_iterations = outer;
+    current.summary.max_kinematic_residual = best_kin;
+    kin_worst = best_kin;
+    termination += ", returned the feasible iterate of solve " + std::to_string(best_outer);
+    within = true;
+    converged = false;
+    failed = false;
+  }
   failed = failed || kin_worst > options.kinematic_tolerance;
   if (!failed && within) {
     std::ostringstream msg;
-    msg << (converged ? "converged" : "iteration limit, within tolerance") << " after " << outer
+    msg << (converged ? "converged" : "not settled") << " after " << outer
         << " Ceres subproblem solves, " << repairs << " repair rounds (last: " << termination
         << ")";
     current.summary.termination = msg.str();

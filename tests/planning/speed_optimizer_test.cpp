@@ -167,6 +167,32 @@ TEST(PlanSpeedProfile, CurvatureLimitHolds) {
   EXPECT_GT(on_arc, 3);
 }
 
+//  v0 = 0.34 m/s, a0 = -1.94 m/s^2: v reaches 0 before a can return to 0 at j_max = 2 m/s^3
+//  (0.34 < 1.94^2 / 4): the plan eases off at j_max to standstill.
+TEST(PlanSpeedProfile, StoppingStartEasesOffToStandstill) {
+  PlannerOptions o;
+  const auto p = planSpeedProfile(openRoad(), PlannerState{0.0, 0.34, -1.94}, 5.0, o);
+  EXPECT_EQ(p.summary.status, PlanStatus::kOk) << p.summary.termination;
+  EXPECT_NEAR(p.a_mps2[1], -1.94 + 2.0 * 0.1, 1e-9);
+  for (std::size_t k = 0; k < p.t_s.size(); ++k) EXPECT_GE(p.v_mps[k], 0.0);
+  EXPECT_DOUBLE_EQ(p.v_mps.back(), 0.0);
+}
+
+//  Accelerating from 4.6 m/s towards 10.4 m/s into a short cluster (limit 7.09 m/s on
+//  [38.6, 48.5] m): the plan rides the braking envelope down to the limit (found by a random
+//  search over scenes, where the active set used to cycle).
+TEST(PlanSpeedProfile, ShortClusterWhileAccelerating) {
+  const auto risk = test::triangularRisk(47.7, 1.1, 10.6);
+  const auto limits =
+      computeSpeedLimits(risk.s_m, risk.risk, std::nullopt, nullptr, test::sceneLimitOptions());
+  PlannerOptions o;
+  const auto p = planSpeedProfile(limits, PlannerState{0.0, 4.63, -0.82}, 10.42, o);
+  expectUsableOk(p);
+  EXPECT_LE(p.summary.max_limit_violation_mps, 0.05);
+  test::expectFiniteWithinBounds(p, o);
+  EXPECT_GT(p.s_m.back(), 40.0);  // it does not stop
+}
+
 TEST(PlanSpeedProfile, RejectsInvalidInput) {
   const auto limits = openRoad();
   PlannerOptions o;
