@@ -24,8 +24,11 @@ void expectGradientsMatch(const ceres::CostFunction& cost, std::vector<double*> 
   ceres::NumericDiffOptions numeric;
   const std::vector<const ceres::Manifold*>* no_manifolds = nullptr;
   ceres::GradientChecker checker(&cost, no_manifolds, numeric);
-  ceres::GradientChecker::ProbeResults results;
-  EXPECT_TRUE(checker.Probe(params.data(), 1e-8, &results)) << results.error_log;
+  // No ProbeResults: its Eigen matrices are allocated inside libceres and freed here, which
+  // AddressSanitizer reports as a mismatched aligned free in the Debug build (Eigen built with
+  // different alignment settings in the distribution's libceres).
+  EXPECT_TRUE(checker.Probe(params.data(), 1e-8, nullptr))
+      << "analytic Jacobian differs from the numeric one";
 }
 
 double evaluate1(const ceres::CostFunction& cost, std::vector<double*> params) {
@@ -52,8 +55,7 @@ TEST(GradientChecker, RejectsAWrongJacobian) {
   ceres::NumericDiffOptions numeric;
   const std::vector<const ceres::Manifold*>* no_manifolds = nullptr;
   ceres::GradientChecker checker(&cost, no_manifolds, numeric);
-  ceres::GradientChecker::ProbeResults results;
-  EXPECT_FALSE(checker.Probe(params.data(), 1e-8, &results));
+  EXPECT_FALSE(checker.Probe(params.data(), 1e-8, nullptr));
 }
 
 // Knot blocks are x_k = (s, v, a, j of the interval ending at k); see cost/knot_state.hpp.
