@@ -203,10 +203,22 @@ PedestrianZone pedestrianZone(RiskScene::Impl& m, bool set_based) {
       // d = distance from the route, u = reach - d.
       bool in_run = false;
       double run_d_near = 0.0;
+      // Walk in cell units (outside the raster counts as occluded: never observed).
+      const GridGeometry& gg = m.grid->geometry;
+      const double inv_res = 1.0 / gg.resolution_m;
+      const double fx0 = (c.x() - gg.origin_m.x()) * inv_res;
+      const double fy0 = (c.y() - gg.origin_m.y()) * inv_res;
+      const double dfx = static_cast<double>(side) * left.x() * inv_res;
+      const double dfy = static_cast<double>(side) * left.y() * inv_res;
       for (int i = 0; i <= n_u; ++i) {
         const double d = std::min(z.reach_m, i * du);
-        const bool occ =
-            m.stateAt(c + static_cast<double>(side) * d * left) == CellState::kOccluded;
+        const double fx = std::floor(fx0 + d * dfx);
+        const double fy = std::floor(fy0 + d * dfy);
+        bool occ = true;
+        if (fx >= 0.0 && fy >= 0.0 && fx < gg.width && fy < gg.height) {
+          occ = m.grid->cells[static_cast<std::size_t>(fy) * static_cast<std::size_t>(gg.width) +
+                              static_cast<std::size_t>(fx)] == CellState::kOccluded;
+        }
         if (occ && !in_run) {
           in_run = true;
           run_d_near = std::max(0.0, d - 0.5 * du);
