@@ -58,11 +58,13 @@ int main(int argc, char** argv) {
   double duration_s = 60.0, rate_hz = 10.0, warmup_s = 10.0;
   int domain = 7;
   bool heatmap = true;
+  std::string service_log = "warn";
   app.add_option("--duration", duration_s, "[s] replay duration");
   app.add_option("--rate", rate_hz, "[Hz] replay rate");
   app.add_option("--warmup", warmup_s, "[s] excluded from the statistics; RSS baseline time");
   app.add_option("--domain-id", domain, "DDS domain id");
   app.add_option("--heatmap", heatmap, "publish the rgb8 heatmap too (true/false)");
+  app.add_option("--service-log-level", service_log, "services' spdlog level (debug: per frame)");
   CLI11_PARSE(app, argc, argv);
 
   srq::dds::test::useLoopbackConfig();
@@ -81,8 +83,9 @@ int main(int argc, char** argv) {
   std::printf("config %s, partition %s\n", config.c_str(), partition.c_str());
 
   srq::dds::test::OutputCollector out(static_cast<std::uint32_t>(domain), partition, 50);
-  std::vector<std::string> pargs{SRQ_PERCEPTION_BIN, "--config", config, "--log-level", "warn"};
-  std::vector<std::string> largs{SRQ_PLANNER_BIN, "--config", config, "--log-level", "warn"};
+  std::vector<std::string> pargs{SRQ_PERCEPTION_BIN, "--config", config, "--log-level",
+                                 service_log};
+  std::vector<std::string> largs{SRQ_PLANNER_BIN, "--config", config, "--log-level", service_log};
   ChildProcess perception(pargs, dir + "/perception.log");
   ChildProcess planner(largs, dir + "/planner.log");
   if (!out.spinUntil(
@@ -102,10 +105,14 @@ int main(int argc, char** argv) {
   const double t_start = wallNow();
   long rss_p0 = 0, rss_l0 = 0;
   bool replay_done = false;
-  double done_at = 0.0;
+  double last_output = wallNow();
+  const auto expected_frames = static_cast<std::size_t>(std::llround(duration_s * rate_hz));
   while (true) {
     out.spinOnce(20ms);
     const double now = wallNow();
+    if (!out.limits.empty() || !out.profiles.empty()) {
+      last_output = now;
+    }
     for (; seen_limits < out.limits.size(); ++seen_limits) {
       limits_ms[out.limits[seen_limits].header.stamp_s] =
           1e3 * (now - out.limits[seen_limits].header.stamp_s);
@@ -126,9 +133,9 @@ int main(int argc, char** argv) {
     }
     if (!replay_done && !replay.running()) {
       replay_done = true;
-      done_at = now;
     }
-    if (replay_done && now - done_at > 5.0) {
+    // Done when every frame's profile is in, or nothing came for 10 s after the replay ended.
+    if (replay_done && (profile_ms.size() >= expected_frames || now - last_output > 10.0)) {
       break;
     }
     if (now - t_start > duration_s + 120.0) {
@@ -148,7 +155,7 @@ int main(int argc, char** argv) {
   for (const auto& [stamp, ms] : profile_ms) {
     if (stamp - t_start >= warmup_s) prof.push_back(ms);
   }
-  const auto expected = static_cast<std::size_t>(std::llround(duration_s * rate_hz));
+  const std::size_t expected = expected_frames;
   std::printf("replay: %s", replay_log.c_str());
   std::printf(
       "frames published %zu, limits received %zu, profiles received %zu, lost %zd\n", expected,

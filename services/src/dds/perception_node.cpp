@@ -4,6 +4,9 @@
 
 #include <chrono>
 #include <cmath>
+#include <condition_variable>
+#include <mutex>
+#include <thread>
 
 #include "srq/services/dds/convert_planning.hpp"
 #include "srq/services/dds/reader.hpp"
@@ -160,12 +163,52 @@ struct PerceptionNode::Impl {
     const HeaderValue header{cloud.header.stamp_s, "map"};
     try {
       const auto t0 = Clock::now();
-      const services::FrameOutput out =
-          pipeline.process(makeFrameInput(scene, std::move(cloud), ego));
-      const auto t1 = Clock::now();
-      // Limits first: they are the planner's input, the critical path of the stack.
+      services::FrameOutput out = pipeline.process(makeFrameInput(scene, std::move(cloud), ego));
+      // Limits first and from this thread: they are the planner's input, the critical path.
       SpeedLimitsMessage limits = toSpeedLimits(out.limits, out.ego_route_s_m, header);
       w_limits.write(limits.view());
+      guard.countPublished();
+      const services::FrameStageTimes& t = out.times;
+      spdlog::debug(
+          "{}: frame {:.6f}: limits out after {:.1f} ms (mapping {:.1f}, risk {:.1f}, paint "
+          "{:.1f}, limits {:.1f}, plan {:.1f}), v_limit {:.2f} m/s",
+          kNode, header.stamp_s,
+          std::chrono::duration<double, std::milli>(Clock::now() - t0).count(), t.mapping_ms,
+          t.risk_ms, t.paint_ms, t.limits_ms, t.plan_ms, out.speed_limit_mps);
+      // The megabyte outputs go out from the publisher thread while the next cloud is mapped.
+      std::unique_lock lock(mu);
+      queue_cv.wait(lock, [&] { return outputs.size() < kMaxQueuedOutputs; });
+      outputs.push_back(std::move(out));
+      queue_cv.notify_all();
+    } catch (const std::exception& e) {
+      guard.countFailure();
+      spdlog::error("{}: frame {:.6f} failed: {}", kNode, header.stamp_s, e.what());
+    }
+    status_dirty = true;
+  }
+
+  /// Publisher thread: risk image, visibility grid and heatmap of each frame, in order.
+  void publisherLoop() {
+    for (;;) {
+      services::FrameOutput out;
+      {
+        std::unique_lock lock(mu);
+        queue_cv.wait(lock, [&] { return closing || !outputs.empty(); });
+        if (outputs.empty()) {
+          return;  // closing and drained
+        }
+        out = std::move(outputs.front());
+        outputs.pop_front();
+        queue_cv.notify_all();
+      }
+      publishMaps(out);
+    }
+  }
+
+  void publishMaps(const services::FrameOutput& out) {
+    const HeaderValue header{out.stamp_s, "map"};
+    try {
+      const auto t0 = Clock::now();
       ImageMessage risk = toRiskImage(out.risk_map, header);
       w_risk.write(risk.view());
       OccupancyGridMessage vis = toOccupancyGrid(out.visibility, header);
@@ -185,17 +228,24 @@ struct PerceptionNode::Impl {
             toRgbImage(static_cast<std::uint32_t>(w), static_cast<std::uint32_t>(h), rgb, header);
         w_heatmap.write(heat.view());
       }
-      guard.countPublished();
-      spdlog::debug("{}: frame {:.6f}: pipeline {:.1f} ms, total {:.1f} ms, v_limit {:.2f} m/s",
-                    kNode, header.stamp_s,
-                    std::chrono::duration<double, std::milli>(t1 - t0).count(),
-                    std::chrono::duration<double, std::milli>(Clock::now() - t0).count(),
-                    out.speed_limit_mps);
+      spdlog::debug("{}: frame {:.6f}: maps out in {:.1f} ms", kNode, header.stamp_s,
+                    std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
     } catch (const std::exception& e) {
-      guard.countFailure();
-      spdlog::error("{}: frame {:.6f} failed: {}", kNode, header.stamp_s, e.what());
+      ++publish_failures;
+      spdlog::error("{}: frame {:.6f}: publishing the maps failed: {}", kNode, header.stamp_s,
+                    e.what());
     }
-    status_dirty = true;
+  }
+
+  void stopPublisher() {
+    {
+      std::lock_guard lock(mu);
+      closing = true;
+    }
+    queue_cv.notify_all();
+    if (publisher.joinable()) {
+      publisher.join();
+    }
   }
 
   void publishStatus() {
@@ -205,7 +255,7 @@ struct PerceptionNode::Impl {
     s.received = guard.received();
     s.rejected = guard.rejected();
     s.published = guard.published();
-    s.failed = guard.failed();
+    s.failed = guard.failed() + publish_failures.load();
     s.last_rejection = guard.lastRejection();
     w_status.write(s.view());
     last_status = Clock::now();
@@ -213,6 +263,8 @@ struct PerceptionNode::Impl {
   }
 
   static constexpr std::size_t kMaxEgos = 2000;
+  /// Frames whose maps wait for the publisher thread; beyond this the pipeline waits (no drop).
+  static constexpr std::size_t kMaxQueuedOutputs = 2;
   struct Pending {
     StampedCloud cloud;
     Clock::time_point arrived;
@@ -244,12 +296,20 @@ struct PerceptionNode::Impl {
   std::deque<Pending> pending;
   Clock::time_point last_status{};
   bool status_dirty = true;
+  std::mutex mu;
+  std::condition_variable queue_cv;
+  std::deque<services::FrameOutput> outputs;  // guarded by mu
+  bool closing = false;                       // guarded by mu
+  std::atomic<std::uint64_t> publish_failures{0};
+  std::thread publisher;  // last member: started once everything else exists
 };
 
 PerceptionNode::PerceptionNode(const services::ServiceConfig& config)
-    : impl_(std::make_unique<Impl>(config)) {}
+    : impl_(std::make_unique<Impl>(config)) {
+  impl_->publisher = std::thread([this] { impl_->publisherLoop(); });
+}
 
-PerceptionNode::~PerceptionNode() = default;
+PerceptionNode::~PerceptionNode() { impl_->stopPublisher(); }
 
 const BoundaryGuard& PerceptionNode::guard() const { return impl_->guard; }
 
@@ -281,8 +341,10 @@ std::uint64_t PerceptionNode::run(const std::atomic<bool>& stop) {
       }
     }
   }
+  s.stopPublisher();  // drains the queued maps first
   spdlog::info("{}: stopping: received {}, rejected {}, published {}, failed {}", kNode,
-               s.guard.received(), s.guard.rejected(), s.guard.published(), s.guard.failed());
+               s.guard.received(), s.guard.rejected(), s.guard.published(),
+               s.guard.failed() + s.publish_failures.load());
   return s.guard.published();
 }
 

@@ -76,11 +76,7 @@ struct PlannerNode::Impl {
       guard.accept(topics::kSpeedLimits, [&] {
         StampedLimits l = fromSpeedLimits(m);
         gate.admit(topics::kSpeedLimits, l.header.stamp_s);
-        if (newest) {
-          ++superseded;  // plan only the newest of a batch
-        }
-        newest = std::move(l);
-        newest_arrived = Clock::now();
+        queue.push_back({std::move(l), Clock::now()});
       });
     });
   }
@@ -98,25 +94,32 @@ struct PlannerNode::Impl {
     return egos.empty() ? nullptr : &egos.back();  // no match: the newest state
   }
 
-  void planIfReady() {
-    if (!newest) {
-      return;
-    }
-    const double stamp = newest->header.stamp_s;
-    const StampedEgoState* ego = egoFor(stamp);
-    if (!ego) {
-      if (Clock::now() - newest_arrived > std::chrono::duration<double>(cfg.dds.ego_wait_s)) {
+  /// Plans the queued limits in order; a head without any ego state waits (bounded).
+  void planReady() {
+    while (!queue.empty()) {
+      const double stamp = queue.front().limits.header.stamp_s;
+      const StampedEgoState* ego = egoFor(stamp);
+      if (!ego) {
+        if (Clock::now() - queue.front().arrived <=
+            std::chrono::duration<double>(cfg.dds.ego_wait_s)) {
+          return;
+        }
         guard.reject(topics::kSpeedLimits, "header.stamp: no ego state received to plan from (" +
                                                std::to_string(stamp) + ")");
-        newest.reset();
+        queue.pop_front();
         status_dirty = true;
+        continue;
       }
-      return;
+      const StampedLimits limits = std::move(queue.front().limits);
+      queue.pop_front();
+      plan(limits, *ego);
     }
-    const StampedLimits limits = std::move(*newest);
-    newest.reset();
+  }
+
+  void plan(const StampedLimits& limits, const StampedEgoState& ego) {
+    const double stamp = limits.header.stamp_s;
     try {
-      const planning::PlannerState start = plannerStart(limits.ego_s_m, *ego, cfg.srq.planner);
+      const planning::PlannerState start = plannerStart(limits.ego_s_m, ego, cfg.srq.planner);
       const planning::SpeedProfile profile = planning::planSpeedProfile(
           limits.limits, start, cfg.srq.planner.v_ref_mps, cfg.srq.planner);
       SpeedProfileMessage m = toSpeedProfile(profile, {stamp, "map"});
@@ -162,9 +165,11 @@ struct PlannerNode::Impl {
   BoundaryGuard guard;
   StampGate gate;
   std::deque<StampedEgoState> egos;
-  std::optional<StampedLimits> newest;
-  Clock::time_point newest_arrived{};
-  std::uint64_t superseded = 0;
+  struct Queued {
+    StampedLimits limits;
+    Clock::time_point arrived;
+  };
+  std::deque<Queued> queue;
   Clock::time_point last_status{};
   bool status_dirty = true;
 };
@@ -192,7 +197,7 @@ std::uint64_t PlannerNode::run(const std::atomic<bool>& stop) {
     if (s.guard.received() != received_before) {
       s.status_dirty = true;
     }
-    s.planIfReady();
+    s.planReady();
     if (s.status_dirty || Clock::now() - s.last_status >= period) {
       try {
         s.publishStatus();
@@ -201,9 +206,8 @@ std::uint64_t PlannerNode::run(const std::atomic<bool>& stop) {
       }
     }
   }
-  spdlog::info("{}: stopping: received {}, rejected {}, published {}, failed {}, superseded {}",
-               kNode, s.guard.received(), s.guard.rejected(), s.guard.published(), s.guard.failed(),
-               s.superseded);
+  spdlog::info("{}: stopping: received {}, rejected {}, published {}, failed {}", kNode,
+               s.guard.received(), s.guard.rejected(), s.guard.published(), s.guard.failed());
   return s.guard.published();
 }
 

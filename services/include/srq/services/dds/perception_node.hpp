@@ -8,6 +8,11 @@
 // DdsServiceOptions::ego_match_s; it waits (in arrival order) up to ego_wait_s of wall time for
 // one, then is rejected. Clouds are processed in order, each exactly once (the OctoMap fuses them
 // as `srq process` does), so the outputs equal the offline pipeline's on the same inputs.
+//
+// Threads: the service thread takes inputs, runs the pipeline and publishes rt/speed_limits at
+// once (the planner's critical path); the risk image, visibility grid and heatmap of that frame
+// go out from a publisher thread while the next cloud is mapped (at most 2 frames queued, then
+// the pipeline waits: nothing is dropped).
 
 #include <atomic>
 #include <chrono>

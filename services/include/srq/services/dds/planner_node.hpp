@@ -2,8 +2,9 @@
 // The planner service's logic (srq-planner-service): rt/speed_limits + rt/ego_state in,
 // rt/speed_profile out (header.stamp = the limits' stamp), counters on rt/srq/status.
 //
-// For each batch of limits it plans only the newest (older ones are superseded: a restarted
-// planner gets the last TRANSIENT_LOCAL limits and then resumes with the next ones). The start
+// Every accepted limits message gets one profile, in order (RELIABLE end to end: no frame is
+// dropped; a restarted planner first re-plans the TRANSIENT_LOCAL history, then resumes with the
+// next limits; planning takes a few ms, so that backlog clears at once). The start
 // state is s = limits.ego_s_m and the speed and acceleration of the ego state nearest the limits'
 // stamp (within ego_match_s; else the newest ego state), clamped as FramePipeline does, so the
 // profile equals FrameOutput::profile for the same frame.
