@@ -21,31 +21,34 @@ occluders:
     box: {center: [4.5, -22], yaw_deg: 90, length_m: 4.5, width_m: 1.8}
     height_m: 2.0
   - name: parked_van_1
-    box: {center: [4.5, -16], yaw_deg: 90, length_m: 4.5, width_m: 1.8}
+    box: {center: [4.5, -16.5], yaw_deg: 90, length_m: 4.5, width_m: 1.8}
     height_m: 2.0
   - name: parked_van_2
-    box: {center: [4.5, -10], yaw_deg: 90, length_m: 4.5, width_m: 1.8}
+    box: {center: [4.5, -11], yaw_deg: 90, length_m: 4.5, width_m: 1.8}
     height_m: 2.0
   - name: parked_van_3
-    box: {center: [4.5, -4], yaw_deg: 90, length_m: 4.5, width_m: 1.8}
+    box: {center: [4.5, -5.5], yaw_deg: 90, length_m: 4.5, width_m: 1.8}
     height_m: 2.0
   - name: parked_van_4
-    box: {center: [4.5, 2], yaw_deg: 90, length_m: 4.5, width_m: 1.8}
+    box: {center: [4.5, 0], yaw_deg: 90, length_m: 4.5, width_m: 1.8}
     height_m: 2.0
   - name: parked_van_5
-    box: {center: [4.5, 8], yaw_deg: 90, length_m: 4.5, width_m: 1.8}
+    box: {center: [4.5, 5.5], yaw_deg: 90, length_m: 4.5, width_m: 1.8}
     height_m: 2.0
   - name: parked_van_6
-    box: {center: [4.5, 14], yaw_deg: 90, length_m: 4.5, width_m: 1.8}
+    box: {center: [4.5, 11], yaw_deg: 90, length_m: 4.5, width_m: 1.8}
     height_m: 2.0
   - name: parked_van_7
-    box: {center: [4.5, 20], yaw_deg: 90, length_m: 4.5, width_m: 1.8}
+    box: {center: [4.5, 16.5], yaw_deg: 90, length_m: 4.5, width_m: 1.8}
     height_m: 2.0
   - name: parked_van_8
-    box: {center: [4.5, 26], yaw_deg: 90, length_m: 4.5, width_m: 1.8}
+    box: {center: [4.5, 22], yaw_deg: 90, length_m: 4.5, width_m: 1.8}
     height_m: 2.0
   - name: parked_van_9
-    box: {center: [4.5, 32], yaw_deg: 90, length_m: 4.5, width_m: 1.8}
+    box: {center: [4.5, 27.5], yaw_deg: 90, length_m: 4.5, width_m: 1.8}
+    height_m: 2.0
+  - name: parked_van_10
+    box: {center: [4.5, 33], yaw_deg: 90, length_m: 4.5, width_m: 1.8}
     height_m: 2.0
   - name: building_east
     polygon: [[9, -60], [20, -60], [20, 80], [9, 80]]
@@ -53,6 +56,6 @@ occluders:
 occluded_agents:
   - name: pedestrian
     type: pedestrian
-    path: [[7.5, 11], [-4, 11]]
+    path: [[7.5, 8.25], [-4, 8.25]]
     trigger_ego_s_m: 35
     meet_offset_s: [-1.5, 1.5]

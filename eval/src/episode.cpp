@@ -357,7 +357,8 @@ RunResult runEpisode(const PreparedScenario& prepared, const EvalOptions& option
       const Polyline& path = sc.agents[k].path;
       const FrenetPoint fp = path.project(ego_xy);
       const double gap = fp.s_m - as.u_m - 0.5 * (sc.agents[k].length_m + sc.ego.length_m);
-      const bool same_dir = std::cos(ego_yaw - path.headingAt(fp.s_m)) > 0.7;
+      // Within 60 deg: also an ego finishing a turn into the agent's lane (a merge).
+      const bool same_dir = std::cos(ego_yaw - path.headingAt(fp.s_m)) > 0.5;
       if (same_dir && std::abs(fp.d_m) < 2.0 && gap > -1.0 && gap < 2.0 + 1.5 * as.v_mps) {
         as.v_mps = std::max(std::min(ego.v_mps, as.v_mps), as.v_mps - 6.0 * dt);
       } else if (as.v_mps < as.v_target_mps) {

@@ -5,3 +5,13 @@ srq_test(srq_eval_sim_test
   DEPS srq_eval_sim
   LABELS eval
 )
+
+# Closed-loop direction test (issue 8): fewer runs under the sanitizers (5-10x slower).
+srq_test(srq_eval_test
+  SOURCES eval_direction_test.cpp
+  DEPS srq_eval
+  LABELS eval
+)
+if(SRQ_SANITIZE)
+  target_compile_definitions(srq_eval_test PRIVATE SRQ_EVAL_TEST_RUNS=6)
+endif()

@@ -1,0 +1,36 @@
+#pragma once
+// The simulator's configuration file (eval/config/eval.yaml): simulator sections plus the risk,
+// planning and mapping sections of srq.yaml, with per-method overrides. Read with
+// srq::config::Section and the module readers of services/, so unknown keys are rejected.
+
+#include <array>
+#include <string>
+
+#include "srq/eval/method.hpp"
+#include "srq/eval/options.hpp"
+#include "srq/mapping/mapping_pipeline.hpp"
+
+namespace srq::config {
+class Section;
+}
+
+namespace srq::eval {
+
+struct EvalConfig {
+  EvalOptions eval;
+  mapping::MappingOptions mapping;         ///< lidar mode's mapping stage
+  std::array<MethodOptions, 4> methods{};  ///< indexed by Method
+  std::string source = "<defaults>";
+
+  const MethodOptions& method(Method m) const { return methods[static_cast<std::size_t>(m)]; }
+  MethodOptions& method(Method m) { return methods[static_cast<std::size_t>(m)]; }
+};
+
+/// Reads sim, ego, reactive, sensing, mapping, risk, planning and methods.<name>.{risk,planning}
+/// (a method's sections override the shared ones). Absent keys keep the built-in defaults.
+/// @throws ConfigError naming file and key on unknown keys, wrong types or invalid values.
+EvalConfig readEvalConfig(config::Section& root);
+/// @throws ParseError, ConfigError.
+EvalConfig loadEvalConfig(const std::string& file);
+
+}  // namespace srq::eval

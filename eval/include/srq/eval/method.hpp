@@ -1,0 +1,51 @@
+#pragma once
+// The four driving methods of the paper's evaluation (V-A), as frame planners for the simulator:
+//  proposed  : SRQ risk -> speed limits (IV-E) -> PJSO
+//  baseline1 : PJSO with road and curvature limits only (no occlusion awareness)
+//  baseline2 : particle risk (Yu et al. 2019) -> the same speed limits -> PJSO
+//  baseline3 : set-based risk (Koschi & Althoff 2020) -> the same speed limits -> PJSO
+// Every method shares the simulator's reactive layer.
+
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "srq/eval/episode.hpp"
+#include "srq/planning/speed_limits.hpp"
+#include "srq/planning/speed_optimizer.hpp"
+#include "srq/risk/risk_options.hpp"
+
+namespace srq::eval {
+
+enum class Method { kProposed, kBaseline1, kBaseline2, kBaseline3 };
+
+/// "proposed", "baseline1", "baseline2", "baseline3".
+std::string_view toString(Method method);
+/// Inverse of toString; nullopt otherwise.
+std::optional<Method> parseMethod(std::string_view text);
+/// All four, in table order.
+std::vector<Method> allMethods();
+
+/// Risk and planning parameters of one method.
+struct MethodOptions {
+  risk::RiskOptions risk;
+  planning::SpeedLimitOptions limits;
+  planning::PlannerOptions planner;
+};
+
+/// The frame planner of a method on a scenario. Not thread-safe (one per worker).
+/// @throws InvalidArgument if the options are invalid.
+FramePlanner makePlanner(Method method, const Scenario& scenario, const MethodOptions& options);
+
+/// The limits and plan of one frame with their inputs, for plots and debugging.
+struct FrameDebug {
+  std::vector<double> risk_s_m, risk;
+  planning::SpeedLimitProfile limits;
+  planning::SpeedProfile profile;
+  double risk_ms = 0.0;
+};
+FrameDebug planFrameDebug(Method method, const Scenario& scenario, const MethodOptions& options,
+                          const FrameContext& ctx);
+
+}  // namespace srq::eval

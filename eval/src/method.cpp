@@ -1,0 +1,91 @@
+#include "srq/eval/method.hpp"
+
+#include <chrono>
+#include <memory>
+
+#include "srq/risk/errors.hpp"
+#include "srq/risk/risk_assessment.hpp"
+
+namespace srq::eval {
+
+std::string_view toString(Method method) {
+  switch (method) {
+    case Method::kProposed:
+      return "proposed";
+    case Method::kBaseline1:
+      return "baseline1";
+    case Method::kBaseline2:
+      return "baseline2";
+    case Method::kBaseline3:
+      return "baseline3";
+  }
+  return "?";
+}
+
+std::optional<Method> parseMethod(std::string_view text) {
+  for (Method m : allMethods()) {
+    if (toString(m) == text) {
+      return m;
+    }
+  }
+  return std::nullopt;
+}
+
+std::vector<Method> allMethods() {
+  return {Method::kProposed, Method::kBaseline1, Method::kBaseline2, Method::kBaseline3};
+}
+
+FrameDebug planFrameDebug(Method method, const Scenario& sc, const MethodOptions& o,
+                          const FrameContext& ctx) {
+  FrameDebug out;
+  std::optional<double> stop_s;
+  if (method != Method::kBaseline1) {
+    risk::EgoState ego;
+    ego.position_m = ctx.ego_xy_m;
+    ego.yaw_rad = ctx.ego_yaw_rad;
+    ego.speed_mps = ctx.ego.v_mps;
+    ego.accel_mps2 = ctx.ego.a_mps2;
+    ego.length_m = sc.ego.length_m;
+    ego.width_m = sc.ego.width_m;
+    const risk::RiskMethod rm = method == Method::kProposed    ? risk::RiskMethod::kSrq
+                                : method == Method::kBaseline2 ? risk::RiskMethod::kParticles
+                                                               : risk::RiskMethod::kSetBased;
+    const auto t0 = std::chrono::steady_clock::now();
+    const risk::RiskResult rr = risk::assessRisk(sc.lanes, sc.route, *ctx.grid, ego, o.risk, rm);
+    out.risk_ms =
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    out.risk_s_m = rr.route_profile.s_m;
+    out.risk = rr.route_profile.risk;
+    if (rr.static_pvs) {
+      stop_s = rr.static_pvs->stop_route_s_m;
+    }
+  }
+  out.limits = planning::computeSpeedLimits(out.risk_s_m, out.risk, stop_s, &sc.route, o.limits);
+  planning::PlannerState start;
+  start.s_m = ctx.ego.s_m;
+  start.v_mps = ctx.ego.v_mps;
+  start.a_mps2 = ctx.ego.a_mps2;
+  const double v_ref = sc.route.speedLimitAt(ctx.ego.s_m);
+  out.profile = planning::planSpeedProfile(out.limits, start, v_ref, o.planner);
+  return out;
+}
+
+FramePlanner makePlanner(Method method, const Scenario& scenario, const MethodOptions& options) {
+  std::string why;
+  if (!options.risk.IsValid(&why) || !options.limits.IsValid(&why) ||
+      !options.planner.IsValid(&why)) {
+    throw InvalidArgument(std::string("method ") + std::string(toString(method)) + ": " + why);
+  }
+  return [method, &scenario, options](const FrameContext& ctx) {
+    FrameDebug d = planFrameDebug(method, scenario, options, ctx);
+    FramePlan plan;
+    plan.t_s = std::move(d.profile.t_s);
+    plan.v_mps = std::move(d.profile.v_mps);
+    plan.a_mps2 = std::move(d.profile.a_mps2);
+    plan.usable = d.profile.summary.usable;
+    plan.risk_ms = d.risk_ms;
+    return plan;
+  };
+}
+
+}  // namespace srq::eval
