@@ -21,7 +21,7 @@ if(SRQ_HAVE_CONFIG_READERS)
   srq_test(srq_config_test SOURCES config_test.cpp DEPS srq_config LABELS services)
   find_package(OpenCV REQUIRED COMPONENTS core imgcodecs)
   srq_test(srq_process_cmd_test SOURCES process_cmd_test.cpp
-           DEPS opencv_core opencv_imgcodecs LABELS services)
+           DEPS srq_render opencv_core opencv_imgcodecs LABELS services)
   target_include_directories(srq_process_cmd_test SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
   target_compile_definitions(srq_process_cmd_test PRIVATE SRQ_BINARY="$<TARGET_FILE:srq>")
   add_dependencies(srq_process_cmd_test srq)

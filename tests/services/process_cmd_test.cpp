@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "services/test_utils.hpp"
+#include "srq/services/heatmap.hpp"
 
 namespace srq {
 namespace {
@@ -145,9 +146,10 @@ TempDir* SampleRun::dir_ = nullptr;
 std::string SampleRun::out_;
 RunResult* SampleRun::result_ = nullptr;
 
-// The sample has two sweeps; every output exists with the raster's size (100 m at 0.2 m = 500
+// The sample has two sweeps (one srq run for all checks: ctest runs every test in its own
+// process). Every output exists with the raster's size (100 m at 0.2 m = 500
 // cells, srq.yaml defaults).
-TEST_F(SampleRun, WritesEveryOutputWithTheRightSize) {
+TEST_F(SampleRun, WritesEveryOutputFramesCsvAndIndexHtml) {
   ASSERT_EQ(result_->status, 0) << result_->err << result_->out;
   EXPECT_NE(result_->out.find("2 of 2 frames processed, 0 failed"), std::string::npos)
       << result_->out;
@@ -171,46 +173,48 @@ TEST_F(SampleRun, WritesEveryOutputWithTheRightSize) {
 
     const cv::Mat png = cv::imread((d / "heatmap.png").string(), cv::IMREAD_COLOR);
     ASSERT_FALSE(png.empty()) << frame;
-    // The raster (500 x 500 cells) is drawn at >= 1 pixel per cell plus title and colour bar.
-    EXPECT_GE(png.cols, 500);
-    EXPECT_GE(png.rows, 500);
+    // The raster at pixels_per_cell, plus the colour bar on the right and the title on top.
+    const services::HeatmapOptions look;
+    EXPECT_EQ(png.cols, 500 * look.pixels_per_cell + look.colorbar_width_px);
+    EXPECT_EQ(png.rows, 500 * look.pixels_per_cell + look.title_height_px);
   }
   const std::string bt = readText((fs::path(out_) / "fused_map.bt").string());
   EXPECT_EQ(bt.rfind("# Octomap OcTree binary file", 0), 0u);
   EXPECT_GT(bt.size(), 10000u);
-}
-
-TEST_F(SampleRun, FramesCsvHasOneRowPerFrame) {
-  const auto rows = lines(readText((fs::path(out_) / "frames.csv").string()));
-  ASSERT_EQ(rows.size(), 3u);  // header + 2 frames
-  const auto header = cells(rows[0]);
-  EXPECT_EQ(header[0], "frame");
-  EXPECT_EQ(header[1], "stamp_s");
-  for (const char* col : {"points", "nodes", "pvs", "speed_limit_mps", "mapping_ms", "risk_ms",
-                          "paint_ms", "limits_ms", "plan_ms", "render_ms"}) {
-    EXPECT_NE(std::find(header.begin(), header.end(), col), header.end()) << col;
+  // frames.csv has one row per frame; index.html shows the table and the heatmaps in order.
+  {
+    SCOPED_TRACE("frames.csv");
+    const auto rows = lines(readText((fs::path(out_) / "frames.csv").string()));
+    ASSERT_EQ(rows.size(), 3u);  // header + 2 frames
+    const auto header = cells(rows[0]);
+    EXPECT_EQ(header[0], "frame");
+    EXPECT_EQ(header[1], "stamp_s");
+    for (const char* col : {"points", "nodes", "pvs", "speed_limit_mps", "mapping_ms", "risk_ms",
+                            "paint_ms", "limits_ms", "plan_ms", "render_ms"}) {
+      EXPECT_NE(std::find(header.begin(), header.end(), col), header.end()) << col;
+    }
+    for (std::size_t k = 1; k < rows.size(); ++k) {
+      const auto c = cells(rows[k]);
+      ASSERT_EQ(c.size(), header.size()) << rows[k];
+      EXPECT_EQ(c[0], std::to_string(k - 1));
+      EXPECT_EQ(c[2], "ok");
+      EXPECT_GT(std::stoul(c[3]), 90000u) << "AV2 sweeps hold ~99k points";
+    }
+    // The stamps are the sweeps' (ns -> s).
+    EXPECT_EQ(cells(rows[1])[1], "315966265.259836");
+    EXPECT_EQ(cells(rows[2])[1], "315966265.360032");
   }
-  for (std::size_t k = 1; k < rows.size(); ++k) {
-    const auto c = cells(rows[k]);
-    ASSERT_EQ(c.size(), header.size()) << rows[k];
-    EXPECT_EQ(c[0], std::to_string(k - 1));
-    EXPECT_EQ(c[2], "ok");
-    EXPECT_GT(std::stoul(c[3]), 90000u) << "AV2 sweeps hold ~99k points";
+  {
+    SCOPED_TRACE("index.html");
+    const std::string html = readText((fs::path(out_) / "index.html").string());
+    const auto a = html.find("frame_000000/heatmap.png");
+    const auto b = html.find("frame_000001/heatmap.png");
+    ASSERT_NE(a, std::string::npos);
+    ASSERT_NE(b, std::string::npos);
+    EXPECT_LT(a, b);
+    EXPECT_NE(html.find("<table>"), std::string::npos);
+    EXPECT_NE(html.find("</html>"), std::string::npos);
   }
-  // The stamps are the sweeps' (ns -> s).
-  EXPECT_EQ(cells(rows[1])[1], "315966265.259836");
-  EXPECT_EQ(cells(rows[2])[1], "315966265.360032");
-}
-
-TEST_F(SampleRun, IndexHtmlShowsTheHeatmapsInOrder) {
-  const std::string html = readText((fs::path(out_) / "index.html").string());
-  const auto a = html.find("frame_000000/heatmap.png");
-  const auto b = html.find("frame_000001/heatmap.png");
-  ASSERT_NE(a, std::string::npos);
-  ASSERT_NE(b, std::string::npos);
-  EXPECT_LT(a, b);
-  EXPECT_NE(html.find("<table>"), std::string::npos);
-  EXPECT_NE(html.find("</html>"), std::string::npos);
 }
 
 // Two workers overlap risk/rendering of frame k with mapping of frame k+1; the results must be
