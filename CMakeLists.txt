@@ -22,6 +22,13 @@ endif()
 
 include(cmake/SrqTargets.cmake)
 
+if(SRQ_SANITIZE)
+  # Under ASan, Eigen switches to its own aligned allocator, but Debian's prebuilt libceres frees
+  # Eigen-owned memory with plain free(): every Ceres solve would be a "bad-free". glibc's malloc
+  # is 16-byte aligned already, so telling Eigen so is exact, and it must hold in every unit.
+  add_compile_definitions(EIGEN_MALLOC_ALREADY_ALIGNED=1)
+endif()
+
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(yaml-cpp REQUIRED)
 find_package(CLI11 REQUIRED)
