@@ -36,6 +36,7 @@ struct FrameRow {
   double v_limit_min_ahead_mps = 0.0;  ///< min over the next 30 m
   double stop_s_m = -1.0;              ///< static PVS stop point (-1: none)
   double plan_v_end_mps = 0.0;         ///< plan speed at its end
+  /// "s_begin;s_end;p_c;v_c;apply_begin;apply_end;" of the largest cluster, then the plan status
   std::string plan_status;
   double risk_ms = 0.0;
 };
