@@ -91,10 +91,10 @@ srq_library(srq_dds_service
   PRIVATE_DEPS spdlog::spdlog
 )
 target_sources(srq_dds_service PRIVATE
-  src/dds/topics.cpp src/dds/signals.cpp src/dds/perception_node.cpp src/dds/planner_node.cpp)
-srq_executable(srq-perception-service SOURCES srq_perception_service.cpp
-  DEPS srq_dds_service CLI11::CLI11 spdlog::spdlog)
-srq_executable(srq-planner-service SOURCES srq_planner_service.cpp
-  DEPS srq_dds_service CLI11::CLI11 spdlog::spdlog)
+  src/dds/topics.cpp src/dds/signals.cpp src/dds/perception_node.cpp src/dds/planner_node.cpp
+  src/dds/service_main.cpp)
+target_link_libraries(srq_dds_service PRIVATE CLI11::CLI11)
+srq_executable(srq-perception-service SOURCES srq_perception_service.cpp DEPS srq_dds_service)
+srq_executable(srq-planner-service SOURCES srq_planner_service.cpp DEPS srq_dds_service)
 srq_executable(srq-replay SOURCES srq_replay.cpp
   DEPS srq_dds_service srq_mapping CLI11::CLI11 spdlog::spdlog)

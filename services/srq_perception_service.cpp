@@ -1,49 +1,16 @@
 // srq-perception-service: point clouds and ego states in over DDS; risk image, heatmap,
 // visibility grid and speed limits out for every frame (srq/services/dds/perception_node.hpp).
-#include <spdlog/spdlog.h>
-
-#include <CLI/CLI.hpp>
-#include <cstdio>
-#include <optional>
-
-#include "srq/risk/errors.hpp"
-#include "srq/services/config_dds.hpp"
 #include "srq/services/dds/perception_node.hpp"
-#include "srq/services/dds/signals.hpp"
+#include "srq/services/dds/service_main.hpp"
 
 int main(int argc, char** argv) {
-  CLI::App app{
-      "srq-perception-service: subscribes rt/points (PointCloud2) and rt/ego_state; publishes "
-      "rt/occlusion_risk (32FC1), rt/occlusion_risk/heatmap (rgb8), rt/visibility "
-      "(OccupancyGrid), rt/speed_limits and rt/srq/status. Ends cleanly on SIGINT/SIGTERM."};
-  std::string config;
-  std::optional<int> domain_id;
-  std::optional<std::string> partition;
-  std::string log_level = "info";
-  app.add_option("--config", config, "service config YAML (services/config/srq_service.yaml)")
-      ->required();
-  app.add_option("--domain-id", domain_id, "override dds.domain_id (0..232)");
-  app.add_option("--partition", partition, "override dds.partition");
-  app.add_option("--log-level", log_level, "spdlog level: debug, info, warn, error");
-  CLI11_PARSE(app, argc, argv);
-  spdlog::set_level(spdlog::level::from_str(log_level));
-  try {
-    const auto& stop = srq::dds::installStopSignals();
-    srq::services::ServiceConfig cfg = srq::services::loadServiceConfig(config);
-    if (domain_id) {
-      if (*domain_id < 0 || *domain_id > 232) {
-        throw srq::ConfigError("--domain-id: must be in 0..232");
-      }
-      cfg.dds.domain_id = static_cast<std::uint32_t>(*domain_id);
-    }
-    if (partition) {
-      cfg.dds.partition = *partition;
-    }
-    srq::dds::PerceptionNode node(cfg);
-    node.run(stop);
-    return 0;
-  } catch (const srq::Error& e) {
-    std::fprintf(stderr, "srq-perception-service: error: %s\n", e.what());
-    return 2;
-  }
+  return srq::dds::runServiceMain(
+      argc, argv, "srq-perception-service",
+      "subscribes rt/points (PointCloud2) and rt/ego_state; publishes rt/occlusion_risk (32FC1), "
+      "rt/occlusion_risk/heatmap (rgb8), rt/visibility (OccupancyGrid), rt/speed_limits and "
+      "rt/srq/status. Ends cleanly on SIGINT/SIGTERM.",
+      [](const srq::services::ServiceConfig& cfg, const std::atomic<bool>& stop) {
+        srq::dds::PerceptionNode node(cfg);
+        node.run(stop);
+      });
 }
