@@ -74,19 +74,7 @@ Recording readInlineScene(config::Section& sec, const fs::path& base) {
   rec.clouds_in_ego_frame = frame == "ego";
   {
     config::Section ego = sec.child("ego");
-    ego.get("length_m", rec.ego_length_m);
-    ego.get("width_m", rec.ego_width_m);
-    ego.get("center_x_m", rec.ego_center_x_m);
-    if (!(rec.ego_length_m > 0.0)) {
-      ego.fail("length_m", "must be > 0");
-    }
-    if (!(rec.ego_width_m > 0.0)) {
-      ego.fail("width_m", "must be > 0");
-    }
-    if (!std::isfinite(rec.ego_center_x_m)) {
-      ego.fail("center_x_m", "must be finite");
-    }
-    ego.finish();
+    readEgoFootprint(ego, rec);
   }
   return rec;
 }

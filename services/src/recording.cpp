@@ -304,6 +304,22 @@ risk::EgoState Recording::egoState(const RecordingFrame& f) const {
   return ego;
 }
 
+void readEgoFootprint(config::Section& ego, Recording& rec) {
+  ego.get("length_m", rec.ego_length_m);
+  ego.get("width_m", rec.ego_width_m);
+  ego.get("center_x_m", rec.ego_center_x_m);
+  if (!(rec.ego_length_m > 0.0)) {
+    ego.fail("length_m", "must be > 0");
+  }
+  if (!(rec.ego_width_m > 0.0)) {
+    ego.fail("width_m", "must be > 0");
+  }
+  if (!std::isfinite(rec.ego_center_x_m)) {
+    ego.fail("center_x_m", "must be finite");
+  }
+  ego.finish();
+}
+
 Recording loadRecording(const std::string& path) {
   fs::path manifest(path);
   if (fs::is_directory(manifest)) {
@@ -348,19 +364,7 @@ Recording loadRecording(const std::string& path) {
 
   if (root.has("ego")) {
     config::Section ego = root.child("ego");
-    ego.get("length_m", rec.ego_length_m);
-    ego.get("width_m", rec.ego_width_m);
-    ego.get("center_x_m", rec.ego_center_x_m);
-    if (!(rec.ego_length_m > 0.0)) {
-      ego.fail("length_m", "must be > 0");
-    }
-    if (!(rec.ego_width_m > 0.0)) {
-      ego.fail("width_m", "must be > 0");
-    }
-    if (!std::isfinite(rec.ego_center_x_m)) {
-      ego.fail("center_x_m", "must be finite");
-    }
-    ego.finish();
+    readEgoFootprint(ego, rec);
   }
 
   // Sensor mounting.

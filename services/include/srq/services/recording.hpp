@@ -58,6 +58,10 @@
 #include "srq/risk/ego_state.hpp"
 #include "srq/risk/types.hpp"
 
+namespace srq::config {
+class Section;
+}
+
 namespace srq::services {
 
 /// One frame of a recording, with everything resolved.
@@ -107,6 +111,11 @@ struct Recording {
 /// (only checked to exist), so a corrupt cloud fails later, for that frame only.
 /// @throws ParseError / ConfigError / ValidationError / IoError naming the file and key or row.
 Recording loadRecording(const std::string& path);
+
+/// Reads an `ego:` footprint section (length_m, width_m, center_x_m) into rec, keeping rec's values
+/// for absent keys; shared by recording manifests and the DDS services' inline scenes.
+/// @throws ConfigError naming the key when a length/width is not > 0 or the centre not finite.
+void readEgoFootprint(config::Section& ego, Recording& rec);
 
 /// A timed pose, as read from a poses CSV.
 struct StampedPose {
