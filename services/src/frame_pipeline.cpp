@@ -17,6 +17,18 @@ double msSince(Clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
 }
 
+/// The planner's start from the ego state at its route position. Accelerations derived from
+/// recorded poses are noisy; the planner's start must lie inside its own bounds, so a0 is clamped
+/// to [a_min, a_max].
+planning::PlannerState plannerStart(const FrameOutput& out, const planning::PlannerOptions& opts) {
+  planning::PlannerState start;
+  start.s_m = out.ego_route_s_m;
+  start.v_mps = std::max(0.0, out.ego.speed_mps);
+  start.a_mps2 = std::clamp(std::isfinite(out.ego.accel_mps2) ? out.ego.accel_mps2 : 0.0,
+                            opts.a_min_mps2, opts.a_max_mps2);
+  return start;
+}
+
 }  // namespace
 
 struct FramePipeline::Impl {
@@ -47,7 +59,9 @@ FramePipeline::~FramePipeline() = default;
 FramePipeline::FramePipeline(FramePipeline&&) noexcept = default;
 FramePipeline& FramePipeline::operator=(FramePipeline&&) noexcept = default;
 
-FrameOutput FramePipeline::process(const FrameInput& in) { return assess(map(in)); }
+FrameOutput FramePipeline::process(const FrameInput& in, const AssessOptions& options) {
+  return assess(map(in), options);
+}
 
 MappedFrame FramePipeline::map(const FrameInput& in) {
   const auto t0 = Clock::now();
@@ -68,7 +82,8 @@ MappedFrame FramePipeline::map(const FrameInput& in) {
 }
 
 FrameOutput FramePipeline::assessVisibility(const VisibilityGrid& visibility,
-                                            const risk::EgoState& ego, double stamp_s) const {
+                                            const risk::EgoState& ego, double stamp_s,
+                                            const AssessOptions& options) const {
   MappedFrame m;
   m.stamp_s = stamp_s;
   m.ego = ego;
@@ -76,10 +91,10 @@ FrameOutput FramePipeline::assessVisibility(const VisibilityGrid& visibility,
   m.counts.cells_occupied = visibility.count(CellState::kOccupied);
   m.counts.cells_visible = visibility.count(CellState::kVisible);
   m.counts.cells_occluded = visibility.count(CellState::kOccluded);
-  return assess(std::move(m));
+  return assess(std::move(m), options);
 }
 
-FrameOutput FramePipeline::assess(MappedFrame mapped) const {
+FrameOutput FramePipeline::assess(MappedFrame mapped, const AssessOptions& options) const {
   const SrqConfig& cfg = impl_->config;
   FrameOutput out;
   out.stamp_s = mapped.stamp_s;
@@ -89,22 +104,19 @@ FrameOutput FramePipeline::assess(MappedFrame mapped) const {
   out.counts = mapped.counts;
   out.visibility = std::move(mapped.visibility);
 
-  // Risk (paper IV-A..IV-D), then the RiskMap on the visibility raster's geometry.
+  // Risk (paper IV-A..IV-D): nodes, zones and the risk profile along the route.
   auto t0 = Clock::now();
   out.risk = risk::assessRisk(impl_->lanes, impl_->route, out.visibility, out.ego, cfg.risk,
                               impl_->method);
   out.times.risk_ms = msSince(t0);
-  t0 = Clock::now();
-  out.risk_map =
-      risk::paintRiskMap(out.risk, impl_->lanes, impl_->route, out.visibility.geometry, cfg.risk);
-  out.times.paint_ms = msSince(t0);
 
   // Ego on the route: the planner's s origin is the route's, so limits and profile share it.
   const FrenetPoint ego_f = impl_->route.projectEgo(out.ego.position_m);
   out.ego_route_s_m = ego_f.s_m;
   out.ego_route_d_m = ego_f.d_m;
 
-  // Speed limits (paper IV-E): route risk clusters, the static stop point, curvature, road.
+  // Speed limits (paper IV-E): route risk clusters, the static stop point, curvature, road. They
+  // read the route profile only, not the painted RiskMap, so painting can come later.
   t0 = Clock::now();
   std::optional<double> stop_s;
   if (out.risk.static_pvs) {
@@ -114,21 +126,11 @@ FrameOutput FramePipeline::assess(MappedFrame mapped) const {
                                             stop_s, &impl_->route, cfg.speed_limits);
   out.times.limits_ms = msSince(t0);
 
-  // Speed profile from the ego state. Accelerations derived from recorded poses are noisy; the
-  // planner's start must lie inside its own bounds, so a0 is clamped to [a_min, a_max].
-  t0 = Clock::now();
-  planning::PlannerState start;
-  start.s_m = out.ego_route_s_m;
-  start.v_mps = std::max(0.0, out.ego.speed_mps);
-  start.a_mps2 = std::clamp(std::isfinite(out.ego.accel_mps2) ? out.ego.accel_mps2 : 0.0,
-                            cfg.planner.a_min_mps2, cfg.planner.a_max_mps2);
-  out.profile = planning::planSpeedProfile(out.limits, start, cfg.planner.v_ref_mps, cfg.planner);
-  out.times.plan_ms = msSince(t0);
-
   out.speed_limit_mps = out.limits.vLimitAt(out.ego_route_s_m);
   const double lookahead_s = std::min(kLookahead_s, cfg.planner.horizon_s);
   const double lookahead_m =
-      std::max(start.v_mps, cfg.planner.v_ref_mps) * lookahead_s + cfg.risk.route_step_m;
+      std::max(plannerStart(out, cfg.planner).v_mps, cfg.planner.v_ref_mps) * lookahead_s +
+      cfg.risk.route_step_m;
   out.min_limit_ahead_mps = out.limits.minOver(out.ego_route_s_m, out.ego_route_s_m + lookahead_m);
 
   out.counts.nodes = out.risk.nodes.size();
@@ -138,9 +140,35 @@ FrameOutput FramePipeline::assess(MappedFrame mapped) const {
   }
   out.counts.dynamic_pvs = out.risk.dynamic_pvs.size();
   out.counts.pedestrian_lines = out.risk.ppz.lines.size();
+
+  if (options.paint_risk_map) {
+    paintRiskMap(out);
+  }
+  if (options.plan_speed) {
+    planSpeedProfile(out);
+  }
+  return out;
+}
+
+void FramePipeline::paintRiskMap(FrameOutput& out) const {
+  // The RiskMap on the visibility raster's geometry (paper IV-D r(s, d) per cell).
+  const auto t0 = Clock::now();
+  out.risk_map = risk::paintRiskMap(out.risk, impl_->lanes, impl_->route, out.visibility.geometry,
+                                    impl_->config.risk);
+  out.times.paint_ms = msSince(t0);
   out.counts.risk_cells = static_cast<std::size_t>(std::count_if(
       out.risk_map.values.begin(), out.risk_map.values.end(), [](float v) { return v > 0.0F; }));
-  return out;
+  out.painted = true;
+}
+
+void FramePipeline::planSpeedProfile(FrameOutput& out) const {
+  // Piecewise-jerk speed profile from the ego state, limits as hard constraints (paper IV-E).
+  const planning::PlannerOptions& opts = impl_->config.planner;
+  const auto t0 = Clock::now();
+  out.profile =
+      planning::planSpeedProfile(out.limits, plannerStart(out, opts), opts.v_ref_mps, opts);
+  out.times.plan_ms = msSince(t0);
+  out.planned = true;
 }
 
 void FramePipeline::writeFusedMap(const std::string& path) const {

@@ -150,6 +150,180 @@ TEST_F(SamplePipeline, FusionAcrossFramesIsDeterministic) {
   EXPECT_EQ(bt.rfind("# Octomap OcTree binary file", 0), 0u);
 }
 
+/// The fields assess() fills before its finishing stages, compared exactly (same code on the same
+/// inputs gives the same bits; the fusion test below relies on the same determinism).
+void expectLimitsStageEqual(const FrameOutput& got, const FrameOutput& full) {
+  EXPECT_EQ(got.stamp_s, full.stamp_s);
+  EXPECT_EQ(got.ego.position_m, full.ego.position_m);
+  EXPECT_EQ(got.ego.yaw_rad, full.ego.yaw_rad);
+  EXPECT_EQ(got.ego.speed_mps, full.ego.speed_mps);
+  EXPECT_EQ(got.ego.accel_mps2, full.ego.accel_mps2);
+  EXPECT_EQ(got.visibility.geometry.origin_m, full.visibility.geometry.origin_m);
+  EXPECT_EQ(got.visibility.geometry.width, full.visibility.geometry.width);
+  EXPECT_EQ(got.visibility.geometry.height, full.visibility.geometry.height);
+  EXPECT_EQ(got.visibility.geometry.resolution_m, full.visibility.geometry.resolution_m);
+  EXPECT_EQ(got.visibility.cells, full.visibility.cells);
+  EXPECT_EQ(got.sensor_origin_map, full.sensor_origin_map);
+
+  const risk::RiskResult& r = got.risk;
+  const risk::RiskResult& e = full.risk;
+  EXPECT_EQ(r.method, e.method);
+  EXPECT_EQ(r.ego_route_s_m, e.ego_route_s_m);
+  EXPECT_EQ(r.ego_reach_m, e.ego_reach_m);
+  EXPECT_EQ(r.filter_distance_m, e.filter_distance_m);
+  ASSERT_EQ(r.nodes.size(), e.nodes.size());
+  for (std::size_t k = 0; k < r.nodes.size(); ++k) {
+    EXPECT_EQ(r.nodes[k].position_m, e.nodes[k].position_m) << k;
+    EXPECT_EQ(r.nodes[k].lane_id, e.nodes[k].lane_id) << k;
+    EXPECT_EQ(r.nodes[k].route_s_m, e.nodes[k].route_s_m) << k;
+    EXPECT_EQ(r.nodes[k].is_static, e.nodes[k].is_static) << k;
+    EXPECT_EQ(r.nodes[k].is_relevant, e.nodes[k].is_relevant) << k;
+    EXPECT_EQ(r.nodes[k].conflict_route_s_m, e.nodes[k].conflict_route_s_m) << k;
+  }
+  EXPECT_EQ(r.excluded_node_count, e.excluded_node_count);
+  ASSERT_EQ(r.dynamic_pvs.size(), e.dynamic_pvs.size());
+  for (std::size_t k = 0; k < r.dynamic_pvs.size(); ++k) {
+    EXPECT_EQ(r.dynamic_pvs[k].lane_id, e.dynamic_pvs[k].lane_id) << k;
+    EXPECT_EQ(r.dynamic_pvs[k].s_start_m, e.dynamic_pvs[k].s_start_m) << k;
+    EXPECT_EQ(r.dynamic_pvs[k].s_end_m, e.dynamic_pvs[k].s_end_m) << k;
+    EXPECT_EQ(r.dynamic_pvs[k].conflict_route_s_m, e.dynamic_pvs[k].conflict_route_s_m) << k;
+  }
+  EXPECT_EQ(r.filtered_pvs_count, e.filtered_pvs_count);
+  ASSERT_EQ(r.static_pvs.has_value(), e.static_pvs.has_value());
+  if (r.static_pvs) {
+    EXPECT_EQ(r.static_pvs->stop_route_s_m, e.static_pvs->stop_route_s_m);
+    EXPECT_EQ(r.static_pvs->lane_id, e.static_pvs->lane_id);
+  }
+  EXPECT_EQ(r.ppz.lines.size(), e.ppz.lines.size());
+  EXPECT_EQ(r.route_profile.s_m, e.route_profile.s_m);
+  EXPECT_EQ(r.route_profile.risk, e.route_profile.risk);
+  EXPECT_EQ(r.route_profile.vehicle_risk, e.route_profile.vehicle_risk);
+  EXPECT_EQ(r.route_profile.pedestrian_risk, e.route_profile.pedestrian_risk);
+
+  EXPECT_EQ(got.limits.s_m, full.limits.s_m);
+  EXPECT_EQ(got.limits.v_limit_mps, full.limits.v_limit_mps);
+  EXPECT_EQ(got.limits.base_limit_mps, full.limits.base_limit_mps);
+  EXPECT_EQ(got.limits.stop_s_m, full.limits.stop_s_m);
+  EXPECT_EQ(got.limits.stop_decel_mps2, full.limits.stop_decel_mps2);
+  EXPECT_EQ(got.limits.stop_margin_m, full.limits.stop_margin_m);
+  ASSERT_EQ(got.limits.clusters.size(), full.limits.clusters.size());
+  for (std::size_t k = 0; k < got.limits.clusters.size(); ++k) {
+    const planning::RiskCluster& c = got.limits.clusters[k];
+    const planning::RiskCluster& f = full.limits.clusters[k];
+    EXPECT_EQ(c.s_begin_m, f.s_begin_m) << k;
+    EXPECT_EQ(c.s_end_m, f.s_end_m) << k;
+    EXPECT_EQ(c.weighted_s_m, f.weighted_s_m) << k;
+    EXPECT_EQ(c.total_risk, f.total_risk) << k;
+    EXPECT_EQ(c.num_points, f.num_points) << k;
+    EXPECT_EQ(c.v_limit_mps, f.v_limit_mps) << k;
+    EXPECT_EQ(c.apply_begin_m, f.apply_begin_m) << k;
+    EXPECT_EQ(c.apply_end_m, f.apply_end_m) << k;
+  }
+  EXPECT_EQ(got.ego_route_s_m, full.ego_route_s_m);
+  EXPECT_EQ(got.ego_route_d_m, full.ego_route_d_m);
+  EXPECT_EQ(got.speed_limit_mps, full.speed_limit_mps);
+  EXPECT_EQ(got.min_limit_ahead_mps, full.min_limit_ahead_mps);
+
+  const FrameCounts& n = got.counts;
+  const FrameCounts& m = full.counts;
+  EXPECT_EQ(n.points_in, m.points_in);
+  EXPECT_EQ(n.points_mapped, m.points_mapped);
+  EXPECT_EQ(n.cells_occupied, m.cells_occupied);
+  EXPECT_EQ(n.cells_visible, m.cells_visible);
+  EXPECT_EQ(n.cells_occluded, m.cells_occluded);
+  EXPECT_EQ(n.nodes, m.nodes);
+  EXPECT_EQ(n.nodes_static, m.nodes_static);
+  EXPECT_EQ(n.nodes_relevant, m.nodes_relevant);
+  EXPECT_EQ(n.dynamic_pvs, m.dynamic_pvs);
+  EXPECT_EQ(n.pedestrian_lines, m.pedestrian_lines);
+}
+
+void expectSameProfile(const planning::SpeedProfile& got, const planning::SpeedProfile& want) {
+  EXPECT_EQ(got.t_s, want.t_s);
+  EXPECT_EQ(got.s_m, want.s_m);
+  EXPECT_EQ(got.v_mps, want.v_mps);
+  EXPECT_EQ(got.a_mps2, want.a_mps2);
+  EXPECT_EQ(got.j_mps3, want.j_mps3);
+  EXPECT_EQ(got.summary.status, want.summary.status);
+  EXPECT_EQ(got.summary.termination, want.summary.termination);
+  EXPECT_EQ(got.summary.iterations, want.summary.iterations);
+  EXPECT_EQ(got.summary.outer_iterations, want.summary.outer_iterations);
+  EXPECT_EQ(got.summary.final_cost, want.summary.final_cost);
+  EXPECT_EQ(got.summary.max_limit_violation_mps, want.summary.max_limit_violation_mps);
+  EXPECT_EQ(got.summary.usable, want.summary.usable);
+}
+
+// The perception service's path: both sweeps through a fresh pipeline with the finishing stages
+// off give, field by field, what process() gives up to the speed limits, and nothing of the
+// finishing stages (empty risk map and profile, their counts and times untouched). Finishing
+// later, in either order, gives process()'s risk map and profile exactly.
+TEST_F(SamplePipeline, LimitsOnlyThenFinishingEqualsProcess) {
+  AssessOptions limits_only;
+  limits_only.paint_risk_map = false;
+  limits_only.plan_speed = false;
+  ASSERT_TRUE(limits_only.IsValid(nullptr));
+  FramePipeline staged(defaultConfig(), sampleLanes(*rec_), rec_->route);
+  for (std::size_t k = 0; k < outputs_.size(); ++k) {
+    SCOPED_TRACE("frame " + std::to_string(k));
+    const FrameOutput& full = outputs_[k];
+    EXPECT_TRUE(full.painted);
+    EXPECT_TRUE(full.planned);
+    FrameOutput o = staged.process(inputOf(*rec_, k), limits_only);
+    expectLimitsStageEqual(o, full);
+    EXPECT_FALSE(o.painted);
+    EXPECT_FALSE(o.planned);
+    EXPECT_TRUE(o.risk_map.values.empty());
+    EXPECT_TRUE(o.profile.v_mps.empty());
+    EXPECT_EQ(o.counts.risk_cells, 0u);
+    EXPECT_EQ(o.times.paint_ms, 0.0);
+    EXPECT_EQ(o.times.plan_ms, 0.0);
+
+    // Frame 0 paints first (as the service does), frame 1 plans first: the stages are
+    // independent of each other.
+    if (k == 0) {
+      staged.paintRiskMap(o);
+      staged.planSpeedProfile(o);
+    } else {
+      staged.planSpeedProfile(o);
+      staged.paintRiskMap(o);
+    }
+    EXPECT_TRUE(o.painted);
+    EXPECT_TRUE(o.planned);
+    EXPECT_EQ(o.risk_map.geometry.origin_m, full.risk_map.geometry.origin_m);
+    EXPECT_EQ(o.risk_map.geometry.width, full.risk_map.geometry.width);
+    EXPECT_EQ(o.risk_map.values, full.risk_map.values);
+    EXPECT_EQ(o.counts.risk_cells, full.counts.risk_cells);
+    EXPECT_GT(o.counts.risk_cells, 0u) << "the sample has risk: the comparison is not vacuous";
+    expectSameProfile(o.profile, full.profile);
+    ASSERT_FALSE(o.profile.v_mps.empty());
+    expectLimitsStageEqual(o, full);  // the finishing stages touch nothing else
+  }
+}
+
+// One stage at a time through assessVisibility(): painting alone leaves the plan empty and
+// vice versa, and each stage's result equals the full chain's.
+TEST_F(SamplePipeline, AssessOptionsSelectEachFinishingStage) {
+  const FrameOutput& full = outputs_.back();
+  AssessOptions paint_only;
+  paint_only.plan_speed = false;
+  const FrameOutput p =
+      pipeline_->assessVisibility(full.visibility, full.ego, full.stamp_s, paint_only);
+  EXPECT_TRUE(p.painted);
+  EXPECT_FALSE(p.planned);
+  EXPECT_EQ(p.risk_map.values, full.risk_map.values);
+  EXPECT_TRUE(p.profile.s_m.empty());
+
+  AssessOptions plan_only;
+  plan_only.paint_risk_map = false;
+  const FrameOutput q =
+      pipeline_->assessVisibility(full.visibility, full.ego, full.stamp_s, plan_only);
+  EXPECT_FALSE(q.painted);
+  EXPECT_TRUE(q.planned);
+  EXPECT_TRUE(q.risk_map.values.empty());
+  expectSameProfile(q.profile, full.profile);
+  EXPECT_EQ(q.limits.v_limit_mps, full.limits.v_limit_mps);
+}
+
 //   +--------------------+   every cell VISIBLE: the only visible/occluded boundary left is the
 //   |  visible           |   raster's border (outside counts as never observed), so every node
 //   |     ego ->         |   lies on the border and the occlusion risk is smaller than with the

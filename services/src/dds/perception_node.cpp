@@ -163,18 +163,26 @@ struct PerceptionNode::Impl {
     const HeaderValue header{cloud.header.stamp_s, "map"};
     try {
       const auto t0 = Clock::now();
-      services::FrameOutput out = pipeline.process(makeFrameInput(scene, std::move(cloud), ego));
-      // Limits first and from this thread: they are the planner's input, the critical path.
+      // Only mapping, risk and limits on this thread: the limits are the planner's input, the
+      // critical path. Painting runs in the publisher thread (only the risk image and heatmap
+      // need it). The plan is never made here: nothing this service publishes reads
+      // FrameOutput::profile (limits, risk image, visibility, heatmap, status), and the planner
+      // service plans from the limits itself.
+      services::AssessOptions stages;
+      stages.paint_risk_map = false;
+      stages.plan_speed = false;
+      services::FrameOutput out =
+          pipeline.process(makeFrameInput(scene, std::move(cloud), ego), stages);
       SpeedLimitsMessage limits = toSpeedLimits(out.limits, out.ego_route_s_m, header);
       w_limits.write(limits.view());
       guard.countPublished();
       const services::FrameStageTimes& t = out.times;
       spdlog::debug(
-          "{}: frame {:.6f}: limits out after {:.1f} ms (mapping {:.1f}, risk {:.1f}, paint "
-          "{:.1f}, limits {:.1f}, plan {:.1f}), v_limit {:.2f} m/s",
+          "{}: frame {:.6f}: limits out after {:.1f} ms (mapping {:.1f}, risk {:.1f}, limits "
+          "{:.1f}), v_limit {:.2f} m/s",
           kNode, header.stamp_s,
           std::chrono::duration<double, std::milli>(Clock::now() - t0).count(), t.mapping_ms,
-          t.risk_ms, t.paint_ms, t.limits_ms, t.plan_ms, out.speed_limit_mps);
+          t.risk_ms, t.limits_ms, out.speed_limit_mps);
       // The megabyte outputs go out from the publisher thread while the next cloud is mapped.
       std::unique_lock lock(mu);
       queue_cv.wait(lock, [&] { return outputs.size() < kMaxQueuedOutputs; });
@@ -205,10 +213,13 @@ struct PerceptionNode::Impl {
     }
   }
 
-  void publishMaps(const services::FrameOutput& out) {
+  /// Paints the frame's RiskMap (left out of the service thread's assess()) and publishes it with
+  /// the visibility grid and heatmap.
+  void publishMaps(services::FrameOutput& out) {
     const HeaderValue header{out.stamp_s, "map"};
     try {
       const auto t0 = Clock::now();
+      pipeline.paintRiskMap(out);  // const, thread-safe with map() on the service thread
       ImageMessage risk = toRiskImage(out.risk_map, header);
       w_risk.write(risk.view());
       OccupancyGridMessage vis = toOccupancyGrid(out.visibility, header);
@@ -228,8 +239,9 @@ struct PerceptionNode::Impl {
             toRgbImage(static_cast<std::uint32_t>(w), static_cast<std::uint32_t>(h), rgb, header);
         w_heatmap.write(heat.view());
       }
-      spdlog::debug("{}: frame {:.6f}: maps out in {:.1f} ms", kNode, header.stamp_s,
-                    std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
+      spdlog::debug("{}: frame {:.6f}: maps out in {:.1f} ms (paint {:.1f})", kNode, header.stamp_s,
+                    std::chrono::duration<double, std::milli>(Clock::now() - t0).count(),
+                    out.times.paint_ms);
     } catch (const std::exception& e) {
       ++publish_failures;
       spdlog::error("{}: frame {:.6f}: publishing the maps failed: {}", kNode, header.stamp_s,

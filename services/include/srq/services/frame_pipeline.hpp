@@ -4,8 +4,16 @@
 // (`srq process`), the DDS perception service and the closed-loop simulator all call this, so
 // their risk images agree for the same inputs.
 //
-// Threading: map() is sequential (it fuses into one OctoMap); assess() is const and may run on
-// another thread while map() processes the next frame (`srq process --workers 2`).
+// Threading: map() is sequential (it fuses into one OctoMap); assess(), paintRiskMap() and
+// planSpeedProfile() are const and may run on other threads while map() processes the next frame
+// (`srq process --workers 2`, the perception service's publisher thread).
+//
+// Stages after mapping: assess() always runs risk -> speed limits (the limits need only the
+// route risk profile, not the painted RiskMap); AssessOptions selects whether the two finishing
+// stages, RiskMap painting and the Ceres speed plan, run inside assess() too (the default, which
+// process() and `srq process` use) or are left for the caller to run later with paintRiskMap() /
+// planSpeedProfile() on the same FrameOutput. Either way each field gets the same value: the
+// finishing stages are pure functions of fields the limits stage fills.
 
 #include <cstddef>
 #include <memory>
@@ -71,7 +79,27 @@ struct MappedFrame {
   FrameStageTimes times;  ///< mapping_ms filled
 };
 
-/// Everything one frame produces.
+/// Which stages after the speed limits assess() runs before returning. The defaults run the whole
+/// chain; a caller that needs the limits early (the DDS perception service publishes
+/// rt/speed_limits first) turns stages off and runs them later with FramePipeline::paintRiskMap()
+/// / planSpeedProfile(), or never (that service does not publish the plan).
+struct AssessOptions {
+  /// risk::paintRiskMap -> FrameOutput::risk_map and counts.risk_cells (~0.1-0.7 ms at 500 x 500
+  /// cells, issue 4 benchmark). Default true: every output complete, as `srq process` writes it.
+  bool paint_risk_map = true;
+  /// planning::planSpeedProfile (Ceres) -> FrameOutput::profile (2-11 ms, issue 5/7 benchmarks).
+  /// Default true, as above.
+  bool plan_speed = true;
+  /// Always true: every combination is meaningful.
+  bool IsValid(std::string* why) const {
+    (void)why;
+    return true;
+  }
+};
+
+/// Everything one frame produces. After assess() with stages turned off, the fields those stages
+/// fill keep their defaults (empty risk_map / profile, counts.risk_cells 0, times 0) until the
+/// stage runs; `painted` and `planned` say which ran.
 struct FrameOutput {
   double stamp_s = 0.0;
   risk::EgoState ego;
@@ -89,6 +117,8 @@ struct FrameOutput {
   double min_limit_ahead_mps = 0.0;
   FrameStageTimes times;
   FrameCounts counts;
+  bool painted = false;  ///< risk_map and counts.risk_cells are filled (paintRiskMap ran)
+  bool planned = false;  ///< profile is filled (planSpeedProfile ran)
 };
 
 /// The per-frame chain with its state (the fused OctoMap).
@@ -108,20 +138,32 @@ class FramePipeline {
   FramePipeline(const FramePipeline&) = delete;
   FramePipeline& operator=(const FramePipeline&) = delete;
 
-  /// map() then assess().
-  FrameOutput process(const FrameInput& in);
+  /// map() then assess(); `options` as for assess() (default: the whole chain).
+  FrameOutput process(const FrameInput& in, const AssessOptions& options = {});
 
   /// The mapping stage: fuses the cloud into the OctoMap and rasterises visibility around the
   /// current sensor origin. Sequential (not thread-safe with itself or writeFusedMap()).
   MappedFrame map(const FrameInput& in);
 
-  /// Risk, painting, speed limits and planning for a mapped frame. Const and thread-safe: it reads
-  /// only the lane map, route and config.
-  FrameOutput assess(MappedFrame mapped) const;
+  /// Risk (paper IV-A..IV-D) and speed limits (IV-E) for a mapped frame, with the ego's route
+  /// position, speed_limit_mps, min_limit_ahead_mps and all counts but risk_cells; then, as
+  /// `options` selects (default: both), paintRiskMap() and planSpeedProfile(). Const and
+  /// thread-safe: it reads only the lane map, route and config.
+  FrameOutput assess(MappedFrame mapped, const AssessOptions& options = {}) const;
+
+  /// The finishing stage RiskMap painting: fills out.risk_map (the visibility raster's geometry),
+  /// counts.risk_cells, times.paint_ms and sets out.painted. Needs only what assess() always
+  /// fills; running it again recomputes the same values. Const and thread-safe as assess().
+  void paintRiskMap(FrameOutput& out) const;
+
+  /// The finishing stage speed planning: the Ceres profile from the ego state under out.limits;
+  /// fills out.profile, times.plan_ms and sets out.planned. Needs only what assess() always
+  /// fills; running it again recomputes the same values. Const and thread-safe as assess().
+  void planSpeedProfile(FrameOutput& out) const;
 
   /// The same chain from a ready visibility raster (simulators, `srq risk` scenarios with a PGM).
   FrameOutput assessVisibility(const VisibilityGrid& visibility, const risk::EgoState& ego,
-                               double stamp_s) const;
+                               double stamp_s, const AssessOptions& options = {}) const;
 
   /// Writes the fused OctoMap as a binary .bt (octovis opens it). @throws IoError naming the file.
   void writeFusedMap(const std::string& path) const;
