@@ -19,6 +19,7 @@
 #include "srq/services/dds/perception_node.hpp"
 #include "srq/services/dds/planner_node.hpp"
 #include "srq/services/frame_pipeline.hpp"
+#include "srq/services/heatmap.hpp"
 
 namespace srq::dds {
 namespace {
@@ -120,6 +121,8 @@ TEST_F(DdsServices, ReplayPerceptionPlannerMatchTheOfflinePipeline) {
   const services::ServiceConfig cfg = services::loadServiceConfig(config_);
   const std::vector<services::FrameOutput> expected = offlineOutputs(cfg);
   ASSERT_EQ(expected.size(), 2U);
+  const LaneMap lanes = services::loadSceneLaneMap(*cfg.scene);
+  const Route route = Route::build(lanes, cfg.scene->route);
   const int w = static_cast<int>(
       std::lround(cfg.srq.mapping.visibility.size_x_m / cfg.srq.mapping.visibility.resolution_m));
   for (const services::FrameOutput& e : expected) {
@@ -146,6 +149,25 @@ TEST_F(DdsServices, ReplayPerceptionPlannerMatchTheOfflinePipeline) {
     EXPECT_EQ(heat->image.step, 3U * heat->image.width);
     EXPECT_EQ(heat->image.data.size(),
               static_cast<std::size_t>(heat->image.step) * heat->image.height);
+    // The heatmap equals the offline render of the same frame, byte for byte: the service paints
+    // the RiskMap in its publisher thread and renders it as below (1 px per cell, a marker per
+    // limited cluster).
+    {
+      services::HeatmapOptions opts;
+      opts.pixels_per_cell = 1;
+      services::HeatmapOverlay overlay;
+      for (const planning::RiskCluster& c : e.limits.clusters) {
+        if (c.hasLimit()) {
+          overlay.speed_limits.emplace_back(c.weighted_s_m, c.v_limit_mps);
+        }
+      }
+      int hw = 0, hh = 0;
+      const std::vector<std::uint8_t> want = services::renderHeatmapRgb(
+          e.visibility, e.risk_map, e.risk, lanes, route, e.ego, overlay, opts, &hw, &hh);
+      EXPECT_EQ(heat->image.width, static_cast<std::uint32_t>(hw));
+      EXPECT_EQ(heat->image.height, static_cast<std::uint32_t>(hh));
+      EXPECT_TRUE(heat->image.data == want) << "heatmap bytes differ from the offline render";
+    }
 
     // The risk image equals the offline RiskMap. Tolerance: 1e-6 absolute (float32 values; the
     // same code on the same inputs gives identical bits, the tolerance only guards libm noise).
