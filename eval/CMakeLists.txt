@@ -10,6 +10,7 @@ srq_library(srq_eval_sim
     src/options.cpp
     src/conflict.cpp
     src/ego_dynamics.cpp
+    src/reactive.cpp
     src/lidar.cpp
     src/metrics.cpp
     src/sensing.cpp

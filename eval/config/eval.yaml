@@ -49,20 +49,32 @@ methods:
     # v_max^2, 56x smaller for 6 km/h). With the module defaults (100 / 10000) pedestrians never
     # limit the speed; 10 / 150 lets pedestrian risk slow the ego (~5 m/s at r_c 100) while
     # vehicle risk still saturates at v_occ_min.
+    # v_occ_min 1.5 m/s (5.4 km/h) instead of the module's 10 km/h: in the turns (s1, s2) the
+    # curvature limit is already ~3.2 m/s, so 10 km/h left the proposed method no slower than
+    # baseline 1 where the cross road comes into view (paper VI: "the differences between the
+    # velocity profiles ... were unclear" in turns); the paper names v_occ_min as the knob of this
+    # trade-off. At 1.5 m/s the ego can stop within ~1.5 m after the 0.5 s reaction delay.
     planning:
       speed_limits:
         c_th_min: 10.0        # [risk] no limit below this cluster total
         c_th_max: 150.0       # [risk] v_occ_min at and above this
+        v_occ_min_mps: 1.5    # [m/s] limit at and above c_th_max (see above)
   baseline1: {}               # no risk: road + curvature limits only
   baseline2: {}               # particle risk has the SRQ scale (it estimates the same g(s)): same limits
   baseline3:
     # Set-based risk is 0/1 per route sample, so any occluded reachable set gives a cluster with
     # r_c >= 1. Paper IV-E: c_th_min = 0 and v_occ_min = v_occ_max makes the speed-limit law an
-    # over-approximating one; v_occ = 1 m/s (creeping) instead of 0 so that it can still inch
+    # over-approximating one; v_occ = 0.5 m/s (creeping) instead of 0 so that it can still inch
     # forward to see more, as the fail-safe planners of Koschi & Althoff do.
+    # T_pred 5 s: the set-based prediction covers the fail-safe horizon (the time to get through
+    # an intersection from the stop line), not SRQ's 3 s; 5 s x 12.5 m/s = 62.5 m is more than the
+    # 50 m sensor range, so a cross road whose far end is out of range stays reachable: the
+    # over-approximation of unknown space that makes such planners freeze (paper V-C).
+    risk:
+      t_pred_s: 5.0           # [s] reachable-set horizon
     planning:
       speed_limits:
         c_th_min: 0.0         # [risk] every cluster limits
         c_th_max: 1.0         # [risk] ... at v_occ_min
-        v_occ_max_mps: 1.0    # [m/s] creep speed
-        v_occ_min_mps: 1.0    # [m/s] creep speed
+        v_occ_max_mps: 0.5    # [m/s] creep speed
+        v_occ_min_mps: 0.5    # [m/s] creep speed

@@ -102,7 +102,7 @@ lanes:
     intersection: true
 occluders:
   - name: building_sw
-    polygon: [[-60, -60], [-5.5, -60], [-5.5, -5.5], [-60, -5.5]]
+    polygon: [[-60, -60], [-5.25, -60], [-5.25, -5.25], [-60, -5.25]]
     height_m: 12
   - name: building_se
     polygon: [[5.5, -60], [60, -60], [60, -5.5], [5.5, -5.5]]

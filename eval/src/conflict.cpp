@@ -34,7 +34,8 @@ std::optional<ConflictZone> computeConflictZone(const Route& route, const BoxSiz
   std::optional<ConflictZone> zone;
   double u_lo = std::numeric_limits<double>::infinity();
   double u_hi = -u_lo;
-  for (double s = std::max(0.0, start_s_m); s <= rp.length_m(); s += step_m) {
+  // Overlap of the ego box at s with any agent box; widens [u_lo, u_hi] when asked to.
+  auto overlapsAt = [&](double s, bool record) {
     const OrientedBox eb = boxOn(rp, s, ego);
     bool any = false;
     for (int i = 0; i < nu; ++i) {
@@ -43,13 +44,31 @@ std::optional<ConflictZone> computeConflictZone(const Route& route, const BoxSiz
       }
       if (boxesOverlap(eb, agent_boxes[static_cast<std::size_t>(i)])) {
         any = true;
+        if (!record) {
+          return true;
+        }
         u_lo = std::min(u_lo, i * step_m);
         u_hi = std::max(u_hi, i * step_m);
       }
     }
+    return any;
+  };
+  const double s_first = std::max(0.0, start_s_m);
+  for (double s = s_first; s <= rp.length_m(); s += step_m) {
+    const bool any = overlapsAt(s, true);
     if (any) {
       if (!zone) {
-        zone = ConflictZone{s, s, 0.0, 0.0};
+        // The entry matters to the centimetre (the reactive layer stops the ego just before it):
+        // bisect between the last free sample and this one.
+        double lo = std::max(s_first, s - step_m);
+        double hi = s;
+        if (lo < hi && !overlapsAt(lo, false)) {
+          while (hi - lo > 1e-3) {
+            const double mid = 0.5 * (lo + hi);
+            (overlapsAt(mid, false) ? hi : lo) = mid;
+          }
+        }
+        zone = ConflictZone{hi, s, 0.0, 0.0};
       }
       zone->s_out_m = s;
       if (s - zone->s_in_m >= max_length_m) {
@@ -95,7 +114,7 @@ double timeToCover(const std::vector<double>& t_s, const std::vector<double>& v_
       // Solve inside the segment with linear speed: covered + va tau + (vb-va)/(2 dt) tau^2.
       const double need = distance_m - covered;
       const double acc = (vb - va) / dt;
-      double tau;
+      double tau = 0.0;
       if (std::abs(acc) < 1e-12) {
         tau = need / std::max(va, 1e-9);
       } else {

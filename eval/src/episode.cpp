@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 
+#include "srq/eval/reactive.hpp"
 #include "srq/risk/errors.hpp"
 
 namespace srq::eval {
@@ -63,28 +64,6 @@ struct AgentState {
   double v_target_mps = 0.0;
   double detect_t_s = -1.0;  // first detection
 };
-
-// Shared reactive layer (issue 8): yield to a known agent that would be in the conflict zone
-// when the ego is. Returns the braking command (<= 0) or +inf when there is nothing to yield to.
-double reactiveCommand(const ConflictZone& zone, double agent_u, double agent_v,
-                       const EgoKinematics& ego, const ReactiveOptions& r, const EgoLimits& lim) {
-  if (ego.s_m > zone.s_in_m || agent_u > zone.u_out_m) {
-    return std::numeric_limits<double>::infinity();  // committed, or the agent has passed
-  }
-  const double t_agent_in = std::max(0.0, zone.u_in_m - agent_u) / std::max(agent_v, 1e-3);
-  const double t_ego_out = (zone.s_out_m - ego.s_m) / std::max(ego.v_mps, 0.1);
-  if (t_ego_out + r.time_margin_s < t_agent_in) {
-    return std::numeric_limits<double>::infinity();  // the ego clears the zone first
-  }
-  if (ego.v_mps <= 0.0) {
-    return 0.0;  // hold
-  }
-  const double d = zone.s_in_m - r.stop_margin_m - ego.s_m;
-  if (d <= 0.05) {
-    return -lim.emergency_decel_mps2;
-  }
-  return -std::min(ego.v_mps * ego.v_mps / (2.0 * d), lim.emergency_decel_mps2);
-}
 
 }  // namespace
 
@@ -203,7 +182,7 @@ RunResult runEpisode(const PreparedScenario& prepared, const EvalOptions& option
       // Replay while the run is indistinguishable from the agent-free run.
       bool replayed = false;
       if (replaying) {
-        const std::size_t fi = static_cast<std::size_t>(frames - 1);
+        const auto fi = static_cast<std::size_t>(frames - 1);
         bool any_seen = false;
         for (const ConvexPrism& a : shapes.agents) {
           any_seen = any_seen || agentInLineOfSight(a, shapes.statics, sensor_m.head<2>(),
@@ -304,33 +283,41 @@ RunResult runEpisode(const PreparedScenario& prepared, const EvalOptions& option
     }
 
     // Method's plan, then the shared reactive layer.
-    double v_plan = 0.0, a_plan = 0.0;
+    double v_plan = 0.0;
+    double a_plan = 0.0;
     samplePlan(plan, t - plan_t0 + dt, v_plan, a_plan);
     double a_cmd = a_plan + lim.speed_gain_per_s * (v_plan - ego.v_mps);
     double jerk = lim.tracking_jerk_mps3;
     bool reacting = false;
+    bool brake = false;  // some agent asks to brake or hold: that wins over clearing
+    double a_react = std::numeric_limits<double>::infinity();
+    auto apply = [&](const Reaction& rc) {
+      if (!rc.active) {
+        return;
+      }
+      reacting = true;
+      if (!rc.go) {
+        brake = true;
+        a_react = std::min(a_react, rc.a_mps2);
+      }
+    };
     for (std::size_t k = 0; k < agents.size(); ++k) {
       const AgentState& as = agents[k];
       if (!as.active || as.detect_t_s < 0.0 || t < as.detect_t_s + options.reactive.delay_s) {
         continue;
       }
-      const double r =
-          reactiveCommand(*prepared.agent_zones[k], as.u_m, as.v_mps, ego, options.reactive, lim);
-      if (std::isfinite(r)) {
-        reacting = true;
-        a_cmd = std::min(a_cmd, r);
-      }
+      apply(reactiveCommand(*prepared.agent_zones[k], as.u_m, as.v_mps, ego, options.reactive, lim,
+                            dt));
     }
     for (std::size_t k = 0; k < sc.vehicles.size(); ++k) {
       if (!prepared.vehicle_zones[k] || sc.vehicles[k].speed_mps <= 0.0) {
         continue;
       }
-      const double r = reactiveCommand(*prepared.vehicle_zones[k], vehicleU(k, t),
-                                       sc.vehicles[k].speed_mps, ego, options.reactive, lim);
-      if (std::isfinite(r)) {
-        reacting = true;
-        a_cmd = std::min(a_cmd, r);
-      }
+      apply(reactiveCommand(*prepared.vehicle_zones[k], vehicleU(k, t), sc.vehicles[k].speed_mps,
+                            ego, options.reactive, lim, dt));
+    }
+    if (reacting) {
+      a_cmd = brake ? std::min(a_cmd, a_react) : lim.max_accel_mps2;
     }
     if (reacting) {
       jerk = lim.emergency_jerk_mps3;

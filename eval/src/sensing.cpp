@@ -12,7 +12,8 @@ namespace srq::eval {
 
 void rasterizeConvex(const GridGeometry& g, const std::vector<Position2d>& polygon,
                      std::vector<std::uint8_t>& footprint) {
-  double ymin = polygon.front().y(), ymax = ymin;
+  double ymin = polygon.front().y();
+  double ymax = ymin;
   for (const Position2d& p : polygon) {
     ymin = std::min(ymin, p.y());
     ymax = std::max(ymax, p.y());
@@ -25,18 +26,21 @@ void rasterizeConvex(const GridGeometry& g, const std::vector<Position2d>& polyg
     const double y0 = g.origin_m.y() + j * g.resolution_m;
     const double y1 = y0 + g.resolution_m;
     // x-extent of the polygon inside the band [y0, y1]: clip every edge to the band.
-    double xlo = std::numeric_limits<double>::infinity(), xhi = -xlo;
+    double xlo = std::numeric_limits<double>::infinity();
+    double xhi = -xlo;
     for (std::size_t k = 0; k < polygon.size(); ++k) {
       const Position2d& a = polygon[k];
       const Position2d& b = polygon[(k + 1) % polygon.size()];
-      double t0 = 0.0, t1 = 1.0;
+      double t0 = 0.0;
+      double t1 = 1.0;
       const double dy = b.y() - a.y();
       if (std::abs(dy) < 1e-12) {
         if (a.y() < y0 || a.y() > y1) {
           continue;
         }
       } else {
-        double ta = (y0 - a.y()) / dy, tb = (y1 - a.y()) / dy;
+        double ta = (y0 - a.y()) / dy;
+        double tb = (y1 - a.y()) / dy;
         if (ta > tb) {
           std::swap(ta, tb);
         }
@@ -72,10 +76,10 @@ bool agentInLineOfSight(const ConvexPrism& agent, const std::vector<ConvexPrism>
   Position2d c = Position2d::Zero();
   for (std::size_t k = 0; k < poly.size(); ++k) {
     samples.push_back(poly[k]);
-    samples.push_back(0.5 * (poly[k] + poly[(k + 1) % poly.size()]));
+    samples.emplace_back(0.5 * (poly[k] + poly[(k + 1) % poly.size()]));
     c += poly[k];
   }
-  samples.push_back(c / static_cast<double>(poly.size()));
+  samples.emplace_back(c / static_cast<double>(poly.size()));
   for (const Position2d& p : samples) {
     if ((p - sensor_xy_m).norm() > range_m) {
       continue;
@@ -107,8 +111,10 @@ Sensor::Sensor(const SensingOptions& options, const mapping::MappingOptions& map
   m.visibility.size_x_m = options.grid_size_m;
   m.visibility.size_y_m = options.grid_size_m;
   m.visibility.max_range_m = options.range_m;
+  // Both modes rasterise at sensing.resolution_m (the lidar mode's raster used to stay at the
+  // mapping default, 0.2 m, so the two modes' risk inputs differed in resolution).
+  m.visibility.resolution_m = options.resolution_m;
   impl_->visibility = m.visibility;
-  impl_->visibility.resolution_m = options.resolution_m;
   if (options.mode == SensingMode::kLidar) {
     impl_->pipeline = std::make_unique<mapping::MappingPipeline>(m);
   }
@@ -178,7 +184,7 @@ SensingResult Sensor::sense(const WorldShapes& world, const Position3d& sensor_m
   mapping::PointCloud cloud;
   cloud.xyz.reserve(scan.points_m.size());
   for (const Position3d& p : scan.points_m) {
-    cloud.xyz.push_back((inv * p).cast<float>());
+    cloud.xyz.emplace_back((inv * p).cast<float>());
   }
   out.lidar_points = cloud.size();
   const Position3d sensor_cloud = inv * sensor_m;

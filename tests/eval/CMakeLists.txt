@@ -1,7 +1,7 @@
 # Tests for eval/ (srq_test / srq_benchmark targets).
 srq_test(srq_eval_sim_test
   SOURCES shapes_test.cpp lidar_test.cpp conflict_test.cpp ego_dynamics_test.cpp metrics_test.cpp
-          scenario_test.cpp sensing_test.cpp episode_test.cpp
+          scenario_test.cpp sensing_test.cpp episode_test.cpp reactive_test.cpp
   DEPS srq_eval_sim
   LABELS eval
 )
@@ -15,3 +15,9 @@ srq_test(srq_eval_test
 if(SRQ_SANITIZE)
   target_compile_definitions(srq_eval_test PRIVATE SRQ_EVAL_TEST_RUNS=6)
 endif()
+
+# Table 2 (issue 8): risk time per frame of the proposed method and baselines 2 and 3 on the
+# scenario runs' frames (Google Benchmark, not a test).
+srq_benchmark(srq_table2_bench
+  SOURCES table2_bench.cpp
+  DEPS srq_eval)

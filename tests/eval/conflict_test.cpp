@@ -19,7 +19,9 @@ TEST(ConflictTest, CrossingZoneIsHandComputed) {
   const auto z =
       computeConflictZone(w.route, BoxSize{4.0, 2.0}, 0.0, w.agent_path, BoxSize{4.0, 2.0}, 0.25);
   ASSERT_TRUE(z);
-  EXPECT_NEAR(z->s_in_m, 47.0, 1e-9);
+  // The entry is bisected to 1 mm (from above: the first s with an overlap).
+  EXPECT_GE(z->s_in_m, 47.0);
+  EXPECT_LT(z->s_in_m, 47.0 + 1e-3);
   EXPECT_NEAR(z->s_out_m, 53.0, 1e-9);
   // Agent path y from -40: u = y + 40.
   EXPECT_NEAR(z->u_in_m, 37.0, 1e-9);

@@ -49,8 +49,10 @@ class Sensor {
   ///        resolution are overridden by `options`)
   Sensor(const SensingOptions& options, const mapping::MappingOptions& mapping);
   ~Sensor();
-  Sensor(Sensor&&) noexcept;
-  Sensor& operator=(Sensor&&) noexcept;
+  Sensor(Sensor&& other) noexcept;
+  Sensor& operator=(Sensor&& other) noexcept;
+  Sensor(const Sensor&) = delete;  // owns a mapping pipeline (OctoMap); one per run
+  Sensor& operator=(const Sensor&) = delete;
 
   /// Senses the world from the lidar at `sensor_m` (map frame, z = height) on an ego heading
   /// yaw_rad whose centre is at ego_xy_m.
