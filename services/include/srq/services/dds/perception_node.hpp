@@ -9,10 +9,11 @@
 // one, then is rejected. Clouds are processed in order, each exactly once (the OctoMap fuses them
 // as `srq process` does), so the outputs equal the offline pipeline's on the same inputs.
 //
-// Threads: the service thread takes inputs, runs the pipeline and publishes rt/speed_limits at
-// once (the planner's critical path); the risk image, visibility grid and heatmap of that frame
-// go out from a publisher thread while the next cloud is mapped (at most 2 frames queued, then
-// the pipeline waits: nothing is dropped).
+// Threads: the service thread takes inputs, runs the pipeline up to the speed limits and
+// publishes rt/speed_limits at once (the planner's critical path); the publisher thread paints
+// the risk map and sends the risk image, visibility grid and heatmap of that frame while the next
+// cloud is mapped (at most 2 frames queued, then the pipeline waits: nothing is dropped). The
+// service does not plan: nothing it publishes reads the profile (the planner service plans).
 
 #include <atomic>
 #include <chrono>
