@@ -122,7 +122,7 @@ struct PerceptionNode::Impl {
   const StampedEgoState* nearestEgo(double stamp) const {
     const StampedEgoState* best = nullptr;
     for (const StampedEgoState& e : egos) {
-      if (!best || std::abs(e.stamp_s - stamp) < std::abs(best->stamp_s - stamp)) {
+      if (best == nullptr || std::abs(e.stamp_s - stamp) < std::abs(best->stamp_s - stamp)) {
         best = &e;
       }
     }
@@ -134,7 +134,7 @@ struct PerceptionNode::Impl {
       Pending& p = pending.front();
       const double stamp = p.cloud.header.stamp_s;
       const StampedEgoState* ego = nearestEgo(stamp);
-      const bool matched = ego && std::abs(ego->stamp_s - stamp) <= cfg.dds.ego_match_s;
+      const bool matched = ego != nullptr && std::abs(ego->stamp_s - stamp) <= cfg.dds.ego_match_s;
       if (!matched) {
         const bool ego_passed = !egos.empty() && egos.back().stamp_s > stamp + cfg.dds.ego_match_s;
         const bool timed_out =
@@ -142,12 +142,12 @@ struct PerceptionNode::Impl {
         if (!ego_passed && !timed_out) {
           return;  // the ego state may still come
         }
-        guard.reject(topics::kPoints,
-                     "header.stamp: no ego state within ego_match_s " +
-                         std::to_string(cfg.dds.ego_match_s) + " s of the cloud stamp " +
-                         std::to_string(stamp) +
-                         (ego ? " (nearest " + std::to_string(ego->stamp_s - stamp) + " s)"
-                              : std::string(" (none received)")));
+        guard.reject(
+            topics::kPoints,
+            "header.stamp: no ego state within ego_match_s " + std::to_string(cfg.dds.ego_match_s) +
+                " s of the cloud stamp " + std::to_string(stamp) +
+                (ego != nullptr ? " (nearest " + std::to_string(ego->stamp_s - stamp) + " s)"
+                                : std::string(" (none received)")));
         pending.pop_front();
         status_dirty = true;
         continue;
@@ -231,7 +231,8 @@ struct PerceptionNode::Impl {
             overlay.speed_limits.emplace_back(c.weighted_s_m, c.v_limit_mps);
           }
         }
-        int w = 0, h = 0;
+        int w = 0;
+        int h = 0;
         const std::vector<std::uint8_t> rgb =
             services::renderHeatmapRgb(out.visibility, out.risk_map, out.risk, pipeline.laneMap(),
                                        pipeline.route(), out.ego, overlay, heatmap_options, &w, &h);

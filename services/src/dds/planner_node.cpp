@@ -84,11 +84,11 @@ struct PlannerNode::Impl {
   const StampedEgoState* egoFor(double stamp) const {
     const StampedEgoState* best = nullptr;
     for (const StampedEgoState& e : egos) {
-      if (!best || std::abs(e.stamp_s - stamp) < std::abs(best->stamp_s - stamp)) {
+      if (best == nullptr || std::abs(e.stamp_s - stamp) < std::abs(best->stamp_s - stamp)) {
         best = &e;
       }
     }
-    if (best && std::abs(best->stamp_s - stamp) <= cfg.dds.ego_match_s) {
+    if (best != nullptr && std::abs(best->stamp_s - stamp) <= cfg.dds.ego_match_s) {
       return best;
     }
     return egos.empty() ? nullptr : &egos.back();  // no match: the newest state
@@ -99,7 +99,7 @@ struct PlannerNode::Impl {
     while (!queue.empty()) {
       const double stamp = queue.front().limits.header.stamp_s;
       const StampedEgoState* ego = egoFor(stamp);
-      if (!ego) {
+      if (ego == nullptr) {
         if (Clock::now() - queue.front().arrived <=
             std::chrono::duration<double>(cfg.dds.ego_wait_s)) {
           return;

@@ -91,6 +91,7 @@ struct AssessOptions {
   /// Default true, as above.
   bool plan_speed = true;
   /// Always true: every combination is meaningful.
+  // NOLINTNEXTLINE(readability-convert-member-functions-to-static): same shape as every Options
   bool IsValid(std::string* why) const {
     (void)why;
     return true;
@@ -133,8 +134,8 @@ class FramePipeline {
   FramePipeline(const SrqConfig& config, LaneMap lanes, const std::vector<LaneId>& route,
                 risk::RiskMethod method = risk::RiskMethod::kSrq);
   ~FramePipeline();
-  FramePipeline(FramePipeline&&) noexcept;
-  FramePipeline& operator=(FramePipeline&&) noexcept;
+  FramePipeline(FramePipeline&& other) noexcept;
+  FramePipeline& operator=(FramePipeline&& other) noexcept;
   FramePipeline(const FramePipeline&) = delete;
   FramePipeline& operator=(const FramePipeline&) = delete;
 

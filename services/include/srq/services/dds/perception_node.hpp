@@ -40,6 +40,8 @@ class PerceptionNode {
   ~PerceptionNode();
   PerceptionNode(const PerceptionNode&) = delete;
   PerceptionNode& operator=(const PerceptionNode&) = delete;
+  PerceptionNode(PerceptionNode&&) = delete;  // threads hold `this`
+  PerceptionNode& operator=(PerceptionNode&&) = delete;
 
   /// Serves until `stop` is set. Returns the number of frames published.
   std::uint64_t run(const std::atomic<bool>& stop);

@@ -31,6 +31,8 @@ class PlannerNode {
   ~PlannerNode();
   PlannerNode(const PlannerNode&) = delete;
   PlannerNode& operator=(const PlannerNode&) = delete;
+  PlannerNode(PlannerNode&&) = delete;  // owns the DDS entities; one per process
+  PlannerNode& operator=(PlannerNode&&) = delete;
 
   /// Serves until `stop` is set. Returns the number of profiles published.
   std::uint64_t run(const std::atomic<bool>& stop);

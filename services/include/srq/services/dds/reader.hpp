@@ -79,7 +79,8 @@ class Reader {
 
  private:
   static constexpr std::size_t kBatch = 16;
-  struct Loan {
+  // An aggregate scope guard (brace-initialised where the loan is taken, never copied).
+  struct Loan {  // NOLINT(cppcoreguidelines-special-member-functions)
     dds_entity_t reader;
     void** buf;
     dds_return_t n;

@@ -36,6 +36,8 @@ using ServiceStatus = srq_msgs_msg_dds__ServiceStatus_;
 template <typename T>
 struct TopicTraits;
 
+// A macro because it pastes the idlc descriptor name (CType##_desc); no template can.
+// NOLINTNEXTLINE(cppcoreguidelines-macro-usage)
 #define SRQ_DDS_TOPIC_TYPE(CType)                                              \
   template <>                                                                  \
   struct TopicTraits<CType> {                                                  \
