@@ -17,12 +17,18 @@ double firstStop(const PlannerState& x, double j, double duration) {
   // v(t) = v + a t + j t^2 / 2; find the first root in (0, duration].
   const double v = x.v_mps;
   const double a = x.a_mps2;
-  if (v <= 0.0) return 0.0;
+  if (v <= 0.0) {
+    return 0.0;
+  }
   auto vel = [&](double t) { return v + a * t + j * t * t / 2.0; };
   // v is a parabola: its minimum over [0, duration] is at an end or at t = -a / j.
   double t_min = duration;
-  if (j > 0.0) t_min = std::clamp(-a / j, 0.0, duration);
-  if (vel(t_min) > 0.0 && vel(duration) > 0.0) return -1.0;
+  if (j > 0.0) {
+    t_min = std::clamp(-a / j, 0.0, duration);
+  }
+  if (vel(t_min) > 0.0 && vel(duration) > 0.0) {
+    return -1.0;
+  }
   double hi = vel(t_min) <= 0.0 ? t_min : duration;
   double lo = 0.0;
   for (int i = 0; i < 100; ++i) {
@@ -58,7 +64,9 @@ PiecewiseJerkMotion::PiecewiseJerkMotion(const PlannerState& start, std::vector<
 }
 
 PlannerState PiecewiseJerkMotion::at(double t_s) const {
-  if (t_s >= rest_t_s_) return rest_;
+  if (t_s >= rest_t_s_) {
+    return rest_;
+  }
   for (const Knot& k : knots_) {
     if (t_s < k.t_s + k.duration_s) {
       return advance(k.x, k.jerk_mps3, std::max(0.0, t_s - k.t_s));

@@ -11,8 +11,12 @@ namespace {
 
 /// Integral over [0, h] of max(0, f) for f linear from f0 to f1.
 double positivePart(double f0, double f1, double h) {
-  if (f0 >= 0.0 && f1 >= 0.0) return 0.5 * (f0 + f1) * h;
-  if (f0 <= 0.0 && f1 <= 0.0) return 0.0;
+  if (f0 >= 0.0 && f1 >= 0.0) {
+    return 0.5 * (f0 + f1) * h;
+  }
+  if (f0 <= 0.0 && f1 <= 0.0) {
+    return 0.0;
+  }
   // One sign change: the positive triangle.
   const double fp = f0 > 0.0 ? f0 : f1;
   const double fn = f0 > 0.0 ? f1 : f0;
@@ -45,7 +49,9 @@ double discomfortScore(const std::vector<double>& t_s, const std::vector<double>
       throw InvalidArgument(msg.str());
     }
   }
-  if (t_s.size() < 2) return 0.0;
+  if (t_s.size() < 2) {
+    return 0.0;
+  }
   double integral = 0.0;
   for (std::size_t i = 0; i + 1 < t_s.size(); ++i) {
     double t0 = t_s[i];

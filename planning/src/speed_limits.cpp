@@ -55,26 +55,48 @@ void requireValid(const SpeedLimitOptions& options) {
 }  // namespace
 
 bool SpeedLimitOptions::IsValid(std::string* why) const {
-  if (!finitePositive(cluster_gap_m)) return fail(why, "cluster_gap_m must be > 0");
-  if (!finiteNonNegative(min_point_risk)) return fail(why, "min_point_risk must be >= 0");
-  if (!finiteNonNegative(c_th_min)) return fail(why, "c_th_min must be >= 0");
+  if (!finitePositive(cluster_gap_m)) {
+    return fail(why, "cluster_gap_m must be > 0");
+  }
+  if (!finiteNonNegative(min_point_risk)) {
+    return fail(why, "min_point_risk must be >= 0");
+  }
+  if (!finiteNonNegative(c_th_min)) {
+    return fail(why, "c_th_min must be >= 0");
+  }
   if (!std::isfinite(c_th_max) || c_th_max <= c_th_min) {
     return fail(why, "c_th_max must be finite and > c_th_min");
   }
-  if (!finiteNonNegative(v_occ_min_mps)) return fail(why, "v_occ_min_mps must be >= 0");
+  if (!finiteNonNegative(v_occ_min_mps)) {
+    return fail(why, "v_occ_min_mps must be >= 0");
+  }
   if (!std::isfinite(v_occ_max_mps) || v_occ_max_mps < v_occ_min_mps) {
     return fail(why, "v_occ_max_mps must be finite and >= v_occ_min_mps");
   }
-  if (!finiteNonNegative(cluster_lead_time_s)) return fail(why, "cluster_lead_time_s must be >= 0");
-  if (!finiteNonNegative(cluster_lead_min_m)) return fail(why, "cluster_lead_min_m must be >= 0");
-  if (!finitePositive(stop_decel_mps2)) return fail(why, "stop_decel_mps2 must be > 0");
-  if (!finiteNonNegative(stop_margin_m)) return fail(why, "stop_margin_m must be >= 0");
-  if (!finitePositive(a_lat_max_mps2)) return fail(why, "a_lat_max_mps2 must be > 0");
+  if (!finiteNonNegative(cluster_lead_time_s)) {
+    return fail(why, "cluster_lead_time_s must be >= 0");
+  }
+  if (!finiteNonNegative(cluster_lead_min_m)) {
+    return fail(why, "cluster_lead_min_m must be >= 0");
+  }
+  if (!finitePositive(stop_decel_mps2)) {
+    return fail(why, "stop_decel_mps2 must be > 0");
+  }
+  if (!finiteNonNegative(stop_margin_m)) {
+    return fail(why, "stop_margin_m must be >= 0");
+  }
+  if (!finitePositive(a_lat_max_mps2)) {
+    return fail(why, "a_lat_max_mps2 must be > 0");
+  }
   if (!finiteNonNegative(default_road_limit_mps)) {
     return fail(why, "default_road_limit_mps must be >= 0");
   }
-  if (!finitePositive(sample_step_m)) return fail(why, "sample_step_m must be > 0");
-  if (!finiteNonNegative(extend_beyond_m)) return fail(why, "extend_beyond_m must be >= 0");
+  if (!finitePositive(sample_step_m)) {
+    return fail(why, "sample_step_m must be > 0");
+  }
+  if (!finiteNonNegative(extend_beyond_m)) {
+    return fail(why, "extend_beyond_m must be >= 0");
+  }
   return true;
 }
 
@@ -169,8 +191,12 @@ SpeedLimitProfile computeSpeedLimits(const std::vector<double>& risk_s_m,
     length_m = route->length_m();
   } else {
     double last = 0.0;
-    if (!risk_s_m.empty()) last = std::max(last, risk_s_m.back());
-    if (stop_s_m) last = std::max(last, *stop_s_m);
+    if (!risk_s_m.empty()) {
+      last = std::max(last, risk_s_m.back());
+    }
+    if (stop_s_m) {
+      last = std::max(last, *stop_s_m);
+    }
     length_m = last + options.extend_beyond_m;
   }
   const auto n = static_cast<std::size_t>(std::ceil(length_m / options.sample_step_m - 1e-9)) + 1;
@@ -208,17 +234,27 @@ std::size_t sampleIndex(const std::vector<double>& s_m, double s) {
 
 double baseAt(const SpeedLimitProfile& p, double s) {
   const std::size_t n = p.s_m.size();
-  if (n == 0) return kInf;
-  if (n == 1 || s <= p.s_m.front()) return p.base_limit_mps.front();
-  if (s >= p.s_m.back()) return p.base_limit_mps.back();
+  if (n == 0) {
+    return kInf;
+  }
+  if (n == 1 || s <= p.s_m.front()) {
+    return p.base_limit_mps.front();
+  }
+  if (s >= p.s_m.back()) {
+    return p.base_limit_mps.back();
+  }
   const std::size_t i = sampleIndex(p.s_m, s);
-  if (s == p.s_m[i]) return p.base_limit_mps[i];
+  if (s == p.s_m[i]) {
+    return p.base_limit_mps[i];
+  }
   return std::min(p.base_limit_mps[i], p.base_limit_mps[i + 1]);
 }
 
 double baseMinOver(const SpeedLimitProfile& p, double s0, double s1) {
   const std::size_t n = p.s_m.size();
-  if (n == 0) return kInf;
+  if (n == 0) {
+    return kInf;
+  }
   double v = std::min(baseAt(p, s0), baseAt(p, s1));
   if (n >= 2 && s1 > p.s_m.front() && s0 < p.s_m.back()) {
     const auto first = std::upper_bound(p.s_m.begin(), p.s_m.end(), s0);
@@ -235,7 +271,9 @@ double baseMinOver(const SpeedLimitProfile& p, double s0, double s1) {
 double SpeedLimitProfile::vLimitAt(double s) const { return minOver(s, s); }
 
 double SpeedLimitProfile::minOver(double s0, double s1) const {
-  if (s1 < s0) std::swap(s0, s1);
+  if (s1 < s0) {
+    std::swap(s0, s1);
+  }
   double v = baseMinOver(*this, s0, s1);
   for (const RiskCluster& c : clusters) {
     if (c.hasLimit() && s0 <= c.apply_end_m && s1 >= c.apply_begin_m) {

@@ -38,7 +38,9 @@ namespace {
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
 bool fail(std::string* why, const std::string& what) {
-  if (why != nullptr) *why = what;
+  if (why != nullptr) {
+    *why = what;
+  }
   return false;
 }
 
@@ -79,14 +81,18 @@ SpeedProfile emptyProfile(int n_knots) {
 SpeedProfile integrateJerks(const PlannerState& start, const std::vector<double>& jerk, double dt) {
   const int n = static_cast<int>(jerk.size());
   SpeedProfile p = emptyProfile(n + 1);
-  double s = start.s_m, v = start.v_mps, a = start.a_mps2;
+  double s = start.s_m;
+  double v = start.v_mps;
+  double a = start.a_mps2;
   for (int k = 0; k <= n; ++k) {
     const auto i = static_cast<std::size_t>(k);
     p.t_s[i] = k * dt;
     p.s_m[i] = s;
     p.v_mps[i] = v;
     p.a_mps2[i] = a;
-    if (k == n) break;
+    if (k == n) {
+      break;
+    }
     const double j = jerk[i];
     p.j_mps3[i] = j;
     s += v * dt + a * dt * dt / 2.0 + j * dt * dt * dt / 6.0;
@@ -165,13 +171,19 @@ class SpeedEnvelope {
       const double v = limits_->vLimitAt(s);
       return {v, 0.0, v};
     }
-    if (s <= g.front()) return {env_.front(), 0.0, env_.front()};
-    if (s >= g.back()) return {env_.back(), 0.0, env_.back()};
+    if (s <= g.front()) {
+      return {env_.front(), 0.0, env_.front()};
+    }
+    if (s >= g.back()) {
+      return {env_.back(), 0.0, env_.back()};
+    }
     const auto it = std::upper_bound(g.begin(), g.end(), s);
     const std::size_t i = static_cast<std::size_t>(it - g.begin()) - 1;
     const double e0 = env_[i];
     const double e1 = env_[i + 1];
-    if (!(e1 < e0) || !std::isfinite(e0)) return {e0, 0.0, e0};
+    if (!(e1 < e0) || !std::isfinite(e0)) {
+      return {e0, 0.0, e0};
+    }
     const double slope = (e1 - e0) / (g[i + 1] - g[i]);
     const double value = e0 + slope * (s - g[i]);
     return {value, slope, value - slope * s};
@@ -207,7 +219,9 @@ SpeedProfile initialGuess(const SpeedEnvelope& env, const PlannerState& start, d
   const double dt = o.dt_s;
   constexpr double kSpeedGain = 1.0;  // [1/s] first-order speed tracking
   std::vector<double> jerk(static_cast<std::size_t>(n), 0.0);
-  double s = start.s_m, v = start.v_mps, a = start.a_mps2;
+  double s = start.s_m;
+  double v = start.v_mps;
+  double a = start.a_mps2;
   for (int k = 0; k < n; ++k) {
     // Look one second ahead so the tracking lag does not carry the guess over the envelope.
     const double target = std::min(v_ref, env.at(s + v * 1.0).value);
@@ -262,7 +276,9 @@ class Subproblem {
     const std::size_t n = jerk.size();
     x_.assign(n + 1, std::array<double, cost::kKnotSize>{});
     load();
-    for (std::size_t k = 0; k <= n; ++k) problem_.AddParameterBlock(x_[k].data(), cost::kKnotSize);
+    for (std::size_t k = 0; k <= n; ++k) {
+      problem_.AddParameterBlock(x_[k].data(), cost::kKnotSize);
+    }
     problem_.SetParameterBlockConstant(x_[0].data());
     for (std::size_t k = 0; k < n; ++k) {
       problem_.AddResidualBlock(cost::KinematicResidual::Create(o.dt_s, o.kinematic_weight),
@@ -362,7 +378,9 @@ class Subproblem {
   void store() {
     for (std::size_t k = 0; k < x_.size(); ++k) {
       states_[k] = {x_[k][cost::kS], x_[k][cost::kV], x_[k][cost::kA]};
-      if (k > 0) jerk_[k - 1] = x_[k][cost::kJ];
+      if (k > 0) {
+        jerk_[k - 1] = x_[k][cost::kJ];
+      }
     }
   }
 
@@ -411,10 +429,14 @@ bool updateActive(Active& state, double x, double lo, double hi, bool allow_rele
       }
       break;
     case Active::kUpper:
-      if (allow_release && x < hi - kReleaseTolerance) state = Active::kFree;
+      if (allow_release && x < hi - kReleaseTolerance) {
+        state = Active::kFree;
+      }
       break;
     case Active::kLower:
-      if (allow_release && x > lo + kReleaseTolerance) state = Active::kFree;
+      if (allow_release && x > lo + kReleaseTolerance) {
+        state = Active::kFree;
+      }
       break;
   }
   return state != before;
@@ -434,35 +456,70 @@ int PlannerOptions::numIntervals() const {
 }
 
 bool PlannerOptions::IsValid(std::string* why) const {
-  if (!finitePositive(dt_s)) return fail(why, "dt_s must be > 0");
-  if (!finitePositive(horizon_s) || horizon_s < dt_s) return fail(why, "horizon_s must be >= dt_s");
-  if (horizon_s / dt_s > 10000.0) return fail(why, "horizon_s / dt_s must be <= 10000 knots");
-  if (!std::isfinite(w_accel) || w_accel < 0.0) return fail(why, "w_accel must be >= 0");
-  if (!std::isfinite(w_jerk) || w_jerk < 0.0) return fail(why, "w_jerk must be >= 0");
-  if (!std::isfinite(w_ref_speed) || w_ref_speed < 0.0)
+  if (!finitePositive(dt_s)) {
+    return fail(why, "dt_s must be > 0");
+  }
+  if (!finitePositive(horizon_s) || horizon_s < dt_s) {
+    return fail(why, "horizon_s must be >= dt_s");
+  }
+  if (horizon_s / dt_s > 10000.0) {
+    return fail(why, "horizon_s / dt_s must be <= 10000 knots");
+  }
+  if (!std::isfinite(w_accel) || w_accel < 0.0) {
+    return fail(why, "w_accel must be >= 0");
+  }
+  if (!std::isfinite(w_jerk) || w_jerk < 0.0) {
+    return fail(why, "w_jerk must be >= 0");
+  }
+  if (!std::isfinite(w_ref_speed) || w_ref_speed < 0.0) {
     return fail(why, "w_ref_speed must be >= 0");
-  if (!std::isfinite(a_min_mps2) || a_min_mps2 >= 0.0) return fail(why, "a_min_mps2 must be < 0");
-  if (!std::isfinite(a_max_mps2) || a_max_mps2 <= 0.0) return fail(why, "a_max_mps2 must be > 0");
-  if (!std::isfinite(j_min_mps3) || j_min_mps3 >= 0.0) return fail(why, "j_min_mps3 must be < 0");
-  if (!std::isfinite(j_max_mps3) || j_max_mps3 <= 0.0) return fail(why, "j_max_mps3 must be > 0");
-  if (!std::isfinite(v_ref_mps) || v_ref_mps < 0.0) return fail(why, "v_ref_mps must be >= 0");
-  if (!finitePositive(limit_decel_mps2)) return fail(why, "limit_decel_mps2 must be > 0");
+  }
+  if (!std::isfinite(a_min_mps2) || a_min_mps2 >= 0.0) {
+    return fail(why, "a_min_mps2 must be < 0");
+  }
+  if (!std::isfinite(a_max_mps2) || a_max_mps2 <= 0.0) {
+    return fail(why, "a_max_mps2 must be > 0");
+  }
+  if (!std::isfinite(j_min_mps3) || j_min_mps3 >= 0.0) {
+    return fail(why, "j_min_mps3 must be < 0");
+  }
+  if (!std::isfinite(j_max_mps3) || j_max_mps3 <= 0.0) {
+    return fail(why, "j_max_mps3 must be > 0");
+  }
+  if (!std::isfinite(v_ref_mps) || v_ref_mps < 0.0) {
+    return fail(why, "v_ref_mps must be >= 0");
+  }
+  if (!finitePositive(limit_decel_mps2)) {
+    return fail(why, "limit_decel_mps2 must be > 0");
+  }
   if (!std::isfinite(limit_tolerance_mps) || limit_tolerance_mps < 0.0) {
     return fail(why, "limit_tolerance_mps must be >= 0");
   }
-  if (max_outer_iterations < 1) return fail(why, "max_outer_iterations must be >= 1");
-  if (plain_outer_iterations < 0) return fail(why, "plain_outer_iterations must be >= 0");
-  if (max_solver_iterations < 1) return fail(why, "max_solver_iterations must be >= 1");
-  if (!finitePositive(kinematic_weight)) return fail(why, "kinematic_weight must be > 0");
+  if (max_outer_iterations < 1) {
+    return fail(why, "max_outer_iterations must be >= 1");
+  }
+  if (plain_outer_iterations < 0) {
+    return fail(why, "plain_outer_iterations must be >= 0");
+  }
+  if (max_solver_iterations < 1) {
+    return fail(why, "max_solver_iterations must be >= 1");
+  }
+  if (!finitePositive(kinematic_weight)) {
+    return fail(why, "kinematic_weight must be > 0");
+  }
   if (!std::isfinite(bound_margin) || bound_margin < 0.0 ||
       2.0 * bound_margin >= std::min(-a_min_mps2, a_max_mps2)) {
     return fail(why, "bound_margin must be >= 0 and small against the acceleration bounds");
   }
-  if (!finitePositive(constraint_weight)) return fail(why, "constraint_weight must be > 0");
+  if (!finitePositive(constraint_weight)) {
+    return fail(why, "constraint_weight must be > 0");
+  }
   if (!finitePositive(state_constraint_weight)) {
     return fail(why, "state_constraint_weight must be > 0");
   }
-  if (!finitePositive(kinematic_tolerance)) return fail(why, "kinematic_tolerance must be > 0");
+  if (!finitePositive(kinematic_tolerance)) {
+    return fail(why, "kinematic_tolerance must be > 0");
+  }
   return true;
 }
 
@@ -533,7 +590,7 @@ SpeedProfile planSpeedProfile(const SpeedLimitProfile& limits, const PlannerStat
     braking.summary.termination = "stopping: v reaches 0 while a < 0; eases off to standstill";
     return braking;
   }
-  const std::size_t n = static_cast<std::size_t>(options.numIntervals());
+  const auto n = static_cast<std::size_t>(options.numIntervals());
   // The envelope's deceleration: the comfortable one, or the full bound if the start is already
   // above the comfortable envelope (the braking profile showed the limits can still be met).
   SpeedEnvelope envelope(limits, options.limit_decel_mps2);
@@ -595,13 +652,17 @@ SpeedProfile planSpeedProfile(const SpeedLimitProfile& limits, const PlannerStat
     for (std::size_t k = 1; k <= n; ++k) {
       const SpeedEnvelope::Piece& lim = bounds.limit[k];
       const double g = states[k][1] - lim.slope * states[k][0];
-      changed += updateActive(active.limit[k], g, -kInf, lim.offset - bounds.shift_limit[k], true);
-      changed += updateActive(active.v_nonneg[k], states[k][1], bounds.shift_v[k], kInf, true);
-      changed += updateActive(active.a[k], states[k][2], bounds.a_lo[k] + bounds.shift_a_lo[k],
-                              bounds.a_hi[k] - bounds.shift_a_hi[k], true);
+      changed += static_cast<int>(
+          updateActive(active.limit[k], g, -kInf, lim.offset - bounds.shift_limit[k], true));
+      changed += static_cast<int>(
+          updateActive(active.v_nonneg[k], states[k][1], bounds.shift_v[k], kInf, true));
+      changed += static_cast<int>(updateActive(active.a[k], states[k][2],
+                                               bounds.a_lo[k] + bounds.shift_a_lo[k],
+                                               bounds.a_hi[k] - bounds.shift_a_hi[k], true));
     }
     for (std::size_t k = 0; k < n; ++k) {
-      changed += updateActive(active.j[k], jerk[k], bounds.j_lo, bounds.j_hi, allow_release);
+      changed += static_cast<int>(
+          updateActive(active.j[k], jerk[k], bounds.j_lo, bounds.j_hi, allow_release));
     }
     return changed;
   };
@@ -636,7 +697,9 @@ SpeedProfile planSpeedProfile(const SpeedLimitProfile& limits, const PlannerStat
       }
     }
     for (double j : jerk) {
-      if (j < bounds.j_lo - 1e-6 || j > bounds.j_hi + 1e-6) return false;
+      if (j < bounds.j_lo - 1e-6 || j > bounds.j_hi + 1e-6) {
+        return false;
+      }
     }
     return true;
   };
@@ -654,14 +717,18 @@ SpeedProfile planSpeedProfile(const SpeedLimitProfile& limits, const PlannerStat
   // exactly; *kin receives the largest difference from the solver's states.
   auto exactProfile = [&](double* kin) {
     std::vector<double> clamped(jerk);
-    for (double& j : clamped) j = std::clamp(j, options.j_min_mps3, options.j_max_mps3);
+    for (double& j : clamped) {
+      j = std::clamp(j, options.j_min_mps3, options.j_max_mps3);
+    }
     SpeedProfile p = integrateJerks(start, clamped, dt);
     *kin = 0.0;
     for (std::size_t k = 0; k <= n; ++k) {
       *kin = std::max({*kin, std::abs(states[k][0] - p.s_m[k]), std::abs(states[k][1] - p.v_mps[k]),
                        std::abs(states[k][2] - p.a_mps2[k])});
       // Round-off can leave a stopped plan at v = -1e-12: that is standstill.
-      if (p.v_mps[k] < 0.0 && p.v_mps[k] > -margin) p.v_mps[k] = 0.0;
+      if (p.v_mps[k] < 0.0 && p.v_mps[k] > -margin) {
+        p.v_mps[k] = 0.0;
+      }
     }
     return p;
   };
@@ -776,15 +843,21 @@ SpeedProfile constantDecelerationProfile(const SpeedLimitProfile& limits, const 
   double floor_v = v0;
   for (std::size_t i = 0; i < limits.s_m.size(); ++i) {
     const double d = limits.s_m[i] - start.s_m;
-    if (d < 0.0 || d > reach_m) continue;
+    if (d < 0.0 || d > reach_m) {
+      continue;
+    }
     const double lim = limits.v_limit_mps[i];
     if (lim < v0) {
       floor_v = std::min(floor_v, lim);
-      if (d > 0.0) decel = std::max(decel, (v0 * v0 - lim * lim) / (2.0 * d));
+      if (d > 0.0) {
+        decel = std::max(decel, (v0 * v0 - lim * lim) / (2.0 * d));
+      }
     }
   }
   decel = std::min(decel, -options.a_min_mps2);
-  if (decel <= 0.0) floor_v = v0;
+  if (decel <= 0.0) {
+    floor_v = v0;
+  }
   const double t_switch = decel > 0.0 ? (v0 - floor_v) / decel : 0.0;
   SpeedProfile p = emptyProfile(n + 1);
   for (int k = 0; k <= n; ++k) {

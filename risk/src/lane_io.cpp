@@ -149,7 +149,7 @@ BoundsGeometry centerlineFromBounds(const std::vector<Position2d>& left,
     const double f = static_cast<double>(i) / static_cast<double>(n - 1);
     ls[i] = l.pointAt(f * l.length_m());
     rs[i] = r.pointAt(f * r.length_m());
-    out.centerline.push_back(0.5 * (ls[i] + rs[i]));
+    out.centerline.emplace_back(0.5 * (ls[i] + rs[i]));
   }
   // Point-to-polyline distances (not pairwise distances) so that bounds of different lengths at a
   // curve still give the perpendicular width.

@@ -26,7 +26,9 @@ class ActiveBoundResidual final : public ceres::SizedCostFunction<1, kBlockSize>
                 double** jacobians) const override {
     residuals[0] = w_ * (parameters[0][index_] - bound_);
     if (jacobians != nullptr && jacobians[0] != nullptr) {
-      for (int i = 0; i < kBlockSize; ++i) jacobians[0][i] = 0.0;
+      for (int i = 0; i < kBlockSize; ++i) {
+        jacobians[0][i] = 0.0;
+      }
       jacobians[0][index_] = w_;
     }
     return true;

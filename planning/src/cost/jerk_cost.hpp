@@ -19,7 +19,9 @@ class JerkCost final : public ceres::SizedCostFunction<1, kKnotSize> {
                 double** jacobians) const override {
     residuals[0] = sqrt_weight_ * parameters[0][kJ];
     if (jacobians != nullptr && jacobians[0] != nullptr) {
-      for (int i = 0; i < kKnotSize; ++i) jacobians[0][i] = 0.0;
+      for (int i = 0; i < kKnotSize; ++i) {
+        jacobians[0][i] = 0.0;
+      }
       jacobians[0][kJ] = sqrt_weight_;
     }
     return true;

@@ -39,7 +39,9 @@ class KinematicResidual final : public ceres::SizedCostFunction<3, kKnotSize, kK
       const double rows[3][kKnotSize] = {
           {-w_, -w_ * dt, -w_ * dt2 / 2.0, 0.0}, {0.0, -w_, -w_ * dt, 0.0}, {0.0, 0.0, -w_, 0.0}};
       for (int r = 0; r < 3; ++r) {
-        for (int c = 0; c < kKnotSize; ++c) J[r * kKnotSize + c] = rows[r][c];
+        for (int c = 0; c < kKnotSize; ++c) {
+          J[r * kKnotSize + c] = rows[r][c];
+        }
       }
     }
     if (jacobians[1] != nullptr) {  // d r / d x1: w I on (s, v, a), -w Gamma on j
@@ -48,7 +50,9 @@ class KinematicResidual final : public ceres::SizedCostFunction<3, kKnotSize, kK
                                          {0.0, w_, 0.0, -w_ * dt2 / 2.0},
                                          {0.0, 0.0, w_, -w_ * dt}};
       for (int r = 0; r < 3; ++r) {
-        for (int c = 0; c < kKnotSize; ++c) J[r * kKnotSize + c] = rows[r][c];
+        for (int c = 0; c < kKnotSize; ++c) {
+          J[r * kKnotSize + c] = rows[r][c];
+        }
       }
     }
     return true;

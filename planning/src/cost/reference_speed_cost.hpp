@@ -22,7 +22,9 @@ class ReferenceSpeedCost final : public ceres::SizedCostFunction<1, kKnotSize> {
                 double** jacobians) const override {
     residuals[0] = sqrt_weight_ * (parameters[0][kV] - v_ref_mps_);
     if (jacobians != nullptr && jacobians[0] != nullptr) {
-      for (int i = 0; i < kKnotSize; ++i) jacobians[0][i] = 0.0;
+      for (int i = 0; i < kKnotSize; ++i) {
+        jacobians[0][i] = 0.0;
+      }
       jacobians[0][kV] = sqrt_weight_;
     }
     return true;

@@ -27,7 +27,9 @@ class SpeedLimitResidual final : public ceres::SizedCostFunction<1, kKnotSize> {
     const double* x = parameters[0];
     residuals[0] = w_ * (x[kV] - slope_ * x[kS] - offset_);
     if (jacobians != nullptr && jacobians[0] != nullptr) {
-      for (int i = 0; i < kKnotSize; ++i) jacobians[0][i] = 0.0;
+      for (int i = 0; i < kKnotSize; ++i) {
+        jacobians[0][i] = 0.0;
+      }
       jacobians[0][kS] = -w_ * slope_;
       jacobians[0][kV] = w_;
     }
