@@ -572,6 +572,16 @@ SpeedProfile brakingProfile(const SpeedLimitProfile& limits, const PlannerState&
   return p;
 }
 
+PlannerState startFromMeasured(double s_m, double v_mps, double a_mps2,
+                               const PlannerOptions& options) {
+  PlannerState start;
+  start.s_m = s_m;
+  start.v_mps = std::max(0.0, v_mps);
+  start.a_mps2 =
+      std::clamp(std::isfinite(a_mps2) ? a_mps2 : 0.0, options.a_min_mps2, options.a_max_mps2);
+  return start;
+}
+
 SpeedProfile planSpeedProfile(const SpeedLimitProfile& limits, const PlannerState& start,
                               double v_ref_mps, const PlannerOptions& options) {
   validate(start, v_ref_mps, options);

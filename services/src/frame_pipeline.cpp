@@ -17,16 +17,10 @@ double msSince(Clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
 }
 
-/// The planner's start from the ego state at its route position. Accelerations derived from
-/// recorded poses are noisy; the planner's start must lie inside its own bounds, so a0 is clamped
-/// to [a_min, a_max].
+/// The planner's start from the ego state at its route position.
 planning::PlannerState plannerStart(const FrameOutput& out, const planning::PlannerOptions& opts) {
-  planning::PlannerState start;
-  start.s_m = out.ego_route_s_m;
-  start.v_mps = std::max(0.0, out.ego.speed_mps);
-  start.a_mps2 = std::clamp(std::isfinite(out.ego.accel_mps2) ? out.ego.accel_mps2 : 0.0,
-                            opts.a_min_mps2, opts.a_max_mps2);
-  return start;
+  return planning::startFromMeasured(out.ego_route_s_m, out.ego.speed_mps, out.ego.accel_mps2,
+                                     opts);
 }
 
 }  // namespace

@@ -27,6 +27,22 @@ void expectUsableOk(const SpeedProfile& p) {
 }
 
 //  v0 = 5 m/s, v_ref = 12 m/s, open road (13.89 m/s), no risk.
+// Measured states (recorded poses, DDS ego states) become a start inside the planner's bounds
+// (defaults a in [-4.5, 2]): v floored at 0, a clamped, a non-finite a taken as 0; s untouched.
+TEST(StartFromMeasured, FloorsSpeedAndClampsAcceleration) {
+  const PlannerOptions o;
+  const PlannerState a = startFromMeasured(12.5, 3.0, 1.0, o);
+  EXPECT_EQ(a.s_m, 12.5);
+  EXPECT_EQ(a.v_mps, 3.0);
+  EXPECT_EQ(a.a_mps2, 1.0);
+  const PlannerState b = startFromMeasured(-1.0, -0.2, 7.0, o);
+  EXPECT_EQ(b.s_m, -1.0);
+  EXPECT_EQ(b.v_mps, 0.0);
+  EXPECT_EQ(b.a_mps2, 2.0);
+  EXPECT_EQ(startFromMeasured(0.0, 1.0, -9.0, o).a_mps2, -4.5);
+  EXPECT_EQ(startFromMeasured(0.0, 1.0, std::nan(""), o).a_mps2, 0.0);
+}
+
 TEST(PlanSpeedProfile, NoRiskAcceleratesSmoothlyAndNeverBrakes) {
   PlannerOptions o;
   const auto p = planSpeedProfile(openRoad(), PlannerState{0.0, 5.0, 0.0}, 12.0, o);

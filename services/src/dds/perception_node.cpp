@@ -9,6 +9,7 @@
 #include <thread>
 
 #include "srq/services/dds/convert_planning.hpp"
+#include "srq/services/dds/ego_history.hpp"
 #include "srq/services/dds/reader.hpp"
 #include "srq/services/dds/topics.hpp"
 #include "srq/services/dds/waitset.hpp"
@@ -99,10 +100,7 @@ struct PerceptionNode::Impl {
       guard.accept(topics::kEgoState, [&] {
         StampedEgoState e = fromEgoState(m);
         gate.admit(topics::kEgoState, e.stamp_s);
-        egos.push_back(e);
-        if (egos.size() > kMaxEgos) {
-          egos.pop_front();
-        }
+        egos.push(e);
       });
     });
     r_points.take([&](const msg::PointCloud2& m, const SampleInfo&) {
@@ -118,25 +116,15 @@ struct PerceptionNode::Impl {
     });
   }
 
-  /// The ego state nearest `stamp` (nullptr if none).
-  const StampedEgoState* nearestEgo(double stamp) const {
-    const StampedEgoState* best = nullptr;
-    for (const StampedEgoState& e : egos) {
-      if (best == nullptr || std::abs(e.stamp_s - stamp) < std::abs(best->stamp_s - stamp)) {
-        best = &e;
-      }
-    }
-    return best;
-  }
-
   void processPending() {
     while (!pending.empty()) {
       Pending& p = pending.front();
       const double stamp = p.cloud.header.stamp_s;
-      const StampedEgoState* ego = nearestEgo(stamp);
+      const StampedEgoState* ego = egos.nearest(stamp);
       const bool matched = ego != nullptr && std::abs(ego->stamp_s - stamp) <= cfg.dds.ego_match_s;
       if (!matched) {
-        const bool ego_passed = !egos.empty() && egos.back().stamp_s > stamp + cfg.dds.ego_match_s;
+        const StampedEgoState* newest = egos.newest();
+        const bool ego_passed = newest != nullptr && newest->stamp_s > stamp + cfg.dds.ego_match_s;
         const bool timed_out =
             Clock::now() - p.arrived > std::chrono::duration<double>(cfg.dds.ego_wait_s);
         if (!ego_passed && !timed_out) {
@@ -275,7 +263,6 @@ struct PerceptionNode::Impl {
     status_dirty = false;
   }
 
-  static constexpr std::size_t kMaxEgos = 2000;
   /// Frames whose maps wait for the publisher thread; beyond this the pipeline waits (no drop).
   static constexpr std::size_t kMaxQueuedOutputs = 2;
   struct Pending {
@@ -305,7 +292,7 @@ struct PerceptionNode::Impl {
   WaitSet waitset;
   BoundaryGuard guard;
   StampGate gate;
-  std::deque<StampedEgoState> egos;
+  EgoHistory egos;
   std::deque<Pending> pending;
   Clock::time_point last_status{};
   bool status_dirty = true;

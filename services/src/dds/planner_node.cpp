@@ -9,6 +9,7 @@
 #include <optional>
 
 #include "srq/services/dds/convert_planning.hpp"
+#include "srq/services/dds/ego_history.hpp"
 #include "srq/services/dds/reader.hpp"
 #include "srq/services/dds/topics.hpp"
 #include "srq/services/dds/waitset.hpp"
@@ -28,14 +29,8 @@ double wallNow() {
 
 planning::PlannerState plannerStart(double ego_s_m, const StampedEgoState& ego,
                                     const planning::PlannerOptions& options) {
-  // Same rule as FramePipeline::assess: recorded accelerations are noisy and the start must lie
-  // inside the planner's own bounds.
-  planning::PlannerState start;
-  start.s_m = ego_s_m;
-  start.v_mps = std::max(0.0, ego.speed_mps);
-  start.a_mps2 = std::clamp(std::isfinite(ego.accel_mps2) ? ego.accel_mps2 : 0.0,
-                            options.a_min_mps2, options.a_max_mps2);
-  return start;
+  // The same rule as FramePipeline's plan, so both services plan from the same start.
+  return planning::startFromMeasured(ego_s_m, ego.speed_mps, ego.accel_mps2, options);
 }
 
 struct PlannerNode::Impl {
@@ -66,10 +61,7 @@ struct PlannerNode::Impl {
       guard.accept(topics::kEgoState, [&] {
         StampedEgoState e = fromEgoState(m);
         gate.admit(topics::kEgoState, e.stamp_s);
-        egos.push_back(e);
-        if (egos.size() > kMaxEgos) {
-          egos.pop_front();
-        }
+        egos.push(e);
       });
     });
     r_limits.take([&](const msg::SpeedLimits& m, const SampleInfo&) {
@@ -82,16 +74,11 @@ struct PlannerNode::Impl {
   }
 
   const StampedEgoState* egoFor(double stamp) const {
-    const StampedEgoState* best = nullptr;
-    for (const StampedEgoState& e : egos) {
-      if (best == nullptr || std::abs(e.stamp_s - stamp) < std::abs(best->stamp_s - stamp)) {
-        best = &e;
-      }
-    }
+    const StampedEgoState* best = egos.nearest(stamp);
     if (best != nullptr && std::abs(best->stamp_s - stamp) <= cfg.dds.ego_match_s) {
       return best;
     }
-    return egos.empty() ? nullptr : &egos.back();  // no match: the newest state
+    return egos.newest();  // no match: the newest state
   }
 
   /// Plans the queued limits in order; a head without any ego state waits (bounded).
@@ -150,7 +137,6 @@ struct PlannerNode::Impl {
     status_dirty = false;
   }
 
-  static constexpr std::size_t kMaxEgos = 2000;
   services::ServiceConfig cfg;
   Participant participant;
   Topic<msg::SpeedLimits> t_limits;
@@ -164,7 +150,7 @@ struct PlannerNode::Impl {
   WaitSet waitset;
   BoundaryGuard guard;
   StampGate gate;
-  std::deque<StampedEgoState> egos;
+  EgoHistory egos;
   struct Queued {
     StampedLimits limits;
     Clock::time_point arrived;

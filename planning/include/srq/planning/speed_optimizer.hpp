@@ -128,6 +128,12 @@ struct SpeedProfile {
   PlannerSummary summary;
 };
 
+/// A planner start from a measured ego state: speed floored at 0, acceleration clamped to
+/// [a_min, a_max] (0 when not finite). Accelerations derived from recorded poses are noisy and the
+/// start must lie inside the planner's own bounds; s is taken as given.
+PlannerState startFromMeasured(double s_m, double v_mps, double a_mps2,
+                               const PlannerOptions& options);
+
 /// Plans the speed along the route (paper IV-E "Planning"): minimise acceleration, jerk and
 /// deviation from min(v_ref, limit) subject to a and j bounds, v >= 0 and v_k <= v_limit(s_k) at
 /// every knot (through the braking envelope, see the method note above). s is optimised too: the
