@@ -35,18 +35,23 @@ std::vector<Method> allMethods() {
   return {Method::kProposed, Method::kBaseline1, Method::kBaseline2, Method::kBaseline3};
 }
 
+risk::EgoState riskEgoState(const Scenario& scenario, const FrameContext& ctx) {
+  risk::EgoState ego;
+  ego.position_m = ctx.ego_xy_m;
+  ego.yaw_rad = ctx.ego_yaw_rad;
+  ego.speed_mps = ctx.ego.v_mps;
+  ego.accel_mps2 = ctx.ego.a_mps2;
+  ego.length_m = scenario.ego.length_m;
+  ego.width_m = scenario.ego.width_m;
+  return ego;
+}
+
 FrameDebug planFrameDebug(Method method, const Scenario& sc, const MethodOptions& o,
                           const FrameContext& ctx) {
   FrameDebug out;
   std::optional<double> stop_s;
   if (method != Method::kBaseline1) {
-    risk::EgoState ego;
-    ego.position_m = ctx.ego_xy_m;
-    ego.yaw_rad = ctx.ego_yaw_rad;
-    ego.speed_mps = ctx.ego.v_mps;
-    ego.accel_mps2 = ctx.ego.a_mps2;
-    ego.length_m = sc.ego.length_m;
-    ego.width_m = sc.ego.width_m;
+    const risk::EgoState ego = riskEgoState(sc, ctx);
     const risk::RiskMethod rm = method == Method::kProposed    ? risk::RiskMethod::kSrq
                                 : method == Method::kBaseline2 ? risk::RiskMethod::kParticles
                                                                : risk::RiskMethod::kSetBased;

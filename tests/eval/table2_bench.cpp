@@ -43,14 +43,7 @@ ScenarioFrames captureFrames(const std::string& file, const EvalConfig& config) 
   std::vector<Frame>& frames = out.frames;
   const Scenario& sc = ps.scenario;
   const FramePlanner recording = [&](const FrameContext& ctx) {
-    Frame f{*ctx.grid, {}};
-    f.ego.position_m = ctx.ego_xy_m;
-    f.ego.yaw_rad = ctx.ego_yaw_rad;
-    f.ego.speed_mps = ctx.ego.v_mps;
-    f.ego.accel_mps2 = ctx.ego.a_mps2;
-    f.ego.length_m = sc.ego.length_m;
-    f.ego.width_m = sc.ego.width_m;
-    frames.push_back(std::move(f));
+    frames.push_back(Frame{*ctx.grid, riskEgoState(sc, ctx)});
     return proposed(ctx);
   };
   Sensor sensor(config.eval.sensing, config.mapping);

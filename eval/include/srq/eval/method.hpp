@@ -14,6 +14,7 @@
 #include "srq/eval/episode.hpp"
 #include "srq/planning/speed_limits.hpp"
 #include "srq/planning/speed_optimizer.hpp"
+#include "srq/risk/ego_state.hpp"
 #include "srq/risk/risk_options.hpp"
 
 namespace srq::eval {
@@ -33,6 +34,10 @@ struct MethodOptions {
   planning::SpeedLimitOptions limits;
   planning::PlannerOptions planner;
 };
+
+/// The ego state the risk stage sees at a frame (position, heading, speed, acceleration and the
+/// scenario's ego box).
+risk::EgoState riskEgoState(const Scenario& scenario, const FrameContext& ctx);
 
 /// The frame planner of a method on a scenario. Not thread-safe (one per worker).
 /// @throws InvalidArgument if the options are invalid.
