@@ -289,16 +289,15 @@ RunResult runEpisode(const PreparedScenario& prepared, const EvalOptions& option
     double a_cmd = a_plan + lim.speed_gain_per_s * (v_plan - ego.v_mps);
     double jerk = lim.tracking_jerk_mps3;
     bool reacting = false;
-    bool brake = false;  // some agent asks to brake or hold: that wins over clearing
-    double a_react = std::numeric_limits<double>::infinity();
+    // Strongest brake or hold asked for (+inf: none); a brake for one agent wins over clearing.
+    double a_brake = std::numeric_limits<double>::infinity();
     auto apply = [&](const Reaction& rc) {
       if (!rc.active) {
         return;
       }
       reacting = true;
       if (!rc.go) {
-        brake = true;
-        a_react = std::min(a_react, rc.a_mps2);
+        a_brake = std::min(a_brake, rc.a_mps2);
       }
     };
     for (std::size_t k = 0; k < agents.size(); ++k) {
@@ -317,9 +316,7 @@ RunResult runEpisode(const PreparedScenario& prepared, const EvalOptions& option
                             ego, options.reactive, lim, dt));
     }
     if (reacting) {
-      a_cmd = brake ? std::min(a_cmd, a_react) : lim.max_accel_mps2;
-    }
-    if (reacting) {
+      a_cmd = std::isfinite(a_brake) ? std::min(a_cmd, a_brake) : lim.max_accel_mps2;
       jerk = lim.emergency_jerk_mps3;
     }
     ego = stepEgo(ego, a_cmd, jerk, lim.emergency_decel_mps2, lim.max_accel_mps2, dt);
