@@ -10,6 +10,9 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "Build type" FORCE)
 endif()
 
+# Off by default so that packagers, newer compilers and newer libraries are never broken by a new
+# warning; scripts/build and CI turn it on.
+option(SRQ_WERROR "Treat warnings in srq's own code as errors" OFF)
 option(SRQ_SANITIZE "Build with -fsanitize=address,undefined" OFF)
 option(SRQ_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(SRQ_BUILD_BENCHMARKS "Build the Google Benchmark targets" ON)
@@ -20,6 +23,7 @@ if(CCACHE_PROGRAM)
   set(CMAKE_CXX_COMPILER_LAUNCHER ${CCACHE_PROGRAM})
 endif()
 
+include(GNUInstallDirs)
 include(cmake/SrqTargets.cmake)
 
 if(SRQ_SANITIZE)
@@ -50,3 +54,20 @@ if(SRQ_BUILD_TESTS)
   include(GoogleTest)
   add_subdirectory(tests)
 endif()
+
+# Installation: libraries + headers as the CMake package srq (srq::risk, srq::planning,
+# srq::mapping), the command-line tools and the shipped configuration.
+srq_install_libraries(srq_risk srq_planning srq_mapping)
+install(EXPORT srqTargets NAMESPACE srq:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/srq)
+include(CMakePackageConfigHelpers)
+configure_package_config_file(cmake/srqConfig.cmake.in ${CMAKE_CURRENT_BINARY_DIR}/srqConfig.cmake
+                              INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/srq)
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/srqConfigVersion.cmake
+                                 COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/srqConfig.cmake
+              ${CMAKE_CURRENT_BINARY_DIR}/srqConfigVersion.cmake
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/srq)
+install(DIRECTORY services/config/ DESTINATION ${CMAKE_INSTALL_DATADIR}/srq/config)
+install(DIRECTORY eval/config/ eval/scenarios DESTINATION ${CMAKE_INSTALL_DATADIR}/srq/eval)
+install(TARGETS srq srq-perception-service srq-planner-service srq-replay srq-eval
+        RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -1,11 +1,15 @@
 # Project-wide compile settings for srq's own targets. Third-party headers come in through
-# imported targets (SYSTEM includes), so -Werror applies to project code only.
+# imported targets (SYSTEM includes), so warnings (and -Werror with SRQ_WERROR=ON) apply to project
+# code only.
 
 set(SRQ_SOURCE_DIR ${CMAKE_CURRENT_LIST_DIR}/..)
 set(SRQ_DATA_DIR ${SRQ_SOURCE_DIR}/data)
 
 function(srq_target_defaults target)
-  target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic -Werror)
+  target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic)
+  if(SRQ_WERROR)
+    target_compile_options(${target} PRIVATE -Werror)
+  endif()
   if(SRQ_SANITIZE)
     target_compile_options(${target} PRIVATE -fsanitize=address,undefined -fno-omit-frame-pointer
                                              -fno-sanitize-recover=undefined)
@@ -14,10 +18,16 @@ function(srq_target_defaults target)
 endfunction()
 
 # srq_library(name SOURCES ... DEPS ...): a module library with include/ as its public include dir.
+# Every library also gets the alias srq::<name without srq_> (srq_risk -> srq::risk), the name it
+# carries in the installed CMake package (see srq_install_libraries).
 function(srq_library name)
   cmake_parse_arguments(ARG "" "" "SOURCES;PUBLIC_DEPS;PRIVATE_DEPS" ${ARGN})
   add_library(${name} STATIC ${ARG_SOURCES})
-  target_include_directories(${name} PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+  string(REGEX REPLACE "^srq_" "" short_name ${name})
+  add_library(srq::${short_name} ALIAS ${name})
+  set_target_properties(${name} PROPERTIES EXPORT_NAME ${short_name})
+  target_include_directories(${name} PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+                                            $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
   target_link_libraries(${name} PUBLIC ${ARG_PUBLIC_DEPS} PRIVATE ${ARG_PRIVATE_DEPS})
   srq_target_defaults(${name})
 endfunction()
@@ -59,4 +69,16 @@ function(srq_benchmark name)
   target_compile_definitions(${name} PRIVATE SRQ_DATA_DIR="${SRQ_DATA_DIR}"
                                              SRQ_SOURCE_DIR="${SRQ_SOURCE_DIR}")
   srq_target_defaults(${name})
+endfunction()
+
+# srq_install_libraries(lib ...): installs the libraries into the exported package srq::
+# (find_package(srq) in another project), plus their public headers.
+function(srq_install_libraries)
+  install(TARGETS ${ARGN} EXPORT srqTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+          INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+  foreach(lib IN LISTS ARGN)
+    get_target_property(dir ${lib} SOURCE_DIR)
+    install(DIRECTORY ${dir}/include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}
+            FILES_MATCHING PATTERN "*.hpp")
+  endforeach()
 endfunction()

@@ -19,6 +19,16 @@ std::string laneLabel(const std::string& source, LaneId id) {
   return source + ": lane " + std::to_string(id);
 }
 
+std::int64_t bucketCoord(double x_m) {
+  return static_cast<std::int64_t>(std::floor(x_m / LaneMap::kIndexCell_m));
+}
+
+std::uint64_t bucketKey(std::int64_t ix, std::int64_t iy) {
+  // Two 32-bit halves; map coordinates stay far below 2^31 buckets (5e10 km).
+  return (static_cast<std::uint64_t>(static_cast<std::uint32_t>(ix)) << 32U) |
+         static_cast<std::uint64_t>(static_cast<std::uint32_t>(iy));
+}
+
 }  // namespace
 
 LaneMap::LaneMap(std::vector<Lane> lanes, const std::string& source) : lanes_(std::move(lanes)) {
@@ -53,8 +63,25 @@ LaneMap::LaneMap(std::vector<Lane> lanes, const std::string& source) : lanes_(st
       }
     }
   }
-  // Make links mutual: a successor edge implies the reverse predecessor edge and vice versa.
+  // Spatial index: every bucket a segment's bounding box overlaps lists the lane once.
   for (std::size_t i = 0; i < lanes_.size(); ++i) {
+    const auto& pts = lanes_[i].centerline.points();
+    for (std::size_t k = 0; k + 1 < pts.size(); ++k) {
+      const Position2d lo = pts[k].cwiseMin(pts[k + 1]);
+      const Position2d hi = pts[k].cwiseMax(pts[k + 1]);
+      for (std::int64_t ix = bucketCoord(lo.x()); ix <= bucketCoord(hi.x()); ++ix) {
+        for (std::int64_t iy = bucketCoord(lo.y()); iy <= bucketCoord(hi.y()); ++iy) {
+          std::vector<std::size_t>& bucket = buckets_[bucketKey(ix, iy)];
+          if (bucket.empty() || bucket.back() != i) {
+            bucket.push_back(i);
+          }
+        }
+      }
+    }
+  }
+  // Make links mutual: a successor edge implies the reverse predecessor edge and vice versa.
+  // Indexed: the loop writes other elements of lanes_ (through index_) while it reads this one.
+  for (std::size_t i = 0; i < lanes_.size(); ++i) {  // NOLINT(modernize-loop-convert)
     const LaneId id = lanes_[i].id;
     const std::vector<LaneId> succ = lanes_[i].successors;
     for (LaneId s : succ) {
@@ -80,9 +107,41 @@ const Lane& LaneMap::at(LaneId id) const {
   return *lane;
 }
 
+std::vector<std::size_t> LaneMap::candidates(const Position2d& lo, const Position2d& hi) const {
+  std::vector<std::size_t> out;
+  const bool finite = lo.allFinite() && hi.allFinite();
+  const double nx =
+      finite ? std::floor(hi.x() / kIndexCell_m) - std::floor(lo.x() / kIndexCell_m) + 1 : 0;
+  const double ny =
+      finite ? std::floor(hi.y() / kIndexCell_m) - std::floor(lo.y() / kIndexCell_m) + 1 : 0;
+  if (!finite || nx * ny > static_cast<double>(lanes_.size())) {
+    out.resize(lanes_.size());
+    for (std::size_t i = 0; i < out.size(); ++i) {
+      out[i] = i;
+    }
+    return out;
+  }
+  for (std::int64_t ix = bucketCoord(lo.x()); ix <= bucketCoord(hi.x()); ++ix) {
+    for (std::int64_t iy = bucketCoord(lo.y()); iy <= bucketCoord(hi.y()); ++iy) {
+      const auto it = buckets_.find(bucketKey(ix, iy));
+      if (it != buckets_.end()) {
+        out.insert(out.end(), it->second.begin(), it->second.end());
+      }
+    }
+  }
+  std::sort(out.begin(), out.end());
+  out.erase(std::unique(out.begin(), out.end()), out.end());
+  return out;
+}
+
 std::vector<LaneId> LaneMap::lanesNear(const Position2d& p, double radius_m) const {
   std::vector<std::pair<double, LaneId>> hits;
-  for (const Lane& lane : lanes_) {
+  if (!(radius_m >= 0.0)) {
+    return {};
+  }
+  const Position2d r(radius_m, radius_m);
+  for (std::size_t i : candidates(p - r, p + r)) {
+    const Lane& lane = lanes_[i];
     const double d = lane.centerline.distanceTo(p);
     if (d <= radius_m) {
       hits.emplace_back(d, lane.id);

@@ -138,17 +138,9 @@ RiskScene::RiskScene(const LaneMap& map, const Route& route, const VisibilityGri
     max_half_width = std::max(max_half_width, 0.5 * map.at(id).width_m);
   }
   m.route_index = detail::RouteIndex(route, max_half_width + options.corridor_margin_m + 0.25);
-  // Lanes within the search radius; the triangle inequality skips far lanes without touching
-  // their vertices.
-  for (const Lane& lane : map.lanes()) {
-    const double d0 = (lane.centerline.points().front() - ego.position_m).norm();
-    if (d0 - lane.centerline.length_m() > options.search_radius_m) {
-      continue;
-    }
-    if (lane.centerline.distanceTo(ego.position_m) <= options.search_radius_m) {
-      m.near_lanes.push_back(lane.id);
-    }
-  }
+  // Lanes within the search radius, through the map's spatial index (a city map's far lanes
+  // are never touched); in id order, so results do not depend on distances' ties.
+  m.near_lanes = map.lanesNear(ego.position_m, options.search_radius_m);
   std::sort(m.near_lanes.begin(), m.near_lanes.end());
 }
 

@@ -8,6 +8,7 @@
 #include "srq/risk/errors.hpp"
 #include "srq/risk/srq.hpp"
 #include "srq/services/cli_registry.hpp"
+#include "srq/services/csv.hpp"
 
 namespace srq::cli {
 namespace {
@@ -35,16 +36,20 @@ void runCurve(const CurveArgs& a) {
   if (n > 10000000) {
     throw InvalidArgument("--step: more than 1e7 rows");
   }
-  std::printf("s,g,o\n");
+  // Every column at round-trip precision: g recomputed from the printed s is the printed g.
+  std::fputs("s,g,o\n", stdout);
+  auto row = [&a](double s) {
+    const std::string line =
+        services::csvLine({s, risk::srqG(s, a.s_start_m, a.s_end_m, a.v_max_mps, a.t_pred_s),
+                           risk::srqO(s, a.s_start_m, a.s_end_m, a.v_max_mps, a.t_pred_s)});
+    std::fputs(line.c_str(), stdout);
+  };
   for (long i = 0; i <= n; ++i) {
-    const double s = a.s_start_m + static_cast<double>(i) * a.step_m;
-    std::printf("%.6g,%.9g,%.9g\n", s,
-                risk::srqG(s, a.s_start_m, a.s_end_m, a.v_max_mps, a.t_pred_s),
-                risk::srqO(s, a.s_start_m, a.s_end_m, a.v_max_mps, a.t_pred_s));
+    row(a.s_start_m + static_cast<double>(i) * a.step_m);
   }
   // The support's end when the step does not land on it.
   if (a.s_start_m + static_cast<double>(n) * a.step_m < s_last - 1e-9) {
-    std::printf("%.6g,%.9g,%.9g\n", s_last, 0.0, 0.0);
+    row(s_last);
   }
 }
 

@@ -2,7 +2,11 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <random>
+
 #include "srq/risk/errors.hpp"
+#include "srq/risk/lane_io.hpp"
 
 namespace srq {
 namespace {
@@ -32,6 +36,49 @@ TEST(LaneMap, LanesNearSortsByDistance) {
   ASSERT_EQ(near.size(), 3U);
   EXPECT_EQ(near[0], 1);  // 1.0 m from lane 1 and lane 3, 1.0 m from lane 2: ties by id order
   EXPECT_TRUE(map.lanesNear({40.0, 40.0}, 1.0).empty());
+}
+
+// The spatial index returns exactly what a scan of every lane returns, on a real city map (AV2,
+// coordinates in the thousands of metres) at query radii from below one bucket to many.
+TEST(LaneMap, LanesNearMatchesALinearScanOnARealMap) {
+  const LaneMap map = loadAv2MapJson(
+      std::string(SRQ_DATA_DIR) +
+      "/av2_7fab2350/log_map_archive_7fab2350-7eaf-3b7e-a39d-6937a4c1bede____PIT_city_47896.json");
+  ASSERT_GT(map.size(), 50U);
+  Position2d lo = map.lanes().front().centerline.points().front();
+  Position2d hi = lo;
+  for (const Lane& lane : map.lanes()) {
+    for (const Position2d& q : lane.centerline.points()) {
+      lo = lo.cwiseMin(q);
+      hi = hi.cwiseMax(q);
+    }
+  }
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> ux(lo.x() - 30.0, hi.x() + 30.0);
+  std::uniform_real_distribution<double> uy(lo.y() - 30.0, hi.y() + 30.0);
+  std::uniform_real_distribution<double> ur(0.0, 90.0);
+  std::size_t nonempty = 0;
+  for (int trial = 0; trial < 400; ++trial) {
+    const Position2d p(ux(rng), uy(rng));
+    const double radius = ur(rng);
+    std::vector<std::pair<double, LaneId>> expected;
+    for (const Lane& lane : map.lanes()) {
+      const double d = lane.centerline.distanceTo(p);
+      if (d <= radius) {
+        expected.emplace_back(d, lane.id);
+      }
+    }
+    std::sort(expected.begin(), expected.end());
+    std::vector<LaneId> expected_ids;
+    for (const auto& e : expected) {
+      expected_ids.push_back(e.second);
+    }
+    ASSERT_EQ(map.lanesNear(p, radius), expected_ids)
+        << "p = " << p.transpose() << ", r = " << radius;
+    nonempty += expected_ids.empty() ? 0 : 1;
+  }
+  EXPECT_GT(nonempty, 100U);  // the queries really hit lanes
+  EXPECT_TRUE(map.lanesNear(lo, -1.0).empty());
 }
 
 TEST(LaneMap, RejectsInvalidLanes) {

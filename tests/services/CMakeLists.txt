@@ -26,3 +26,8 @@ if(SRQ_HAVE_CONFIG_READERS)
   target_compile_definitions(srq_process_cmd_test PRIVATE SRQ_BINARY="$<TARGET_FILE:srq>")
   add_dependencies(srq_process_cmd_test srq)
 endif()
+
+# Round-trip CSV numbers and `srq srq-curve` (the real srq binary).
+srq_test(srq_csv_test SOURCES csv_test.cpp DEPS srq_config srq_risk LABELS services)
+target_compile_definitions(srq_csv_test PRIVATE SRQ_BINARY="$<TARGET_FILE:srq>")
+add_dependencies(srq_csv_test srq)

@@ -322,7 +322,11 @@ void validateImage(const msg::Image& m) {
 FloatGrid fromRiskImage(const msg::Image& m, const GridGeometry& geometry) {
   validateImage(m);
   if (str(m.encoding) != "32FC1") {
-    invalid("Image.encoding", "'" + str(m.encoding) + "', expected 32FC1 (raw risk)");
+    // Appended, not "'" + str(...): GCC 12 at -O3 reports a false -Wrestrict inside
+    // operator+(const char*, std::string&&).
+    std::string message = "'";
+    message.append(str(m.encoding)).append("', expected 32FC1 (raw risk)");
+    invalid("Image.encoding", message);
   }
   if ((m.is_bigendian != 0) != kHostBigEndian) {
     invalid("Image.is_bigendian", "byte order differs from this host (not supported)");

@@ -1,6 +1,7 @@
 #pragma once
 // Lanes as plain values and the map that holds them (DESIGN: Conventions, Lanes).
 
+#include <cstdint>
 #include <string>
 #include <unordered_map>
 #include <vector>
@@ -40,12 +41,24 @@ class LaneMap {
   /// The lane with this id. @throws ValidationError naming the id when there is none.
   const Lane& at(LaneId id) const;
 
-  /// Ids of lanes whose centerline passes within radius_m of p, nearest first.
+  /// Ids of lanes whose centerline passes within radius_m of p, nearest first (ties by id).
+  /// Looks only at the lanes in the spatial index's buckets that the query disc touches, so the
+  /// cost follows the lanes near p, not the size of the map.
   std::vector<LaneId> lanesNear(const Position2d& p, double radius_m) const;
 
+  /// [m] side of the spatial index's square buckets (a city block's lanes share a few buckets).
+  static constexpr double kIndexCell_m = 25.0;
+
  private:
+  /// Indices into lanes_ of the lanes whose centerline crosses the buckets in [lo, hi] (each
+  /// once, ascending); the linear list of all lanes when the box covers more buckets than lanes.
+  std::vector<std::size_t> candidates(const Position2d& lo, const Position2d& hi) const;
+
   std::vector<Lane> lanes_;
   std::unordered_map<LaneId, std::size_t> index_;
+  /// Uniform grid over the map: bucket key -> indices of lanes with a centerline segment whose
+  /// bounding box overlaps the bucket.
+  std::unordered_map<std::uint64_t, std::vector<std::size_t>> buckets_;
 };
 
 }  // namespace srq
