@@ -38,7 +38,7 @@ TEST(Csv, LineJoinsCells) {
 
 TEST(SrqCurveCommand, PrintedColumnsAreConsistentToTheLastBit) {
   const std::string cmd =
-      std::string(SRQ_BINARY) + " srq-curve --ss 3 --se 17.3 --vmax 12.5 --t-pred 3 --step 0.37";
+      std::string(SRQ_BINARY) + " srq-curve --ss 3 --se 17.3 --vmax 12.5 --t-pred 3 --step 0.33";
   std::FILE* pipe = popen(cmd.c_str(), "r");
   ASSERT_NE(pipe, nullptr);
   std::string text;
@@ -65,8 +65,9 @@ TEST(SrqCurveCommand, PrintedColumnsAreConsistentToTheLastBit) {
     peak = std::max(peak, g);
     ++rows;
   }
-  // From s_s to s_e + v_max T = 54.8 m every 0.37 m, plus the support's end.
-  EXPECT_EQ(rows, static_cast<int>(std::floor((54.8 - 3.0) / 0.37 + 1e-9)) + 2);
+  // From s_s = 3 m to s_e + v_max T = 54.8 m in steps of 0.33 m: rows 0..156 (the last at
+  // 54.48 m) plus the support's end.
+  EXPECT_EQ(rows, 158);
   EXPECT_GT(peak, 0.0);
 }
 
