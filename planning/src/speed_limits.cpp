@@ -223,6 +223,19 @@ SpeedLimitProfile computeSpeedLimits(const std::vector<double>& risk_s_m,
   return profile;
 }
 
+SpeedLimitProfile stopLimits(double s_begin_m, double s_end_m, const SpeedLimitOptions& options) {
+  if (!std::isfinite(s_begin_m) || !std::isfinite(s_end_m) || s_end_m < s_begin_m) {
+    throw InvalidArgument("stopLimits: bounds must be finite with s_end_m >= s_begin_m");
+  }
+  SpeedLimitProfile p;
+  p.s_m = {s_begin_m, std::max(s_end_m, s_begin_m + options.sample_step_m)};
+  p.v_limit_mps = {0.0, 0.0};
+  p.base_limit_mps = {0.0, 0.0};
+  p.stop_decel_mps2 = options.stop_decel_mps2;
+  p.stop_margin_m = options.stop_margin_m;
+  return p;
+}
+
 namespace {
 
 /// Index i with s_m[i] <= s < s_m[i + 1] (clamped to [0, n - 2]); n >= 2.

@@ -1,14 +1,24 @@
 // `srq plan`: speed limits from a route risk profile and the Ceres piecewise-jerk speed plan
 // (paper IV-E), as CSV files.
 //
-//   srq plan --route-risk route_risk.csv --v0 V [--a0 A] [--v-ref V] [--config F]
+//   srq plan --route-risk route_risk.csv [--v0 V] [--a0 A] [--v-ref V] [--config F]
 //            --out profile.csv [--limits-out limits.csv] [--s0 S] [--stop-s S]
+//            [--plan-input plan_input.yaml | --no-plan-input]
 //
 // route_risk.csv: header `s_m,risk` (as written by `srq risk`), one row per route sample.
+// plan_input.yaml (srq risk writes it beside route_risk.csv; read from there by default): the
+// ego's route s, speed and acceleration (defaults of --s0, --v0, --a0), the static phantom's stop
+// point (default of --stop-s), the route and lane map (curvature and lane speed limits, as
+// `srq process` applies them), the risk method (its `methods:` thresholds) and the base config
+// (default of --config). A misregistered plan input gives the stop limit and exit status 4.
+// Exit status 1 when the start is infeasible (a limit, e.g. --stop-s, cannot be met even with
+// full braking) or the optimiser failed; the profile is then the braking profile.
 // profile.csv: `t_s,s_m,v_mps,a_mps2,j_mps3`; limits.csv: `s_m,v_limit_mps` (combined limit).
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <memory>
 #include <optional>
@@ -19,23 +29,47 @@
 #include "srq/planning/speed_limits.hpp"
 #include "srq/planning/speed_optimizer.hpp"
 #include "srq/risk/errors.hpp"
+#include "srq/risk/lane_io.hpp"
 #include "srq/services/cli_registry.hpp"
 #include "srq/services/config.hpp"
+#include "srq/services/plan_input.hpp"
 
 namespace srq::cli {
 namespace {
 
 struct PlanArgs {
   std::string route_risk;
-  double v0_mps = 0.0;
-  double a0_mps2 = 0.0;
+  std::optional<double> v0_mps;
+  std::optional<double> a0_mps2;
   std::optional<double> v_ref_mps;
   std::string config;
   std::string out;
   std::string limits_out;
-  double s0_m = 0.0;
+  std::optional<double> s0_m;
   std::optional<double> stop_s_m;
+  std::string plan_input;
+  bool no_plan_input = false;
 };
+
+/// The plan input to use: --plan-input, else plan_input.yaml beside the route risk file if it
+/// exists (unless --no-plan-input).
+std::optional<services::PlanInput> findPlanInput(const PlanArgs& a, std::string* file) {
+  namespace fs = std::filesystem;
+  if (a.no_plan_input) {
+    return std::nullopt;
+  }
+  std::string path = a.plan_input;
+  if (path.empty()) {
+    const fs::path beside = fs::path(a.route_risk).parent_path() / "plan_input.yaml";
+    std::error_code ec;
+    if (!fs::exists(beside, ec)) {
+      return std::nullopt;
+    }
+    path = beside.string();
+  }
+  *file = path;
+  return services::readPlanInput(path);
+}
 
 std::string trim(const std::string& s) {
   const auto b = s.find_first_not_of(" \t\r");
@@ -118,24 +152,75 @@ void closeOut(std::FILE* f, const std::string& file) {
 }
 
 void runPlan(const PlanArgs& a) {
-  const services::SrqConfig cfg =
-      a.config.empty() ? services::defaultConfig() : services::loadConfig(a.config);
-  if (!std::isfinite(a.v0_mps) || a.v0_mps < 0.0) {
+  std::string input_file;
+  const std::optional<services::PlanInput> input = findPlanInput(a, &input_file);
+  std::string config_file = a.config;
+  if (config_file.empty() && input) {
+    config_file = input->config;
+  }
+  services::SrqConfig cfg =
+      config_file.empty() ? services::defaultConfig() : services::loadConfig(config_file);
+  if (input) {
+    const auto method = risk::parseRiskMethod(input->method);
+    if (!method) {
+      throw ConfigError(input_file + ": method: '" + input->method +
+                        "' is not one of srq, particles, set-based");
+    }
+    cfg = cfg.forMethod(*method);
+  }
+  if (!a.v0_mps && !input) {
+    throw InvalidArgument("--v0: required without a plan input (plan_input.yaml beside " +
+                          a.route_risk + ", or --plan-input)");
+  }
+  const double v0 = a.v0_mps ? *a.v0_mps : input->ego_speed_mps;
+  const double a0 = a.a0_mps2 ? *a.a0_mps2 : (input ? input->ego_accel_mps2 : 0.0);
+  const double s0 = a.s0_m ? *a.s0_m : (input ? input->ego_route_s_m : 0.0);
+  const std::optional<double> stop_s = a.stop_s_m ? a.stop_s_m
+                                       : input     ? input->stop_route_s_m
+                                                   : std::nullopt;
+  if (!std::isfinite(v0) || v0 < 0.0) {
     throw InvalidArgument("--v0: must be finite and >= 0");
   }
-  if (!std::isfinite(a.a0_mps2) || !std::isfinite(a.s0_m)) {
+  if (!std::isfinite(a0) || !std::isfinite(s0)) {
     throw InvalidArgument("--a0 / --s0: must be finite");
   }
   const double v_ref = a.v_ref_mps.value_or(cfg.planner.v_ref_mps);
   if (!std::isfinite(v_ref) || v_ref < 0.0) {
     throw InvalidArgument("--v-ref: must be finite and >= 0");
   }
+  // The route of the plan input gives the curvature and lane speed limits.
+  std::optional<Route> route;
+  if (input) {
+    const auto format = parseLaneMapFormat(input->lane_map_format);
+    if (!format) {
+      throw ConfigError(input_file + ": lane_map.format: '" + input->lane_map_format +
+                        "' is not one of yaml, lanelet2, av2");
+    }
+    Lanelet2Options l2;
+    if (input->origin_lat_deg && input->origin_lon_deg) {
+      l2.origin_lat_deg = *input->origin_lat_deg;
+      l2.origin_lon_deg = *input->origin_lon_deg;
+    }
+    const LaneMap lanes = loadLaneMap(input->lane_map_path, *format, l2);
+    try {
+      route = Route::build(lanes, input->route);
+    } catch (const RouteError& e) {
+      throw ConfigError(input_file + ": route: " + e.what());
+    }
+  }
+  const bool misregistered = input && input->status == "misregistered";
   std::vector<double> s_m, risk;
-  readRouteRisk(a.route_risk, s_m, risk);
+  if (!misregistered) {
+    readRouteRisk(a.route_risk, s_m, risk);
+  }
   const planning::SpeedLimitProfile limits =
-      planning::computeSpeedLimits(s_m, risk, a.stop_s_m, nullptr, cfg.speed_limits);
+      misregistered
+          ? planning::stopLimits(std::min(0.0, s0), std::max(route->length_m(), s0),
+                                 cfg.speed_limits)
+          : planning::computeSpeedLimits(s_m, risk, stop_s, route ? &*route : nullptr,
+                                         cfg.speed_limits);
   const planning::SpeedProfile profile = planning::planSpeedProfile(
-      limits, planning::PlannerState{a.s0_m, a.v0_mps, a.a0_mps2}, v_ref, cfg.planner);
+      limits, planning::startFromMeasured(s0, v0, a0, cfg.planner), v_ref, cfg.planner);
 
   std::FILE* out = openOut(a.out);
   std::fprintf(out, "t_s,s_m,v_mps,a_mps2,j_mps3\n");
@@ -154,10 +239,24 @@ void runPlan(const PlanArgs& a) {
   }
 
   const planning::PlannerSummary& sum = profile.summary;
-  std::printf("route risk: %zu samples from %s, %zu clusters", s_m.size(), a.route_risk.c_str(),
-              limits.clusters.size());
-  if (a.stop_s_m) std::printf(", stop point at s = %.2f m", *a.stop_s_m);
-  std::printf("\n");
+  if (input) {
+    std::printf("plan input: %s (status %s, method %s, route of %zu lanes, %.1f m)\n",
+                input_file.c_str(), input->status.c_str(), input->method.c_str(),
+                input->route.size(), route->length_m());
+  }
+  std::printf("start: s0 = %.2f m, v0 = %.2f m/s, a0 = %.2f m/s^2\n", s0, v0, a0);
+  if (misregistered) {
+    std::printf("misregistered scene (%s): not assessed, the limit is 0 m/s (stop)\n",
+                input->reason.c_str());
+  } else {
+    std::printf("route risk: %zu samples from %s, %zu clusters", s_m.size(), a.route_risk.c_str(),
+                limits.clusters.size());
+    if (stop_s) {
+      std::printf(", stop point at s = %.2f m", *stop_s);
+    }
+    std::printf("%s\n", route ? ", curvature and lane limits from the route"
+                              : ", no route: road limit only");
+  }
   for (const planning::RiskCluster& c : limits.clusters) {
     std::printf("  cluster s = [%.2f, %.2f] m, p_c = %.2f m, r_c = %.6g, ", c.s_begin_m, c.s_end_m,
                 c.weighted_s_m, c.total_risk);
@@ -183,7 +282,27 @@ void runPlan(const PlanArgs& a) {
   }
   std::printf("wrote %s%s%s\n", a.out.c_str(), a.limits_out.empty() ? "" : ", ",
               a.limits_out.c_str());
+  std::fflush(stdout);
+  if (misregistered) {
+    std::fprintf(stderr, "srq plan: the plan input %s is misregistered: the plan is a stop\n",
+                 input_file.c_str());
+    throw ExitStatus{4};
+  }
+  if (sum.status == planning::PlanStatus::kInfeasibleStart) {
+    std::fprintf(stderr,
+                 "srq plan: infeasible start: from s0 = %.2f m at v0 = %.2f m/s the ego cannot "
+                 "stay under the speed limit even braking at a_min %.1f m/s^2%s; the profile "
+                 "written is that full-braking profile\n",
+                 s0, v0, cfg.planner.a_min_mps2,
+                 stop_s ? (" (the stop point at s = " + std::to_string(*stop_s) +
+                           " m minus the stop margin is closer than the braking distance)")
+                              .c_str()
+                        : "");
+    throw ExitStatus{1};
+  }
   if (sum.status == planning::PlanStatus::kSolverFailure) {
+    std::fprintf(stderr, "srq plan: the optimiser failed; the profile written is the braking "
+                         "fallback\n");
     throw ExitStatus{1};  // the files hold the braking fallback
   }
 }
@@ -194,21 +313,30 @@ void addPlanCommand(CLI::App& app) {
       "plan",
       "Speed limits from a route risk profile (clusters, paper eq. speed limit, stop point) and "
       "a piecewise-jerk speed plan with Ceres (paper IV-E); writes CSV and prints the summary. "
-      "Exit 1 if the optimiser failed (the profile is then the braking fallback).");
+      "Reads plan_input.yaml beside the route risk (written by srq risk) for the start, stop "
+      "point, route and config. Exit 1 if the start is infeasible or the optimiser failed (the "
+      "profile is then the braking profile), 4 if the plan input is misregistered.");
   cmd->add_option("--route-risk", args->route_risk, "route risk CSV with header s_m,risk")
       ->required();
-  cmd->add_option("--v0", args->v0_mps, "[m/s] ego speed at the start")->required();
-  cmd->add_option("--a0", args->a0_mps2, "[m/s^2] ego acceleration at the start")
-      ->capture_default_str();
+  cmd->add_option("--v0", args->v0_mps,
+                  "[m/s] ego speed at the start (default: the plan input's; required without)");
+  cmd->add_option("--a0", args->a0_mps2,
+                  "[m/s^2] ego acceleration at the start (default: the plan input's, else 0)");
   cmd->add_option("--v-ref", args->v_ref_mps,
                   "[m/s] reference (cruise) speed (default: planning.optimizer.v_ref_mps)");
   cmd->add_option("--config", args->config, "srq YAML config (default: built-in defaults)");
   cmd->add_option("--out", args->out, "profile CSV: t_s,s_m,v_mps,a_mps2,j_mps3")->required();
   cmd->add_option("--limits-out", args->limits_out, "combined limit CSV: s_m,v_limit_mps");
-  cmd->add_option("--s0", args->s0_m, "[m] ego route s at the start (same s as the risk rows)")
-      ->capture_default_str();
+  cmd->add_option("--s0", args->s0_m,
+                  "[m] ego route s at the start, same s as the risk rows (default: the plan "
+                  "input's, else 0)");
   cmd->add_option("--stop-s", args->stop_s_m,
-                  "[m] route s of the static phantom vehicle's stop point, if any");
+                  "[m] route s of the static phantom vehicle's stop point (default: the plan "
+                  "input's, else none)");
+  cmd->add_option("--plan-input", args->plan_input,
+                  "plan_input.yaml (default: beside --route-risk if it exists)");
+  cmd->add_flag("--no-plan-input", args->no_plan_input,
+                "ignore plan_input.yaml: no route (road limit only), s0 = 0 unless given");
   cmd->callback([args] { runPlan(*args); });
 }
 

@@ -3,7 +3,8 @@
 // and risk.tiff are written, per recording frames.csv, the fused OctoMap (.bt) and index.html.
 //
 // Output layout (OUT/):
-//   frames.csv            one row per recording frame (failed frames: status "failed"):
+//   frames.csv            one row per recording frame; status ok, misregistered (not assessed:
+//                         ego, route, lanes and cloud do not line up; limit 0 = stop) or failed:
 //                         frame, stamp_s, status, points (read), nodes, pvs (dynamic + static),
 //                         speed_limit_mps (combined limit at the ego), min_limit_ahead_mps,
 //                         ego_speed_mps, plan_v_end_mps, plan_status, max_risk, then stage
@@ -16,7 +17,8 @@
 // Robustness: frames.csv is flushed and index.html rewritten (atomically) after every frame, so
 // the outputs are valid at any moment; SIGINT stops after the current frame, writes fused_map.bt
 // and exits 130. A frame that fails (corrupt cloud, ...) is reported, recorded as failed and
-// skipped; the rest are processed and the exit status is 1.
+// skipped; the rest are processed and the exit status is 1. Any misregistered frame makes the
+// exit status 4 (the run's limits are stops, not assessments).
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
@@ -95,7 +97,8 @@ struct FrameRecord {
   std::size_t index = 0;
   double stamp_s = 0.0;
   bool ok = false;
-  std::string error;  ///< when !ok
+  std::string status = "failed";  ///< ok | misregistered | failed
+  std::string error;              ///< when !ok: the failure; when misregistered: the reason
   std::string dir;    ///< frame_NNNNNN (relative to OUT)
   std::size_t points = 0;
   std::size_t nodes = 0;
@@ -132,9 +135,9 @@ std::string csvRow(const FrameRecord& r) {
   }
   const double total = r.read_ms + r.times.total() + r.render_ms + r.write_ms;
   std::snprintf(buf, sizeof buf,
-                "%zu,%.6f,ok,%zu,%zu,%zu,%.4f,%.4f,%.4f,%.4f,%s,%.6g,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f,"
+                "%zu,%.6f,%s,%zu,%zu,%zu,%.4f,%.4f,%.4f,%.4f,%s,%.6g,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f,"
                 "%.3f,%.3f,%.3f",
-                r.index, r.stamp_s, r.points, r.nodes, r.pvs, r.speed_limit_mps,
+                r.index, r.stamp_s, r.status.c_str(), r.points, r.nodes, r.pvs, r.speed_limit_mps,
                 r.min_limit_ahead_mps, r.ego_speed_mps, r.plan_v_end_mps, r.plan_status.c_str(),
                 r.max_risk, r.read_ms, r.times.mapping_ms, r.times.risk_ms, r.times.paint_ms,
                 r.times.limits_ms, r.times.plan_ms, r.render_ms, r.write_ms, total);
@@ -199,7 +202,7 @@ std::string indexHtml(const Recording& rec, const std::vector<FrameRecord>& reco
       continue;
     }
     h << "<tr><td><a href=\"#f" << r.index << "\">" << r.index << "</a></td><td>"
-      << fmt("%.3f", r.stamp_s) << "</td><td>ok</td><td>" << r.points << "</td><td>" << r.nodes
+      << fmt("%.3f", r.stamp_s) << "</td><td>" << htmlEscape(r.status) << "</td><td>" << r.points << "</td><td>" << r.nodes
       << "</td><td>" << r.pvs << "</td><td>" << fmt("%.2f", r.speed_limit_mps) << "</td><td>"
       << fmt("%.2f", r.min_limit_ahead_mps) << "</td><td>" << fmt("%.2f", r.ego_speed_mps)
       << "</td><td>" << fmt("%.3g", r.max_risk) << "</td><td>" << fmt("%.1f", r.times.mapping_ms)
@@ -361,6 +364,8 @@ FrameRecord assessAndWrite(const Recording& rec, const FramePipeline& pipeline, 
   }
   try {
     const FrameOutput o = pipeline.assess(std::move(*item.mapped));
+    r.status = o.status();
+    r.error = o.registration.reason;
     r.times = o.times;
     r.points = o.counts.points_in;
     r.nodes = o.counts.nodes;
@@ -378,10 +383,15 @@ FrameRecord assessAndWrite(const Recording& rec, const FramePipeline& pipeline, 
     fs::create_directories(dir);
     auto t0 = Clock::now();
     char title[256];
-    std::snprintf(title, sizeof title,
-                  "%s  frame %zu  t = %.3f s  |  limit %.1f m/s (%.0f km/h), min ahead %.1f m/s",
-                  rec.name.c_str(), r.index, r.stamp_s, r.speed_limit_mps, r.speed_limit_mps * 3.6,
-                  r.min_limit_ahead_mps);
+    if (o.misregistered()) {
+      std::snprintf(title, sizeof title, "%s  frame %zu  t = %.3f s  |  MISREGISTERED: stop",
+                    rec.name.c_str(), r.index, r.stamp_s);
+    } else {
+      std::snprintf(title, sizeof title,
+                    "%s  frame %zu  t = %.3f s  |  limit %.1f m/s (%.0f km/h), min ahead %.1f m/s",
+                    rec.name.c_str(), r.index, r.stamp_s, r.speed_limit_mps,
+                    r.speed_limit_mps * 3.6, r.min_limit_ahead_mps);
+    }
     services::HeatmapOverlay overlay;
     overlay.speed_limits = speedLimitMarkers(o);
     overlay.title = title;
@@ -440,6 +450,7 @@ void runProcess(const ProcessArgs& a) {
   services::Progress progress(n, std::cerr, tty);
   SigintGuard sigint;
   std::size_t failed = 0;
+  std::size_t misregistered = 0;
   const auto t_start = Clock::now();
 
   auto finishFrame = [&](FrameRecord r) {
@@ -450,6 +461,13 @@ void runProcess(const ProcessArgs& a) {
                     "(%.0f ms)",
                     r.index + 1, n, r.stamp_s, r.points, r.nodes, r.pvs, r.speed_limit_mps,
                     r.read_ms + r.times.total() + r.render_ms + r.write_ms);
+      if (r.status == "misregistered") {
+        ++misregistered;
+        std::snprintf(line, sizeof line,
+                      "frame %zu/%zu stamp %.3f s: MISREGISTERED, not assessed, limit 0 (stop): ",
+                      r.index + 1, n, r.stamp_s);
+        progress.message(std::string("srq process: ") + line + r.error);
+      }
     } else {
       ++failed;
       std::snprintf(line, sizeof line, "frame %zu/%zu stamp %.3f s: FAILED, skipped: ", r.index + 1,
@@ -511,9 +529,9 @@ void runProcess(const ProcessArgs& a) {
   const double wall_s = std::chrono::duration<double>(Clock::now() - t_start).count();
   const bool interrupted = g_stop.load();
   std::printf(
-      "srq process: %zu of %zu frames processed, %zu failed, %.2f s wall (%.2f frames/s, "
-      "%d worker%s)%s\n",
-      records.size() - failed, n, failed, wall_s,
+      "srq process: %zu of %zu frames processed, %zu failed, %zu misregistered, %.2f s wall "
+      "(%.2f frames/s, %d worker%s)%s\n",
+      records.size() - failed, n, failed, misregistered, wall_s,
       wall_s > 0 ? static_cast<double>(records.size()) / wall_s : 0.0, a.workers,
       a.workers == 1 ? "" : "s", interrupted ? ", interrupted" : "");
   std::printf("srq process: outputs in %s (index.html, frames.csv, fused_map.bt, frame_*/)\n",
@@ -521,6 +539,13 @@ void runProcess(const ProcessArgs& a) {
   std::fflush(stdout);
   if (interrupted) {
     throw ExitStatus{130};
+  }
+  if (misregistered > 0) {
+    std::fprintf(stderr,
+                 "srq process: %zu frame(s) misregistered: the ego, route, lane map and cloud do "
+                 "not line up (see the status column of frames.csv); their limit is a stop\n",
+                 misregistered);
+    throw ExitStatus{4};
   }
   if (failed > 0) {
     throw ExitStatus{1};

@@ -34,6 +34,13 @@
 //         sensor_origin_m: [0, 0, 0]  # [m] lidar origin in the cloud frame (default 0)
 //     mapping: { ... }              # optional overrides of the mapping: section
 //   risk: { ... }                   # optional overrides of the risk: section (keys as srq.yaml)
+//   registration: { ... }           # optional overrides of the registration: section
+//
+// Before the risk stage the scene's registration is checked (risk/registration.hpp): a scenario
+// whose ego, route, lanes and visibility do not line up is `misregistered`, is not assessed,
+// gets risk.png (the raster and lanes, for diagnosis) and plan_input.yaml with that status (no
+// route_risk.csv, nodes.csv, pvs.csv or risk.tiff; stale ones are removed) and exit status 4.
+// Otherwise plan_input.yaml beside route_risk.csv carries what `srq plan` needs (plan_input.hpp).
 #include <CLI/CLI.hpp>
 #include <chrono>
 #include <cmath>
@@ -42,6 +49,8 @@
 #include <fstream>
 #include <iostream>
 #include <memory>
+#include <numbers>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -50,11 +59,14 @@
 #include "srq/mapping/mapping_pipeline.hpp"
 #include "srq/risk/errors.hpp"
 #include "srq/risk/lane_io.hpp"
+#include "srq/risk/registration.hpp"
 #include "srq/risk/risk_assessment.hpp"
 #include "srq/services/cli_registry.hpp"
 #include "srq/services/config_mapping.hpp"
 #include "srq/services/config_risk.hpp"
+#include "srq/services/config.hpp"
 #include "srq/services/heatmap.hpp"
+#include "srq/services/plan_input.hpp"
 #include "srq/services/yaml_section.hpp"
 
 namespace srq::cli {
@@ -79,6 +91,9 @@ struct Scenario {
   std::string description;
   std::string map_path;
   LaneMapFormat map_format = LaneMapFormat::kYaml;
+  std::optional<Lanelet2Options> lanelet2;  ///< set when the scenario gives an origin
+  std::string config_file;                  ///< base config ("" = built-in defaults)
+  services::SrqConfig config;               ///< base config with the scenario's overrides
   LaneMap map;
   Route route;
   std::vector<LaneId> route_ids;
@@ -150,15 +165,13 @@ Scenario loadScenario(const std::string& file) {
   }
   root.get("description", sc.description);
 
-  mapping::MappingOptions mopt;
   if (root.has("config")) {
-    const std::string cfg_file = resolve(base, root.require<std::string>("config"));
-    config::Section cfg = config::Section::fromFile(cfg_file);
-    config::Section rs = cfg.child("risk");
-    config::readRiskOptions(rs, sc.risk);
-    config::Section ms = cfg.child("mapping");
-    config::readMappingOptions(ms, mopt);
+    sc.config_file =
+        fs::absolute(resolve(base, root.require<std::string>("config"))).lexically_normal();
+    sc.config = services::loadConfig(sc.config_file);
   }
+  mapping::MappingOptions mopt = sc.config.mapping;
+  sc.risk = sc.config.risk;
 
   {  // lane_map
     config::Section lm = root.child("lane_map");
@@ -180,10 +193,14 @@ Scenario loadScenario(const std::string& file) {
     Lanelet2Options l2;
     lm.get("origin_lat_deg", l2.origin_lat_deg);
     lm.get("origin_lon_deg", l2.origin_lon_deg);
+    const bool has_origin = lm.has("origin_lat_deg") || lm.has("origin_lon_deg");
     lm.finish();
     std::string why;
     if (!l2.IsValid(&why)) {
       lm.fail("origin_lat_deg", why);
+    }
+    if (has_origin) {
+      sc.lanelet2 = l2;
     }
     const auto t0 = Clock::now();
     sc.map = loadLaneMap(sc.map_path, sc.map_format, l2, Av2Options{});
@@ -224,6 +241,11 @@ Scenario loadScenario(const std::string& file) {
   {  // risk overrides
     config::Section rs = root.child("risk");
     config::readRiskOptions(rs, sc.risk);
+    sc.config.risk = sc.risk;
+  }
+  {  // registration overrides
+    config::Section rg = root.child("registration");
+    config::readRegistrationOptions(rg, sc.config.registration);
   }
 
   {  // visibility
@@ -322,6 +344,67 @@ void writeCsvFiles(const fs::path& out, const risk::RiskResult& r) {
   }
 }
 
+/// What `srq plan` reads beside route_risk.csv.
+services::PlanInput planInput(const Scenario& sc, risk::RiskMethod method,
+                              const risk::RegistrationCheck& reg, const risk::RiskResult* r) {
+  services::PlanInput in;
+  in.status = reg.ok() ? "ok" : "misregistered";
+  in.reason = reg.reason;
+  in.method = std::string(risk::toString(method));
+  in.config = sc.config_file;
+  in.lane_map_path = fs::absolute(sc.map_path).lexically_normal().string();
+  in.lane_map_format = std::string(laneMapFormatName(sc.map_format));
+  if (sc.lanelet2) {
+    in.origin_lat_deg = sc.lanelet2->origin_lat_deg;
+    in.origin_lon_deg = sc.lanelet2->origin_lon_deg;
+  }
+  in.route = sc.route_ids;
+  in.ego_route_s_m = reg.ego_route_s_m;
+  in.ego_speed_mps = sc.ego.speed_mps;
+  in.ego_accel_mps2 = sc.ego.accel_mps2;
+  if (r != nullptr && r->static_pvs) {
+    in.stop_route_s_m = r->static_pvs->stop_route_s_m;
+  }
+  return in;
+}
+
+/// A misregistered scenario: no assessment. Writes the diagnostic heatmap (raster and lanes, no
+/// risk) and plan_input.yaml with the status, removes risk outputs of an earlier run in `out` so
+/// none of them can be taken for this scenario's, prints the reason and exits 4.
+[[noreturn]] void reportMisregistered(const Scenario& sc, risk::RiskMethod method,
+                                      const risk::RegistrationCheck& reg, const fs::path& out,
+                                      int pixels_per_cell) {
+  risk::RiskResult r;
+  r.method = method;
+  r.ego_route_s_m = reg.ego_route_s_m;
+  services::HeatmapOptions hopt;
+  hopt.pixels_per_cell = pixels_per_cell;
+  services::HeatmapOverlay overlay;
+  overlay.title = "srq risk  " + fs::path(sc.file).filename().string() + "  |  MISREGISTERED: stop";
+  const services::RgbImage img = services::renderHeatmap(
+      sc.grid, FloatGrid::zeros(sc.grid.geometry), r, sc.map, sc.route, sc.ego, overlay, hopt);
+  services::writePng(img, (out / "risk.png").string());
+  for (const char* stale : {"route_risk.csv", "nodes.csv", "pvs.csv", "risk.tiff"}) {
+    std::error_code ec;
+    fs::remove(out / stale, ec);
+  }
+  services::writePlanInput(planInput(sc, method, reg, nullptr), (out / "plan_input.yaml").string());
+  std::printf("scenario:     %s\n", sc.file.c_str());
+  std::printf("status:       misregistered (not assessed; speed limit 0 m/s = stop)\n");
+  std::printf("reason:       %s\n", reg.reason.c_str());
+  std::printf("              ego at route s %.2f m, d %.2f m; heading %.0f deg off the route; "
+              "%.1f %% of %zu nearby lane samples observed\n",
+              reg.ego_route_s_m, reg.ego_route_d_m, reg.heading_error_rad * 180.0 / std::numbers::pi,
+              100.0 * reg.observed_lane_fraction, reg.lane_samples);
+  std::printf("wrote:        %s/{risk.png, plan_input.yaml}\n", out.string().c_str());
+  std::fflush(stdout);
+  std::fprintf(stderr,
+               "srq risk: %s: misregistered: the ego, route, lane map and visibility do not line up "
+               "(%s)\n",
+               sc.file.c_str(), reg.reason.c_str());
+  throw ExitStatus{4};
+}
+
 void runRisk(const RiskArgs& a) {
   const auto method = risk::parseRiskMethod(a.method);
   if (!method) {
@@ -333,6 +416,14 @@ void runRisk(const RiskArgs& a) {
   fs::create_directories(out, ec);
   if (ec) {
     throw IoError(a.out + ": cannot create directory (" + ec.message() + ")");
+  }
+
+  // Registration first (risk/registration.hpp): a scene that does not line up is not assessed.
+  const services::SrqConfig cfg = sc.config.forMethod(*method);
+  const risk::RegistrationCheck reg =
+      risk::checkRegistration(sc.map, sc.route, sc.grid, sc.ego, cfg.registration);
+  if (!reg.ok()) {
+    reportMisregistered(sc, *method, reg, out, a.pixels_per_cell);
   }
 
   // Risk stage, timed per stage (SRQ) or as one call (baselines).
@@ -388,6 +479,7 @@ void runRisk(const RiskArgs& a) {
   services::writePng(img, (out / "risk.png").string());
   services::writeFloatTiff(risk_map, (out / "risk.tiff").string());
   writeCsvFiles(out, r);
+  services::writePlanInput(planInput(sc, *method, reg, &r), (out / "plan_input.yaml").string());
   const double write_ms = msSince(t0);
 
   // Summary.
@@ -412,6 +504,10 @@ void runRisk(const RiskArgs& a) {
   const GridGeometry& g = sc.grid.geometry;
   std::printf("scenario:     %s%s%s\n", sc.file.c_str(), sc.description.empty() ? "" : "  -- ",
               sc.description.c_str());
+  std::printf("status:       ok (registration: ego %.2f m beside the route, heading %.0f deg "
+              "off, %.0f %% of nearby lane samples observed)\n",
+              std::abs(reg.ego_route_d_m), reg.heading_error_rad * 180.0 / std::numbers::pi,
+              100.0 * reg.observed_lane_fraction);
   std::printf("lane map:     %s (%s), %zu lanes\n", sc.map_path.c_str(),
               std::string(laneMapFormatName(sc.map_format)).c_str(), sc.map.size());
   std::printf("route:        %zu lanes, %.1f m; ego at route s %.2f m, %.2f m/s\n",
@@ -456,7 +552,9 @@ void runRisk(const RiskArgs& a) {
   }
   std::printf(", risk stage total %.3f\n              paint %.3f, render %.2f, write %.2f\n",
               scene_ms + assess_ms, paint_ms, render_ms, write_ms);
-  std::printf("wrote:        %s/{risk.tiff, risk.png, route_risk.csv, nodes.csv, pvs.csv}\n",
+  std::printf(
+      "wrote:        %s/{risk.tiff, risk.png, route_risk.csv, plan_input.yaml, nodes.csv, "
+      "pvs.csv}\n",
               out.string().c_str());
 }
 

@@ -99,3 +99,33 @@ planning:
     state_constraint_weight: 30.0  # [-] scale of the regularised penalty of the speed limit, v >= 0 and acceleration bounds
     bound_margin: 0.02             # [m/s, m/s^2] inner tightening of the speed limit and acceleration bounds (absorbs the penalty slack)
     kinematic_tolerance: 0.01      # [m, m/s, m/s^2] accepted difference between the solver's states and the exact integration of its jerks
+
+registration:
+  # A frame whose ego, route, lane map and cloud do not describe the same place (wrong map
+  # projection origin, poses in another frame, wrong route) is `misregistered`: it is not assessed
+  # and its speed limit is a stop (0 m/s along the route), never the road speed
+  # (risk/include/srq/risk/registration.hpp).
+  lateral_tolerance_m: 2.0           # [m] allowed distance from the route beyond half the lane width (a lane change stays within it)
+  max_heading_error_rad: 1.5707963267948966  # [rad] largest ego heading difference to the route (90 deg: more is against it)
+  max_start_ahead_m: 5.0             # [m] the route may start at most this far ahead of the ego
+  max_start_behind_m: 500.0          # [m] ... and at most this far behind it (one route for a whole recording)
+  max_past_end_m: 5.0                # [m] the ego may be at most this far past the route's end
+  overlap_radius_m: 30.0             # [m] lane centerline samples within this distance of the ego are tested against the raster
+  overlap_step_m: 1.0                # [m] step of those samples
+  min_observed_lane_fraction: 0.05   # [-] least share of them in observed (visible or occupied) cells: the cloud covers the lanes
+
+methods:
+  # Occlusion thresholds of the speed-limit law per risk method (paper IV-E eq. speed limit). Each
+  # method's route risk has its own unit: `srq` uses planning.speed_limits above; the baselines
+  # (srq risk/process --method) use these in place of its c_th_min, c_th_max, v_occ_max_mps and
+  # v_occ_min_mps.
+  particles:                         # particle risk estimates SRQ's g(s) on the same samples: the SRQ scale
+    c_th_min: 100.0                  # [risk] no occlusion limit below this cluster total r_c
+    c_th_max: 10000.0                # [risk] v_occ_min at and above this r_c
+    v_occ_max_mps: 8.33              # [m/s] limit at r_c = c_th_min (30 km/h)
+    v_occ_min_mps: 2.78              # [m/s] limit at r_c >= c_th_max (10 km/h)
+  set-based:                         # risk 0/1 per route sample: r_c counts the samples of an occluded reachable set
+    c_th_min: 0.0                    # [risk] every cluster limits (over-approximating form of the law)
+    c_th_max: 1.0                    # [risk] ... at v_occ_min
+    v_occ_max_mps: 2.78              # [m/s] = v_occ_min: never faster than SRQ's floor (10 km/h)
+    v_occ_min_mps: 2.78              # [m/s]

@@ -9,6 +9,14 @@
 namespace srq::services {
 namespace {
 
+void readMethodLimits(config::Section& sec, MethodLimits& out) {
+  sec.get("c_th_min", out.c_th_min);
+  sec.get("c_th_max", out.c_th_max);
+  sec.get("v_occ_max_mps", out.v_occ_max_mps);
+  sec.get("v_occ_min_mps", out.v_occ_min_mps);
+  sec.finish();
+}
+
 SrqConfig readAll(config::Section& root) {
   SrqConfig cfg;
   cfg.source = root.file();
@@ -23,6 +31,18 @@ SrqConfig readAll(config::Section& root) {
   {
     config::Section sec = root.child("planning");
     config::readPlanningOptions(sec, cfg.speed_limits, cfg.planner);
+  }
+  {
+    config::Section sec = root.child("registration");
+    config::readRegistrationOptions(sec, cfg.registration);
+  }
+  {
+    config::Section sec = root.child("methods");
+    config::Section particles = sec.child("particles");
+    readMethodLimits(particles, cfg.particles);
+    config::Section set_based = sec.child("set-based");
+    readMethodLimits(set_based, cfg.set_based);
+    sec.finish();
   }
   root.finish();
   std::string why;

@@ -30,4 +30,21 @@ void readRiskOptions(Section& sec, risk::RiskOptions& out) {
   }
 }
 
+void readRegistrationOptions(Section& sec, risk::RegistrationOptions& out) {
+  sec.get("lateral_tolerance_m", out.lateral_tolerance_m);
+  sec.get("max_heading_error_rad", out.max_heading_error_rad);
+  sec.get("max_start_ahead_m", out.max_start_ahead_m);
+  sec.get("max_start_behind_m", out.max_start_behind_m);
+  sec.get("max_past_end_m", out.max_past_end_m);
+  sec.get("overlap_radius_m", out.overlap_radius_m);
+  sec.get("overlap_step_m", out.overlap_step_m);
+  sec.get("min_observed_lane_fraction", out.min_observed_lane_fraction);
+  sec.finish();
+  std::string why;
+  if (!out.IsValid(&why)) {
+    const auto space = why.find(' ');
+    sec.fail(why.substr(0, space), why.substr(space == std::string::npos ? why.size() : space + 1));
+  }
+}
+
 }  // namespace srq::config

@@ -33,7 +33,7 @@ struct FramePipeline::Impl {
   mapping::MappingPipeline mapping;
 
   Impl(const SrqConfig& c, LaneMap l, const std::vector<LaneId>& ids, risk::RiskMethod m)
-      : config(c),
+      : config(c.forMethod(m)),
         lanes(std::move(l)),
         route(Route::build(lanes, ids)),
         method(m),
@@ -98,16 +98,39 @@ FrameOutput FramePipeline::assess(MappedFrame mapped, const AssessOptions& optio
   out.counts = mapped.counts;
   out.visibility = std::move(mapped.visibility);
 
-  // Risk (paper IV-A..IV-D): nodes, zones and the risk profile along the route.
-  auto t0 = Clock::now();
-  out.risk = risk::assessRisk(impl_->lanes, impl_->route, out.visibility, out.ego, cfg.risk,
-                              impl_->method);
-  out.times.risk_ms = msSince(t0);
-
   // Ego on the route: the planner's s origin is the route's, so limits and profile share it.
   const FrenetPoint ego_f = impl_->route.projectEgo(out.ego.position_m);
   out.ego_route_s_m = ego_f.s_m;
   out.ego_route_d_m = ego_f.d_m;
+
+  // Registration first: on a scene whose ego, route, lanes and raster do not line up, SRQ finds
+  // no nodes and would report zero risk, i.e. the road speed. Such a frame is not assessed and
+  // gets the stop limit (risk/registration.hpp).
+  auto t0 = Clock::now();
+  out.registration = risk::checkRegistration(impl_->lanes, impl_->route, out.visibility, out.ego,
+                                             cfg.registration);
+  if (out.misregistered()) {
+    out.risk.method = impl_->method;
+    out.risk.ego_route_s_m = ego_f.s_m;
+    out.times.risk_ms = msSince(t0);
+    out.limits = planning::stopLimits(std::min(0.0, ego_f.s_m),
+                                      std::max(impl_->route.length_m(), ego_f.s_m),
+                                      cfg.speed_limits);
+    out.speed_limit_mps = 0.0;
+    out.min_limit_ahead_mps = 0.0;
+    if (options.paint_risk_map) {
+      paintRiskMap(out);
+    }
+    if (options.plan_speed) {
+      planSpeedProfile(out);
+    }
+    return out;
+  }
+
+  // Risk (paper IV-A..IV-D): nodes, zones and the risk profile along the route.
+  out.risk = risk::assessRisk(impl_->lanes, impl_->route, out.visibility, out.ego, cfg.risk,
+                              impl_->method);
+  out.times.risk_ms = msSince(t0);
 
   // Speed limits (paper IV-E): route risk clusters, the static stop point, curvature, road. They
   // read the route profile only, not the painted RiskMap, so painting can come later.

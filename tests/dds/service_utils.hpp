@@ -69,6 +69,8 @@ struct ReceivedStatus {
   std::string node;
   std::uint64_t received = 0, rejected = 0, published = 0, failed = 0;
   std::string last_rejection;
+  std::uint64_t misregistered = 0;
+  std::string last_misregistration;
 };
 
 inline ImageMessage copyImage(const msg::Image& m) {
@@ -134,7 +136,8 @@ class OutputCollector {
     });
     r_status_.take([&](const msg::ServiceStatus& m, const SampleInfo&) {
       status.push_back({toSeconds(m.header.stamp), m.node, m.received, m.rejected, m.published,
-                        m.failed, m.last_rejection});
+                        m.failed, m.last_rejection, m.misregistered,
+                        m.last_misregistration != nullptr ? m.last_misregistration : ""});
     });
   }
 

@@ -142,6 +142,8 @@ const msg::ServiceStatus& ServiceStatusMessage::view() {
   msg_.published = published;
   msg_.failed = failed;
   msg_.last_rejection = cstr(last_rejection);
+  msg_.misregistered = misregistered;
+  msg_.last_misregistration = cstr(last_misregistration);
   return msg_;
 }
 

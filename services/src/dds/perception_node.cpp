@@ -161,6 +161,19 @@ struct PerceptionNode::Impl {
       stages.plan_speed = false;
       services::FrameOutput out =
           pipeline.process(makeFrameInput(scene, std::move(cloud), ego), stages);
+      // A misregistered frame is not assessed; its limits are the stop limit (0 m/s), which is
+      // what goes out, so the planner stops instead of driving at the road speed.
+      if (out.misregistered()) {
+        ++misregistered;
+        if (!last_frame_misregistered) {  // once per episode, not at every frame
+          spdlog::warn("{}: frame {:.6f}: misregistered, not assessed, publishing a stop: {}",
+                       kNode, header.stamp_s, out.registration.reason);
+        }
+        last_misregistration = out.registration.reason;
+      } else if (last_frame_misregistered) {
+        spdlog::info("{}: frame {:.6f}: registration ok again", kNode, header.stamp_s);
+      }
+      last_frame_misregistered = out.misregistered();
       SpeedLimitsMessage limits = toSpeedLimits(out.limits, out.ego_route_s_m, header);
       w_limits.write(limits.view());
       guard.countPublished();
@@ -258,6 +271,8 @@ struct PerceptionNode::Impl {
     s.published = guard.published();
     s.failed = guard.failed() + publish_failures.load();
     s.last_rejection = guard.lastRejection();
+    s.misregistered = misregistered;
+    s.last_misregistration = last_misregistration;
     w_status.write(s.view());
     last_status = Clock::now();
     status_dirty = false;
@@ -301,6 +316,9 @@ struct PerceptionNode::Impl {
   std::deque<services::FrameOutput> outputs;  // guarded by mu
   bool closing = false;                       // guarded by mu
   std::atomic<std::uint64_t> publish_failures{0};
+  std::uint64_t misregistered = 0;   // service thread only
+  std::string last_misregistration;  // service thread only
+  bool last_frame_misregistered = false;
   std::thread publisher;  // last member: started once everything else exists
 };
 

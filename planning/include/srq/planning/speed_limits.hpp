@@ -109,6 +109,12 @@ SpeedLimitProfile computeSpeedLimits(const std::vector<double>& risk_s_m,
                                      std::optional<double> stop_s_m, const Route* route,
                                      const SpeedLimitOptions& options);
 
+/// The limit of a frame whose risk was not assessed (a misregistered scene, see
+/// risk/registration.hpp): 0 m/s on [s_begin_m, s_end_m] and beyond, i.e. stop. Two samples, no
+/// clusters, no stop point; vLimitAt() and minOver() are 0 everywhere.
+/// @throws InvalidArgument if the bounds are not finite or s_end_m < s_begin_m.
+SpeedLimitProfile stopLimits(double s_begin_m, double s_end_m, const SpeedLimitOptions& options);
+
 /// Clusters route risk (paper IV-E): points with risk > min_point_risk in s order, a new cluster
 /// when the gap to the previous risky point exceeds cluster_gap_m; p_c, r_c and v_c per cluster.
 /// @throws InvalidArgument as computeSpeedLimits.

@@ -8,9 +8,29 @@
 #include "srq/mapping/mapping_pipeline.hpp"
 #include "srq/planning/speed_limits.hpp"
 #include "srq/planning/speed_optimizer.hpp"
+#include "srq/risk/registration.hpp"
 #include "srq/risk/risk_options.hpp"
 
 namespace srq::services {
+
+/// The occlusion thresholds of the speed-limit law (paper IV-E eq. speed limit) for one risk
+/// method. They are in the unit of the method's route risk, which differs between methods, so
+/// `srq` uses planning.speed_limits' own values and the baselines carry theirs (`methods:`).
+struct MethodLimits {
+  double c_th_min = 100.0;       ///< [risk] no occlusion limit below this cluster total r_c
+  double c_th_max = 10000.0;     ///< [risk] the limit is v_occ_min at and above this r_c
+  double v_occ_max_mps = 8.33;   ///< [m/s] the limit at r_c = c_th_min
+  double v_occ_min_mps = 2.78;   ///< [m/s] the limit at r_c >= c_th_max
+};
+
+/// Defaults of `methods.particles`: the particle baseline estimates the same reachability share
+/// g(s) on the same route samples as SRQ, so its risk has the SRQ scale and SRQ's thresholds.
+inline constexpr MethodLimits kParticlesLimits{100.0, 10000.0, 8.33, 2.78};
+/// Defaults of `methods.set-based`: set-based risk is 0/1 per 0.5 m route sample, so r_c is the
+/// number of route samples an occluded reachable set covers and any such set is a hazard. The
+/// over-approximating form of the law (paper IV-E: c_th_min = 0, v_occ_max = v_occ_min) limits
+/// every cluster to SRQ's v_occ_min (10 km/h), so the baseline is never faster than SRQ.
+inline constexpr MethodLimits kSetBasedLimits{0.0, 1.0, 2.78, 2.78};
 
 /// Top-level sections of srq.yaml, mirrored one to one.
 struct SrqConfig {
@@ -18,18 +38,25 @@ struct SrqConfig {
   risk::RiskOptions risk;                    ///< `risk:`
   planning::SpeedLimitOptions speed_limits;  ///< `planning.speed_limits:`
   planning::PlannerOptions planner;          ///< `planning.optimizer:`
+  risk::RegistrationOptions registration;    ///< `registration:` (misregistered frames)
+  MethodLimits particles = kParticlesLimits; ///< `methods.particles:`
+  MethodLimits set_based = kSetBasedLimits;  ///< `methods.set-based:`
   /// Where the values came from ("<defaults>" or the file path), for logs and summaries.
   std::string source = "<defaults>";
 
   /// Every part valid; *why names the section and field of the first failure.
   bool IsValid(std::string* why) const;
+
+  /// The configuration one risk method runs with: speed_limits' c_th_min, c_th_max,
+  /// v_occ_max_mps and v_occ_min_mps replaced by the method's MethodLimits (srq: unchanged).
+  SrqConfig forMethod(risk::RiskMethod method) const;
 };
 
 /// The built-in defaults of every module (what an empty srq.yaml gives).
 SrqConfig defaultConfig();
 
 /// Reads a config file. Absent keys keep their defaults; unknown keys at any level (the top level
-/// accepts exactly mapping, risk, planning) are rejected.
+/// accepts exactly mapping, risk, planning, registration, methods) are rejected.
 /// @throws ParseError if the file cannot be read or is not YAML; ConfigError naming the file and
 ///         key path for an unknown key, a wrong type or an invalid value.
 SrqConfig loadConfig(const std::string& path);

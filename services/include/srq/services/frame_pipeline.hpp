@@ -26,6 +26,7 @@
 #include "srq/risk/ego_state.hpp"
 #include "srq/risk/grid.hpp"
 #include "srq/risk/lane_map.hpp"
+#include "srq/risk/registration.hpp"
 #include "srq/risk/risk_options.hpp"
 #include "srq/risk/risk_result.hpp"
 #include "srq/risk/route.hpp"
@@ -118,8 +119,16 @@ struct FrameOutput {
   double min_limit_ahead_mps = 0.0;
   FrameStageTimes times;
   FrameCounts counts;
+  /// The registration check (risk/registration.hpp) run before the risk stage. When it fails the
+  /// frame is `misregistered`: risk is not assessed (risk holds no nodes, zones or profile) and
+  /// limits is planning::stopLimits(), so speed_limit_mps and min_limit_ahead_mps are 0.
+  risk::RegistrationCheck registration;
   bool painted = false;  ///< risk_map and counts.risk_cells are filled (paintRiskMap ran)
   bool planned = false;  ///< profile is filled (planSpeedProfile ran)
+
+  bool misregistered() const { return !registration.ok(); }
+  /// "ok" or "misregistered" (frames.csv, rt/srq/status, summaries).
+  const char* status() const { return misregistered() ? "misregistered" : "ok"; }
 };
 
 /// The per-frame chain with its state (the fused OctoMap).
@@ -130,6 +139,8 @@ class FramePipeline {
   static constexpr double kLookahead_s = 8.0;
 
   /// @param route lane ids of the route, each a successor of the one before
+  /// @param method the risk method; the pipeline runs with config.forMethod(method) (its
+  ///        speed-limit thresholds), which config() returns
   /// @throws ConfigError if !config.IsValid(); RouteError if the route cannot be built
   FramePipeline(const SrqConfig& config, LaneMap lanes, const std::vector<LaneId>& route,
                 risk::RiskMethod method = risk::RiskMethod::kSrq);
@@ -146,8 +157,9 @@ class FramePipeline {
   /// current sensor origin. Sequential (not thread-safe with itself or writeFusedMap()).
   MappedFrame map(const FrameInput& in);
 
-  /// Risk (paper IV-A..IV-D) and speed limits (IV-E) for a mapped frame, with the ego's route
-  /// position, speed_limit_mps, min_limit_ahead_mps and all counts but risk_cells; then, as
+  /// The registration check (config().registration) and, if it passes, risk (paper IV-A..IV-D)
+  /// and speed limits (IV-E) for a mapped frame; a misregistered frame gets the stop limit
+  /// instead (FrameOutput::registration). With the ego's route position, speed_limit_mps, min_limit_ahead_mps and all counts but risk_cells; then, as
   /// `options` selects (default: both), paintRiskMap() and planSpeedProfile(). Const and
   /// thread-safe: it reads only the lane map, route and config.
   FrameOutput assess(MappedFrame mapped, const AssessOptions& options = {}) const;

@@ -141,6 +141,8 @@ class ServiceStatusMessage {
   std::uint64_t published = 0;
   std::uint64_t failed = 0;
   std::string last_rejection;
+  std::uint64_t misregistered = 0;  ///< frames not assessed (stop limit published)
+  std::string last_misregistration;
 
   const msg::ServiceStatus& view();
 
