@@ -11,7 +11,9 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <fstream>
 #include <limits>
+#include <sstream>
 
 #include "dds/service_utils.hpp"
 #include "srq/mapping/cloud_io.hpp"
@@ -329,6 +331,83 @@ TEST_F(DdsServices, PlannerResumesWithTheNextLimitsAfterARestart) {
   EXPECT_NEAR(after.s_m.front(), 15.0, 1e-9);  // planned from the new limits' ego s
   EXPECT_NEAR(after.v_mps.front(), 6.0, 1e-9);
   EXPECT_EQ(restarted->terminate(SIGTERM, 20s), 0) << restarted->log();
+}
+
+}  // namespace
+}  // namespace srq::dds
+
+namespace srq::dds {
+namespace {
+
+// A perception service whose scene does not line up with the replayed frames (its route starts
+// 12.8 m ahead of the ego: the recording's route without its first three lanes) must not publish
+// the road speed: every frame is misregistered, counted on rt/srq/status, and its rt/speed_limits
+// are the stop limit (0 m/s everywhere), which the planner turns into a stop.
+TEST_F(DdsServices, MisregisteredSceneIsCountedAndPublishesTheStopLimit) {
+  std::string manifest;
+  {
+    std::ifstream in(test::kAv2Recording);
+    std::stringstream ss;
+    ss << in.rdbuf();
+    manifest = ss.str();
+  }
+  const std::string data = std::string(SRQ_DATA_DIR) + "/av2_7fab2350";
+  for (std::size_t p = manifest.find("../../av2_7fab2350"); p != std::string::npos;
+       p = manifest.find("../../av2_7fab2350")) {
+    manifest.replace(p, std::strlen("../../av2_7fab2350"), data);
+  }
+  const std::string route = "route: [38114426, 38114349, 38114428, 38114332, 38109824]";
+  const std::size_t r = manifest.find(route);
+  ASSERT_NE(r, std::string::npos);
+  manifest.replace(r, route.size(), "route: [38114332, 38109824]");
+  const std::string scene = dir_ + "/misregistered_recording.yaml";
+  {
+    std::ofstream f(scene);
+    f << manifest;
+  }
+  {
+    std::ofstream f(config_);
+    f << "srq_config: " << test::kSrqYaml << "\n"
+      << "dds:\n  domain_id: " << domain_ << "\n  partition: " << partition_ << "\n"
+      << "  ego_wait_s: 5.0\n  status_period_s: 0.5\n"
+      << "scene:\n  recording: " << scene << "\n";
+  }
+  test::OutputCollector out(domain_, partition_);
+  auto perception = startPerception();
+  auto planner = startPlanner();
+  ASSERT_TRUE(out.spinUntil(
+      [&] { return out.lastStatus("srq_perception") && out.lastStatus("srq_planner"); },
+      kServiceTimeout))
+      << perception->log() << planner->log();
+  auto replay = start(SRQ_REPLAY_BIN,
+                      {"--recording", test::kAv2Recording, "--rate", "5", "--domain-id",
+                       std::to_string(domain_), "--partition", partition_, "--wait-readers", "1"},
+                      "replay.log");
+  ASSERT_TRUE(out.spinUntil(
+      [&] {
+        const test::ReceivedStatus* s = out.lastStatus("srq_perception");
+        return out.limits.size() >= 2 && out.profiles.size() >= 2 && s != nullptr &&
+               s->misregistered >= 2;
+      },
+      kServiceTimeout))
+      << "limits " << out.limits.size() << ", profiles " << out.profiles.size() << "\n"
+      << perception->log() << planner->log() << replay->log();
+  ASSERT_TRUE(replay->waitExit(30s));
+
+  const test::ReceivedStatus* s = out.lastStatus("srq_perception");
+  EXPECT_EQ(s->misregistered, 2U);
+  EXPECT_NE(s->last_misregistration.find("route_starts_ahead"), std::string::npos)
+      << s->last_misregistration;
+  for (const StampedLimits& l : out.limits) {
+    SCOPED_TRACE("frame " + std::to_string(l.header.stamp_s));
+    EXPECT_EQ(l.limits.vLimitAt(l.ego_s_m), 0.0);
+    EXPECT_EQ(l.limits.minOver(l.ego_s_m - 100.0, l.ego_s_m + 100.0), 0.0);
+  }
+  for (const test::ReceivedProfile& p : out.profiles) {
+    ASSERT_FALSE(p.profile.v_mps.empty());
+    EXPECT_NEAR(p.profile.v_mps.back(), 0.0, 1e-9);  // the plan ends at standstill
+  }
+  EXPECT_NE(perception->log().find("misregistered"), std::string::npos) << perception->log();
 }
 
 }  // namespace

@@ -26,3 +26,11 @@ if(SRQ_HAVE_CONFIG_READERS)
   target_compile_definitions(srq_process_cmd_test PRIVATE SRQ_BINARY="$<TARGET_FILE:srq>")
   add_dependencies(srq_process_cmd_test srq)
 endif()
+# Misregistered scenes and the srq risk -> srq plan hand-over, on the real samples (the real srq
+# binary).
+if(SRQ_HAVE_CONFIG_READERS)
+  srq_test(srq_registration_cmd_test SOURCES registration_cmd_test.cpp DEPS srq_risk
+           LABELS services TIMEOUT 300)
+  target_compile_definitions(srq_registration_cmd_test PRIVATE SRQ_BINARY="$<TARGET_FILE:srq>")
+  add_dependencies(srq_registration_cmd_test srq)
+endif()

@@ -136,7 +136,48 @@ TEST(Config, ShippedFileLoadsAndEqualsTheDefaults) {
   SRQ_SAME(planner.state_constraint_weight);
   SRQ_SAME(planner.bound_margin);
   SRQ_SAME(planner.kinematic_tolerance);
+  // registration (RegistrationOptions)
+  SRQ_SAME(registration.lateral_tolerance_m);
+  SRQ_SAME(registration.max_heading_error_rad);
+  SRQ_SAME(registration.max_start_ahead_m);
+  SRQ_SAME(registration.max_start_behind_m);
+  SRQ_SAME(registration.max_past_end_m);
+  SRQ_SAME(registration.overlap_radius_m);
+  SRQ_SAME(registration.overlap_step_m);
+  SRQ_SAME(registration.min_observed_lane_fraction);
+  // methods (MethodLimits)
+  for (const auto& [c, d] : {std::pair{cfg.particles, def.particles},
+                             std::pair{cfg.set_based, def.set_based}}) {
+    EXPECT_TRUE(same(c.c_th_min, d.c_th_min));
+    EXPECT_TRUE(same(c.c_th_max, d.c_th_max));
+    EXPECT_TRUE(same(c.v_occ_max_mps, d.v_occ_max_mps));
+    EXPECT_TRUE(same(c.v_occ_min_mps, d.v_occ_min_mps));
+  }
 #undef SRQ_SAME
+}
+
+// Each risk method runs with its own occlusion thresholds; the rest of speed_limits is shared.
+TEST(Config, ForMethodSwapsInTheMethodsThresholds) {
+  const SrqConfig cfg = loadConfigFromString(
+      "planning: {speed_limits: {stop_margin_m: 3.0}}\n"
+      "methods: {set-based: {c_th_min: 0.0, c_th_max: 2.0, v_occ_max_mps: 1.0, "
+      "v_occ_min_mps: 0.5}}\n",
+      "my.yaml");
+  const SrqConfig sb = cfg.forMethod(risk::RiskMethod::kSetBased);
+  EXPECT_EQ(sb.speed_limits.c_th_max, 2.0);
+  EXPECT_EQ(sb.speed_limits.v_occ_min_mps, 0.5);
+  EXPECT_EQ(sb.speed_limits.stop_margin_m, 3.0);
+  const SrqConfig srq = cfg.forMethod(risk::RiskMethod::kSrq);
+  EXPECT_EQ(srq.speed_limits.c_th_max, 10000.0);
+  EXPECT_EQ(cfg.forMethod(risk::RiskMethod::kParticles).speed_limits.c_th_min,
+            kParticlesLimits.c_th_min);
+  EXPECT_EQ(configError("methods: {particle: {c_th_min: 1.0}}\n"),
+            "my.yaml: unknown key(s): methods.particle");
+  EXPECT_EQ(configError("registration: {lateral_tolerance: 1.0}\n"),
+            "my.yaml: unknown key(s): registration.lateral_tolerance");
+  EXPECT_NE(configError("methods: {set-based: {c_th_min: 5.0, c_th_max: 1.0}}\n")
+                .find("methods.set-based"),
+            std::string::npos);
 }
 
 TEST(Config, EmptyTextGivesTheDefaults) {
