@@ -176,8 +176,8 @@ void runPlan(const PlanArgs& a) {
   const double a0 = a.a0_mps2 ? *a.a0_mps2 : (input ? input->ego_accel_mps2 : 0.0);
   const double s0 = a.s0_m ? *a.s0_m : (input ? input->ego_route_s_m : 0.0);
   const std::optional<double> stop_s = a.stop_s_m ? a.stop_s_m
-                                       : input     ? input->stop_route_s_m
-                                                   : std::nullopt;
+                                       : input    ? input->stop_route_s_m
+                                                  : std::nullopt;
   if (!std::isfinite(v0) || v0 < 0.0) {
     throw InvalidArgument("--v0: must be finite and >= 0");
   }
@@ -214,11 +214,10 @@ void runPlan(const PlanArgs& a) {
     readRouteRisk(a.route_risk, s_m, risk);
   }
   const planning::SpeedLimitProfile limits =
-      misregistered
-          ? planning::stopLimits(std::min(0.0, s0), std::max(route->length_m(), s0),
-                                 cfg.speed_limits)
-          : planning::computeSpeedLimits(s_m, risk, stop_s, route ? &*route : nullptr,
-                                         cfg.speed_limits);
+      misregistered ? planning::stopLimits(std::min(0.0, s0), std::max(route->length_m(), s0),
+                                           cfg.speed_limits)
+                    : planning::computeSpeedLimits(s_m, risk, stop_s, route ? &*route : nullptr,
+                                                   cfg.speed_limits);
   const planning::SpeedProfile profile = planning::planSpeedProfile(
       limits, planning::startFromMeasured(s0, v0, a0, cfg.planner), v_ref, cfg.planner);
 
@@ -301,8 +300,9 @@ void runPlan(const PlanArgs& a) {
     throw ExitStatus{1};
   }
   if (sum.status == planning::PlanStatus::kSolverFailure) {
-    std::fprintf(stderr, "srq plan: the optimiser failed; the profile written is the braking "
-                         "fallback\n");
+    std::fprintf(stderr,
+                 "srq plan: the optimiser failed; the profile written is the braking "
+                 "fallback\n");
     throw ExitStatus{1};  // the files hold the braking fallback
   }
 }

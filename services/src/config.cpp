@@ -27,8 +27,8 @@ bool SrqConfig::IsValid(std::string* why) const {
   if (!registration.IsValid(&w)) {
     return fail("registration");
   }
-  for (const auto& [name, m] : {std::pair{"methods.particles", &particles},
-                                std::pair{"methods.set-based", &set_based}}) {
+  for (const auto& [name, m] :
+       {std::pair{"methods.particles", &particles}, std::pair{"methods.set-based", &set_based}}) {
     planning::SpeedLimitOptions o = speed_limits;
     o.c_th_min = m->c_th_min;
     o.c_th_max = m->c_th_max;

@@ -49,7 +49,8 @@ void writePlanInput(const PlanInput& in, const std::string& path) {
   f << "ego: {route_s_m: " << in.ego_route_s_m << ", speed_mps: " << in.ego_speed_mps
     << ", accel_mps2: " << in.ego_accel_mps2 << "}   # [m], [m/s], [m/s^2]\n";
   if (in.stop_route_s_m) {
-    f << "stop_route_s_m: " << *in.stop_route_s_m << "   # [m] static phantom vehicle's stop point\n";
+    f << "stop_route_s_m: " << *in.stop_route_s_m
+      << "   # [m] static phantom vehicle's stop point\n";
   }
   if (!f) {
     throw IoError(path + ": write failed");

@@ -119,8 +119,8 @@ void expectMisregistered(const RunResult& r, const TempDir& dir, const std::stri
 
 TEST(Registration, CorrectAv2SampleIsOkAndWritesThePlanInput) {
   TempDir dir("reg_ok");
-  const RunResult r = runSrq({"risk", "--scenario", av2Scenario(dir, {}), "--out", dir.file("out")},
-                             dir);
+  const RunResult r =
+      runSrq({"risk", "--scenario", av2Scenario(dir, {}), "--out", dir.file("out")}, dir);
   ASSERT_EQ(r.status, 0) << r.out << r.err;
   EXPECT_NE(r.out.find("status:       ok"), std::string::npos) << r.out;
   const std::string input = readText(dir.file("out/plan_input.yaml"));
@@ -145,10 +145,10 @@ TEST(Registration, EgoFiveKilometresFromTheMap) {
 TEST(Registration, EgoHeadingAgainstItsLane) {
   TempDir dir("reg_against");
   // -0.5664 + pi: the same place, driving the other way.
-  const RunResult r = runSrq(
-      {"risk", "--scenario", av2Scenario(dir, {{"yaw_rad: -0.5664", "yaw_rad: 2.5752"}}), "--out",
-       dir.file("out")},
-      dir);
+  const RunResult r =
+      runSrq({"risk", "--scenario", av2Scenario(dir, {{"yaw_rad: -0.5664", "yaw_rad: 2.5752"}}),
+              "--out", dir.file("out")},
+             dir);
   expectMisregistered(r, dir, "against_route");
 }
 
@@ -156,43 +156,42 @@ TEST(Registration, PosesShiftedToAnotherFrame) {
   TempDir dir("reg_shifted");
   // Ego and cloud 300 m east and 200 m south (e.g. UTM vs the city frame): consistent with each
   // other, not with the map.
-  const RunResult r = runSrq(
-      {"risk", "--scenario",
-       av2Scenario(dir, {{"5223.81375744, 2385.37305919", "5523.81375744, 2185.37305919"}}),
-       "--out", dir.file("out")},
-      dir);
+  const RunResult r =
+      runSrq({"risk", "--scenario",
+              av2Scenario(dir, {{"5223.81375744, 2385.37305919", "5523.81375744, 2185.37305919"}}),
+              "--out", dir.file("out")},
+             dir);
   expectMisregistered(r, dir, "off_route");
 }
 
 TEST(Registration, CloudThatDoesNotCoverTheLanes) {
   TempDir dir("reg_cloud");
   // The ego is right, the cloud pose 100 m away: the raster observes none of the ego's lanes.
-  const RunResult r = runSrq(
-      {"risk", "--scenario",
-       av2Scenario(dir, {{"xyz_m: [5223.81375744, 2385.37305919, 69.0697341039]",
-                          "xyz_m: [5323.81375744, 2385.37305919, 69.0697341039]"}}),
-       "--out", dir.file("out")},
-      dir);
+  const RunResult r =
+      runSrq({"risk", "--scenario",
+              av2Scenario(dir, {{"xyz_m: [5223.81375744, 2385.37305919, 69.0697341039]",
+                                 "xyz_m: [5323.81375744, 2385.37305919, 69.0697341039]"}}),
+              "--out", dir.file("out")},
+             dir);
   expectMisregistered(r, dir, "no_lane_overlap");
 }
 
 TEST(Registration, RouteStartingFarAheadOfTheEgo) {
   TempDir dir("reg_ahead");
-  const RunResult r = runSrq({"risk", "--scenario",
-                              av2Scenario(dir, {{kRoute, "route: [38114332, 38109824]"}}), "--out",
-                              dir.file("out")},
-                             dir);
+  const RunResult r =
+      runSrq({"risk", "--scenario", av2Scenario(dir, {{kRoute, "route: [38114332, 38109824]"}}),
+              "--out", dir.file("out")},
+             dir);
   expectMisregistered(r, dir, "route_starts_ahead");
 }
 
 TEST(Registration, RouteStartingFarBehindTheEgo) {
   TempDir dir("reg_behind");
   // The route starts 23 m behind the ego; with a 10 m tolerance that is too far.
-  const RunResult r =
-      runSrq({"risk", "--scenario",
-              av2Scenario(dir, {}, "registration: {max_start_behind_m: 10.0}\n"), "--out",
-              dir.file("out")},
-             dir);
+  const RunResult r = runSrq(
+      {"risk", "--scenario", av2Scenario(dir, {}, "registration: {max_start_behind_m: 10.0}\n"),
+       "--out", dir.file("out")},
+      dir);
   expectMisregistered(r, dir, "route_far_behind");
 }
 
@@ -208,8 +207,7 @@ TEST(Registration, Lanelet2MapWithTheRightAndAWrongProjectionOrigin) {
     TempDir dir("reg_l2_wrong");
     // 0.01 deg of latitude: the map lands ~1.1 km north of where the poses are.
     const RunResult r =
-        runSrq({"risk", "--scenario", lanelet2Scenario(dir, 49.01), "--out", dir.file("out")},
-               dir);
+        runSrq({"risk", "--scenario", lanelet2Scenario(dir, 49.01), "--out", dir.file("out")}, dir);
     expectMisregistered(r, dir, "");
   }
 }
@@ -243,10 +241,9 @@ TEST(Registration, ProcessMarksShiftedPosesMisregisteredWithTheStopLimit) {
              dir.file("shifted_poses.csv"));
   writeText(dir.file("recording.yaml"), manifest);
 
-  const RunResult r =
-      runSrq({"process", "--recording", dir.file("recording.yaml"), "--out", dir.file("out"),
-              "--quiet"},
-             dir);
+  const RunResult r = runSrq(
+      {"process", "--recording", dir.file("recording.yaml"), "--out", dir.file("out"), "--quiet"},
+      dir);
   EXPECT_EQ(r.status, 4) << r.out << r.err;
   EXPECT_NE(r.out.find("0 failed, 2 misregistered"), std::string::npos) << r.out;
   std::istringstream csv(readText(dir.file("out/frames.csv")));
@@ -281,9 +278,11 @@ TEST(Registration, ProcessKeepsTheBundledSampleOk) {
 
 // The pure check on the real AV2 map: the numbers behind the verdicts above.
 TEST(Registration, CheckMeasuresTheEgoAgainstTheRoute) {
-  const LaneMap map = loadLaneMap(
-      kData + "/av2_7fab2350/log_map_archive_7fab2350-7eaf-3b7e-a39d-6937a4c1bede____PIT_city_47896.json",
-      LaneMapFormat::kAv2);
+  const LaneMap map =
+      loadLaneMap(kData +
+                      "/av2_7fab2350/"
+                      "log_map_archive_7fab2350-7eaf-3b7e-a39d-6937a4c1bede____PIT_city_47896.json",
+                  LaneMapFormat::kAv2);
   const Route route = Route::build(map, {38114426, 38114349, 38114428, 38114332, 38109824});
   risk::EgoState ego;
   ego.position_m = Position2d(5223.81375744, 2385.37305919);
@@ -322,9 +321,9 @@ TEST(Registration, CheckMeasuresTheEgoAgainstTheRoute) {
 
 /// Runs srq risk on the AV2 scenario into dir/out; returns the ego's route s from plan_input.
 void riskInto(const TempDir& dir, const std::string& method = "srq") {
-  const RunResult r = runSrq({"risk", "--scenario", av2Scenario(dir, {}), "--out",
-                              dir.file("out"), "--method", method},
-                             dir);
+  const RunResult r = runSrq(
+      {"risk", "--scenario", av2Scenario(dir, {}), "--out", dir.file("out"), "--method", method},
+      dir);
   ASSERT_EQ(r.status, 0) << r.out << r.err;
 }
 
@@ -348,10 +347,10 @@ TEST(PlanInput, PlanStartsAtTheEgoWithTheRouteLimits) {
   TempDir dir("plan_input");
   riskInto(dir);
   // v0 1 m/s: the scenario's 5 m/s cannot slow for the 3.3 m/s curvature limit 3 m ahead.
-  const RunResult r = runSrq({"plan", "--route-risk", dir.file("out/route_risk.csv"), "--v0", "1",
-                              "--out", dir.file("profile.csv"), "--limits-out",
-                              dir.file("limits.csv")},
-                             dir);
+  const RunResult r =
+      runSrq({"plan", "--route-risk", dir.file("out/route_risk.csv"), "--v0", "1", "--out",
+              dir.file("profile.csv"), "--limits-out", dir.file("limits.csv")},
+             dir);
   ASSERT_EQ(r.status, 0) << r.out << r.err;
   EXPECT_NE(r.out.find("curvature and lane limits from the route"), std::string::npos) << r.out;
   const auto profile = readCsv(dir.file("profile.csv"));
@@ -440,9 +439,8 @@ TEST(PlanInput, EveryMethodGetsMeaningfulLimits) {
     riskInto(dir, methods[m]);
     EXPECT_NE(readText(dir.file("out/plan_input.yaml")).find(std::string("method: ") + methods[m]),
               std::string::npos);
-    const RunResult r = runSrq({"plan", "--route-risk", dir.file("out/route_risk.csv"), "--v0",
-                                "1", "--out", dir.file("p.csv"), "--limits-out",
-                                dir.file("l.csv")},
+    const RunResult r = runSrq({"plan", "--route-risk", dir.file("out/route_risk.csv"), "--v0", "1",
+                                "--out", dir.file("p.csv"), "--limits-out", dir.file("l.csv")},
                                dir);
     ASSERT_EQ(r.status, 0) << r.out << r.err;
     EXPECT_NE(r.out.find("limit "), std::string::npos) << methods[m] << ": no cluster limits\n"

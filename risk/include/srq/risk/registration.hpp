@@ -71,12 +71,12 @@ std::string_view toString(RegistrationIssue issue);
 /// The check's verdict with the quantities it measured (for logs and tests).
 struct RegistrationCheck {
   RegistrationIssue issue = RegistrationIssue::kNone;
-  std::string reason;             ///< one line naming the failed test and its numbers; "" if ok
-  double ego_route_s_m = 0.0;     ///< [m] ego projected onto the route (may be < 0 or > length)
-  double ego_route_d_m = 0.0;     ///< [m] signed lateral offset (> 0 left)
-  double half_width_m = 0.0;      ///< [m] half the route lane width at the ego
-  double heading_error_rad = 0.0; ///< [rad] |ego yaw - route heading| wrapped to [0, pi]
-  std::size_t lane_samples = 0;   ///< lane samples within overlap_radius_m of the ego
+  std::string reason;              ///< one line naming the failed test and its numbers; "" if ok
+  double ego_route_s_m = 0.0;      ///< [m] ego projected onto the route (may be < 0 or > length)
+  double ego_route_d_m = 0.0;      ///< [m] signed lateral offset (> 0 left)
+  double half_width_m = 0.0;       ///< [m] half the route lane width at the ego
+  double heading_error_rad = 0.0;  ///< [rad] |ego yaw - route heading| wrapped to [0, pi]
+  std::size_t lane_samples = 0;    ///< lane samples within overlap_radius_m of the ego
   double observed_lane_fraction = 0.0;  ///< [-] share of them in observed cells
   bool ok() const { return issue == RegistrationIssue::kNone; }
 };

@@ -17,10 +17,10 @@ namespace srq::services {
 /// method. They are in the unit of the method's route risk, which differs between methods, so
 /// `srq` uses planning.speed_limits' own values and the baselines carry theirs (`methods:`).
 struct MethodLimits {
-  double c_th_min = 100.0;       ///< [risk] no occlusion limit below this cluster total r_c
-  double c_th_max = 10000.0;     ///< [risk] the limit is v_occ_min at and above this r_c
-  double v_occ_max_mps = 8.33;   ///< [m/s] the limit at r_c = c_th_min
-  double v_occ_min_mps = 2.78;   ///< [m/s] the limit at r_c >= c_th_max
+  double c_th_min = 100.0;      ///< [risk] no occlusion limit below this cluster total r_c
+  double c_th_max = 10000.0;    ///< [risk] the limit is v_occ_min at and above this r_c
+  double v_occ_max_mps = 8.33;  ///< [m/s] the limit at r_c = c_th_min
+  double v_occ_min_mps = 2.78;  ///< [m/s] the limit at r_c >= c_th_max
 };
 
 /// Defaults of `methods.particles`: the particle baseline estimates the same reachability share
@@ -34,13 +34,13 @@ inline constexpr MethodLimits kSetBasedLimits{0.0, 1.0, 2.78, 2.78};
 
 /// Top-level sections of srq.yaml, mirrored one to one.
 struct SrqConfig {
-  mapping::MappingOptions mapping;           ///< `mapping:` (preprocess, octomap, visibility)
-  risk::RiskOptions risk;                    ///< `risk:`
-  planning::SpeedLimitOptions speed_limits;  ///< `planning.speed_limits:`
-  planning::PlannerOptions planner;          ///< `planning.optimizer:`
-  risk::RegistrationOptions registration;    ///< `registration:` (misregistered frames)
-  MethodLimits particles = kParticlesLimits; ///< `methods.particles:`
-  MethodLimits set_based = kSetBasedLimits;  ///< `methods.set-based:`
+  mapping::MappingOptions mapping;            ///< `mapping:` (preprocess, octomap, visibility)
+  risk::RiskOptions risk;                     ///< `risk:`
+  planning::SpeedLimitOptions speed_limits;   ///< `planning.speed_limits:`
+  planning::PlannerOptions planner;           ///< `planning.optimizer:`
+  risk::RegistrationOptions registration;     ///< `registration:` (misregistered frames)
+  MethodLimits particles = kParticlesLimits;  ///< `methods.particles:`
+  MethodLimits set_based = kSetBasedLimits;   ///< `methods.set-based:`
   /// Where the values came from ("<defaults>" or the file path), for logs and summaries.
   std::string source = "<defaults>";
 

@@ -27,14 +27,14 @@ struct PlanInput {
   std::string reason;         ///< RegistrationCheck::reason when misregistered
   std::string method = "srq";
   std::string config;  ///< absolute path of the base srq config, "" for the built-in defaults
-  std::string lane_map_path;          ///< absolute
+  std::string lane_map_path;             ///< absolute
   std::string lane_map_format = "yaml";  ///< yaml | lanelet2 | av2
   std::optional<double> origin_lat_deg;  ///< [deg] lanelet2 only
   std::optional<double> origin_lon_deg;  ///< [deg] lanelet2 only
   std::vector<LaneId> route;
-  double ego_route_s_m = 0.0;  ///< [m]
-  double ego_speed_mps = 0.0;  ///< [m/s]
-  double ego_accel_mps2 = 0.0;  ///< [m/s^2]
+  double ego_route_s_m = 0.0;            ///< [m]
+  double ego_speed_mps = 0.0;            ///< [m/s]
+  double ego_accel_mps2 = 0.0;           ///< [m/s^2]
   std::optional<double> stop_route_s_m;  ///< [m] the static phantom vehicle's stop point
 };
 
