@@ -179,39 +179,6 @@ VisibilityGrid readVisibilityPgm(const std::string& yaml_path) {
   return grid;
 }
 
-void writeVisibilityPng(const VisibilityGrid& grid, const std::string& png_path) {
-  const GridGeometry& g = grid.geometry;
-  cv::Mat img(g.height, g.width, CV_8UC3);
-  for (int r = 0; r < g.height; ++r) {
-    const int j = g.height - 1 - r;
-    for (int i = 0; i < g.width; ++i) {
-      cv::Vec3b c;  // BGR
-      switch (grid.at({i, j})) {
-        case CellState::kOccupied:
-          c = cv::Vec3b(0, 0, 0);
-          break;
-        case CellState::kVisible:
-          c = cv::Vec3b(144, 238, 144);
-          break;
-        case CellState::kOccluded:
-        default:
-          c = cv::Vec3b(128, 128, 128);
-          break;
-      }
-      img.at<cv::Vec3b>(r, i) = c;
-    }
-  }
-  bool ok = false;
-  try {
-    ok = cv::imwrite(png_path, img);
-  } catch (const cv::Exception& e) {
-    throw IoError(png_path + ": cannot write PNG (" + e.what() + ")");
-  }
-  if (!ok) {
-    throw IoError(png_path + ": cannot write PNG");
-  }
-}
-
 std::vector<std::int8_t> toOccupancyGridData(const VisibilityGrid& grid) {
   std::vector<std::int8_t> data(grid.cells.size());
   for (std::size_t i = 0; i < grid.cells.size(); ++i) {

@@ -379,9 +379,8 @@ FrameRecord assessAndWrite(const Recording& rec, const FramePipeline& pipeline, 
     auto t0 = Clock::now();
     char title[256];
     std::snprintf(title, sizeof title,
-                  "%s  frame %zu  t = %.3f s  |  limit %.1f m/s (%.0f km/h), min ahead %.1f m/s",
-                  rec.name.c_str(), r.index, r.stamp_s, r.speed_limit_mps, r.speed_limit_mps * 3.6,
-                  r.min_limit_ahead_mps);
+                  "%s  frame %zu  t = %.3f s  |  limit %.1f m/s, min ahead %.1f m/s",
+                  rec.name.c_str(), r.index, r.stamp_s, r.speed_limit_mps, r.min_limit_ahead_mps);
     services::HeatmapOverlay overlay;
     overlay.speed_limits = speedLimitMarkers(o);
     overlay.title = title;

@@ -16,6 +16,7 @@
 #include "srq/risk/errors.hpp"
 #include "srq/services/cli_registry.hpp"
 #include "srq/services/config_mapping.hpp"
+#include "srq/services/heatmap.hpp"
 #include "srq/services/yaml_section.hpp"
 
 namespace srq::cli {
@@ -100,7 +101,7 @@ void runVisibility(const VisibilityArgs& a) {
   const std::filesystem::path dir(a.out_dir);
   mapping::writeVisibilityPgm(r.visibility, (dir / "visibility.pgm").string(),
                               (dir / "visibility.yaml").string());
-  mapping::writeVisibilityPng(r.visibility, (dir / "visibility.png").string());
+  services::writePng(services::renderVisibility(r.visibility), (dir / "visibility.png").string());
   if (!a.bt.empty()) {
     pipeline.map().writeBt(a.bt);
   }

@@ -12,21 +12,18 @@
 namespace srq::services {
 namespace {
 
-// Colours (BGR).
-const cv::Scalar kOccludedGrey(150, 150, 150);
-const cv::Scalar kOccupiedDark(45, 45, 45);
-const cv::Scalar kVisibleLight(238, 238, 238);
-const cv::Scalar kLane(175, 140, 110);
-const cv::Scalar kRoute(40, 170, 40);
-const cv::Scalar kEgo(30, 30, 230);
-const cv::Scalar kStaticNode(220, 90, 20);
-const cv::Scalar kDynamicNode(40, 40, 230);
-const cv::Scalar kIrrelevantDynamic(0, 150, 255);
-const cv::Scalar kPvs(200, 40, 200);
-const cv::Scalar kPpz(220, 220, 0);
-const cv::Scalar kStop(200, 60, 0);
-const cv::Scalar kText(20, 20, 20);
-const cv::Scalar kLimit(0, 90, 200);
+cv::Scalar bgr(Rgb c) {
+  return {static_cast<double>(c.b), static_cast<double>(c.g), static_cast<double>(c.r)};
+}
+cv::Vec3b bgrVec(Rgb c) { return {c.b, c.g, c.r}; }
+
+constexpr int kFont = cv::FONT_HERSHEY_SIMPLEX;
+constexpr double kSmall = 0.4;    // labels, legend, ticks
+constexpr double kTitle = 0.5;    // title line (shrunk to fit)
+constexpr int kLegendRowPx = 17;  // [px] legend row pitch
+constexpr int kSwatchW = 26;      // [px]
+constexpr int kSwatchH = 11;      // [px]
+constexpr int kLinePx = 15;       // [px] pitch of the lines under the colour bar
 
 bool sameGeometry(const GridGeometry& a, const GridGeometry& b) {
   return a.width == b.width && a.height == b.height &&
@@ -37,12 +34,15 @@ bool sameGeometry(const GridGeometry& a, const GridGeometry& b) {
 class Canvas {
  public:
   Canvas(const GridGeometry& g, int ppc, int title_h) : g_(g), k_(ppc), title_h_(title_h) {}
-  cv::Point px(const Position2d& p) const {
+  cv::Point2d pxd(const Position2d& p) const {
     const double cx = (p.x() - g_.origin_m.x()) / g_.resolution_m * k_;
     const double cy = title_h_ + (g_.height - (p.y() - g_.origin_m.y()) / g_.resolution_m) * k_;
     // Clamp far-away points so that OpenCV's fixed-point drawing never overflows.
-    return {static_cast<int>(std::lround(std::clamp(cx, -1e5, 1e5))),
-            static_cast<int>(std::lround(std::clamp(cy, -1e5, 1e5)))};
+    return {std::clamp(cx, -1e5, 1e5), std::clamp(cy, -1e5, 1e5)};
+  }
+  cv::Point px(const Position2d& p) const {
+    const cv::Point2d d = pxd(p);
+    return {static_cast<int>(std::lround(d.x)), static_cast<int>(std::lround(d.y))};
   }
   double pxPerMeter() const { return k_ / g_.resolution_m; }
 
@@ -72,27 +72,301 @@ std::string fmt(const char* f, double v) {
   return buf;
 }
 
-}  // namespace
-
-bool HeatmapOptions::IsValid(std::string* why) const {
-  auto fail = [why](const char* m) {
-    if (why != nullptr) {
-      *why = m;
-    }
-    return false;
-  };
-  if (pixels_per_cell < 1 || pixels_per_cell > 16)
-    return fail("pixels_per_cell must be in [1, 16]");
-  if (!std::isfinite(risk_max)) return fail("risk_max must be finite");
-  if (!(risk_alpha >= 0.0 && risk_alpha <= 1.0)) return fail("risk_alpha must be in [0, 1]");
-  if (colorbar_width_px < 0 || title_height_px < 0) return fail("panel sizes must be >= 0");
-  return true;
+/// A risk value for a tick or a caption: no trailing zeros, at most 3 significant digits below
+/// 1000.
+std::string riskText(double v) {
+  if (v == 0.0) {
+    return "0";
+  }
+  return std::abs(v) >= 1000.0 ? fmt("%.0f", v) : fmt("%.3g", v);
 }
 
-RgbImage renderHeatmap(const VisibilityGrid& visibility, const FloatGrid& risk,
-                       const risk::RiskResult& result, const LaneMap& map, const Route& route,
-                       const risk::EgoState& ego, const HeatmapOverlay& overlay,
-                       const HeatmapOptions& options) {
+cv::Size textSize(const std::string& text, double scale) {
+  int base = 0;
+  return cv::getTextSize(text, kFont, scale, 1, &base);
+}
+
+void putText(cv::Mat& img, const std::string& text, cv::Point baseline_left, double scale,
+             Rgb colour = palette::kText) {
+  cv::putText(img, text, baseline_left, kFont, scale, bgr(colour), 1, cv::LINE_AA);
+}
+
+cv::Rect rect(const PixelBox& b) { return {b.x, b.y, b.width, b.height}; }
+
+PixelBox inflate(const PixelBox& b, int m) {
+  return {b.x - m, b.y - m, b.width + 2 * m, b.height + 2 * m};
+}
+
+/// Colour bar ticks: a step of 1, 2, 2.5 or 5 x 10^k giving 4 to 7 ticks from 0; the top is the
+/// first tick at or above vmax (or vmax itself when the caller fixed the scale).
+std::vector<double> niceTicks(double vmax, bool fixed_top, double* top) {
+  const double raw = vmax / 6.0;
+  const double mag = std::pow(10.0, std::floor(std::log10(raw)));
+  double step = 10.0 * mag;
+  for (double m : {1.0, 2.0, 2.5, 5.0, 10.0}) {
+    if (m * mag >= raw * (1.0 - 1e-9)) {
+      step = m * mag;
+      break;
+    }
+  }
+  *top = fixed_top ? vmax : std::ceil(vmax / step - 1e-9) * step;
+  std::vector<double> ticks;
+  for (int i = 0; i * step <= *top * (1.0 + 1e-9); ++i) {
+    ticks.push_back(i * step);
+  }
+  return ticks;
+}
+
+/// The risk overlay: a coloured filter of strength a over the raster's colour.
+void filter(cv::Vec3b& px, const cv::Vec3b& colour, double a) {
+  for (int ch = 0; ch < 3; ++ch) {
+    px[ch] = static_cast<uchar>(std::lround(px[ch] * ((1.0 - a) + a * colour[ch] / 255.0)));
+  }
+}
+
+/// Where the ego's lines go (shared by the layout and the drawing).
+struct EgoShape {
+  std::vector<cv::Point> box;
+  cv::Point centre, front, tip;
+};
+
+EgoShape egoShape(const Canvas& canvas, const risk::EgoState& ego) {
+  const Vector2d f(std::cos(ego.yaw_rad), std::sin(ego.yaw_rad));
+  const Vector2d l(-f.y(), f.x());
+  const double hl = 0.5 * ego.length_m;
+  const double hw = 0.5 * ego.width_m;
+  const Position2d& p = ego.position_m;
+  EgoShape e;
+  e.box = {canvas.px(p + hl * f + hw * l), canvas.px(p + hl * f - hw * l),
+           canvas.px(p - hl * f - hw * l), canvas.px(p - hl * f + hw * l)};
+  e.centre = canvas.px(p);
+  e.front = canvas.px(p + hl * f);
+  e.tip = canvas.px(p + (hl + 1.0) * f);
+  return e;
+}
+
+/// A speed-limit or stop mark across the route at s: the tick's end points.
+struct RouteTick {
+  cv::Point a, b;  // left end (+n), right end (-n)
+};
+
+RouteTick routeTick(const Canvas& canvas, const Route& route, double s) {
+  const Position2d c = route.path().pointAt(s);
+  const Vector2d t = route.path().tangentAt(s);
+  const Vector2d n(-t.y(), t.x());
+  const double hw = 0.5 * route.widthAt(s);
+  return {canvas.px(c + hw * n), canvas.px(c - hw * n)};
+}
+
+/// Places a label next to a route tick: on either side of the route, at growing distances, then
+/// shifted along the route; the first box that stays on the map and clear of the ego and of the
+/// labels placed before wins. Returns false when nothing fits.
+bool placeLabel(const std::string& text, const RouteTick& tick, const PixelBox& map_box,
+                const PixelBox& ego_box, const std::vector<HeatmapLabel>& placed,
+                HeatmapLabel* out) {
+  const cv::Size ts = textSize(text, kSmall);
+  const int w = ts.width + 6;
+  const int h = ts.height + 8;
+  cv::Point2d u(tick.b.x - tick.a.x, tick.b.y - tick.a.y);  // across the route, right side
+  const double len = std::hypot(u.x, u.y);
+  u = len > 1e-9 ? u * (1.0 / len) : cv::Point2d(0.0, 1.0);
+  const cv::Point2d along(-u.y, u.x);
+  const double extent = 0.5 * (std::abs(u.x) * w + std::abs(u.y) * h);
+  const PixelBox ego_keep = inflate(ego_box, 4);
+  const PixelBox map_keep = inflate(map_box, -2);
+  for (const double shift : {0.0, 30.0, -30.0, 60.0, -60.0}) {
+    for (const double gap : {4.0, 14.0, 28.0, 46.0}) {
+      for (const int side : {1, -1}) {
+        const cv::Point end = side > 0 ? tick.b : tick.a;
+        const cv::Point2d c = cv::Point2d(end) + u * (side * (gap + extent)) + along * shift;
+        const PixelBox box{static_cast<int>(std::lround(c.x - 0.5 * w)),
+                           static_cast<int>(std::lround(c.y - 0.5 * h)), w, h};
+        if (!box.inside(map_keep) || box.intersects(ego_keep)) {
+          continue;
+        }
+        bool free = true;
+        for (const HeatmapLabel& o : placed) {
+          free = free && !box.intersects(inflate(o.box, 3));
+        }
+        if (free) {
+          out->text = text;
+          out->box = box;
+          out->anchor_x = end.x;
+          out->anchor_y = end.y;
+          return true;
+        }
+      }
+    }
+  }
+  return false;
+}
+
+std::vector<LegendRow> legendRows() {
+  using S = LegendRow::Swatch;
+  return {{S::kVisible, "visible", {}},
+          {S::kOccluded, "occluded", {}},
+          {S::kOccupied, "occupied", {}},
+          {S::kEgo, "ego", {}},
+          {S::kRoute, "route", {}},
+          {S::kLane, "lane centerline", {}},
+          {S::kDynamicNodes, "dyn. node rel./not", {}},
+          {S::kStaticNodes, "static node rel./not", {}},
+          {S::kPvs, "phantom vehicles (PVS)", {}},
+          {S::kPpz, "phantom peds (PPZ)", {}},
+          {S::kStop, "stop point", {}},
+          {S::kLimit, "speed limit [m/s]", {}}};
+}
+
+/// Darkens the pixels of the stripe pattern inside r where mask (CV_8UC1, same size as img, or
+/// empty for "everywhere") is set. The pattern is fixed in image coordinates.
+void hatch(cv::Mat& img, const cv::Rect& r, const cv::Mat& mask) {
+  for (int y = r.y; y < r.y + r.height; ++y) {
+    for (int x = r.x; x < r.x + r.width; ++x) {
+      if ((x + y) % palette::kHatchPeriodPx != 0 || (!mask.empty() && mask.at<uchar>(y, x) == 0)) {
+        continue;
+      }
+      cv::Vec3b& p = img.at<cv::Vec3b>(y, x);
+      for (int ch = 0; ch < 3; ++ch) {
+        p[ch] = static_cast<uchar>(std::lround(palette::kHatchDarken * p[ch]));
+      }
+    }
+  }
+}
+
+void drawNode(cv::Mat& img, cv::Point c, int r, bool is_static, bool relevant) {
+  const cv::Scalar col = bgr(is_static ? palette::kStaticNode : palette::kDynamicNode);
+  const cv::Scalar white = bgr(palette::kBackground);
+  if (is_static) {
+    const cv::Rect sq(c.x - r, c.y - r, 2 * r + 1, 2 * r + 1);
+    if (relevant) {
+      cv::rectangle(img, sq, col, cv::FILLED);
+      cv::rectangle(img, sq, white, 1);
+    } else {
+      cv::rectangle(img, sq, col, 2);
+    }
+  } else if (relevant) {
+    cv::circle(img, c, r, col, cv::FILLED, cv::LINE_AA);
+    cv::circle(img, c, r, white, 1, cv::LINE_AA);
+  } else {
+    cv::circle(img, c, r, col, 2, cv::LINE_AA);
+  }
+}
+
+void drawEgo(cv::Mat& img, const EgoShape& e) {
+  cv::fillConvexPoly(img, e.box, bgr(palette::kEgo), cv::LINE_AA);
+  cv::polylines(img, e.box, true, bgr(palette::kBackground), 1, cv::LINE_AA);
+  cv::line(img, e.centre, e.front, bgr(palette::kBackground), 2, cv::LINE_AA);
+  cv::line(img, e.front, e.tip, bgr(palette::kEgo), 2, cv::LINE_AA);
+}
+
+void drawLabel(cv::Mat& img, const HeatmapLabel& l, Rgb colour) {
+  const cv::Rect r = rect(l.box);
+  // Leader line from the tick to the nearest point of the box (when the label sits apart).
+  const cv::Point near(std::clamp(l.anchor_x, r.x, r.x + r.width - 1),
+                       std::clamp(l.anchor_y, r.y, r.y + r.height - 1));
+  cv::line(img, {l.anchor_x, l.anchor_y}, near, bgr(colour), 1, cv::LINE_AA);
+  cv::rectangle(img, r, bgr(palette::kBackground), cv::FILLED);
+  cv::rectangle(img, r, bgr(colour), 1);
+  putText(img, l.text, {r.x + 3, r.y + r.height - 5}, kSmall, colour);
+}
+
+void drawSwatch(cv::Mat& img, const LegendRow& row) {
+  using S = LegendRow::Swatch;
+  const cv::Rect r = rect(row.swatch_box);
+  const cv::Point mid(r.x + r.width / 2, r.y + r.height / 2);
+  const cv::Point left(r.x + 1, mid.y);
+  const cv::Point right(r.x + r.width - 2, mid.y);
+  switch (row.swatch) {
+    case S::kVisible:
+    case S::kOccluded:
+    case S::kOccupied: {
+      const Rgb c = row.swatch == S::kVisible    ? palette::kVisible
+                    : row.swatch == S::kOccluded ? palette::kOccluded
+                                                 : palette::kOccupied;
+      cv::rectangle(img, r, bgr(c), cv::FILLED);
+      if (row.swatch == S::kOccluded) {
+        hatch(img, r, cv::Mat());
+      }
+      cv::rectangle(img, rect(inflate(row.swatch_box, 1)), bgr(palette::kText), 1);
+      break;
+    }
+    case S::kEgo: {
+      const EgoShape e{{{r.x + 2, r.y},
+                        {r.x + r.width - 6, r.y},
+                        {r.x + r.width - 6, r.y + r.height - 1},
+                        {r.x + 2, r.y + r.height - 1}},
+                       {r.x + 10, mid.y},
+                       {r.x + r.width - 6, mid.y},
+                       {r.x + r.width - 1, mid.y}};
+      drawEgo(img, e);
+      break;
+    }
+    case S::kRoute:
+      cv::line(img, left, right, bgr(palette::kRoute), 4, cv::LINE_AA);
+      break;
+    case S::kLane:
+      cv::line(img, left, right, bgr(palette::kLane), 1, cv::LINE_AA);
+      break;
+    case S::kDynamicNodes:
+    case S::kStaticNodes:
+      drawNode(img, {r.x + 6, mid.y}, 4, row.swatch == S::kStaticNodes, true);
+      drawNode(img, {r.x + 19, mid.y}, 4, row.swatch == S::kStaticNodes, false);
+      break;
+    case S::kPvs:
+      cv::line(img, left, {right.x - 9, mid.y}, bgr(palette::kPvs), 3, cv::LINE_AA);
+      cv::line(img, {right.x - 6, mid.y - 4}, {right.x + 1, mid.y + 4}, bgr(palette::kPvs), 2,
+               cv::LINE_AA);
+      cv::line(img, {right.x - 6, mid.y + 4}, {right.x + 1, mid.y - 4}, bgr(palette::kPvs), 2,
+               cv::LINE_AA);
+      break;
+    case S::kPpz:
+      for (int x = r.x + 2; x < r.x + r.width - 2; x += 5) {
+        cv::line(img, {x, r.y + r.height - 1}, {x + 4, r.y}, bgr(palette::kPpz), 1, cv::LINE_8);
+      }
+      break;
+    case S::kStop:
+      cv::line(img, {mid.x, r.y - 1}, {mid.x, r.y + r.height}, bgr(palette::kStop), 4, cv::LINE_AA);
+      cv::line(img, left, right, bgr(palette::kRoute), 2, cv::LINE_AA);
+      cv::line(img, {mid.x, r.y - 1}, {mid.x, r.y + r.height}, bgr(palette::kStop), 4, cv::LINE_AA);
+      break;
+    case S::kLimit:
+      cv::line(img, left, right, bgr(palette::kRoute), 2, cv::LINE_AA);
+      cv::line(img, {mid.x, r.y - 1}, {mid.x, r.y + r.height}, bgr(palette::kLimit), 2,
+               cv::LINE_AA);
+      break;
+  }
+}
+
+/// Lays the legend rows out from (x, y) downwards; returns the box they take.
+PixelBox layoutLegend(std::vector<LegendRow>& rows, int x, int y, int width) {
+  for (std::size_t i = 0; i < rows.size(); ++i) {
+    rows[i].swatch_box = {x, y + static_cast<int>(i) * kLegendRowPx + 3, kSwatchW, kSwatchH};
+  }
+  return {x, y, width, static_cast<int>(rows.size()) * kLegendRowPx};
+}
+
+void drawLegend(cv::Mat& img, const std::vector<LegendRow>& rows) {
+  for (const LegendRow& row : rows) {
+    drawSwatch(img, row);
+    putText(img, row.text, {row.swatch_box.x + kSwatchW + 6, row.swatch_box.y + kSwatchH - 1},
+            kSmall);
+  }
+}
+
+/// Fits the title into width px (smaller font down to 0.3, then cut).
+void drawTitle(cv::Mat& img, std::string title, int width, int height) {
+  double scale = kTitle;
+  while (scale > 0.3 && textSize(title, scale).width > width - 12) {
+    scale -= 0.025;
+  }
+  while (title.size() > 4 && textSize(title, scale).width > width - 12) {
+    title = title.substr(0, title.size() - 4) + "...";
+  }
+  putText(img, title, {6, height - 9}, scale);
+}
+
+void checkInputs(const VisibilityGrid& visibility, const FloatGrid& risk,
+                 const HeatmapOptions& options) {
   std::string why;
   if (!options.IsValid(&why)) {
     throw InvalidArgument("heatmap options: " + why);
@@ -102,192 +376,357 @@ RgbImage renderHeatmap(const VisibilityGrid& visibility, const FloatGrid& risk,
       risk.values.size() != g.cellCount()) {
     throw InvalidArgument("heatmap: risk map and visibility raster have different geometries");
   }
-  const int k = options.pixels_per_cell;
-  const int map_w = g.width * k;
-  const int map_h = g.height * k;
-  const int title_h = options.title_height_px;
-  cv::Mat img(map_h + title_h, map_w + options.colorbar_width_px, CV_8UC3,
-              cv::Scalar(255, 255, 255));
+}
 
-  // Risk scale.
-  double vmax = options.risk_max;
-  if (vmax <= 0.0) {
-    for (float v : risk.values) {
-      vmax = std::max(vmax, static_cast<double>(v));
+// Panel geometry (right of the map).
+constexpr int kPanelPad = 10;     // [px]
+constexpr int kBarTop = 30;       // [px] below the title: room for the bar's caption
+constexpr int kBarW = 18;         // [px]
+constexpr int kBarMinH = 100;     // [px]
+constexpr int kBarMaxH = 420;     // [px]
+constexpr int kCaptionLines = 3;  // map max, route max, threshold
+constexpr int kLegendGap = 14;    // [px]
+
+int legendHeight(const HeatmapOptions& o) {
+  return o.draw_legend ? kLegendGap + static_cast<int>(legendRows().size()) * kLegendRowPx : 0;
+}
+
+int panelFixedHeight(const HeatmapOptions& o) {
+  return kBarTop + 10 + kCaptionLines * kLinePx + legendHeight(o) + kPanelPad;
+}
+
+}  // namespace
+
+Rgb RgbImage::at(int x, int y) const {
+  if (x < 0 || y < 0 || x >= width || y >= height) {
+    throw InvalidArgument("RgbImage::at(" + std::to_string(x) + ", " + std::to_string(y) +
+                          ") outside a " + std::to_string(width) + " x " + std::to_string(height) +
+                          " image");
+  }
+  const std::size_t i = 3 * (static_cast<std::size_t>(y) * width + x);
+  return {rgb[i], rgb[i + 1], rgb[i + 2]};
+}
+
+bool HeatmapOptions::IsValid(std::string* why) const {
+  auto fail = [why](const char* m) {
+    if (why != nullptr) {
+      *why = m;
+    }
+    return false;
+  };
+  if (pixels_per_cell < 1 || pixels_per_cell > 16) {
+    return fail("pixels_per_cell must be in [1, 16]");
+  }
+  if (!std::isfinite(risk_max)) {
+    return fail("risk_max must be finite");
+  }
+  if (!(risk_min_visible >= 0.0) || !std::isfinite(risk_min_visible)) {
+    return fail("risk_min_visible must be finite and >= 0");
+  }
+  if (!(risk_threshold_fraction >= 0.0 && risk_threshold_fraction < 1.0)) {
+    return fail("risk_threshold_fraction must be in [0, 1)");
+  }
+  if (!(risk_alpha >= 0.0 && risk_alpha <= 1.0)) {
+    return fail("risk_alpha must be in [0, 1]");
+  }
+  if (colorbar_width_px < 0 || title_height_px < 0) {
+    return fail("panel sizes must be >= 0");
+  }
+  return true;
+}
+
+HeatmapLayout heatmapLayout(const VisibilityGrid& visibility, const FloatGrid& risk,
+                            const risk::RiskResult& result, const LaneMap& /*map*/,
+                            const Route& route, const risk::EgoState& ego,
+                            const HeatmapOverlay& overlay, const HeatmapOptions& options) {
+  checkInputs(visibility, risk, options);
+  const GridGeometry& g = visibility.geometry;
+  const int k = options.pixels_per_cell;
+  HeatmapLayout L;
+  const int title_h = options.title_height_px;
+  L.map = {0, title_h, g.width * k, g.height * k};
+  const bool panel = options.colorbar_width_px > 0;
+  const int panel_h = panel ? panelFixedHeight(options) + kBarMinH : 0;
+  L.width = L.map.width + options.colorbar_width_px;
+  L.height = title_h + std::max(L.map.height, panel_h);
+  L.title = {0, 0, L.width, title_h};
+
+  // Risk scale: the risk shown is the whole map's (every cell is drawn).
+  for (float v : risk.values) {
+    L.risk_max = std::max(L.risk_max, static_cast<double>(v));
+  }
+  for (double v : result.route_profile.risk) {
+    L.route_risk_max = std::max(L.route_risk_max, v);
+  }
+  const double scale_max = options.risk_max > 0.0 ? options.risk_max : L.risk_max;
+  if (scale_max > options.risk_min_visible) {
+    L.ticks = niceTicks(scale_max, options.risk_max > 0.0, &L.colorbar_top);
+    L.threshold =
+        std::max(options.risk_min_visible, options.risk_threshold_fraction * L.colorbar_top);
+  } else {
+    L.colorbar_top = 0.0;
+    L.threshold = options.risk_min_visible;
+  }
+
+  if (panel) {
+    const int x0 = L.map.width + kPanelPad;
+    const int bar_h =
+        std::clamp(L.height - title_h - panelFixedHeight(options), kBarMinH, kBarMaxH);
+    L.colorbar = {x0, title_h + kBarTop, kBarW, bar_h};
+    if (options.draw_legend) {
+      L.legend_rows = legendRows();
+      L.legend = layoutLegend(L.legend_rows, x0,
+                              L.colorbar.y + bar_h + 10 + kCaptionLines * kLinePx + kLegendGap,
+                              options.colorbar_width_px - 2 * kPanelPad);
     }
   }
-  const bool has_risk = vmax > options.risk_min_visible;
-  const int cmap = options.colormap_turbo ? cv::COLORMAP_TURBO : cv::COLORMAP_INFERNO;
 
-  // Base raster and risk, one pixel per cell, rows flipped (+y up).
+  const Canvas canvas(g, k, title_h);
+  const EgoShape e = egoShape(canvas, ego);
+  {
+    std::vector<cv::Point> pts = e.box;
+    pts.push_back(e.tip);
+    const cv::Rect r = cv::boundingRect(pts);
+    L.ego = inflate({r.x, r.y, r.width, r.height}, 2);  // line width and anti-aliasing
+  }
+  if (options.draw_zones && result.static_pvs) {
+    const double s = result.static_pvs->stop_route_s_m;
+    HeatmapLabel l;
+    if (s >= 0.0 && s <= route.length_m() &&
+        placeLabel("STOP", routeTick(canvas, route, s), L.map, L.ego, L.labels, &l)) {
+      l.route_s_m = s;
+      L.labels.push_back(l);
+    }
+  }
+  for (const auto& [s, v] : overlay.speed_limits) {
+    if (s < 0.0 || s > route.length_m() || !std::isfinite(v)) {
+      continue;
+    }
+    HeatmapLabel l;
+    if (placeLabel(fmt("%.1f m/s", v), routeTick(canvas, route, s), L.map, L.ego, L.labels, &l)) {
+      l.route_s_m = s;
+      L.labels.push_back(l);
+    }
+  }
+  return L;
+}
+
+RgbImage renderHeatmap(const VisibilityGrid& visibility, const FloatGrid& risk,
+                       const risk::RiskResult& result, const LaneMap& map, const Route& route,
+                       const risk::EgoState& ego, const HeatmapOverlay& overlay,
+                       const HeatmapOptions& options) {
+  const HeatmapLayout L =
+      heatmapLayout(visibility, risk, result, map, route, ego, overlay, options);
+  const GridGeometry& g = visibility.geometry;
+  const int k = options.pixels_per_cell;
+  const int title_h = options.title_height_px;
+  cv::Mat img(L.height, L.width, CV_8UC3, bgr(palette::kBackground));
+  const bool has_risk = L.colorbar_top > 0.0;
+
+  // Raster and risk overlay, one pixel per cell, rows flipped (+y up). Risk above the threshold
+  // filters the raster's colour (the colour carries the value, the lightness the visibility
+  // state), never over occupied cells: an obstacle stays an obstacle whatever the risk painted
+  // around it.
   cv::Mat base(g.height, g.width, CV_8UC3);
-  cv::Mat level(g.height, g.width, CV_8UC1, cv::Scalar(0));
+  cv::Mat occluded(g.height, g.width, CV_8UC1, cv::Scalar(0));
+  const double span = std::max(1e-12, L.colorbar_top - L.threshold);
+  const double a = options.risk_alpha;
   for (int y = 0; y < g.height; ++y) {
     const int row = g.height - 1 - y;
     for (int x = 0; x < g.width; ++x) {
       const CellIndex c(x, y);
       const CellState s = visibility.at(c);
-      const cv::Scalar& col = s == CellState::kOccupied  ? kOccupiedDark
-                              : s == CellState::kVisible ? kVisibleLight
-                                                         : kOccludedGrey;
-      base.at<cv::Vec3b>(row, x) = cv::Vec3b(static_cast<uchar>(col[0]), static_cast<uchar>(col[1]),
-                                             static_cast<uchar>(col[2]));
-      if (has_risk) {
-        const double v = std::clamp(risk.at(c) / vmax, 0.0, 1.0);
-        level.at<uchar>(row, x) = static_cast<uchar>(std::lround(v * 255.0));
+      const Rgb col = s == CellState::kOccupied  ? palette::kOccupied
+                      : s == CellState::kVisible ? palette::kVisible
+                                                 : palette::kOccluded;
+      cv::Vec3b px = bgrVec(col);
+      occluded.at<uchar>(row, x) = s == CellState::kOccupied || s == CellState::kVisible ? 0 : 255;
+      const float v = risk.at(c);
+      if (has_risk && s != CellState::kOccupied && v > L.threshold) {
+        const cv::Vec3b rc = bgrVec(palette::riskColour((v - L.threshold) / span));
+        filter(px, rc, a);
       }
+      base.at<cv::Vec3b>(row, x) = px;
     }
   }
-  if (has_risk) {
-    cv::Mat colour;
-    cv::applyColorMap(level, colour, cmap);
-    for (int y = 0; y < g.height; ++y) {
-      const int row = g.height - 1 - y;
-      for (int x = 0; x < g.width; ++x) {
-        const float v = risk.at(CellIndex(x, y));
-        if (!(v > options.risk_min_visible)) {
-          continue;
-        }
-        // Low risk fades in so the raster stays readable; full risk at risk_alpha.
-        const double a = options.risk_alpha * std::min(1.0, 0.35 + 0.65 * v / vmax);
-        cv::Vec3b& b = base.at<cv::Vec3b>(row, x);
-        const cv::Vec3b& c = colour.at<cv::Vec3b>(row, x);
-        for (int ch = 0; ch < 3; ++ch) {
-          b[ch] = static_cast<uchar>(std::lround((1.0 - a) * b[ch] + a * c[ch]));
-        }
-      }
-    }
-  }
+  const cv::Rect map_rect = rect(L.map);
   cv::Mat big;
-  cv::resize(base, big, cv::Size(map_w, map_h), 0, 0, cv::INTER_NEAREST);
-  big.copyTo(img(cv::Rect(0, title_h, map_w, map_h)));
+  cv::resize(base, big, map_rect.size(), 0, 0, cv::INTER_NEAREST);
+  big.copyTo(img(map_rect));
+  {
+    cv::Mat occ_big;
+    cv::resize(occluded, occ_big, map_rect.size(), 0, 0, cv::INTER_NEAREST);
+    cv::Mat mask(img.rows, img.cols, CV_8UC1, cv::Scalar(0));
+    occ_big.copyTo(mask(map_rect));
+    hatch(img, map_rect, mask);
+  }
 
   const Canvas canvas(g, k, title_h);
-  cv::Mat map_roi = img;  // draw on the whole image, then restore the panels
   const double m_px = canvas.pxPerMeter();
   const int thin = std::max(1, k / 2);
 
   if (options.draw_lanes) {
     for (const Lane& lane : map.lanes()) {
-      drawPolyline(map_roi, canvas, lane.centerline, 0.0, lane.centerline.length_m(), kLane, thin);
+      drawPolyline(img, canvas, lane.centerline, 0.0, lane.centerline.length_m(),
+                   bgr(palette::kLane), thin);
     }
   }
-  drawPolyline(map_roi, canvas, route.path(), 0.0, route.length_m(), kRoute, std::max(2, k));
+  drawPolyline(img, canvas, route.path(), 0.0, route.length_m(), bgr(palette::kRoute),
+               std::max(2, k));
 
   if (options.draw_zones) {
+    for (const risk::PedestrianLine& line : result.ppz.lines) {
+      for (const risk::PedestrianRun& run : line.runs) {
+        cv::line(img, canvas.px(line.pointAt(run.u_start_m)), canvas.px(line.pointAt(run.u_end_m)),
+                 bgr(palette::kPpz), 1, cv::LINE_8);
+      }
+    }
     for (const risk::DynamicPvs& pvs : result.dynamic_pvs) {
       for (const risk::LanePiece& pc : pvs.occluded_pieces) {
         if (const Lane* lane = map.find(pc.lane_id)) {
-          drawPolyline(map_roi, canvas, lane->centerline, pc.lane_s0_m, pc.lane_s1_m, kPvs,
-                       std::max(3, k + 1));
+          drawPolyline(img, canvas, lane->centerline, pc.lane_s0_m, pc.lane_s1_m,
+                       bgr(palette::kPvs), std::max(3, k + 1));
         }
       }
       const cv::Point c = canvas.px(pvs.conflict_position_m);
       const int r = std::max(4, 2 * k);
-      cv::line(map_roi, c + cv::Point(-r, -r), c + cv::Point(r, r), kPvs, 2, cv::LINE_AA);
-      cv::line(map_roi, c + cv::Point(-r, r), c + cv::Point(r, -r), kPvs, 2, cv::LINE_AA);
-    }
-    for (const risk::PedestrianLine& line : result.ppz.lines) {
-      for (const risk::PedestrianRun& run : line.runs) {
-        cv::line(map_roi, canvas.px(line.pointAt(run.u_start_m)),
-                 canvas.px(line.pointAt(run.u_end_m)), kPpz, 1, cv::LINE_8);
-      }
+      cv::line(img, c + cv::Point(-r, -r), c + cv::Point(r, r), bgr(palette::kPvs), 2, cv::LINE_AA);
+      cv::line(img, c + cv::Point(-r, r), c + cv::Point(r, -r), bgr(palette::kPvs), 2, cv::LINE_AA);
     }
     if (result.static_pvs) {
-      const double s = result.static_pvs->stop_route_s_m;
-      const Position2d c = route.path().pointAt(s);
-      const Vector2d t = route.path().tangentAt(s);
-      const Vector2d n(-t.y(), t.x());
-      const double hw = 0.5 * route.widthAt(s);
-      cv::line(map_roi, canvas.px(c + hw * n), canvas.px(c - hw * n), kStop, std::max(3, k + 1),
-               cv::LINE_AA);
-      cv::putText(map_roi, "STOP", canvas.px(c + (hw + 0.5) * n), cv::FONT_HERSHEY_SIMPLEX, 0.4,
-                  kStop, 1, cv::LINE_AA);
+      const RouteTick t = routeTick(canvas, route, result.static_pvs->stop_route_s_m);
+      cv::line(img, t.a, t.b, bgr(palette::kStop), std::max(3, k + 1), cv::LINE_AA);
     }
+  }
+  for (const auto& [s, v] : overlay.speed_limits) {
+    if (s < 0.0 || s > route.length_m() || !std::isfinite(v)) {
+      continue;
+    }
+    const RouteTick t = routeTick(canvas, route, s);
+    cv::line(img, t.a, t.b, bgr(palette::kLimit), 2, cv::LINE_AA);
   }
   if (options.draw_nodes) {
     const int r = std::max(3, static_cast<int>(std::lround(0.6 * m_px)));
     for (const risk::IntersectingNode& n : result.nodes) {
-      const cv::Point c = canvas.px(n.position_m);
-      const cv::Scalar col = n.is_static     ? kStaticNode
-                             : n.is_relevant ? kDynamicNode
-                                             : kIrrelevantDynamic;
-      cv::circle(map_roi, c, r, col, n.is_relevant ? cv::FILLED : 1, cv::LINE_AA);
-      if (n.is_relevant) {
-        cv::circle(map_roi, c, r, cv::Scalar(255, 255, 255), 1, cv::LINE_AA);
-      }
+      drawNode(img, canvas.px(n.position_m), r, n.is_static, n.is_relevant);
     }
   }
-  for (const auto& [s, v] : overlay.speed_limits) {
-    if (s < 0.0 || s > route.length_m()) {
-      continue;
-    }
-    const Position2d c = route.path().pointAt(s);
-    const Vector2d t = route.path().tangentAt(s);
-    const Vector2d n(-t.y(), t.x());
-    const double hw = 0.5 * route.widthAt(s);
-    cv::line(map_roi, canvas.px(c + hw * n), canvas.px(c - hw * n), kLimit, 2, cv::LINE_AA);
-    cv::putText(map_roi, fmt("%.0f km/h", v * 3.6), canvas.px(c - (hw + 1.0) * n),
-                cv::FONT_HERSHEY_SIMPLEX, 0.4, kLimit, 1, cv::LINE_AA);
-  }
-  {  // Ego footprint, rotated rectangle with a heading tick.
-    const Vector2d f(std::cos(ego.yaw_rad), std::sin(ego.yaw_rad));
-    const Vector2d l(-f.y(), f.x());
-    const double hl = 0.5 * ego.length_m;
-    const double hw = 0.5 * ego.width_m;
-    const Position2d& p = ego.position_m;
-    std::vector<cv::Point> box{canvas.px(p + hl * f + hw * l), canvas.px(p + hl * f - hw * l),
-                               canvas.px(p - hl * f - hw * l), canvas.px(p - hl * f + hw * l)};
-    cv::polylines(map_roi, box, true, kEgo, 2, cv::LINE_AA);
-    cv::line(map_roi, canvas.px(p), canvas.px(p + (hl + 1.0) * f), kEgo, 2, cv::LINE_AA);
+  drawEgo(img, egoShape(canvas, ego));
+  for (const HeatmapLabel& l : L.labels) {
+    drawLabel(img, l, l.text == "STOP" ? palette::kStop : palette::kLimit);
   }
 
   // Panels drawn last (over anything that spilled outside the map area).
-  cv::rectangle(img, cv::Rect(0, 0, img.cols, title_h), cv::Scalar(255, 255, 255), cv::FILLED);
+  cv::rectangle(img, rect(L.title), bgr(palette::kBackground), cv::FILLED);
   if (options.colorbar_width_px > 0) {
-    const int x0 = map_w;
-    cv::rectangle(img, cv::Rect(x0, title_h, options.colorbar_width_px, map_h),
-                  cv::Scalar(255, 255, 255), cv::FILLED);
-    const int bar_top = title_h + 20;
-    const int bar_h = std::max(10, map_h - 60);
-    const int bar_x = x0 + 10;
-    const int bar_w = 18;
-    cv::Mat ramp(bar_h, 1, CV_8UC1);
-    for (int i = 0; i < bar_h; ++i) {
-      ramp.at<uchar>(i, 0) = static_cast<uchar>(255 - (255 * i) / std::max(1, bar_h - 1));
-    }
-    cv::Mat ramp_col;
-    cv::applyColorMap(ramp, ramp_col, cmap);
-    cv::Mat ramp_big;
-    cv::resize(ramp_col, ramp_big, cv::Size(bar_w, bar_h), 0, 0, cv::INTER_NEAREST);
-    ramp_big.copyTo(img(cv::Rect(bar_x, bar_top, bar_w, bar_h)));
-    cv::rectangle(img, cv::Rect(bar_x, bar_top, bar_w, bar_h), kText, 1);
+    const int x0 = L.map.width;
+    cv::rectangle(img, cv::Rect(x0, title_h, options.colorbar_width_px, L.height - title_h),
+                  bgr(palette::kBackground), cv::FILLED);
+    cv::line(img, {x0, title_h}, {x0, L.height - 1}, bgr(palette::kGrid), 1);
     const bool indicator = result.method == risk::RiskMethod::kSetBased;
-    const double top = has_risk ? vmax : (indicator ? 1.0 : 0.0);
-    for (int i = 0; i <= 4; ++i) {
-      const int y = bar_top + (bar_h - 1) * (4 - i) / 4;
-      cv::line(img, cv::Point(bar_x + bar_w, y), cv::Point(bar_x + bar_w + 4, y), kText, 1);
-      cv::putText(img, fmt(top >= 100.0 ? "%.0f" : "%.3g", top * i / 4.0),
-                  cv::Point(bar_x + bar_w + 6, y + 4), cv::FONT_HERSHEY_SIMPLEX, 0.33, kText, 1,
-                  cv::LINE_AA);
+    putText(img, indicator ? "reachable [0/1]" : "risk r = o*w [m^2/s]",
+            {x0 + kPanelPad, title_h + 18}, kSmall);
+    const cv::Rect bar = rect(L.colorbar);
+    // The bar shows what a visible cell looks like at each risk: the raster's colour below the
+    // threshold, the overlay above.
+    for (int i = 0; i < bar.height; ++i) {
+      const double v = L.colorbar_top * (bar.height - 1 - i) / std::max(1, bar.height - 1);
+      cv::Vec3b px = bgrVec(palette::kVisible);
+      if (has_risk && v > L.threshold) {
+        const cv::Vec3b rc = bgrVec(palette::riskColour((v - L.threshold) / span));
+        filter(px, rc, a);
+      }
+      img(cv::Rect(bar.x, bar.y + i, bar.width, 1)).setTo(cv::Scalar(px[0], px[1], px[2]));
     }
-    cv::putText(img, indicator ? "reach [0/1]" : "risk r=o*w", cv::Point(x0 + 4, title_h + 12),
-                cv::FONT_HERSHEY_SIMPLEX, 0.33, kText, 1, cv::LINE_AA);
-    cv::putText(img, indicator ? "" : "[m^2/s]", cv::Point(x0 + 4, bar_top + bar_h + 16),
-                cv::FONT_HERSHEY_SIMPLEX, 0.33, kText, 1, cv::LINE_AA);
+    cv::rectangle(img, rect(inflate(L.colorbar, 1)), bgr(palette::kText), 1);
+    auto yOf = [&](double v) {
+      return bar.y + static_cast<int>(std::lround((bar.height - 1) * (1.0 - v / L.colorbar_top)));
+    };
+    const int tx = bar.x + bar.width + 4;
+    int line_y = bar.y + bar.height + 10 + kLinePx - 4;
+    if (has_risk) {
+      for (double t : L.ticks) {
+        const int y = yOf(t);
+        cv::line(img, {bar.x + bar.width, y}, {tx, y}, bgr(palette::kText), 1);
+        putText(img, riskText(t), {tx + 3, y + 4}, kSmall);
+      }
+      // Maxima marked on the bar's left edge, spelled out under it.
+      for (const double m : {L.risk_max, L.route_risk_max}) {
+        if (m > 0.0 && m <= L.colorbar_top) {
+          const int y = yOf(m);
+          cv::line(img, {bar.x - 6, y}, {bar.x + bar.width / 2, y}, bgr(palette::kText), 1);
+        }
+      }
+      putText(img, "map max " + riskText(L.risk_max), {x0 + kPanelPad, line_y}, kSmall);
+      putText(img, "route max " + riskText(L.route_risk_max), {x0 + kPanelPad, line_y + kLinePx},
+              kSmall);
+      putText(img, "< " + riskText(L.threshold) + " not drawn",
+              {x0 + kPanelPad, line_y + 2 * kLinePx}, kSmall);
+    } else {
+      const std::string none = "no risk";
+      const cv::Size ts = textSize(none, kSmall);
+      putText(img, none, {tx + 3, bar.y + bar.height / 2 + ts.height / 2}, kSmall);
+      putText(img, "no risk in this frame", {x0 + kPanelPad, line_y}, kSmall);
+    }
+    if (options.draw_legend) {
+      drawLegend(img, L.legend_rows);
+    }
   }
   if (title_h > 0) {
     std::string title = overlay.title;
     if (title.empty()) {
-      title = std::string(risk::toString(result.method)) + "  max risk " + fmt("%.3g", vmax) +
-              "  |  " + std::to_string(result.dynamic_pvs.size()) + " PVS" +
+      title = std::string(risk::toString(result.method)) + "  max risk " + riskText(L.risk_max) +
+              " (route " + riskText(L.route_risk_max) + ")  |  " +
+              std::to_string(result.dynamic_pvs.size()) + " PVS" +
               (result.static_pvs ? ", stop at s=" + fmt("%.1f m", result.static_pvs->stop_route_s_m)
                                  : std::string());
     }
-    cv::putText(img, title, cv::Point(6, title_h - 9), cv::FONT_HERSHEY_SIMPLEX, 0.45, kText, 1,
-                cv::LINE_AA);
+    drawTitle(img, title, L.width, title_h);
   }
 
+  RgbImage out;
+  out.width = img.cols;
+  out.height = img.rows;
+  cv::Mat rgb;
+  cv::cvtColor(img, rgb, cv::COLOR_BGR2RGB);
+  out.rgb.assign(rgb.data, rgb.data + rgb.total() * rgb.elemSize());
+  return out;
+}
+
+RgbImage renderVisibility(const VisibilityGrid& visibility, int pixels_per_cell) {
+  const GridGeometry& g = visibility.geometry;
+  if (pixels_per_cell < 1 || pixels_per_cell > 16) {
+    throw InvalidArgument("renderVisibility: pixels_per_cell must be in [1, 16]");
+  }
+  if (visibility.cells.size() != g.cellCount() || g.width <= 0 || g.height <= 0) {
+    throw InvalidArgument("renderVisibility: empty or inconsistent visibility raster");
+  }
+  const int k = pixels_per_cell;
+  const int panel_w = 120;
+  std::vector<LegendRow> rows = legendRows();
+  rows.resize(3);  // visible, occluded, occupied
+  const int map_w = g.width * k;
+  const int map_h = g.height * k;
+  cv::Mat img(std::max(map_h, 3 * kLegendRowPx + 2 * kPanelPad), map_w + panel_w, CV_8UC3,
+              bgr(palette::kBackground));
+  cv::Mat occluded(img.rows, img.cols, CV_8UC1, cv::Scalar(0));
+  for (int y = 0; y < g.height; ++y) {
+    const int row = g.height - 1 - y;
+    for (int x = 0; x < g.width; ++x) {
+      const CellState s = visibility.at(CellIndex(x, y));
+      const Rgb c = s == CellState::kOccupied  ? palette::kOccupied
+                    : s == CellState::kVisible ? palette::kVisible
+                                               : palette::kOccluded;
+      const cv::Rect r(x * k, row * k, k, k);
+      img(r).setTo(bgr(c));
+      if (s != CellState::kOccupied && s != CellState::kVisible) {
+        occluded(r).setTo(255);
+      }
+    }
+  }
+  hatch(img, cv::Rect(0, 0, map_w, map_h), occluded);
+  layoutLegend(rows, map_w + kPanelPad, kPanelPad, panel_w - 2 * kPanelPad);
+  drawLegend(img, rows);
   RgbImage out;
   out.width = img.cols;
   out.height = img.rows;

@@ -65,15 +65,6 @@ TEST(GridIo, PgmRoundTrip) {
   EXPECT_EQ(r.stateAt({10.1, -3.9}), CellState::kOccupied);
 }
 
-TEST(GridIo, PngIsWritten) {
-  const auto dir = test::tempDir("png");
-  writeVisibilityPng(smallGrid(), (dir / "v.png").string());
-  const std::string png = test::readBytes(dir / "v.png");
-  ASSERT_GT(png.size(), 8U);
-  EXPECT_EQ(png.substr(1, 3), "PNG");
-  EXPECT_THROW(writeVisibilityPng(smallGrid(), "/nonexistent/srq/v.png"), IoError);
-}
-
 TEST(GridIo, OccupancyGridDataAndInverse) {
   const VisibilityGrid v = smallGrid();
   const std::vector<std::int8_t> data = toOccupancyGridData(v);

@@ -30,10 +30,6 @@ void writeVisibilityPgm(const VisibilityGrid& grid, const std::string& pgm_path,
 ///         negate not 0/1, origin not 3 numbers, ...)
 VisibilityGrid readVisibilityPgm(const std::string& yaml_path);
 
-/// Colour PNG for people: occupied black, visible light green, occluded grey; +y up.
-/// @throws IoError naming the file.
-void writeVisibilityPng(const VisibilityGrid& grid, const std::string& png_path);
-
 /// nav_msgs/OccupancyGrid data: -1 occluded/unknown, 0 visible, 100 occupied; row-major, row 0 =
 /// smallest y (no flip).
 std::vector<std::int8_t> toOccupancyGridData(const VisibilityGrid& grid);
