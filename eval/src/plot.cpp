@@ -9,10 +9,12 @@
 
 #include "srq/eval/report.hpp"
 #include "srq/risk/errors.hpp"
+#include "srq/services/palette.hpp"
 
 namespace srq::eval {
 namespace {
 cv::Scalar colour(int bgr) { return cv::Scalar(bgr >> 16 & 0xff, bgr >> 8 & 0xff, bgr & 0xff); }
+cv::Scalar colour(services::Rgb c) { return cv::Scalar(c.b, c.g, c.r); }
 
 // A "nice" tick step for a range.
 double niceStep(double range) {
@@ -31,7 +33,7 @@ void writeLinePlot(const std::string& file, const std::string& title, const std:
                    const std::string& y_label, const std::vector<PlotCurve>& curves,
                    const std::vector<double>& guides_y) {
   const int W = 900, H = 560, L = 80, R = 170, T = 50, B = 60;
-  cv::Mat img(H, W, CV_8UC3, cv::Scalar(255, 255, 255));
+  cv::Mat img(H, W, CV_8UC3, colour(services::palette::kBackground));
   double x0 = std::numeric_limits<double>::infinity(), x1 = -x0, y0 = x0, y1 = -x0;
   for (const PlotCurve& c : curves) {
     for (std::size_t i = 0; i < c.x.size(); ++i) {
@@ -58,7 +60,8 @@ void writeLinePlot(const std::string& file, const std::string& title, const std:
   y1 += pad;
   auto px = [&](double x) { return L + (x - x0) / (x1 - x0) * (W - L - R); };
   auto py = [&](double y) { return H - B - (y - y0) / (y1 - y0) * (H - T - B); };
-  const cv::Scalar black(0, 0, 0), grey(220, 220, 220);
+  namespace palette = services::palette;  // the colours of every srq picture
+  const cv::Scalar black = colour(palette::kText), grey = colour(palette::kGrid);
   // Grid and ticks.
   const double xs = niceStep(x1 - x0), ys = niceStep(y1 - y0);
   char buf[32];
@@ -77,7 +80,7 @@ void writeLinePlot(const std::string& file, const std::string& title, const std:
   cv::rectangle(img, {L, T}, {W - R, H - B}, black, 1);
   for (double g : guides_y) {
     cv::line(img, {L, static_cast<int>(py(g))}, {W - R, static_cast<int>(py(g))},
-             cv::Scalar(255, 0, 255), 2, cv::LINE_AA);
+             colour(palette::kGuide), 2, cv::LINE_AA);
   }
   int legend_y = T + 10;
   for (const PlotCurve& c : curves) {
@@ -94,10 +97,12 @@ void writeLinePlot(const std::string& file, const std::string& title, const std:
                 cv::LINE_AA);
     legend_y += 22;
   }
-  cv::putText(img, title, {L, T - 18}, cv::FONT_HERSHEY_SIMPLEX, 0.6, black, 1, cv::LINE_AA);
+  // Title on its own line at the top; the y-axis label on the line below it, above the axis: the
+  // two never share a row, whatever their lengths.
+  cv::putText(img, title, {L, 24}, cv::FONT_HERSHEY_SIMPLEX, 0.6, black, 1, cv::LINE_AA);
   cv::putText(img, x_label, {(W - R + L) / 2 - 40, H - 15}, cv::FONT_HERSHEY_SIMPLEX, 0.5, black, 1,
               cv::LINE_AA);
-  cv::putText(img, y_label, {5, T - 18}, cv::FONT_HERSHEY_SIMPLEX, 0.5, black, 1, cv::LINE_AA);
+  cv::putText(img, y_label, {8, T - 8}, cv::FONT_HERSHEY_SIMPLEX, 0.5, black, 1, cv::LINE_AA);
   if (!cv::imwrite(file, img)) {
     throw IoError(file + ": cannot write PNG");
   }

@@ -6,6 +6,7 @@
 
 #include "srq/eval/report.hpp"
 #include "srq/risk/errors.hpp"
+#include "srq/services/palette.hpp"
 
 namespace srq::eval {
 
@@ -156,16 +157,17 @@ void writeScenarioPlots(const std::string& out_dir, const std::vector<PreparedSc
     return;
   }
   const std::size_t n_runs = result.runs.size() / (scenarios.size() * n_m);
-  auto colourOf = [](Method m) {
+  auto colourOf = [](Method m) {  // the palette's plot series, one per method
+    namespace palette = services::palette;
     switch (m) {
       case Method::kProposed:
-        return 0xcc3300;  // blue (BGR)
+        return palette::bgrHex(palette::kSeries[0]);  // blue
       case Method::kBaseline1:
-        return 0x0000dd;  // red
+        return palette::bgrHex(palette::kSeries[1]);  // red
       case Method::kBaseline2:
-        return 0x00aa00;  // green
+        return palette::bgrHex(palette::kSeries[2]);  // green
       case Method::kBaseline3:
-        return 0x00b4e6;  // yellow-orange
+        return palette::bgrHex(palette::kSeries[3]);  // orange
     }
     return 0;
   };

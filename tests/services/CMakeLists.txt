@@ -25,6 +25,12 @@ if(SRQ_HAVE_CONFIG_READERS)
   target_include_directories(srq_process_cmd_test SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
   target_compile_definitions(srq_process_cmd_test PRIVATE SRQ_BINARY="$<TARGET_FILE:srq>")
   add_dependencies(srq_process_cmd_test srq)
+  # index.html in headless chromium (skips when /usr/bin/chromium is absent).
+  srq_test(srq_index_html_browser_test SOURCES index_html_browser_test.cpp
+           DEPS srq_render opencv_core opencv_imgcodecs LABELS services)
+  target_include_directories(srq_index_html_browser_test SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+  target_compile_definitions(srq_index_html_browser_test PRIVATE SRQ_BINARY="$<TARGET_FILE:srq>")
+  add_dependencies(srq_index_html_browser_test srq)
 endif()
 
 # Round-trip CSV numbers and `srq srq-curve` (the real srq binary).
