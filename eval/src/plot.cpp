@@ -103,7 +103,13 @@ void writeLinePlot(const std::string& file, const std::string& title, const std:
   cv::putText(img, x_label, {(W - R + L) / 2 - 40, H - 15}, cv::FONT_HERSHEY_SIMPLEX, 0.5, black, 1,
               cv::LINE_AA);
   cv::putText(img, y_label, {8, T - 8}, cv::FONT_HERSHEY_SIMPLEX, 0.5, black, 1, cv::LINE_AA);
-  if (!cv::imwrite(file, img)) {
+  bool ok = false;
+  try {
+    ok = cv::imwrite(file, img);
+  } catch (const cv::Exception& e) {
+    throw IoError(file + ": cannot write PNG (" + e.what() + ")");
+  }
+  if (!ok) {
     throw IoError(file + ": cannot write PNG");
   }
 }

@@ -12,6 +12,11 @@ srq_test(srq_eval_test
   DEPS srq_eval
   LABELS eval
 )
+# Plots (eval/src/plot.cpp): title and axis label apart, palette colours.
+find_package(OpenCV REQUIRED COMPONENTS core imgcodecs)
+srq_test(srq_eval_plot_test SOURCES plot_test.cpp DEPS srq_eval opencv_core opencv_imgcodecs
+         LABELS eval)
+target_include_directories(srq_eval_plot_test SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 if(SRQ_SANITIZE)
   target_compile_definitions(srq_eval_test PRIVATE SRQ_EVAL_TEST_RUNS=6)
 endif()
