@@ -98,3 +98,29 @@ srq_executable(srq-perception-service SOURCES srq_perception_service.cpp DEPS sr
 srq_executable(srq-planner-service SOURCES srq_planner_service.cpp DEPS srq_dds_service)
 srq_executable(srq-replay SOURCES srq_replay.cpp
   DEPS srq_dds_service srq_mapping CLI11::CLI11 spdlog::spdlog)
+
+# ROS 2 bags (rosbag2 sqlite3 and MCAP storage, CDR, PointCloud2): `srq bag`, `srq process --bag`
+# and `--bag-out`. sqlite3, zstd and lz4 headers stay inside services/src/bag/*.cpp.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(SRQ_SQLITE3 REQUIRED IMPORTED_TARGET sqlite3)
+pkg_check_modules(SRQ_ZSTD REQUIRED IMPORTED_TARGET libzstd)
+pkg_check_modules(SRQ_LZ4 REQUIRED IMPORTED_TARGET liblz4)
+srq_library(srq_bag
+  SOURCES src/bag/cdr.cpp src/bag/ros_messages.cpp src/bag/pointcloud2.cpp
+          src/bag/sqlite_storage.cpp src/bag/mcap_storage.cpp src/bag/bag.cpp
+          src/bag/message_definitions.cpp src/bag/bag_recording.cpp
+  PUBLIC_DEPS srq_recording srq_risk Eigen3::Eigen yaml-cpp
+  PRIVATE_DEPS PkgConfig::SRQ_SQLITE3 PkgConfig::SRQ_ZSTD PkgConfig::SRQ_LZ4
+)
+target_include_directories(srq_bag PUBLIC ${SRQ_SOURCE_DIR}/mapping/include)
+# `srq process --bag-out`: the DDS services' message conversions, serialised into a bag.
+srq_library(srq_bag_output
+  SOURCES src/bag/process_bag_output.cpp
+  PUBLIC_DEPS srq_bag srq_pipeline srq_render
+  PRIVATE_DEPS srq_dds
+)
+target_sources(srq PRIVATE cli/bag_cmd.cpp)
+target_link_libraries(srq PRIVATE srq_bag)
+if(SRQ_HAVE_CONFIG_READERS)
+  target_link_libraries(srq PRIVATE srq_bag_output)
+endif()

@@ -45,6 +45,8 @@
 #include "srq/mapping/grid_io.hpp"
 #include "srq/risk/errors.hpp"
 #include "srq/risk/lane_io.hpp"
+#include "srq/services/bag/bag_recording.hpp"
+#include "srq/services/bag/process_bag_output.hpp"
 #include "srq/services/cli_registry.hpp"
 #include "srq/services/config.hpp"
 #include "srq/services/frame_pipeline.hpp"
@@ -259,7 +261,7 @@ Stage1Item readAndMap(const Recording& rec, std::size_t k, FramePipeline& pipeli
   try {
     const auto t0 = Clock::now();
     services::FrameInput in;
-    in.cloud = mapping::readCloud(f.cloud_file, *mapping::cloudFormatFromName(f.format));
+    in.cloud = f.loadCloud();
     item.read_ms = msSince(t0);
     in.cloud_pose_map = rec.cloudPoseMap(f);
     in.sensor_origin_cloud = rec.sensorOriginCloud();
@@ -329,7 +331,42 @@ struct ProcessArgs {
   std::string method = "srq";
   int workers = 1;
   bool quiet = false;
+  bag::BagInputOptions bag;  ///< --bag and its options (bag.bag empty: --recording)
+  std::string route;         ///< --route ID,ID,...
+  std::vector<double> sensor_pose;  ///< --sensor-pose x,y,z,roll,pitch,yaw
+  std::vector<double> origin;       ///< --lane-map-origin lat,lon
+  std::string bag_out;
+  std::string bag_out_storage = "sqlite3";
 };
+
+/// The recording: a folder manifest (--recording) or a ROS 2 bag (--bag with its options).
+Recording loadInput(const ProcessArgs& a) {
+  if (a.bag.bag.empty() == a.recording.empty()) {
+    throw InvalidArgument("srq process: give exactly one of --recording and --bag");
+  }
+  if (a.bag.bag.empty()) {
+    return services::loadRecording(a.recording);
+  }
+  bag::BagInputOptions o = a.bag;
+  std::stringstream ss(a.route);
+  std::string id;
+  while (std::getline(ss, id, ',')) {
+    try {
+      o.route.push_back(std::stoll(id));
+    } catch (const std::exception&) {
+      throw InvalidArgument("--route: '" + id + "' is not a lane id");
+    }
+  }
+  if (!a.sensor_pose.empty()) {
+    const auto& p = a.sensor_pose;
+    o.sensor_pose_ego = mapping::poseFromXyzRpy(p[0], p[1], p[2], p[3], p[4], p[5]);
+  }
+  if (!a.origin.empty()) {
+    o.origin_lat_deg = a.origin[0];
+    o.origin_lon_deg = a.origin[1];
+  }
+  return bag::loadBagRecording(o);
+}
 
 /// Speed-limit markers for the heatmap (route s [m], limit [m/s]): the combined limit at the ego,
 /// and for every risk cluster with a limit, where that limit starts to apply and at its
@@ -352,7 +389,7 @@ std::vector<std::pair<double, double>> speedLimitMarkers(const FrameOutput& o) {
 
 /// Stage 2 of one frame: risk, limits, plan, rendering and the per-frame files.
 FrameRecord assessAndWrite(const Recording& rec, const FramePipeline& pipeline, const fs::path& out,
-                           Stage1Item item) {
+                           Stage1Item item, bag::ProcessBagOutput* bag_out) {
   FrameRecord r;
   r.index = item.index;
   r.stamp_s = rec.frames[item.index].stamp_s;
@@ -404,6 +441,9 @@ FrameRecord assessAndWrite(const Recording& rec, const FramePipeline& pipeline, 
     mapping::writeVisibilityPgm(o.visibility, (dir / "visibility.pgm").string(),
                                 (dir / "visibility.yaml").string());
     services::writeRiskTiff(o.risk_map, (dir / "risk.tiff").string());
+    if (bag_out != nullptr) {
+      bag_out->writeFrame(rec, rec.frames[item.index], o, image);
+    }
     r.write_ms = msSince(t0);
     r.ok = true;
   } catch (const std::exception& e) {
@@ -422,7 +462,7 @@ void runProcess(const ProcessArgs& a) {
   }
   const services::SrqConfig cfg =
       a.config.empty() ? services::defaultConfig() : services::loadConfig(a.config);
-  const Recording rec = services::loadRecording(a.recording);
+  const Recording rec = loadInput(a);
   const auto lm_format = parseLaneMapFormat(rec.lane_map.format);
   Lanelet2Options l2;
   if (rec.lane_map.origin_lat_deg) {
@@ -437,6 +477,10 @@ void runProcess(const ProcessArgs& a) {
   fs::create_directories(out, ec);
   if (ec) {
     throw IoError(a.out_dir + ": cannot create directory (" + ec.message() + ")");
+  }
+  std::unique_ptr<bag::ProcessBagOutput> bag_out;
+  if (!a.bag_out.empty()) {
+    bag_out = std::make_unique<bag::ProcessBagOutput>(a.bag_out, a.bag_out_storage, rec);
   }
   std::ofstream csv(out / "frames.csv", std::ios::binary | std::ios::trunc);
   if (!csv) {
@@ -484,7 +528,7 @@ void runProcess(const ProcessArgs& a) {
 
   if (a.workers == 1) {
     for (std::size_t k = 0; k < n && !g_stop.load(); ++k) {
-      finishFrame(assessAndWrite(rec, pipeline, out, readAndMap(rec, k, pipeline)));
+      finishFrame(assessAndWrite(rec, pipeline, out, readAndMap(rec, k, pipeline), bag_out.get()));
     }
   } else {
     // Two-stage pipeline: mapping (sequential, it fuses) on a worker thread, risk + rendering of
@@ -506,7 +550,7 @@ void runProcess(const ProcessArgs& a) {
     });
     try {
       while (auto item = queue.pop()) {
-        finishFrame(assessAndWrite(rec, pipeline, out, std::move(*item)));
+        finishFrame(assessAndWrite(rec, pipeline, out, std::move(*item), bag_out.get()));
         if (g_stop.load()) {
           break;
         }
@@ -524,6 +568,9 @@ void runProcess(const ProcessArgs& a) {
   }
   progress.finish();
 
+  if (bag_out) {
+    bag_out->close();
+  }
   pipeline.writeFusedMap((out / "fused_map.bt").string());
   writeAtomically(out / "index.html", indexHtml(rec, records, n, true));
   const double wall_s = std::chrono::duration<double>(Clock::now() - t_start).count();
@@ -559,8 +606,33 @@ void addProcessCommand(CLI::App& app) {
       "Run mapping, risk and planning over every frame of a recording and write heatmaps, "
       "visibility rasters, risk rasters, frames.csv, the fused OctoMap and index.html");
   cmd->add_option("--recording", args->recording,
-                  "recording directory (with recording.yaml) or manifest file")
-      ->required();
+                  "recording directory (with recording.yaml) or manifest file");
+  cmd->add_option("--bag", args->bag.bag,
+                  "ROS 2 bag (folder with metadata.yaml, or .db3 / .mcap) instead of --recording");
+  cmd->add_option("--bag-manifest", args->bag.manifest,
+                  "bag manifest YAML (default: BAG/srq_bag.yaml when present)");
+  cmd->add_option("--cloud-topic", args->bag.cloud_topic,
+                  "PointCloud2 topic (default: the bag's one PointCloud2 topic)");
+  cmd->add_option("--pose-topic", args->bag.pose_topic,
+                  "ego pose topic: nav_msgs/msg/Odometry or tf2_msgs/msg/TFMessage (map -> "
+                  "base_link); default: the one Odometry topic, else /tf");
+  cmd->add_option("--clouds-frame", args->bag.clouds_frame,
+                  "ego | sensor: the frame the bag's points are in (default: from frame_id)");
+  cmd->add_option("--lane-map", args->bag.lane_map_file, "lane map file (with --bag)");
+  cmd->add_option("--lane-map-format", args->bag.lane_map_format,
+                  "yaml | lanelet2 | av2 (default: from the extension)");
+  cmd->add_option("--lane-map-origin", args->origin, "lanelet2 projection origin lat,lon [deg]")
+      ->delimiter(',')
+      ->expected(2);
+  cmd->add_option("--route", args->route, "route lane ids, comma-separated (with --bag)");
+  cmd->add_option("--sensor-pose", args->sensor_pose,
+                  "lidar mounting T_ego_sensor x,y,z,roll,pitch,yaw [m, rad] (with --bag)")
+      ->delimiter(',')
+      ->expected(6);
+  cmd->add_option("--bag-out", args->bag_out,
+                  "also write the outputs as a ROS 2 bag (new folder; ros2 bag play, Foxglove)");
+  cmd->add_option("--bag-out-storage", args->bag_out_storage, "sqlite3 or mcap")
+      ->default_val("sqlite3");
   cmd->add_option("--out", args->out_dir, "output directory (created)")->required();
   cmd->add_option("--config", args->config, "srq YAML config (default: built-in defaults)");
   cmd->add_option("--workers", args->workers,

@@ -7,6 +7,7 @@
 #include <map>
 #include <sstream>
 
+#include "srq/mapping/cloud_io.hpp"
 #include "srq/risk/errors.hpp"
 #include "srq/services/yaml_section.hpp"
 
@@ -284,6 +285,13 @@ Eigen::Isometry3d interpolatePose(const std::vector<StampedPose>& poses, double 
   return out;
 }
 
+mapping::PointCloud RecordingFrame::loadCloud() const {
+  if (load_cloud) {
+    return load_cloud();
+  }
+  return mapping::readCloud(cloud_file, *mapping::cloudFormatFromName(format));
+}
+
 Eigen::Isometry3d Recording::cloudPoseMap(const RecordingFrame& f) const {
   return clouds_in_ego_frame ? f.ego_pose_map : f.ego_pose_map * sensor_pose_ego;
 }
@@ -320,6 +328,55 @@ void readEgoFootprint(config::Section& ego, Recording& rec) {
   ego.finish();
 }
 
+LaneMapSource readLaneMapSection(config::Section& lm, const std::string& base_dir) {
+  const fs::path base(base_dir);
+  LaneMapSource src;
+  src.file = requireFile(lm, base, "file");
+  src.format = lm.require<std::string>("format");
+  if (src.format != "yaml" && src.format != "lanelet2" && src.format != "av2") {
+    lm.fail("format", "must be yaml, lanelet2 or av2, not '" + src.format + "'");
+  }
+  if (lm.has("origin")) {
+    config::Section origin = lm.child("origin");
+    src.origin_lat_deg = origin.require<double>("lat");
+    src.origin_lon_deg = origin.require<double>("lon");
+    origin.finish();
+  } else if (src.format == "lanelet2") {
+    lm.fail("origin", "is required for format lanelet2 ({lat: .., lon: ..} [deg])");
+  }
+  lm.finish();
+  return src;
+}
+
+Eigen::Isometry3d readSensorSection(config::Section& sensor, const std::string& base_dir) {
+  const fs::path base(base_dir);
+  Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+  if (sensor.has("file")) {
+    const std::string file = requireFile(sensor, base, "file");
+    const std::string name = sensor.require<std::string>("name");
+    const CsvTable t = readCsv(file);
+    const auto col = t.column({"sensor_name", "name"});
+    if (!col) {
+      throw ParseError(file + ": no sensor_name column");
+    }
+    bool found = false;
+    for (std::size_t r = 0; r < t.rows.size(); ++r) {
+      if (t.rows[r][*col] == name) {
+        pose = poseOfRow(t, r);
+        found = true;
+        break;
+      }
+    }
+    if (!found) {
+      sensor.fail("name", "no row '" + name + "' in " + file);
+    }
+  } else {
+    pose = poseOfSection(sensor);
+  }
+  sensor.finish();
+  return pose;
+}
+
 Recording loadRecording(const std::string& path) {
   fs::path manifest(path);
   if (fs::is_directory(manifest)) {
@@ -338,21 +395,7 @@ Recording loadRecording(const std::string& path) {
   // Lane map and route (the map itself is loaded by the caller).
   {
     config::Section lm = root.child("lane_map");
-    rec.lane_map.file = requireFile(lm, base, "file");
-    rec.lane_map.format = lm.require<std::string>("format");
-    if (rec.lane_map.format != "yaml" && rec.lane_map.format != "lanelet2" &&
-        rec.lane_map.format != "av2") {
-      lm.fail("format", "must be yaml, lanelet2 or av2, not '" + rec.lane_map.format + "'");
-    }
-    if (lm.has("origin")) {
-      config::Section origin = lm.child("origin");
-      rec.lane_map.origin_lat_deg = origin.require<double>("lat");
-      rec.lane_map.origin_lon_deg = origin.require<double>("lon");
-      origin.finish();
-    } else if (rec.lane_map.format == "lanelet2") {
-      lm.fail("origin", "is required for format lanelet2 ({lat: .., lon: ..} [deg])");
-    }
-    lm.finish();
+    rec.lane_map = readLaneMapSection(lm, base.string());
   }
   if (!root.has("route")) {
     root.fail("route", "is required (a list of lane ids)");
@@ -370,29 +413,7 @@ Recording loadRecording(const std::string& path) {
   // Sensor mounting.
   {
     config::Section sensor = root.child("sensor");
-    if (sensor.has("file")) {
-      const std::string file = requireFile(sensor, base, "file");
-      const std::string name = sensor.require<std::string>("name");
-      const CsvTable t = readCsv(file);
-      const auto col = t.column({"sensor_name", "name"});
-      if (!col) {
-        throw ParseError(file + ": no sensor_name column");
-      }
-      bool found = false;
-      for (std::size_t r = 0; r < t.rows.size(); ++r) {
-        if (t.rows[r][*col] == name) {
-          rec.sensor_pose_ego = poseOfRow(t, r);
-          found = true;
-          break;
-        }
-      }
-      if (!found) {
-        sensor.fail("name", "no row '" + name + "' in " + file);
-      }
-    } else {
-      rec.sensor_pose_ego = poseOfSection(sensor);
-    }
-    sensor.finish();
+    rec.sensor_pose_ego = readSensorSection(sensor, base.string());
   }
 
   // Poses and optional speeds.

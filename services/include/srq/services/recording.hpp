@@ -51,10 +51,12 @@
 
 #include <Eigen/Geometry>
 #include <cstdint>
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
 
+#include "srq/mapping/point_cloud.hpp"
 #include "srq/risk/ego_state.hpp"
 #include "srq/risk/types.hpp"
 
@@ -74,6 +76,13 @@ struct RecordingFrame {
   double speed_mps = 0.0;                                          ///< [m/s] ego speed at stamp_s
   double accel_mps2 = 0.0;                                         ///< [m/s^2] ego acceleration
   double yaw_rad = 0.0;  ///< [rad] ego heading in the map frame
+  /// When set, produces the frame's cloud instead of reading cloud_file (a ROS 2 bag's decoded
+  /// PointCloud2 message); may throw srq::Error naming the message.
+  std::function<mapping::PointCloud()> load_cloud;
+
+  /// The frame's points in the cloud frame: load_cloud() if set, else cloud_file read as `format`.
+  /// @throws srq::Error naming the file or message.
+  mapping::PointCloud loadCloud() const;
 };
 
 /// Where the lane map comes from.
@@ -116,6 +125,14 @@ Recording loadRecording(const std::string& path);
 /// for absent keys; shared by recording manifests and the DDS services' inline scenes.
 /// @throws ConfigError naming the key when a length/width is not > 0 or the centre not finite.
 void readEgoFootprint(config::Section& ego, Recording& rec);
+
+/// Reads a `lane_map:` section (file relative to base_dir, format, lanelet2 origin); shared by
+/// recording manifests and bag manifests. @throws ConfigError naming the key.
+LaneMapSource readLaneMapSection(config::Section& lane_map, const std::string& base_dir);
+
+/// Reads a `sensor:` section (a calibration CSV row or an inline pose) as T_ego_sensor.
+/// @throws ConfigError / ParseError naming the key or file.
+Eigen::Isometry3d readSensorSection(config::Section& sensor, const std::string& base_dir);
 
 /// A timed pose, as read from a poses CSV.
 struct StampedPose {

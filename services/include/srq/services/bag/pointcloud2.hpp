@@ -1,0 +1,44 @@
+#pragma once
+// sensor_msgs/PointCloud2 <-> mapping::PointCloud. Fields are found by name and read at their
+// declared offset with their declared datatype and the message's byte order, row by row with
+// row_step (organised clouds, padding at the end of a row), so any producer's layout reads:
+// x, y, z as FLOAT32 or FLOAT64; intensity (optional) as any numeric datatype.
+
+#include <cstdint>
+#include <string>
+
+#include "srq/mapping/point_cloud.hpp"
+#include "srq/services/bag/ros_messages.hpp"
+
+namespace srq::bag {
+
+/// sensor_msgs/PointField datatype constants.
+namespace datatype {
+inline constexpr std::uint8_t kInt8 = 1;
+inline constexpr std::uint8_t kUint8 = 2;
+inline constexpr std::uint8_t kInt16 = 3;
+inline constexpr std::uint8_t kUint16 = 4;
+inline constexpr std::uint8_t kInt32 = 5;
+inline constexpr std::uint8_t kUint32 = 6;
+inline constexpr std::uint8_t kFloat32 = 7;
+inline constexpr std::uint8_t kFloat64 = 8;
+}  // namespace datatype
+
+/// Bytes of one element of `type`, 0 for an unknown datatype.
+std::size_t datatypeSize(std::uint8_t type);
+
+struct DecodedCloud {
+  mapping::PointCloud cloud;
+  std::size_t dropped_non_finite = 0;  ///< points with a NaN/Inf coordinate (organised padding)
+};
+
+/// The points of `m` in its own frame. @throws ValidationError naming `what` and the field when
+/// x/y/z are missing or not FLOAT32/FLOAT64, a field does not fit in point_step, row_step <
+/// width point_step, or data is shorter than height row_step.
+DecodedCloud decodePointCloud(const PointCloud2& m, const std::string& what);
+
+/// A cloud as PointCloud2: one row, little endian FLOAT32 x, y, z (+ intensity when the cloud
+/// has it), the layout of the DDS services' rt/points.
+PointCloud2 encodePointCloud(const mapping::PointCloud& cloud, const RosHeader& header);
+
+}  // namespace srq::bag
