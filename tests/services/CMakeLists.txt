@@ -45,6 +45,7 @@ if(SRQ_HAVE_CONFIG_READERS)
            LABELS services TIMEOUT 300)
   target_compile_definitions(srq_registration_cmd_test PRIVATE SRQ_BINARY="$<TARGET_FILE:srq>")
   add_dependencies(srq_registration_cmd_test srq)
+endif()
 
 # ROS 2 bags: real rosbag2 files, round trips, bad bags, PointCloud2 layouts, the sample as a bag.
 srq_test(srq_bag_test SOURCES bag_test.cpp DEPS srq_bag LABELS services)
