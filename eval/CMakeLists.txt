@@ -1,4 +1,4 @@
-# srq_eval: the closed-loop simulator that reproduces the paper's Table 1 / Table 2 (issue 8).
+# srq_eval: the closed-loop simulator that reproduces the paper's Table 1 / Table 2.
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
 
 # The simulator: world, scenario files, sensing (through the mapping stage), ego, agents,

@@ -1,4 +1,4 @@
-// End-to-end latency of the DDS stack on loopback (issue 7, Performance): srq-replay --restamp
+// End-to-end latency of the DDS stack on loopback: srq-replay --restamp
 // publishes the AV2 sample's clouds at --rate Hz for --duration s; srq-perception-service and
 // srq-planner-service run as separate processes; this program receives rt/speed_limits and
 // rt/speed_profile and reports, per output, latency = reception wall time - header.stamp (the

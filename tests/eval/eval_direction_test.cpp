@@ -1,4 +1,4 @@
-// Small closed-loop run with a fixed seed (issue 8): asserts direction only.
+// Small closed-loop run with a fixed seed: asserts direction only.
 //  * proposed collides less than baseline 1 (summed over the scenarios run),
 //  * baseline 3 takes the longest (mean traversal time, frozen runs counted at the time limit).
 // Fast sensing; N is smaller under the sanitizers (SRQ_EVAL_TEST_RUNS).

@@ -1,4 +1,4 @@
-// Table 2 of the paper (issue 8): mean risk computation time per frame on scenarios 1-4, for
+// Table 2 of the paper: mean risk computation time per frame on scenarios 1-4, for
 // the proposed method (SRQ), baseline 2 (particles, N_k = 4e4) and baseline 3 (set-based), on the
 // same inputs. Run:
 //   build/release/tests/eval/srq_table2_bench --benchmark_repetitions=10

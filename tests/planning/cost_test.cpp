@@ -1,5 +1,5 @@
 // Tests for planning/src/cost/*.hpp: every analytic Jacobian against ceres::GradientChecker
-// (numeric differentiation), plus the residual values themselves (STYLE 8).
+// (numeric differentiation), plus the residual values themselves.
 #include <ceres/gradient_checker.h>
 #include <gtest/gtest.h>
 

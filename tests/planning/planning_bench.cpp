@@ -1,4 +1,4 @@
-// Benchmark of the planning stage (issue 5): the Ceres PJSO over an 80-knot horizon with a risk
+// Benchmark of the planning stage: the Ceres PJSO over an 80-knot horizon with a risk
 // cluster ahead, against a plain constant-deceleration profile in the same run for scale.
 //   srq_planning_bench --benchmark_repetitions=10 --benchmark_report_aggregates_only=true
 #include <benchmark/benchmark.h>

@@ -9,7 +9,7 @@ srq_test(srq_risk_lane_io_tests
   DEPS srq_risk nlohmann_json::nlohmann_json
   LABELS risk)
 
-# Risk stage (issue 4): SRQ, nodes, phantom zones, assessRisk (incl. the real AV2 scene through the
+# Risk stage: SRQ, nodes, phantom zones, assessRisk (incl. the real AV2 scene through the
 # mapping pipeline) and the two baselines.
 srq_test(srq_risk_tests
   SOURCES srq_test.cpp nodes_test.cpp phantom_zones_test.cpp risk_assessment_test.cpp

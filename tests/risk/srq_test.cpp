@@ -1,4 +1,4 @@
-// SRQ g(s), o(s) and the lateral density w(d) (paper IV-C, IV-D; DESIGN: Method notes).
+// SRQ g(s), o(s) and the lateral density w(d) (paper IV-C, IV-D).
 #include "srq/risk/srq.hpp"
 
 #include <gtest/gtest.h>

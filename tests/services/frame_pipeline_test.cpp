@@ -95,7 +95,7 @@ TEST_F(SamplePipeline, PlanStartsAtTheEgoOnTheRoute) {
     EXPECT_TRUE(o.profile.summary.usable) << planning::toString(o.profile.summary.status);
     EXPECT_DOUBLE_EQ(o.speed_limit_mps, o.limits.vLimitAt(o.ego_route_s_m));
     EXPECT_LE(o.min_limit_ahead_mps, o.speed_limit_mps);
-    // Every knot of the plan respects the combined limit (issue 5: within 0.05 m/s).
+    // Every knot of the plan respects the combined limit (within 0.05 m/s).
     for (std::size_t k = 0; k < o.profile.s_m.size(); ++k) {
       EXPECT_LE(o.profile.v_mps[k], o.limits.vLimitAt(o.profile.s_m[k]) + 0.05) << k;
     }

@@ -9,7 +9,7 @@ namespace srq::eval {
 /// Time stepping.
 struct SimOptions {
   double step_s = 0.02;               ///< [s] physics step (ego, agents, collision checks)
-  double replan_period_s = 0.1;       ///< [s] sensing + risk + planning period (10 Hz, issue 8)
+  double replan_period_s = 0.1;       ///< [s] sensing + risk + planning period (10 Hz)
   double min_timing_speed_mps = 1.0;  ///< [m/s] ego speed floor when timing an agent's release
 
   bool IsValid(std::string* why) const;

@@ -1,5 +1,5 @@
 #pragma once
-// The shared reactive layer of the closed-loop simulator (issue 8): what every method does once a
+// The shared reactive layer of the closed-loop simulator: what every method does once a
 // real agent has been detected (after the perception + actuation delay) and would be in the
 // conflict zone when the ego is. Pure functions of the ego state, the zone and the agent.
 

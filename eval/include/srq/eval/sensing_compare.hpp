@@ -1,6 +1,5 @@
 #pragma once
-// Fast sensing against lidar sensing (issue 8: "both modes exist and their results are
-// compared"), and the per-scenario profile plots.
+// Fast sensing against lidar sensing, and the per-scenario profile plots.
 
 #include <string>
 #include <vector>

@@ -1,5 +1,5 @@
 #pragma once
-// Exports of the visibility raster (DESIGN Interfaces): ROS map_server trinary PGM + YAML, a colour
+// Exports of the visibility raster: ROS map_server trinary PGM + YAML, a colour
 // PNG, and the nav_msgs/OccupancyGrid int8 layout for DDS.
 
 #include <cstdint>

@@ -1,5 +1,5 @@
 #pragma once
-// 3D occupancy fusion over octomap::OcTree (DESIGN data flow: OctoMap fusion). OctoMap stays an
+// 3D occupancy fusion over octomap::OcTree. OctoMap stays an
 // implementation detail (pimpl): callers see points, positions and voxels only.
 
 #include <cstddef>

@@ -1,6 +1,6 @@
 #pragma once
-// The point-cloud value type of srq::mapping and the 3D pose type (STYLE 1: Eigen types named
-// once). PCL never appears in mapping's public headers; clouds cross module boundaries as this
+// The point-cloud value type of srq::mapping and the 3D pose type. PCL never appears in
+// mapping's public headers; clouds cross module boundaries as this
 // struct.
 
 #include <Eigen/Geometry>

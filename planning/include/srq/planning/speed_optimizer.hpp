@@ -31,7 +31,7 @@ namespace srq::planning {
 /// w_accel >= 2 sqrt(w_ref_speed * w_jerk) makes the speed response to a step in v_ref
 /// (over)damped, so the plan approaches v_ref without overshoot (LQR of a double integrator).
 struct PlannerOptions {
-  double dt_s = 0.1;         ///< [s] knot spacing (issue 5 default; Apollo uses 0.1 s too)
+  double dt_s = 0.1;         ///< [s] knot spacing (Apollo's PJSO uses 0.1 s too)
   double horizon_s = 8.0;    ///< [s] planning horizon; round(horizon_s / dt_s) intervals
   double w_accel = 2.5;      ///< [1/(m/s^2)^2] weight of acceleration (ride comfort)
   double w_jerk = 1.0;       ///< [1/(m/s^3)^2] weight of jerk (ride comfort)
@@ -45,7 +45,7 @@ struct PlannerOptions {
   /// slows down for a limit ahead at no more than this (comfortable braking; tuning). If the
   /// start is above that envelope, the full bound |a_min| is used instead.
   double limit_decel_mps2 = 2.0;
-  /// [m/s] the plan is accepted when v_k <= v_limit(s_k) + this at every knot (issue 5).
+  /// [m/s] the plan is accepted when v_k <= v_limit(s_k) + this at every knot.
   double limit_tolerance_mps = 0.05;
   /// [-] outer iterations: each solves one equality-constrained subproblem with Ceres, then
   /// updates the active set of the bounds and re-linearises the s-dependent limit at the new s.
@@ -95,7 +95,7 @@ enum class PlanStatus {
 /// "ok", "infeasible_start", "solver_failure".
 const char* toString(PlanStatus status);
 
-/// What happened in planSpeedProfile() (STYLE 7): callers check usable before publishing.
+/// What happened in planSpeedProfile(): callers check usable before publishing.
 struct PlannerSummary {
   PlanStatus status = PlanStatus::kSolverFailure;
   std::string termination;   ///< Ceres termination of the last solve, or why none ran

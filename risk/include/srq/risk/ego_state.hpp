@@ -1,5 +1,5 @@
 #pragma once
-// The ego vehicle's state as the risk stage sees it (DESIGN: data flow).
+// The ego vehicle's state as the risk stage sees it.
 
 #include "srq/risk/types.hpp"
 

@@ -1,5 +1,5 @@
 #pragma once
-// The one exception hierarchy of srq (STYLE 6). Library code throws these with a message naming
+// The one exception hierarchy of srq. Library code throws these with a message naming
 // the input (file, line, key or element id). Services catch srq::Error at the boundary.
 
 #include <stdexcept>

@@ -1,5 +1,5 @@
 #pragma once
-// Raster geometry and the visibility raster as risk/ sees it (DESIGN: Frames). The mapping module
+// Raster geometry and the visibility raster as risk/ sees it. The mapping module
 // produces VisibilityGrid values; risk/ only reads them, so it never needs PCL or OctoMap.
 
 #include <cmath>
@@ -51,14 +51,14 @@ struct GridGeometry {
                                  double resolution_m);
 };
 
-/// Visibility of a cell. Unknown is not free: cells never observed are kOccluded (STYLE 9).
+/// Visibility of a cell. Unknown is not free: cells never observed are kOccluded.
 enum class CellState : std::uint8_t {
   kOccluded = 0,  ///< shadowed or never observed
   kVisible = 1,   ///< in line of sight from the current sensor origin, within range
   kOccupied = 2,  ///< obstacle footprint
 };
 
-/// The three-state visibility raster (DESIGN: data flow, VisibilityRaster).
+/// The three-state visibility raster.
 struct VisibilityGrid {
   GridGeometry geometry;
   std::vector<CellState> cells;  ///< geometry.cellCount() entries, row-major

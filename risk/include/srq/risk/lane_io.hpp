@@ -1,5 +1,5 @@
 #pragma once
-// Lane map loaders and the YAML writer (issue 2): srq's own YAML lane file, Lanelet2 OSM and
+// Lane map loaders and the YAML writer: srq's own YAML lane file, Lanelet2 OSM and
 // Argoverse 2 map JSON, all producing the same plain-value LaneMap. The parsers (yaml-cpp,
 // pugixml, nlohmann_json) stay inside risk/src; this header only needs the standard library.
 //

@@ -1,7 +1,7 @@
 #pragma once
 // The risk field of a RiskResult: evaluated at points, along the route, and painted into a raster.
 //
-// Definition (paper eq. r(s, d), DESIGN: Method notes). For a dynamic PVS the risk at a map point
+// Definition (paper eq. r(s, d)). For a dynamic PVS the risk at a map point
 // x is o(s) w(d), where (s, d) is x's Frenet position relative to the phantom's lane pieces
 // (occluded stretch and reachable stretch over every successor branch); a point near several
 // pieces of the same PVS takes the largest value (one phantom, so branches do not add up). For

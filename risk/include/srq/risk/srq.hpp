@@ -4,7 +4,7 @@
 
 namespace srq::risk {
 
-/// g(s), general closed form (DESIGN: Method notes): the measure of phantom initial states
+/// g(s), general closed form: the measure of phantom initial states
 /// (x, v) in [s_s, s_e] x [0, v_max] that reach s within T_pred, i.e. the integral over
 /// x in [max(s_s, s - v_max T), min(s_e, s)] of (v_max - (s - x) / T) dx.
 /// Support [s_s, s_e + v_max T]; 0 outside. Units [m^2/s]. Valid for any PVS length.

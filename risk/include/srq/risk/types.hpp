@@ -1,5 +1,5 @@
 #pragma once
-// Eigen types named once for all of srq (STYLE 1). Map frame: metric x/y, z up.
+// Eigen types named once for all of srq. Map frame: metric x/y, z up.
 
 #include <Eigen/Core>
 #include <cstdint>

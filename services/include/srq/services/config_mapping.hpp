@@ -1,5 +1,5 @@
 #pragma once
-// The `mapping:` section of the srq YAML config -> mapping::MappingOptions (STYLE 5).
+// The `mapping:` section of the srq YAML config -> mapping::MappingOptions.
 
 #include "srq/mapping/mapping_pipeline.hpp"
 #include "srq/services/yaml_section.hpp"

@@ -1,5 +1,5 @@
 #pragma once
-// The `risk:` section of the srq YAML config -> risk::RiskOptions (STYLE 5).
+// The `risk:` section of the srq YAML config -> risk::RiskOptions.
 
 #include "srq/risk/registration.hpp"
 #include "srq/risk/risk_options.hpp"

@@ -1,5 +1,5 @@
 #pragma once
-// Risk heatmap images for people (DESIGN: Interfaces, "Risk heatmap image export"): the RiskMap in
+// Risk heatmap images for people: the RiskMap in
 // a perceptual colormap over the visibility raster, with lanes, route, ego, nodes, phantom sets,
 // speed limits, a colour bar and a title. Shared by `srq risk`, `srq process` and the DDS service.
 // OpenCV stays inside heatmap.cpp.

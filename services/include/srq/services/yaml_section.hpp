@@ -1,5 +1,5 @@
 #pragma once
-// Reading YAML into Options structs in one place (DESIGN: Parameters; STYLE 5). A Section remembers
+// Reading YAML into Options structs in one place. A Section remembers
 // which keys were read; finish() rejects the rest as unknown, so a misspelled key fails at
 // start-up.
 

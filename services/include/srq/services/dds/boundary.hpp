@@ -1,5 +1,5 @@
 #pragma once
-// The service boundary policy (DESIGN: errors; STYLE 6): a message that fails validation is
+// The service boundary policy: a message that fails validation is
 // rejected with ONE log line naming the topic and field, counted, and the service goes on.
 // StampGate adds the checks that need history: out-of-order and stale stamps.
 

@@ -4,7 +4,7 @@
 // naming the offending field ("PointCloud2.row_step: ..."); BoundaryGuard (boundary.hpp) turns
 // that into one log line and a counter, so a service keeps serving.
 //
-// Image conventions (DESIGN: Frames): rasters are row-major with row 0 at the smallest y; images
+// Image conventions: rasters are row-major with row 0 at the smallest y; images
 // are flipped so that image row 0 is the raster's top row (largest y), +y up, as image export and
 // map_server PGMs. The risk image has exactly the geometry of the rt/visibility OccupancyGrid with
 // the same header.stamp (an Image carries no geometry of its own).
@@ -33,7 +33,7 @@ inline constexpr std::uint8_t kFloat32 = 7;
 inline constexpr std::uint8_t kFloat64 = 8;
 }  // namespace point_field
 
-/// nav_msgs/OccupancyGrid cell values srq writes (DESIGN: interfaces).
+/// nav_msgs/OccupancyGrid cell values srq writes.
 inline constexpr std::int8_t kGridOccluded = -1;
 inline constexpr std::int8_t kGridVisible = 0;
 inline constexpr std::int8_t kGridOccupied = 100;

@@ -1,5 +1,5 @@
 #pragma once
-// A QoS builder over dds_qos_t. srq's defaults for every topic (DESIGN: interfaces): RELIABLE,
+// A QoS builder over dds_qos_t. srq's defaults for every topic: RELIABLE,
 // KEEP_LAST, XCDR1 data representation (what ROS 2's rmw_cyclonedds uses for @final types).
 
 #include <dds/dds.h>
