@@ -16,6 +16,13 @@ option(SRQ_WERROR "Treat warnings in srq's own code as errors" OFF)
 option(SRQ_SANITIZE "Build with -fsanitize=address,undefined" OFF)
 option(SRQ_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(SRQ_BUILD_BENCHMARKS "Build the Google Benchmark targets" ON)
+# libFuzzer targets of every parser of outside input (tests/fuzz, scripts/fuzz). Clang only: the
+# project libraries get coverage instrumentation plus address + undefined sanitizers.
+option(SRQ_BUILD_FUZZERS "Build the libFuzzer targets (needs clang)" OFF)
+if(SRQ_BUILD_FUZZERS AND NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+  message(FATAL_ERROR "SRQ_BUILD_FUZZERS needs clang (libFuzzer), not ${CMAKE_CXX_COMPILER_ID}; "
+                      "configure with CXX=clang++ CC=clang, as scripts/fuzz does")
+endif()
 
 find_program(CCACHE_PROGRAM ccache)
 if(CCACHE_PROGRAM)
@@ -26,7 +33,7 @@ endif()
 include(GNUInstallDirs)
 include(cmake/SrqTargets.cmake)
 
-if(SRQ_SANITIZE)
+if(SRQ_SANITIZE OR SRQ_BUILD_FUZZERS)
   # Under ASan, Eigen switches to its own aligned allocator, but Debian's prebuilt libceres frees
   # Eigen-owned memory with plain free(): every Ceres solve would be a "bad-free". glibc's malloc
   # is 16-byte aligned already, so telling Eigen so is exact, and it must hold in every unit.
@@ -71,3 +78,6 @@ install(DIRECTORY services/config/ DESTINATION ${CMAKE_INSTALL_DATADIR}/srq/conf
 install(DIRECTORY eval/config/ eval/scenarios DESTINATION ${CMAKE_INSTALL_DATADIR}/srq/eval)
 install(TARGETS srq srq-perception-service srq-planner-service srq-replay srq-eval
         RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+if(SRQ_BUILD_FUZZERS)
+  add_subdirectory(tests/fuzz)
+endif()

@@ -15,6 +15,12 @@ function(srq_target_defaults target)
                                              -fno-sanitize-recover=undefined)
     target_link_options(${target} PRIVATE -fsanitize=address,undefined)
   endif()
+  if(SRQ_BUILD_FUZZERS)
+    # Coverage for libFuzzer without its main(); the fuzz targets link -fsanitize=fuzzer.
+    target_compile_options(${target} PRIVATE -fsanitize=fuzzer-no-link,address,undefined
+                                             -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+    target_link_options(${target} PRIVATE -fsanitize=address,undefined)
+  endif()
 endfunction()
 
 # srq_library(name SOURCES ... DEPS ...): a module library with include/ as its public include dir.

@@ -1,0 +1,5 @@
+risk:
+  srq:
+    horizon_s: 4.0
+planning: {}
+mapping: {}

@@ -1,0 +1,101 @@
+# srq default configuration. Every key: # [unit] meaning (default, source).
+# Unknown keys are an error at start-up. Sections mirror the Options structs of each module.
+
+mapping:
+  preprocess:
+    min_range_m: 0.0                 # [m] drop points closer than this to the sensor (0 = off)
+    max_range_m: 50.0                # [m] drop points farther than this from the sensor (= OctoMap range)
+    remove_ego_box: true             # [bool] drop returns from the ego vehicle's body
+    ego_box_min_m: [-2.7, -1.1, -2.0]  # [m] ego body box min corner, cloud-frame axes, relative to the sensor
+    ego_box_max_m: [2.7, 1.1, 0.3]   # [m] ego body box max corner (car body around a roof lidar)
+    voxel_leaf_m: 0.2                # [m] PCL VoxelGrid leaf (= OctoMap resolution: no end voxel lost); 0 = off
+    remove_ground: true              # [bool] remove ground returns (slope-bounded elevation grid)
+    ground_cell_m: 1.0               # [m] cell of the ground elevation grid
+    ground_max_slope: 0.2            # [-] steepest ground slope between neighbouring cells (rise/run, 20 %)
+    ground_step_tolerance_m: 0.1     # [m] slack on the slope bound (curbs, range noise)
+    ground_height_threshold_m: 0.2   # [m] points this close above the local ground are ground
+    ground_seed_radius_m: 10.0       # [m] radius around the sensor whose low cells seed the ground height
+    ground_seed_min_depth_m: 1.0     # [m] seed cells must lie at least this far below the sensor
+    azimuth_bins: 720                # [bins] azimuth table of farthest returns (no-return azimuths), 0.5 deg
+  octomap:
+    resolution_m: 0.2                # [m] OcTree leaf size
+    max_range_m: 50.0                # [m] insertion range (longer rays: no hit)
+    prob_hit: 0.7                    # [-] sensor model, occupancy probability of a hit (OctoMap default)
+    prob_miss: 0.4                   # [-] sensor model, occupancy probability of a miss (OctoMap default)
+    clamping_min: 0.1192             # [-] lower clamping probability (OctoMap default)
+    clamping_max: 0.971              # [-] upper clamping probability (OctoMap default)
+    occupancy_threshold: 0.5         # [-] probability above which a voxel is occupied
+    free_space: range_image          # [enum] range_image (fast: clear occupied voxels the scan sees through) | ray_cast (OctoMap rays)
+    range_image_azimuth_bin_rad: 0.0035    # [rad] range image azimuth bin (HDL-64: ~0.17 deg)
+    range_image_elevation_bin_rad: 0.007   # [rad] range image elevation bin (HDL-64: ~0.4 deg)
+    range_image_margin_m: 0.5        # [m] a return must lie this much behind a voxel to clear it
+  visibility:
+    size_x_m: 100.0                  # [m] raster extent along map x, centred on the sensor
+    size_y_m: 100.0                  # [m] raster extent along map y
+    resolution_m: 0.2                # [m/cell] raster resolution
+    height_min_m: 0.3                # [m] obstacle height band above local ground, lower bound
+    height_max_m: 2.5                # [m] obstacle height band above local ground, upper bound
+    max_range_m: 50.0                # [m] line-of-sight range limit
+    no_return_visible_range_m: 20.0  # [m] visible range in azimuths with no lidar return at all
+    min_occluder_area_m2: 0.08       # [m^2] smaller obstacle components are speckle (removed)
+    closing_radius_cells: 1          # [cells] morphological closing radius joining footprint fragments (0 = off)
+
+risk:
+  # Simplified reachability quantification (paper IV). Values the paper does not fix carry the
+  # choice made in risk/include/srq/risk/risk_options.hpp.
+  t_pred_s: 3.0                # [s] prediction horizon T_pred (perception+planning latency plus a braking reaction; not fixed by the paper)
+  vehicle_v_max_mps: 12.5      # [m/s] phantom vehicle v_max: 45 km/h = 1.5 x a 30 km/h urban limit (paper V: agents up to 1.5 x v_limit)
+  pedestrian_v_max_mps: 1.6666666666666667  # [m/s] phantom pedestrian v_max: 6 km/h (paper V: pedestrians at 4-6 km/h)
+  node_step_m: 0.5             # [m] centerline sampling step against the raster (issue 4)
+  search_radius_m: 60.0        # [m] lanes passing within this distance of the ego are searched for nodes
+  node_clearance_m: 0.5        # [m] nodes closer than this to an occupied cell are excluded (paper IV-A-1: no agent fits)
+  ego_max_accel_mps2: 2.0      # [m/s^2] ego max acceleration for FRS(x_ego, T_pred) along the route (static nodes, paper IV-A-2)
+  corridor_margin_m: 0.0       # [m] added to half the route lane width: the corridor a phantom must enter to conflict
+  lateral_confidence: 0.9      # [-] share of w(d) inside the lane: sigma = (w/2) / Z(0.95) (paper IV-D: 90 %)
+  lateral_cutoff_sigma: 3.0    # [sigma] w(d) is evaluated out to this many sigmas (99.7 % of the mass)
+  filter_time_s: 5.0           # [s] drop PVS / pedestrians whose conflict lies beyond this time at the ego speed (paper IV-D filter)
+  filter_min_distance_m: 25.0  # [m] lower bound of that filter distance (a stopped ego still sees nearby risk)
+  pedestrians_enabled: true    # [bool] assess phantom pedestrians (paper IV-B-3)
+  route_step_m: 0.5            # [m] step of the route risk profile and of the pedestrian approach lines
+  particle_count: 40000        # [-] particle baseline: N_k (paper V-D: N_k <= 4e4)
+  particle_seed: 1             # [-] particle baseline: random seed (deterministic results)
+
+planning:
+  # Driving strategy (paper IV-E). Values the paper does not fix carry the choice documented in
+  # planning/include/srq/planning/{speed_limits,speed_optimizer}.hpp.
+  speed_limits:
+    cluster_gap_m: 2.0             # [m] risk points farther apart than this along s start a new cluster (paper IV-E clustering; tuning)
+    min_point_risk: 1.0e-9         # [risk] a route point has occlusion risk when its risk exceeds this (float noise filter)
+    c_th_min: 100.0                # [risk] c_th_min: no occlusion limit below this cluster total r_c (paper eq. speed limit; tuned to the SRQ scale, 0.5 m route step)
+    c_th_max: 10000.0              # [risk] c_th_max: the limit is v_occ_min above this r_c (paper eq. speed limit; tuning)
+    v_occ_max_mps: 8.33            # [m/s] v_occ_max, the limit at r_c = c_th_min (30 km/h; tuning)
+    v_occ_min_mps: 2.78            # [m/s] v_occ_min, the limit for r_c >= c_th_max; > 0 avoids freezing (10 km/h; paper IV-E)
+    cluster_lead_time_s: 1.0       # [s] a cluster limit is in force from lead_time * v_c + lead_min before p_c (ego at or under it on arrival)
+    cluster_lead_min_m: 2.0        # [m] constant part of that lead distance
+    stop_decel_mps2: 2.0           # [m/s^2] comfortable deceleration of the stop-point limit sqrt(2 a (s_stop - margin - s))
+    stop_margin_m: 2.0             # [m] standoff of the ego's route position before the static phantom vehicle's stop point
+    a_lat_max_mps2: 2.0            # [m/s^2] lateral acceleration of the curvature limit sqrt(a_lat / kappa) (paper IV-E Planning; comfort)
+    default_road_limit_mps: 13.89  # [m/s] road limit without a route (50 km/h)
+    sample_step_m: 0.5             # [m] sampling step of the combined limit (limits.csv, DDS speed limits)
+    extend_beyond_m: 150.0         # [m] without a route: sampled length beyond the last risk point / stop point
+  optimizer:
+    dt_s: 0.1                      # [s] knot spacing of the piecewise-jerk profile (issue 5; Apollo PJSO)
+    horizon_s: 8.0                 # [s] planning horizon (80 intervals at 0.1 s)
+    w_accel: 2.5                   # [1/(m/s^2)^2] acceleration weight; >= 2 sqrt(w_ref_speed w_jerk) gives an overshoot-free approach to v_ref
+    w_jerk: 1.0                    # [1/(m/s^3)^2] jerk weight
+    w_ref_speed: 1.0               # [1/(m/s)^2] weight of the deviation from min(v_ref, limit)
+    a_min_mps2: -4.5               # [m/s^2] deceleration bound (Apollo longitudinal acceleration lower bound)
+    a_max_mps2: 2.0                # [m/s^2] acceleration bound (comfortable; Apollo max_acceleration)
+    j_min_mps3: -4.0               # [m/s^3] jerk lower bound (Apollo longitudinal jerk lower bound)
+    j_max_mps3: 2.0                # [m/s^3] jerk upper bound (Apollo longitudinal jerk upper bound)
+    v_ref_mps: 13.89               # [m/s] default reference (cruise) speed, 50 km/h (srq plan --v-ref overrides)
+    limit_decel_mps2: 2.0          # [m/s^2] the plan stays under the braking envelope of v_limit at this deceleration (comfort; |a_min| if the start is above it)
+    limit_tolerance_mps: 0.05      # [m/s] accepted v_k - v_limit(s_k) at any knot (issue 5)
+    max_outer_iterations: 40       # [-] Ceres subproblem solves (active set and s-dependent limits updated between them)
+    plain_outer_iterations: 10     # [-] solves during which active jerk bounds may be released (afterwards only added: terminates)
+    max_solver_iterations: 5       # [-] Ceres iterations per (linear) subproblem
+    kinematic_weight: 1.0e5        # [-] scale of the piecewise-jerk kinematic equality residuals (verified afterwards)
+    constraint_weight: 1.0e3       # [-] scale of the residuals holding active jerk bounds
+    state_constraint_weight: 30.0  # [-] scale of the regularised penalty of the speed limit, v >= 0 and acceleration bounds
+    bound_margin: 0.02             # [m/s, m/s^2] inner tightening of the speed limit and acceleration bounds (absorbs the penalty slack)
+    kinematic_tolerance: 0.01      # [m, m/s, m/s^2] accepted difference between the solver's states and the exact integration of its jerks
