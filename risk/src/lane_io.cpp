@@ -140,6 +140,12 @@ BoundsGeometry centerlineFromBounds(const std::vector<Position2d>& left,
   const Polyline l = boundPolyline(left, "left", element);
   const Polyline r = boundPolyline(right, "right", element);
   const double longer = std::max(l.length_m(), r.length_m());
+  if (!(longer / step_m <= static_cast<double>(kMaxBoundSamples))) {
+    throw ValidationError(element + ": bounds " + std::to_string(l.length_m()) + " m and " +
+                          std::to_string(r.length_m()) + " m long need more than " +
+                          std::to_string(kMaxBoundSamples) + " samples at " +
+                          std::to_string(step_m) + " m (a node far from the others?)");
+  }
   const auto n = std::max<std::size_t>(2, static_cast<std::size_t>(std::ceil(longer / step_m)) + 1);
   BoundsGeometry out;
   out.centerline.reserve(n);

@@ -85,7 +85,8 @@ LaneMap loadAv2MapJson(const std::string& path, const Av2Options& options,
   json root;
   try {
     root = json::parse(text);
-  } catch (const json::parse_error& e) {
+  } catch (const json::exception& e) {
+    // parse_error for bad syntax, out_of_range for a number beyond double (1e400).
     throw ParseError(path + ": not valid JSON: " + e.what());
   }
   if (!root.is_object() || !root.contains("lane_segments")) {

@@ -1,6 +1,7 @@
 #pragma once
 // Helpers shared by the lane loaders (risk/src/lane_io_*.cpp only; not a public header).
 
+#include <cstddef>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -22,7 +23,13 @@ struct BoundsGeometry {
 /// at equal fractions of each bound's arc length), averages corresponding points into the
 /// centerline, and sets width_m to the mean distance of each bound's samples to the other bound.
 /// @throws ValidationError "<element>: <which> bound has fewer than 2 distinct points" or
-///         "... is not finite"; "<element>: left and right bounds coincide" for width < 1 cm.
+///         "... is not finite"; "<element>: left and right bounds coincide" for width < 1 cm;
+///         "<element>: bounds ... m long" when resampling would need more than kMaxBoundSamples.
+/// Most samples per bound: 10 km at the default 0.5 m step. No real lane is that long, and a bound
+/// that is (a node projected from lat/lon thousands of km away, a typo in local_x) would otherwise
+/// allocate and loop without bound.
+inline constexpr std::size_t kMaxBoundSamples = 20000;
+
 BoundsGeometry centerlineFromBounds(const std::vector<Position2d>& left,
                                     const std::vector<Position2d>& right, double step_m,
                                     const std::string& element);

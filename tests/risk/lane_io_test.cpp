@@ -594,6 +594,35 @@ TEST(Av2MapJson, BrokenCopiesNameFileAndSegment) {
   expectError<IoError>([&] { loadAv2MapJson(missing); }, {missing});
 }
 
+// Inputs found by tests/fuzz (fuzz_lanes_*): each once escaped as a non-srq exception or crashed.
+TEST(LaneMapFuzzRegressions, Av2NumberBeyondDoubleIsAParseError) {
+  const TempDir tmp;
+  // nlohmann::json throws out_of_range (not parse_error) for a number that overflows a double.
+  const std::string p =
+      tmp.write("huge.json", R"({"lane_segments": {"1": {"id": 1, "left_lane_boundary": )"
+                             R"([{"x": 1e400, "y": 0}]}}})");
+  expectError<ParseError>([&] { loadAv2MapJson(p); }, {p, "JSON"});
+}
+
+TEST(LaneMapFuzzRegressions, Lanelet2BoundThousandsOfKmLongIsRejectedNotResampled) {
+  const TempDir tmp;
+  // Node 3 has no local_x/local_y, so it is projected from lat/lon 0/0: 5500 km from the origin
+  // (49, 8.4). Resampling that bound at 0.5 m took 11 million samples (a hang).
+  const std::string p = tmp.write(
+      "far_node.osm",
+      "<osm>\n"
+      "<node id='1' lat='0' lon='0'><tag k='local_x' v='0'/><tag k='local_y' v='2'/></node>\n"
+      "<node id='2' lat='0' lon='0'><tag k='local_x' v='10'/><tag k='local_y' v='2'/></node>\n"
+      "<node id='3' lat='0' lon='0'/>\n"
+      "<node id='4' lat='0' lon='0'><tag k='local_x' v='10'/><tag k='local_y' v='-1'/></node>\n"
+      "<way id='10'><nd ref='1'/><nd ref='2'/></way>\n"
+      "<way id='11'><nd ref='3'/><nd ref='4'/></way>\n"
+      "<relation id='20'><member type='way' ref='10' role='left'/>"
+      "<member type='way' ref='11' role='right'/><tag k='type' v='lanelet'/></relation>\n"
+      "</osm>\n");
+  expectError<ValidationError>([&] { loadLanelet2Osm(p); }, {p, "lanelet 20", "samples"});
+}
+
 TEST(LaneMapLoad, DispatchesByFormat) {
   EXPECT_EQ(loadLaneMap(kTJunction, LaneMapFormat::kYaml).size(), 12U);
   EXPECT_EQ(loadLaneMap(kLanelet2, LaneMapFormat::kLanelet2).size(), 337U);
