@@ -102,7 +102,12 @@ CsvTable readCsv(const std::string& file) {
     auto cells = splitCsv(line);
     if (header) {
       for (std::size_t i = 0; i < cells.size(); ++i) {
-        t.columns[cells[i]] = i;
+        // A repeated name would map to its last index while rows are checked against the number
+        // of distinct names: a short row would then be read past its end.
+        if (!t.columns.emplace(cells[i], i).second) {
+          throw ParseError(file + ": line " + std::to_string(line_no) + ": column '" + cells[i] +
+                           "' appears twice in the header");
+        }
       }
       header = false;
       continue;

@@ -167,6 +167,22 @@ TEST_F(RecordingFixture, ErrorsNameTheFileAndKey) {
   EXPECT_THROW(loadRecording(dir.path().string()), ParseError);
 }
 
+// Found with tests/fuzz (fuzz_pose_csv): a repeated header name made a short row pass the cell
+// count check, and the stamp was then read past the end of the row (heap-buffer-overflow).
+TEST(PoseCsv, RepeatedColumnNameIsAParseError) {
+  TempDir dir{"pose_csv"};
+  const std::string path = dir.file("dup.csv");
+  writeText(path, "stamp_s,x,stamp_s\n1,2\n");
+  try {
+    readPoseCsv(path);
+    ADD_FAILURE() << "no exception";
+  } catch (const ParseError& e) {
+    EXPECT_NE(std::string(e.what()).find(path + ": line 1: column 'stamp_s' appears twice"),
+              std::string::npos)
+        << e.what();
+  }
+}
+
 TEST(InterpolatePose, ToleranceAtTheEnds) {
   std::vector<StampedPose> poses(2);
   poses[0].stamp_s = 1.0;
