@@ -122,6 +122,25 @@ TEST(DdsRiskImage, RejectsSizeMismatches) {
   EXPECT_THROW(toRiskImage(bad, {1.0, "map"}), InvalidArgument);
 }
 
+// Found with tests/fuzz (fuzz_dds_message): a 0-wide image has an empty data sequence whose
+// buffer is null after deserialisation; rows were still copied from it (memcpy from null).
+TEST(DdsRiskImage, EmptyImageOfAnEmptyGridIsEmpty) {
+  GridGeometry g;
+  g.resolution_m = 0.5;
+  g.width = 0;
+  g.height = 3;
+  msg::Image m{};
+  m.height = 3;
+  m.width = 0;
+  m.step = 0;
+  m.encoding = const_cast<char*>("32FC1");
+  m.data._buffer = nullptr;
+  m.data._length = 0;
+  const FloatGrid out = fromRiskImage(m, g);
+  EXPECT_EQ(out.values.size(), 0U);
+  EXPECT_EQ(out.geometry.height, 3);
+}
+
 TEST(DdsRgbImage, StepAndSizeCheck) {
   std::vector<std::uint8_t> rgb(4 * 3 * 3, 7);
   ImageMessage img = toRgbImage(4, 3, rgb, {0.0, "map"});

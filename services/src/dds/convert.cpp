@@ -339,6 +339,9 @@ FloatGrid fromRiskImage(const msg::Image& m, const GridGeometry& geometry) {
   }
   FloatGrid out = FloatGrid::zeros(geometry);
   const std::size_t row_bytes = static_cast<std::size_t>(geometry.width) * sizeof(float);
+  if (row_bytes == 0) {
+    return out;  // no pixels; the data buffer of an empty sequence may be null (no memcpy from it)
+  }
   for (int r = 0; r < geometry.height; ++r) {
     std::memcpy(out.values.data() + static_cast<std::size_t>(geometry.height - 1 - r) *
                                         static_cast<std::size_t>(geometry.width),
