@@ -106,6 +106,40 @@ float fieldValue(const std::uint8_t* p, std::uint8_t datatype) {
   }
 }
 
+// Bytes of one scalar of a PCD field type; 0 for a type PCL could not map (e.g. TYPE F, SIZE 2).
+std::size_t fieldBytes(std::uint8_t datatype) {
+  switch (datatype) {
+    case pcl::PCLPointField::INT8:
+    case pcl::PCLPointField::UINT8:
+      return 1;
+    case pcl::PCLPointField::INT16:
+    case pcl::PCLPointField::UINT16:
+      return 2;
+    case pcl::PCLPointField::INT32:
+    case pcl::PCLPointField::UINT32:
+    case pcl::PCLPointField::FLOAT32:
+      return 4;
+    case pcl::PCLPointField::FLOAT64:
+      return 8;
+    default:
+      return 0;
+  }
+}
+
+// A field srq reads must have a known scalar type and lie inside the point record; otherwise
+// fieldValue would read past the record (and, for the last point, past the data).
+void checkField(const pcl::PCLPointField& f, std::uint32_t point_step, const std::string& path) {
+  const std::size_t bytes = fieldBytes(f.datatype);
+  if (bytes == 0) {
+    throw ParseError(path + ": PCD field '" + f.name + "' has an unsupported TYPE/SIZE");
+  }
+  if (static_cast<std::uint64_t>(f.offset) + bytes > point_step) {
+    throw ParseError(path + ": PCD field '" + f.name + "' (offset " + std::to_string(f.offset) +
+                     ", " + std::to_string(bytes) + " bytes) lies outside the " +
+                     std::to_string(point_step) + "-byte point record");
+  }
+}
+
 const pcl::PCLPointField* findField(const pcl::PCLPointCloud2& blob, const std::string& name) {
   for (const auto& f : blob.fields) {
     if (f.name == name) {
@@ -114,6 +148,9 @@ const pcl::PCLPointField* findField(const pcl::PCLPointCloud2& blob, const std::
   }
   return nullptr;
 }
+
+// Largest COUNT / WIDTH / HEIGHT / POINTS value (PCL keeps them as uint32).
+constexpr long long kMaxCount = 0xFFFFFFFFLL;
 
 // PCL's PCDReader can crash on garbage, so the header is checked here first: known keywords in
 // order up to DATA, consistent field counts, WIDTH * HEIGHT == POINTS, and for binary data a file
@@ -162,7 +199,9 @@ void checkPcdHeader(const std::string& path) {
       } catch (const std::exception&) {
         used = 0;
       }
-      if (used != v.size() || x < 0) {
+      // PCL stores counts, widths and heights as uint32: larger values are not a PCD file, and
+      // the products below stay far from overflow.
+      if (used != v.size() || x < 0 || x > kMaxCount) {
         throw bad("line " + std::to_string(line_no) + ": '" + v + "' is not a count");
       }
       return x;
@@ -176,7 +215,11 @@ void checkPcdHeader(const std::string& path) {
                   std::to_string(n_fields) + " fields");
       }
       for (const auto& v : vals) {
-        sizes.push_back(toInt(v));
+        const long long size = toInt(v);
+        if (size != 1 && size != 2 && size != 4 && size != 8) {
+          throw bad("SIZE '" + v + "' is not 1, 2, 4 or 8 bytes");
+        }
+        sizes.push_back(size);
       }
     } else if (key == "TYPE") {
       if (vals.size() != n_fields) {
@@ -203,16 +246,22 @@ void checkPcdHeader(const std::string& path) {
       if (n_fields == 0 || width < 0 || points < 0) {
         throw bad("FIELDS, WIDTH and POINTS must come before DATA");
       }
-      if (width * height != points) {
+      // Each factor is <= kMaxCount (< 2^32) and a size <= 8, so no unsigned product below
+      // overflows 64 bits, except POINTS x point size, which is checked.
+      if (static_cast<std::uint64_t>(width) * static_cast<std::uint64_t>(height) !=
+          static_cast<std::uint64_t>(points)) {
         throw bad("WIDTH x HEIGHT != POINTS");
       }
-      std::size_t point_bytes = 0;
+      std::uint64_t point_bytes = 0;
       for (std::size_t k = 0; k < sizes.size(); ++k) {
-        point_bytes += static_cast<std::size_t>(sizes[k] * (k < counts.size() ? counts[k] : 1));
+        point_bytes += static_cast<std::uint64_t>(sizes[k]) *
+                       static_cast<std::uint64_t>(k < counts.size() ? counts[k] : 1);
       }
-      const auto header_bytes = static_cast<std::size_t>(in.tellg());
+      const auto header_bytes = static_cast<std::uint64_t>(in.tellg());
+      std::uint64_t data_bytes = 0;
       if (mode == "binary" &&
-          file_size < header_bytes + static_cast<std::size_t>(points) * point_bytes) {
+          (__builtin_mul_overflow(static_cast<std::uint64_t>(points), point_bytes, &data_bytes) ||
+           file_size < header_bytes + data_bytes)) {
         throw bad("binary data shorter than POINTS x point size");
       }
       return;
@@ -243,6 +292,11 @@ PointCloud readPcd(const std::string& path, CloudReadStats& stats) {
     throw ParseError(path + ": PCD has no x, y, z fields");
   }
   const pcl::PCLPointField* fi = findField(blob, "intensity");
+  for (const pcl::PCLPointField* f : {fx, fy, fz, fi}) {
+    if (f != nullptr) {
+      checkField(*f, blob.point_step, path);
+    }
+  }
   const std::size_t n = static_cast<std::size_t>(blob.width) * blob.height;
   if (blob.data.size() < n * blob.point_step) {
     throw ParseError(path + ": PCD data shorter than its header says");

@@ -137,6 +137,52 @@ TEST(CloudIo, NotAPcdIsAParseErrorNamingTheFile) {
   EXPECT_THROW(readCloud(no_xyz.string(), CloudFormat::kPcd), ParseError);
 }
 
+// Runs readCloud on a PCD file with this text; expects a ParseError naming the file and `what`.
+void expectPcdParseError(const std::string& name, const std::string& text,
+                         const std::string& what) {
+  const auto dir = test::tempDir("pcd_fuzz");
+  const auto path = dir / name;
+  test::writeBytes(path, text);
+  try {
+    readCloud(path.string(), CloudFormat::kPcd);
+    ADD_FAILURE() << name << ": expected ParseError";
+  } catch (const ParseError& e) {
+    EXPECT_NE(std::string(e.what()).find(path.string()), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find(what), std::string::npos) << e.what();
+  }
+}
+
+// Found with tests/fuzz (fuzz_cloud_pcd): a field declared TYPE F, SIZE 2 (no such PCL type) was
+// read as a 4-byte float, past the end of the last point (heap-buffer-overflow).
+TEST(CloudIo, PcdFieldOfUnknownTypeIsAParseError) {
+  std::string bytes =
+      "VERSION 0.7\nFIELDS x y z intensity\nSIZE 4 4 4 2\nTYPE F F F F\nCOUNT 1 1 1 1\n"
+      "WIDTH 1\nHEIGHT 1\nPOINTS 1\nDATA binary\n";
+  bytes.append(14, '\0');
+  expectPcdParseError("f16.pcd", bytes, "intensity");
+}
+
+// Signed overflow in the header check (UBSan): SIZE x COUNT and WIDTH x HEIGHT of huge counts.
+TEST(CloudIo, PcdHeaderWithHugeCountsIsAParseError) {
+  expectPcdParseError("size.pcd",
+                      "VERSION .7\nFIELDS x y z\nSIZE 9223372036854775807 4 4\nTYPE F F F\n"
+                      "COUNT 2 1 1\nWIDTH 1\nHEIGHT 1\nPOINTS 1\nDATA binary\n",
+                      "is not a count");
+  expectPcdParseError("size3.pcd",
+                      "VERSION .7\nFIELDS x y z\nSIZE 3 4 4\nTYPE F F F\n"
+                      "COUNT 1 1 1\nWIDTH 1\nHEIGHT 1\nPOINTS 1\nDATA ascii\n1 2 3\n",
+                      "SIZE '3'");
+  expectPcdParseError("width.pcd",
+                      "VERSION .7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\n"
+                      "WIDTH 9223372036854775807\nHEIGHT 2\nPOINTS 1\nDATA binary\n",
+                      "is not a count");
+  // The largest counts PCL can hold: WIDTH x HEIGHT fits, POINTS x 12 bytes needs a 50 GB file.
+  expectPcdParseError("points.pcd",
+                      "VERSION .7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\n"
+                      "WIDTH 4294967295\nHEIGHT 1\nPOINTS 4294967295\nDATA binary\n1234",
+                      "binary data shorter");
+}
+
 TEST(CloudIo, KittiFrameFromTheDataFolder) {
   CloudReadStats stats;
   const PointCloud c =
