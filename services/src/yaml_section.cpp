@@ -79,7 +79,8 @@ void Section::finish() const {
   }
   std::string unknown;
   for (const auto& kv : node_) {
-    const auto key = kv.first.as<std::string>();
+    // A key can be a map or a list (`{a: 1}: 2`), which as<std::string>() cannot convert.
+    const std::string key = kv.first.IsScalar() ? kv.first.Scalar() : YAML::Dump(kv.first);
     if (!used_.contains(key)) {
       unknown += (unknown.empty() ? "" : ", ") + keyPath(key);
     }

@@ -89,6 +89,17 @@ TEST(YamlSection, UnknownKeysAreRejectedWithTheirPath) {
   expectError<ConfigError>([&] { top.finish(); }, {"t.yaml", "extra"});
 }
 
+// Found with tests/fuzz (fuzz_srq_config, fuzz_eval_config): a map or list used as a key made
+// finish() throw YAML::TypedBadConversion (not an srq error) while listing the unknown keys.
+TEST(YamlSection, NonScalarKeysAreUnknownKeys) {
+  Section root = Section::fromString("mapping: {{}}\n", "m.yaml");
+  Section mapping = root.child("mapping");
+  expectError<ConfigError>([&] { mapping.finish(); }, {"m.yaml", "unknown", "mapping.{}"});
+  Section top = Section::fromString("[1, 2]: 3\nrisk: {}\n", "t.yaml");
+  (void)top.child("risk");
+  expectError<ConfigError>([&] { top.finish(); }, {"t.yaml", "unknown", "[1, 2]"});
+}
+
 TEST(YamlSection, WrongTypesNameTheKey) {
   Section root = Section::fromString("a:\n  speed_mps: fast\n  sub: 3\n  list: 4\n", "w.yaml");
   Section a = root.child("a");
