@@ -286,6 +286,19 @@ TEST(DdsPointCloud2, FieldsFoundByNameWithPaddingAndRows) {
   EXPECT_FALSE(out.cloud.hasIntensity());  // uint16 intensity is not read
 }
 
+// Found with tests/fuzz (fuzz_dds_message): width 0, row_step 0 and 4e9 rows pass the size
+// checks (0 bytes expected, 0 given) and the row loop then spun for 4e9 empty rows (a hang).
+TEST(DdsPointCloud2, ZeroWidthCloudWithBillionsOfRowsIsEmpty) {
+  PointCloud2Message m = toPointCloud2(threePoints(false), {1.0, "lidar"});
+  m.width = 0;
+  m.height = 4000000000U;
+  m.row_step = 0;
+  m.data.clear();
+  const StampedCloud out = fromPointCloud2(m.view());
+  EXPECT_EQ(out.cloud.size(), 0U);
+  EXPECT_EQ(out.dropped_non_finite, 0U);
+}
+
 TEST(DdsPointCloud2, RejectsInconsistentLayouts) {
   const mapping::PointCloud in = threePoints(false);
   PointCloud2Message m = toPointCloud2(in, {1.0, "lidar"});

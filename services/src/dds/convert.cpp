@@ -237,6 +237,9 @@ StampedCloud fromPointCloud2(const msg::PointCloud2& m) {
   const std::optional<FieldSlot> fi = findFloatField(m, "intensity", false);
 
   const std::size_t n = static_cast<std::size_t>(m.width) * m.height;
+  if (n == 0) {
+    return out;  // no points (a 0-wide cloud may still claim 4e9 empty rows: do not walk them)
+  }
   out.cloud.xyz.reserve(n);
   if (fi) {
     out.cloud.intensity.reserve(n);
