@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <cstring>
 #include <fstream>
 #include <sstream>
@@ -259,10 +260,26 @@ void checkPcdHeader(const std::string& path) {
       }
       const auto header_bytes = static_cast<std::uint64_t>(in.tellg());
       std::uint64_t data_bytes = 0;
-      if (mode == "binary" &&
-          (__builtin_mul_overflow(static_cast<std::uint64_t>(points), point_bytes, &data_bytes) ||
-           file_size < header_bytes + data_bytes)) {
+      const bool huge =
+          __builtin_mul_overflow(static_cast<std::uint64_t>(points), point_bytes, &data_bytes);
+      if (mode == "binary" && (huge || file_size < header_bytes + data_bytes)) {
         throw bad("binary data shorter than POINTS x point size");
+      }
+      if (mode == "binary_compressed") {
+        // uint32 compressed size, uint32 uncompressed size (host order, as PCL writes them), LZF
+        // data. PCL unpacks POINTS records into a buffer of the stored uncompressed size without
+        // comparing the two (a crash when it is smaller), so that is checked here.
+        std::uint32_t stored[2] = {0, 0};
+        if (!in.read(reinterpret_cast<char*>(stored), sizeof(stored))) {
+          throw bad("binary_compressed data has no size header");
+        }
+        if (huge || stored[1] != data_bytes) {
+          throw bad("binary_compressed: uncompressed size " + std::to_string(stored[1]) +
+                    " is not POINTS x point size " + std::to_string(data_bytes));
+        }
+        if (file_size < header_bytes + sizeof(stored) + stored[0]) {
+          throw bad("binary_compressed data shorter than its compressed size");
+        }
       }
       return;
     } else {

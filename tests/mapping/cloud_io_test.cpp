@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdint>
 #include <cstring>
 #include <limits>
 
@@ -181,6 +182,35 @@ TEST(CloudIo, PcdHeaderWithHugeCountsIsAParseError) {
                       "VERSION .7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\n"
                       "WIDTH 4294967295\nHEIGHT 1\nPOINTS 4294967295\nDATA binary\n1234",
                       "binary data shorter");
+}
+
+// Found with tests/fuzz (fuzz_cloud_pcd): a binary_compressed body whose stored uncompressed size
+// (0) is smaller than POINTS x point size made PCL unpack 64 points into an empty buffer (SEGV).
+TEST(CloudIo, PcdCompressedSizesMustMatchTheHeader) {
+  const std::string head =
+      "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 2\nHEIGHT 1\n"
+      "POINTS 2\nDATA binary_compressed\n";
+  const auto sizes = [](std::uint32_t compressed, std::uint32_t uncompressed) {
+    std::string s(8, '\0');
+    std::memcpy(s.data(), &compressed, 4);
+    std::memcpy(s.data() + 4, &uncompressed, 4);
+    return s;
+  };
+  expectPcdParseError("zero.pcd", head + sizes(0, 0), "uncompressed size 0");
+  expectPcdParseError("short.pcd", head + sizes(100, 24) + std::string(10, '\0'),
+                      "shorter than its compressed size");
+  expectPcdParseError("nosizes.pcd", head + "abc", "no size header");
+  // A literal-only LZF stream of the 24 bytes is read back exactly.
+  const float xyz[6] = {1, 3, 2, 4, -1, 5};  // field-major: x0 x1 y0 y1 z0 z1
+  std::string lzf(1, static_cast<char>(23));
+  lzf.append(reinterpret_cast<const char*>(xyz), sizeof(xyz));
+  const auto dir = test::tempDir("pcd_compressed");
+  const auto path = dir / "ok.pcd";
+  test::writeBytes(path, head + sizes(25, 24) + lzf);
+  const PointCloud c = readCloud(path.string(), CloudFormat::kPcd);
+  ASSERT_EQ(c.size(), 2U);
+  EXPECT_EQ(c.xyz[0], Point3f(1, 2, -1));
+  EXPECT_EQ(c.xyz[1], Point3f(3, 4, 5));
 }
 
 TEST(CloudIo, KittiFrameFromTheDataFolder) {
