@@ -12,6 +12,8 @@ namespace srq::eval {
 namespace {
 constexpr double kKphToMps = 1.0 / 3.6;
 constexpr double kDegToRad = std::numbers::pi / 180.0;
+// Most segments of an arc lane: a full circle at 0.1 deg is 3600.
+constexpr double kMaxArcSegments = 10000.0;
 
 std::vector<Position2d> readPoints(config::Section& sec, const std::string& key) {
   const auto raw = sec.require<std::vector<std::vector<double>>>(key);
@@ -27,8 +29,8 @@ std::vector<Position2d> readPoints(config::Section& sec, const std::string& key)
 
 Position2d readPoint(config::Section& sec, const std::string& key) {
   const auto p = sec.require<std::vector<double>>(key);
-  if (p.size() != 2) {
-    sec.fail(key, "must be [x, y]");
+  if (p.size() != 2 || !std::isfinite(p[0]) || !std::isfinite(p[1])) {
+    sec.fail(key, "must be [x, y] with finite numbers");
   }
   return {p[0], p[1]};
 }
@@ -42,10 +44,18 @@ std::vector<Position2d> readArc(config::Section& arc) {
   double step = 5.0;
   arc.get("step_deg", step);
   arc.finish();
-  if (!(r > 0.0) || !(step > 0.0)) {
-    arc.fail("radius_m", "radius_m and step_deg must be > 0");
+  if (!(r > 0.0) || !(step > 0.0) || !std::isfinite(r)) {
+    arc.fail("radius_m", "radius_m and step_deg must be finite and > 0");
   }
-  const int n = std::max(2, static_cast<int>(std::ceil(std::abs(a1 - a0) / step)) + 1);
+  // The point count is checked as a double first: a sweep of 1e300 deg or a step of 1e-9 deg
+  // would overflow the int (undefined) or allocate without bound.
+  const double segments = std::ceil(std::abs(a1 - a0) / step);
+  if (!(segments <= kMaxArcSegments)) {
+    arc.fail("end_deg", "start_deg .. end_deg at step_deg needs more than " +
+                            std::to_string(static_cast<int>(kMaxArcSegments)) +
+                            " points (or is not finite)");
+  }
+  const int n = std::max(2, static_cast<int>(segments) + 1);
   std::vector<Position2d> pts;
   for (int i = 0; i < n; ++i) {
     const double a = (a0 + (a1 - a0) * i / (n - 1)) * kDegToRad;

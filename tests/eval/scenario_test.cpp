@@ -68,6 +68,33 @@ lanes:
   EXPECT_NEAR(sc.route.length_m(), 90 * 20.0 * std::sin(0.5 * std::numbers::pi / 180.0), 1e-9);
 }
 
+// Runs parse(text), expects a ConfigError whose message contains `what`.
+void expectConfigError(const std::string& text, const std::string& what) {
+  try {
+    parse(text);
+    ADD_FAILURE() << "expected ConfigError containing '" << what << "'";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find(what), std::string::npos) << e.what();
+  }
+}
+
+// Found while fuzzing (fuzz_scenario): an arc sweep of 1e300 deg or a step of 1e-9 deg overflowed
+// the point count's int conversion (undefined behaviour, UBSan) or allocated without bound; a
+// non-finite centre reached the geometry.
+TEST(ScenarioTest, ArcsWithUnboundedPointCountsOrNonFiniteCentresAreRejected) {
+  const std::string head =
+      "name: arc\nego: {route: [1], goal_s_m: 5}\nlanes:\n  - id: 1\n    arc: ";
+  expectConfigError(head + "{center: [0, 0], radius_m: 10, start_deg: 0, end_deg: 1e300}\n",
+                    "lanes[0].arc.end_deg");
+  expectConfigError(
+      head + "{center: [0, 0], radius_m: 10, start_deg: 0, end_deg: 90, step_deg: 1e-9}\n",
+      "more than 10000 points");
+  expectConfigError(head + "{center: [.inf, 0], radius_m: 10, start_deg: 0, end_deg: 90}\n",
+                    "lanes[0].arc.center: must be [x, y] with finite numbers");
+  expectConfigError(head + "{center: [0, 0], radius_m: .inf, start_deg: 0, end_deg: 90}\n",
+                    "finite and > 0");
+}
+
 TEST(ScenarioTest, TheFiveScenarioFilesLoad) {
   const auto files = listScenarioFiles(std::string(SRQ_SOURCE_DIR) + "/eval/scenarios");
   ASSERT_EQ(files.size(), 5u);
