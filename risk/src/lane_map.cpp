@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <utility>
 
 #include "srq/risk/errors.hpp"
@@ -22,6 +23,24 @@ std::string laneLabel(const std::string& source, LaneId id) {
 std::int64_t bucketCoord(double x_m) {
   return static_cast<std::int64_t>(std::floor(x_m / LaneMap::kIndexCell_m));
 }
+
+// Buckets a box [lo, hi] covers, counted in doubles (no integer overflow); infinity for a box that
+// is not finite or lies where bucket indices would not fit the key's 32-bit halves.
+double bucketCount(const Position2d& lo, const Position2d& hi) {
+  constexpr double kMaxCoord_m = 5e10;  // 2^31 buckets of 25 m is 5.4e10 m
+  if (!lo.allFinite() || !hi.allFinite() || lo.cwiseAbs().maxCoeff() >= kMaxCoord_m ||
+      hi.cwiseAbs().maxCoeff() >= kMaxCoord_m) {
+    return std::numeric_limits<double>::infinity();
+  }
+  const double c = LaneMap::kIndexCell_m;
+  return (std::floor(hi.x() / c) - std::floor(lo.x() / c) + 1) *
+         (std::floor(hi.y() / c) - std::floor(lo.y() / c) + 1);
+}
+
+// Most buckets one centerline segment may cover in the index (a 1.6 km x 1.6 km box); a lane with
+// a longer segment is kept in LaneMap::wide_ instead, so a far-off point in a map file cannot
+// make the index loop over billions of buckets.
+constexpr double kMaxSegmentBuckets = 4096.0;
 
 std::uint64_t bucketKey(std::int64_t ix, std::int64_t iy) {
   // Two 32-bit halves; map coordinates stay far below 2^31 buckets (5e10 km).
@@ -66,6 +85,15 @@ LaneMap::LaneMap(std::vector<Lane> lanes, const std::string& source) : lanes_(st
   // Spatial index: every bucket a segment's bounding box overlaps lists the lane once.
   for (std::size_t i = 0; i < lanes_.size(); ++i) {
     const auto& pts = lanes_[i].centerline.points();
+    bool wide = false;
+    for (std::size_t k = 0; k + 1 < pts.size() && !wide; ++k) {
+      wide = !(bucketCount(pts[k].cwiseMin(pts[k + 1]), pts[k].cwiseMax(pts[k + 1])) <=
+               kMaxSegmentBuckets);
+    }
+    if (wide) {
+      wide_.push_back(i);
+      continue;
+    }
     for (std::size_t k = 0; k + 1 < pts.size(); ++k) {
       const Position2d lo = pts[k].cwiseMin(pts[k + 1]);
       const Position2d hi = pts[k].cwiseMax(pts[k + 1]);
@@ -108,13 +136,8 @@ const Lane& LaneMap::at(LaneId id) const {
 }
 
 std::vector<std::size_t> LaneMap::candidates(const Position2d& lo, const Position2d& hi) const {
-  std::vector<std::size_t> out;
-  const bool finite = lo.allFinite() && hi.allFinite();
-  const double nx =
-      finite ? std::floor(hi.x() / kIndexCell_m) - std::floor(lo.x() / kIndexCell_m) + 1 : 0;
-  const double ny =
-      finite ? std::floor(hi.y() / kIndexCell_m) - std::floor(lo.y() / kIndexCell_m) + 1 : 0;
-  if (!finite || nx * ny > static_cast<double>(lanes_.size())) {
+  std::vector<std::size_t> out = wide_;
+  if (!(bucketCount(lo, hi) <= static_cast<double>(lanes_.size()))) {
     out.resize(lanes_.size());
     for (std::size_t i = 0; i < out.size(); ++i) {
       out[i] = i;

@@ -81,6 +81,22 @@ TEST(LaneMap, LanesNearMatchesALinearScanOnARealMap) {
   EXPECT_TRUE(map.lanesNear(lo, -1.0).empty());
 }
 
+// Fuzz-style inputs (fuzz_lanes_yaml feeds such files): a lane map file with one far-off point
+// made the spatial index loop over every bucket of a 1e9 m box (a hang), and a point at 1e300 m
+// turned into an out-of-range int64 bucket index (UBSan). Such lanes stay out of the buckets and
+// are a candidate of every query, so lanesNear still finds them.
+TEST(LaneMap, FarOffPointsDoNotBlowUpTheIndex) {
+  std::vector<Lane> lanes(3);
+  lanes[0] = Lane{1, Polyline({{0, 0}, {10, 0}}), 3.0, 10.0, {}, {}, false};
+  lanes[1] = Lane{2, Polyline({{0, 5}, {1e9, 1e9}}), 3.0, 10.0, {}, {}, false};
+  lanes[2] = Lane{3, Polyline({{1e300, 0}, {1e300, 1e3}}), 3.0, 10.0, {}, {}, false};
+  const LaneMap map(std::move(lanes), "far.yaml");
+  EXPECT_EQ(map.lanesNear({5.0, 1.0}, 2.0), (std::vector<LaneId>{1}));
+  EXPECT_EQ(map.lanesNear({0.0, 5.0}, 0.5), (std::vector<LaneId>{2}));
+  EXPECT_EQ(map.lanesNear({5e8, 5e8}, 1.0), (std::vector<LaneId>{2}));
+  EXPECT_EQ(map.lanesNear({1e300, 500.0}, 1.0), (std::vector<LaneId>{3}));
+}
+
 TEST(LaneMap, RejectsInvalidLanes) {
   std::vector<Lane> dangling{Lane{1, Polyline({{0, 0}, {1, 0}}), 3.0, 10.0, {7}, {}, false}};
   EXPECT_THROW(LaneMap(dangling, "x.yaml"), ValidationError);

@@ -59,6 +59,9 @@ class LaneMap {
   /// Uniform grid over the map: bucket key -> indices of lanes with a centerline segment whose
   /// bounding box overlaps the bucket.
   std::unordered_map<std::uint64_t, std::vector<std::size_t>> buckets_;
+  /// Lanes with a segment too long to index bucket by bucket (or too far out for bucket keys):
+  /// candidates of every query.
+  std::vector<std::size_t> wide_;
 };
 
 }  // namespace srq
