@@ -7,6 +7,7 @@
 #include <pcl/io/pcd_io.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
@@ -269,8 +270,8 @@ void checkPcdHeader(const std::string& path) {
         // uint32 compressed size, uint32 uncompressed size (host order, as PCL writes them), LZF
         // data. PCL unpacks POINTS records into a buffer of the stored uncompressed size without
         // comparing the two (a crash when it is smaller), so that is checked here.
-        std::uint32_t stored[2] = {0, 0};
-        if (!in.read(reinterpret_cast<char*>(stored), sizeof(stored))) {
+        std::array<std::uint32_t, 2> stored = {0, 0};
+        if (!in.read(reinterpret_cast<char*>(stored.data()), sizeof(stored))) {
           throw bad("binary_compressed data has no size header");
         }
         if (huge || stored[1] != data_bytes) {

@@ -7,6 +7,7 @@
 #include <dds/ddsi/ddsi_cdrstream.h>
 
 #include <algorithm>
+#include <array>
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
@@ -39,8 +40,7 @@ void decodeAndConvert(const std::uint8_t* bytes, std::size_t size, bool bswap, F
   if (dds_stream_normalize_data(buf.data(), &offset, n, bswap, kXcdr1, desc.m_ops) == nullptr) {
     return;  // Cyclone drops such a sample before any reader sees it
   }
-  T sample;
-  std::memset(&sample, 0, sizeof(sample));
+  T sample{};  // zeroed: dds_stream_read allocates the sequences and strings it fills
   dds_istream_t is;
   dds_istream_init(&is, n, buf.data(), kXcdr1);
   dds_stream_read(&is, reinterpret_cast<char*>(&sample), desc.m_ops);
@@ -76,9 +76,9 @@ void writeSeeds(const std::string& dir) {
   pc.fields = {{"x", 0, 7, 1}, {"y", 4, 7, 1}, {"z", 8, 7, 1}, {"intensity", 12, 7, 1}};
   pc.point_step = 16;
   pc.row_step = 48;
-  const float pts[12] = {1, 2, 3, 0.5F, -4, 5, 0.25F, 1, 10, -2, 1, 0};
-  pc.data.assign(reinterpret_cast<const std::uint8_t*>(pts),
-                 reinterpret_cast<const std::uint8_t*>(pts) + sizeof(pts));
+  const std::array<float, 12> pts = {1, 2, 3, 0.5F, -4, 5, 0.25F, 1, 10, -2, 1, 0};
+  pc.data.resize(sizeof(pts));
+  std::memcpy(pc.data.data(), pts.data(), sizeof(pts));
   writeSeed(dir, "pointcloud2", 0, pc.view());
 
   EgoStateMessage ego;
