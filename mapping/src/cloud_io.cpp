@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <array>
+#include <cstdlib>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
@@ -265,6 +266,41 @@ void checkPcdHeader(const std::string& path) {
           __builtin_mul_overflow(static_cast<std::uint64_t>(points), point_bytes, &data_bytes);
       if (mode == "binary" && (huge || file_size < header_bytes + data_bytes)) {
         throw bad("binary data shorter than POINTS x point size");
+      }
+      if (mode == "ascii") {
+        // PCL's ASCII body reader trusts the token count of each line (a short or garbled line
+        // crashed it), so every point line is checked here: exactly one number per value.
+        std::uint64_t values_per_point = 0;
+        for (std::size_t k = 0; k < n_fields; ++k) {
+          values_per_point += static_cast<std::uint64_t>(k < counts.size() ? counts[k] : 1);
+        }
+        std::uint64_t seen = 0;
+        int body_line = line_no;
+        while (seen < static_cast<std::uint64_t>(points) && std::getline(in, line)) {
+          ++body_line;
+          std::istringstream ls(line);
+          std::uint64_t tokens = 0;
+          for (std::string v; ls >> v; ++tokens) {
+            char* end = nullptr;
+            (void)std::strtod(v.c_str(), &end);
+            if (end != v.c_str() + v.size()) {
+              throw bad("line " + std::to_string(body_line) + ": '" + v.substr(0, 20) +
+                        "' is not a number");
+            }
+          }
+          if (tokens == 0) {
+            continue;
+          }
+          if (tokens != values_per_point) {
+            throw bad("line " + std::to_string(body_line) + " has " + std::to_string(tokens) +
+                      " values, expected " + std::to_string(values_per_point));
+          }
+          ++seen;
+        }
+        if (seen < static_cast<std::uint64_t>(points)) {
+          throw bad("ascii data has " + std::to_string(seen) + " of " + std::to_string(points) +
+                    " points");
+        }
       }
       if (mode == "binary_compressed") {
         // uint32 compressed size, uint32 uncompressed size (host order, as PCL writes them), LZF

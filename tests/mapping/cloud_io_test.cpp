@@ -213,6 +213,30 @@ TEST(CloudIo, PcdCompressedSizesMustMatchTheHeader) {
   EXPECT_EQ(c.xyz[1], Point3f(3, 4, 5));
 }
 
+// Found with tests/fuzz (fuzz_cloud_pcd): a garbled ASCII body (a line with one token, numbers
+// with trailing garbage) crashed PCL's ASCII reader (SEGV); every point line is checked first.
+TEST(CloudIo, PcdAsciiBodyIsCheckedLineByLine) {
+  const std::string head =
+      "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 2\nHEIGHT 1\n"
+      "POINTS 2\nDATA ascii\n";
+  expectPcdParseError("tokens.pcd", head + "1 2 3\n4 5\n", "line 11 has 2 values, expected 3");
+  expectPcdParseError("garbage.pcd", head + "1 2 3\nCOLUMNS\n", "'COLUMNS' is not a number");
+  expectPcdParseError("short.pcd", head + "1 2 3\n", "1 of 2 points");
+  // The stored crash input itself.
+  const std::string crash =
+      std::string(SRQ_SOURCE_DIR) + "/tests/fuzz/regressions/cloud_pcd_pcl_ascii_segv.pcd";
+  EXPECT_THROW(readCloud(crash, CloudFormat::kPcd), ParseError);
+  // Blank lines between points and COUNT > 1 are fine.
+  const auto dir = test::tempDir("pcd_ascii_ok");
+  const auto path = dir / "ok.pcd";
+  test::writeBytes(path,
+                   "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 2\n"
+                   "HEIGHT 1\nPOINTS 2\nDATA ascii\n1 2 3\n\n4 5 6\n");
+  const PointCloud c = readCloud(path.string(), CloudFormat::kPcd);
+  ASSERT_EQ(c.size(), 2U);
+  EXPECT_EQ(c.xyz[1], Point3f(4, 5, 6));
+}
+
 TEST(CloudIo, KittiFrameFromTheDataFolder) {
   CloudReadStats stats;
   const PointCloud c =
