@@ -69,5 +69,5 @@ install(FILES ${CMAKE_CURRENT_BINARY_DIR}/srqConfig.cmake
         DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/srq)
 install(DIRECTORY services/config/ DESTINATION ${CMAKE_INSTALL_DATADIR}/srq/config)
 install(DIRECTORY eval/config/ eval/scenarios DESTINATION ${CMAKE_INSTALL_DATADIR}/srq/eval)
-install(TARGETS srq srq-perception-service srq-planner-service srq-replay srq-eval
+install(TARGETS srq srq-perception-service srq-planner-service srq-replay srq-monitor srq-eval
         RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

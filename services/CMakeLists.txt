@@ -124,3 +124,6 @@ target_link_libraries(srq PRIVATE srq_bag)
 if(SRQ_HAVE_CONFIG_READERS)
   target_link_libraries(srq PRIVATE srq_bag_output)
 endif()
+
+# srq-monitor: prints the services' outputs one line per message, saves heatmaps (no ROS 2 needed).
+srq_executable(srq-monitor SOURCES srq_monitor.cpp DEPS srq_dds_service CLI11::CLI11)

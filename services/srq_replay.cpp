@@ -1,11 +1,14 @@
 // srq-replay: publishes a recording's point clouds (rt/points, PointCloud2) and ego states
 // (rt/ego_state) over DDS at a fixed rate, in the recording format of `srq process`
 // (srq/services/recording.hpp). For each frame the ego state goes out first, then the cloud,
-// both with the same header.stamp.
+// both with the same header.stamp. By default it first waits until a reader (the perception
+// service) is matched on both topics: clouds are volatile, so a cloud published before the
+// service's readers exist is lost.
 #include <spdlog/spdlog.h>
 
 #include <CLI/CLI.hpp>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <optional>
 #include <thread>
@@ -40,7 +43,7 @@ int main(int argc, char** argv) {
   bool restamp = false;
   std::optional<int> domain_id;
   std::string partition;
-  int wait_readers = 0;
+  int wait_readers = 1;
   double wait_timeout_s = 30.0;
   int depth = 10;
   app.add_option("--recording", recording_dir, "recording directory (or its recording.yaml)")
@@ -55,8 +58,13 @@ int main(int argc, char** argv) {
   app.add_option("--domain-id", domain_id, "DDS domain id (default: Cyclone's default)");
   app.add_option("--partition", partition, "DDS partition (default: none)");
   app.add_option("--wait-readers", wait_readers,
-                 "wait until this many rt/points readers are matched before starting");
-  app.add_option("--wait-timeout", wait_timeout_s, "[s] bound of --wait-readers");
+                 "wait until this many readers are matched on rt/points and on rt/ego_state "
+                 "before publishing (0: publish at once)")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
+  app.add_option("--wait-timeout", wait_timeout_s, "[s] bound of --wait-readers")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
   app.add_option("--depth", depth, "KEEP_LAST history depth")->check(CLI::PositiveNumber);
   CLI11_PARSE(app, argc, argv);
 
@@ -90,11 +98,29 @@ int main(int argc, char** argv) {
         participant, t_points, topics::qosFor(topics::kPoints, depth, partition));
     srq::dds::Writer<srq::dds::msg::EgoState> w_ego(
         participant, t_ego, topics::qosFor(topics::kEgoState, depth, partition));
-    if (wait_readers > 0 && !w_points.waitForReaders(static_cast<std::size_t>(wait_readers),
-                                                     std::chrono::milliseconds(static_cast<long>(
-                                                         wait_timeout_s * 1e3)))) {
-      throw srq::IoError("srq-replay: fewer than " + std::to_string(wait_readers) +
-                         " rt/points readers after " + std::to_string(wait_timeout_s) + " s");
+    if (wait_readers > 0) {
+      const auto want = static_cast<std::size_t>(wait_readers);
+      const auto deadline = Clock::now() + std::chrono::duration_cast<Clock::duration>(
+                                               std::chrono::duration<double>(wait_timeout_s));
+      std::fprintf(stderr, "srq-replay: waiting for %d reader(s) on %s and %s (up to %.0f s) ...\n",
+                   wait_readers, topics::kPoints, topics::kEgoState, wait_timeout_s);
+      while ((w_points.matchedReaders() < want || w_ego.matchedReaders() < want) &&
+             Clock::now() < deadline && !stop.load()) {
+        std::this_thread::sleep_for(std::chrono::milliseconds(20));
+      }
+      if (stop.load()) {
+        std::printf("srq-replay: published 0 frames of %s (interrupted)\n", rec.name.c_str());
+        return 0;
+      }
+      if (w_points.matchedReaders() < want || w_ego.matchedReaders() < want) {
+        throw srq::IoError(
+            "no perception service after " + std::to_string(std::lround(wait_timeout_s)) +
+            " s: " + std::to_string(w_points.matchedReaders()) + " reader(s) on " +
+            topics::kPoints + ", " + std::to_string(w_ego.matchedReaders()) + " on " +
+            topics::kEgoState + ", wanted " + std::to_string(wait_readers) +
+            " (start srq-perception-service with the same CYCLONEDDS_URI, domain and partition, "
+            "or pass --wait-readers 0 to publish without readers)");
+      }
     }
 
     const std::size_t n = rec.frames.size();

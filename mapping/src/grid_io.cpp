@@ -6,10 +6,12 @@
 #include <yaml-cpp/yaml.h>
 
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <iomanip>
 #include <opencv2/core.hpp>
+#include <opencv2/core/utils/logger.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <sstream>
@@ -18,6 +20,21 @@
 
 namespace srq::mapping {
 namespace {
+
+/// OpenCV logs warnings and notes (an unreadable or unwritable file, its parallel backend, ...)
+/// straight to stderr as "[ WARN:0@...]" lines; srq reports those failures itself, as errors
+/// naming the file, so only OpenCV's errors stay on, unless the user asks for more with
+/// OPENCV_LOG_LEVEL. Process-wide, set once: at start-up (below) and again before OpenCV calls.
+bool quietOpenCvLogging() {
+  static const bool kSet = [] {
+    if (std::getenv("OPENCV_LOG_LEVEL") == nullptr) {
+      cv::utils::logging::setLogLevel(cv::utils::logging::LOG_LEVEL_ERROR);
+    }
+    return true;
+  }();
+  return kSet;
+}
+[[maybe_unused]] const bool kOpenCvQuietAtStart = quietOpenCvLogging();
 
 namespace fs = std::filesystem;
 
@@ -141,6 +158,7 @@ VisibilityGrid readVisibilityPgm(const std::string& yaml_path) {
   if (!std::ifstream(img_path)) {
     throw IoError(yaml_path + ": cannot open its image " + img_path.string());
   }
+  quietOpenCvLogging();
   cv::Mat img = cv::imread(img_path.string(), cv::IMREAD_UNCHANGED);
   if (img.empty()) {
     throw ParseError(yaml_path + ": image " + img_path.string() + " is not a readable image");

@@ -18,10 +18,13 @@
 // .bt), since nothing downstream reads it; kRayCast keeps full OctoMap semantics for tools that do.
 #include "srq/mapping/occupancy_map.hpp"
 
+#include <fcntl.h>
 #include <octomap/OcTree.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <numbers>
 
@@ -267,8 +270,48 @@ bool OccupancyMap::isOccupied(const Position3d& p) const {
   return occ && *occ > options_.occupancy_threshold;
 }
 
+namespace {
+
+/// Sends the process's stderr (fd 2) to /dev/null for its lifetime. liboctomap prints progress
+/// ("Writing N nodes to output stream... done.") with fprintf(stderr) from inside the library,
+/// so neither std::cerr nor a stream buffer can catch it. Only for short calls without other
+/// threads logging (writing the .bt happens after the frames are processed).
+class StderrSilencer {
+ public:
+  StderrSilencer() : saved_((std::fflush(stderr), ::dup(STDERR_FILENO))) {
+    const int null_fd = ::open("/dev/null", O_WRONLY | O_CLOEXEC);
+    if (saved_ >= 0 && null_fd >= 0) {
+      ::dup2(null_fd, STDERR_FILENO);
+    }
+    if (null_fd >= 0) {
+      ::close(null_fd);
+    }
+  }
+  ~StderrSilencer() {
+    std::fflush(stderr);
+    if (saved_ >= 0) {
+      ::dup2(saved_, STDERR_FILENO);
+      ::close(saved_);
+    }
+  }
+  StderrSilencer(const StderrSilencer&) = delete;
+  StderrSilencer& operator=(const StderrSilencer&) = delete;
+  StderrSilencer(StderrSilencer&&) = delete;
+  StderrSilencer& operator=(StderrSilencer&&) = delete;
+
+ private:
+  int saved_;  ///< the original stderr, or -1 when dup failed (then nothing is redirected)
+};
+
+}  // namespace
+
 void OccupancyMap::writeBt(const std::string& path) const {
-  if (!impl_->tree.writeBinaryConst(path)) {
+  bool ok = false;
+  {
+    const StderrSilencer quiet;
+    ok = impl_->tree.writeBinaryConst(path);
+  }
+  if (!ok) {
     throw IoError(path + ": cannot write OctoMap .bt file");
   }
 }

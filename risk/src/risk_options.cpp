@@ -21,10 +21,10 @@ std::optional<RiskMethod> parseRiskMethod(std::string_view text) {
   if (text == "srq") {
     return RiskMethod::kSrq;
   }
-  if (text == "particles" || text == "particle") {
+  if (text == "particles") {
     return RiskMethod::kParticles;
   }
-  if (text == "set-based" || text == "set_based" || text == "setbased") {
+  if (text == "set-based") {
     return RiskMethod::kSetBased;
   }
   return std::nullopt;

@@ -28,9 +28,17 @@ Route Route::build(const LaneMap& map, const std::vector<LaneId>& lane_ids) {
       const Lane& prev = map.at(lane_ids[k - 1]);
       if (std::find(prev.successors.begin(), prev.successors.end(), lane->id) ==
           prev.successors.end()) {
-        throw RouteError("route: lane " + std::to_string(lane->id) + " (position " +
-                         std::to_string(k) + ") is not a successor of lane " +
-                         std::to_string(prev.id));
+        // Name the valid choices: the usual mistake is a lane id from a neighbouring branch.
+        std::string valid;
+        for (const LaneId s : prev.successors) {
+          valid += (valid.empty() ? "" : ", ") + std::to_string(s);
+        }
+        throw RouteError(
+            "route: lane " + std::to_string(lane->id) + " (position " + std::to_string(k) +
+            ") is not a successor of lane " + std::to_string(prev.id) +
+            (valid.empty()
+                 ? std::string(" (lane ") + std::to_string(prev.id) + " has no successors)"
+                 : "; its successors: " + valid));
       }
     }
     // Vertex index at which this lane begins (its first point, or the shared join point).

@@ -1,5 +1,6 @@
 // `srq lanes`: load a lane map (srq YAML, Lanelet2 OSM or Argoverse 2 JSON), print a summary,
-// optionally measure a route through it and convert the map to srq's YAML lane format.
+// optionally list the lanes near a point (to find a route's ids), measure a route through it and
+// convert the map to srq's YAML lane format.
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <iomanip>
@@ -23,6 +24,8 @@ struct LanesArgs {
   std::string origin;
   std::string route;
   std::string out_yaml;
+  std::string near;
+  double radius_m = 10.0;
 };
 
 std::vector<std::string> splitCommas(const std::string& text) {
@@ -113,6 +116,31 @@ void runLanes(const LanesArgs& args) {
     std::cout << "dropped links:    " << report.dropped_dangling_links
               << " (to lanes outside the file)\n";
   }
+  if (!args.near.empty()) {
+    const auto parts = splitCommas(args.near);
+    if (parts.size() != 2) {
+      throw InvalidArgument("--near: expected X,Y [m] in the map frame, got '" + args.near + "'");
+    }
+    if (!(args.radius_m > 0.0)) {
+      throw InvalidArgument("--radius: must be > 0 m");
+    }
+    const Position2d p(parseNumber(parts[0], "--near x"), parseNumber(parts[1], "--near y"));
+    const std::vector<LaneId> near = map.lanesNear(p, args.radius_m);
+    std::cout << "near:             " << near.size() << " lane(s) within " << args.radius_m
+              << " m of (" << p.x() << ", " << p.y() << "), nearest first\n";
+    for (const LaneId id : near) {
+      const Lane& lane = map.at(id);
+      const FrenetPoint f = lane.centerline.project(p);
+      std::string succ;
+      for (const LaneId s : lane.successors) {
+        succ += (succ.empty() ? "" : ",") + std::to_string(s);
+      }
+      std::cout << "  lane " << id << ": " << lane.centerline.distanceTo(p) << " m away, s "
+                << f.s_m << " of " << lane.centerline.length_m() << " m, width " << lane.width_m
+                << " m" << (lane.is_intersection ? ", in an intersection" : "")
+                << ", successors: " << (succ.empty() ? "none" : succ) << "\n";
+    }
+  }
   if (!args.route.empty()) {
     std::vector<LaneId> ids;
     for (const auto& part : splitCommas(args.route)) {
@@ -150,6 +178,9 @@ void addLanesCommand(CLI::App& app) {
   cmd->add_option("--route", args->route,
                   "Comma-separated lane ids, each a successor of the one before");
   cmd->add_option("--out-yaml", args->out_yaml, "Write the map in srq's YAML lane format");
+  cmd->add_option("--near", args->near,
+                  "X,Y [m] map frame: list the lanes near this point with their successors");
+  cmd->add_option("--radius", args->radius_m, "[m] search radius of --near")->capture_default_str();
   cmd->callback([args] { runLanes(*args); });
 }
 

@@ -15,10 +15,15 @@
 //   frame_NNNNNN/heatmap.png, visibility.pgm, visibility.yaml, risk.tiff
 //
 // Robustness: frames.csv is flushed and index.html rewritten (atomically) after every frame, so
-// the outputs are valid at any moment; SIGINT stops after the current frame, writes fused_map.bt
-// and exits 130. A frame that fails (corrupt cloud, ...) is reported, recorded as failed and
-// skipped; the rest are processed and the exit status is 1. Any misregistered frame makes the
-// exit status 4 (the run's limits are stops, not assessments).
+// the outputs are valid at any moment; SIGINT or SIGTERM stops after the current frame, writes
+// fused_map.bt and the summary and exits 128 + the signal (130, 143). A frame that fails (corrupt
+// cloud, ...) is reported, recorded as failed and skipped; the rest are processed and the exit
+// status is 1. Any misregistered frame makes the exit status 4 (the run's limits are stops, not
+// assessments).
+//
+// A non-empty OUT is refused (stale frame_* folders of an older run would sit beside the new
+// ones) unless --overwrite, which removes srq's own outputs there (the files above) and nothing
+// else.
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
@@ -69,29 +74,95 @@ double msSince(Clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
 }
 
-// ---- SIGINT: stop after the current frame ---------------------------------------------------
+// ---- SIGINT / SIGTERM: stop after the current frame -----------------------------------------
 
 std::atomic<bool> g_stop{false};
-extern "C" void onSigint(int /*sig*/) {
+std::atomic<int> g_stop_signal{0};
+extern "C" void onStopSignal(int sig) {
+  g_stop_signal.store(sig);
   g_stop.store(true);
-  // A second Ctrl-C ends the process at once.
-  std::signal(SIGINT, SIG_DFL);
+  // A second signal ends the process at once.
+  std::signal(sig, SIG_DFL);
 }
 
-/// Installs onSigint for its lifetime and restores the previous handler.
-class SigintGuard {
+using SignalHandler = void (*)(int);
+
+/// Clears the stop state of an earlier run and installs onStopSignal for `sig`.
+/// @returns the previous handler.
+SignalHandler installStopHandler(int sig) {
+  g_stop.store(false);
+  g_stop_signal.store(0);
+  return std::signal(sig, onStopSignal);
+}
+
+/// Installs onStopSignal for SIGINT and SIGTERM for its lifetime and restores the previous
+/// handlers. SIGTERM (kill, timeout(1), a job scheduler) must leave the same valid outputs as
+/// Ctrl-C, not a half-written frame folder.
+class StopSignalGuard {
  public:
-  SigintGuard() {
-    g_stop.store(false);
-    previous_ = std::signal(SIGINT, onSigint);
+  StopSignalGuard()
+      : previous_int_(installStopHandler(SIGINT)), previous_term_(installStopHandler(SIGTERM)) {}
+  ~StopSignalGuard() {
+    std::signal(SIGINT, previous_int_);
+    std::signal(SIGTERM, previous_term_);
   }
-  ~SigintGuard() { std::signal(SIGINT, previous_); }
-  SigintGuard(const SigintGuard&) = delete;
-  SigintGuard& operator=(const SigintGuard&) = delete;
+  StopSignalGuard(const StopSignalGuard&) = delete;
+  StopSignalGuard& operator=(const StopSignalGuard&) = delete;
+  StopSignalGuard(StopSignalGuard&&) = delete;
+  StopSignalGuard& operator=(StopSignalGuard&&) = delete;
 
  private:
-  void (*previous_)(int) = SIG_DFL;
+  SignalHandler previous_int_;
+  SignalHandler previous_term_;
 };
+
+// ---- the output folder ------------------------------------------------------------------------
+
+/// Whether `name` is one of the files or folders `srq process` writes into OUT.
+bool isSrqOutput(const fs::directory_entry& e) {
+  const std::string name = e.path().filename().string();
+  if (e.is_directory()) {
+    return name.size() == 12 && name.starts_with("frame_") &&
+           name.find_first_not_of("0123456789", 6) == std::string::npos;
+  }
+  return name == "frames.csv" || name == "index.html" || name == "index.html.tmp" ||
+         name == "fused_map.bt";
+}
+
+/// Creates OUT, or checks that it is empty; with `overwrite` removes srq's outputs of an earlier
+/// run from it first (anything else stays). @throws InvalidArgument for a non-empty OUT without
+/// `overwrite`, IoError when OUT cannot be created or cleared.
+void prepareOutputDir(const fs::path& out, bool overwrite) {
+  std::error_code ec;
+  fs::create_directories(out, ec);
+  if (ec) {
+    throw IoError(out.string() + ": cannot create directory (" + ec.message() + ")");
+  }
+  std::size_t removed = 0;
+  std::vector<std::string> others;
+  for (const fs::directory_entry& e : fs::directory_iterator(out)) {
+    if (overwrite && isSrqOutput(e)) {
+      fs::remove_all(e.path(), ec);
+      if (ec) {
+        throw IoError(e.path().string() + ": cannot remove (" + ec.message() + ")");
+      }
+      ++removed;
+    } else {
+      others.push_back(e.path().filename().string());
+    }
+  }
+  if (!overwrite && !others.empty()) {
+    throw InvalidArgument(out.string() + ": output folder is not empty (" +
+                          std::to_string(others.size()) + " entries, e.g. " + others.front() +
+                          "); pass --overwrite to replace srq's outputs there, or choose "
+                          "another --out");
+  }
+  if (removed > 0) {
+    std::fprintf(stderr,
+                 "srq process: --overwrite: removed %zu outputs of an earlier run from %s\n",
+                 removed, out.string().c_str());
+  }
+}
 
 // ---- per-frame records ------------------------------------------------------------------------
 
@@ -337,6 +408,7 @@ struct ProcessArgs {
   std::vector<double> origin;       ///< --lane-map-origin lat,lon
   std::string bag_out;
   std::string bag_out_storage = "sqlite3";
+  bool overwrite = false;
 };
 
 /// The recording: a folder manifest (--recording) or a ROS 2 bag (--bag with its options).
@@ -473,11 +545,7 @@ void runProcess(const ProcessArgs& a) {
   FramePipeline pipeline(cfg, std::move(lanes), rec.route, *method);
 
   const fs::path out(a.out_dir);
-  std::error_code ec;
-  fs::create_directories(out, ec);
-  if (ec) {
-    throw IoError(a.out_dir + ": cannot create directory (" + ec.message() + ")");
-  }
+  prepareOutputDir(out, a.overwrite);
   std::unique_ptr<bag::ProcessBagOutput> bag_out;
   if (!a.bag_out.empty()) {
     bag_out = std::make_unique<bag::ProcessBagOutput>(a.bag_out, a.bag_out_storage, rec);
@@ -492,7 +560,7 @@ void runProcess(const ProcessArgs& a) {
   std::vector<FrameRecord> records;
   const bool tty = !a.quiet && services::Progress::isTerminal(STDERR_FILENO);
   services::Progress progress(n, std::cerr, tty);
-  SigintGuard sigint;
+  StopSignalGuard stop_signals;
   std::size_t failed = 0;
   std::size_t misregistered = 0;
   const auto t_start = Clock::now();
@@ -585,7 +653,7 @@ void runProcess(const ProcessArgs& a) {
               out.string().c_str());
   std::fflush(stdout);
   if (interrupted) {
-    throw ExitStatus{130};
+    throw ExitStatus{128 + g_stop_signal.load()};
   }
   if (misregistered > 0) {
     std::fprintf(stderr,
@@ -633,7 +701,12 @@ void addProcessCommand(CLI::App& app) {
                   "also write the outputs as a ROS 2 bag (new folder; ros2 bag play, Foxglove)");
   cmd->add_option("--bag-out-storage", args->bag_out_storage, "sqlite3 or mcap")
       ->default_val("sqlite3");
-  cmd->add_option("--out", args->out_dir, "output directory (created)")->required();
+  cmd->add_option("--out", args->out_dir,
+                  "output directory (created; must be empty unless --overwrite)")
+      ->required();
+  cmd->add_flag("--overwrite", args->overwrite,
+                "replace the outputs of an earlier srq process run in --out (frame_* folders, "
+                "frames.csv, index.html, fused_map.bt; other files stay)");
   cmd->add_option("--config", args->config, "srq YAML config (default: built-in defaults)");
   cmd->add_option("--workers", args->workers,
                   "1: sequential; 2: risk + rendering of frame k overlap mapping of frame k+1")

@@ -62,6 +62,7 @@
 #include "srq/risk/registration.hpp"
 #include "srq/risk/risk_assessment.hpp"
 #include "srq/services/cli_registry.hpp"
+#include "srq/services/config.hpp"
 #include "srq/services/config_mapping.hpp"
 #include "srq/services/config_risk.hpp"
 #include "srq/services/config.hpp"

@@ -15,9 +15,8 @@
 #include "srq/mapping/mapping_pipeline.hpp"
 #include "srq/risk/errors.hpp"
 #include "srq/services/cli_registry.hpp"
-#include "srq/services/config_mapping.hpp"
+#include "srq/services/config.hpp"
 #include "srq/services/heatmap.hpp"
-#include "srq/services/yaml_section.hpp"
 
 namespace srq::cli {
 namespace {
@@ -79,10 +78,9 @@ void runVisibility(const VisibilityArgs& a) {
   }
   mapping::MappingOptions options;
   if (!a.config.empty()) {
-    // Only the mapping: section is read (and checked for unknown keys) here.
-    config::Section root = config::Section::fromFile(a.config);
-    config::Section sec = root.child("mapping");
-    config::readMappingOptions(sec, options);
+    // Only the mapping: section is used here, but the whole file is read and checked, so a typo
+    // in any section (or an unknown section) is an error, as in every other tool.
+    options = services::loadConfig(a.config).mapping;
   }
   std::error_code ec;
   std::filesystem::create_directories(a.out_dir, ec);

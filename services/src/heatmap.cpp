@@ -3,7 +3,9 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <opencv2/core.hpp>
+#include <opencv2/core/utils/logger.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -11,6 +13,21 @@
 
 namespace srq::services {
 namespace {
+
+/// OpenCV logs warnings and notes (an unreadable or unwritable file, its parallel backend, ...)
+/// straight to stderr as "[ WARN:0@...]" lines; srq reports those failures itself, as errors
+/// naming the file, so only OpenCV's errors stay on, unless the user asks for more with
+/// OPENCV_LOG_LEVEL. Process-wide, set once: at start-up (below) and again before OpenCV calls.
+bool quietOpenCvLogging() {
+  static const bool kSet = [] {
+    if (std::getenv("OPENCV_LOG_LEVEL") == nullptr) {
+      cv::utils::logging::setLogLevel(cv::utils::logging::LOG_LEVEL_ERROR);
+    }
+    return true;
+  }();
+  return kSet;
+}
+[[maybe_unused]] const bool kOpenCvQuietAtStart = quietOpenCvLogging();
 
 cv::Scalar bgr(Rgb c) {
   return {static_cast<double>(c.b), static_cast<double>(c.g), static_cast<double>(c.r)};
@@ -757,6 +774,7 @@ void writePng(const RgbImage& image, const std::string& path) {
   cv::cvtColor(rgb, bgr, cv::COLOR_RGB2BGR);
   bool ok = false;
   try {
+    quietOpenCvLogging();
     ok = cv::imwrite(path, bgr);
   } catch (const cv::Exception& e) {
     throw IoError(path + ": cannot write PNG (" + e.what() + ")");
@@ -798,6 +816,7 @@ void writeFloatTiff(const FloatGrid& grid, const std::string& path) {
   }
   bool ok = false;
   try {
+    quietOpenCvLogging();
     ok = cv::imwrite(path, m);
   } catch (const cv::Exception& e) {
     throw IoError(path + ": cannot write TIFF (" + e.what() + ")");

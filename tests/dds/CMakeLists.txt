@@ -24,3 +24,10 @@ if(TARGET dds_latency_bench)
     SRQ_REPLAY_BIN="$<TARGET_FILE:srq-replay>")
   add_dependencies(dds_latency_bench srq-perception-service srq-planner-service srq-replay)
 endif()
+
+# The README's DDS commands as a shell script (services, replay, srq-monitor).
+srq_test(dds_readme_test SOURCES readme_dds_test.cpp DEPS srq_dds_service LABELS dds TIMEOUT 300)
+target_compile_definitions(dds_readme_test PRIVATE
+  SRQ_MONITOR_BIN="$<TARGET_FILE:srq-monitor>"
+  SRQ_REPLAY_BIN="$<TARGET_FILE:srq-replay>")
+add_dependencies(dds_readme_test srq-perception-service srq-planner-service srq-replay srq-monitor)

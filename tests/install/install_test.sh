@@ -10,7 +10,8 @@ trap 'rm -rf "$work"' EXIT
 prefix="$work/prefix"
 
 cmake --install "$build_dir" --prefix "$prefix" >"$work/install.log"
-for f in bin/srq bin/srq-perception-service bin/srq-planner-service bin/srq-replay bin/srq-eval \
+for f in bin/srq bin/srq-perception-service bin/srq-planner-service bin/srq-replay bin/srq-monitor \
+         bin/srq-eval \
          include/srq/risk/srq.hpp include/srq/planning/speed_optimizer.hpp \
          include/srq/mapping/visibility_raster.hpp share/srq/config/srq.yaml \
          lib/cmake/srq/srqConfig.cmake lib/cmake/srq/srqTargets.cmake; do

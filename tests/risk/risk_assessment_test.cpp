@@ -136,7 +136,8 @@ TEST(RiskMethod, ParseAndPrint) {
   for (RiskMethod m : {RiskMethod::kSrq, RiskMethod::kParticles, RiskMethod::kSetBased}) {
     EXPECT_EQ(parseRiskMethod(toString(m)), m);
   }
-  EXPECT_EQ(parseRiskMethod("set_based"), RiskMethod::kSetBased);
+  EXPECT_FALSE(parseRiskMethod("set_based").has_value());
+  EXPECT_FALSE(parseRiskMethod("particle").has_value());
   EXPECT_FALSE(parseRiskMethod("SRQ").has_value());
   EXPECT_FALSE(parseRiskMethod("").has_value());
 }

@@ -53,3 +53,11 @@ if(SRQ_HAVE_CONFIG_READERS)
   target_compile_definitions(srq_bag_test PRIVATE SRQ_BINARY="$<TARGET_FILE:srq>")
   add_dependencies(srq_bag_test srq)
 endif()
+
+# Outputs and config hygiene of the srq tool (real binary): output folder, SIGTERM, config keys
+# in every section, exact method names, `srq lanes --near`, no third-party chatter.
+if(SRQ_HAVE_CONFIG_READERS)
+  srq_test(srq_cli_hygiene_test SOURCES cli_hygiene_test.cpp LABELS services TIMEOUT 300)
+  target_compile_definitions(srq_cli_hygiene_test PRIVATE SRQ_BINARY="$<TARGET_FILE:srq>")
+  add_dependencies(srq_cli_hygiene_test srq)
+endif()

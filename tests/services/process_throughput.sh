@@ -56,7 +56,7 @@ for rec in av2_sample av2_loop kitti_loop; do
   for r in $(seq 1 "$reps"); do
     for w in 1 2; do
       t0=$(date +%s.%N)
-      line=$("$srq" process --recording "$dir" --out "$tmp/out" --workers $w --quiet 2>/dev/null | head -n 1)
+      line=$("$srq" process --recording "$dir" --out "$tmp/out" --overwrite --workers $w --quiet 2>/dev/null | head -n 1)
       t1=$(date +%s.%N)
       n=$(echo "$line" | sed -E 's/srq process: ([0-9]+) of.*/\1/')
       echo "$line" | sed -E 's/.*\(([0-9.]+) frames\/s.*/\1/' >>"$tmp/loop$w"

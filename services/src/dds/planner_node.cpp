@@ -106,12 +106,19 @@ struct PlannerNode::Impl {
   void plan(const StampedLimits& limits, const StampedEgoState& ego) {
     const double stamp = limits.header.stamp_s;
     try {
+      const auto t0 = Clock::now();
       const planning::PlannerState start = plannerStart(limits.ego_s_m, ego, cfg.srq.planner);
       const planning::SpeedProfile profile = planning::planSpeedProfile(
           limits.limits, start, cfg.srq.planner.v_ref_mps, cfg.srq.planner);
       SpeedProfileMessage m = toSpeedProfile(profile, {stamp, "map"});
       w_profile.write(m.view());
       guard.countPublished();
+      spdlog::info("{}: profile {:.6f}: v {:.2f} -> {:.2f} m/s over {:.1f} m, {} ({:.1f} ms)",
+                   kNode, stamp, profile.v_mps.empty() ? 0.0 : profile.v_mps.front(),
+                   profile.v_mps.empty() ? 0.0 : profile.v_mps.back(),
+                   profile.s_m.empty() ? 0.0 : profile.s_m.back() - profile.s_m.front(),
+                   planning::toString(profile.summary.status),
+                   std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
       if (!profile.summary.usable) {
         spdlog::warn("{}: profile {:.6f} is not usable: {} ({})", kNode, stamp,
                      planning::toString(profile.summary.status), profile.summary.termination);

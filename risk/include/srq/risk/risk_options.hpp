@@ -18,7 +18,8 @@ enum class RiskMethod {
 
 /// "srq", "particles", "set-based".
 std::string_view toString(RiskMethod method);
-/// Inverse of toString (also accepts "set_based" and "setbased"); nullopt for anything else.
+/// Inverse of toString, exact: nullopt for anything else (near misses such as "particle" or
+/// "set_based" included, so a typo is an error rather than a silently chosen method).
 std::optional<RiskMethod> parseRiskMethod(std::string_view text);
 
 /// Options of the risk stage. Defaults are documented in place.
