@@ -171,9 +171,13 @@ class Monitor {
     });
     r_status_.take([&](const dds::msg::ServiceStatus& m, const dds::SampleInfo&) {
       const std::string node = m.node != nullptr ? m.node : "";
-      const std::string line = "received " + std::to_string(m.received) + ", rejected " +
-                               std::to_string(m.rejected) + ", published " +
-                               std::to_string(m.published) + ", failed " + std::to_string(m.failed);
+      const std::string line =
+          "received " + std::to_string(m.received) + ", rejected " + std::to_string(m.rejected) +
+          ", published " + std::to_string(m.published) + ", failed " + std::to_string(m.failed) +
+          ", misregistered " + std::to_string(m.misregistered) +
+          (m.last_misregistration != nullptr && *m.last_misregistration != '\0'
+               ? std::string(" (") + m.last_misregistration + ")"
+               : std::string());
       // Heartbeats repeat the counters: print a node's status only when it changed.
       if (status_[node] != line) {
         status_[node] = line;

@@ -180,10 +180,10 @@ struct PerceptionNode::Impl {
       const services::FrameStageTimes& t = out.times;
       // One info line per frame: what a user watching the service wants to see it do.
       spdlog::info(
-          "{}: frame {:.6f}: {} points, {} nodes, limit {:.2f} m/s at the ego, min ahead {:.2f} "
-          "m/s; limits out after {:.1f} ms (mapping {:.1f}, risk {:.1f}, limits {:.1f})",
-          kNode, header.stamp_s, out.counts.points_in, out.counts.nodes, out.speed_limit_mps,
-          out.min_limit_ahead_mps,
+          "{}: frame {:.6f} {}: {} points, {} nodes, limit {:.2f} m/s at the ego, min ahead "
+          "{:.2f} m/s; limits out after {:.1f} ms (mapping {:.1f}, risk {:.1f}, limits {:.1f})",
+          kNode, header.stamp_s, out.misregistered() ? "misregistered" : "ok", out.counts.points_in,
+          out.counts.nodes, out.speed_limit_mps, out.min_limit_ahead_mps,
           std::chrono::duration<double, std::milli>(Clock::now() - t0).count(), t.mapping_ms,
           t.risk_ms, t.limits_ms);
       // The megabyte outputs go out from the publisher thread while the next cloud is mapped.
