@@ -12,7 +12,6 @@ namespace detail {
 namespace {
 // Route segments are split into pieces no longer than this so that a bucket holds few of them [m].
 constexpr double kMaxSegment_m = 1.0;
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 }  // namespace
 
 RouteIndex::RouteIndex(const Route& route, double radius_m) : radius_m_(radius_m) {
