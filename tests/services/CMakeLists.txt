@@ -61,3 +61,8 @@ if(SRQ_HAVE_CONFIG_READERS)
   target_compile_definitions(srq_cli_hygiene_test PRIVATE SRQ_BINARY="$<TARGET_FILE:srq>")
   add_dependencies(srq_cli_hygiene_test srq)
 endif()
+
+# The README's error texts and examples match what the real srq binary prints.
+srq_test(srq_readme_examples_test SOURCES readme_examples_test.cpp LABELS services)
+target_compile_definitions(srq_readme_examples_test PRIVATE SRQ_BINARY="$<TARGET_FILE:srq>")
+add_dependencies(srq_readme_examples_test srq)
