@@ -24,6 +24,40 @@ GridGeometry rasterGeometry(const Position2d& center, const VisibilityOptions& o
   return g;
 }
 
+// The ego's own body (the preprocessing ego box, axis-aligned in the cloud frame around the
+// sensor) is VISIBLE: no other road user can stand where the ego stands, although no beam can
+// reach the ground under it. Footprint cells stay OCCUPIED.
+void markEgoBody(const Pose3d& cloud_pose_map, const Position3d& sensor_origin_cloud,
+                 const PreprocessOptions& o, VisibilityGrid& v) {
+  const GridGeometry& g = v.geometry;
+  const Pose3d map_to_cloud = cloud_pose_map.inverse();
+  Position2d lo = Position2d::Constant(std::numeric_limits<double>::infinity());
+  Position2d hi = -lo;
+  for (const double x : {o.ego_box_min_m.x(), o.ego_box_max_m.x()}) {
+    for (const double y : {o.ego_box_min_m.y(), o.ego_box_max_m.y()}) {
+      const Position3d c = cloud_pose_map * (sensor_origin_cloud + Position3d(x, y, 0.0));
+      lo = lo.cwiseMin(c.head<2>());
+      hi = hi.cwiseMax(c.head<2>());
+    }
+  }
+  const CellIndex c0 = g.cellOfUnchecked(lo);
+  const CellIndex c1 = g.cellOfUnchecked(hi);
+  const double z = (cloud_pose_map * sensor_origin_cloud).z();
+  for (int y = std::max(0, c0.y()); y <= std::min(g.height - 1, c1.y()); ++y) {
+    for (int x = std::max(0, c0.x()); x <= std::min(g.width - 1, c1.x()); ++x) {
+      const Position2d m = g.cellCenter({x, y});
+      const Position3d rel = map_to_cloud * Position3d(m.x(), m.y(), z) - sensor_origin_cloud;
+      if (rel.x() >= o.ego_box_min_m.x() && rel.x() <= o.ego_box_max_m.x() &&
+          rel.y() >= o.ego_box_min_m.y() && rel.y() <= o.ego_box_max_m.y()) {
+        CellState& s = v.at({x, y});
+        if (s != CellState::kOccupied) {
+          s = CellState::kVisible;
+        }
+      }
+    }
+  }
+}
+
 }  // namespace
 
 bool MappingOptions::IsValid(std::string* why) const {
@@ -111,8 +145,26 @@ MappingFrameResult MappingPipeline::processFrame(const PointCloud& cloud,
   r.footprint_cells_raw = static_cast<std::size_t>(std::count(fp.begin(), fp.end(), 1));
   cleanFootprint(geometry, fp, vo);
   r.footprint_cells_clean = static_cast<std::size_t>(std::count(fp.begin(), fp.end(), 1));
-  r.visibility =
-      computeVisibility(geometry, fp, r.sensor_origin_map.head<2>(), vo, pre.azimuth_max_range_m);
+  // Degenerate scans (blocked or failing lidar) give no evidence at all: absence of returns is
+  // never visibility.
+  const auto bins = static_cast<double>(std::max<std::size_t>(1, pre.azimuth_max_range_m.size()));
+  r.azimuth_coverage = static_cast<double>(std::count_if(pre.azimuth_max_range_m.begin(),
+                                                         pre.azimuth_max_range_m.end(),
+                                                         [](float v) { return v > 0.0F; })) /
+                       bins;
+  r.points_in_range = pre.returns.size();
+  r.scan_degenerate = r.points_in_range < static_cast<std::size_t>(vo.degenerate_min_points) ||
+                      r.azimuth_coverage < vo.degenerate_min_azimuth_coverage;
+  std::vector<VisibilityGrid> rasters =
+      evidenceVisibility(geometry, fp, r.scan_degenerate ? PointCloud{} : pre.returns,
+                         r.sensor_origin_map, pre.ground_elevation, r.sensor_origin_map.z() - 1.7,
+                         {vo.pedestrian_height_m, vo.vehicle_height_m}, vo);
+  r.visibility = std::move(rasters[0]);
+  r.visibility_vehicle = std::move(rasters[1]);
+  if (!r.scan_degenerate && options_.preprocess.remove_ego_box) {
+    markEgoBody(cloud_pose_map, sensor_origin_cloud, options_.preprocess, r.visibility);
+    markEgoBody(cloud_pose_map, sensor_origin_cloud, options_.preprocess, r.visibility_vehicle);
+  }
   r.times.raster_ms = msSince(t0);
 
   r.cells_occupied = r.visibility.count(CellState::kOccupied);

@@ -259,6 +259,7 @@ PreprocessResult preprocessFrame(const PointCloud& cloud, const Pose3d& cloud_po
   kept.xyz.clear();
   kept.intensity.clear();
   kept.xyz.reserve(cloud.size());
+  r.returns.xyz.reserve(cloud.size());
   for (std::size_t i = 0; i < cloud.size(); ++i) {
     const Point3f& p = cloud.xyz[i];
     if (!p.allFinite()) {
@@ -273,7 +274,7 @@ PreprocessResult preprocessFrame(const PointCloud& cloud, const Pose3d& cloud_po
     }
     const Eigen::Vector3f pm = rot * p + tr;
     const Eigen::Vector3f dm = pm - s_map;
-    // Farthest return per azimuth, before the range crop (visibility: no-return azimuths).
+    // Farthest return per azimuth, before the range crop (azimuth coverage of the scan).
     const float hr = std::hypot(dm.x(), dm.y());
     if (hr > 0.0F) {
       int bin =
@@ -283,7 +284,14 @@ PreprocessResult preprocessFrame(const PointCloud& cloud, const Pose3d& cloud_po
       best = std::max(best, hr);
     }
     const float d2 = rel.squaredNorm();
-    if (d2 < min_r2 || d2 > max_r2) {
+    if (d2 < min_r2) {
+      ++r.stats.points_dropped_range;
+      continue;
+    }
+    // Visibility evidence: a beam that ended beyond the range still passed through the cells
+    // within it.
+    r.returns.xyz.push_back(pm);
+    if (d2 > max_r2) {
       ++r.stats.points_dropped_range;
       continue;
     }

@@ -1,4 +1,6 @@
-// 2D visibility by ray casting over the obstacle footprint (edge rules in visibility_raster.hpp).
+// Visibility rasters: from the scan's evidence per target height (evidenceVisibility) and by 2D
+// ray casting over an obstacle footprint (computeVisibility); rules in visibility_raster.hpp and
+// docs/visibility.md.
 #include "srq/mapping/visibility_raster.hpp"
 
 #include <algorithm>
@@ -7,6 +9,7 @@
 #include <limits>
 #include <numbers>
 
+#include "fast_math.hpp"
 #include "srq/risk/errors.hpp"
 
 namespace srq::mapping {
@@ -72,8 +75,17 @@ bool VisibilityOptions::IsValid(std::string* why) const {
   if (!(height_min_m < height_max_m)) {
     return fail("visibility: need height_min_m < height_max_m");
   }
-  if (!(max_range_m > 0.0) || !(no_return_visible_range_m >= 0.0)) {
-    return fail("visibility: need max_range_m > 0 and no_return_visible_range_m >= 0");
+  if (!(max_range_m > 0.0)) {
+    return fail("visibility: need max_range_m > 0");
+  }
+  if (!(pedestrian_height_m > 0.0) || !(vehicle_height_m > 0.0)) {
+    return fail("visibility: need pedestrian_height_m > 0 and vehicle_height_m > 0");
+  }
+  if (degenerate_min_points < 0 ||
+      !(degenerate_min_azimuth_coverage >= 0.0 && degenerate_min_azimuth_coverage <= 1.0)) {
+    return fail(
+        "visibility: need degenerate_min_points >= 0 and degenerate_min_azimuth_coverage in "
+        "[0, 1]");
   }
   if (!(min_occluder_area_m2 >= 0.0)) {
     return fail("visibility: min_occluder_area_m2 must be >= 0");
@@ -243,8 +255,7 @@ void cleanFootprint(const GridGeometry& g, std::vector<std::uint8_t>& fp,
 }
 
 VisibilityGrid computeVisibility(const GridGeometry& g, const std::vector<std::uint8_t>& fp,
-                                 const Position2d& sensor, const VisibilityOptions& o,
-                                 const AzimuthRanges& azimuth_max_range_m) {
+                                 const Position2d& sensor, const VisibilityOptions& o) {
   std::string why;
   if (!o.IsValid(&why)) {
     throw InvalidArgument(why);
@@ -267,21 +278,11 @@ VisibilityGrid computeVisibility(const GridGeometry& g, const std::vector<std::u
   const double su = (sensor.x() - g.origin_m.x()) / res;
   const double sv = (sensor.y() - g.origin_m.y()) / res;
   const int w = g.width;
-  const int n_az = static_cast<int>(azimuth_max_range_m.size());
 
   auto castTo = [&](int ti, int tj) {
     const double tu = ti + 0.5;
     const double tv = tj + 0.5;
-    double limit_m = o.max_range_m;
-    if (n_az > 0) {
-      const double az = std::atan2(tv - sv, tu - su);
-      int bin = static_cast<int>((az + std::numbers::pi) * n_az / (2.0 * std::numbers::pi));
-      bin = std::clamp(bin, 0, n_az - 1);
-      if (!(azimuth_max_range_m[static_cast<std::size_t>(bin)] > 0.0F)) {
-        limit_m = std::min(limit_m, o.no_return_visible_range_m);
-      }
-    }
-    const double limit2 = (limit_m / res) * (limit_m / res);  // [cells^2]
+    const double limit2 = (o.max_range_m / res) * (o.max_range_m / res);  // [cells^2]
     bool first = true;
     walkCells(su, sv, tu, tv, [&](int i, int j) {
       const std::size_t idx = static_cast<std::size_t>(j) * w + i;
@@ -311,6 +312,169 @@ VisibilityGrid computeVisibility(const GridGeometry& g, const std::vector<std::u
     castTo(0, j);
     if (g.width > 1) {
       castTo(g.width - 1, j);
+    }
+  }
+  return out;
+}
+
+namespace {
+
+// Nearest-cell ground height (the evidence needs ~10^5 lookups per scan; the ground grid's 1 m
+// cells are far finer than the target heights, so bilinear interpolation buys nothing here).
+struct GroundLookup {
+  const FloatGrid& grid;
+  double fallback_z_m;
+  double inv_res = grid.geometry.resolution_m > 0.0 ? 1.0 / grid.geometry.resolution_m : 0.0;
+  double at(double x, double y) const {
+    const GridGeometry& g = grid.geometry;
+    if (g.width <= 0 || g.height <= 0 || grid.values.empty()) {
+      return fallback_z_m;
+    }
+    const int i =
+        std::clamp(static_cast<int>(std::floor((x - g.origin_m.x()) * inv_res)), 0, g.width - 1);
+    const int j =
+        std::clamp(static_cast<int>(std::floor((y - g.origin_m.y()) * inv_res)), 0, g.height - 1);
+    return grid.values[static_cast<std::size_t>(j) * static_cast<std::size_t>(g.width) +
+                       static_cast<std::size_t>(i)];
+  }
+};
+
+}  // namespace
+
+std::vector<VisibilityGrid> evidenceVisibility(
+    const GridGeometry& g, const std::vector<std::uint8_t>& fp, const PointCloud& returns,
+    const Position3d& sensor, const FloatGrid& ground_elevation, double fallback_ground_z_m,
+    const std::vector<double>& heights_m, const VisibilityOptions& o) {
+  std::string why;
+  if (!o.IsValid(&why)) {
+    throw InvalidArgument(why);
+  }
+  if (fp.size() != g.cellCount()) {
+    throw InvalidArgument("evidenceVisibility: footprint has " + std::to_string(fp.size()) +
+                          " cells, geometry " + std::to_string(g.cellCount()));
+  }
+  const auto sensor_cell = g.cellOf(sensor.head<2>());
+  if (!sensor_cell) {
+    throw InvalidArgument("evidenceVisibility: sensor position outside the grid");
+  }
+  for (const double h : heights_m) {
+    if (!(h > 0.0)) {
+      throw InvalidArgument("evidenceVisibility: target heights must be > 0");
+    }
+  }
+  const std::size_t n_h = heights_m.size();
+  const double res = g.resolution_m;
+  const double inv_res = 1.0 / res;
+  // Polar grid: azimuth bins one cell wide at max range, radial bins one cell deep.
+  const int n_az =
+      std::max(8, static_cast<int>(std::ceil(2.0 * std::numbers::pi * o.max_range_m / res)));
+  const int n_r = static_cast<int>(std::ceil(o.max_range_m / res)) + 1;
+  const double az_scale = n_az / (2.0 * std::numbers::pi);
+  const auto plane = static_cast<std::size_t>(n_az) * static_cast<std::size_t>(n_r + 1);
+  // Difference arrays along the radius (thread_local: a fresh buffer per scan costs page faults).
+  thread_local std::vector<std::int32_t> marks;
+  marks.assign(plane * n_h, 0);
+  std::vector<VisibilityGrid> out;
+  out.reserve(n_h);
+  for (std::size_t k = 0; k < n_h; ++k) {
+    out.push_back(VisibilityGrid::filled(g, CellState::kOccluded));
+  }
+  const GroundLookup ground{ground_elevation, fallback_ground_z_m};
+  const double h_s = sensor.z() - ground.at(sensor.x(), sensor.y());  // sensor above its ground
+  const double max_r2 = o.max_range_m * o.max_range_m;
+  for (const Point3f& p : returns.xyz) {
+    const double dx = p.x() - sensor.x();
+    const double dy = p.y() - sensor.y();
+    const double r2 = dx * dx + dy * dy;
+    if (!(r2 > 1e-12)) {
+      continue;
+    }
+    const double r = std::sqrt(r2);
+    const double h_p = p.z() - ground.at(p.x(), p.y());  // the return above its ground
+    int az = static_cast<int>(
+        (detail::fastAtan2(static_cast<float>(dy), static_cast<float>(dx)) + std::numbers::pi) *
+        az_scale);
+    az = std::clamp(az, 0, n_az - 1);
+    auto cell = g.cellOf(Position2d(p.x(), p.y()));
+    if (cell && (g.cellCenter(*cell) - sensor.head<2>()).squaredNorm() > max_r2) {
+      cell.reset();  // the range rule holds for cell centres
+    }
+    for (std::size_t k = 0; k < n_h; ++k) {
+      const double hh = heights_m[k];
+      // Height above the ground at horizontal distance t: h_s + (h_p - h_s) t / r (linear).
+      double t0 = 0.0;
+      double t1 = r;
+      if (h_s >= hh && h_p >= hh) {
+        continue;  // the beam never came below the target's top
+      }
+      if (h_s >= hh) {
+        t0 = r * (h_s - hh) / (h_s - h_p);
+      } else if (h_p >= hh) {
+        t1 = r * (hh - h_s) / (h_p - h_s);
+      }
+      // Radial bin b covers [b, b + 1) cells and is read at cell centres: the first bin marked is
+      // the first one wholly below the target's top (never a cell the beam passed above it).
+      if (t0 > o.max_range_m) {
+        continue;  // below the target's top only beyond the range
+      }
+      const int b0 = std::clamp(static_cast<int>(std::ceil(t0 * inv_res - 1e-9)), 0, n_r - 1);
+      const int b1 = std::clamp(static_cast<int>(t1 * inv_res), 0, n_r - 1);
+      std::int32_t* row = &marks[k * plane + static_cast<std::size_t>(az) * (n_r + 1)];
+      ++row[b0];
+      --row[b1 + 1];
+      // The beam ended below the target's top in this cell (on the ground, or on something a
+      // target there would stand in front of): the cell is seen.
+      if (h_p < hh && cell) {
+        out[k].cells[g.linearIndex(*cell)] = CellState::kVisible;
+      }
+    }
+  }
+  for (std::size_t k = 0; k < n_h; ++k) {
+    for (int a = 0; a < n_az; ++a) {
+      std::int32_t* row = &marks[k * plane + static_cast<std::size_t>(a) * (n_r + 1)];
+      std::int32_t sum = 0;
+      for (int b = 0; b <= n_r; ++b) {
+        sum += row[b];
+        row[b] = sum > 0 ? 1 : 0;
+      }
+    }
+  }
+  // Back to the cells: the polar bin of each cell centre, or its two azimuth neighbours.
+  const double su = sensor.x() - g.origin_m.x();
+  const double sv = sensor.y() - g.origin_m.y();
+  for (int y = 0; y < g.height; ++y) {
+    const double cy = (y + 0.5) * res - sv;
+    for (int x = 0; x < g.width; ++x) {
+      const double cx = (x + 0.5) * res - su;
+      const double d2 = cx * cx + cy * cy;
+      if (d2 > max_r2) {
+        continue;
+      }
+      const int b = std::min(static_cast<int>(std::sqrt(d2) * inv_res), n_r - 1);
+      int a = static_cast<int>(
+          (detail::fastAtan2(static_cast<float>(cy), static_cast<float>(cx)) + std::numbers::pi) *
+          az_scale);
+      a = std::clamp(a, 0, n_az - 1);
+      const int a_lo = a == 0 ? n_az - 1 : a - 1;
+      const int a_hi = a == n_az - 1 ? 0 : a + 1;
+      const std::size_t idx = g.linearIndex({x, y});
+      for (std::size_t k = 0; k < n_h; ++k) {
+        const std::int32_t* m = &marks[k * plane];
+        auto at = [&](int aa) { return m[static_cast<std::size_t>(aa) * (n_r + 1) + b] != 0; };
+        if (at(a) || (at(a_lo) && at(a_hi))) {
+          out[k].cells[idx] = CellState::kVisible;
+        }
+      }
+    }
+  }
+  const std::size_t sensor_idx = g.linearIndex(*sensor_cell);
+  for (std::size_t k = 0; k < n_h; ++k) {
+    VisibilityGrid& v = out[k];
+    v.cells[sensor_idx] = CellState::kVisible;  // the ray origin; blocked below if an obstacle
+    for (std::size_t i = 0; i < fp.size(); ++i) {
+      if (fp[i] != 0U) {
+        v.cells[i] = CellState::kOccupied;
+      }
     }
   }
   return out;

@@ -182,7 +182,7 @@ PedestrianZone pedestrianZone(RiskScene::Impl& m, bool set_based) {
   const Route& route = *m.route;
   const double step = opt.route_step_m;
   // Two samples per cell along the line: run ends within a quarter cell.
-  const double du = 0.5 * m.grid->geometry.resolution_m;
+  const double du = 0.5 * m.pedestrian_grid->geometry.resolution_m;
   const int n_u = std::max(1, static_cast<int>(std::ceil(z.reach_m / du)));
   const double s_end = std::min(route.length_m(), m.ego_s_m + m.filter_distance_m);
   // Lines on the route-step grid (the same s as the route profile samples).
@@ -204,7 +204,7 @@ PedestrianZone pedestrianZone(RiskScene::Impl& m, bool set_based) {
       bool in_run = false;
       double run_d_near = 0.0;
       // Walk in cell units (outside the raster counts as occluded: never observed).
-      const GridGeometry& gg = m.grid->geometry;
+      const GridGeometry& gg = m.pedestrian_grid->geometry;
       const double inv_res = 1.0 / gg.resolution_m;
       const double fx0 = (c.x() - gg.origin_m.x()) * inv_res;
       const double fy0 = (c.y() - gg.origin_m.y()) * inv_res;
@@ -216,8 +216,9 @@ PedestrianZone pedestrianZone(RiskScene::Impl& m, bool set_based) {
         const double fy = std::floor(fy0 + d * dfy);
         bool occ = true;
         if (fx >= 0.0 && fy >= 0.0 && fx < gg.width && fy < gg.height) {
-          occ = m.grid->cells[static_cast<std::size_t>(fy) * static_cast<std::size_t>(gg.width) +
-                              static_cast<std::size_t>(fx)] == CellState::kOccluded;
+          occ = m.pedestrian_grid
+                    ->cells[static_cast<std::size_t>(fy) * static_cast<std::size_t>(gg.width) +
+                            static_cast<std::size_t>(fx)] == CellState::kOccluded;
         }
         if (occ && !in_run) {
           in_run = true;

@@ -33,8 +33,9 @@ RiskResult assessRisk(const RiskScene& scene, RiskMethod method) {
 }
 
 RiskResult assessRisk(const LaneMap& map, const Route& route, const VisibilityGrid& grid,
-                      const EgoState& ego, const RiskOptions& options, RiskMethod method) {
-  const RiskScene scene(map, route, grid, ego, options);
+                      const EgoState& ego, const RiskOptions& options, RiskMethod method,
+                      const VisibilityGrid* pedestrian_grid) {
+  const RiskScene scene(map, route, grid, ego, options, pedestrian_grid);
   return assessRisk(scene, method);
 }
 

@@ -105,7 +105,8 @@ std::optional<FrenetPoint> RouteIndex::project(const Position2d& p) const {
 // ----- RiskScene -----------------------------------------------------------------------------
 
 RiskScene::RiskScene(const LaneMap& map, const Route& route, const VisibilityGrid& grid,
-                     const EgoState& ego, const RiskOptions& options)
+                     const EgoState& ego, const RiskOptions& options,
+                     const VisibilityGrid* pedestrian_grid)
     : impl_(std::make_unique<Impl>()) {
   std::string why;
   if (!options.IsValid(&why)) {
@@ -115,6 +116,13 @@ RiskScene::RiskScene(const LaneMap& map, const Route& route, const VisibilityGri
     throw InvalidArgument("risk: visibility grid has " + std::to_string(grid.cells.size()) +
                           " cells, geometry says " + std::to_string(grid.geometry.cellCount()));
   }
+  if (pedestrian_grid != nullptr &&
+      (pedestrian_grid->cells.size() != pedestrian_grid->geometry.cellCount() ||
+       !(pedestrian_grid->geometry.resolution_m > 0.0))) {
+    throw InvalidArgument("risk: pedestrian visibility grid has " +
+                          std::to_string(pedestrian_grid->cells.size()) + " cells, geometry says " +
+                          std::to_string(pedestrian_grid->geometry.cellCount()));
+  }
   if (route.laneIds().empty()) {
     throw InvalidArgument("risk: empty route");
   }
@@ -122,6 +130,7 @@ RiskScene::RiskScene(const LaneMap& map, const Route& route, const VisibilityGri
   m.map = &map;
   m.route = &route;
   m.grid = &grid;
+  m.pedestrian_grid = pedestrian_grid != nullptr ? pedestrian_grid : &grid;
   m.ego = ego;
   m.options = &options;
   m.t_pred_s = options.t_pred_s;
@@ -151,6 +160,7 @@ RiskScene& RiskScene::operator=(RiskScene&&) noexcept = default;
 const LaneMap& RiskScene::map() const { return *impl_->map; }
 const Route& RiskScene::route() const { return *impl_->route; }
 const VisibilityGrid& RiskScene::grid() const { return *impl_->grid; }
+const VisibilityGrid& RiskScene::pedestrianGrid() const { return *impl_->pedestrian_grid; }
 const EgoState& RiskScene::ego() const { return impl_->ego; }
 const RiskOptions& RiskScene::options() const { return *impl_->options; }
 double RiskScene::egoRouteS_m() const { return impl_->ego_s_m; }

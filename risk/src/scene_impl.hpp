@@ -73,6 +73,7 @@ struct RiskScene::Impl {
   const LaneMap* map = nullptr;
   const Route* route = nullptr;
   const VisibilityGrid* grid = nullptr;
+  const VisibilityGrid* pedestrian_grid = nullptr;  // == grid unless the scene got its own
   EgoState ego;
   const RiskOptions* options = nullptr;
   double ego_s_m = 0.0;

@@ -98,7 +98,8 @@ struct Scenario {
   Route route;
   std::vector<LaneId> route_ids;
   risk::EgoState ego;
-  VisibilityGrid grid;
+  VisibilityGrid grid;          ///< the pedestrian raster (or the one raster of a PGM)
+  VisibilityGrid grid_vehicle;  ///< from clouds: the vehicle raster; empty for a PGM
   std::string visibility_source;
   risk::RiskOptions risk;
   double load_map_ms = 0.0;
@@ -289,6 +290,7 @@ Scenario loadScenario(const std::string& file) {
         sc.mapping_times.raster_ms += fr.times.raster_ms;
         sc.mapping_times.total_ms += fr.times.total_ms;
         sc.grid = std::move(fr.visibility);
+        sc.grid_vehicle = std::move(fr.visibility_vehicle);
         sc.visibility_source = path;
         ++sc.clouds;
       }
@@ -428,7 +430,10 @@ void runRisk(const RiskArgs& a) {
 
   // Risk stage, timed per stage (SRQ) or as one call (baselines).
   auto t0 = Clock::now();
-  const risk::RiskScene scene(sc.map, sc.route, sc.grid, sc.ego, sc.risk);
+  // From clouds: the vehicle raster for the vehicle stages, the pedestrian one for the zones.
+  const bool two_rasters = !sc.grid_vehicle.cells.empty();
+  const risk::RiskScene scene(sc.map, sc.route, two_rasters ? sc.grid_vehicle : sc.grid, sc.ego,
+                              sc.risk, two_rasters ? &sc.grid : nullptr);
   const double scene_ms = msSince(t0);
   double nodes_ms = 0.0;
   double zones_ms = 0.0;

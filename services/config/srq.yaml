@@ -36,7 +36,10 @@ mapping:
     height_min_m: 0.3                # [m] obstacle height band above local ground, lower bound
     height_max_m: 2.5                # [m] obstacle height band above local ground, upper bound
     max_range_m: 50.0                # [m] line-of-sight range limit
-    no_return_visible_range_m: 20.0  # [m] visible range in azimuths with no lidar return at all
+    pedestrian_height_m: 1.0         # [m] pedestrian target height above ground (a child): VISIBLE where a beam passed below it
+    vehicle_height_m: 1.2            # [m] vehicle target height above ground (a low car): the dynamic PVS' raster
+    degenerate_min_points: 1000      # [points] fewer returns in range: degenerate scan, all OCCLUDED
+    degenerate_min_azimuth_coverage: 0.5  # [-] returns in fewer azimuth bins than this fraction: degenerate
     min_occluder_area_m2: 0.08       # [m^2] smaller obstacle components are speckle (removed)
     closing_radius_cells: 1          # [cells] morphological closing radius joining footprint fragments (0 = off)
 

@@ -88,7 +88,10 @@ void readMappingOptions(Section& sec, mapping::MappingOptions& out) {
     s.get("height_min_m", o.height_min_m);
     s.get("height_max_m", o.height_max_m);
     s.get("max_range_m", o.max_range_m);
-    s.get("no_return_visible_range_m", o.no_return_visible_range_m);
+    s.get("pedestrian_height_m", o.pedestrian_height_m);
+    s.get("vehicle_height_m", o.vehicle_height_m);
+    s.get("degenerate_min_points", o.degenerate_min_points);
+    s.get("degenerate_min_azimuth_coverage", o.degenerate_min_azimuth_coverage);
     s.get("min_occluder_area_m2", o.min_occluder_area_m2);
     s.get("closing_radius_cells", o.closing_radius_cells);
     s.finish();

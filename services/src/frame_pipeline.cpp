@@ -72,6 +72,8 @@ MappedFrame FramePipeline::map(const FrameInput& in) {
   out.counts.cells_visible = r.cells_visible;
   out.counts.cells_occluded = r.cells_occluded;
   out.visibility = std::move(r.visibility);
+  out.visibility_vehicle = std::move(r.visibility_vehicle);
+  out.scan_degenerate = r.scan_degenerate;
   return out;
 }
 
@@ -97,6 +99,8 @@ FrameOutput FramePipeline::assess(MappedFrame mapped, const AssessOptions& optio
   out.times = mapped.times;
   out.counts = mapped.counts;
   out.visibility = std::move(mapped.visibility);
+  out.visibility_vehicle = std::move(mapped.visibility_vehicle);
+  out.scan_degenerate = mapped.scan_degenerate;
 
   // Ego on the route: the planner's s origin is the route's, so limits and profile share it.
   const FrenetPoint ego_f = impl_->route.projectEgo(out.ego.position_m);
@@ -127,9 +131,12 @@ FrameOutput FramePipeline::assess(MappedFrame mapped, const AssessOptions& optio
     return out;
   }
 
-  // Risk (paper IV-A..IV-D): nodes, zones and the risk profile along the route.
-  out.risk = risk::assessRisk(impl_->lanes, impl_->route, out.visibility, out.ego, cfg.risk,
-                              impl_->method);
+  // Risk (paper IV-A..IV-D): nodes, zones and the risk profile along the route; the vehicle
+  // stages on the vehicle raster, the pedestrian zones on the pedestrian raster.
+  const bool two_rasters = !out.visibility_vehicle.cells.empty();
+  out.risk = risk::assessRisk(impl_->lanes, impl_->route,
+                              two_rasters ? out.visibility_vehicle : out.visibility, out.ego,
+                              cfg.risk, impl_->method, two_rasters ? &out.visibility : nullptr);
   out.times.risk_ms = msSince(t0);
 
   // Speed limits (paper IV-E): route risk clusters, the static stop point, curvature, road. They

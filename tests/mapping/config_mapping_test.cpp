@@ -19,7 +19,8 @@ TEST(ConfigMapping, ShippedYamlReadsAndEqualsTheDefaults) {
   EXPECT_EQ(o.octomap.resolution_m, d.octomap.resolution_m);
   EXPECT_EQ(o.preprocess.ego_box_min_m, d.preprocess.ego_box_min_m);
   EXPECT_EQ(o.preprocess.ground_max_slope, d.preprocess.ground_max_slope);
-  EXPECT_EQ(o.visibility.no_return_visible_range_m, d.visibility.no_return_visible_range_m);
+  EXPECT_EQ(o.visibility.pedestrian_height_m, d.visibility.pedestrian_height_m);
+  EXPECT_EQ(o.visibility.degenerate_min_points, d.visibility.degenerate_min_points);
   EXPECT_EQ(o.octomap.free_space, d.octomap.free_space);
   EXPECT_EQ(o.visibility.closing_radius_cells, d.visibility.closing_radius_cells);
 }

@@ -8,7 +8,9 @@
 // BM_WholeStageFused: the same with one pipeline fusing the three KITTI frames in turn.
 // BM_PlainInsertPointCloud: octomap::OcTree(0.2).insertPointCloud(non-ground points, origin, 50 m)
 //   of frame 0's non-ground points (our ground removal, no voxel grid: ~15k-65k points).
-// BM_Preprocess / BM_OctoMapInsert / BM_Raster: the stages of BM_WholeStage on their own.
+// BM_Preprocess / BM_OctoMapInsert / BM_Raster: the stages of BM_WholeStage on their own
+//   (BM_Raster: footprint + per-height evidence rasters for both target heights;
+//   BM_Raster2dLineOfSight: the same footprint through the 2D ray caster, for comparison).
 #include <benchmark/benchmark.h>
 #include <octomap/OcTree.h>
 
@@ -124,12 +126,34 @@ void BM_Raster(benchmark::State& state) {
     std::vector<std::uint8_t> fp =
         obstacleFootprint(map, g, pre.ground_elevation, -1.73, o.visibility);
     cleanFootprint(g, fp, o.visibility);
-    VisibilityGrid v =
-        computeVisibility(g, fp, Position2d::Zero(), o.visibility, pre.azimuth_max_range_m);
-    benchmark::DoNotOptimize(v.cells.data());
+    std::vector<VisibilityGrid> v = evidenceVisibility(
+        g, fp, pre.returns, Position3d::Zero(), pre.ground_elevation, -1.73,
+        {o.visibility.pedestrian_height_m, o.visibility.vehicle_height_m}, o.visibility);
+    benchmark::DoNotOptimize(v[0].cells.data());
   }
 }
 BENCHMARK(BM_Raster)->Unit(benchmark::kMillisecond);
+
+// The 2D footprint ray caster (the simulator's fast sensing; the raster before per-height
+// evidence), on the same footprint, for comparison with BM_Raster.
+void BM_Raster2dLineOfSight(benchmark::State& state) {
+  const MappingOptions o = benchOptions();
+  const PreprocessResult pre =
+      preprocessFrame(readCloud(kittiFrame(0), CloudFormat::kKitti), Pose3d::Identity(),
+                      Position3d::Zero(), o.preprocess);
+  OccupancyMap map(o.octomap);
+  map.insert(pre.non_ground, Position3d::Zero(), pre.ground);
+  const GridGeometry g = GridGeometry::centeredOn(Position2d::Zero(), o.visibility.size_x_m,
+                                                  o.visibility.size_y_m, o.visibility.resolution_m);
+  for (auto _ : state) {
+    std::vector<std::uint8_t> fp =
+        obstacleFootprint(map, g, pre.ground_elevation, -1.73, o.visibility);
+    cleanFootprint(g, fp, o.visibility);
+    VisibilityGrid v = computeVisibility(g, fp, Position2d::Zero(), o.visibility);
+    benchmark::DoNotOptimize(v.cells.data());
+  }
+}
+BENCHMARK(BM_Raster2dLineOfSight)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace srq::mapping

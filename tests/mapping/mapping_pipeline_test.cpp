@@ -128,13 +128,27 @@ TEST(MappingPipeline, PoseAndSensorOriginPlaceTheRaster) {
     for (float z = -1.5F; z <= 1.0F; z += 0.05F) {
       c.xyz.emplace_back(12.0F, y, z);
     }
-    for (float x = 3.0F; x <= 40.0F; x += 0.1F) {  // road
+    for (float x = 3.0F; x < 12.0F; x += 0.1F) {  // road up to the wall (the beams end there)
       c.xyz.emplace_back(x, y, -1.7F);
     }
   }
-  MappingPipeline p{MappingOptions{}};
   const Pose3d pose = poseFromXyzRpy(100.0, 50.0, 0.0, 0.0, 0.0, M_PI / 2);
+  // This cloud covers ~50 deg of azimuth: a degenerate scan for a 360 deg lidar. Nothing is
+  // VISIBLE but the sensor's cell; the fused footprint stays.
+  MappingPipeline narrow{MappingOptions{}};
+  const MappingFrameResult d = narrow.processFrame(c, pose, Position3d(2.0, 0.0, 0.0));
+  EXPECT_TRUE(d.scan_degenerate);
+  EXPECT_LT(d.azimuth_coverage, 0.5);
+  EXPECT_EQ(d.visibility.stateAt({100.0, 58.0}), CellState::kOccluded);
+  EXPECT_EQ(d.visibility.stateAt({100.0, 62.1}), CellState::kOccupied);
+  EXPECT_EQ(d.visibility.count(CellState::kVisible), 1U);
+  EXPECT_EQ(d.visibility_vehicle.count(CellState::kVisible), 1U);
+  // As a forward-looking sensor's scan (coverage check off) it is evidence.
+  MappingOptions o;
+  o.visibility.degenerate_min_azimuth_coverage = 0.0;
+  MappingPipeline p{o};
   const MappingFrameResult r = p.processFrame(c, pose, Position3d(2.0, 0.0, 0.0));
+  EXPECT_FALSE(r.scan_degenerate);
   EXPECT_NEAR(r.sensor_origin_map.x(), 100.0, 1e-9);
   EXPECT_NEAR(r.sensor_origin_map.y(), 52.0, 1e-9);
   EXPECT_NEAR(r.visibility.geometry.origin_m.x(), 50.0, 0.2);

@@ -1,5 +1,6 @@
 // The 2D ray caster: exact traversal sequences (Amanatides & Woo, tie rule, grid edge), the edge
-// rules of computeVisibility, no-return azimuths, footprint cleaning.
+// rules of computeVisibility, footprint cleaning, and the per-height evidence rules of
+// evidenceVisibility on hand-built beams.
 #include "srq/mapping/visibility_raster.hpp"
 
 #include <gtest/gtest.h>
@@ -115,21 +116,6 @@ TEST(ComputeVisibility, RangeLimitUsesCellCentres) {
   EXPECT_EQ(v.at({9, 8}), CellState::kOccluded);   // 5 m
 }
 
-TEST(ComputeVisibility, AzimuthsWithoutReturnsAreVisibleOnlyToTheirRange) {
-  const GridGeometry g = unitGrid(41, 41);
-  const std::vector<std::uint8_t> fp(g.cellCount(), 0);
-  VisibilityOptions o;
-  o.max_range_m = 100.0;
-  o.no_return_visible_range_m = 5.0;
-  // 4 bins: [-pi, -pi/2), [-pi/2, 0), [0, pi/2), [pi/2, pi); no return in the third (x+, y+).
-  const AzimuthRanges ranges = {30.0F, 30.0F, 0.0F, 30.0F};
-  const VisibilityGrid v = computeVisibility(g, fp, {20.5, 20.5}, o, ranges);
-  EXPECT_EQ(v.at({23, 23}), CellState::kVisible);   // 4.2 m, quadrant without returns
-  EXPECT_EQ(v.at({30, 30}), CellState::kOccluded);  // 14 m, same quadrant: not to infinity
-  EXPECT_EQ(v.at({10, 30}), CellState::kVisible);   // 14 m, a quadrant with returns
-  EXPECT_EQ(v.at({30, 10}), CellState::kVisible);
-}
-
 TEST(ComputeVisibility, InvalidInputs) {
   const GridGeometry g = unitGrid(5, 5);
   const std::vector<std::uint8_t> fp(g.cellCount(), 0);
@@ -139,6 +125,116 @@ TEST(ComputeVisibility, InvalidInputs) {
   VisibilityOptions bad;
   bad.height_min_m = 3.0;
   EXPECT_THROW(computeVisibility(g, fp, {2, 2}, bad), InvalidArgument);
+}
+
+// evidenceVisibility: a sensor 2 m above flat ground (z = 0) at the centre of a 41 x 41 grid of
+// 1 m cells, beams along +x (row 20). Heights above ground are linear along a beam, so the part
+// below a target height H starts at t0 = r (h_s - H) / (h_s - h_p).
+struct Beams {
+  GridGeometry g = unitGrid(41, 41);
+  Position3d sensor{20.5, 20.5, 2.0};
+  FloatGrid ground = FloatGrid::zeros(g);
+  std::vector<std::uint8_t> fp = std::vector<std::uint8_t>(g.cellCount(), 0);
+  VisibilityOptions o = plainOptions();
+  std::vector<VisibilityGrid> run(const std::vector<Point3f>& pts, std::vector<double> h) {
+    PointCloud c;
+    c.xyz = pts;
+    return evidenceVisibility(g, fp, c, sensor, ground, 0.0, h, o);
+  }
+};
+
+TEST(EvidenceVisibility, GroundReturnSeesTheTailBelowTheTargetHeight) {
+  Beams b;
+  // A ground return 10 m out (x = 30.5): below H = 1 m from t0 = 10 * (2 - 1) / 2 = 5 m, i.e.
+  // cells 25..30 of row 20; below H = 1.5 m from t0 = 2.5 m (cells 23..30).
+  const auto v = b.run({Point3f(30.5F, 20.5F, 0.0F)}, {1.0, 1.5});
+  for (int x = 21; x <= 24; ++x) {
+    EXPECT_EQ(v[0].at({x, 20}), CellState::kOccluded) << x;  // the beam was above 1 m there
+  }
+  for (int x = 25; x <= 30; ++x) {
+    EXPECT_EQ(v[0].at({x, 20}), CellState::kVisible) << x;
+  }
+  EXPECT_EQ(v[0].at({31, 20}), CellState::kOccluded);  // no beam beyond the return
+  EXPECT_EQ(v[1].at({22, 20}), CellState::kOccluded);
+  EXPECT_EQ(v[1].at({23, 20}), CellState::kVisible);
+  EXPECT_EQ(v[0].at({20, 20}), CellState::kVisible);  // the sensor's cell
+  // Only the one beam: 6 + the sensor's cell for 1 m, 8 + 1 for 1.5 m.
+  EXPECT_EQ(v[0].count(CellState::kVisible), 7U);
+  EXPECT_EQ(v[1].count(CellState::kVisible), 9U);
+}
+
+TEST(EvidenceVisibility, LowObstaclesDoNotHideTallerTargets) {
+  Beams b;
+  // A 0.5 m curb cell at x = 24 (footprint) hit at 0.4 m, and a beam over it to the ground at
+  // x = 34.5 (t0 = 7 m for H = 1 m): the cells behind the curb are seen; with 2D line of sight
+  // the curb would shadow all of them.
+  b.fp[b.g.linearIndex({24, 20})] = 1;
+  const auto v = b.run({Point3f(24.5F, 20.5F, 0.4F), Point3f(34.5F, 20.5F, 0.0F)}, {1.0});
+  EXPECT_EQ(v[0].at({24, 20}), CellState::kOccupied);
+  for (int x = 27; x <= 34; ++x) {
+    EXPECT_EQ(v[0].at({x, 20}), CellState::kVisible) << x;
+  }
+  // The curb's beam: below 1 m from t0 = 4 * (2 - 1) / (2 - 0.4) = 2.5 m (cells 23..24).
+  EXPECT_EQ(v[0].at({23, 20}), CellState::kVisible);
+  EXPECT_EQ(v[0].at({22, 20}), CellState::kOccluded);
+}
+
+TEST(EvidenceVisibility, ReturnsAboveTheTargetGiveNoEvidence) {
+  Beams b;
+  // A wall hit at 1.8 m, 5 m out: the beam never came below 1 m; nothing behind or before is seen
+  // for that height. For H = 2.5 m (above the sensor) the whole beam counts.
+  b.fp[b.g.linearIndex({25, 20})] = 1;
+  const auto v = b.run({Point3f(25.5F, 20.5F, 1.8F)}, {1.0, 2.5});
+  EXPECT_EQ(v[0].count(CellState::kVisible), 1U);  // the sensor's cell only
+  EXPECT_EQ(v[0].at({25, 20}), CellState::kOccupied);
+  EXPECT_EQ(v[1].at({21, 20}), CellState::kVisible);
+  EXPECT_EQ(v[1].at({24, 20}), CellState::kVisible);
+  EXPECT_EQ(v[1].at({26, 20}), CellState::kOccluded);  // behind the wall
+}
+
+TEST(EvidenceVisibility, NoReturnsNoEvidence) {
+  Beams b;
+  // Empty and 3-point clouds: only the sensor's cell (and nothing at all where there was no
+  // beam: directions without returns are not seen).
+  EXPECT_EQ(b.run({}, {1.0})[0].count(CellState::kVisible), 1U);
+  const auto v = b.run({Point3f(20.5F, 30.5F, 0.0F)}, {1.0});
+  EXPECT_EQ(v[0].at({20, 30}), CellState::kVisible);
+  EXPECT_EQ(v[0].at({30, 20}), CellState::kOccluded);
+  EXPECT_EQ(v[0].at({20, 10}), CellState::kOccluded);
+  // An obstacle on the sensor's cell blocks it too.
+  b.fp[b.g.linearIndex({20, 20})] = 1;
+  EXPECT_EQ(b.run({}, {1.0})[0].count(CellState::kVisible), 0U);
+}
+
+TEST(EvidenceVisibility, RangeLimitAndGround) {
+  Beams b;
+  b.o.max_range_m = 8.2;
+  // A ground return at 10 m lies beyond the range: its beam counts up to the range (cells 25..28,
+  // centres 5..8 m), not beyond. Raised ground (1 m everywhere) lowers the sensor to 1 m above it:
+  // a return on it (z = 1) sees the whole beam for H = 1.5.
+  const auto v = b.run({Point3f(30.5F, 20.5F, 0.0F)}, {1.0});
+  EXPECT_EQ(v[0].count(CellState::kVisible), 5U);
+  EXPECT_EQ(v[0].at({28, 20}), CellState::kVisible);
+  EXPECT_EQ(v[0].at({29, 20}), CellState::kOccluded);
+  EXPECT_EQ(v[0].at({30, 20}), CellState::kOccluded);
+  Beams raised;
+  std::fill(raised.ground.values.begin(), raised.ground.values.end(), 1.0F);
+  const auto w = raised.run({Point3f(26.5F, 20.5F, 1.0F)}, {1.5});
+  for (int x = 20; x <= 26; ++x) {
+    EXPECT_EQ(w[0].at({x, 20}), CellState::kVisible) << x;
+  }
+}
+
+TEST(EvidenceVisibility, InvalidInputs) {
+  Beams b;
+  PointCloud c;
+  EXPECT_THROW(evidenceVisibility(b.g, b.fp, c, {-3.0, 2.0, 2.0}, b.ground, 0.0, {1.0}, b.o),
+               InvalidArgument);
+  EXPECT_THROW(evidenceVisibility(b.g, std::vector<std::uint8_t>(3, 0), c, b.sensor, b.ground, 0.0,
+                                  {1.0}, b.o),
+               InvalidArgument);
+  EXPECT_THROW(evidenceVisibility(b.g, b.fp, c, b.sensor, b.ground, 0.0, {0.0}, b.o),
+               InvalidArgument);
 }
 
 TEST(CleanFootprint, SpeckleRemovedGapsClosed) {

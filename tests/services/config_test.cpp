@@ -80,7 +80,10 @@ TEST(Config, ShippedFileLoadsAndEqualsTheDefaults) {
   SRQ_SAME(mapping.visibility.height_min_m);
   SRQ_SAME(mapping.visibility.height_max_m);
   SRQ_SAME(mapping.visibility.max_range_m);
-  SRQ_SAME(mapping.visibility.no_return_visible_range_m);
+  SRQ_SAME(mapping.visibility.pedestrian_height_m);
+  SRQ_SAME(mapping.visibility.vehicle_height_m);
+  SRQ_SAME(mapping.visibility.degenerate_min_points);
+  SRQ_SAME(mapping.visibility.degenerate_min_azimuth_coverage);
   SRQ_SAME(mapping.visibility.min_occluder_area_m2);
   SRQ_SAME(mapping.visibility.closing_radius_cells);
   // risk (RiskOptions)

@@ -1,6 +1,7 @@
 #pragma once
 // One frame of the mapping stage (DESIGN data flow): preprocess -> OctoMap fusion -> visibility
-// raster. Stateful: consecutive frames are fused by pose in one OccupancyMap.
+// rasters (pedestrian and vehicle target heights, docs/visibility.md). Stateful: consecutive
+// frames are fused by pose in one OccupancyMap.
 
 #include <cstddef>
 #include <string>
@@ -27,13 +28,25 @@ struct MappingOptions {
 struct MappingStageTimes {
   double preprocess_ms = 0.0;  ///< crop, ego box, transform, VoxelGrid, ground removal
   double octomap_ms = 0.0;     ///< OccupancyMap::insert
-  double raster_ms = 0.0;      ///< footprint extraction, cleaning, ray casting
+  double raster_ms = 0.0;      ///< footprint extraction, cleaning, visibility evidence
   double total_ms = 0.0;       ///< the whole processFrame()
 };
 
 struct MappingFrameResult {
-  /// Centred on the current sensor origin, map-frame axes, VisibilityOptions geometry.
+  /// The pedestrian raster (target height VisibilityOptions::pedestrian_height_m): centred on the
+  /// current sensor origin, map-frame axes, VisibilityOptions geometry. The raster the tools and
+  /// rt/visibility publish, and the risk stage's pedestrian zones read.
   VisibilityGrid visibility;
+  /// The vehicle raster (target height vehicle_height_m), same geometry; the dynamic PVS read it.
+  VisibilityGrid visibility_vehicle;
+  /// The scan was degenerate (fewer than degenerate_min_points returns in range, or returns in
+  /// fewer than degenerate_min_azimuth_coverage of the azimuth bins): both rasters are OCCLUDED
+  /// everywhere but the sensor's cell and the footprint.
+  bool scan_degenerate = false;
+  /// [-] fraction of azimuth bins with at least one return (before the range crop).
+  double azimuth_coverage = 0.0;
+  /// [points] returns in range after the ego box (the evidence of the rasters).
+  std::size_t points_in_range = 0;
   /// [m, map frame z] ground elevation of this frame (see PreprocessResult).
   FloatGrid ground_elevation;
   Position3d sensor_origin_map = Position3d::Zero();  ///< [m]

@@ -49,7 +49,8 @@ struct PreprocessOptions {
   /// (a roof lidar is >= 1 m above the road).
   double ground_seed_min_depth_m = 1.0;
 
-  /// [azimuth bins] resolution of the per-azimuth farthest-return table (see visibility raster).
+  /// [azimuth bins] resolution of the per-azimuth farthest-return table (its coverage flags
+  /// degenerate scans, see VisibilityOptions).
   int azimuth_bins = 720;
 
   bool IsValid(std::string* why) const;
@@ -70,6 +71,10 @@ struct PreprocessStats {
 struct PreprocessResult {
   PointCloud non_ground;  ///< [m, map frame] obstacle candidates (input of OctoMap insertion)
   PointCloud ground;      ///< [m, map frame] ground returns (free-space evidence)
+  /// [m, map frame] every finite return outside the ego box and beyond min_range_m (also those
+  /// beyond max_range_m: their beams crossed the range), before VoxelGrid and ground removal:
+  /// one beam each, the line-of-sight evidence of the visibility rasters.
+  PointCloud returns;
   /// [m, map frame z] ground elevation, map-frame axes, centred on the sensor, cell ground_cell_m;
   /// every cell filled (cells with no ground seen inherit from their inner neighbours). Empty
   /// geometry when remove_ground is false.

@@ -1,21 +1,27 @@
 #pragma once
 // The 2D visibility raster (DESIGN data flow: VisibilityRaster): OCCUPIED where the obstacle
-// footprint is, VISIBLE where the current sensor origin has line of sight within range, OCCLUDED
+// footprint is, VISIBLE where the current scan proves a target would have been seen, OCCLUDED
 // elsewhere (shadowed or never observed; unknown is not free, STYLE 9).
 //
-// The core, computeVisibility(), needs only a 2D obstacle footprint, so a simulator without any
-// point cloud can use it. No PCL/OctoMap here.
+// Two producers (docs/visibility.md):
+//  * evidenceVisibility(), the lidar mapping stage: per target height H, a cell is VISIBLE when a
+//    beam of the current scan passed through the cell's column below H above the ground before it
+//    ended, or ended in the cell below H (on the ground). Obstacles lower than H do not hide a
+//    target of height H, and directions without returns give no evidence, so they stay OCCLUDED.
+//  * computeVisibility(), 2D line of sight over a footprint, for producers without a point cloud
+//    (the simulator's fast sensing). Every footprint cell blocks, whatever its height.
+// No PCL/OctoMap here.
 //
-// Ray casting (edge rules, pinned by tests/mapping/visibility_raster_test.cpp):
+// Ray casting of computeVisibility (edge rules, pinned by
+// tests/mapping/visibility_raster_test.cpp):
 //  * Rays start at the sensor position (not the cell centre) and are cast to the centre of every
 //    cell on the grid border, so every cell is reached by at least one ray (a 2 x 2 cell ring of
 //    rays at the border is denser than the cells).
 //  * Each ray visits the cells its segment passes through, in order, by the exact grid traversal
 //    of Amanatides & Woo (1987) ("supercover": a ray through a cell corner exactly steps in x
 //    first, then y; both cells are visited). The start cell and the end (border) cell are included.
-//  * A visited cell whose centre is farther than the ray's range limit ends the ray (that cell and
-//    all behind stay OCCLUDED). The range limit of a ray is max_range_m, or
-//    no_return_visible_range_m in azimuths without any lidar return (see below).
+//  * A visited cell whose centre is farther than max_range_m ends the ray (that cell and all behind
+//    stay OCCLUDED).
 //  * The first obstacle cell a ray visits ends the ray: the obstacle cell itself is OCCUPIED (as
 //    are all footprint cells, seen or not) and the cells behind it stay OCCLUDED, unless another
 //    ray reaches them unblocked. A cell is VISIBLE iff at least one ray reaches it unblocked.
@@ -27,6 +33,7 @@
 #include <string>
 #include <vector>
 
+#include "srq/mapping/point_cloud.hpp"
 #include "srq/risk/grid.hpp"
 
 namespace srq::mapping {
@@ -43,10 +50,20 @@ struct VisibilityOptions {
   double height_max_m = 2.5;
   /// [m] line-of-sight range limit (= OctoMap max range).
   double max_range_m = 50.0;
-  /// [m] range limit in azimuths where the lidar returned nothing at all (sky, absorbing
-  /// surfaces): visible only this far, not to infinity (issue). ~ the distance at which an HDL-64's
-  /// lowest beams reach the road.
-  double no_return_visible_range_m = 20.0;
+  /// [m] target height above the local ground of the pedestrian raster (evidenceVisibility): a
+  /// cell is VISIBLE for pedestrians only where a beam passed below this height. Conservative: a
+  /// standing child (~1.0 m); an adult is seen wherever a child is.
+  double pedestrian_height_m = 1.0;
+  /// [m] target height above the local ground of the vehicle raster: a low passenger car's roof
+  /// (sports cars ~1.2 m; most cars and vans are taller, hence seen wherever this is).
+  double vehicle_height_m = 1.2;
+  /// [points] a scan with fewer returns than this in range (after the ego box) is degenerate
+  /// (blocked or failing lidar): every cell but the sensor's own stays OCCLUDED.
+  int degenerate_min_points = 1000;
+  /// [-] a scan whose returns cover less than this fraction of the azimuth bins
+  /// (PreprocessOptions::azimuth_bins) is degenerate too. 0.5 for 360 deg lidars; a sensor with a
+  /// narrower field of view needs a lower value.
+  double degenerate_min_azimuth_coverage = 0.5;
   /// [m^2] obstacle components (8-connected, after closing) smaller than this are speckle and
   /// removed (Autoware-style noise filter). 0.08 m^2 = 2 cells at 0.2 m; a 0.1 m pole still counts.
   double min_occluder_area_m2 = 0.08;
@@ -56,11 +73,6 @@ struct VisibilityOptions {
 
   bool IsValid(std::string* why) const;
 };
-
-/// Per-azimuth observation of the current scan: the farthest return's horizontal range [m] in each
-/// of n equal bins of the map-frame azimuth (bin k covers [-pi + k*2pi/n, -pi + (k+1)*2pi/n)
-/// around the sensor); <= 0 means no return in that bin. Empty = every azimuth had a return.
-using AzimuthRanges = std::vector<float>;
 
 /// Footprint cleaning (noise handling): morphological closing with a (2r+1)^2 square, then removal
 /// of 8-connected components smaller than min_occluder_area_m2. In-place on 0/1 cells.
@@ -73,8 +85,26 @@ void cleanFootprint(const GridGeometry& geometry, std::vector<std::uint8_t>& foo
 ///         or !options.IsValid()
 VisibilityGrid computeVisibility(const GridGeometry& geometry,
                                  const std::vector<std::uint8_t>& obstacle_footprint,
-                                 const Position2d& sensor_xy_m, const VisibilityOptions& options,
-                                 const AzimuthRanges& azimuth_max_range_m = {});
+                                 const Position2d& sensor_xy_m, const VisibilityOptions& options);
+
+/// Visibility from the scan's evidence (see the file comment), one raster per target height.
+/// `returns_map` are the scan's returns in the map frame (ground and obstacles, not voxelised:
+/// near the sensor a voxel grid would merge beams that each give evidence), ego body removed;
+/// returns beyond max_range_m count for the part of their beam within it. Heights above ground come
+/// from `ground_elevation` (fallback_ground_z_m where that is empty); the ground between the sensor
+/// and a return is taken as linear, so a beam's height above it is linear too and the part below H
+/// is one interval, marked in a polar grid (azimuth bins of one cell at max_range_m, radial bins of
+/// one cell) and read back at the cell centres. An azimuth bin without evidence between two bins
+/// with evidence at the same range is filled: the two beams are less than a cell apart at
+/// max_range_m, narrower than any target. Footprint cells are OCCUPIED; the sensor's cell is
+/// VISIBLE unless it is a footprint cell; cells farther than max_range_m are OCCLUDED. An empty
+/// cloud gives only the sensor's cell.
+/// @throws InvalidArgument as computeVisibility(), or if a target height is not > 0
+std::vector<VisibilityGrid> evidenceVisibility(
+    const GridGeometry& geometry, const std::vector<std::uint8_t>& obstacle_footprint,
+    const PointCloud& returns_map, const Position3d& sensor_map, const FloatGrid& ground_elevation,
+    double fallback_ground_z_m, const std::vector<double>& target_heights_m,
+    const VisibilityOptions& options);
 
 /// The cells a ray from `from_m` to `to_m` visits, in order (Amanatides & Woo; both end cells
 /// included; cells outside the grid are skipped and the walk stops when it leaves the grid).

@@ -15,11 +15,13 @@
 namespace srq::risk {
 
 /// Runs the risk stage without painting: SRQ = findNodes -> inferPhantomZones ->
-/// computeRouteProfile; or one of the baselines (particles.hpp, set_based.hpp).
+/// computeRouteProfile; or one of the baselines (particles.hpp, set_based.hpp). `grid` and
+/// `pedestrian_grid` as for RiskScene (nullptr: one raster for both).
 /// @throws InvalidArgument if options are invalid (message names the field).
 RiskResult assessRisk(const LaneMap& map, const Route& route, const VisibilityGrid& grid,
                       const EgoState& ego, const RiskOptions& options,
-                      RiskMethod method = RiskMethod::kSrq);
+                      RiskMethod method = RiskMethod::kSrq,
+                      const VisibilityGrid* pedestrian_grid = nullptr);
 
 /// The same on a prepared scene (lets callers time the stages separately).
 RiskResult assessRisk(const RiskScene& scene, RiskMethod method = RiskMethod::kSrq);

@@ -13,15 +13,18 @@
 
 namespace srq::risk {
 
-/// A frame's inputs plus shared precomputation. Holds references: map, route, grid and options
+/// A frame's inputs plus shared precomputation. Holds references: map, route, grids and options
 /// must outlive it. Lane samples are computed lazily (a stage touching a lane far from the ego
 /// samples it on first use), so a RiskScene must not be shared between threads.
 class RiskScene {
  public:
-  /// @throws InvalidArgument if options.IsValid() fails (message names the field), or if the
+  /// `grid` is the raster the vehicle stages read (nodes, dynamic PVS, baselines' lane runs);
+  /// `pedestrian_grid`, when given, the one the pedestrian zones read (a raster for a smaller
+  /// target, mapping::MappingFrameResult::visibility); nullptr = `grid` for both.
+  /// @throws InvalidArgument if options.IsValid() fails (message names the field), or if a
   ///         grid's cell count does not match its geometry.
   RiskScene(const LaneMap& map, const Route& route, const VisibilityGrid& grid, const EgoState& ego,
-            const RiskOptions& options);
+            const RiskOptions& options, const VisibilityGrid* pedestrian_grid = nullptr);
   ~RiskScene();
   RiskScene(RiskScene&&) noexcept;
   RiskScene& operator=(RiskScene&&) noexcept;
@@ -31,6 +34,8 @@ class RiskScene {
   const LaneMap& map() const;
   const Route& route() const;
   const VisibilityGrid& grid() const;
+  /// The pedestrian zones' raster (grid() unless the scene was given one).
+  const VisibilityGrid& pedestrianGrid() const;
   const EgoState& ego() const;
   const RiskOptions& options() const;
 

@@ -74,7 +74,10 @@ struct FrameCounts {
 struct MappedFrame {
   double stamp_s = 0.0;
   risk::EgoState ego;
-  VisibilityGrid visibility;
+  VisibilityGrid visibility;  ///< the pedestrian raster (the one written and published)
+  /// The vehicle raster (dynamic PVS); empty = `visibility` serves both (a ready raster).
+  VisibilityGrid visibility_vehicle;
+  bool scan_degenerate = false;  ///< mapping::MappingFrameResult::scan_degenerate
   Position3d sensor_origin_map = Position3d::Zero();
   FrameCounts counts;     ///< mapping counts filled
   FrameStageTimes times;  ///< mapping_ms filled
@@ -105,7 +108,14 @@ struct AssessOptions {
 struct FrameOutput {
   double stamp_s = 0.0;
   risk::EgoState ego;
+  /// The pedestrian raster (mapping::MappingFrameResult::visibility): the pedestrian zones read
+  /// it, and it is the raster `srq process` writes and rt/visibility carries.
   VisibilityGrid visibility;
+  /// The vehicle raster the dynamic PVS read; empty = `visibility` served both.
+  VisibilityGrid visibility_vehicle;
+  /// The scan was degenerate (blocked or failing lidar): everything but the sensor's cell and
+  /// the footprint is OCCLUDED in both rasters.
+  bool scan_degenerate = false;
   Position3d sensor_origin_map = Position3d::Zero();
   FloatGrid risk_map;  ///< same geometry as `visibility`
   risk::RiskResult risk;
