@@ -214,6 +214,7 @@ RunResult runEpisode(const PreparedScenario& prepared, const EvalOptions& option
         ctx.ego_xy_m = ego_xy;
         ctx.ego_yaw_rad = yaw;
         ctx.grid = &sensed.grid;
+        ctx.grid_vehicle = sensed.grid_vehicle.cells.empty() ? nullptr : &sensed.grid_vehicle;
         FramePlan fresh = planner(ctx);
         ++computed;
         if (fresh.usable || !have_plan) {

@@ -56,7 +56,12 @@ FrameDebug planFrameDebug(Method method, const Scenario& sc, const MethodOptions
                                 : method == Method::kBaseline2 ? risk::RiskMethod::kParticles
                                                                : risk::RiskMethod::kSetBased;
     const auto t0 = std::chrono::steady_clock::now();
-    const risk::RiskResult rr = risk::assessRisk(sc.lanes, sc.route, *ctx.grid, ego, o.risk, rm);
+    // Lidar sensing gives two rasters: vehicle stages on the vehicle one, pedestrian zones on
+    // the pedestrian one (ctx.grid).
+    const risk::RiskResult rr =
+        ctx.grid_vehicle != nullptr
+            ? risk::assessRisk(sc.lanes, sc.route, *ctx.grid_vehicle, ego, o.risk, rm, ctx.grid)
+            : risk::assessRisk(sc.lanes, sc.route, *ctx.grid, ego, o.risk, rm);
     out.risk_ms =
         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     out.risk_s_m = rr.route_profile.s_m;

@@ -190,6 +190,7 @@ SensingResult Sensor::sense(const WorldShapes& world, const Position3d& sensor_m
   const Position3d sensor_cloud = inv * sensor_m;
   mapping::MappingFrameResult r = impl_->pipeline->processFrame(cloud, pose, sensor_cloud);
   out.grid = std::move(r.visibility);
+  out.grid_vehicle = std::move(r.visibility_vehicle);
   return out;
 }
 

@@ -9,10 +9,13 @@
 //                         speed_limit_mps (combined limit at the ego), min_limit_ahead_mps,
 //                         ego_speed_mps, plan_v_end_mps, plan_status, max_risk, then stage
 //                         times [ms]: read (cloud file), mapping, risk, paint, limits, plan,
-//                         render (heatmap image), write (PNG encode + PGM/YAML + TIFF), total
+//                         render (heatmap image), write (PNG encode + PGM/YAML + TIFF), total,
+//                         scan ("ok", or "degenerate": too few returns or azimuths with
+//                         returns; the rasters are then OCCLUDED but for the sensor's cell)
 //   index.html            static page: the table and every heatmap in order
 //   fused_map.bt          the OctoMap fused over all mapped frames (octovis opens it)
-//   frame_NNNNNN/heatmap.png, visibility.pgm, visibility.yaml, risk.tiff
+//   frame_NNNNNN/heatmap.png, visibility.pgm, visibility.yaml, risk.tiff (visibility.*: the
+//                         pedestrian raster, mapping::MappingFrameResult::visibility)
 //
 // Robustness: frames.csv is flushed and index.html rewritten (atomically) after every frame, so
 // the outputs are valid at any moment; SIGINT stops after the current frame, writes fused_map.bt
@@ -109,6 +112,7 @@ struct FrameRecord {
   double plan_v_end_mps = 0.0;
   double max_risk = 0.0;
   std::string plan_status;
+  bool scan_degenerate = false;
   double read_ms = 0.0;
   services::FrameStageTimes times;
   double render_ms = 0.0;
@@ -124,23 +128,24 @@ std::string frameDirName(std::size_t index) {
 const char* kCsvHeader =
     "frame,stamp_s,status,points,nodes,pvs,speed_limit_mps,min_limit_ahead_mps,ego_speed_mps,"
     "plan_v_end_mps,plan_status,max_risk,read_ms,mapping_ms,risk_ms,paint_ms,limits_ms,plan_ms,"
-    "render_ms,write_ms,total_ms";
+    "render_ms,write_ms,total_ms,scan";
 
 std::string csvRow(const FrameRecord& r) {
   char buf[1024];
   if (!r.ok) {
-    std::snprintf(buf, sizeof buf, "%zu,%.6f,failed,,,,,,,,,,%.3f,,,,,,,,", r.index, r.stamp_s,
+    std::snprintf(buf, sizeof buf, "%zu,%.6f,failed,,,,,,,,,,%.3f,,,,,,,,,", r.index, r.stamp_s,
                   r.read_ms);
     return buf;
   }
   const double total = r.read_ms + r.times.total() + r.render_ms + r.write_ms;
   std::snprintf(buf, sizeof buf,
                 "%zu,%.6f,%s,%zu,%zu,%zu,%.4f,%.4f,%.4f,%.4f,%s,%.6g,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f,"
-                "%.3f,%.3f,%.3f",
+                "%.3f,%.3f,%.3f,%s",
                 r.index, r.stamp_s, r.status.c_str(), r.points, r.nodes, r.pvs, r.speed_limit_mps,
                 r.min_limit_ahead_mps, r.ego_speed_mps, r.plan_v_end_mps, r.plan_status.c_str(),
                 r.max_risk, r.read_ms, r.times.mapping_ms, r.times.risk_ms, r.times.paint_ms,
-                r.times.limits_ms, r.times.plan_ms, r.render_ms, r.write_ms, total);
+                r.times.limits_ms, r.times.plan_ms, r.render_ms, r.write_ms, total,
+                r.scan_degenerate ? "degenerate" : "ok");
   return buf;
 }
 
@@ -375,6 +380,7 @@ FrameRecord assessAndWrite(const Recording& rec, const FramePipeline& pipeline, 
     r.ego_speed_mps = o.ego.speed_mps;
     r.plan_v_end_mps = o.profile.v_mps.empty() ? 0.0 : o.profile.v_mps.back();
     r.plan_status = planning::toString(o.profile.summary.status);
+    r.scan_degenerate = o.scan_degenerate;
     for (float v : o.risk_map.values) {
       r.max_risk = std::max(r.max_risk, static_cast<double>(v));
     }

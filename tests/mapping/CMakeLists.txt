@@ -9,6 +9,7 @@ srq_test(srq_mapping_tests
     visibility_raster_test.cpp
     grid_io_test.cpp
     mapping_pipeline_test.cpp
+    visibility_evidence_test.cpp
     config_mapping_test.cpp
   DEPS srq_mapping srq_config
   LABELS mapping)

@@ -17,7 +17,8 @@ struct Av2Scene {
   LaneMap map;
   Route route;
   EgoState ego;
-  VisibilityGrid grid;
+  VisibilityGrid grid;          ///< the pedestrian raster
+  VisibilityGrid grid_vehicle;  ///< the vehicle raster of the same sweep
 };
 
 inline std::string av2Dir() { return std::string(SRQ_DATA_DIR) + "/av2_7fab2350/"; }
@@ -42,8 +43,10 @@ inline Av2Scene loadAv2Scene() {
   mapping::MappingPipeline pipeline{mapping::MappingOptions{}};
   const mapping::PointCloud cloud =
       mapping::readCloud(av2Dir() + "315966265259836000.bin", mapping::CloudFormat::kKitti);
-  s.grid =
-      pipeline.processFrame(cloud, T_city_ego, Eigen::Vector3d(1.35018, 0.0, 1.64042)).visibility;
+  mapping::MappingFrameResult r =
+      pipeline.processFrame(cloud, T_city_ego, Eigen::Vector3d(1.35018, 0.0, 1.64042));
+  s.grid = std::move(r.visibility);
+  s.grid_vehicle = std::move(r.visibility_vehicle);
   return s;
 }
 

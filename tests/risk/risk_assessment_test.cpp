@@ -8,6 +8,7 @@
 
 #include "risk/av2_scene.hpp"
 #include "risk/test_utils.hpp"
+#include "srq/risk/errors.hpp"
 #include "srq/risk/srq.hpp"
 
 namespace srq::risk {
@@ -121,6 +122,39 @@ TEST(AssessRisk, StreetParkingPedestrianRiskBehindTheCars) {
   const FloatGrid map = paintRiskMap(r, sc.map, sc.route, sc.grid.geometry, sc.options);
   EXPECT_GT(map.at(*sc.grid.geometry.cellOf(Position2d(8.01, -2.9))), 0.0F);
   EXPECT_EQ(map.at(*sc.grid.geometry.cellOf(Position2d(8.01, 2.9))), 0.0F);
+}
+
+TEST(AssessRisk, PedestrianRasterFeedsOnlyThePedestrianZones) {
+  // The same raster passed as the pedestrian raster: identical results.
+  test::Scene sc = test::streetParkingScene();
+  const RiskResult one = assessRisk(sc.map, sc.route, sc.grid, sc.ego, sc.options);
+  const RiskResult same =
+      assessRisk(sc.map, sc.route, sc.grid, sc.ego, sc.options, RiskMethod::kSrq, &sc.grid);
+  EXPECT_EQ(one.route_profile.risk, same.route_profile.risk);
+  EXPECT_EQ(one.ppz.lines.size(), same.ppz.lines.size());
+  // A pedestrian raster with everything VISIBLE: no pedestrian line, no pedestrian risk; the
+  // vehicle side (nodes, PVS, vehicle risk) still reads the first raster.
+  const VisibilityGrid clear = VisibilityGrid::filled(sc.grid.geometry, CellState::kVisible);
+  const RiskResult split =
+      assessRisk(sc.map, sc.route, sc.grid, sc.ego, sc.options, RiskMethod::kSrq, &clear);
+  ASSERT_FALSE(one.ppz.lines.empty());
+  EXPECT_TRUE(split.ppz.lines.empty());
+  for (double v : split.route_profile.pedestrian_risk) {
+    EXPECT_EQ(v, 0.0);
+  }
+  EXPECT_EQ(split.nodes.size(), one.nodes.size());
+  EXPECT_EQ(split.route_profile.vehicle_risk, one.route_profile.vehicle_risk);
+  // And the converse on the T-junction: an all-VISIBLE vehicle raster removes the vehicle risk.
+  test::Scene tj = test::tJunctionScene();
+  const VisibilityGrid tj_clear = VisibilityGrid::filled(tj.grid.geometry, CellState::kVisible);
+  const RiskResult vehicles_seen =
+      assessRisk(tj.map, tj.route, tj_clear, tj.ego, tj.options, RiskMethod::kSrq, &tj.grid);
+  EXPECT_TRUE(vehicles_seen.dynamic_pvs.empty());
+  // A pedestrian raster whose size does not match its geometry is rejected.
+  VisibilityGrid bad = sc.grid;
+  bad.cells.pop_back();
+  EXPECT_THROW(assessRisk(sc.map, sc.route, sc.grid, sc.ego, sc.options, RiskMethod::kSrq, &bad),
+               InvalidArgument);
 }
 
 TEST(AssessRisk, SceneOverloadGivesTheSameResult) {

@@ -2,7 +2,8 @@
 //   build/risk/tests/risk/srq_risk_bench --benchmark_repetitions=10
 //       --benchmark_report_aggregates_only=true
 // BM_Assess/<scene>/<method>: the risk stage without painting (RiskScene + nodes + zones + SRQ +
-// route profile), scenes 0 T-junction, 1 lead vehicle, 2 street parking, 3 side lane, 4 AV2.
+// route profile), scenes 0 T-junction, 1 lead vehicle, 2 street parking, 3 side lane, 4 AV2
+// (its vehicle and pedestrian rasters, as the frame pipeline passes them).
 // BM_Paint: painting the RiskMap at 500 x 500 cells. BM_Scaling/<scale>/<method>: occluded area
 // grown with scale (1 = base, 10 = tenfold).
 #include <benchmark/benchmark.h>
@@ -21,6 +22,7 @@ struct Inputs {
   VisibilityGrid grid;
   EgoState ego;
   RiskOptions options;
+  VisibilityGrid pedestrian_grid;  ///< AV2: the pedestrian raster (grid = vehicle); else empty
 };
 
 const Inputs& sceneInputs(int which) {
@@ -28,8 +30,11 @@ const Inputs& sceneInputs(int which) {
   if (!cache[which]) {
     if (which == 4) {
       test::Av2Scene a = test::loadAv2Scene();
-      cache[which] = std::make_unique<Inputs>(
-          Inputs{std::move(a.map), std::move(a.route), std::move(a.grid), a.ego, RiskOptions()});
+      // As FramePipeline runs it: vehicle raster for the vehicle stages, pedestrian raster for
+      // the pedestrian zones.
+      cache[which] = std::make_unique<Inputs>(Inputs{std::move(a.map), std::move(a.route),
+                                                     std::move(a.grid_vehicle), a.ego,
+                                                     RiskOptions(), std::move(a.grid)});
     } else {
       test::Scene s = which == 0   ? test::tJunctionScene()
                       : which == 1 ? test::leadVehicleScene()
@@ -54,7 +59,8 @@ const Inputs& scalingInputs(int scale) {
 
 void run(benchmark::State& state, const Inputs& in, RiskMethod method) {
   for (auto _ : state) {
-    RiskResult r = assessRisk(in.map, in.route, in.grid, in.ego, in.options, method);
+    RiskResult r = assessRisk(in.map, in.route, in.grid, in.ego, in.options, method,
+                              in.pedestrian_grid.cells.empty() ? nullptr : &in.pedestrian_grid);
     benchmark::DoNotOptimize(r.route_profile.risk.data());
   }
 }

@@ -199,7 +199,9 @@ TEST_F(SampleRun, WritesEveryOutputFramesCsvAndIndexHtml) {
       EXPECT_EQ(c[0], std::to_string(k - 1));
       EXPECT_EQ(c[2], "ok");
       EXPECT_GT(std::stoul(c[3]), 90000u) << "AV2 sweeps hold ~99k points";
+      EXPECT_EQ(c.back(), "ok") << "full 360 deg sweeps are not degenerate";
     }
+    EXPECT_EQ(header.back(), "scan");
     // The stamps are the sweeps' (ns -> s).
     EXPECT_EQ(cells(rows[1])[1], "315966265.259836");
     EXPECT_EQ(cells(rows[2])[1], "315966265.360032");

@@ -177,6 +177,11 @@ struct PerceptionNode::Impl {
       SpeedLimitsMessage limits = toSpeedLimits(out.limits, out.ego_route_s_m, header);
       w_limits.write(limits.view());
       guard.countPublished();
+      if (out.scan_degenerate) {
+        // Blocked or failing lidar: the rasters are OCCLUDED but for the sensor's cell.
+        spdlog::warn("{}: frame {:.6f}: degenerate scan (too few returns or azimuths with returns)",
+                     kNode, header.stamp_s);
+      }
       const services::FrameStageTimes& t = out.times;
       spdlog::debug(
           "{}: frame {:.6f}: limits out after {:.1f} ms (mapping {:.1f}, risk {:.1f}, limits "

@@ -22,6 +22,9 @@ struct FrameContext {
   Position2d ego_xy_m{0.0, 0.0};
   double ego_yaw_rad = 0.0;
   const VisibilityGrid* grid = nullptr;
+  /// Lidar sensing: the vehicle raster (the dynamic PVS read it, `grid` is the pedestrian
+  /// raster); nullptr = `grid` serves both (fast sensing).
+  const VisibilityGrid* grid_vehicle = nullptr;
 };
 
 /// A method's output for a frame: a speed profile relative to the frame time.

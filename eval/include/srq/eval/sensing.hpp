@@ -26,7 +26,8 @@ struct WorldShapes {
 };
 
 struct SensingResult {
-  VisibilityGrid grid;
+  VisibilityGrid grid;          ///< lidar mode: the pedestrian raster; fast mode: the one raster
+  VisibilityGrid grid_vehicle;  ///< lidar mode: the vehicle raster; fast mode: empty
   std::vector<bool> agent_detected;  ///< one per WorldShapes::agents
   std::size_t lidar_points = 0;      ///< returns of the scan (lidar mode)
 };
