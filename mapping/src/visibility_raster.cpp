@@ -380,7 +380,7 @@ std::vector<VisibilityGrid> evidenceVisibility(
     out.push_back(VisibilityGrid::filled(g, CellState::kOccluded));
   }
   const GroundLookup ground{ground_elevation, fallback_ground_z_m};
-  const double h_s = sensor.z() - ground.at(sensor.x(), sensor.y());  // sensor above its ground
+  const double g_s = ground.at(sensor.x(), sensor.y());  // [m] ground under the sensor
   const double max_r2 = o.max_range_m * o.max_range_m;
   for (const Point3f& p : returns.xyz) {
     const double dx = p.x() - sensor.x();
@@ -390,7 +390,15 @@ std::vector<VisibilityGrid> evidenceVisibility(
       continue;
     }
     const double r = std::sqrt(r2);
-    const double h_p = p.z() - ground.at(p.x(), p.y());  // the return above its ground
+    const double g_p = ground.at(p.x(), p.y());
+    // The ground between the sensor and the return is unknown where the beam passed over
+    // something: take the lower of the two ends as the ground under the whole beam (a lower ground
+    // makes the beam higher above it, so less is claimed seen; a ramp up to the return would
+    // otherwise let a beam over a car count as low behind it).
+    const double g_lo = std::min(g_s, g_p);
+    const double h_s = sensor.z() - g_lo;
+    const double h_p = p.z() - g_lo;
+    const double h_end = p.z() - g_p;  // the return above its own ground
     int az = static_cast<int>(
         (detail::fastAtan2(static_cast<float>(dy), static_cast<float>(dx)) + std::numbers::pi) *
         az_scale);
@@ -401,6 +409,11 @@ std::vector<VisibilityGrid> evidenceVisibility(
     }
     for (std::size_t k = 0; k < n_h; ++k) {
       const double hh = heights_m[k];
+      // The beam ended below the target's top in this cell (on the ground, or on something a
+      // target there would stand in front of): the cell is seen.
+      if (h_end < hh && cell) {
+        out[k].cells[g.linearIndex(*cell)] = CellState::kVisible;
+      }
       // Height above the ground at horizontal distance t: h_s + (h_p - h_s) t / r (linear).
       double t0 = 0.0;
       double t1 = r;
@@ -422,11 +435,6 @@ std::vector<VisibilityGrid> evidenceVisibility(
       std::int32_t* row = &marks[k * plane + static_cast<std::size_t>(az) * (n_r + 1)];
       ++row[b0];
       --row[b1 + 1];
-      // The beam ended below the target's top in this cell (on the ground, or on something a
-      // target there would stand in front of): the cell is seen.
-      if (h_p < hh && cell) {
-        out[k].cells[g.linearIndex(*cell)] = CellState::kVisible;
-      }
     }
   }
   for (std::size_t k = 0; k < n_h; ++k) {

@@ -91,8 +91,9 @@ VisibilityGrid computeVisibility(const GridGeometry& geometry,
 /// `returns_map` are the scan's returns in the map frame (ground and obstacles, not voxelised:
 /// near the sensor a voxel grid would merge beams that each give evidence), ego body removed;
 /// returns beyond max_range_m count for the part of their beam within it. Heights above ground come
-/// from `ground_elevation` (fallback_ground_z_m where that is empty); the ground between the sensor
-/// and a return is taken as linear, so a beam's height above it is linear too and the part below H
+/// from `ground_elevation` (fallback_ground_z_m where that is empty); the ground under a beam is
+/// taken as the lower of the ground under the sensor and under the return (unknown in between:
+/// the lower ground claims less), so the beam's height above it is linear and the part below H
 /// is one interval, marked in a polar grid (azimuth bins of one cell at max_range_m, radial bins of
 /// one cell) and read back at the cell centres. An azimuth bin without evidence between two bins
 /// with evidence at the same range is filled: the two beams are less than a cell apart at
