@@ -363,6 +363,9 @@ std::vector<VisibilityGrid> evidenceVisibility(
     }
   }
   const std::size_t n_h = heights_m.size();
+  if (n_h > 8) {
+    throw InvalidArgument("evidenceVisibility: at most 8 target heights");
+  }
   const double res = g.resolution_m;
   const double inv_res = 1.0 / res;
   // Polar grid: azimuth bins one cell wide at max range, radial bins one cell deep.
@@ -432,18 +435,29 @@ std::vector<VisibilityGrid> evidenceVisibility(
       }
       const int b0 = std::clamp(static_cast<int>(std::ceil(t0 * inv_res - 1e-9)), 0, n_r - 1);
       const int b1 = std::clamp(static_cast<int>(t1 * inv_res), 0, n_r - 1);
-      std::int32_t* row = &marks[k * plane + static_cast<std::size_t>(az) * (n_r + 1)];
-      ++row[b0];
-      --row[b1 + 1];
+      // Radius-major layout (bin (b, a) at b * n_az + a): the read-back below walks cells whose
+      // polar bins are neighbours in memory.
+      std::int32_t* m = &marks[k * plane];
+      ++m[static_cast<std::size_t>(b0) * n_az + static_cast<std::size_t>(az)];
+      --m[static_cast<std::size_t>(b1 + 1) * n_az + static_cast<std::size_t>(az)];
     }
   }
+  // Prefix sums along the radius, into one byte per polar bin with bit k for height k.
+  thread_local std::vector<std::int32_t> sums;
+  thread_local std::vector<std::uint8_t> flags;
+  flags.assign(static_cast<std::size_t>(n_r) * static_cast<std::size_t>(n_az), 0);
   for (std::size_t k = 0; k < n_h; ++k) {
-    for (int a = 0; a < n_az; ++a) {
-      std::int32_t* row = &marks[k * plane + static_cast<std::size_t>(a) * (n_r + 1)];
-      std::int32_t sum = 0;
-      for (int b = 0; b <= n_r; ++b) {
-        sum += row[b];
-        row[b] = sum > 0 ? 1 : 0;
+    sums.assign(static_cast<std::size_t>(n_az), 0);
+    const std::int32_t* m = &marks[k * plane];
+    const auto bit = static_cast<std::uint8_t>(1U << k);
+    for (int b = 0; b < n_r; ++b) {
+      const std::int32_t* mrow = m + static_cast<std::size_t>(b) * n_az;
+      std::uint8_t* frow = &flags[static_cast<std::size_t>(b) * n_az];
+      for (int a = 0; a < n_az; ++a) {
+        sums[static_cast<std::size_t>(a)] += mrow[a];
+        if (sums[static_cast<std::size_t>(a)] > 0) {
+          frow[a] = static_cast<std::uint8_t>(frow[a] | bit);
+        }
       }
     }
   }
@@ -466,10 +480,13 @@ std::vector<VisibilityGrid> evidenceVisibility(
       const int a_lo = a == 0 ? n_az - 1 : a - 1;
       const int a_hi = a == n_az - 1 ? 0 : a + 1;
       const std::size_t idx = g.linearIndex({x, y});
+      const std::uint8_t* frow = &flags[static_cast<std::size_t>(b) * n_az];
+      const auto seen = static_cast<std::uint8_t>(frow[a] | (frow[a_lo] & frow[a_hi]));
+      if (seen == 0U) {
+        continue;
+      }
       for (std::size_t k = 0; k < n_h; ++k) {
-        const std::int32_t* m = &marks[k * plane];
-        auto at = [&](int aa) { return m[static_cast<std::size_t>(aa) * (n_r + 1) + b] != 0; };
-        if (at(a) || (at(a_lo) && at(a_hi))) {
+        if ((seen & (1U << k)) != 0U) {
           out[k].cells[idx] = CellState::kVisible;
         }
       }

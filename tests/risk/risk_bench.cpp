@@ -41,7 +41,7 @@ const Inputs& sceneInputs(int which) {
                       : which == 2 ? test::streetParkingScene()
                                    : test::sideLaneAwayScene();
       cache[which] = std::make_unique<Inputs>(
-          Inputs{std::move(s.map), std::move(s.route), std::move(s.grid), s.ego, s.options});
+          Inputs{std::move(s.map), std::move(s.route), std::move(s.grid), s.ego, s.options, {}});
     }
   }
   return *cache[which];
@@ -52,7 +52,7 @@ const Inputs& scalingInputs(int scale) {
   if (!cache[scale]) {
     test::Scene s = test::scaledCrossingScene(scale);
     cache[scale] = std::make_unique<Inputs>(
-        Inputs{std::move(s.map), std::move(s.route), std::move(s.grid), s.ego, s.options});
+        Inputs{std::move(s.map), std::move(s.route), std::move(s.grid), s.ego, s.options, {}});
   }
   return *cache[scale];
 }

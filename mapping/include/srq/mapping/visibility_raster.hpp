@@ -100,7 +100,8 @@ VisibilityGrid computeVisibility(const GridGeometry& geometry,
 /// max_range_m, narrower than any target. Footprint cells are OCCUPIED; the sensor's cell is
 /// VISIBLE unless it is a footprint cell; cells farther than max_range_m are OCCLUDED. An empty
 /// cloud gives only the sensor's cell.
-/// @throws InvalidArgument as computeVisibility(), or if a target height is not > 0
+/// @throws InvalidArgument as computeVisibility(), or if a target height is not > 0 or more than
+///         8 heights are given
 std::vector<VisibilityGrid> evidenceVisibility(
     const GridGeometry& geometry, const std::vector<std::uint8_t>& obstacle_footprint,
     const PointCloud& returns_map, const Position3d& sensor_map, const FloatGrid& ground_elevation,
