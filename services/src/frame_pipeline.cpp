@@ -79,11 +79,15 @@ MappedFrame FramePipeline::map(const FrameInput& in) {
 
 FrameOutput FramePipeline::assessVisibility(const VisibilityGrid& visibility,
                                             const risk::EgoState& ego, double stamp_s,
-                                            const AssessOptions& options) const {
+                                            const AssessOptions& options,
+                                            const VisibilityGrid* vehicle_visibility) const {
   MappedFrame m;
   m.stamp_s = stamp_s;
   m.ego = ego;
   m.visibility = visibility;
+  if (vehicle_visibility != nullptr) {
+    m.visibility_vehicle = *vehicle_visibility;
+  }
   m.counts.cells_occupied = visibility.count(CellState::kOccupied);
   m.counts.cells_visible = visibility.count(CellState::kVisible);
   m.counts.cells_occluded = visibility.count(CellState::kOccluded);
@@ -117,9 +121,8 @@ FrameOutput FramePipeline::assess(MappedFrame mapped, const AssessOptions& optio
     out.risk.method = impl_->method;
     out.risk.ego_route_s_m = ego_f.s_m;
     out.times.risk_ms = msSince(t0);
-    out.limits = planning::stopLimits(std::min(0.0, ego_f.s_m),
-                                      std::max(impl_->route.length_m(), ego_f.s_m),
-                                      cfg.speed_limits);
+    out.limits = planning::stopLimits(
+        std::min(0.0, ego_f.s_m), std::max(impl_->route.length_m(), ego_f.s_m), cfg.speed_limits);
     out.speed_limit_mps = 0.0;
     out.min_limit_ahead_mps = 0.0;
     if (options.paint_risk_map) {

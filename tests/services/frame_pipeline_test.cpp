@@ -122,7 +122,8 @@ TEST_F(SamplePipeline, SampleRouteHasOcclusionRiskAndASpeedLimit) {
 // assessVisibility() (the simulator's entry point) gives bit-identical risk and limits.
 TEST_F(SamplePipeline, AssessVisibilityReproducesProcess) {
   const FrameOutput& o = outputs_.back();
-  const FrameOutput again = pipeline_->assessVisibility(o.visibility, o.ego, o.stamp_s);
+  const FrameOutput again =
+      pipeline_->assessVisibility(o.visibility, o.ego, o.stamp_s, {}, &o.visibility_vehicle);
   EXPECT_EQ(again.risk_map.values, o.risk_map.values);
   EXPECT_EQ(again.risk.route_profile.risk, o.risk.route_profile.risk);
   EXPECT_EQ(again.limits.v_limit_mps, o.limits.v_limit_mps);
@@ -306,8 +307,8 @@ TEST_F(SamplePipeline, AssessOptionsSelectEachFinishingStage) {
   const FrameOutput& full = outputs_.back();
   AssessOptions paint_only;
   paint_only.plan_speed = false;
-  const FrameOutput p =
-      pipeline_->assessVisibility(full.visibility, full.ego, full.stamp_s, paint_only);
+  const FrameOutput p = pipeline_->assessVisibility(full.visibility, full.ego, full.stamp_s,
+                                                    paint_only, &full.visibility_vehicle);
   EXPECT_TRUE(p.painted);
   EXPECT_FALSE(p.planned);
   EXPECT_EQ(p.risk_map.values, full.risk_map.values);
@@ -315,8 +316,8 @@ TEST_F(SamplePipeline, AssessOptionsSelectEachFinishingStage) {
 
   AssessOptions plan_only;
   plan_only.paint_risk_map = false;
-  const FrameOutput q =
-      pipeline_->assessVisibility(full.visibility, full.ego, full.stamp_s, plan_only);
+  const FrameOutput q = pipeline_->assessVisibility(full.visibility, full.ego, full.stamp_s,
+                                                    plan_only, &full.visibility_vehicle);
   EXPECT_FALSE(q.painted);
   EXPECT_TRUE(q.planned);
   EXPECT_TRUE(q.risk_map.values.empty());

@@ -169,9 +169,10 @@ class FramePipeline {
 
   /// The registration check (config().registration) and, if it passes, risk (paper IV-A..IV-D)
   /// and speed limits (IV-E) for a mapped frame; a misregistered frame gets the stop limit
-  /// instead (FrameOutput::registration). With the ego's route position, speed_limit_mps, min_limit_ahead_mps and all counts but risk_cells; then, as
-  /// `options` selects (default: both), paintRiskMap() and planSpeedProfile(). Const and
-  /// thread-safe: it reads only the lane map, route and config.
+  /// instead (FrameOutput::registration). With the ego's route position, speed_limit_mps,
+  /// min_limit_ahead_mps and all counts but risk_cells; then, as `options` selects (default: both),
+  /// paintRiskMap() and planSpeedProfile(). Const and thread-safe: it reads only the lane map,
+  /// route and config.
   FrameOutput assess(MappedFrame mapped, const AssessOptions& options = {}) const;
 
   /// The finishing stage RiskMap painting: fills out.risk_map (the visibility raster's geometry),
@@ -184,9 +185,12 @@ class FramePipeline {
   /// fills; running it again recomputes the same values. Const and thread-safe as assess().
   void planSpeedProfile(FrameOutput& out) const;
 
-  /// The same chain from a ready visibility raster (simulators, `srq risk` scenarios with a PGM).
+  /// The same chain from a ready visibility raster (simulators, `srq risk` scenarios with a PGM);
+  /// `vehicle_visibility`, when given, is the vehicle raster (`visibility` is then the pedestrian
+  /// one, as map() gives them); nullptr = one raster for both.
   FrameOutput assessVisibility(const VisibilityGrid& visibility, const risk::EgoState& ego,
-                               double stamp_s, const AssessOptions& options = {}) const;
+                               double stamp_s, const AssessOptions& options = {},
+                               const VisibilityGrid* vehicle_visibility = nullptr) const;
 
   /// Writes the fused OctoMap as a binary .bt (octovis opens it). @throws IoError naming the file.
   void writeFusedMap(const std::string& path) const;
