@@ -1,13 +1,16 @@
-// Benchmarks of the risk stage (issue 4, Performance). Run:
+// Benchmarks of the risk stage. Run:
 //   build/risk/tests/risk/srq_risk_bench --benchmark_repetitions=10
 //       --benchmark_report_aggregates_only=true
 // BM_Assess/<scene>/<method>: the risk stage without painting (RiskScene + nodes + zones + SRQ +
 // route profile), scenes 0 T-junction, 1 lead vehicle, 2 street parking, 3 side lane, 4 AV2
 // (its vehicle and pedestrian rasters, as the frame pipeline passes them).
+// BM_LanesNear/<tiles>/<index>: lanes within 60 m of the AV2 ego on a city of tiles x tiles
+// copies of the AV2 map, through LaneMap's spatial index (1) or a scan of every lane (0).
 // BM_Paint: painting the RiskMap at 500 x 500 cells. BM_Scaling/<scale>/<method>: occluded area
 // grown with scale (1 = base, 10 = tenfold).
 #include <benchmark/benchmark.h>
 
+#include <map>
 #include <memory>
 
 #include "risk/av2_scene.hpp"
@@ -93,6 +96,64 @@ void BM_Scaling(benchmark::State& state) {
 BENCHMARK(BM_Scaling)
     ->ArgsProduct({{1, 2, 5, 10}, {0, 1, 2}})
     ->ArgNames({"scale", "method"})
+    ->Unit(benchmark::kMicrosecond);
+
+// A city of tiles x tiles copies of the AV2 map, 1 km apart, with fresh lane ids.
+const LaneMap& cityMap(int tiles) {
+  static std::map<int, std::unique_ptr<LaneMap>> cache;
+  auto& slot = cache[tiles];
+  if (!slot) {
+    const LaneMap& base = sceneInputs(4).map;
+    std::vector<Lane> lanes;
+    const LaneId stride = 1000000000;
+    for (int i = 0; i < tiles; ++i) {
+      for (int j = 0; j < tiles; ++j) {
+        const LaneId offset = stride * (i * tiles + j);
+        const Position2d shift(1000.0 * i, 1000.0 * j);
+        for (Lane lane : base.lanes()) {
+          std::vector<Position2d> pts = lane.centerline.points();
+          for (Position2d& q : pts) {
+            q += shift;
+          }
+          lane.centerline = Polyline(pts);
+          lane.id += offset;
+          for (LaneId& k : lane.successors) {
+            k += offset;
+          }
+          for (LaneId& k : lane.predecessors) {
+            k += offset;
+          }
+          lanes.push_back(std::move(lane));
+        }
+      }
+    }
+    slot = std::make_unique<LaneMap>(std::move(lanes));
+  }
+  return *slot;
+}
+
+void BM_LanesNear(benchmark::State& state) {
+  const LaneMap& map = cityMap(static_cast<int>(state.range(0)));
+  const Position2d p = sceneInputs(4).ego.position_m;
+  const bool indexed = state.range(1) != 0;
+  std::size_t found = 0;
+  for (auto _ : state) {
+    if (indexed) {
+      found = map.lanesNear(p, 60.0).size();
+    } else {
+      found = 0;
+      for (const Lane& lane : map.lanes()) {
+        found += lane.centerline.distanceTo(p) <= 60.0 ? 1 : 0;
+      }
+    }
+    benchmark::DoNotOptimize(found);
+  }
+  state.counters["lanes"] = static_cast<double>(map.size());
+  state.counters["found"] = static_cast<double>(found);
+}
+BENCHMARK(BM_LanesNear)
+    ->ArgsProduct({{1, 10}, {0, 1}})
+    ->ArgNames({"tiles", "index"})
     ->Unit(benchmark::kMicrosecond);
 
 }  // namespace
