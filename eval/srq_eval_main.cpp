@@ -4,6 +4,7 @@
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -63,6 +64,186 @@ class ProgressBar {
   std::chrono::steady_clock::time_point start_;
 };
 
+std::vector<double> splitNumbers(const std::string& s, const std::string& option) {
+  std::vector<double> out;
+  for (const std::string& item : splitList(s)) {
+    try {
+      std::size_t used = 0;
+      out.push_back(std::stod(item, &used));
+      if (used != item.size()) {
+        throw std::invalid_argument(item);
+      }
+    } catch (const std::exception&) {
+      throw srq::ConfigError(option + ": '" + item + "' is not a number");
+    }
+  }
+  if (out.empty()) {
+    throw srq::ConfigError(option + ": empty list");
+  }
+  return out;
+}
+
+std::string fmtG(double x) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%g", x);
+  return buf;
+}
+
+/// Runs `methods` of `cfg` and renames their runs to `label` (when not empty).
+std::vector<RunResult> runLabelled(const std::vector<PreparedScenario>& scenarios,
+                                   BatchSpec spec, const EvalConfig& cfg,
+                                   const std::vector<Method>& methods, const std::string& label) {
+  spec.methods = methods;
+  spec.trace_first_run = false;
+  spec.dump_agent_free_frames = false;
+  BatchResult r = runBatch(scenarios, spec, cfg, nullptr);
+  if (!label.empty()) {
+    for (RunResult& run : r.runs) {
+      run.method = label;
+    }
+  }
+  return std::move(r.runs);
+}
+
+/// Baseline 3 at a second set-based horizon T_pred (the method name gets "_t<T>").
+std::string baseline3AltName(double t_pred_s) { return "baseline3_t" + fmtG(t_pred_s); }
+
+EvalConfig withBaseline3Horizon(EvalConfig cfg, double t_pred_s) {
+  cfg.method(Method::kBaseline3).risk.t_pred_s = t_pred_s;
+  return cfg;
+}
+
+struct SweepPoint {
+  double c_th_min = 0.0, c_th_max = 0.0, v_occ_min = 0.0;
+};
+
+/// Mean over scenarios of a method's summary rows (each scenario weighs the same).
+SummaryRow meanOverScenarios(const std::vector<SummaryRow>& rows, const std::string& method) {
+  SummaryRow m;
+  m.scenario = "all";
+  m.method = method;
+  int n = 0;
+  for (const SummaryRow& r : rows) {
+    if (r.method != method) {
+      continue;
+    }
+    ++n;
+    m.runs += r.runs;
+    m.collision_rate += r.collision_rate;
+    m.traversal_time_s += r.traversal_time_s;
+    m.freeze_rate += r.freeze_rate;
+    m.timeout_rate += r.timeout_rate;
+    m.discomfort += r.discomfort;
+  }
+  if (n > 0) {
+    m.collision_rate /= n;
+    m.traversal_time_s /= n;
+    m.freeze_rate /= n;
+    m.timeout_rate /= n;
+    m.discomfort /= n;
+  }
+  return m;
+}
+
+/// The threshold sweep: the proposed method at every (c_th_min, c_th_max, v_occ_min) of the grid
+/// (vehicle law's thresholds; v_occ_min of both classes), baselines 1 and 3 (two horizons) once;
+/// sweep.csv (per scenario and mean over scenarios) and tradeoff.png (mean collision rate
+/// against mean traversal time).
+void runSweep(const std::vector<PreparedScenario>& scenarios, const BatchSpec& spec,
+              const EvalConfig& cfg, const std::vector<SweepPoint>& grid, double b3_alt_t_pred_s,
+              const std::string& out_dir) {
+  std::ofstream csv(out_dir + "/sweep.csv");
+  if (!csv) {
+    throw srq::IoError(out_dir + "/sweep.csv: cannot write");
+  }
+  csv << "point,c_th_min,c_th_max,v_occ_min_mps,method,scenario,runs,collision_rate,"
+         "traversal_time_s,freeze_rate,timeout_rate,graded_share,discomfort\n";
+  auto write = [&](int point, const SweepPoint& g, const SummaryRow& r) {
+    char buf[512];
+    std::snprintf(buf, sizeof buf, "%d,%g,%g,%g,%s,%s,%d,%.4f,%.3f,%.4f,%.4f,%.4f,%.5f\n", point,
+                  g.c_th_min, g.c_th_max, g.v_occ_min, r.method.c_str(), r.scenario.c_str(), r.runs,
+                  r.collision_rate, r.traversal_time_s, r.freeze_rate, r.timeout_rate,
+                  r.graded_share, r.discomfort);
+    csv << buf;
+    csv.flush();
+  };
+  PlotCurve prop{"proposed (sweep)", {}, {}, 0x0000ff, true};
+  std::vector<PlotCurve> points;
+  // Baselines once (their limits do not depend on the grid).
+  {
+    std::vector<RunResult> runs =
+        runLabelled(scenarios, spec, cfg, {Method::kBaseline1, Method::kBaseline3}, "");
+    std::vector<std::string> names{"baseline1", "baseline3"};
+    if (b3_alt_t_pred_s > 0.0) {
+      auto alt = runLabelled(scenarios, spec, withBaseline3Horizon(cfg, b3_alt_t_pred_s),
+                             {Method::kBaseline3}, baseline3AltName(b3_alt_t_pred_s));
+      runs.insert(runs.end(), alt.begin(), alt.end());
+      names.push_back(baseline3AltName(b3_alt_t_pred_s));
+    }
+    const auto rows = summarizeAll(scenarios, names, runs);
+    const int colours[] = {0x000000, 0x00a000, 0xff8000};
+    for (std::size_t k = 0; k < names.size(); ++k) {
+      for (const SummaryRow& r : rows) {
+        if (r.method == names[k]) {
+          write(-1, SweepPoint{}, r);
+        }
+      }
+      const SummaryRow m = meanOverScenarios(rows, names[k]);
+      write(-1, SweepPoint{}, m);
+      points.push_back({names[k], {m.traversal_time_s}, {100.0 * m.collision_rate},
+                        colours[k % 3], true});
+      std::printf("sweep: %-14s collision %6.2f%%  traversal %6.2fs  freeze %5.1f%%\n",
+                  names[k].c_str(), 100.0 * m.collision_rate, m.traversal_time_s,
+                  100.0 * m.freeze_rate);
+    }
+  }
+  for (std::size_t i = 0; i < grid.size(); ++i) {
+    const SweepPoint& g = grid[i];
+    EvalConfig c = cfg;
+    planning::SpeedLimitOptions& lo = c.method(Method::kProposed).limits;
+    lo.vehicle.c_th_min = g.c_th_min;
+    lo.vehicle.c_th_max = g.c_th_max;
+    lo.vehicle.v_occ_min_mps = g.v_occ_min;
+    lo.pedestrian.v_occ_min_mps = std::min(g.v_occ_min, lo.pedestrian.v_occ_max_mps);
+    std::string why;
+    if (!lo.IsValid(&why)) {
+      throw srq::ConfigError("--sweep point " + std::to_string(i) + ": " + why);
+    }
+    const auto runs = runLabelled(scenarios, spec, c, {Method::kProposed}, "");
+    const auto rows = summarizeAll(scenarios, {"proposed"}, runs);
+    for (const SummaryRow& r : rows) {
+      write(static_cast<int>(i), g, r);
+    }
+    const SummaryRow m = meanOverScenarios(rows, "proposed");
+    write(static_cast<int>(i), g, m);
+    prop.x.push_back(m.traversal_time_s);
+    prop.y.push_back(100.0 * m.collision_rate);
+    std::printf("sweep %2zu/%zu: c_th %g..%g v_occ_min %g: collision %6.2f%%  traversal %6.2fs  "
+                "freeze %5.1f%%\n",
+                i + 1, grid.size(), g.c_th_min, g.c_th_max, g.v_occ_min, 100.0 * m.collision_rate,
+                m.traversal_time_s, 100.0 * m.freeze_rate);
+    std::fflush(stdout);
+  }
+  // The sweep's points in traversal order, so the line is the trade-off curve.
+  std::vector<std::size_t> order(prop.x.size());
+  for (std::size_t k = 0; k < order.size(); ++k) {
+    order[k] = k;
+  }
+  std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+    return prop.x[a] < prop.x[b];
+  });
+  PlotCurve sorted{prop.label, {}, {}, prop.bgr, true};
+  for (std::size_t k : order) {
+    sorted.x.push_back(prop.x[k]);
+    sorted.y.push_back(prop.y[k]);
+  }
+  points.insert(points.begin(), sorted);
+  writeLinePlot(out_dir + "/tradeoff.png",
+                "Collision rate vs traversal time (mean over scenarios, " +
+                    std::to_string(spec.runs) + " runs per point and scenario)",
+                "traversal time [s]", "collision rate [%]", points, {});
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -79,6 +260,11 @@ int main(int argc, char** argv) {
   bool no_replay = false;
   int compare_runs = 0;
   bool dump_frames = false;
+  bool sweep = false;
+  std::string sweep_c_th_min = "500,2000";
+  std::string sweep_c_th_max = "20000,60000";
+  std::string sweep_v_occ_min = "1.0,1.5,2.5";
+  double b3_alt_t_pred_s = 3.0;
   app.add_option("--scenarios", scenarios_dir, "directory of scenario *.yaml files")->required();
   app.add_option("--runs", runs, "runs per scenario and method")->check(CLI::NonNegativeNumber);
   app.add_option("--methods", methods_list,
@@ -97,6 +283,19 @@ int main(int argc, char** argv) {
                  "(writes sensing_comparison.md)");
   app.add_flag("--dump-frames", dump_frames,
                "write agent_free_frames.csv: every frame of each method's agent-free run");
+  app.add_flag("--sweep", sweep,
+               "threshold sweep instead of the tables: the proposed method over the grid "
+               "--sweep-c-th-min x --sweep-c-th-max x --sweep-v-occ-min, baselines 1 and 3 once; "
+               "writes sweep.csv and tradeoff.png");
+  app.add_option("--sweep-c-th-min", sweep_c_th_min,
+                 "vehicle c_th_min values [m^3/s], comma-separated");
+  app.add_option("--sweep-c-th-max", sweep_c_th_max,
+                 "vehicle c_th_max values [m^3/s], comma-separated");
+  app.add_option("--sweep-v-occ-min", sweep_v_occ_min,
+                 "v_occ_min values [m/s] (both classes), comma-separated");
+  app.add_option("--baseline3-alt-t-pred", b3_alt_t_pred_s,
+                 "also run baseline 3 at this set-based horizon T_pred [s] (0: not)")
+      ->check(CLI::NonNegativeNumber);
   app.add_option("--out", out_dir, "output directory")->required();
   CLI11_PARSE(app, argc, argv);
 
@@ -127,17 +326,45 @@ int main(int argc, char** argv) {
     }
     std::filesystem::create_directories(out_dir);
 
+    if (sweep) {
+      std::vector<SweepPoint> grid;
+      for (double a : splitNumbers(sweep_c_th_min, "--sweep-c-th-min")) {
+        for (double b : splitNumbers(sweep_c_th_max, "--sweep-c-th-max")) {
+          for (double v : splitNumbers(sweep_v_occ_min, "--sweep-v-occ-min")) {
+            grid.push_back({a, b, v});
+          }
+        }
+      }
+      const auto t0 = std::chrono::steady_clock::now();
+      runSweep(scenarios, spec, cfg, grid, b3_alt_t_pred_s, out_dir);
+      std::printf("srq-eval: sweep of %zu points x %d runs in %.0f s -> %s/sweep.csv, tradeoff.png\n",
+                  grid.size(), runs,
+                  std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(),
+                  out_dir.c_str());
+      return 0;
+    }
+
     ProgressBar bar(isatty(STDERR_FILENO) != 0);
     const auto t0 = std::chrono::steady_clock::now();
-    const BatchResult result =
+    BatchResult result =
         runBatch(scenarios, spec, cfg, [&](std::size_t d, std::size_t t) { bar.update(d, t); });
     bar.finish();
+    const bool has_b3 = std::find(spec.methods.begin(), spec.methods.end(), Method::kBaseline3) !=
+                        spec.methods.end();
+    if (has_b3 && b3_alt_t_pred_s > 0.0) {
+      auto alt = runLabelled(scenarios, spec, withBaseline3Horizon(cfg, b3_alt_t_pred_s),
+                             {Method::kBaseline3}, baseline3AltName(b3_alt_t_pred_s));
+      result.runs.insert(result.runs.end(), alt.begin(), alt.end());
+    }
     const double wall_s =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
     std::vector<std::string> names;
     for (Method m : spec.methods) {
       names.emplace_back(toString(m));
+      if (m == Method::kBaseline3 && b3_alt_t_pred_s > 0.0) {
+        names.push_back(baseline3AltName(b3_alt_t_pred_s));
+      }
     }
     const auto rows = summarizeAll(scenarios, names, result.runs);
     writeSummaryCsv(out_dir + "/summary.csv", rows);
@@ -173,9 +400,10 @@ int main(int argc, char** argv) {
     for (const SummaryRow& r : rows) {
       std::printf(
           "%-22s %-10s runs %4d  collision %6.2f%%  discomfort %.4f  traversal %6.2fs  "
-          "freeze %6.2f%%  risk %.3f ms\n",
+          "freeze %6.2f%%  timeout %6.2f%%  graded %5.1f%% of %.1fs  risk %.3f ms\n",
           r.scenario.c_str(), r.method.c_str(), r.runs, 100.0 * r.collision_rate, r.discomfort,
-          r.traversal_time_s, 100.0 * r.freeze_rate, r.risk_time_ms);
+          r.traversal_time_s, 100.0 * r.freeze_rate, 100.0 * r.timeout_rate,
+          100.0 * r.graded_share, r.limited_s, r.risk_time_ms);
     }
   } catch (const srq::Error& e) {
     std::cerr << "srq-eval: error: " << e.what() << "\n";

@@ -56,9 +56,9 @@ methods:
     # trade-off. At 1.5 m/s the ego can stop within ~1.5 m after the 0.5 s reaction delay.
     planning:
       speed_limits:
-        c_th_min: 10.0        # [risk] no limit below this cluster total
-        c_th_max: 150.0       # [risk] v_occ_min at and above this
-        v_occ_min_mps: 1.5    # [m/s] limit at and above c_th_max (see above)
+        # r_c = sum r ds (docs/risk_units.md): the former per-sample 10 / 150 times 0.5 m.
+        vehicle: {c_th_min: 5.0, c_th_max: 75.0, v_occ_min_mps: 1.5}     # [m^3/s], [m/s]
+        pedestrian: {c_th_min: 5.0, c_th_max: 75.0, v_occ_min_mps: 1.5}  # [m^4/s], [m/s]
   baseline1: {}               # no risk: road + curvature limits only
   baseline2: {}               # particle risk has the SRQ scale (it estimates the same g(s)): same limits
   baseline3:
@@ -74,7 +74,6 @@ methods:
       t_pred_s: 5.0           # [s] reachable-set horizon
     planning:
       speed_limits:
-        c_th_min: 0.0         # [risk] every cluster limits
-        c_th_max: 1.0         # [risk] ... at v_occ_min
-        v_occ_max_mps: 0.5    # [m/s] creep speed
-        v_occ_min_mps: 0.5    # [m/s] creep speed
+        # every cluster limits (c_th_min 0; r_c in metres of route), at the creep speed 0.5 m/s
+        vehicle: {c_th_min: 0.0, c_th_max: 0.5, v_occ_max_mps: 0.5, v_occ_min_mps: 0.5}
+        pedestrian: {c_th_min: 0.0, c_th_max: 0.5, v_occ_max_mps: 0.5, v_occ_min_mps: 0.5}

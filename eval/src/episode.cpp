@@ -138,6 +138,10 @@ RunResult runEpisode(const PreparedScenario& prepared, const EvalOptions& option
   EgoKinematics prev_frame_ego{-1.0, -1.0, -1.0};
   bool prev_frame_static = false;
   bool ended = false;
+  // Freeze (paper V-B): stood still while an occlusion limit holds the ego, for >= 5 s.
+  constexpr double kStoppedMps = 0.1;
+  constexpr double kFreezeS = 5.0;
+  double held_s = 0.0;
 
   auto egoBox = [&](double s) {
     return boxOnPath(route_path, s, sc.ego.length_m, sc.ego.width_m, 2.0);
@@ -254,6 +258,15 @@ RunResult runEpisode(const PreparedScenario& prepared, const EvalOptions& option
       }
       if (world_static && prev_frame_static && ego.v_mps == 0.0 && ego.a_mps2 == 0.0 &&
           ego == prev_frame_ego && episode.record == nullptr) {
+        // The rest of the run repeats this frame: stopped under the same plan.
+        const double rest_s = (max_steps - step) * dt;
+        if (plan.occlusion_binding && held_s + rest_s >= kFreezeS) {
+          res.frozen = true;
+        }
+        if (plan.cluster_limited) {
+          res.limited_s += rest_s;
+          res.graded_s += plan.cluster_graded ? rest_s : 0.0;
+        }
         accel_trace.resize(static_cast<std::size_t>(max_steps), 0.0);  // a = 0 from here on
         step = max_steps;
         break;
@@ -321,6 +334,16 @@ RunResult runEpisode(const PreparedScenario& prepared, const EvalOptions& option
     }
     ego = stepEgo(ego, a_cmd, jerk, lim.emergency_decel_mps2, lim.max_accel_mps2, dt);
     accel_trace.push_back(ego.a_mps2);
+    if (ego.v_mps < kStoppedMps && plan.occlusion_binding) {
+      held_s += dt;
+      res.frozen = res.frozen || held_s >= kFreezeS - 1e-9;
+    } else {
+      held_s = 0.0;
+    }
+    if (plan.cluster_limited) {
+      res.limited_s += dt;
+      res.graded_s += plan.cluster_graded ? dt : 0.0;
+    }
     res.max_decel_mps2 = std::max(res.max_decel_mps2, -ego.a_mps2);
     res.min_speed_mps = std::min(res.min_speed_mps, ego.v_mps);
     if (episode.keep_trace) {
@@ -375,7 +398,7 @@ RunResult runEpisode(const PreparedScenario& prepared, const EvalOptions& option
     }
   }
   res.duration_s = std::min(step, max_steps) * dt;
-  res.frozen = !res.collided && !res.through;
+  res.timed_out = !res.collided && !res.through;
   res.frames = frames;
   res.computed_frames = computed;
   res.risk_time_ms = frames > 0 ? risk_ms_sum / frames : 0.0;

@@ -1,6 +1,8 @@
 #include "srq/eval/method.hpp"
 
 #include <chrono>
+#include <cmath>
+#include <limits>
 #include <memory>
 
 #include "srq/risk/errors.hpp"
@@ -61,11 +63,14 @@ FrameDebug planFrameDebug(Method method, const Scenario& sc, const MethodOptions
         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     out.risk_s_m = rr.route_profile.s_m;
     out.risk = rr.route_profile.risk;
+    out.vehicle_risk = rr.route_profile.vehicle_risk;
+    out.pedestrian_risk = rr.route_profile.pedestrian_risk;
     if (rr.static_pvs) {
       stop_s = rr.static_pvs->stop_route_s_m;
     }
   }
-  out.limits = planning::computeSpeedLimits(out.risk_s_m, out.risk, stop_s, &sc.route, o.limits);
+  out.limits = planning::computeSpeedLimits(out.risk_s_m, out.vehicle_risk, out.pedestrian_risk,
+                                            stop_s, &sc.route, o.limits);
   planning::PlannerState start;
   start.s_m = ctx.ego.s_m;
   start.v_mps = ctx.ego.v_mps;
@@ -73,6 +78,37 @@ FrameDebug planFrameDebug(Method method, const Scenario& sc, const MethodOptions
   const double v_ref = sc.route.speedLimitAt(ctx.ego.s_m);
   out.profile = planning::planSpeedProfile(out.limits, start, v_ref, o.planner);
   return out;
+}
+
+void markOcclusionLimits(const planning::SpeedLimitProfile& limits, double ego_s_m,
+                         const planning::SpeedLimitOptions& options, FramePlan& plan) {
+  // "Just ahead": the stretch the ego covers before the next frames see it again (5 m, more
+  // than the stop margin, so a stop point ahead of a standing ego counts).
+  constexpr double kAheadM = 5.0;
+  const double s1 = ego_s_m + kAheadM;
+  double occ = std::numeric_limits<double>::infinity();
+  double at_ego = std::numeric_limits<double>::infinity();
+  const planning::OcclusionLaw* law_at_ego = nullptr;
+  for (const planning::RiskCluster& c : limits.clusters) {
+    if (!c.hasLimit() || c.apply_end_m < ego_s_m || c.apply_begin_m > s1) {
+      continue;
+    }
+    occ = std::min(occ, c.v_limit_mps);
+    if (c.apply_begin_m <= ego_s_m && c.v_limit_mps < at_ego) {
+      at_ego = c.v_limit_mps;
+      law_at_ego = &options.law(c.risk_class);
+    }
+  }
+  if (limits.stop_s_m) {
+    occ = std::min(occ, planning::stopPointLimit(s1, *limits.stop_s_m, limits.stop_decel_mps2,
+                                                 limits.stop_margin_m));
+  }
+  // Binding: the occlusion part is what the combined limit is over that stretch.
+  const double combined = limits.minOver(ego_s_m, s1);
+  plan.occlusion_binding = std::isfinite(occ) && occ <= combined + 1e-9;
+  plan.cluster_limited = law_at_ego != nullptr;
+  plan.cluster_graded = law_at_ego != nullptr && at_ego > law_at_ego->v_occ_min_mps + 1e-9 &&
+                        at_ego < law_at_ego->v_occ_max_mps - 1e-9;
 }
 
 FramePlanner makePlanner(Method method, const Scenario& scenario, const MethodOptions& options) {
@@ -89,6 +125,7 @@ FramePlanner makePlanner(Method method, const Scenario& scenario, const MethodOp
     plan.a_mps2 = std::move(d.profile.a_mps2);
     plan.usable = d.profile.summary.usable;
     plan.risk_ms = d.risk_ms;
+    markOcclusionLimits(d.limits, ctx.ego.s_m, options.limits, plan);
     return plan;
   };
 }

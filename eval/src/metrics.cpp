@@ -28,6 +28,9 @@ SummaryRow summarize(const std::vector<RunResult>& runs, const std::string& scen
   int n = 0;
   int collisions = 0;
   int freezes = 0;
+  int timeouts = 0;
+  double limited = 0.0;
+  double graded = 0.0;
   int traversal_n = 0;
   double traversal = 0.0;
   double discomfort = 0.0;
@@ -39,10 +42,13 @@ SummaryRow summarize(const std::vector<RunResult>& runs, const std::string& scen
     ++n;
     collisions += r.collided ? 1 : 0;
     freezes += r.frozen ? 1 : 0;
+    timeouts += r.timed_out ? 1 : 0;
+    limited += r.limited_s;
+    graded += r.graded_s;
     discomfort += r.discomfort;
     risk_ms += r.risk_time_ms;
     if (!r.collided) {
-      traversal += r.frozen ? time_limit_s : r.through_time_s;
+      traversal += r.timed_out ? time_limit_s : r.through_time_s;
       ++traversal_n;
     }
   }
@@ -50,10 +56,13 @@ SummaryRow summarize(const std::vector<RunResult>& runs, const std::string& scen
   if (n > 0) {
     row.collision_rate = static_cast<double>(collisions) / n;
     row.freeze_rate = static_cast<double>(freezes) / n;
+    row.timeout_rate = static_cast<double>(timeouts) / n;
+    row.limited_s = limited / n;
     row.discomfort = discomfort / n;
     row.risk_time_ms = risk_ms / n;
   }
   row.traversal_time_s = traversal_n > 0 ? traversal / traversal_n : 0.0;
+  row.graded_share = limited > 0.0 ? graded / limited : 0.0;
   return row;
 }
 

@@ -92,6 +92,11 @@ void writeLinePlot(const std::string& file, const std::string& title, const std:
     if (pts.size() >= 2) {
       cv::polylines(img, pts, false, colour(c.bgr), 2, cv::LINE_AA);
     }
+    if (c.markers) {
+      for (const cv::Point& q : pts) {
+        cv::circle(img, q, 5, colour(c.bgr), cv::FILLED, cv::LINE_AA);
+      }
+    }
     cv::line(img, {W - R + 10, legend_y}, {W - R + 35, legend_y}, colour(c.bgr), 3);
     cv::putText(img, c.label, {W - R + 40, legend_y + 5}, cv::FONT_HERSHEY_SIMPLEX, 0.45, black, 1,
                 cv::LINE_AA);

@@ -30,6 +30,7 @@ std::string prettyMethod(const std::string& m) {
   if (m == "baseline1") return "Baseline 1";
   if (m == "baseline2") return "Baseline 2";
   if (m == "baseline3") return "Baseline 3";
+  if (m == "baseline3_t3") return "Baseline 3 (T_pred 3 s)";
   return m;
 }
 
@@ -100,7 +101,9 @@ void writeSummaryCsv(const std::string& file, const std::vector<SummaryRow>& row
   for (const SummaryRow& r : rows) {
     f << r.scenario << "," << r.method << "," << r.runs << "," << fmt("%.4f", r.collision_rate)
       << "," << fmt("%.5f", r.discomfort) << "," << fmt("%.3f", r.traversal_time_s) << ","
-      << fmt("%.4f", r.freeze_rate) << "," << fmt("%.4f", r.risk_time_ms) << "\n";
+      << fmt("%.4f", r.freeze_rate) << "," << fmt("%.4f", r.risk_time_ms) << ","
+      << fmt("%.4f", r.timeout_rate) << "," << fmt("%.4f", r.graded_share) << ","
+      << fmt("%.3f", r.limited_s) << "\n";
   }
 }
 
@@ -108,7 +111,7 @@ void writeRunsCsv(const std::string& file, const std::vector<RunResult>& runs) {
   std::ofstream f = openOut(file);
   f << "scenario,method,run,seed,collided,frozen,through,through_time_s,duration_s,discomfort,"
        "risk_time_ms,frames,computed_frames,agent_speed_mps,meet_offset_s,release_time_s,"
-       "first_detect_s,min_speed_mps,max_decel_mps2,plan_failures\n";
+       "first_detect_s,min_speed_mps,max_decel_mps2,plan_failures,timed_out,limited_s,graded_s\n";
   for (const RunResult& r : runs) {
     f << r.scenario << "," << r.method << "," << r.run << "," << r.seed << "," << r.collided << ","
       << r.frozen << "," << r.through << "," << fmt("%.3f", r.through_time_s) << ","
@@ -117,7 +120,8 @@ void writeRunsCsv(const std::string& file, const std::vector<RunResult>& runs) {
       << fmt("%.3f", r.agent_speed_mps) << "," << fmt("%.3f", r.meet_offset_s) << ","
       << fmt("%.2f", r.release_time_s) << "," << fmt("%.2f", r.first_detect_s) << ","
       << fmt("%.3f", r.min_speed_mps) << "," << fmt("%.3f", r.max_decel_mps2) << ","
-      << r.plan_failures << "\n";
+      << r.plan_failures << "," << r.timed_out << "," << fmt("%.2f", r.limited_s) << ","
+      << fmt("%.2f", r.graded_s) << "\n";
   }
 }
 
@@ -126,7 +130,7 @@ void writeTable1(const std::string& file, const std::vector<SummaryRow>& rows,
   std::ofstream f = openOut(file);
   f << "# Table 1: performance comparison (ours, paper in brackets)\n\n" << note << "\n\n";
   f << "| Scenario | Method | Runs | Collision rate | Discomfort score | Traversal time | Freeze "
-       "rate |\n|---|---|---|---|---|---|---|\n";
+       "rate | Timeouts | Graded share |\n|---|---|---|---|---|---|---|---|---|\n";
   for (const SummaryRow& r : rows) {
     const PaperFigures p = paperFigures(r.paper_scenario, r.method);
     auto cell = [&](const std::string& ours, const std::string& paper) {
@@ -137,7 +141,12 @@ void writeTable1(const std::string& file, const std::vector<SummaryRow>& rows,
       << cell(fmt("%.2f%%", 100.0 * r.collision_rate), fmt("%.2f%%", 100.0 * p.collision_rate))
       << " | " << cell(fmt("%.4f", r.discomfort), fmt("%.4f", p.discomfort)) << " | "
       << cell(fmt("%.2fs", r.traversal_time_s), fmt("%.2fs", p.traversal_time_s)) << " | "
-      << cell(fmt("%.2f%%", 100.0 * r.freeze_rate), fmt("%.2f%%", 100.0 * p.freeze_rate)) << " |\n";
+      << cell(fmt("%.2f%%", 100.0 * r.freeze_rate), fmt("%.2f%%", 100.0 * p.freeze_rate)) << " | "
+      << fmt("%.2f%%", 100.0 * r.timeout_rate) << " | "
+      << (r.limited_s > 0.0 ? fmt("%.1f%%", 100.0 * r.graded_share) + " of " +
+                                  fmt("%.1fs", r.limited_s)
+                            : std::string("-"))
+      << " |\n";
   }
 }
 

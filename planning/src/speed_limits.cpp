@@ -54,13 +54,25 @@ void requireValid(const SpeedLimitOptions& options) {
 
 }  // namespace
 
-bool SpeedLimitOptions::IsValid(std::string* why) const {
-  if (!finitePositive(cluster_gap_m)) {
-    return fail(why, "cluster_gap_m must be > 0");
+const char* toString(RiskClass c) {
+  return c == RiskClass::kVehicle ? "vehicle" : "pedestrian";
+}
+
+const char* toString(LimitPlacement p) {
+  return p == LimitPlacement::kCluster ? "cluster" : "p_c";
+}
+
+std::optional<LimitPlacement> parseLimitPlacement(const std::string& name) {
+  if (name == "cluster") {
+    return LimitPlacement::kCluster;
   }
-  if (!finiteNonNegative(min_point_risk)) {
-    return fail(why, "min_point_risk must be >= 0");
+  if (name == "p_c") {
+    return LimitPlacement::kAtPc;
   }
+  return std::nullopt;
+}
+
+bool OcclusionLaw::IsValid(std::string* why) const {
   if (!finiteNonNegative(c_th_min)) {
     return fail(why, "c_th_min must be >= 0");
   }
@@ -72,6 +84,22 @@ bool SpeedLimitOptions::IsValid(std::string* why) const {
   }
   if (!std::isfinite(v_occ_max_mps) || v_occ_max_mps < v_occ_min_mps) {
     return fail(why, "v_occ_max_mps must be finite and >= v_occ_min_mps");
+  }
+  return true;
+}
+
+bool SpeedLimitOptions::IsValid(std::string* why) const {
+  if (!finitePositive(cluster_gap_m)) {
+    return fail(why, "cluster_gap_m must be > 0");
+  }
+  if (!finiteNonNegative(min_point_risk)) {
+    return fail(why, "min_point_risk must be >= 0");
+  }
+  for (const RiskClass c : {RiskClass::kVehicle, RiskClass::kPedestrian}) {
+    std::string w;
+    if (!law(c).IsValid(&w)) {
+      return fail(why, std::string(toString(c)) + "." + w);
+    }
   }
   if (!finiteNonNegative(cluster_lead_time_s)) {
     return fail(why, "cluster_lead_time_s must be >= 0");
@@ -102,17 +130,30 @@ bool SpeedLimitOptions::IsValid(std::string* why) const {
 
 bool RiskCluster::hasLimit() const { return std::isfinite(v_limit_mps); }
 
-double occlusionSpeedLimit(double total_risk, const SpeedLimitOptions& options) {
+double occlusionSpeedLimit(double total_risk, const OcclusionLaw& law) {
   // Paper IV-E, eq. speed limit: linear from (c_th_min, v_occ_max) to (c_th_max, v_occ_min).
-  if (total_risk < options.c_th_min) {
+  if (total_risk < law.c_th_min) {
     return kInf;
   }
-  if (total_risk > options.c_th_max) {
-    return options.v_occ_min_mps;
+  if (total_risk > law.c_th_max) {
+    return law.v_occ_min_mps;
   }
-  const double slope =
-      (options.v_occ_min_mps - options.v_occ_max_mps) / (options.c_th_max - options.c_th_min);
-  return slope * (total_risk - options.c_th_min) + options.v_occ_max_mps;
+  const double slope = (law.v_occ_min_mps - law.v_occ_max_mps) / (law.c_th_max - law.c_th_min);
+  return slope * (total_risk - law.c_th_min) + law.v_occ_max_mps;
+}
+
+std::vector<double> sampleLengths(const std::vector<double>& s_m, double fallback_m) {
+  const std::size_t n = s_m.size();
+  std::vector<double> ds(n, fallback_m);
+  if (n < 2) {
+    return ds;
+  }
+  ds.front() = s_m[1] - s_m[0];
+  ds.back() = s_m[n - 1] - s_m[n - 2];
+  for (std::size_t k = 1; k + 1 < n; ++k) {
+    ds[k] = 0.5 * (s_m[k + 1] - s_m[k - 1]);
+  }
+  return ds;
 }
 
 double stopPointLimit(double s_m, double stop_s_m, double decel_mps2, double margin_m) {
@@ -122,9 +163,13 @@ double stopPointLimit(double s_m, double stop_s_m, double decel_mps2, double mar
 
 std::vector<RiskCluster> clusterRisk(const std::vector<double>& risk_s_m,
                                      const std::vector<double>& risk,
-                                     const SpeedLimitOptions& options) {
+                                     const SpeedLimitOptions& options, RiskClass risk_class) {
   requireValid(options);
   validateRisk(risk_s_m, risk);
+  const OcclusionLaw& law = options.law(risk_class);
+  // r_c = sum r_k ds_k: the cluster's integral of the risk density, so r_c and the thresholds
+  // do not change with the sampling step (docs/risk_units.md).
+  const std::vector<double> ds = sampleLengths(risk_s_m, options.sample_step_m);
   std::vector<RiskCluster> clusters;
   double weighted_sum = 0.0;
   double last_s = 0.0;
@@ -132,14 +177,20 @@ std::vector<RiskCluster> clusterRisk(const std::vector<double>& risk_s_m,
   auto close = [&]() {
     RiskCluster& c = clusters.back();
     c.weighted_s_m = weighted_sum / c.total_risk;  // paper eq. weighted average
-    c.v_limit_mps = occlusionSpeedLimit(c.total_risk, options);
+    c.v_limit_mps = occlusionSpeedLimit(c.total_risk, law);
     if (c.hasLimit()) {
-      // The limit must already hold at p_c: it starts lead_time * v_c + lead_min before p_c, or
-      // at the cluster's first point if that is earlier, and lasts to the cluster's last point.
+      // The limit must already hold at p_c: it starts lead_time * v_c + lead_min before p_c.
+      // Over the cluster it also starts at the cluster's first point if that is earlier and
+      // lasts to the last point; at p_c (the paper) it ends at p_c.
       const double lead_m =
           options.cluster_lead_time_s * c.v_limit_mps + options.cluster_lead_min_m;
-      c.apply_begin_m = std::min(c.s_begin_m, c.weighted_s_m - lead_m);
-      c.apply_end_m = c.s_end_m;
+      if (options.placement == LimitPlacement::kAtPc) {
+        c.apply_begin_m = c.weighted_s_m - lead_m;
+        c.apply_end_m = c.weighted_s_m;
+      } else {
+        c.apply_begin_m = std::min(c.s_begin_m, c.weighted_s_m - lead_m);
+        c.apply_end_m = c.s_end_m;
+      }
     } else {
       c.apply_begin_m = c.s_begin_m;
       c.apply_end_m = c.s_end_m;
@@ -155,14 +206,15 @@ std::vector<RiskCluster> clusterRisk(const std::vector<double>& risk_s_m,
         close();
       }
       clusters.push_back(RiskCluster{});
+      clusters.back().risk_class = risk_class;
       clusters.back().s_begin_m = s;
       weighted_sum = 0.0;
       open = true;
     }
     RiskCluster& c = clusters.back();
     c.s_end_m = s;
-    c.total_risk += risk[i];
-    weighted_sum += risk[i] * s;
+    c.total_risk += risk[i] * ds[i];
+    weighted_sum += risk[i] * ds[i] * s;
     ++c.num_points;
     last_s = s;
   }
@@ -176,12 +228,32 @@ SpeedLimitProfile computeSpeedLimits(const std::vector<double>& risk_s_m,
                                      const std::vector<double>& risk,
                                      std::optional<double> stop_s_m, const Route* route,
                                      const SpeedLimitOptions& options) {
+  return computeSpeedLimits(risk_s_m, risk, {}, stop_s_m, route, options);
+}
+
+SpeedLimitProfile computeSpeedLimits(const std::vector<double>& risk_s_m,
+                                     const std::vector<double>& vehicle_risk,
+                                     const std::vector<double>& pedestrian_risk,
+                                     std::optional<double> stop_s_m, const Route* route,
+                                     const SpeedLimitOptions& options) {
   requireValid(options);
   if (stop_s_m && !std::isfinite(*stop_s_m)) {
     throw InvalidArgument("stop point: s_m is not finite");
   }
+  if (!pedestrian_risk.empty() && pedestrian_risk.size() != risk_s_m.size()) {
+    std::ostringstream msg;
+    msg << "route risk: " << risk_s_m.size() << " positions but " << pedestrian_risk.size()
+        << " pedestrian risk values";
+    throw InvalidArgument(msg.str());
+  }
   SpeedLimitProfile profile;
-  profile.clusters = clusterRisk(risk_s_m, risk, options);
+  // The classes are clustered apart and never added (docs/risk_units.md); minOver() takes the
+  // minimum over all clusters.
+  profile.clusters = clusterRisk(risk_s_m, vehicle_risk, options, RiskClass::kVehicle);
+  if (!pedestrian_risk.empty()) {
+    auto ped = clusterRisk(risk_s_m, pedestrian_risk, options, RiskClass::kPedestrian);
+    profile.clusters.insert(profile.clusters.end(), ped.begin(), ped.end());
+  }
   profile.stop_s_m = stop_s_m;
   profile.stop_decel_mps2 = options.stop_decel_mps2;
   profile.stop_margin_m = options.stop_margin_m;

@@ -1,7 +1,9 @@
 #include "srq/risk/nodes.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <limits>
+#include <numbers>
 #include <utility>
 
 #include "nodes_impl.hpp"
@@ -49,13 +51,22 @@ NodeSearch searchNodes(const RiskScene& scene) {
   }
   // Paper eq. S/D: static if inside FRS(x_ego, T_pred), i.e. in the route corridor between the
   // ego and its reach along the route.
+  // A static node's phantom is one the ego follows (assumed stopped ahead of it), so its lane must
+  // run the route's way; an oncoming or crossing lane in the corridor stays dynamic.
   const double reach = m.vehicle_reach_m;
+  const double cos_max = std::cos(opt.static_max_heading_deg * std::numbers::pi / 180.0);
   std::optional<std::size_t> first_static;
   for (std::size_t k = 0; k < out.nodes.size(); ++k) {
     IntersectingNode& n = out.nodes[k];
     const FrenetPoint f{n.route_s_m, n.route_d_m};
     n.is_static =
         m.inCorridor(f) && n.route_s_m >= m.ego_s_m && n.route_s_m <= m.ego_s_m + m.ego_reach_m;
+    if (n.is_static) {
+      const Lane& lane = m.map->at(n.lane_id);
+      const Vector2d lane_dir = lane.centerline.tangentAt(n.lane_s_m);
+      const Vector2d route_dir = m.route->path().tangentAt(n.route_s_m);
+      n.is_static = lane_dir.dot(route_dir) >= cos_max - 1e-12;
+    }
     // Paper eq. RN/IN: FRS(node, T_pred) meets the route (ahead of the ego).
     const auto hit = m.firstConflict(n.lane_id, n.lane_s_m, reach);
     n.is_relevant = hit.has_value();

@@ -52,12 +52,12 @@ namespace {
 constexpr int kMaxUpDepth = 32;
 
 struct UpBranch {
-  double length_m = 0.0;
+  double length_m = 0.0;          // hidden length: own stretch + sum over merging branches
   std::vector<LanePiece> pieces;  // downstream first
 };
 
 // Walks upstream from lane s `s_hi` on lane `id` while the centerline is occluded and within
-// `budget_m`; at the lane start continues into the predecessor with the longest stretch.
+// `budget_m`; at the lane start continues into every predecessor and sums their stretches.
 // `start_index` is the first sample to test (at or below s_hi).
 UpBranch walkUp(RiskScene::Impl& m, LaneId id, double s_hi, long start_index, double pvs_hi,
                 double budget_m, int depth) {
@@ -95,18 +95,20 @@ UpBranch walkUp(RiskScene::Impl& m, LaneId id, double s_hi, long start_index, do
   }
   const double left = budget_m - (s_hi - s_lo);
   if (reached_start && left > 1e-9 && depth < kMaxUpDepth) {
-    UpBranch best;
+    // Where lanes merge, a phantom may hide on any of the merging branches: the hidden length is
+    // the sum over the predecessors' occluded stretches (each walked with the remaining budget),
+    // not the longest one, so o = (s_e - s_s) g grows with every occluded branch (paper eq. o:
+    // the longer the hidden lane, the likelier a vehicle in it). The branches' pieces keep their
+    // true distance upstream of the merge in the PVS frame.
+    const double own_m = out.length_m;
     for (LaneId pred : ls.lane->predecessors) {
       LaneSamples& ps = m.samples(pred);
       const double len = ps.length_m();
-      UpBranch b = walkUp(m, pred, len, static_cast<long>(ps.size()) - 1, pvs_hi - out.length_m,
-                          left, depth + 1);
-      if (b.length_m > best.length_m) {
-        best = std::move(b);
-      }
+      UpBranch b = walkUp(m, pred, len, static_cast<long>(ps.size()) - 1, pvs_hi - own_m, left,
+                          depth + 1);
+      out.length_m += b.length_m;
+      out.pieces.insert(out.pieces.end(), b.pieces.begin(), b.pieces.end());
     }
-    out.length_m += best.length_m;
-    out.pieces.insert(out.pieces.end(), best.pieces.begin(), best.pieces.end());
   }
   return out;
 }

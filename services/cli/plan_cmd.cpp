@@ -5,7 +5,8 @@
 //            --out profile.csv [--limits-out limits.csv] [--s0 S] [--stop-s S]
 //            [--plan-input plan_input.yaml | --no-plan-input]
 //
-// route_risk.csv: header `s_m,risk` (as written by `srq risk`), one row per route sample.
+// route_risk.csv: header `s_m,vehicle_risk,pedestrian_risk,risk` (as written by `srq risk`; the
+// two-column `s_m,risk` is read as vehicle risk), one row per route sample.
 // plan_input.yaml (srq risk writes it beside route_risk.csv; read from there by default): the
 // ego's route s, speed and acceleration (defaults of --s0, --v0, --a0), the static phantom's stop
 // point (default of --stop-s), the route and lane map (curvature and lane speed limits, as
@@ -95,15 +96,21 @@ double parseNumber(const std::string& text, const std::string& where, const char
   return v;
 }
 
-/// Reads `s_m,risk` rows. @throws IoError / ParseError / ValidationError naming file and line.
-void readRouteRisk(const std::string& file, std::vector<double>& s_m, std::vector<double>& risk) {
+/// Reads route risk rows (either header). @throws IoError / ParseError / ValidationError naming file and line.
+void readRouteRisk(const std::string& file, std::vector<double>& s_m, std::vector<double>& vehicle,
+                   std::vector<double>& pedestrian) {
   std::ifstream in(file);
   if (!in) {
     throw IoError(file + ": cannot open route risk file");
   }
+  // New files (srq risk) carry the classes apart; a two-column 's_m,risk' file (hand-made or
+  // older) is read as vehicle risk.
+  static const std::string kHeader = "s_m,vehicle_risk,pedestrian_risk,risk";
+  static const std::string kPlain = "s_m,risk";
   std::string line;
   int line_no = 0;
   bool header = false;
+  bool classes = false;
   while (std::getline(in, line)) {
     ++line_no;
     const std::string where = file + ":" + std::to_string(line_no);
@@ -111,29 +118,45 @@ void readRouteRisk(const std::string& file, std::vector<double>& s_m, std::vecto
     if (!header) {
       std::string h = trim(line);
       if (h.size() >= 3 && static_cast<unsigned char>(h[0]) == 0xEF) h = h.substr(3);  // UTF-8 BOM
-      if (h != "s_m,risk") {
-        throw ParseError(where + ": expected header 's_m,risk', got '" + h + "'");
+      if (h != kHeader && h != kPlain) {
+        throw ParseError(where + ": expected header '" + kHeader + "' or '" + kPlain + "', got '" +
+                         h + "'");
       }
+      classes = h == kHeader;
       header = true;
       continue;
     }
-    const auto comma = line.find(',');
-    if (comma == std::string::npos || line.find(',', comma + 1) != std::string::npos) {
-      throw ParseError(where + ": expected 2 columns 's_m,risk'");
+    std::vector<std::string> cols;
+    std::size_t pos = 0;
+    while (true) {
+      const auto comma = line.find(',', pos);
+      cols.push_back(line.substr(pos, comma == std::string::npos ? std::string::npos : comma - pos));
+      if (comma == std::string::npos) break;
+      pos = comma + 1;
     }
-    const double s = parseNumber(line.substr(0, comma), where, "s_m");
-    const double r = parseNumber(line.substr(comma + 1), where, "risk");
-    if (r < 0.0) {
+    const std::size_t want = classes ? 4 : 2;
+    if (cols.size() != want) {
+      throw ParseError(where + ": expected " + std::to_string(want) + " columns '" +
+                       (classes ? kHeader : kPlain) + "'");
+    }
+    const double s = parseNumber(cols[0], where, "s_m");
+    const double rv = parseNumber(cols[1], where, classes ? "vehicle_risk" : "risk");
+    const double rp = classes ? parseNumber(cols[2], where, "pedestrian_risk") : 0.0;
+    if (classes) {
+      (void)parseNumber(cols[3], where, "risk");
+    }
+    if (rv < 0.0 || rp < 0.0) {
       throw ValidationError(where + ": risk must be >= 0");
     }
     if (!s_m.empty() && s < s_m.back()) {
       throw ValidationError(where + ": s_m decreases (rows must be in route order)");
     }
     s_m.push_back(s);
-    risk.push_back(r);
+    vehicle.push_back(rv);
+    pedestrian.push_back(rp);
   }
   if (!header) {
-    throw ParseError(file + ": empty file, expected header 's_m,risk'");
+    throw ParseError(file + ": empty file, expected header '" + kHeader + "'");
   }
 }
 
@@ -209,15 +232,15 @@ void runPlan(const PlanArgs& a) {
     }
   }
   const bool misregistered = input && input->status == "misregistered";
-  std::vector<double> s_m, risk;
+  std::vector<double> s_m, vehicle_risk, pedestrian_risk;
   if (!misregistered) {
-    readRouteRisk(a.route_risk, s_m, risk);
+    readRouteRisk(a.route_risk, s_m, vehicle_risk, pedestrian_risk);
   }
   const planning::SpeedLimitProfile limits =
       misregistered ? planning::stopLimits(std::min(0.0, s0), std::max(route->length_m(), s0),
                                            cfg.speed_limits)
-                    : planning::computeSpeedLimits(s_m, risk, stop_s, route ? &*route : nullptr,
-                                                   cfg.speed_limits);
+                    : planning::computeSpeedLimits(s_m, vehicle_risk, pedestrian_risk, stop_s,
+                                                   route ? &*route : nullptr, cfg.speed_limits);
   const planning::SpeedProfile profile = planning::planSpeedProfile(
       limits, planning::startFromMeasured(s0, v0, a0, cfg.planner), v_ref, cfg.planner);
 
@@ -257,8 +280,9 @@ void runPlan(const PlanArgs& a) {
                               : ", no route: road limit only");
   }
   for (const planning::RiskCluster& c : limits.clusters) {
-    std::printf("  cluster s = [%.2f, %.2f] m, p_c = %.2f m, r_c = %.6g, ", c.s_begin_m, c.s_end_m,
-                c.weighted_s_m, c.total_risk);
+    std::printf("  %s cluster s = [%.2f, %.2f] m, p_c = %.2f m, r_c = %.6g, ",
+                planning::toString(c.risk_class), c.s_begin_m, c.s_end_m, c.weighted_s_m,
+                c.total_risk);
     if (c.hasLimit()) {
       std::printf("limit %.2f m/s on [%.2f, %.2f] m\n", c.v_limit_mps, c.apply_begin_m,
                   c.apply_end_m);
@@ -316,7 +340,7 @@ void addPlanCommand(CLI::App& app) {
       "Reads plan_input.yaml beside the route risk (written by srq risk) for the start, stop "
       "point, route and config. Exit 1 if the start is infeasible or the optimiser failed (the "
       "profile is then the braking profile), 4 if the plan input is misregistered.");
-  cmd->add_option("--route-risk", args->route_risk, "route risk CSV with header s_m,risk")
+  cmd->add_option("--route-risk", args->route_risk, "route risk CSV (header s_m,vehicle_risk,pedestrian_risk,risk or s_m,risk)")
       ->required();
   cmd->add_option("--v0", args->v0_mps,
                   "[m/s] ego speed at the start (default: the plan input's; required without)");

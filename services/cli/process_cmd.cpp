@@ -7,7 +7,10 @@
 //                         ego, route, lanes and cloud do not line up; limit 0 = stop) or failed:
 //                         frame, stamp_s, status, points (read), nodes, pvs (dynamic + static),
 //                         speed_limit_mps (combined limit at the ego), min_limit_ahead_mps,
-//                         ego_speed_mps, plan_v_end_mps, plan_status, max_risk, then stage
+//                         ego_speed_mps, plan_v_end_mps, plan_status, max_risk (risk raster),
+//                         vehicle_r_c / pedestrian_r_c (largest cluster risk of each class,
+//                         docs/risk_units.md), vehicle_limit_mps / pedestrian_limit_mps (lowest
+//                         cluster limit of each class, inf without one), then stage
 //                         times [ms]: read (cloud file), mapping, risk, paint, limits, plan,
 //                         render (heatmap image), write (PNG encode + PGM/YAML + TIFF), total
 //   index.html            static page: the table and every heatmap in order
@@ -30,6 +33,7 @@
 #include <cstdio>
 #include <deque>
 #include <filesystem>
+#include <limits>
 #include <fstream>
 #include <iostream>
 #include <memory>
@@ -108,6 +112,12 @@ struct FrameRecord {
   double ego_speed_mps = 0.0;
   double plan_v_end_mps = 0.0;
   double max_risk = 0.0;
+  // Per class (vehicle / pedestrian; docs/risk_units.md): largest cluster risk r_c and lowest
+  // cluster limit v_c of the frame (+inf without a limiting cluster).
+  double vehicle_r_c = 0.0;
+  double pedestrian_r_c = 0.0;
+  double vehicle_limit_mps = std::numeric_limits<double>::infinity();
+  double pedestrian_limit_mps = std::numeric_limits<double>::infinity();
   std::string plan_status;
   double read_ms = 0.0;
   services::FrameStageTimes times;
@@ -123,23 +133,25 @@ std::string frameDirName(std::size_t index) {
 
 const char* kCsvHeader =
     "frame,stamp_s,status,points,nodes,pvs,speed_limit_mps,min_limit_ahead_mps,ego_speed_mps,"
-    "plan_v_end_mps,plan_status,max_risk,read_ms,mapping_ms,risk_ms,paint_ms,limits_ms,plan_ms,"
+    "plan_v_end_mps,plan_status,max_risk,vehicle_r_c,pedestrian_r_c,vehicle_limit_mps,"
+    "pedestrian_limit_mps,read_ms,mapping_ms,risk_ms,paint_ms,limits_ms,plan_ms,"
     "render_ms,write_ms,total_ms";
 
 std::string csvRow(const FrameRecord& r) {
   char buf[1024];
   if (!r.ok) {
-    std::snprintf(buf, sizeof buf, "%zu,%.6f,failed,,,,,,,,,,%.3f,,,,,,,,", r.index, r.stamp_s,
+    std::snprintf(buf, sizeof buf, "%zu,%.6f,failed,,,,,,,,,,,,,,%.3f,,,,,,,,", r.index, r.stamp_s,
                   r.read_ms);
     return buf;
   }
   const double total = r.read_ms + r.times.total() + r.render_ms + r.write_ms;
   std::snprintf(buf, sizeof buf,
-                "%zu,%.6f,%s,%zu,%zu,%zu,%.4f,%.4f,%.4f,%.4f,%s,%.6g,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f,"
-                "%.3f,%.3f,%.3f",
+                "%zu,%.6f,%s,%zu,%zu,%zu,%.4f,%.4f,%.4f,%.4f,%s,%.6g,%.6g,%.6g,%.4f,%.4f,%.3f,%.3f,"
+                "%.3f,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f",
                 r.index, r.stamp_s, r.status.c_str(), r.points, r.nodes, r.pvs, r.speed_limit_mps,
                 r.min_limit_ahead_mps, r.ego_speed_mps, r.plan_v_end_mps, r.plan_status.c_str(),
-                r.max_risk, r.read_ms, r.times.mapping_ms, r.times.risk_ms, r.times.paint_ms,
+                r.max_risk, r.vehicle_r_c, r.pedestrian_r_c, r.vehicle_limit_mps,
+                r.pedestrian_limit_mps, r.read_ms, r.times.mapping_ms, r.times.risk_ms, r.times.paint_ms,
                 r.times.limits_ms, r.times.plan_ms, r.render_ms, r.write_ms, total);
   return buf;
 }
@@ -377,6 +389,13 @@ FrameRecord assessAndWrite(const Recording& rec, const FramePipeline& pipeline, 
     r.plan_status = planning::toString(o.profile.summary.status);
     for (float v : o.risk_map.values) {
       r.max_risk = std::max(r.max_risk, static_cast<double>(v));
+    }
+    for (const planning::RiskCluster& c : o.limits.clusters) {
+      const bool veh = c.risk_class == planning::RiskClass::kVehicle;
+      double& rc = veh ? r.vehicle_r_c : r.pedestrian_r_c;
+      double& vl = veh ? r.vehicle_limit_mps : r.pedestrian_limit_mps;
+      rc = std::max(rc, c.total_risk);
+      vl = std::min(vl, c.v_limit_mps);
     }
 
     const fs::path dir = out / r.dir;

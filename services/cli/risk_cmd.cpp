@@ -306,9 +306,12 @@ void writeCsvFiles(const fs::path& out, const risk::RiskResult& r) {
     if (!f) {
       throw IoError((out / "route_risk.csv").string() + ": cannot write");
     }
-    f << "s_m,risk\n";
+    // Vehicle [m^2/s] and pedestrian [m^3/s] densities apart (different units, never added
+    // by the limits); risk is their sum, kept as a summary column.
+    f << "s_m,vehicle_risk,pedestrian_risk,risk\n";
     for (std::size_t k = 0; k < r.route_profile.size(); ++k) {
-      f << r.route_profile.s_m[k] << ',' << r.route_profile.risk[k] << '\n';
+      f << r.route_profile.s_m[k] << ',' << r.route_profile.vehicle_risk[k] << ','
+        << r.route_profile.pedestrian_risk[k] << ',' << r.route_profile.risk[k] << '\n';
     }
   }
   {

@@ -49,6 +49,7 @@ risk:
   node_step_m: 0.5             # [m] centerline sampling step against the raster (issue 4)
   search_radius_m: 60.0        # [m] lanes passing within this distance of the ego are searched for nodes
   node_clearance_m: 0.5        # [m] nodes closer than this to an occupied cell are excluded (paper IV-A-1: no agent fits)
+  static_max_heading_deg: 45.0 # [deg] a static node's lane must run the route's way within this angle (else it stays dynamic)
   ego_max_accel_mps2: 2.0      # [m/s^2] ego max acceleration for FRS(x_ego, T_pred) along the route (static nodes, paper IV-A-2)
   corridor_margin_m: 0.0       # [m] added to half the route lane width: the corridor a phantom must enter to conflict
   lateral_confidence: 0.9      # [-] share of w(d) inside the lane: sigma = (w/2) / Z(0.95) (paper IV-D: 90 %)
@@ -66,10 +67,19 @@ planning:
   speed_limits:
     cluster_gap_m: 2.0             # [m] risk points farther apart than this along s start a new cluster (paper IV-E clustering; tuning)
     min_point_risk: 1.0e-9         # [risk] a route point has occlusion risk when its risk exceeds this (float noise filter)
-    c_th_min: 100.0                # [risk] c_th_min: no occlusion limit below this cluster total r_c (paper eq. speed limit; tuned to the SRQ scale, 0.5 m route step)
-    c_th_max: 10000.0              # [risk] c_th_max: the limit is v_occ_min above this r_c (paper eq. speed limit; tuning)
-    v_occ_max_mps: 8.33            # [m/s] v_occ_max, the limit at r_c = c_th_min (30 km/h; tuning)
-    v_occ_min_mps: 2.78            # [m/s] v_occ_min, the limit for r_c >= c_th_max; > 0 avoids freezing (10 km/h; paper IV-E)
+    placement: cluster             # where a cluster limit holds: cluster (lead-in before p_c to the cluster's last point) or p_c (lead-in to p_c, the paper)
+    # Paper eq. speed limit per class; r_c = sum r ds, vehicles [m^3/s], pedestrians [m^4/s]
+    # (docs/risk_units.md). The former per-sample values (100 / 10000 at 0.5 m) times 0.5 m.
+    vehicle:
+      c_th_min: 50.0               # [m^3/s] no occlusion limit below this cluster risk r_c (tuning)
+      c_th_max: 5000.0             # [m^3/s] the limit is v_occ_min above this r_c (tuning)
+      v_occ_max_mps: 8.33          # [m/s] v_occ_max, the limit at r_c = c_th_min (30 km/h; tuning)
+      v_occ_min_mps: 2.78          # [m/s] v_occ_min, the limit for r_c >= c_th_max; > 0 avoids freezing (10 km/h; paper IV-E)
+    pedestrian:
+      c_th_min: 50.0               # [m^4/s] no occlusion limit below this cluster risk r_c (tuning)
+      c_th_max: 5000.0             # [m^4/s] the limit is v_occ_min above this r_c (tuning)
+      v_occ_max_mps: 8.33          # [m/s] the limit at r_c = c_th_min (30 km/h)
+      v_occ_min_mps: 2.78          # [m/s] the limit for r_c >= c_th_max (10 km/h)
     cluster_lead_time_s: 1.0       # [s] a cluster limit is in force from lead_time * v_c + lead_min before p_c (ego at or under it on arrival)
     cluster_lead_min_m: 2.0        # [m] constant part of that lead distance
     stop_decel_mps2: 2.0           # [m/s^2] comfortable deceleration of the stop-point limit sqrt(2 a (s_stop - margin - s))
@@ -117,15 +127,12 @@ registration:
 methods:
   # Occlusion thresholds of the speed-limit law per risk method (paper IV-E eq. speed limit). Each
   # method's route risk has its own unit: `srq` uses planning.speed_limits above; the baselines
-  # (srq risk/process --method) use these in place of its c_th_min, c_th_max, v_occ_max_mps and
-  # v_occ_min_mps.
+  # (srq risk/process --method) use these in place of its vehicle: and pedestrian: laws.
   particles:                         # particle risk estimates SRQ's g(s) on the same samples: the SRQ scale
-    c_th_min: 100.0                  # [risk] no occlusion limit below this cluster total r_c
-    c_th_max: 10000.0                # [risk] v_occ_min at and above this r_c
-    v_occ_max_mps: 8.33              # [m/s] limit at r_c = c_th_min (30 km/h)
-    v_occ_min_mps: 2.78              # [m/s] limit at r_c >= c_th_max (10 km/h)
-  set-based:                         # risk 0/1 per route sample: r_c counts the samples of an occluded reachable set
-    c_th_min: 0.0                    # [risk] every cluster limits (over-approximating form of the law)
-    c_th_max: 1.0                    # [risk] ... at v_occ_min
-    v_occ_max_mps: 2.78              # [m/s] = v_occ_min: never faster than SRQ's floor (10 km/h)
-    v_occ_min_mps: 2.78              # [m/s]
+    vehicle: {c_th_min: 50.0, c_th_max: 5000.0, v_occ_max_mps: 8.33, v_occ_min_mps: 2.78}
+    pedestrian: {c_th_min: 50.0, c_th_max: 5000.0, v_occ_max_mps: 8.33, v_occ_min_mps: 2.78}
+  set-based:                         # risk 0/1 per route sample: r_c is the route length [m] of an occluded reachable set
+    # c_th_min 0: every cluster limits (over-approximating form of the law), at v_occ_min =
+    # v_occ_max = SRQ's floor (10 km/h), so the baseline is never faster than SRQ.
+    vehicle: {c_th_min: 0.0, c_th_max: 0.5, v_occ_max_mps: 2.78, v_occ_min_mps: 2.78}
+    pedestrian: {c_th_min: 0.0, c_th_max: 0.5, v_occ_max_mps: 2.78, v_occ_min_mps: 2.78}

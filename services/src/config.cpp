@@ -30,10 +30,8 @@ bool SrqConfig::IsValid(std::string* why) const {
   for (const auto& [name, m] :
        {std::pair{"methods.particles", &particles}, std::pair{"methods.set-based", &set_based}}) {
     planning::SpeedLimitOptions o = speed_limits;
-    o.c_th_min = m->c_th_min;
-    o.c_th_max = m->c_th_max;
-    o.v_occ_max_mps = m->v_occ_max_mps;
-    o.v_occ_min_mps = m->v_occ_min_mps;
+    o.vehicle = m->vehicle;
+    o.pedestrian = m->pedestrian;
     if (!o.IsValid(&w)) {
       return fail(name);
     }
@@ -55,10 +53,8 @@ SrqConfig SrqConfig::forMethod(risk::RiskMethod method) const {
       break;
   }
   if (m != nullptr) {
-    out.speed_limits.c_th_min = m->c_th_min;
-    out.speed_limits.c_th_max = m->c_th_max;
-    out.speed_limits.v_occ_max_mps = m->v_occ_max_mps;
-    out.speed_limits.v_occ_min_mps = m->v_occ_min_mps;
+    out.speed_limits.vehicle = m->vehicle;
+    out.speed_limits.pedestrian = m->pedestrian;
   }
   return out;
 }

@@ -10,10 +10,7 @@ namespace srq::services {
 namespace {
 
 void readMethodLimits(config::Section& sec, MethodLimits& out) {
-  sec.get("c_th_min", out.c_th_min);
-  sec.get("c_th_max", out.c_th_max);
-  sec.get("v_occ_max_mps", out.v_occ_max_mps);
-  sec.get("v_occ_min_mps", out.v_occ_min_mps);
+  config::readOcclusionLaws(sec, out.vehicle, out.pedestrian);
   sec.finish();
 }
 

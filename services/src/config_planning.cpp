@@ -17,13 +17,27 @@ void validate(const Section& sec, const Options& options) {
   }
 }
 
+void readLaw(Section& sec, planning::OcclusionLaw& law) {
+  sec.get("c_th_min", law.c_th_min);
+  sec.get("c_th_max", law.c_th_max);
+  sec.get("v_occ_max_mps", law.v_occ_max_mps);
+  sec.get("v_occ_min_mps", law.v_occ_min_mps);
+  sec.finish();
+  validate(sec, law);
+}
+
 void readSpeedLimitOptions(Section& sec, planning::SpeedLimitOptions& o) {
   sec.get("cluster_gap_m", o.cluster_gap_m);
   sec.get("min_point_risk", o.min_point_risk);
-  sec.get("c_th_min", o.c_th_min);
-  sec.get("c_th_max", o.c_th_max);
-  sec.get("v_occ_max_mps", o.v_occ_max_mps);
-  sec.get("v_occ_min_mps", o.v_occ_min_mps);
+  readOcclusionLaws(sec, o.vehicle, o.pedestrian);
+  if (sec.has("placement")) {
+    const auto name = sec.require<std::string>("placement");
+    const auto p = planning::parseLimitPlacement(name);
+    if (!p) {
+      sec.fail("placement", "'" + name + "' is not one of cluster, p_c");
+    }
+    o.placement = *p;
+  }
   sec.get("cluster_lead_time_s", o.cluster_lead_time_s);
   sec.get("cluster_lead_min_m", o.cluster_lead_min_m);
   sec.get("stop_decel_mps2", o.stop_decel_mps2);
@@ -62,6 +76,21 @@ void readPlannerOptions(Section& sec, planning::PlannerOptions& o) {
 }
 
 }  // namespace
+
+void readOcclusionLaws(Section& sec, planning::OcclusionLaw& vehicle,
+                       planning::OcclusionLaw& pedestrian) {
+  for (const char* key : {"c_th_min", "c_th_max", "v_occ_max_mps", "v_occ_min_mps"}) {
+    if (sec.has(key)) {
+      sec.fail(key, std::string("was replaced by vehicle.") + key + " and pedestrian." + key +
+                        " (cluster risk is now r_c = sum r ds: a former c_th value times the "
+                        "0.5 m route step gives the same limits; see docs/risk_units.md)");
+    }
+  }
+  Section v = sec.child("vehicle");
+  readLaw(v, vehicle);
+  Section p = sec.child("pedestrian");
+  readLaw(p, pedestrian);
+}
 
 void readPlanningOptions(Section& planning, planning::SpeedLimitOptions& limits,
                          planning::PlannerOptions& planner) {

@@ -139,8 +139,9 @@ FrameOutput FramePipeline::assess(MappedFrame mapped, const AssessOptions& optio
   if (out.risk.static_pvs) {
     stop_s = out.risk.static_pvs->stop_route_s_m;
   }
-  out.limits = planning::computeSpeedLimits(out.risk.route_profile.s_m, out.risk.route_profile.risk,
-                                            stop_s, &impl_->route, cfg.speed_limits);
+  out.limits = planning::computeSpeedLimits(
+      out.risk.route_profile.s_m, out.risk.route_profile.vehicle_risk,
+      out.risk.route_profile.pedestrian_risk, stop_s, &impl_->route, cfg.speed_limits);
   out.times.limits_ms = msSince(t0);
 
   out.speed_limit_mps = out.limits.vLimitAt(out.ego_route_s_m);

@@ -26,7 +26,12 @@ TEST(MetricsTest, SummaryRatesAndTraversal) {
   runs[1].through = true;
   runs[1].through_time_s = 20.0;
   runs[2].collided = true;  // excluded from traversal
-  runs[3].frozen = true;    // counts as the 40 s limit
+  runs[3].timed_out = true;  // counts as the 40 s limit
+  runs[3].frozen = true;     // and stood >= 5 s under an occlusion limit
+  runs[0].limited_s = 6.0;
+  runs[0].graded_s = 1.5;
+  runs[1].limited_s = 2.0;
+  runs[1].graded_s = 0.5;
   runs[0].discomfort = 0.4;
   RunResult other;
   other.scenario = "s";
@@ -36,6 +41,9 @@ TEST(MetricsTest, SummaryRatesAndTraversal) {
   EXPECT_EQ(row.runs, 4);
   EXPECT_DOUBLE_EQ(row.collision_rate, 0.25);
   EXPECT_DOUBLE_EQ(row.freeze_rate, 0.25);
+  EXPECT_DOUBLE_EQ(row.timeout_rate, 0.25);
+  EXPECT_DOUBLE_EQ(row.graded_share, 2.0 / 8.0);  // time-weighted over runs
+  EXPECT_DOUBLE_EQ(row.limited_s, 8.0 / 4.0);
   EXPECT_DOUBLE_EQ(row.traversal_time_s, (10.0 + 20.0 + 40.0) / 3.0);
   EXPECT_DOUBLE_EQ(row.discomfort, 0.1);
 }

@@ -18,3 +18,10 @@ srq_test(srq_planning_config_tests
 srq_benchmark(srq_planning_bench
   SOURCES planning_bench.cpp
   DEPS srq_planning)
+
+# Risk units (docs/risk_units.md): the route step does not change the risk integral or the
+# limits, on the real AV2 scene through the mapping and risk stages.
+srq_test(srq_planning_units_tests
+  SOURCES risk_units_test.cpp
+  DEPS srq_planning srq_risk srq_mapping
+  LABELS planning)

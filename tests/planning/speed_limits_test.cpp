@@ -17,7 +17,7 @@ namespace {
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
 TEST(OcclusionSpeedLimit, PaperLinearLaw) {
-  SpeedLimitOptions o;
+  OcclusionLaw o;
   o.c_th_min = 1.0;
   o.c_th_max = 100.0;
   o.v_occ_max_mps = 8.0;
@@ -44,23 +44,100 @@ TEST(ClusterRisk, HandComputedClusters) {
   r[20] = 3.0;  // s = 10
   r[21] = 1.0;  // s = 10.5
   SpeedLimitOptions o;
-  o.c_th_min = 1.0;
-  o.c_th_max = 7.0;
-  o.v_occ_max_mps = 9.0;
-  o.v_occ_min_mps = 3.0;
+  o.vehicle.c_th_min = 0.5;
+  o.vehicle.c_th_max = 3.5;
+  o.vehicle.v_occ_max_mps = 9.0;
+  o.vehicle.v_occ_min_mps = 3.0;
   const auto clusters = clusterRisk(s, r, o);
   ASSERT_EQ(clusters.size(), 2u);
+  EXPECT_EQ(clusters[0].risk_class, RiskClass::kVehicle);
   EXPECT_DOUBLE_EQ(clusters[0].s_begin_m, 5.0);
   EXPECT_DOUBLE_EQ(clusters[0].s_end_m, 6.0);
-  EXPECT_DOUBLE_EQ(clusters[0].total_risk, 4.0);
+  EXPECT_DOUBLE_EQ(clusters[0].total_risk, 4.0 * 0.5);  // r_c = sum r ds, ds = 0.5 m
   EXPECT_DOUBLE_EQ(clusters[0].weighted_s_m, (5.0 * 1 + 5.5 * 2 + 6.0 * 1) / 4.0);
   EXPECT_EQ(clusters[0].num_points, 3u);
   EXPECT_DOUBLE_EQ(clusters[1].weighted_s_m, (10.0 * 3 + 10.5 * 1) / 4.0);
-  // r_c = 4: 9 + (3 - 9) / (7 - 1) * (4 - 1) = 6 m/s.
+  // r_c = 2: 9 + (3 - 9) / (3.5 - 0.5) * (2 - 0.5) = 6 m/s.
   EXPECT_DOUBLE_EQ(clusters[0].v_limit_mps, 6.0);
   // Lead rule: in force from min(s_begin, p_c - (1 s * v_c + 2 m)) to s_end.
   EXPECT_DOUBLE_EQ(clusters[0].apply_begin_m, 5.5 - (6.0 + 2.0));
   EXPECT_DOUBLE_EQ(clusters[0].apply_end_m, 6.0);
+}
+
+// r_c = sum r_k ds_k does not depend on the sampling: the same density r = 2 on [5, 7] m sampled
+// every 0.5 m and every 0.25 m gives r_c = 2 x 2 m = 4 either way (the plain sum of the points,
+// 10 and 18, would not).
+TEST(ClusterRisk, ClusterRiskIsTheIntegralOfTheDensity) {
+  SpeedLimitOptions o;
+  o.vehicle.c_th_min = 1.0;
+  o.vehicle.c_th_max = 7.0;
+  for (const double step : {0.5, 0.25}) {
+    std::vector<double> s, r;
+    for (int i = 0; i * step <= 20.0; ++i) {
+      s.push_back(i * step);
+      // samples strictly inside (5, 7): 2 m / step points, each standing for step metres
+      r.push_back(s.back() > 5.0 + 1e-9 && s.back() < 7.0 + 1e-9 ? 2.0 : 0.0);
+    }
+    const auto c = clusterRisk(s, r, o);
+    ASSERT_EQ(c.size(), 1u) << step;
+    EXPECT_NEAR(c[0].total_risk, 4.0, 1e-12) << step;
+  }
+  EXPECT_EQ(sampleLengths({0.0, 0.5, 1.5, 2.0}, 9.0), (std::vector<double>{0.5, 0.75, 0.75, 0.5}));
+  EXPECT_EQ(sampleLengths({3.0}, 9.0), (std::vector<double>{9.0}));
+}
+
+// Vehicle and pedestrian risk are clustered apart with their own laws and never added; the
+// combined limit is the minimum.
+//   vehicle:    r = 4 on s 10..11   (r_c = 4 x 0.5 x 3 = 6)
+//   pedestrian: r = 4 on s 10.5..11 (r_c = 4 x 0.5 x 2 = 4)
+TEST(ComputeSpeedLimits, VehicleAndPedestrianHaveTheirOwnLaws) {
+  std::vector<double> s, veh, ped;
+  for (int i = 0; i <= 80; ++i) {
+    s.push_back(0.5 * i);
+    veh.push_back(s.back() >= 10.0 && s.back() <= 11.0 ? 4.0 : 0.0);
+    ped.push_back(s.back() >= 10.5 && s.back() <= 11.0 ? 4.0 : 0.0);
+  }
+  SpeedLimitOptions o;
+  o.vehicle = {2.0, 10.0, 8.0, 4.0};    // r_c 6: 8 - 4 / 8 x 4 = 6 m/s
+  o.pedestrian = {1.0, 5.0, 6.0, 2.0};  // r_c 4: 6 - 4 / 4 x 3 = 3 m/s
+  const auto p = computeSpeedLimits(s, veh, ped, std::nullopt, nullptr, o);
+  ASSERT_EQ(p.clusters.size(), 2u);
+  EXPECT_EQ(p.clusters[0].risk_class, RiskClass::kVehicle);
+  EXPECT_DOUBLE_EQ(p.clusters[0].total_risk, 6.0);
+  EXPECT_DOUBLE_EQ(p.clusters[0].v_limit_mps, 6.0);
+  EXPECT_EQ(p.clusters[1].risk_class, RiskClass::kPedestrian);
+  EXPECT_DOUBLE_EQ(p.clusters[1].total_risk, 4.0);
+  EXPECT_DOUBLE_EQ(p.clusters[1].v_limit_mps, 3.0);
+  EXPECT_DOUBLE_EQ(p.vLimitAt(10.75), 3.0);  // both hold: the minimum
+  // Summed (r_c 10) under the vehicle law it would have been 4 m/s; as the pedestrian 2 m/s.
+  EXPECT_THROW(computeSpeedLimits(s, veh, {1.0}, std::nullopt, nullptr, o), InvalidArgument);
+}
+
+// Placement at p_c (the paper): from the lead-in before p_c to p_c, not to the cluster's end.
+//   r = 1 on s 10..20 (p_c = 15, r_c = 0.5 x 21 = 10.5 -> v_c)
+TEST(ClusterRisk, PlacementAtPcEndsAtPc) {
+  std::vector<double> s, r;
+  for (int i = 0; i <= 80; ++i) {
+    s.push_back(0.5 * i);
+    r.push_back(s.back() >= 10.0 && s.back() <= 20.0 ? 1.0 : 0.0);
+  }
+  SpeedLimitOptions o;
+  o.vehicle = {0.5, 20.5, 9.0, 1.0};  // r_c 10.5: 9 - 8 / 20 x 10 = 5 m/s
+  const auto over = clusterRisk(s, r, o);
+  o.placement = LimitPlacement::kAtPc;
+  const auto at = clusterRisk(s, r, o);
+  ASSERT_EQ(over.size(), 1u);
+  ASSERT_EQ(at.size(), 1u);
+  EXPECT_DOUBLE_EQ(at[0].weighted_s_m, 15.0);
+  EXPECT_DOUBLE_EQ(at[0].v_limit_mps, 5.0);
+  // Lead 1 s x 5 m/s + 2 m = 7 m before p_c.
+  EXPECT_DOUBLE_EQ(over[0].apply_begin_m, 8.0);  // min(s_begin 10, 15 - 7)
+  EXPECT_DOUBLE_EQ(over[0].apply_end_m, 20.0);
+  EXPECT_DOUBLE_EQ(at[0].apply_begin_m, 8.0);
+  EXPECT_DOUBLE_EQ(at[0].apply_end_m, 15.0);
+  EXPECT_EQ(toString(LimitPlacement::kAtPc), std::string("p_c"));
+  EXPECT_EQ(parseLimitPlacement("cluster"), LimitPlacement::kCluster);
+  EXPECT_FALSE(parseLimitPlacement("end").has_value());
 }
 
 TEST(ClusterRisk, GapEqualToThresholdStaysOneCluster) {
@@ -74,7 +151,7 @@ TEST(ClusterRisk, GapEqualToThresholdStaysOneCluster) {
 
 TEST(ClusterRisk, LowRiskClusterHasNoLimit) {
   SpeedLimitOptions o;
-  o.c_th_min = 10.0;
+  o.vehicle.c_th_min = 10.0;
   const auto c = clusterRisk({1.0, 1.5}, {2.0, 3.0}, o);
   ASSERT_EQ(c.size(), 1u);
   EXPECT_FALSE(c[0].hasLimit());
@@ -88,7 +165,7 @@ TEST(ClusterRisk, RejectsBadInput) {
   EXPECT_THROW(clusterRisk({0.0, 1.0}, {1.0, -1.0}, o), InvalidArgument);
   EXPECT_THROW(clusterRisk({1.0, 0.0}, {1.0, 1.0}, o), InvalidArgument);
   EXPECT_THROW(clusterRisk({0.0, std::nan("")}, {1.0, 1.0}, o), InvalidArgument);
-  o.c_th_max = o.c_th_min;
+  o.vehicle.c_th_max = o.vehicle.c_th_min;
   EXPECT_THROW(clusterRisk({0.0}, {1.0}, o), InvalidArgument);
 }
 
@@ -96,8 +173,8 @@ TEST(SpeedLimitOptions, IsValidNamesTheField) {
   SpeedLimitOptions o;
   std::string why;
   EXPECT_TRUE(o.IsValid(&why));
-  o.v_occ_min_mps = 10.0;
-  o.v_occ_max_mps = 5.0;
+  o.vehicle.v_occ_min_mps = 10.0;
+  o.vehicle.v_occ_max_mps = 5.0;
   EXPECT_FALSE(o.IsValid(&why));
   EXPECT_NE(why.find("v_occ_max_mps"), std::string::npos);
 }
@@ -112,14 +189,14 @@ TEST(StopPointLimit, ComfortableBrakingCurve) {
 //  road 13.89 ........[apply 37.4 ... cluster 40.5 .. 49.5]........ stop 80 (margin 2)
 TEST(ComputeSpeedLimits, CombinesClusterStopAndRoad) {
   const SpeedLimitOptions o = test::sceneLimitOptions();
-  const auto risk = test::triangularRisk(45.0, 5.0, 5.0);  // r_c = 50
+  const auto risk = test::triangularRisk(45.0, 5.0, 5.0);  // r_c = 0.5 m x 50 = 25
   const auto p = computeSpeedLimits(risk.s_m, risk.risk, 80.0, nullptr, o);
   ASSERT_EQ(p.clusters.size(), 1u);
   const RiskCluster& c = p.clusters[0];
-  EXPECT_NEAR(c.total_risk, 50.0, 1e-9);
+  EXPECT_NEAR(c.total_risk, 25.0, 1e-9);
   EXPECT_NEAR(c.weighted_s_m, 45.0, 1e-9);
-  const double v_c = o.v_occ_max_mps + (o.v_occ_min_mps - o.v_occ_max_mps) /
-                                           (o.c_th_max - o.c_th_min) * (50.0 - o.c_th_min);
+  const double v_c = o.vehicle.v_occ_max_mps + (o.vehicle.v_occ_min_mps - o.vehicle.v_occ_max_mps) /
+                                           (o.vehicle.c_th_max - o.vehicle.c_th_min) * (25.0 - o.vehicle.c_th_min);
   EXPECT_NEAR(c.v_limit_mps, v_c, 1e-9);
   EXPECT_NEAR(c.apply_begin_m, 45.0 - (v_c + 2.0), 1e-9);
   EXPECT_DOUBLE_EQ(p.vLimitAt(10.0), o.default_road_limit_mps);

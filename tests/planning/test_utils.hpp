@@ -31,11 +31,11 @@ inline RiskSamples triangularRisk(double center_m, double half_width_m, double p
 }
 
 /// Speed limit options for the hand-made scenes: thresholds on the scale of triangularRisk()
-/// (c_th_min = 1, c_th_max = 100), everything else default.
+/// at its 0.5 m step (r_c = sum r ds: c_th_min = 0.5, c_th_max = 50), everything else default.
 inline SpeedLimitOptions sceneLimitOptions() {
   SpeedLimitOptions o;
-  o.c_th_min = 1.0;
-  o.c_th_max = 100.0;
+  o.vehicle.c_th_min = 0.5;
+  o.vehicle.c_th_max = 50.0;
   return o;
 }
 

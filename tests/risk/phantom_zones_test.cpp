@@ -111,6 +111,80 @@ TEST(StaticPvs, LeadVehicleGivesTheStopPoint) {
   EXPECT_TRUE(z.dynamic_pvs.empty());
 }
 
+// Y-merge upstream of the T-junction's side lane: lane 2 has two occluded predecessors, lane 4
+// (20,35)->(20,30) of a = 5 m and lane 5 (20 - 8/sqrt2, 30 + 8/sqrt2)->(20,30) of b = 8 m, both
+// in the building's shadow and shorter than the budget left after lane 2 (35.75 - 26.5 = 9.25 m).
+// A phantom may hide on either branch: the hidden length is 26.5 + a + b = 39.5 m (the longest
+// branch alone would give 34.5 m), and o = (s_e - s_s) g grows with it.
+//
+//      lane 5 \  | lane 4
+//              \ |
+//   y=30  ####   v      lane 2 (20,30)->(20,0) as in the T-junction
+TEST(DynamicPvs, MergingBranchesAddTheirHiddenLength) {
+  test::Scene sc = test::tJunctionScene();
+  const double b = 8.0;
+  const double k = b / std::sqrt(2.0);
+  std::vector<Lane> lanes;
+  lanes.push_back(test::makeLane(1, {{-10, 0}, {20, 0}}, {3}));
+  lanes.push_back(test::makeLane(3, {{20, 0}, {60, 0}}));
+  lanes.push_back(test::makeLane(2, {{20, 30}, {20, 0}}, {3}));
+  lanes.push_back(test::makeLane(4, {{20, 35}, {20, 30}}, {2}));
+  lanes.push_back(test::makeLane(5, {{20 - k, 30 + k}, {20, 30}}, {2}));
+  sc.map = LaneMap(std::move(lanes));
+  sc.route = Route::build(sc.map, {1, 3});
+  const PhantomZones z = zonesOf(sc);
+  ASSERT_EQ(z.dynamic_pvs.size(), 1U);
+  const DynamicPvs& p = z.dynamic_pvs[0];
+  EXPECT_NEAR(p.s_end_m, 26.5, 0.03);
+  EXPECT_NEAR(p.length_m(), 26.5 + 5.0 + 8.0, 0.06);
+  ASSERT_EQ(p.occluded_pieces.size(), 3U);
+  double hidden = 0.0;
+  for (const LanePiece& pc : p.occluded_pieces) {
+    hidden += pc.lane_s1_m - pc.lane_s0_m;
+    if (pc.lane_id != 2) {
+      // Each branch keeps its true distance upstream of the merge (lane 2's s = 0, PVS s 0).
+      EXPECT_NEAR(pc.pvsS(pc.lane_s1_m), 0.0, 1e-9) << pc.lane_id;
+    }
+  }
+  EXPECT_NEAR(hidden, p.length_m(), 1e-9);
+  const double s = p.conflict_pvs_s_m;
+  EXPECT_NEAR(p.longitudinalRisk(s),
+              p.length_m() * srqG(s, p.s_start_m, p.s_end_m, p.v_max_mps, p.t_pred_s), 1e-9);
+}
+
+// A node on an oncoming lane inside the route corridor is not static: the lead vehicle scene
+// with lane 9 running lane 2's centerline the other way ((40,20)->(20,0)).
+TEST(StaticPvs, OncomingLaneInTheCorridorIsNotStatic) {
+  test::Scene sc = test::leadVehicleScene(8.0);
+  std::vector<Lane> lanes;
+  lanes.push_back(test::makeLane(1, {{-10, 0}, {20, 0}}, {2}));
+  lanes.push_back(test::makeLane(2, {{20, 0}, {40, 20}}));
+  lanes.push_back(test::makeLane(9, {{40, 20}, {20, 0}}));
+  sc.map = LaneMap(std::move(lanes));
+  sc.route = Route::build(sc.map, {1, 2});
+  const RiskScene scene(sc.map, sc.route, sc.grid, sc.ego, sc.options);
+  const auto nodes = findNodes(scene);
+  int on9 = 0;
+  for (const IntersectingNode& n : nodes) {
+    if (n.lane_id == 9) {
+      ++on9;
+      EXPECT_FALSE(n.is_static) << "oncoming lane node at route s " << n.route_s_m;
+    }
+  }
+  EXPECT_GT(on9, 0);
+  const PhantomZones z = inferPhantomZones(scene, nodes);
+  ASSERT_TRUE(z.static_pvs.has_value());
+  EXPECT_EQ(z.static_pvs->lane_id, 2);
+  // With the rule off (180 deg) the oncoming node counts as static again.
+  sc.options.static_max_heading_deg = 180.0;
+  const RiskScene loose(sc.map, sc.route, sc.grid, sc.ego, sc.options);
+  int static9 = 0;
+  for (const IntersectingNode& n : findNodes(loose)) {
+    static9 += n.lane_id == 9 && n.is_static ? 1 : 0;
+  }
+  EXPECT_GT(static9, 0);
+}
+
 TEST(DynamicPvs, NoneForASideLaneFlowingAway) {
   const PhantomZones z = zonesOf(test::sideLaneAwayScene());
   EXPECT_TRUE(z.dynamic_pvs.empty());

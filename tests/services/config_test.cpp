@@ -90,6 +90,7 @@ TEST(Config, ShippedFileLoadsAndEqualsTheDefaults) {
   SRQ_SAME(risk.node_step_m);
   SRQ_SAME(risk.search_radius_m);
   SRQ_SAME(risk.node_clearance_m);
+  SRQ_SAME(risk.static_max_heading_deg);
   SRQ_SAME(risk.ego_max_accel_mps2);
   SRQ_SAME(risk.corridor_margin_m);
   SRQ_SAME(risk.lateral_confidence);
@@ -103,10 +104,15 @@ TEST(Config, ShippedFileLoadsAndEqualsTheDefaults) {
   // speed_limits (SpeedLimitOptions)
   SRQ_SAME(speed_limits.cluster_gap_m);
   SRQ_SAME(speed_limits.min_point_risk);
-  SRQ_SAME(speed_limits.c_th_min);
-  SRQ_SAME(speed_limits.c_th_max);
-  SRQ_SAME(speed_limits.v_occ_max_mps);
-  SRQ_SAME(speed_limits.v_occ_min_mps);
+  SRQ_SAME(speed_limits.vehicle.c_th_min);
+  SRQ_SAME(speed_limits.vehicle.c_th_max);
+  SRQ_SAME(speed_limits.vehicle.v_occ_max_mps);
+  SRQ_SAME(speed_limits.vehicle.v_occ_min_mps);
+  SRQ_SAME(speed_limits.pedestrian.c_th_min);
+  SRQ_SAME(speed_limits.pedestrian.c_th_max);
+  SRQ_SAME(speed_limits.pedestrian.v_occ_max_mps);
+  SRQ_SAME(speed_limits.pedestrian.v_occ_min_mps);
+  EXPECT_EQ(cfg.speed_limits.placement, def.speed_limits.placement);
   SRQ_SAME(speed_limits.cluster_lead_time_s);
   SRQ_SAME(speed_limits.cluster_lead_min_m);
   SRQ_SAME(speed_limits.stop_decel_mps2);
@@ -148,10 +154,12 @@ TEST(Config, ShippedFileLoadsAndEqualsTheDefaults) {
   // methods (MethodLimits)
   for (const auto& [c, d] : {std::pair{cfg.particles, def.particles},
                              std::pair{cfg.set_based, def.set_based}}) {
-    EXPECT_TRUE(same(c.c_th_min, d.c_th_min));
-    EXPECT_TRUE(same(c.c_th_max, d.c_th_max));
-    EXPECT_TRUE(same(c.v_occ_max_mps, d.v_occ_max_mps));
-    EXPECT_TRUE(same(c.v_occ_min_mps, d.v_occ_min_mps));
+    for (const auto& [cl, dl] : {std::pair{c.vehicle, d.vehicle}, std::pair{c.pedestrian, d.pedestrian}}) {
+      EXPECT_TRUE(same(cl.c_th_min, dl.c_th_min));
+      EXPECT_TRUE(same(cl.c_th_max, dl.c_th_max));
+      EXPECT_TRUE(same(cl.v_occ_max_mps, dl.v_occ_max_mps));
+      EXPECT_TRUE(same(cl.v_occ_min_mps, dl.v_occ_min_mps));
+    }
   }
 #undef SRQ_SAME
 }
@@ -160,22 +168,27 @@ TEST(Config, ShippedFileLoadsAndEqualsTheDefaults) {
 TEST(Config, ForMethodSwapsInTheMethodsThresholds) {
   const SrqConfig cfg = loadConfigFromString(
       "planning: {speed_limits: {stop_margin_m: 3.0}}\n"
-      "methods: {set-based: {c_th_min: 0.0, c_th_max: 2.0, v_occ_max_mps: 1.0, "
-      "v_occ_min_mps: 0.5}}\n",
+      "methods: {set-based: {vehicle: {c_th_min: 0.0, c_th_max: 2.0, v_occ_max_mps: 1.0, "
+      "v_occ_min_mps: 0.5}, pedestrian: {v_occ_min_mps: 0.25}}}\n",
       "my.yaml");
   const SrqConfig sb = cfg.forMethod(risk::RiskMethod::kSetBased);
-  EXPECT_EQ(sb.speed_limits.c_th_max, 2.0);
-  EXPECT_EQ(sb.speed_limits.v_occ_min_mps, 0.5);
+  EXPECT_EQ(sb.speed_limits.vehicle.c_th_max, 2.0);
+  EXPECT_EQ(sb.speed_limits.vehicle.v_occ_min_mps, 0.5);
+  EXPECT_EQ(sb.speed_limits.pedestrian.v_occ_min_mps, 0.25);
+  EXPECT_EQ(sb.speed_limits.pedestrian.c_th_max, kSetBasedLimits.pedestrian.c_th_max);
   EXPECT_EQ(sb.speed_limits.stop_margin_m, 3.0);
   const SrqConfig srq = cfg.forMethod(risk::RiskMethod::kSrq);
-  EXPECT_EQ(srq.speed_limits.c_th_max, 10000.0);
-  EXPECT_EQ(cfg.forMethod(risk::RiskMethod::kParticles).speed_limits.c_th_min,
-            kParticlesLimits.c_th_min);
-  EXPECT_EQ(configError("methods: {particle: {c_th_min: 1.0}}\n"),
+  EXPECT_EQ(srq.speed_limits.vehicle.c_th_max, 5000.0);
+  EXPECT_EQ(cfg.forMethod(risk::RiskMethod::kParticles).speed_limits.vehicle.c_th_min,
+            kParticlesLimits.vehicle.c_th_min);
+  EXPECT_EQ(configError("methods: {particle: {vehicle: {c_th_min: 1.0}}}\n"),
             "my.yaml: unknown key(s): methods.particle");
+  EXPECT_NE(configError("methods: {particles: {c_th_min: 1.0}}\n")
+                .find("vehicle.c_th_min and pedestrian.c_th_min"),
+            std::string::npos);
   EXPECT_EQ(configError("registration: {lateral_tolerance: 1.0}\n"),
             "my.yaml: unknown key(s): registration.lateral_tolerance");
-  EXPECT_NE(configError("methods: {set-based: {c_th_min: 5.0, c_th_max: 1.0}}\n")
+  EXPECT_NE(configError("methods: {set-based: {vehicle: {c_th_min: 5.0, c_th_max: 1.0}}}\n")
                 .find("methods.set-based"),
             std::string::npos);
 }

@@ -31,6 +31,14 @@ struct FramePlan {
   std::vector<double> a_mps2;  ///< [m/s^2]
   bool usable = true;          ///< false: keep following the previous plan
   double risk_ms = 0.0;        ///< [ms] wall time of the risk stage (0 when the method has none)
+  /// An occlusion limit (a risk cluster's v_c or the static phantom's stop curve) is the binding
+  /// part of the limit just ahead of the ego at the frame (the freeze metric's "held by an
+  /// occlusion limit", paper V-B).
+  bool occlusion_binding = false;
+  /// A risk cluster's limit is in force at the ego's route s at the frame.
+  bool cluster_limited = false;
+  /// ... and it lies strictly between its law's v_occ_min and v_occ_max (the law grades).
+  bool cluster_graded = false;
 };
 
 using FramePlanner = std::function<FramePlan(const FrameContext&)>;

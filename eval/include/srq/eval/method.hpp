@@ -43,9 +43,17 @@ risk::EgoState riskEgoState(const Scenario& scenario, const FrameContext& ctx);
 /// @throws InvalidArgument if the options are invalid.
 FramePlanner makePlanner(Method method, const Scenario& scenario, const MethodOptions& options);
 
+/// Sets plan.occlusion_binding / cluster_limited / cluster_graded from a frame's limits at the
+/// ego's route s (see FramePlan).
+void markOcclusionLimits(const planning::SpeedLimitProfile& limits, double ego_s_m,
+                         const planning::SpeedLimitOptions& options, FramePlan& plan);
+
 /// The limits and plan of one frame with their inputs, for plots and debugging.
 struct FrameDebug {
-  std::vector<double> risk_s_m, risk;
+  std::vector<double> risk_s_m;
+  std::vector<double> risk;             ///< vehicle + pedestrian (a summary only, never a limit)
+  std::vector<double> vehicle_risk;     ///< phantom vehicle route risk density [m^2/s]
+  std::vector<double> pedestrian_risk;  ///< phantom pedestrian route risk density [m^3/s]
   planning::SpeedLimitProfile limits;
   planning::SpeedProfile profile;
   double risk_ms = 0.0;

@@ -18,7 +18,12 @@ struct RunResult {
   int run = 0;
   unsigned long long seed = 0;
   bool collided = false;
-  bool frozen = false;          ///< not through within the scenario's time limit (and no collision)
+  /// Frozen (paper V-B): the ego stood still (< 0.1 m/s) for >= 5 s while an occlusion limit
+  /// held it (FramePlan::occlusion_binding), whether or not it got through later.
+  bool frozen = false;
+  bool timed_out = false;       ///< not through within the scenario's time limit (no collision)
+  double limited_s = 0.0;       ///< [s] time with a risk cluster's limit in force at the ego
+  double graded_s = 0.0;        ///< [s] ... with that limit strictly inside (v_occ_min, v_occ_max)
   bool through = false;         ///< reached goal_s_m
   double through_time_s = 0.0;  ///< [s] time at which the goal was reached (through only)
   double duration_s = 0.0;      ///< [s] simulated time until the run ended
@@ -45,13 +50,18 @@ struct SummaryRow {
   int runs = 0;
   double collision_rate = 0.0;    ///< [0..1]
   double discomfort = 0.0;        ///< mean over runs
-  double traversal_time_s = 0.0;  ///< mean over non-colliding runs; frozen runs count the limit
-  double freeze_rate = 0.0;       ///< [0..1]
+  double traversal_time_s = 0.0;  ///< mean over non-colliding runs; timed-out runs count the limit
+  double freeze_rate = 0.0;       ///< [0..1] occlusion freezes (RunResult::frozen)
+  double timeout_rate = 0.0;      ///< [0..1] runs not through within the time limit
+  /// [0..1] share of the cluster-limited time spent strictly between v_occ_min and v_occ_max
+  /// (sum over runs of graded_s / sum of limited_s; 0 without limited time).
+  double graded_share = 0.0;
+  double limited_s = 0.0;         ///< [s] mean cluster-limited time per run
   double risk_time_ms = 0.0;      ///< mean over runs of the per-frame mean
 };
 
 /// Aggregates runs of one scenario and method. Traversal time: mean over runs without a
-/// collision; a frozen run counts as time_limit_s (it had not got through by then).
+/// collision; a timed-out run counts as time_limit_s (it had not got through by then).
 SummaryRow summarize(const std::vector<RunResult>& runs, const std::string& scenario,
                      int paper_scenario, const std::string& method, double time_limit_s);
 

@@ -10,9 +10,12 @@
 
 namespace srq::eval {
 
-/// Exact header of summary.csv (issue 8).
+/// Exact header of summary.csv: freeze_rate counts occlusion freezes (stopped >= 5 s under an
+/// occlusion limit), timeout_rate the runs not through in time; graded_share is the share of the
+/// cluster-limited time strictly between v_occ_min and v_occ_max, limited_s that time per run.
 inline constexpr const char* kSummaryHeader =
-    "scenario,method,runs,collision_rate,discomfort,traversal_time_s,freeze_rate,risk_time_ms";
+    "scenario,method,runs,collision_rate,discomfort,traversal_time_s,freeze_rate,risk_time_ms,"
+    "timeout_rate,graded_share,limited_s";
 
 /// The paper's Table 1 / Table 2 entry for (paper scenario 1..5, method), if it has one.
 struct PaperFigures {
@@ -48,6 +51,7 @@ struct PlotCurve {
   std::string label;
   std::vector<double> x, y;
   int bgr = 0xff0000;  ///< colour 0xBBGGRR
+  bool markers = false;  ///< also draw a filled circle at every point (a single point is drawn too)
 };
 /// A line plot as PNG (OpenCV), optional horizontal guide lines (the paper's a_th in magenta).
 /// @throws IoError when the file cannot be written.

@@ -10,29 +10,73 @@
 
 namespace srq::planning {
 
+/// The class of phantom agent a route risk profile and its clusters belong to. Vehicle and
+/// pedestrian risk have different units (docs/risk_units.md) and are never added: each class is
+/// clustered on its own with its own thresholds, and the combined limit takes the minimum.
+enum class RiskClass { kVehicle, kPedestrian };
+
+/// "vehicle" / "pedestrian".
+const char* toString(RiskClass c);
+
+/// The speed-limit law of one risk class (paper IV-E eq. speed limit). c_th_* are in the unit of
+/// the class's cluster risk r_c = sum_k r_k ds_k (docs/risk_units.md): SRQ vehicles [m^3/s],
+/// SRQ pedestrians [m^4/s], set-based [m] (metres of route inside a reachable set).
+struct OcclusionLaw {
+  /// [r_c] c_th_min: below this cluster risk there is no occlusion limit.
+  double c_th_min = 50.0;
+  /// [r_c] c_th_max: above this cluster risk the limit is v_occ_min.
+  double c_th_max = 5000.0;
+  /// [m/s] v_occ_max: the limit at r_c = c_th_min (30 km/h, urban caution speed; tuning).
+  double v_occ_max_mps = 8.33;
+  /// [m/s] v_occ_min: the limit for r_c >= c_th_max; > 0 keeps the ego from freezing (paper IV-E;
+  /// 10 km/h, tuning).
+  double v_occ_min_mps = 2.78;
+
+  /// @param why receives the first violated condition, starting with the field name.
+  bool IsValid(std::string* why) const;
+};
+
+/// Where a cluster's limit v_c is in force along the route.
+enum class LimitPlacement {
+  /// From the lead-in before p_c (or the cluster's first point if earlier) to the cluster's last
+  /// point: the ego holds v_c over the whole risky stretch.
+  kCluster,
+  /// At p_c as the paper (IV-E: "the speed limit and its position"): from the lead-in before p_c
+  /// to p_c, so the ego is at v_c when it reaches p_c and may speed up after it.
+  kAtPc,
+};
+
+/// "cluster" / "p_c".
+const char* toString(LimitPlacement p);
+/// Inverse of toString(LimitPlacement); nullopt for anything else.
+std::optional<LimitPlacement> parseLimitPlacement(const std::string& name);
+
 /// Parameters of computeSpeedLimits(). The paper fixes none of the numbers; each default says
-/// where it comes from. c_th_* are in the units of the route risk profile: the paper's r_c is the
-/// plain sum of the risk of a cluster's points (eq. weighted average), so they are tied to the
-/// risk module's route sampling step (0.5 m) and risk scale (SRQ: o(s) w(d) in m^2/s per m; a
-/// phantom lane crossing the route contributes about 2 o(s) per metre of lane width: roughly
-/// 10^2 for a 5 m occluded stretch and 10^4 for a 30 m one at v_max 12.5 m/s, T_pred 3 s).
-/// The set-based baseline (risk 0/1) needs its own thresholds (r_c = number of points).
+/// where it comes from. The cluster risk is r_c = sum_k r_k ds_k (the paper's sum of point
+/// risks times the route length each point stands for), so thresholds do not depend on the
+/// route sampling step. Defaults: the previous per-sample thresholds (100 / 10^4 at a 0.5 m
+/// step) times 0.5 m, i.e. the same behaviour at the default route_step_m (SRQ vehicle: a
+/// phantom lane crossing the route gives r_c of roughly 50 [m^3/s] for a 5 m occluded stretch
+/// and 5000 for a 30 m one at v_max 12.5 m/s, T_pred 3 s; docs/risk_units.md).
 struct SpeedLimitOptions {
   /// [m] two risk points farther apart than this along s belong to different clusters (paper
   /// IV-E: "these points should be clustered"; 2 m = 4 route samples of 0.5 m, tuning value).
   double cluster_gap_m = 2.0;
   /// [risk] a route point "has occlusion risk" when its risk exceeds this (filters float noise).
   double min_point_risk = 1e-9;
-  /// [risk] c_th_min: below this total cluster risk r_c there is no occlusion limit (paper eq.
-  /// speed limit; tuning value for the SRQ scale above, paper gives none).
-  double c_th_min = 100.0;
-  /// [risk] c_th_max: above this r_c the limit is v_occ_min (paper eq. speed limit; tuning).
-  double c_th_max = 10000.0;
-  /// [m/s] v_occ_max: the limit at r_c = c_th_min (30 km/h, urban caution speed; tuning).
-  double v_occ_max_mps = 8.33;
-  /// [m/s] v_occ_min: the limit for r_c >= c_th_max; > 0 keeps the ego from freezing (paper IV-E;
-  /// 10 km/h, tuning).
-  double v_occ_min_mps = 2.78;
+  /// The law for phantom vehicle clusters (`vehicle:` in YAML).
+  OcclusionLaw vehicle;
+  /// The law for phantom pedestrian clusters (`pedestrian:` in YAML).
+  OcclusionLaw pedestrian;
+  /// Where a cluster's limit holds (`placement: cluster | p_c`). Default kCluster: with p_c the
+  /// ego speeds up after the risk-weighted centre while the rest of the occluded stretch (up to
+  /// half of a long cluster) is still ahead; see docs/risk_units.md for the measured difference.
+  LimitPlacement placement = LimitPlacement::kCluster;
+
+  /// The law of one class.
+  const OcclusionLaw& law(RiskClass c) const {
+    return c == RiskClass::kVehicle ? vehicle : pedestrian;
+  }
   /// [s] lead time of a cluster limit: it is in force from lead_time_s * v_c + lead_min_m before
   /// p_c (or from the cluster's first point if that is earlier), so the ego is already at or
   /// under v_c when it reaches p_c and at least lead_time_s / dt knots of the plan see it first.
@@ -62,14 +106,16 @@ struct SpeedLimitOptions {
 
 /// One cluster of route points with occlusion risk (paper IV-E, eq. weighted average).
 struct RiskCluster {
+  RiskClass risk_class = RiskClass::kVehicle;
   double s_begin_m = 0.0;     ///< [m] route s of the first point with risk
   double s_end_m = 0.0;       ///< [m] route s of the last point with risk
   double weighted_s_m = 0.0;  ///< [m] p_c = sum(r_k p_k) / r_c (paper eq. weighted average)
-  double total_risk = 0.0;    ///< [risk] r_c = sum(r_k)
+  double total_risk = 0.0;    ///< [r_c] r_c = sum(r_k ds_k), ds_k the route length of sample k
   std::size_t num_points = 0;
   /// [m/s] v_c from the paper's eq. speed limit; +infinity when r_c < c_th_min (no limit).
   double v_limit_mps = 0.0;
-  /// [m] route s range in which v_limit_mps is in force: [min(s_begin, p_c - lead), s_end].
+  /// [m] route s range in which v_limit_mps is in force: [min(s_begin, p_c - lead), s_end]
+  /// (LimitPlacement::kCluster) or [p_c - lead, p_c] (kAtPc).
   double apply_begin_m = 0.0;
   double apply_end_m = 0.0;
   bool hasLimit() const;
@@ -95,7 +141,21 @@ struct SpeedLimitProfile {
   double minOver(double s0_m, double s1_m) const;
 };
 
-/// Builds the combined limit.
+/// Builds the combined limit from the vehicle and pedestrian route risk profiles, each clustered
+/// with its own law (options.vehicle / options.pedestrian); the limit is the minimum.
+/// @param risk_s_m route s of each risk sample [m], non-decreasing
+/// @param vehicle_risk phantom vehicle route risk density at each sample (>= 0), same size
+/// @param pedestrian_risk phantom pedestrian route risk density (>= 0), same size or empty
+/// @param stop_s_m the static phantom vehicle's stop point (route s) if there is one
+/// @param route as the single-profile overload
+/// @throws InvalidArgument as the single-profile overload.
+SpeedLimitProfile computeSpeedLimits(const std::vector<double>& risk_s_m,
+                                     const std::vector<double>& vehicle_risk,
+                                     const std::vector<double>& pedestrian_risk,
+                                     std::optional<double> stop_s_m, const Route* route,
+                                     const SpeedLimitOptions& options);
+
+/// Builds the combined limit from one risk profile taken as vehicle risk (options.vehicle).
 /// @param risk_s_m route s of each risk sample [m], non-decreasing
 /// @param risk occlusion risk at each sample (>= 0), same size
 /// @param stop_s_m the static phantom vehicle's stop point (route s) if there is one
@@ -115,15 +175,22 @@ SpeedLimitProfile computeSpeedLimits(const std::vector<double>& risk_s_m,
 /// @throws InvalidArgument if the bounds are not finite or s_end_m < s_begin_m.
 SpeedLimitProfile stopLimits(double s_begin_m, double s_end_m, const SpeedLimitOptions& options);
 
-/// Clusters route risk (paper IV-E): points with risk > min_point_risk in s order, a new cluster
-/// when the gap to the previous risky point exceeds cluster_gap_m; p_c, r_c and v_c per cluster.
+/// Route length each sample stands for (midpoint rule): ds_k = (s_{k+1} - s_{k-1}) / 2 inside,
+/// the one-sided gap at the ends; `fallback_m` for a single sample. A uniform grid gives its step
+/// everywhere, so r_c = sum r_k ds_k is the integral of the risk density over the cluster.
+std::vector<double> sampleLengths(const std::vector<double>& s_m, double fallback_m);
+
+/// Clusters route risk of one class (paper IV-E): points with risk > min_point_risk in s order,
+/// a new cluster when the gap to the previous risky point exceeds cluster_gap_m; p_c, r_c and
+/// v_c per cluster (options.law(risk_class)).
 /// @throws InvalidArgument as computeSpeedLimits.
 std::vector<RiskCluster> clusterRisk(const std::vector<double>& risk_s_m,
                                      const std::vector<double>& risk,
-                                     const SpeedLimitOptions& options);
+                                     const SpeedLimitOptions& options,
+                                     RiskClass risk_class = RiskClass::kVehicle);
 
-/// The paper's eq. speed limit for a total cluster risk r_c [m/s]; +infinity below c_th_min.
-double occlusionSpeedLimit(double total_risk, const SpeedLimitOptions& options);
+/// The paper's eq. speed limit for a cluster risk r_c [m/s]; +infinity below c_th_min.
+double occlusionSpeedLimit(double total_risk, const OcclusionLaw& law);
 
 /// Stop-point limit sqrt(2 a max(0, s_stop - margin - s)) [m/s].
 double stopPointLimit(double s_m, double stop_s_m, double decel_mps2, double margin_m);

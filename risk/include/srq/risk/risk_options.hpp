@@ -40,6 +40,11 @@ struct RiskOptions {
   /// [m] nodes closer than this to an occupied cell are excluded: no agent fits there
   /// (paper IV-A-1). Half a typical vehicle-to-vehicle gap in a parking row.
   double node_clearance_m = 0.5;
+  /// [deg] a node is static (paper eq. S) only if its lane runs the route's way: the angle
+  /// between the lane's and the route's direction at the node is at most this. A phantom on an
+  /// oncoming or crossing lane inside the corridor is not one the ego follows and stops behind;
+  /// it stays a dynamic node. 45 deg: lanes merging into or splitting from the route still count.
+  double static_max_heading_deg = 45.0;
 
   /// [m/s^2] ego maximum acceleration for its forward reachable set FRS(x_ego, T_pred) along the
   /// route (paper IV-A-2: static nodes). 2 m/s^2 is a comfortable urban acceleration.

@@ -16,21 +16,21 @@ namespace srq::services {
 /// The occlusion thresholds of the speed-limit law (paper IV-E eq. speed limit) for one risk
 /// method. They are in the unit of the method's route risk, which differs between methods, so
 /// `srq` uses planning.speed_limits' own values and the baselines carry theirs (`methods:`).
+/// Per class (`vehicle:` / `pedestrian:`), in the unit of r_c = sum r ds (docs/risk_units.md).
 struct MethodLimits {
-  double c_th_min = 100.0;      ///< [risk] no occlusion limit below this cluster total r_c
-  double c_th_max = 10000.0;    ///< [risk] the limit is v_occ_min at and above this r_c
-  double v_occ_max_mps = 8.33;  ///< [m/s] the limit at r_c = c_th_min
-  double v_occ_min_mps = 2.78;  ///< [m/s] the limit at r_c >= c_th_max
+  planning::OcclusionLaw vehicle;     ///< phantom vehicle clusters
+  planning::OcclusionLaw pedestrian;  ///< phantom pedestrian clusters
 };
 
 /// Defaults of `methods.particles`: the particle baseline estimates the same reachability share
 /// g(s) on the same route samples as SRQ, so its risk has the SRQ scale and SRQ's thresholds.
-inline constexpr MethodLimits kParticlesLimits{100.0, 10000.0, 8.33, 2.78};
-/// Defaults of `methods.set-based`: set-based risk is 0/1 per 0.5 m route sample, so r_c is the
-/// number of route samples an occluded reachable set covers and any such set is a hazard. The
+inline constexpr MethodLimits kParticlesLimits{{50.0, 5000.0, 8.33, 2.78},
+                                               {50.0, 5000.0, 8.33, 2.78}};
+/// Defaults of `methods.set-based`: set-based risk is 0/1 per route sample, so r_c is the route
+/// length [m] an occluded reachable set covers and any such set is a hazard. The
 /// over-approximating form of the law (paper IV-E: c_th_min = 0, v_occ_max = v_occ_min) limits
 /// every cluster to SRQ's v_occ_min (10 km/h), so the baseline is never faster than SRQ.
-inline constexpr MethodLimits kSetBasedLimits{0.0, 1.0, 2.78, 2.78};
+inline constexpr MethodLimits kSetBasedLimits{{0.0, 0.5, 2.78, 2.78}, {0.0, 0.5, 2.78, 2.78}};
 
 /// Top-level sections of srq.yaml, mirrored one to one.
 struct SrqConfig {
@@ -47,8 +47,8 @@ struct SrqConfig {
   /// Every part valid; *why names the section and field of the first failure.
   bool IsValid(std::string* why) const;
 
-  /// The configuration one risk method runs with: speed_limits' c_th_min, c_th_max,
-  /// v_occ_max_mps and v_occ_min_mps replaced by the method's MethodLimits (srq: unchanged).
+  /// The configuration one risk method runs with: speed_limits' vehicle and pedestrian laws
+  /// replaced by the method's MethodLimits (srq: unchanged).
   SrqConfig forMethod(risk::RiskMethod method) const;
 };
 

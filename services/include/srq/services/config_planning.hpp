@@ -14,4 +14,13 @@ namespace srq::config {
 void readPlanningOptions(Section& planning, planning::SpeedLimitOptions& limits,
                          planning::PlannerOptions& planner);
 
+/// Reads the per-class laws of `sec`: children `vehicle:` and `pedestrian:` with c_th_min,
+/// c_th_max, v_occ_max_mps, v_occ_min_mps each (absent keys keep the values in vehicle /
+/// pedestrian). The flat keys of the former single law (c_th_min, ... directly in `sec`) are
+/// rejected with a message naming the new keys: their values were in the old per-sample unit
+/// (docs/risk_units.md), so reading them as they are would change the limits silently.
+/// Does not finish() `sec`. @throws ConfigError naming the file and key.
+void readOcclusionLaws(Section& sec, planning::OcclusionLaw& vehicle,
+                       planning::OcclusionLaw& pedestrian);
+
 }  // namespace srq::config

@@ -1,0 +1,116 @@
+// Risk units independent of the route sampling step (docs/risk_units.md): on the real AV2 scene
+// (data/av2_7fab2350) halving risk.route_step_m changes neither the integral of each class's
+// route risk profile nor the speed limits computed from it.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
+#include "risk/av2_scene.hpp"
+#include "srq/planning/speed_limits.hpp"
+#include "srq/risk/risk_assessment.hpp"
+
+namespace srq::planning {
+namespace {
+
+double integral(const std::vector<double>& s_m, const std::vector<double>& r) {
+  const std::vector<double> ds = sampleLengths(s_m, 0.0);
+  double sum = 0.0;
+  for (std::size_t k = 0; k < r.size(); ++k) {
+    sum += r[k] * ds[k];
+  }
+  return sum;
+}
+
+struct StepRun {
+  risk::RiskResult risk;
+  SpeedLimitProfile limits;
+};
+
+StepRun runAt(const risk::test::Av2Scene& av2, double step_m, const SpeedLimitOptions& lo) {
+  risk::RiskOptions ro;
+  ro.route_step_m = step_m;
+  StepRun out;
+  out.risk = risk::assessRisk(av2.map, av2.route, av2.grid, av2.ego, ro);
+  std::optional<double> stop;
+  if (out.risk.static_pvs) {
+    stop = out.risk.static_pvs->stop_route_s_m;
+  }
+  const auto& p = out.risk.route_profile;
+  out.limits = computeSpeedLimits(p.s_m, p.vehicle_risk, p.pedestrian_risk, stop, &av2.route, lo);
+  return out;
+}
+
+void expectStepIndependent(const risk::test::Av2Scene& av2, const SpeedLimitOptions& lo) {
+  const StepRun a = runAt(av2, 0.5, lo);
+  const StepRun b = runAt(av2, 0.25, lo);
+  const auto& pa = a.risk.route_profile;
+  const auto& pb = b.risk.route_profile;
+  const double va = integral(pa.s_m, pa.vehicle_risk);
+  const double vb = integral(pb.s_m, pb.vehicle_risk);
+  ASSERT_GT(va, 0.0) << "the route passes occluded cross traffic: vehicle risk expected";
+  EXPECT_NEAR(vb, va, 0.02 * va) << "vehicle route risk integral [m^3/s]";
+  // Pedestrian approach lines sample the 0.2 m raster one route step apart, so their integral
+  // carries a sampling error of a few percent that has no 1/step trend (measured 28.53, 27.27,
+  // 27.94 m^4/s at 0.5, 0.25, 0.125 m; the per-sample sum would double at each halving).
+  const double qa = integral(pa.s_m, pa.pedestrian_risk);
+  const double qb = integral(pb.s_m, pb.pedestrian_risk);
+  ASSERT_GT(qa, 0.0) << "the scene has occluded sidewalk near the route";
+  EXPECT_NEAR(qb, qa, 0.05 * qa) << "pedestrian route risk integral [m^4/s]";
+  // The limits wherever the ego can be: the minimum over the route ahead and the limit at every
+  // metre except within 1 m of a limit's boundary (a cluster edge moves with its samples).
+  const double s0 = a.risk.ego_route_s_m;
+  const double s1 = av2.route.length_m();
+  EXPECT_NEAR(b.limits.minOver(s0, s1), a.limits.minOver(s0, s1), 0.1);
+  std::vector<double> edges;
+  for (const auto* prof : {&a.limits, &b.limits}) {
+    for (const RiskCluster& c : prof->clusters) {
+      if (c.hasLimit()) {
+        edges.push_back(c.apply_begin_m);
+        edges.push_back(c.apply_end_m);
+      }
+    }
+  }
+  int compared = 0;
+  for (double s = s0; s <= s1; s += 1.0) {
+    if (std::any_of(edges.begin(), edges.end(), [&](double e) { return std::abs(e - s) < 1.0; })) {
+      continue;
+    }
+    EXPECT_NEAR(b.limits.vLimitAt(s), a.limits.vLimitAt(s), 0.1) << "s = " << s;
+    ++compared;
+  }
+  EXPECT_GT(compared, 20);
+  // Same clusters with the same r_c and v_c (cluster edges may move by a sample).
+  std::size_t limiting_a = 0;
+  for (const RiskCluster& c : a.limits.clusters) {
+    if (!c.hasLimit()) {
+      continue;
+    }
+    ++limiting_a;
+    const auto it = std::min_element(
+        b.limits.clusters.begin(), b.limits.clusters.end(), [&](const auto& x, const auto& y) {
+          return std::abs(x.weighted_s_m - c.weighted_s_m) < std::abs(y.weighted_s_m - c.weighted_s_m);
+        });
+    ASSERT_NE(it, b.limits.clusters.end());
+    EXPECT_EQ(it->risk_class, c.risk_class);
+    EXPECT_NEAR(it->weighted_s_m, c.weighted_s_m, 0.5);
+    EXPECT_NEAR(it->total_risk, c.total_risk, 0.02 * c.total_risk);
+    EXPECT_NEAR(it->v_limit_mps, c.v_limit_mps, 0.1);
+  }
+  EXPECT_GT(limiting_a, 0U) << "some cluster must limit the speed for the test to mean something";
+}
+
+TEST(RiskUnits, HalvingTheRouteStepKeepsRiskIntegralAndLimitsOnAv2) {
+  const risk::test::Av2Scene av2 = risk::test::loadAv2Scene();
+  SpeedLimitOptions lo;  // the shipped defaults (services/config/srq.yaml)
+  expectStepIndependent(av2, lo);
+  // Thresholds where the law grades (not saturated) are the sensitive case.
+  lo.vehicle.c_th_max = 1e6;
+  expectStepIndependent(av2, lo);
+  lo.placement = LimitPlacement::kAtPc;
+  expectStepIndependent(av2, lo);
+}
+
+}  // namespace
+}  // namespace srq::planning
