@@ -90,9 +90,9 @@ std::string fmtG(double x) {
 }
 
 /// Runs `methods` of `cfg` and renames their runs to `label` (when not empty).
-std::vector<RunResult> runLabelled(const std::vector<PreparedScenario>& scenarios,
-                                   BatchSpec spec, const EvalConfig& cfg,
-                                   const std::vector<Method>& methods, const std::string& label) {
+std::vector<RunResult> runLabelled(const std::vector<PreparedScenario>& scenarios, BatchSpec spec,
+                                   const EvalConfig& cfg, const std::vector<Method>& methods,
+                                   const std::string& label) {
   spec.methods = methods;
   spec.trace_first_run = false;
   spec.dump_agent_free_frames = false;
@@ -190,8 +190,8 @@ void runSweep(const std::vector<PreparedScenario>& scenarios, const BatchSpec& s
       }
       const SummaryRow m = meanOverScenarios(rows, names[k]);
       write(-1, SweepPoint{}, m);
-      points.push_back({names[k], {m.traversal_time_s}, {100.0 * m.collision_rate},
-                        colours[k % 3], true});
+      points.push_back(
+          {names[k], {m.traversal_time_s}, {100.0 * m.collision_rate}, colours[k % 3], true});
       std::printf("sweep: %-14s collision %6.2f%%  traversal %6.2fs  freeze %5.1f%%\n",
                   names[k].c_str(), 100.0 * m.collision_rate, m.traversal_time_s,
                   100.0 * m.freeze_rate);
@@ -200,7 +200,7 @@ void runSweep(const std::vector<PreparedScenario>& scenarios, const BatchSpec& s
   for (std::size_t i = 0; i < grid.size(); ++i) {
     const SweepPoint& g = grid[i];
     EvalConfig c = cfg;
-    planning::SpeedLimitOptions& lo = c.method(Method::kProposed).limits;
+    srq::planning::SpeedLimitOptions& lo = c.method(Method::kProposed).limits;
     lo.vehicle.c_th_min = g.c_th_min;
     lo.vehicle.c_th_max = g.c_th_max;
     lo.vehicle.v_occ_min_mps = g.v_occ_min;
@@ -218,30 +218,36 @@ void runSweep(const std::vector<PreparedScenario>& scenarios, const BatchSpec& s
     write(static_cast<int>(i), g, m);
     prop.x.push_back(m.traversal_time_s);
     prop.y.push_back(100.0 * m.collision_rate);
-    std::printf("sweep %2zu/%zu: c_th %g..%g v_occ_min %g: collision %6.2f%%  traversal %6.2fs  "
-                "freeze %5.1f%%\n",
-                i + 1, grid.size(), g.c_th_min, g.c_th_max, g.v_occ_min, 100.0 * m.collision_rate,
-                m.traversal_time_s, 100.0 * m.freeze_rate);
+    std::printf(
+        "sweep %2zu/%zu: c_th %g..%g v_occ_min %g: collision %6.2f%%  traversal %6.2fs  "
+        "freeze %5.1f%%\n",
+        i + 1, grid.size(), g.c_th_min, g.c_th_max, g.v_occ_min, 100.0 * m.collision_rate,
+        m.traversal_time_s, 100.0 * m.freeze_rate);
     std::fflush(stdout);
   }
-  // The sweep's points in traversal order, so the line is the trade-off curve.
+  // The sweep's points, and its Pareto front (no other point has both fewer collisions and a
+  // shorter traversal) as the trade-off curve.
+  prop.line = false;
   std::vector<std::size_t> order(prop.x.size());
   for (std::size_t k = 0; k < order.size(); ++k) {
     order[k] = k;
   }
   std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
-    return prop.x[a] < prop.x[b];
+    return prop.x[a] < prop.x[b] || (prop.x[a] == prop.x[b] && prop.y[a] < prop.y[b]);
   });
-  PlotCurve sorted{prop.label, {}, {}, prop.bgr, true};
+  PlotCurve front{"proposed: front", {}, {}, 0x0000a0, false};
   for (std::size_t k : order) {
-    sorted.x.push_back(prop.x[k]);
-    sorted.y.push_back(prop.y[k]);
+    if (front.y.empty() || prop.y[k] < front.y.back()) {
+      front.x.push_back(prop.x[k]);
+      front.y.push_back(prop.y[k]);
+    }
   }
-  points.insert(points.begin(), sorted);
+  points.insert(points.begin(), front);
+  points.insert(points.begin(), prop);
   writeLinePlot(out_dir + "/tradeoff.png",
-                "Collision rate vs traversal time (mean over scenarios, " +
-                    std::to_string(spec.runs) + " runs per point and scenario)",
-                "traversal time [s]", "collision rate [%]", points, {});
+                "mean over scenarios, " + std::to_string(spec.runs) +
+                    " runs per point and scenario",
+                "traversal time [s]", "collision [%]", points, {});
 }
 
 }  // namespace
@@ -337,10 +343,11 @@ int main(int argc, char** argv) {
       }
       const auto t0 = std::chrono::steady_clock::now();
       runSweep(scenarios, spec, cfg, grid, b3_alt_t_pred_s, out_dir);
-      std::printf("srq-eval: sweep of %zu points x %d runs in %.0f s -> %s/sweep.csv, tradeoff.png\n",
-                  grid.size(), runs,
-                  std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(),
-                  out_dir.c_str());
+      std::printf(
+          "srq-eval: sweep of %zu points x %d runs in %.0f s -> %s/sweep.csv, tradeoff.png\n",
+          grid.size(), runs,
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(),
+          out_dir.c_str());
       return 0;
     }
 
@@ -402,8 +409,8 @@ int main(int argc, char** argv) {
           "%-22s %-10s runs %4d  collision %6.2f%%  discomfort %.4f  traversal %6.2fs  "
           "freeze %6.2f%%  timeout %6.2f%%  graded %5.1f%% of %.1fs  risk %.3f ms\n",
           r.scenario.c_str(), r.method.c_str(), r.runs, 100.0 * r.collision_rate, r.discomfort,
-          r.traversal_time_s, 100.0 * r.freeze_rate, 100.0 * r.timeout_rate,
-          100.0 * r.graded_share, r.limited_s, r.risk_time_ms);
+          r.traversal_time_s, 100.0 * r.freeze_rate, 100.0 * r.timeout_rate, 100.0 * r.graded_share,
+          r.limited_s, r.risk_time_ms);
     }
   } catch (const srq::Error& e) {
     std::cerr << "srq-eval: error: " << e.what() << "\n";

@@ -44,21 +44,20 @@ planning:
 
 methods:
   proposed:
-    # Tuned on these scenarios: SRQ cluster totals r_c are 1e4-1e5 near the occluded cross roads
-    # (s1-s4) but only 50-130 for phantom pedestrians behind the parked vans (s5: g scales with
-    # v_max^2, 56x smaller for 6 km/h). With the module defaults (100 / 10000) pedestrians never
-    # limit the speed; 10 / 150 lets pedestrian risk slow the ego (~5 m/s at r_c 100) while
-    # vehicle risk still saturates at v_occ_min.
-    # v_occ_min 1.5 m/s (5.4 km/h) instead of the module's 10 km/h: in the turns (s1, s2) the
-    # curvature limit is already ~3.2 m/s, so 10 km/h left the proposed method no slower than
-    # baseline 1 where the cross road comes into view (paper VI: "the differences between the
-    # velocity profiles ... were unclear" in turns); the paper names v_occ_min as the knob of this
-    # trade-off. At 1.5 m/s the ego can stop within ~1.5 m after the 0.5 s reaction delay.
+    # Chosen from the threshold sweep (srq-eval --sweep, 12 points x 10 runs x 5 scenarios,
+    # eval/README.md "Threshold sweep"): vehicle cluster risks r_c = sum r ds are 1e3-5e4 m^3/s
+    # near the occluded cross roads (s1-s4), pedestrian ones 0.1-35 m^4/s behind the parked vans
+    # (s5). Vehicle 1000 / 30000 lets the paper's linear law grade over that range (the former
+    # 5 / 75 saturated every vehicle cluster at v_occ_min); of the 12 points it had no collision
+    # and the lowest mean traversal time. Pedestrian 5 / 75: the former per-sample 10 / 150 times
+    # 0.5 m (~4 m/s at r_c 40).
+    # v_occ_min 1.0 m/s: the lowest of the sweep and on its front (1.5 m/s: +0.4 s, 2.5 m/s: +1 s
+    # and 2-3 collisions in 50 runs). At 1 m/s the ego can stop within ~1 m after the 0.5 s
+    # reaction delay; the turns' curvature limit (~3.2 m/s) no longer hides the occlusion limit.
     planning:
       speed_limits:
-        # r_c = sum r ds (docs/risk_units.md): the former per-sample 10 / 150 times 0.5 m.
-        vehicle: {c_th_min: 5.0, c_th_max: 75.0, v_occ_min_mps: 1.5}     # [m^3/s], [m/s]
-        pedestrian: {c_th_min: 5.0, c_th_max: 75.0, v_occ_min_mps: 1.5}  # [m^4/s], [m/s]
+        vehicle: {c_th_min: 1000.0, c_th_max: 30000.0, v_occ_min_mps: 1.0}  # [m^3/s], [m/s]
+        pedestrian: {c_th_min: 5.0, c_th_max: 75.0, v_occ_min_mps: 1.0}     # [m^4/s], [m/s]
   baseline1: {}               # no risk: road + curvature limits only
   baseline2: {}               # particle risk has the SRQ scale (it estimates the same g(s)): same limits
   baseline3:

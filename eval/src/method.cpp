@@ -81,11 +81,14 @@ FrameDebug planFrameDebug(Method method, const Scenario& sc, const MethodOptions
 }
 
 void markOcclusionLimits(const planning::SpeedLimitProfile& limits, double ego_s_m,
-                         const planning::SpeedLimitOptions& options, FramePlan& plan) {
-  // "Just ahead": the stretch the ego covers before the next frames see it again (5 m, more
-  // than the stop margin, so a stop point ahead of a standing ego counts).
+                         double ego_speed_mps, const planning::SpeedLimitOptions& options,
+                         FramePlan& plan) {
+  // "Just ahead": 5 m (more than the stop margin, so a stop point ahead of a standing ego
+  // counts) plus one second of travel (the cluster lead-in's time: a limit the ego is already
+  // slowing down for).
   constexpr double kAheadM = 5.0;
-  const double s1 = ego_s_m + kAheadM;
+  constexpr double kAheadS = 1.0;
+  const double s1 = ego_s_m + kAheadM + kAheadS * std::max(0.0, ego_speed_mps);
   double occ = std::numeric_limits<double>::infinity();
   double at_ego = std::numeric_limits<double>::infinity();
   const planning::OcclusionLaw* law_at_ego = nullptr;
@@ -94,7 +97,7 @@ void markOcclusionLimits(const planning::SpeedLimitProfile& limits, double ego_s
       continue;
     }
     occ = std::min(occ, c.v_limit_mps);
-    if (c.apply_begin_m <= ego_s_m && c.v_limit_mps < at_ego) {
+    if (c.v_limit_mps < at_ego) {
       at_ego = c.v_limit_mps;
       law_at_ego = &options.law(c.risk_class);
     }
@@ -125,7 +128,7 @@ FramePlanner makePlanner(Method method, const Scenario& scenario, const MethodOp
     plan.a_mps2 = std::move(d.profile.a_mps2);
     plan.usable = d.profile.summary.usable;
     plan.risk_ms = d.risk_ms;
-    markOcclusionLimits(d.limits, ctx.ego.s_m, options.limits, plan);
+    markOcclusionLimits(d.limits, ctx.ego.s_m, ctx.ego.v_mps, options.limits, plan);
     return plan;
   };
 }

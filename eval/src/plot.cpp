@@ -89,7 +89,7 @@ void writeLinePlot(const std::string& file, const std::string& title, const std:
       pts.emplace_back(static_cast<int>(std::lround(px(c.x[i]))),
                        static_cast<int>(std::lround(py(c.y[i]))));
     }
-    if (pts.size() >= 2) {
+    if (c.line && pts.size() >= 2) {
       cv::polylines(img, pts, false, colour(c.bgr), 2, cv::LINE_AA);
     }
     if (c.markers) {

@@ -143,9 +143,9 @@ void writeTable1(const std::string& file, const std::vector<SummaryRow>& rows,
       << cell(fmt("%.2fs", r.traversal_time_s), fmt("%.2fs", p.traversal_time_s)) << " | "
       << cell(fmt("%.2f%%", 100.0 * r.freeze_rate), fmt("%.2f%%", 100.0 * p.freeze_rate)) << " | "
       << fmt("%.2f%%", 100.0 * r.timeout_rate) << " | "
-      << (r.limited_s > 0.0 ? fmt("%.1f%%", 100.0 * r.graded_share) + " of " +
-                                  fmt("%.1fs", r.limited_s)
-                            : std::string("-"))
+      << (r.limited_s > 0.0
+              ? fmt("%.1f%%", 100.0 * r.graded_share) + " of " + fmt("%.1fs", r.limited_s)
+              : std::string("-"))
       << " |\n";
   }
 }

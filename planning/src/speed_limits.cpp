@@ -54,13 +54,9 @@ void requireValid(const SpeedLimitOptions& options) {
 
 }  // namespace
 
-const char* toString(RiskClass c) {
-  return c == RiskClass::kVehicle ? "vehicle" : "pedestrian";
-}
+const char* toString(RiskClass c) { return c == RiskClass::kVehicle ? "vehicle" : "pedestrian"; }
 
-const char* toString(LimitPlacement p) {
-  return p == LimitPlacement::kCluster ? "cluster" : "p_c";
-}
+const char* toString(LimitPlacement p) { return p == LimitPlacement::kCluster ? "cluster" : "p_c"; }
 
 std::optional<LimitPlacement> parseLimitPlacement(const std::string& name) {
   if (name == "cluster") {

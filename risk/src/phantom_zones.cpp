@@ -104,8 +104,8 @@ UpBranch walkUp(RiskScene::Impl& m, LaneId id, double s_hi, long start_index, do
     for (LaneId pred : ls.lane->predecessors) {
       LaneSamples& ps = m.samples(pred);
       const double len = ps.length_m();
-      UpBranch b = walkUp(m, pred, len, static_cast<long>(ps.size()) - 1, pvs_hi - own_m, left,
-                          depth + 1);
+      UpBranch b =
+          walkUp(m, pred, len, static_cast<long>(ps.size()) - 1, pvs_hi - own_m, left, depth + 1);
       out.length_m += b.length_m;
       out.pieces.insert(out.pieces.end(), b.pieces.begin(), b.pieces.end());
     }

@@ -96,7 +96,8 @@ double parseNumber(const std::string& text, const std::string& where, const char
   return v;
 }
 
-/// Reads route risk rows (either header). @throws IoError / ParseError / ValidationError naming file and line.
+/// Reads route risk rows (either header). @throws IoError / ParseError / ValidationError naming
+/// file and line.
 void readRouteRisk(const std::string& file, std::vector<double>& s_m, std::vector<double>& vehicle,
                    std::vector<double>& pedestrian) {
   std::ifstream in(file);
@@ -130,7 +131,8 @@ void readRouteRisk(const std::string& file, std::vector<double>& s_m, std::vecto
     std::size_t pos = 0;
     while (true) {
       const auto comma = line.find(',', pos);
-      cols.push_back(line.substr(pos, comma == std::string::npos ? std::string::npos : comma - pos));
+      cols.push_back(
+          line.substr(pos, comma == std::string::npos ? std::string::npos : comma - pos));
       if (comma == std::string::npos) break;
       pos = comma + 1;
     }
@@ -340,7 +342,8 @@ void addPlanCommand(CLI::App& app) {
       "Reads plan_input.yaml beside the route risk (written by srq risk) for the start, stop "
       "point, route and config. Exit 1 if the start is infeasible or the optimiser failed (the "
       "profile is then the braking profile), 4 if the plan input is misregistered.");
-  cmd->add_option("--route-risk", args->route_risk, "route risk CSV (header s_m,vehicle_risk,pedestrian_risk,risk or s_m,risk)")
+  cmd->add_option("--route-risk", args->route_risk,
+                  "route risk CSV (header s_m,vehicle_risk,pedestrian_risk,risk or s_m,risk)")
       ->required();
   cmd->add_option("--v0", args->v0_mps,
                   "[m/s] ego speed at the start (default: the plan input's; required without)");

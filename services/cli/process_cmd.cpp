@@ -33,9 +33,9 @@
 #include <cstdio>
 #include <deque>
 #include <filesystem>
-#include <limits>
 #include <fstream>
 #include <iostream>
+#include <limits>
 #include <memory>
 #include <mutex>
 #include <optional>
@@ -103,7 +103,7 @@ struct FrameRecord {
   bool ok = false;
   std::string status = "failed";  ///< ok | misregistered | failed
   std::string error;              ///< when !ok: the failure; when misregistered: the reason
-  std::string dir;    ///< frame_NNNNNN (relative to OUT)
+  std::string dir;                ///< frame_NNNNNN (relative to OUT)
   std::size_t points = 0;
   std::size_t nodes = 0;
   std::size_t pvs = 0;
@@ -151,8 +151,9 @@ std::string csvRow(const FrameRecord& r) {
                 r.index, r.stamp_s, r.status.c_str(), r.points, r.nodes, r.pvs, r.speed_limit_mps,
                 r.min_limit_ahead_mps, r.ego_speed_mps, r.plan_v_end_mps, r.plan_status.c_str(),
                 r.max_risk, r.vehicle_r_c, r.pedestrian_r_c, r.vehicle_limit_mps,
-                r.pedestrian_limit_mps, r.read_ms, r.times.mapping_ms, r.times.risk_ms, r.times.paint_ms,
-                r.times.limits_ms, r.times.plan_ms, r.render_ms, r.write_ms, total);
+                r.pedestrian_limit_mps, r.read_ms, r.times.mapping_ms, r.times.risk_ms,
+                r.times.paint_ms, r.times.limits_ms, r.times.plan_ms, r.render_ms, r.write_ms,
+                total);
   return buf;
 }
 
@@ -214,13 +215,14 @@ std::string indexHtml(const Recording& rec, const std::vector<FrameRecord>& reco
       continue;
     }
     h << "<tr><td><a href=\"#f" << r.index << "\">" << r.index << "</a></td><td>"
-      << fmt("%.3f", r.stamp_s) << "</td><td>" << htmlEscape(r.status) << "</td><td>" << r.points << "</td><td>" << r.nodes
-      << "</td><td>" << r.pvs << "</td><td>" << fmt("%.2f", r.speed_limit_mps) << "</td><td>"
-      << fmt("%.2f", r.min_limit_ahead_mps) << "</td><td>" << fmt("%.2f", r.ego_speed_mps)
-      << "</td><td>" << fmt("%.3g", r.max_risk) << "</td><td>" << fmt("%.1f", r.times.mapping_ms)
-      << "</td><td>" << fmt("%.2f", r.times.risk_ms) << "</td><td>" << fmt("%.2f", r.times.paint_ms)
-      << "</td><td>" << fmt("%.2f", r.times.limits_ms) << "</td><td>"
-      << fmt("%.2f", r.times.plan_ms) << "</td><td>" << fmt("%.1f", r.render_ms) << "</td></tr>\n";
+      << fmt("%.3f", r.stamp_s) << "</td><td>" << htmlEscape(r.status) << "</td><td>" << r.points
+      << "</td><td>" << r.nodes << "</td><td>" << r.pvs << "</td><td>"
+      << fmt("%.2f", r.speed_limit_mps) << "</td><td>" << fmt("%.2f", r.min_limit_ahead_mps)
+      << "</td><td>" << fmt("%.2f", r.ego_speed_mps) << "</td><td>" << fmt("%.3g", r.max_risk)
+      << "</td><td>" << fmt("%.1f", r.times.mapping_ms) << "</td><td>"
+      << fmt("%.2f", r.times.risk_ms) << "</td><td>" << fmt("%.2f", r.times.paint_ms) << "</td><td>"
+      << fmt("%.2f", r.times.limits_ms) << "</td><td>" << fmt("%.2f", r.times.plan_ms)
+      << "</td><td>" << fmt("%.1f", r.render_ms) << "</td></tr>\n";
   }
   h << "</table>\n";
   for (const auto& r : records) {

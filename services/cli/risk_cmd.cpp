@@ -62,9 +62,9 @@
 #include "srq/risk/registration.hpp"
 #include "srq/risk/risk_assessment.hpp"
 #include "srq/services/cli_registry.hpp"
+#include "srq/services/config.hpp"
 #include "srq/services/config_mapping.hpp"
 #include "srq/services/config_risk.hpp"
-#include "srq/services/config.hpp"
 #include "srq/services/heatmap.hpp"
 #include "srq/services/plan_input.hpp"
 #include "srq/services/yaml_section.hpp"
@@ -395,16 +395,18 @@ services::PlanInput planInput(const Scenario& sc, risk::RiskMethod method,
   std::printf("scenario:     %s\n", sc.file.c_str());
   std::printf("status:       misregistered (not assessed; speed limit 0 m/s = stop)\n");
   std::printf("reason:       %s\n", reg.reason.c_str());
-  std::printf("              ego at route s %.2f m, d %.2f m; heading %.0f deg off the route; "
-              "%.1f %% of %zu nearby lane samples observed\n",
-              reg.ego_route_s_m, reg.ego_route_d_m, reg.heading_error_rad * 180.0 / std::numbers::pi,
-              100.0 * reg.observed_lane_fraction, reg.lane_samples);
+  std::printf(
+      "              ego at route s %.2f m, d %.2f m; heading %.0f deg off the route; "
+      "%.1f %% of %zu nearby lane samples observed\n",
+      reg.ego_route_s_m, reg.ego_route_d_m, reg.heading_error_rad * 180.0 / std::numbers::pi,
+      100.0 * reg.observed_lane_fraction, reg.lane_samples);
   std::printf("wrote:        %s/{risk.png, plan_input.yaml}\n", out.string().c_str());
   std::fflush(stdout);
-  std::fprintf(stderr,
-               "srq risk: %s: misregistered: the ego, route, lane map and visibility do not line up "
-               "(%s)\n",
-               sc.file.c_str(), reg.reason.c_str());
+  std::fprintf(
+      stderr,
+      "srq risk: %s: misregistered: the ego, route, lane map and visibility do not line up "
+      "(%s)\n",
+      sc.file.c_str(), reg.reason.c_str());
   throw ExitStatus{4};
 }
 
@@ -507,10 +509,11 @@ void runRisk(const RiskArgs& a) {
   const GridGeometry& g = sc.grid.geometry;
   std::printf("scenario:     %s%s%s\n", sc.file.c_str(), sc.description.empty() ? "" : "  -- ",
               sc.description.c_str());
-  std::printf("status:       ok (registration: ego %.2f m beside the route, heading %.0f deg "
-              "off, %.0f %% of nearby lane samples observed)\n",
-              std::abs(reg.ego_route_d_m), reg.heading_error_rad * 180.0 / std::numbers::pi,
-              100.0 * reg.observed_lane_fraction);
+  std::printf(
+      "status:       ok (registration: ego %.2f m beside the route, heading %.0f deg "
+      "off, %.0f %% of nearby lane samples observed)\n",
+      std::abs(reg.ego_route_d_m), reg.heading_error_rad * 180.0 / std::numbers::pi,
+      100.0 * reg.observed_lane_fraction);
   std::printf("lane map:     %s (%s), %zu lanes\n", sc.map_path.c_str(),
               std::string(laneMapFormatName(sc.map_format)).c_str(), sc.map.size());
   std::printf("route:        %zu lanes, %.1f m; ego at route s %.2f m, %.2f m/s\n",
@@ -558,7 +561,7 @@ void runRisk(const RiskArgs& a) {
   std::printf(
       "wrote:        %s/{risk.tiff, risk.png, route_risk.csv, plan_input.yaml, nodes.csv, "
       "pvs.csv}\n",
-              out.string().c_str());
+      out.string().c_str());
 }
 
 void addRiskCommand(CLI::App& app) {

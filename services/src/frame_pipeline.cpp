@@ -113,9 +113,8 @@ FrameOutput FramePipeline::assess(MappedFrame mapped, const AssessOptions& optio
     out.risk.method = impl_->method;
     out.risk.ego_route_s_m = ego_f.s_m;
     out.times.risk_ms = msSince(t0);
-    out.limits = planning::stopLimits(std::min(0.0, ego_f.s_m),
-                                      std::max(impl_->route.length_m(), ego_f.s_m),
-                                      cfg.speed_limits);
+    out.limits = planning::stopLimits(
+        std::min(0.0, ego_f.s_m), std::max(impl_->route.length_m(), ego_f.s_m), cfg.speed_limits);
     out.speed_limit_mps = 0.0;
     out.min_limit_ahead_mps = 0.0;
     if (options.paint_risk_map) {

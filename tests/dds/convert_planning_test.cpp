@@ -67,7 +67,8 @@ TEST(DdsSpeedLimits, RoundTripOfComputedLimitsIsExact) {
     r.push_back(s.back() >= 30.0 && s.back() <= 34.0 ? 10.0 : 0.0);
   }
   planning::SpeedLimitOptions opts;
-  opts.vehicle.c_th_min = 1.0;  // r_c = 9 x 10 x 0.5 m = 45 lies between the thresholds: a finite limit
+  opts.vehicle.c_th_min =
+      1.0;  // r_c = 9 x 10 x 0.5 m = 45 lies between the thresholds: a finite limit
   opts.vehicle.c_th_max = 100.0;
   const planning::SpeedLimitProfile orig = planning::computeSpeedLimits(s, r, 50.0, nullptr, opts);
   ASSERT_FALSE(orig.clusters.empty());

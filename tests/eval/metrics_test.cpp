@@ -25,7 +25,7 @@ TEST(MetricsTest, SummaryRatesAndTraversal) {
   runs[0].through_time_s = 10.0;
   runs[1].through = true;
   runs[1].through_time_s = 20.0;
-  runs[2].collided = true;  // excluded from traversal
+  runs[2].collided = true;   // excluded from traversal
   runs[3].timed_out = true;  // counts as the 40 s limit
   runs[3].frozen = true;     // and stood >= 5 s under an occlusion limit
   runs[0].limited_s = 6.0;

@@ -32,19 +32,26 @@ TEST(MarkOcclusionLimits, GradedWhenTheClusterLimitIsStrictlyInsideTheLaw) {
   // r = 1: r_c 4.5 -> 8 - 6 / 9 x 3.5 = 5.67 m/s, graded; in force from 20 - (5.67 + 2) on.
   const auto graded = limitsWith(1.0, std::nullopt, o);
   FramePlan p;
-  markOcclusionLimits(graded, 21.0, o, p);
+  markOcclusionLimits(graded, 21.0, 0.0, o, p);
   EXPECT_TRUE(p.cluster_limited);
   EXPECT_TRUE(p.cluster_graded);
   EXPECT_TRUE(p.occlusion_binding);  // 5.67 < road 13.89
   // r = 10: r_c 45 > c_th_max -> v_occ_min 2 m/s: limited, not graded.
   const auto saturated = limitsWith(10.0, std::nullopt, o);
   FramePlan q;
-  markOcclusionLimits(saturated, 21.0, o, q);
+  markOcclusionLimits(saturated, 21.0, 0.0, o, q);
   EXPECT_TRUE(q.cluster_limited);
   EXPECT_FALSE(q.cluster_graded);
-  // Past the cluster (s 30 > s_end 24 and more than 5 m on): nothing holds.
+  // Approaching at 5 m/s from 9 m: the limit from p_c 22 - (2 + 2) = 18 m is within 5 + 5 m.
+  FramePlan approach;
+  markOcclusionLimits(saturated, 9.0, 5.0, o, approach);
+  EXPECT_TRUE(approach.cluster_limited);
+  FramePlan early;
+  markOcclusionLimits(saturated, 9.0, 0.0, o, early);  // standing: only 5 m ahead
+  EXPECT_FALSE(early.cluster_limited);
+  // Past the cluster (s 30 > s_end 24): nothing holds.
   FramePlan after;
-  markOcclusionLimits(saturated, 30.0, o, after);
+  markOcclusionLimits(saturated, 30.0, 0.0, o, after);
   EXPECT_FALSE(after.cluster_limited);
   EXPECT_FALSE(after.occlusion_binding);
 }
@@ -52,15 +59,15 @@ TEST(MarkOcclusionLimits, GradedWhenTheClusterLimitIsStrictlyInsideTheLaw) {
 TEST(MarkOcclusionLimits, StopPointAheadHoldsAStandingEgo) {
   const auto o = law();  // stop margin 2 m
   // No risk; the static phantom's stop point at 100 m: a standing ego at 97.5 m (stop curve 0
-  // from 98 m on) is held by it, an ego at 10 m is not (over [10, 15] the stop curve is
-  // sqrt(2 x 2 x 83) = 18.2 m/s, the road's 13.89 m/s binds).
+  // from 98 m on) is held by it, a standing ego at 10 m is not (over [10, 15] the stop curve is
+  // >= sqrt(2 x 2 x 83) = 18.2 m/s, the road's 13.89 m/s binds).
   const auto lim = limitsWith(0.0, 100.0, o);
   FramePlan held;
-  markOcclusionLimits(lim, 97.5, o, held);
+  markOcclusionLimits(lim, 97.5, 0.0, o, held);
   EXPECT_TRUE(held.occlusion_binding);
   EXPECT_FALSE(held.cluster_limited);
   FramePlan free;
-  markOcclusionLimits(lim, 10.0, o, free);
+  markOcclusionLimits(lim, 10.0, 0.0, o, free);
   EXPECT_FALSE(free.occlusion_binding);
 }
 

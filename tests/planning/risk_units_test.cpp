@@ -88,10 +88,11 @@ void expectStepIndependent(const risk::test::Av2Scene& av2, const SpeedLimitOpti
       continue;
     }
     ++limiting_a;
-    const auto it = std::min_element(
-        b.limits.clusters.begin(), b.limits.clusters.end(), [&](const auto& x, const auto& y) {
-          return std::abs(x.weighted_s_m - c.weighted_s_m) < std::abs(y.weighted_s_m - c.weighted_s_m);
-        });
+    const auto it = std::min_element(b.limits.clusters.begin(), b.limits.clusters.end(),
+                                     [&](const auto& x, const auto& y) {
+                                       return std::abs(x.weighted_s_m - c.weighted_s_m) <
+                                              std::abs(y.weighted_s_m - c.weighted_s_m);
+                                     });
     ASSERT_NE(it, b.limits.clusters.end());
     EXPECT_EQ(it->risk_class, c.risk_class);
     EXPECT_NEAR(it->weighted_s_m, c.weighted_s_m, 0.5);

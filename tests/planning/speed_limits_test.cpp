@@ -196,7 +196,8 @@ TEST(ComputeSpeedLimits, CombinesClusterStopAndRoad) {
   EXPECT_NEAR(c.total_risk, 25.0, 1e-9);
   EXPECT_NEAR(c.weighted_s_m, 45.0, 1e-9);
   const double v_c = o.vehicle.v_occ_max_mps + (o.vehicle.v_occ_min_mps - o.vehicle.v_occ_max_mps) /
-                                           (o.vehicle.c_th_max - o.vehicle.c_th_min) * (25.0 - o.vehicle.c_th_min);
+                                                   (o.vehicle.c_th_max - o.vehicle.c_th_min) *
+                                                   (25.0 - o.vehicle.c_th_min);
   EXPECT_NEAR(c.v_limit_mps, v_c, 1e-9);
   EXPECT_NEAR(c.apply_begin_m, 45.0 - (v_c + 2.0), 1e-9);
   EXPECT_DOUBLE_EQ(p.vLimitAt(10.0), o.default_road_limit_mps);

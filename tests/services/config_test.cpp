@@ -152,9 +152,10 @@ TEST(Config, ShippedFileLoadsAndEqualsTheDefaults) {
   SRQ_SAME(registration.overlap_step_m);
   SRQ_SAME(registration.min_observed_lane_fraction);
   // methods (MethodLimits)
-  for (const auto& [c, d] : {std::pair{cfg.particles, def.particles},
-                             std::pair{cfg.set_based, def.set_based}}) {
-    for (const auto& [cl, dl] : {std::pair{c.vehicle, d.vehicle}, std::pair{c.pedestrian, d.pedestrian}}) {
+  for (const auto& [c, d] :
+       {std::pair{cfg.particles, def.particles}, std::pair{cfg.set_based, def.set_based}}) {
+    for (const auto& [cl, dl] :
+         {std::pair{c.vehicle, d.vehicle}, std::pair{c.pedestrian, d.pedestrian}}) {
       EXPECT_TRUE(same(cl.c_th_min, dl.c_th_min));
       EXPECT_TRUE(same(cl.c_th_max, dl.c_th_max));
       EXPECT_TRUE(same(cl.v_occ_max_mps, dl.v_occ_max_mps));

@@ -35,7 +35,7 @@ struct FramePlan {
   /// part of the limit just ahead of the ego at the frame (the freeze metric's "held by an
   /// occlusion limit", paper V-B).
   bool occlusion_binding = false;
-  /// A risk cluster's limit is in force at the ego's route s at the frame.
+  /// A risk cluster's limit is in force just ahead of the ego (markOcclusionLimits) at the frame.
   bool cluster_limited = false;
   /// ... and it lies strictly between its law's v_occ_min and v_occ_max (the law grades).
   bool cluster_graded = false;

@@ -43,10 +43,12 @@ risk::EgoState riskEgoState(const Scenario& scenario, const FrameContext& ctx);
 /// @throws InvalidArgument if the options are invalid.
 FramePlanner makePlanner(Method method, const Scenario& scenario, const MethodOptions& options);
 
-/// Sets plan.occlusion_binding / cluster_limited / cluster_graded from a frame's limits at the
-/// ego's route s (see FramePlan).
+/// Sets plan.occlusion_binding / cluster_limited / cluster_graded from a frame's limits just
+/// ahead of the ego: over [s, s + 5 m + 1 s x v] (see FramePlan); the lowest cluster limit there
+/// decides cluster_graded.
 void markOcclusionLimits(const planning::SpeedLimitProfile& limits, double ego_s_m,
-                         const planning::SpeedLimitOptions& options, FramePlan& plan);
+                         double ego_speed_mps, const planning::SpeedLimitOptions& options,
+                         FramePlan& plan);
 
 /// The limits and plan of one frame with their inputs, for plots and debugging.
 struct FrameDebug {

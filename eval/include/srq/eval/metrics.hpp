@@ -21,16 +21,16 @@ struct RunResult {
   /// Frozen (paper V-B): the ego stood still (< 0.1 m/s) for >= 5 s while an occlusion limit
   /// held it (FramePlan::occlusion_binding), whether or not it got through later.
   bool frozen = false;
-  bool timed_out = false;       ///< not through within the scenario's time limit (no collision)
-  double limited_s = 0.0;       ///< [s] time with a risk cluster's limit in force at the ego
-  double graded_s = 0.0;        ///< [s] ... with that limit strictly inside (v_occ_min, v_occ_max)
-  bool through = false;         ///< reached goal_s_m
-  double through_time_s = 0.0;  ///< [s] time at which the goal was reached (through only)
-  double duration_s = 0.0;      ///< [s] simulated time until the run ended
-  double discomfort = 0.0;      ///< [m/s^2] discomfort score over the run
-  double risk_time_ms = 0.0;    ///< [ms] mean wall time of the risk stage per frame
-  int frames = 0;               ///< sensing/planning frames
-  int computed_frames = 0;      ///< frames computed (the rest replayed from the agent-free run)
+  bool timed_out = false;        ///< not through within the scenario's time limit (no collision)
+  double limited_s = 0.0;        ///< [s] time with a risk cluster's limit in force at the ego
+  double graded_s = 0.0;         ///< [s] ... with that limit strictly inside (v_occ_min, v_occ_max)
+  bool through = false;          ///< reached goal_s_m
+  double through_time_s = 0.0;   ///< [s] time at which the goal was reached (through only)
+  double duration_s = 0.0;       ///< [s] simulated time until the run ended
+  double discomfort = 0.0;       ///< [m/s^2] discomfort score over the run
+  double risk_time_ms = 0.0;     ///< [ms] mean wall time of the risk stage per frame
+  int frames = 0;                ///< sensing/planning frames
+  int computed_frames = 0;       ///< frames computed (the rest replayed from the agent-free run)
   double agent_speed_mps = 0.0;  ///< [m/s] drawn speed of the (first) occluded agent
   double meet_offset_s = 0.0;    ///< [s] drawn meeting offset of the (first) occluded agent
   double release_time_s = -1.0;  ///< [s] when the first agent was released (-1: never)
@@ -56,8 +56,8 @@ struct SummaryRow {
   /// [0..1] share of the cluster-limited time spent strictly between v_occ_min and v_occ_max
   /// (sum over runs of graded_s / sum of limited_s; 0 without limited time).
   double graded_share = 0.0;
-  double limited_s = 0.0;         ///< [s] mean cluster-limited time per run
-  double risk_time_ms = 0.0;      ///< mean over runs of the per-frame mean
+  double limited_s = 0.0;     ///< [s] mean cluster-limited time per run
+  double risk_time_ms = 0.0;  ///< mean over runs of the per-frame mean
 };
 
 /// Aggregates runs of one scenario and method. Traversal time: mean over runs without a

@@ -50,8 +50,9 @@ void writeTable2(const std::string& file, const std::vector<SummaryRow>& rows,
 struct PlotCurve {
   std::string label;
   std::vector<double> x, y;
-  int bgr = 0xff0000;  ///< colour 0xBBGGRR
+  int bgr = 0xff0000;    ///< colour 0xBBGGRR
   bool markers = false;  ///< also draw a filled circle at every point (a single point is drawn too)
+  bool line = true;      ///< join the points
 };
 /// A line plot as PNG (OpenCV), optional horizontal guide lines (the paper's a_th in magenta).
 /// @throws IoError when the file cannot be written.
