@@ -44,20 +44,15 @@ planning:
 
 methods:
   proposed:
-    # Chosen from the threshold sweep (srq-eval --sweep, 12 points x 10 runs x 5 scenarios,
-    # eval/README.md "Threshold sweep"): vehicle cluster risks r_c = sum r ds are 1e3-5e4 m^3/s
-    # near the occluded cross roads (s1-s4), pedestrian ones 0.1-35 m^4/s behind the parked vans
-    # (s5). Vehicle 1000 / 30000 lets the paper's linear law grade over that range (the former
-    # 5 / 75 saturated every vehicle cluster at v_occ_min); of the 12 points it had no collision
-    # and the lowest mean traversal time. Pedestrian 5 / 75: the former per-sample 10 / 150 times
-    # 0.5 m (~4 m/s at r_c 40).
-    # v_occ_min 1.0 m/s: the lowest of the sweep and on its front (1.5 m/s: +0.4 s, 2.5 m/s: +1 s
-    # and 2-3 collisions in 50 runs). At 1 m/s the ego can stop within ~1 m after the 0.5 s
-    # reaction delay; the turns' curvature limit (~3.2 m/s) no longer hides the occlusion limit.
+    # r_c = sum r ds (docs/risk_units.md): the former per-sample 10 / 150 times 0.5 m, v_occ_min
+    # 1.5 m/s, for both classes (the Table 1 calibration). Vehicle clusters (1e3-5e4 m^3/s in
+    # s1-s4) saturate at v_occ_min with it. The threshold sweep's best point at 10 runs (vehicle
+    # 1000 / 30000, v_occ_min 1 m/s) collided in 30 % / 27 % of 30 runs of s1 / s2, more than
+    # baseline 1, so it is not adopted (eval/README.md "Threshold sweep").
     planning:
       speed_limits:
-        vehicle: {c_th_min: 1000.0, c_th_max: 30000.0, v_occ_min_mps: 1.0}  # [m^3/s], [m/s]
-        pedestrian: {c_th_min: 5.0, c_th_max: 75.0, v_occ_min_mps: 1.0}     # [m^4/s], [m/s]
+        vehicle: {c_th_min: 5.0, c_th_max: 75.0, v_occ_min_mps: 1.5}     # [m^3/s], [m/s]
+        pedestrian: {c_th_min: 5.0, c_th_max: 75.0, v_occ_min_mps: 1.5}  # [m^4/s], [m/s]
   baseline1: {}               # no risk: road + curvature limits only
   baseline2: {}               # particle risk has the SRQ scale (it estimates the same g(s)): same limits
   baseline3:
