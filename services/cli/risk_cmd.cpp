@@ -65,7 +65,6 @@
 #include "srq/services/config.hpp"
 #include "srq/services/config_mapping.hpp"
 #include "srq/services/config_risk.hpp"
-#include "srq/services/config.hpp"
 #include "srq/services/heatmap.hpp"
 #include "srq/services/plan_input.hpp"
 #include "srq/services/yaml_section.hpp"
@@ -309,9 +308,12 @@ void writeCsvFiles(const fs::path& out, const risk::RiskResult& r) {
     if (!f) {
       throw IoError((out / "route_risk.csv").string() + ": cannot write");
     }
-    f << "s_m,risk\n";
+    // Vehicle [m^2/s] and pedestrian [m^3/s] densities apart (different units, never added
+    // by the limits); risk is their sum, kept as a summary column.
+    f << "s_m,vehicle_risk,pedestrian_risk,risk\n";
     for (std::size_t k = 0; k < r.route_profile.size(); ++k) {
-      f << r.route_profile.s_m[k] << ',' << r.route_profile.risk[k] << '\n';
+      f << r.route_profile.s_m[k] << ',' << r.route_profile.vehicle_risk[k] << ','
+        << r.route_profile.pedestrian_risk[k] << ',' << r.route_profile.risk[k] << '\n';
     }
   }
   {
@@ -395,16 +397,18 @@ services::PlanInput planInput(const Scenario& sc, risk::RiskMethod method,
   std::printf("scenario:     %s\n", sc.file.c_str());
   std::printf("status:       misregistered (not assessed; speed limit 0 m/s = stop)\n");
   std::printf("reason:       %s\n", reg.reason.c_str());
-  std::printf("              ego at route s %.2f m, d %.2f m; heading %.0f deg off the route; "
-              "%.1f %% of %zu nearby lane samples observed\n",
-              reg.ego_route_s_m, reg.ego_route_d_m, reg.heading_error_rad * 180.0 / std::numbers::pi,
-              100.0 * reg.observed_lane_fraction, reg.lane_samples);
+  std::printf(
+      "              ego at route s %.2f m, d %.2f m; heading %.0f deg off the route; "
+      "%.1f %% of %zu nearby lane samples observed\n",
+      reg.ego_route_s_m, reg.ego_route_d_m, reg.heading_error_rad * 180.0 / std::numbers::pi,
+      100.0 * reg.observed_lane_fraction, reg.lane_samples);
   std::printf("wrote:        %s/{risk.png, plan_input.yaml}\n", out.string().c_str());
   std::fflush(stdout);
-  std::fprintf(stderr,
-               "srq risk: %s: misregistered: the ego, route, lane map and visibility do not line up "
-               "(%s)\n",
-               sc.file.c_str(), reg.reason.c_str());
+  std::fprintf(
+      stderr,
+      "srq risk: %s: misregistered: the ego, route, lane map and visibility do not line up "
+      "(%s)\n",
+      sc.file.c_str(), reg.reason.c_str());
   throw ExitStatus{4};
 }
 
@@ -510,10 +514,11 @@ void runRisk(const RiskArgs& a) {
   const GridGeometry& g = sc.grid.geometry;
   std::printf("scenario:     %s%s%s\n", sc.file.c_str(), sc.description.empty() ? "" : "  -- ",
               sc.description.c_str());
-  std::printf("status:       ok (registration: ego %.2f m beside the route, heading %.0f deg "
-              "off, %.0f %% of nearby lane samples observed)\n",
-              std::abs(reg.ego_route_d_m), reg.heading_error_rad * 180.0 / std::numbers::pi,
-              100.0 * reg.observed_lane_fraction);
+  std::printf(
+      "status:       ok (registration: ego %.2f m beside the route, heading %.0f deg "
+      "off, %.0f %% of nearby lane samples observed)\n",
+      std::abs(reg.ego_route_d_m), reg.heading_error_rad * 180.0 / std::numbers::pi,
+      100.0 * reg.observed_lane_fraction);
   std::printf("lane map:     %s (%s), %zu lanes\n", sc.map_path.c_str(),
               std::string(laneMapFormatName(sc.map_format)).c_str(), sc.map.size());
   std::printf("route:        %zu lanes, %.1f m; ego at route s %.2f m, %.2f m/s\n",
@@ -561,7 +566,7 @@ void runRisk(const RiskArgs& a) {
   std::printf(
       "wrote:        %s/{risk.tiff, risk.png, route_risk.csv, plan_input.yaml, nodes.csv, "
       "pvs.csv}\n",
-              out.string().c_str());
+      out.string().c_str());
 }
 
 void addRiskCommand(CLI::App& app) {
