@@ -44,21 +44,15 @@ planning:
 
 methods:
   proposed:
-    # Tuned on these scenarios: SRQ cluster totals r_c are 1e4-1e5 near the occluded cross roads
-    # (s1-s4) but only 50-130 for phantom pedestrians behind the parked vans (s5: g scales with
-    # v_max^2, 56x smaller for 6 km/h). With the module defaults (100 / 10000) pedestrians never
-    # limit the speed; 10 / 150 lets pedestrian risk slow the ego (~5 m/s at r_c 100) while
-    # vehicle risk still saturates at v_occ_min.
-    # v_occ_min 1.5 m/s (5.4 km/h) instead of the module's 10 km/h: in the turns (s1, s2) the
-    # curvature limit is already ~3.2 m/s, so 10 km/h left the proposed method no slower than
-    # baseline 1 where the cross road comes into view (paper VI: "the differences between the
-    # velocity profiles ... were unclear" in turns); the paper names v_occ_min as the knob of this
-    # trade-off. At 1.5 m/s the ego can stop within ~1.5 m after the 0.5 s reaction delay.
+    # r_c = sum r ds (docs/risk_units.md): the former per-sample 10 / 150 times 0.5 m, v_occ_min
+    # 1.5 m/s, for both classes (the Table 1 calibration). Vehicle clusters (1e3-5e4 m^3/s in
+    # s1-s4) saturate at v_occ_min with it. The threshold sweep's best point at 10 runs (vehicle
+    # 1000 / 30000, v_occ_min 1 m/s) collided in 30 % / 27 % of 30 runs of s1 / s2, more than
+    # baseline 1, so it is not adopted (eval/README.md "Threshold sweep").
     planning:
       speed_limits:
-        c_th_min: 10.0        # [risk] no limit below this cluster total
-        c_th_max: 150.0       # [risk] v_occ_min at and above this
-        v_occ_min_mps: 1.5    # [m/s] limit at and above c_th_max (see above)
+        vehicle: {c_th_min: 5.0, c_th_max: 75.0, v_occ_min_mps: 1.5}     # [m^3/s], [m/s]
+        pedestrian: {c_th_min: 5.0, c_th_max: 75.0, v_occ_min_mps: 1.5}  # [m^4/s], [m/s]
   baseline1: {}               # no risk: road + curvature limits only
   baseline2: {}               # particle risk has the SRQ scale (it estimates the same g(s)): same limits
   baseline3:
@@ -74,7 +68,6 @@ methods:
       t_pred_s: 5.0           # [s] reachable-set horizon
     planning:
       speed_limits:
-        c_th_min: 0.0         # [risk] every cluster limits
-        c_th_max: 1.0         # [risk] ... at v_occ_min
-        v_occ_max_mps: 0.5    # [m/s] creep speed
-        v_occ_min_mps: 0.5    # [m/s] creep speed
+        # every cluster limits (c_th_min 0; r_c in metres of route), at the creep speed 0.5 m/s
+        vehicle: {c_th_min: 0.0, c_th_max: 0.5, v_occ_max_mps: 0.5, v_occ_min_mps: 0.5}
+        pedestrian: {c_th_min: 0.0, c_th_max: 0.5, v_occ_max_mps: 0.5, v_occ_min_mps: 0.5}
