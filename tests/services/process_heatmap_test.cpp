@@ -362,7 +362,10 @@ TEST(ProcessHeatmap, EgoAndNodesHaveTheirOwnColours) {
   // Relevant dynamic nodes (not under a label): filled with the node colour.
   std::size_t relevant = 0;
   for (const risk::IntersectingNode& n : s.o.risk.nodes) {
-    const auto [nx, ny] = toPx(n.position_m);
+    // Not a structured binding: Clang 14 cannot capture one in the lambda below.
+    const std::pair<int, int> px = toPx(n.position_m);
+    const int nx = px.first;
+    const int ny = px.second;
     const bool labelled =
         std::any_of(r.layout.labels.begin(), r.layout.labels.end(),
                     [&](const HeatmapLabel& l) { return l.box.contains(nx, ny); });
