@@ -230,7 +230,7 @@ std::string csvRow(const FrameRecord& r) {
                 r.max_risk, r.vehicle_r_c, r.pedestrian_r_c, r.vehicle_limit_mps,
                 r.pedestrian_limit_mps, r.read_ms, r.times.mapping_ms, r.times.risk_ms,
                 r.times.paint_ms, r.times.limits_ms, r.times.plan_ms, r.render_ms, r.write_ms,
-                total);
+                total, r.scan_degenerate ? "degenerate" : "ok");
   return buf;
 }
 
