@@ -13,15 +13,15 @@ namespace {
 
 namespace fs = std::filesystem;
 
-struct Run {
+struct CliRun {
   int status = -1;
   std::string output;  ///< stdout + stderr
 };
 
-Run runInSourceDir(const std::string& args) {
+CliRun runInSourceDir(const std::string& args) {
   const std::string cmd =
       "cd '" + std::string(SRQ_SOURCE_DIR) + "' && '" + SRQ_BINARY + "' " + args + " 2>&1";
-  Run r;
+  CliRun r;
   std::FILE* pipe = popen(cmd.c_str(), "r");
   if (pipe == nullptr) {
     return r;
@@ -66,14 +66,14 @@ TEST_F(ReadmeExamples, MisspelledConfigKey) {
   const std::string text = "my.yaml: unknown key(s): risk.t_pred";
   ASSERT_NE(readme().find("`" + text + "`"), std::string::npos);
   const fs::path cfg = write("my.yaml", "risk:\n  t_pred: 3.0\n");
-  const Run r = runInSourceDir("process --recording data/samples/av2_7fab2350 --out '" +
-                               (dir_ / "out").string() + "' --config '" + cfg.string() + "'");
+  const CliRun r = runInSourceDir("process --recording data/samples/av2_7fab2350 --out '" +
+                                  (dir_ / "out").string() + "' --config '" + cfg.string() + "'");
   EXPECT_NE(r.status, 0);
   EXPECT_NE(r.output.find(text), std::string::npos) << r.output;
 }
 
 TEST_F(ReadmeExamples, UnknownScenarioKey) {
-  const std::string text = "s.yaml: ego.speed: unknown key(s)";
+  const std::string text = "s.yaml: unknown key(s): ego.speed";
   ASSERT_NE(readme().find("`" + text + "`"), std::string::npos);
   const fs::path s = write(
       "s.yaml", "version: 1\nlane_map:\n  path: " + kData +
@@ -82,8 +82,8 @@ TEST_F(ReadmeExamples, UnknownScenarioKey) {
                     "ego:\n  position_m: [5223.81375744, 2385.37305919]\n  speed: 5.0\n"
                     "visibility:\n  clouds:\n    - path: " +
                     kData + "315966265259836000.bin\n      format: kitti\n");
-  const Run r = runInSourceDir("risk --scenario '" + s.string() + "' --out '" +
-                               (dir_ / "out").string() + "'");
+  const CliRun r = runInSourceDir("risk --scenario '" + s.string() + "' --out '" +
+                                  (dir_ / "out").string() + "'");
   EXPECT_NE(r.status, 0);
   EXPECT_NE(r.output.find(text), std::string::npos) << r.output;
 }
@@ -111,8 +111,8 @@ TEST_F(ReadmeExamples, MissingCloudInARecording) {
             kData +
             "log_map_archive_7fab2350-7eaf-3b7e-a39d-6937a4c1bede____PIT_city_47896.json\n"
             "  format: av2\nroute: [38114426, 38114349]\n");
-  const Run r = runInSourceDir("process --recording '" + dir_.string() + "' --out '" +
-                               (dir_ / "out").string() + "'");
+  const CliRun r = runInSourceDir("process --recording '" + dir_.string() + "' --out '" +
+                                  (dir_ / "out").string() + "'");
   EXPECT_NE(r.status, 0);
   EXPECT_NE(r.output.find(text), std::string::npos) << r.output;
 }
@@ -120,8 +120,8 @@ TEST_F(ReadmeExamples, MissingCloudInARecording) {
 TEST_F(ReadmeExamples, BundledRiskScenarioRunsAsWritten) {
   const std::string cmd = "srq risk --scenario tests/risk/scenarios/av2_7fab2350.yaml --out ";
   ASSERT_NE(readme().find(cmd), std::string::npos);
-  const Run r = runInSourceDir("risk --scenario tests/risk/scenarios/av2_7fab2350.yaml --out '" +
-                               (dir_ / "av2").string() + "'");
+  const CliRun r = runInSourceDir("risk --scenario tests/risk/scenarios/av2_7fab2350.yaml --out '" +
+                                  (dir_ / "av2").string() + "'");
   EXPECT_EQ(r.status, 0) << r.output;
   for (const char* f :
        {"risk.tiff", "risk.png", "route_risk.csv", "nodes.csv", "pvs.csv", "plan_input.yaml"}) {
