@@ -32,7 +32,10 @@ StepRun runAt(const risk::test::Av2Scene& av2, double step_m, const SpeedLimitOp
   risk::RiskOptions ro;
   ro.route_step_m = step_m;
   StepRun out;
-  out.risk = risk::assessRisk(av2.map, av2.route, av2.grid, av2.ego, ro);
+  // As the frame pipeline runs it: vehicle raster for the vehicle stages, pedestrian raster for
+  // the pedestrian zones.
+  out.risk = risk::assessRisk(av2.map, av2.route, av2.grid_vehicle, av2.ego, ro,
+                              risk::RiskMethod::kSrq, &av2.grid);
   std::optional<double> stop;
   if (out.risk.static_pvs) {
     stop = out.risk.static_pvs->stop_route_s_m;
