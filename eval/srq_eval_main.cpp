@@ -1,5 +1,5 @@
 // srq-eval: closed-loop evaluation of the proposed method and the three baselines on the
-// scenario files (issue 8): summary.csv, runs.csv, table1.md, table2.md and the scenario-1 plots.
+// scenario files: summary.csv, runs.csv, table1.md, table2.md and the scenario-1 plots.
 
 #include <unistd.h>
 
@@ -254,7 +254,7 @@ void runSweep(const std::vector<PreparedScenario>& scenarios, const BatchSpec& s
 
 int main(int argc, char** argv) {
   CLI::App app{
-      "srq-eval: closed-loop evaluation against the paper's Table 1 and Table 2 (issue 8)"};
+      "srq-eval: closed-loop evaluation against the paper's Table 1 and Table 2"};
   std::string scenarios_dir;
   std::string out_dir;
   std::string methods_list = "proposed,baseline1,baseline2,baseline3";

@@ -5,15 +5,15 @@ srq_library(srq_config
   SOURCES src/yaml_section.cpp src/csv.cpp
   PUBLIC_DEPS srq_risk yaml-cpp
 )
-# mapping: section reader (issue 3).
+# mapping: section reader.
 target_sources(srq_config PRIVATE src/config_mapping.cpp)
 target_link_libraries(srq_config PUBLIC srq_mapping)
-# risk: section reader (issue 4).
+# risk: section reader.
 target_sources(srq_config PRIVATE src/config_risk.cpp)
-# planning: section reader (issue 5).
+# planning: section reader.
 target_sources(srq_config PRIVATE src/config_planning.cpp)
-# Heatmap PNG / float TIFF export shared by `srq risk`, `srq process` and the DDS service
-# (issue 4). OpenCV only inside heatmap.cpp.
+# Heatmap PNG / float TIFF export shared by `srq risk`, `srq process` and the DDS service.
+# OpenCV only inside heatmap.cpp.
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
 srq_library(srq_render
   SOURCES src/heatmap.cpp
@@ -51,22 +51,22 @@ srq_executable(srq
     cli/lanes_cmd.cpp
   DEPS srq_config CLI11::CLI11
 )
-# srq visibility (issue 3).
+# srq visibility.
 target_sources(srq PRIVATE cli/visibility_cmd.cpp)
 target_link_libraries(srq PRIVATE srq_mapping)
-# srq srq-curve and srq risk (issue 4).
+# srq srq-curve and srq risk.
 target_sources(srq PRIVATE cli/srq_curve_cmd.cpp cli/risk_cmd.cpp)
 target_link_libraries(srq PRIVATE srq_render)
-# srq plan (issue 5).
+# srq plan.
 target_sources(srq PRIVATE cli/plan_cmd.cpp)
 target_link_libraries(srq PRIVATE srq_planning)
-# srq process (offline helper, issue 6).
+# srq process.
 if(SRQ_HAVE_CONFIG_READERS)
   target_sources(srq PRIVATE cli/process_cmd.cpp)
   target_link_libraries(srq PRIVATE srq_pipeline srq_recording srq_render Threads::Threads)
 endif()
 
-# DDS layer (issue 7): RAII over the Cyclone C API, message holders, conversions and boundary
+# DDS layer: RAII over the Cyclone C API, message holders, conversions and boundary
 # validation. Service logic sees only these classes, never a raw dds_ handle.
 srq_library(srq_dds
   SOURCES

@@ -1,6 +1,6 @@
 // OccupancyMap over octomap::OcTree.
 //
-// Speed (issue 3 performance; numbers in tests/mapping/mapping_bench.cpp). A plain
+// Speed (numbers in tests/mapping/mapping_bench.cpp). A plain
 // OcTree::insertPointCloud of a KITTI frame's ~65k non-ground points at 0.2 m / 50 m costs
 // ~280-420 ms here, and almost all of it is free space: the rays traverse ~275k distinct free
 // voxels, each inserted into a hash set and then descended to in the tree, while the scan has only

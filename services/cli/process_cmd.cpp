@@ -1,4 +1,4 @@
-// `srq process`: offline processing of a recording (issue 6). Every frame goes through the same
+// `srq process`: offline processing of a recording. Every frame goes through the same
 // FramePipeline the DDS perception service uses; per frame a heatmap PNG, the visibility PGM/YAML
 // and risk.tiff are written, per recording frames.csv, the fused OctoMap (.bt) and index.html.
 //

@@ -1,5 +1,5 @@
 // `srq visibility`: one point cloud -> OctoMap -> visibility raster, written as map_server PGM +
-// YAML and a colour PNG, with a one-line summary (issue 3).
+// YAML and a colour PNG, with a one-line summary.
 #include <CLI/CLI.hpp>
 #include <chrono>
 #include <cstdio>

@@ -49,7 +49,7 @@ risk:
   t_pred_s: 3.0                # [s] prediction horizon T_pred (perception+planning latency plus a braking reaction; not fixed by the paper)
   vehicle_v_max_mps: 12.5      # [m/s] phantom vehicle v_max: 45 km/h = 1.5 x a 30 km/h urban limit (paper V: agents up to 1.5 x v_limit)
   pedestrian_v_max_mps: 1.6666666666666667  # [m/s] phantom pedestrian v_max: 6 km/h (paper V: pedestrians at 4-6 km/h)
-  node_step_m: 0.5             # [m] centerline sampling step against the raster (issue 4)
+  node_step_m: 0.5             # [m] centerline sampling step against the raster
   search_radius_m: 60.0        # [m] lanes passing within this distance of the ego are searched for nodes
   node_clearance_m: 0.5        # [m] nodes closer than this to an occupied cell are excluded (paper IV-A-1: no agent fits)
   static_max_heading_deg: 45.0 # [deg] a static node's lane must run the route's way within this angle (else it stays dynamic)
@@ -92,7 +92,7 @@ planning:
     sample_step_m: 0.5             # [m] sampling step of the combined limit (limits.csv, DDS speed limits)
     extend_beyond_m: 150.0         # [m] without a route: sampled length beyond the last risk point / stop point
   optimizer:
-    dt_s: 0.1                      # [s] knot spacing of the piecewise-jerk profile (issue 5; Apollo PJSO)
+    dt_s: 0.1                      # [s] knot spacing of the piecewise-jerk profile (Apollo PJSO)
     horizon_s: 8.0                 # [s] planning horizon (80 intervals at 0.1 s)
     w_accel: 2.5                   # [1/(m/s^2)^2] acceleration weight; >= 2 sqrt(w_ref_speed w_jerk) gives an overshoot-free approach to v_ref
     w_jerk: 1.0                    # [1/(m/s^3)^2] jerk weight
@@ -103,7 +103,7 @@ planning:
     j_max_mps3: 2.0                # [m/s^3] jerk upper bound (Apollo longitudinal jerk upper bound)
     v_ref_mps: 13.89               # [m/s] default reference (cruise) speed, 50 km/h (srq plan --v-ref overrides)
     limit_decel_mps2: 2.0          # [m/s^2] the plan stays under the braking envelope of v_limit at this deceleration (comfort; |a_min| if the start is above it)
-    limit_tolerance_mps: 0.05      # [m/s] accepted v_k - v_limit(s_k) at any knot (issue 5)
+    limit_tolerance_mps: 0.05      # [m/s] accepted v_k - v_limit(s_k) at any knot
     max_outer_iterations: 40       # [-] Ceres subproblem solves (active set and s-dependent limits updated between them)
     plain_outer_iterations: 10     # [-] solves during which active jerk bounds may be released (afterwards only added: terminates)
     max_solver_iterations: 5       # [-] Ceres iterations per (linear) subproblem

@@ -1,4 +1,4 @@
-# Tests for the DDS layer and services (issue 7), ctest label `dds`.
+# Tests for the DDS layer and services, ctest label `dds`.
 srq_test(dds_convert_test SOURCES convert_test.cpp DEPS srq_dds LABELS dds)
 srq_test(dds_boundary_test SOURCES boundary_test.cpp DEPS srq_dds LABELS dds)
 srq_test(dds_ego_history_test SOURCES ego_history_test.cpp DEPS srq_dds LABELS dds)

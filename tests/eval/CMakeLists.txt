@@ -6,7 +6,7 @@ srq_test(srq_eval_sim_test
   LABELS eval
 )
 
-# Closed-loop direction test (issue 8): fewer runs under the sanitizers (5-10x slower).
+# Closed-loop direction test: fewer runs under the sanitizers (5-10x slower).
 srq_test(srq_eval_test
   SOURCES eval_direction_test.cpp occlusion_marks_test.cpp
   DEPS srq_eval
@@ -21,7 +21,7 @@ if(SRQ_SANITIZE)
   target_compile_definitions(srq_eval_test PRIVATE SRQ_EVAL_TEST_RUNS=6)
 endif()
 
-# Table 2 (issue 8): risk time per frame of the proposed method and baselines 2 and 3 on the
+# Table 2: risk time per frame of the proposed method and baselines 2 and 3 on the
 # scenario runs' frames (Google Benchmark, not a test).
 srq_benchmark(srq_table2_bench
   SOURCES table2_bench.cpp

@@ -1,4 +1,4 @@
-// Mapping stage on a real KITTI HDL-64 frame (issue 3 performance) against a plain
+// Mapping stage on a real KITTI HDL-64 frame against a plain
 // OcTree::insertPointCloud of the same non-ground scan, measured in the same run.
 //
 //   build/<dir>/tests/mapping/srq_mapping_bench --benchmark_repetitions=10

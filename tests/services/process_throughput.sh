@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Throughput of `srq process` with 1 and 2 workers (issue 6), as timed CLI runs.
+# Throughput of `srq process` with 1 and 2 workers, as timed CLI runs.
 # Usage: tests/services/process_throughput.sh SRQ_BINARY [REPETITIONS=10]
 # Recordings (written to a temp dir):
 #   av2_sample  the bundled sample as is (2 AV2 sweeps, ~99k points each)

@@ -77,7 +77,8 @@ TEST(YamlSection, UnknownKeysAreRejectedWithTheirPath) {
   srq.get("horizon_s", horizon_s);  // v_max_mps and lanes are never read
   expectError<ConfigError>([&] { srq.finish(); },
                            {"srq.yaml", "risk.srq.v_max_mps", "risk.srq.lanes", "unknown"});
-  // The misspelling case from STYLE 5: a key nobody reads must not pass silently.
+  // The misspelling case (Autoware once shipped `aax_decel`): a key nobody reads must not pass
+  // silently.
   Section typo = Section::fromString("planner:\n  aax_decel: 2.0\n", "p.yaml");
   Section planner = typo.child("planner");
   double max_decel = 3.0;

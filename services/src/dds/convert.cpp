@@ -365,7 +365,7 @@ GridGeometry geometryOf(const msg::OccupancyGrid& m) {
     invalid("OccupancyGrid.info.origin.position", "is not finite");
   }
   const msg::Quaternion& q = info.origin.orientation;
-  // Only axis-aligned grids (DESIGN: rasters use map-frame axes): orientation must be identity.
+  // Only axis-aligned grids (rasters use map-frame axes): orientation must be identity.
   if (!(std::abs(q.x) < 1e-6 && std::abs(q.y) < 1e-6 && std::abs(q.z) < 1e-6 &&
         std::abs(std::abs(q.w) - 1.0) < 1e-6)) {
     invalid("OccupancyGrid.info.origin.orientation", "is not the identity (rotated grid)");

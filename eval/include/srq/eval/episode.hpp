@@ -1,6 +1,6 @@
 #pragma once
 // One closed-loop run: sensing, the method's planner at 10 Hz, ego dynamics, the shared reactive
-// layer, agents and collision checks (issue 8).
+// layer, agents and collision checks.
 
 #include <functional>
 #include <optional>

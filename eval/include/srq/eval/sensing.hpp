@@ -1,6 +1,6 @@
 #pragma once
 // The ego's perception in the simulator: the visibility raster the risk stage sees and which
-// agents are detected. Two modes (issue 8):
+// agents are detected. Two modes:
 //  * lidar: rays against every shape (simulateLidar) -> point cloud -> the real mapping stage
 //    (mapping::MappingPipeline: preprocessing, OctoMap fusion, visibility raster);
 //  * fast: the footprints of the shapes the ego can know about are rasterised straight into the

@@ -1,5 +1,5 @@
 #pragma once
-// One frame of the mapping stage (DESIGN data flow): preprocess -> OctoMap fusion -> visibility
+// One frame of the mapping stage: preprocess -> OctoMap fusion -> visibility
 // rasters (pedestrian and vehicle target heights, docs/visibility.md). Stateful: consecutive
 // frames are fused by pose in one OccupancyMap.
 

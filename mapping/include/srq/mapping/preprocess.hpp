@@ -1,5 +1,5 @@
 #pragma once
-// Lidar preprocessing before OctoMap fusion (DESIGN data flow): finite points, range crop,
+// Lidar preprocessing before OctoMap fusion: finite points, range crop,
 // ego-body removal, voxel-grid downsampling (PCL VoxelGrid), ground removal.
 
 #include <Eigen/Core>

@@ -1,7 +1,7 @@
 #pragma once
-// The 2D visibility raster (DESIGN data flow: VisibilityRaster): OCCUPIED where the obstacle
+// The 2D visibility raster: OCCUPIED where the obstacle
 // footprint is, VISIBLE where the current scan proves a target would have been seen, OCCLUDED
-// elsewhere (shadowed or never observed; unknown is not free, STYLE 9).
+// elsewhere (shadowed or never observed; unknown is not free).
 //
 // Two producers (docs/visibility.md):
 //  * evidenceVisibility(), the lidar mapping stage: per target height H, a cell is VISIBLE when a

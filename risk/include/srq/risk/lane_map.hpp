@@ -1,5 +1,5 @@
 #pragma once
-// Lanes as plain values and the map that holds them (DESIGN: Conventions, Lanes).
+// Lanes as plain values and the map that holds them.
 
 #include <cstdint>
 #include <string>

@@ -1,6 +1,6 @@
 #pragma once
 // Parameters of the risk stage (paper IV-A..IV-D) and the method selector. Every value the paper
-// does not fix has a default here with its unit and where it comes from (DESIGN: Method notes).
+// does not fix has a default here with its unit and where it comes from.
 
 #include <cstdint>
 #include <optional>
@@ -33,7 +33,7 @@ struct RiskOptions {
   /// [m/s] maximum speed of a phantom pedestrian: 6 km/h (paper V: pedestrians at 4-6 km/h).
   double pedestrian_v_max_mps = 6.0 / 3.6;
 
-  /// [m] step at which lane centerlines are sampled against the raster (issue 4: 0.5 m).
+  /// [m] step at which lane centerlines are sampled against the raster (0.5 m).
   double node_step_m = 0.5;
   /// [m] lanes whose centerline passes within this distance of the ego are searched for nodes.
   /// 60 m covers the filter distance at urban speeds plus v_max * T_pred upstream.

@@ -1,5 +1,5 @@
 #pragma once
-// One frame through the whole srq chain (DESIGN data flow): mapping with OctoMap fusion across
+// One frame through the whole srq chain: mapping with OctoMap fusion across
 // frames -> risk assessment -> RiskMap painting -> speed limits -> speed profile. The offline tool
 // (`srq process`), the DDS perception service and the closed-loop simulator all call this, so
 // their risk images agree for the same inputs.
@@ -89,9 +89,10 @@ struct MappedFrame {
 /// / planSpeedProfile(), or never (that service does not publish the plan).
 struct AssessOptions {
   /// risk::paintRiskMap -> FrameOutput::risk_map and counts.risk_cells (~0.1-0.7 ms at 500 x 500
-  /// cells, issue 4 benchmark). Default true: every output complete, as `srq process` writes it.
+  /// cells, risk benchmark). Default true: every output complete, as `srq process` writes it.
   bool paint_risk_map = true;
-  /// planning::planSpeedProfile (Ceres) -> FrameOutput::profile (2-11 ms, issue 5/7 benchmarks).
+  /// planning::planSpeedProfile (Ceres) -> FrameOutput::profile (2-11 ms in
+  /// the planning benchmark).
   /// Default true, as above.
   bool plan_speed = true;
   /// Always true: every combination is meaningful.

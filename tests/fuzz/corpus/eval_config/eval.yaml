@@ -1,4 +1,4 @@
-# srq-eval configuration (issue 8). Every key: # [unit] meaning. Unknown keys are an error.
+# srq-eval configuration. Every key: # [unit] meaning. Unknown keys are an error.
 # risk: / planning: / mapping: have the schema of services/config/srq.yaml; methods.<name> can
 # override risk: and planning: for one method.
 
