@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <string>
+
 namespace srq::eval {
 namespace {
 
@@ -17,9 +19,11 @@ TEST(MetricsTest, DiscomfortIntegralHandComputed) {
 
 TEST(MetricsTest, SummaryRatesAndTraversal) {
   std::vector<RunResult> runs(4);
+  // Moved-in strings, not `r.scenario = "s"`: GCC 12 at -O3 reports a false -Wrestrict inside
+  // the inlined assignment from a literal.
   for (auto& r : runs) {
-    r.scenario = "s";
-    r.method = "m";
+    r.scenario = std::string("s");
+    r.method = std::string("m");
   }
   runs[0].through = true;
   runs[0].through_time_s = 10.0;
@@ -34,8 +38,8 @@ TEST(MetricsTest, SummaryRatesAndTraversal) {
   runs[1].graded_s = 0.5;
   runs[0].discomfort = 0.4;
   RunResult other;
-  other.scenario = "s";
-  other.method = "x";
+  other.scenario = std::string("s");
+  other.method = std::string("x");
   runs.push_back(other);
   const SummaryRow row = summarize(runs, "s", 1, "m", 40.0);
   EXPECT_EQ(row.runs, 4);
