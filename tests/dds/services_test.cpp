@@ -322,7 +322,12 @@ TEST_F(DdsServices, PlannerResumesWithTheNextLimitsAfterARestart) {
   EXPECT_EQ(planner->terminate(SIGKILL, 5s), -SIGKILL);
   publish(2.0, 10.0, 7.0);  // while no planner runs (kept by TRANSIENT_LOCAL)
   auto restarted = startPlanner("planner2.log");
-  ASSERT_TRUE(w_limits.waitForReaders(1, kServiceTimeout)) << restarted->log();
+  // The restarted planner first re-plans the TRANSIENT_LOCAL history (stamp 2.0). Waiting for
+  // that profile, not for a matched reader (the killed planner's reader stays matched until its
+  // lease ends), makes 3.0 a live sample: its ego state arrives before its limits, as in
+  // operation, instead of both topics' history in any order.
+  ASSERT_TRUE(out.spinUntil([&] { return byStamp(out.profiles, 2.0) != nullptr; }, kServiceTimeout))
+      << restarted->log();
   publish(3.0, 15.0, 6.0);
   ASSERT_TRUE(out.spinUntil([&] { return byStamp(out.profiles, 3.0) != nullptr; }, kServiceTimeout))
       << restarted->log();
