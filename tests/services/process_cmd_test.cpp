@@ -14,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "services/run_cli.hpp"
 #include "services/test_utils.hpp"
 #include "srq/services/heatmap.hpp"
 
@@ -28,55 +29,13 @@ using test::writeText;
 const std::string kSample = SRQ_DATA_DIR "/samples/av2_7fab2350";
 const std::string kAv2 = SRQ_DATA_DIR "/av2_7fab2350";
 
-struct RunResult {
-  int status = -1;  ///< exit status, or 128 + signal
-  std::string out;
-  std::string err;
-};
+using RunResult = test::CliResult;
 
-/// Runs `srq <args>` with stdout/stderr captured in files of `dir`. When `sigint_after_line` is
+/// Runs `srq <args>` with stdout/stderr captured in files of `dir`. When `sigint_after` is
 /// non-empty, SIGINT is sent once that text appears in stdout+stderr (the frame lines).
 RunResult runSrq(const std::vector<std::string>& args, const TempDir& dir,
                  const std::string& sigint_after = "") {
-  const std::string out_file = dir.file("stdout.txt");
-  const std::string err_file = dir.file("stderr.txt");
-  const pid_t pid = fork();
-  if (pid == 0) {
-    std::FILE* o = std::freopen(out_file.c_str(), "w", stdout);
-    std::FILE* e = std::freopen(err_file.c_str(), "w", stderr);
-    if (o == nullptr || e == nullptr) {
-      _exit(120);
-    }
-    std::vector<char*> argv;
-    std::string bin = SRQ_BINARY;
-    argv.push_back(bin.data());
-    std::vector<std::string> copy = args;
-    for (auto& a : copy) {
-      argv.push_back(a.data());
-    }
-    argv.push_back(nullptr);
-    execv(bin.c_str(), argv.data());
-    _exit(121);
-  }
-  RunResult r;
-  int wstatus = 0;
-  if (!sigint_after.empty()) {
-    bool sent = false;
-    while (waitpid(pid, &wstatus, WNOHANG) == 0) {
-      if (!sent &&
-          (readText(out_file) + readText(err_file)).find(sigint_after) != std::string::npos) {
-        kill(pid, SIGINT);
-        sent = true;
-      }
-      usleep(5000);
-    }
-  } else {
-    waitpid(pid, &wstatus, 0);
-  }
-  r.status = WIFEXITED(wstatus) ? WEXITSTATUS(wstatus) : 128 + WTERMSIG(wstatus);
-  r.out = readText(out_file);
-  r.err = readText(err_file);
-  return r;
+  return test::runCli(SRQ_BINARY, args, dir, sigint_after, SIGINT);
 }
 
 std::vector<std::string> lines(const std::string& text) {

@@ -15,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "services/run_cli.hpp"
 #include "services/test_utils.hpp"
 #include "srq/risk/errors.hpp"
 #include "srq/risk/lane_io.hpp"
@@ -31,39 +32,10 @@ using test::writeText;
 const std::string kData = SRQ_DATA_DIR;
 const std::string kAv2Scenario = SRQ_SOURCE_DIR "/tests/risk/scenarios/av2_7fab2350.yaml";
 
-struct RunResult {
-  int status = -1;
-  std::string out;
-  std::string err;
-};
+using RunResult = test::CliResult;
 
 RunResult runSrq(const std::vector<std::string>& args, const TempDir& dir) {
-  const std::string out_file = dir.file("stdout.txt");
-  const std::string err_file = dir.file("stderr.txt");
-  const pid_t pid = fork();
-  if (pid == 0) {
-    if (std::freopen(out_file.c_str(), "w", stdout) == nullptr ||
-        std::freopen(err_file.c_str(), "w", stderr) == nullptr) {
-      _exit(120);
-    }
-    std::vector<char*> argv;
-    std::string bin = SRQ_BINARY;
-    argv.push_back(bin.data());
-    std::vector<std::string> copy = args;
-    for (auto& a : copy) {
-      argv.push_back(a.data());
-    }
-    argv.push_back(nullptr);
-    execv(bin.c_str(), argv.data());
-    _exit(121);
-  }
-  int wstatus = 0;
-  waitpid(pid, &wstatus, 0);
-  RunResult r;
-  r.status = WIFEXITED(wstatus) ? WEXITSTATUS(wstatus) : 128 + WTERMSIG(wstatus);
-  r.out = readText(out_file);
-  r.err = readText(err_file);
-  return r;
+  return test::runCli(SRQ_BINARY, args, dir);
 }
 
 void replaceAll(std::string& s, const std::string& from, const std::string& to) {
