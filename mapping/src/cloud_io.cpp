@@ -8,12 +8,14 @@
 
 #include <algorithm>
 #include <array>
-#include <cstdlib>
+#include <cctype>
 #include <cmath>
 #include <cstdint>
+#include <cstdlib>
 #include <cstring>
 #include <fstream>
 #include <sstream>
+#include <string_view>
 #include <vector>
 
 #include "srq/risk/errors.hpp"
@@ -154,10 +156,64 @@ const pcl::PCLPointField* findField(const pcl::PCLPointCloud2& blob, const std::
 
 // Largest COUNT / WIDTH / HEIGHT / POINTS value (PCL keeps them as uint32).
 constexpr long long kMaxCount = 0xFFFFFFFFLL;
+// Largest point record (SIZE x COUNT summed over the fields) srq accepts: PCL adds the record up in
+// an int, and real layouts (x y z intensity ring time, even 308-value descriptors) are far below.
+constexpr std::uint64_t kMaxPointBytes = 65536;
+// Largest cloud body (POINTS x point record) srq accepts, 1 GiB: a lidar sweep is a few MB, and PCL
+// allocates the whole body (twice for binary_compressed) before reading it.
+constexpr std::uint64_t kMaxCloudBytes = std::uint64_t{1} << 30;
+// An LZF stream expands at most 88-fold (a 3-byte back reference copies at most 264 bytes), so a
+// binary_compressed body claiming more than that is not LZF data.
+constexpr std::uint64_t kMaxLzfRatio = 88;
+
+// PCL's PCDReader keeps parsing header lines after DATA until the first line whose first token it
+// does not know; a body line that starts with a keyword (prefix match, as PCL compares) re-declares
+// the fields, sizes, counts or data offset after srq checked them (a binary body starting
+// "COLUMNS..." crashed PCL). Returns the keyword PCL would act on after DATA, or "" if none. Empty,
+// comment and VERSION lines PCL skips and reads on, as here: a binary body may well start with
+// '\n' or '#'. Reads from `in` and leaves it where it was.
+std::string keywordAfterData(std::istream& in) {
+  static constexpr std::array<std::string_view, 10> kKeywords = {
+      "FIELDS", "COLUMNS", "SIZE",      "TYPE",   "COUNT",
+      "WIDTH",  "HEIGHT",  "VIEWPOINT", "POINTS", "DATA"};
+  auto starts = [](const std::string& token, std::string_view k) {
+    return token.compare(0, k.size(), k) == 0;
+  };
+  auto space = [](char c) { return std::isspace(static_cast<unsigned char>(c)) != 0; };
+  const auto start = in.tellg();
+  std::string found;
+  std::string line;
+  while (std::getline(in, line)) {
+    const auto first = std::find_if_not(line.begin(), line.end(), space);
+    const std::string token(first, std::find_if(first, line.end(), space));
+    if (line.empty() || starts(token, "#") || starts(token, "VERSION")) {
+      continue;
+    }
+    for (const std::string_view k : kKeywords) {
+      if (starts(token, k)) {
+        found = std::string(k);
+      }
+    }
+    break;  // PCL stops at the first line it does not know
+  }
+  in.clear();
+  in.seekg(start);
+  return found;
+}
+
+// A PCD TYPE letter with its SIZE (already 1, 2, 4 or 8): I and U of any size (newer PCL writes
+// 8-byte integers; srq reads none of them as x/y/z/intensity, checkField), F of 4 or 8 bytes.
+bool knownPcdType(const std::string& type, long long size) {
+  if (type == "F") {
+    return size == 4 || size == 8;
+  }
+  return type == "I" || type == "U";
+}
 
 // PCL's PCDReader can crash on garbage, so the header is checked here first: known keywords in
-// order up to DATA, consistent field counts, WIDTH * HEIGHT == POINTS, and for binary data a file
-// long enough for all points. @throws ParseError naming the file and the problem.
+// order (FIELDS, SIZE, TYPE, COUNT before DATA), consistent field counts and types, WIDTH x HEIGHT
+// == POINTS, a bounded point record and body, no header keyword after DATA, and for binary data a
+// file long enough for all points. @throws ParseError naming the file and the problem.
 void checkPcdHeader(const std::string& path) {
   std::ifstream in(path, std::ios::binary | std::ios::ate);
   if (!in) {
@@ -168,8 +224,21 @@ void checkPcdHeader(const std::string& path) {
   auto bad = [&path](const std::string& what) {
     return ParseError(path + ": not a valid PCD file (" + what + ")");
   };
-  std::size_t n_fields = 0;
+  // PCL splits a line at spaces, tabs and CRs after trimming every isspace() character, srq's
+  // check at every isspace() character: the two agree unless a line holds a vertical tab or form
+  // feed. A blank line that is not empty ends PCL's header (and is a point without values in an
+  // ASCII body).
+  auto checkPclLine = [&bad](const std::string& line, int no) {
+    if (line.find_first_of("\v\f") != std::string::npos) {
+      throw bad("line " + std::to_string(no) + " holds a vertical tab or form feed");
+    }
+    if (line.find_first_not_of(" \t\r") == std::string::npos) {
+      throw bad("line " + std::to_string(no) + " is blank but not empty");
+    }
+  };
+  std::vector<std::string> names;
   std::vector<long long> sizes;
+  std::vector<std::string> types;
   std::vector<long long> counts;
   long long width = -1;
   long long height = 1;
@@ -181,15 +250,16 @@ void checkPcdHeader(const std::string& path) {
     if (line_no > 64) {
       throw bad("no DATA line in the first 64 lines");
     }
-    if (!line.empty() && line.back() == '\r') {
-      line.pop_back();
+    if (line.empty()) {
+      continue;  // PCL skips empty lines, and only those
     }
-    if (line.empty() || line[0] == '#') {
-      continue;
-    }
+    checkPclLine(line, line_no);
     std::istringstream ls(line);
     std::string key;
     ls >> key;
+    if (key[0] == '#') {
+      continue;  // a comment, for PCL too (it compares the first token)
+    }
     std::vector<std::string> vals;
     for (std::string v; ls >> v;) {
       vals.push_back(v);
@@ -209,14 +279,31 @@ void checkPcdHeader(const std::string& path) {
       }
       return x;
     };
+    // PCL requires FIELDS, SIZE, TYPE, COUNT in this order (each line sizes what the next reads).
+    auto once_after = [&](bool done, bool prerequisite, const char* what) {
+      if (done) {
+        throw bad(std::string(what) + " given twice");
+      }
+      if (!prerequisite) {
+        throw bad(std::string(what) + " before FIELDS, SIZE, TYPE in this order");
+      }
+    };
+    auto field_count = [&](const char* what) {
+      if (vals.size() != names.size()) {
+        throw bad(std::string(what) + " has " + std::to_string(vals.size()) + " entries for " +
+                  std::to_string(names.size()) + " fields");
+      }
+    };
     if (key == "VERSION" || key == "VIEWPOINT") {
     } else if (key == "FIELDS") {
-      n_fields = vals.size();
-    } else if (key == "SIZE") {
-      if (vals.size() != n_fields) {
-        throw bad("SIZE has " + std::to_string(vals.size()) + " entries for " +
-                  std::to_string(n_fields) + " fields");
+      once_after(!names.empty(), true, "FIELDS");
+      if (vals.empty()) {
+        throw bad("FIELDS names no field");
       }
+      names = vals;
+    } else if (key == "SIZE") {
+      once_after(!sizes.empty(), !names.empty(), "SIZE");
+      field_count("SIZE");
       for (const auto& v : vals) {
         const long long size = toInt(v);
         if (size != 1 && size != 2 && size != 4 && size != 8) {
@@ -225,15 +312,24 @@ void checkPcdHeader(const std::string& path) {
         sizes.push_back(size);
       }
     } else if (key == "TYPE") {
-      if (vals.size() != n_fields) {
-        throw bad("TYPE does not match FIELDS");
+      once_after(!types.empty(), !sizes.empty(), "TYPE");
+      field_count("TYPE");
+      for (std::size_t k = 0; k < vals.size(); ++k) {
+        if (!knownPcdType(vals[k], sizes[k])) {
+          throw bad("field '" + names[k].substr(0, 20) + "': TYPE '" + vals[k].substr(0, 20) +
+                    "' with SIZE " + std::to_string(sizes[k]) + " is not a PCD type");
+        }
       }
+      types = vals;
     } else if (key == "COUNT") {
-      if (vals.size() != n_fields) {
-        throw bad("COUNT does not match FIELDS");
-      }
-      for (const auto& v : vals) {
-        counts.push_back(toInt(v));
+      once_after(!counts.empty(), !types.empty(), "COUNT");
+      field_count("COUNT");
+      for (std::size_t k = 0; k < vals.size(); ++k) {
+        const long long count = toInt(vals[k]);
+        if (count == 0) {
+          throw bad("field '" + names[k].substr(0, 20) + "': COUNT 0");
+        }
+        counts.push_back(count);
       }
     } else if (key == "WIDTH" && vals.size() == 1) {
       width = toInt(vals[0]);
@@ -246,11 +342,11 @@ void checkPcdHeader(const std::string& path) {
       if (mode != "ascii" && mode != "binary" && mode != "binary_compressed") {
         throw bad("DATA must be ascii, binary or binary_compressed");
       }
-      if (n_fields == 0 || width < 0 || points < 0) {
-        throw bad("FIELDS, WIDTH and POINTS must come before DATA");
+      if (types.empty() || width < 0 || points < 0) {
+        throw bad("FIELDS, SIZE, TYPE, WIDTH and POINTS must come before DATA");
       }
-      // Each factor is <= kMaxCount (< 2^32) and a size <= 8, so no unsigned product below
-      // overflows 64 bits, except POINTS x point size, which is checked.
+      // Each factor is <= kMaxCount (< 2^32), a size <= 8 and the point record is bounded, so no
+      // unsigned product below overflows 64 bits, except POINTS x point size, which is checked.
       if (static_cast<std::uint64_t>(width) * static_cast<std::uint64_t>(height) !=
           static_cast<std::uint64_t>(points)) {
         throw bad("WIDTH x HEIGHT != POINTS");
@@ -259,25 +355,40 @@ void checkPcdHeader(const std::string& path) {
       for (std::size_t k = 0; k < sizes.size(); ++k) {
         point_bytes += static_cast<std::uint64_t>(sizes[k]) *
                        static_cast<std::uint64_t>(k < counts.size() ? counts[k] : 1);
+        if (point_bytes > kMaxPointBytes) {
+          throw bad("point record (SIZE x COUNT over the fields) larger than " +
+                    std::to_string(kMaxPointBytes) + " bytes");
+        }
       }
       const auto header_bytes = static_cast<std::uint64_t>(in.tellg());
+      const std::string keyword = keywordAfterData(in);
+      if (!keyword.empty()) {
+        throw bad("the line after DATA starts with header keyword '" + keyword + "'");
+      }
       std::uint64_t data_bytes = 0;
       const bool huge =
           __builtin_mul_overflow(static_cast<std::uint64_t>(points), point_bytes, &data_bytes);
       if (mode == "binary" && (huge || file_size < header_bytes + data_bytes)) {
         throw bad("binary data shorter than POINTS x point size");
       }
+      if (huge || data_bytes > kMaxCloudBytes) {
+        throw bad("POINTS x point size is more than " + std::to_string(kMaxCloudBytes) + " bytes");
+      }
       if (mode == "ascii") {
         // PCL's ASCII body reader trusts the token count of each line (a short or garbled line
         // crashed it), so every point line is checked here: exactly one number per value.
         std::uint64_t values_per_point = 0;
-        for (std::size_t k = 0; k < n_fields; ++k) {
+        for (std::size_t k = 0; k < names.size(); ++k) {
           values_per_point += static_cast<std::uint64_t>(k < counts.size() ? counts[k] : 1);
         }
         std::uint64_t seen = 0;
         int body_line = line_no;
         while (seen < static_cast<std::uint64_t>(points) && std::getline(in, line)) {
           ++body_line;
+          if (line.empty()) {
+            continue;  // PCL skips empty lines, and only those
+          }
+          checkPclLine(line, body_line);
           std::istringstream ls(line);
           std::uint64_t tokens = 0;
           for (std::string v; ls >> v; ++tokens) {
@@ -287,9 +398,6 @@ void checkPcdHeader(const std::string& path) {
               throw bad("line " + std::to_string(body_line) + ": '" + v.substr(0, 20) +
                         "' is not a number");
             }
-          }
-          if (tokens == 0) {
-            continue;
           }
           if (tokens != values_per_point) {
             throw bad("line " + std::to_string(body_line) + " has " + std::to_string(tokens) +
@@ -316,6 +424,11 @@ void checkPcdHeader(const std::string& path) {
         }
         if (file_size < header_bytes + sizeof(stored) + stored[0]) {
           throw bad("binary_compressed data shorter than its compressed size");
+        }
+        if (static_cast<std::uint64_t>(stored[1]) > kMaxLzfRatio * stored[0]) {
+          throw bad("binary_compressed: uncompressed size " + std::to_string(stored[1]) +
+                    " is more than " + std::to_string(kMaxLzfRatio) + " x the compressed size " +
+                    std::to_string(stored[0]));
         }
       }
       return;

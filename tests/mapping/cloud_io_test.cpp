@@ -237,6 +237,110 @@ TEST(CloudIo, PcdAsciiBodyIsCheckedLineByLine) {
   EXPECT_EQ(c.xyz[1], Point3f(4, 5, 6));
 }
 
+// Found with tests/fuzz (fuzz_cloud_pcd): PCL's reader parses header lines after DATA until one it
+// does not know, so a binary body starting "COLUMNS..." re-declared the fields after srq's check
+// and PCL read past its buffer (SEGV). Header keywords after DATA are rejected; empty, comment and
+// VERSION lines (a binary body may start with '\n' or '#') are skipped as PCL does.
+TEST(CloudIo, PcdHeaderKeywordAfterDataIsAParseError) {
+  const std::string head =
+      "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 2\nHEIGHT 1\n"
+      "POINTS 2\nDATA binary\n";
+  expectPcdParseError("columns.pcd", head + "COLUMNSd;o" + std::string(24, '\0'),
+                      "the line after DATA starts with header keyword 'COLUMNS'");
+  expectPcdParseError("points.pcd", head + "\n# c\nPOINTS 9" + std::string(24, '\0'),
+                      "header keyword 'POINTS'");
+  expectPcdParseError("data.pcd", head + "DATA ascii\n1 2 3\n4 5 6\n" + std::string(24, '\0'),
+                      "header keyword 'DATA'");
+  // The stored crash input itself.
+  const std::string crash =
+      std::string(SRQ_SOURCE_DIR) + "/tests/fuzz/regressions/cloud_pcd_pcl_binary_alloc.pcd";
+  EXPECT_THROW(readCloud(crash, CloudFormat::kPcd), ParseError);
+  try {
+    readCloud(crash, CloudFormat::kPcd);
+  } catch (const ParseError& e) {
+    EXPECT_NE(std::string(e.what()).find("header keyword 'COLUMNS'"), std::string::npos)
+        << e.what();
+  }
+  // A binary body whose first bytes are '\n' and '#' (x0 = 0x0a2300.. as little-endian bytes) is
+  // a valid file: PCL skips those "lines" and reads the body from the byte after DATA.
+  const float xyz[6] = {1, 2, 3, 4, 5, 6};
+  std::string body(reinterpret_cast<const char*>(xyz), sizeof(xyz));
+  body[0] = '\n';
+  body[1] = '#';
+  const auto dir = test::tempDir("pcd_binary_ok");
+  const auto path = dir / "ok.pcd";
+  test::writeBytes(path, head + body);
+  const PointCloud c = readCloud(path.string(), CloudFormat::kPcd);
+  ASSERT_EQ(c.size(), 2U);
+  EXPECT_EQ(c.xyz[1], Point3f(4, 5, 6));
+}
+
+// Found with tests/fuzz (fuzz_cloud_pcd): a header starting with a line holding only "\r" (skipped
+// by srq's check) ended PCL's header there, and PCL read the ASCII body with no fields (SEGV).
+// Blank lines that are not empty, and vertical tabs / form feeds (where srq and PCL would split a
+// line differently), are rejected in the header and in an ASCII body.
+TEST(CloudIo, PcdLinesPclWouldReadDifferentlyAreParseErrors) {
+  const std::string head =
+      "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 2\nHEIGHT 1\n"
+      "POINTS 2\nDATA ascii\n";
+  expectPcdParseError("cr.pcd", "\r\n" + head + "1 2 3\n4 5 6\n", "line 1 is blank but not empty");
+  expectPcdParseError("tab.pcd", "VERSION 0.7\n \t\n" + head.substr(12) + "1 2 3\n4 5 6\n",
+                      "line 2 is blank but not empty");
+  expectPcdParseError("vt.pcd", head + "1 2 3\n4\v5 6\n", "line 11 holds a vertical tab");
+  expectPcdParseError("ff.pcd", "VERSION 0.7\nFIELDS x\fy z\n" + head.substr(25) + "1 2 3\n",
+                      "line 2 holds a vertical tab or form feed");
+  expectPcdParseError("blank_point.pcd", head + "1 2 3\n  \n4 5 6\n", "line 11 is blank");
+  const std::string crash =
+      std::string(SRQ_SOURCE_DIR) + "/tests/fuzz/regressions/cloud_pcd_pcl_blank_header_line.pcd";
+  EXPECT_THROW(readCloud(crash, CloudFormat::kPcd), ParseError);
+  // CRLF line ends, comments and empty lines are fine.
+  const auto dir = test::tempDir("pcd_crlf_ok");
+  const auto path = dir / "ok.pcd";
+  test::writeBytes(path,
+                   "# .PCD v0.7\r\nVERSION 0.7\r\n\nFIELDS x y z\r\nSIZE 4 4 4\r\nTYPE F F F\r\n"
+                   "COUNT 1 1 1\r\nWIDTH 2\r\nHEIGHT 1\r\nPOINTS 2\r\nDATA ascii\r\n1 2 3\r\n\n"
+                   "4 5 6\r\n");
+  const PointCloud c = readCloud(path.string(), CloudFormat::kPcd);
+  ASSERT_EQ(c.size(), 2U);
+  EXPECT_EQ(c.xyz[1], Point3f(4, 5, 6));
+}
+
+// The header's field declarations are checked before PCL sees them: order, counts, types, sizes.
+TEST(CloudIo, PcdFieldDeclarationsAreCheckedInTheHeader) {
+  const std::string tail = "WIDTH 1\nHEIGHT 1\nPOINTS 1\nDATA binary\n" + std::string(12, '\0');
+  expectPcdParseError("type_first.pcd",
+                      "FIELDS x y z\nTYPE F F F\nSIZE 4 4 4\nCOUNT 1 1 1\n" + tail,
+                      "TYPE before FIELDS, SIZE, TYPE in this order");
+  expectPcdParseError("fields_twice.pcd",
+                      "FIELDS x y z\nSIZE 4 4 4\nFIELDS x y\nTYPE F F F\nCOUNT 1 1 1\n" + tail,
+                      "FIELDS given twice");
+  expectPcdParseError("letter.pcd", "FIELDS x y z\nSIZE 4 4 4\nTYPE F Q F\nCOUNT 1 1 1\n" + tail,
+                      "field 'y': TYPE 'Q' with SIZE 4 is not a PCD type");
+  expectPcdParseError("count0.pcd", "FIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 0\n" + tail,
+                      "field 'z': COUNT 0");
+  expectPcdParseError("nosize.pcd",
+                      "FIELDS x y z\nWIDTH 1\nHEIGHT 1\nPOINTS 1\nDATA ascii\n1 2 3\n",
+                      "FIELDS, SIZE, TYPE, WIDTH and POINTS must come before DATA");
+  expectPcdParseError("record.pcd",
+                      "FIELDS x y z d\nSIZE 4 4 4 8\nTYPE F F F F\nCOUNT 1 1 1 9000\n" + tail,
+                      "point record (SIZE x COUNT over the fields) larger than 65536 bytes");
+  // binary_compressed: a body of more than 1 GiB, or more than LZF can expand to, is rejected
+  // before PCL allocates it.
+  const auto compressed = [](std::uint32_t points, std::uint32_t packed, std::uint32_t unpacked) {
+    std::string s = "FIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH " +
+                    std::to_string(points) + "\nHEIGHT 1\nPOINTS " + std::to_string(points) +
+                    "\nDATA binary_compressed\n";
+    s.append(reinterpret_cast<const char*>(&packed), 4);
+    s.append(reinterpret_cast<const char*>(&unpacked), 4);
+    s.append(packed, '\0');
+    return s;
+  };
+  expectPcdParseError("gib.pcd", compressed(100000000, 16, 1200000000),
+                      "POINTS x point size is more than 1073741824 bytes");
+  expectPcdParseError("ratio.pcd", compressed(1000, 100, 12000),
+                      "uncompressed size 12000 is more than 88 x the compressed size 100");
+}
+
 TEST(CloudIo, KittiFrameFromTheDataFolder) {
   CloudReadStats stats;
   const PointCloud c =
