@@ -5,6 +5,7 @@ srq_library(srq_risk
     src/polyline.cpp
     src/lane_map.cpp
     src/route.cpp
+    src/route_match.cpp
     src/grid.cpp
     src/srq.cpp
     src/risk_options.cpp

@@ -420,8 +420,8 @@ struct ProcessArgs {
   std::string method = "srq";
   int workers = 1;
   bool quiet = false;
-  bag::BagInputOptions bag;  ///< --bag and its options (bag.bag empty: --recording)
-  std::string route;         ///< --route ID,ID,...
+  bag::BagInputOptions bag;         ///< --bag and its options (bag.bag empty: --recording)
+  std::string route;                ///< --route ID,ID,...
   std::vector<double> sensor_pose;  ///< --sensor-pose x,y,z,roll,pitch,yaw
   std::vector<double> origin;       ///< --lane-map-origin lat,lon
   std::string bag_out;
@@ -434,19 +434,34 @@ Recording loadInput(const ProcessArgs& a) {
   if (a.bag.bag.empty() == a.recording.empty()) {
     throw InvalidArgument("srq process: give exactly one of --recording and --bag");
   }
-  if (a.bag.bag.empty()) {
-    return services::loadRecording(a.recording);
-  }
-  bag::BagInputOptions o = a.bag;
-  std::stringstream ss(a.route);
-  std::string id;
-  while (std::getline(ss, id, ',')) {
-    try {
-      o.route.push_back(std::stoll(id));
-    } catch (const std::exception&) {
-      throw InvalidArgument("--route: '" + id + "' is not a lane id");
+  const bool route_auto = a.route == "auto";
+  std::vector<LaneId> route;
+  if (!route_auto) {
+    std::stringstream ss(a.route);
+    std::string id;
+    while (std::getline(ss, id, ',')) {
+      try {
+        std::size_t used = 0;
+        route.push_back(std::stoll(id, &used));
+        if (used != id.size()) {
+          throw InvalidArgument(id);
+        }
+      } catch (const std::exception&) {
+        throw InvalidArgument("--route: '" + id + "' is not a lane id (give ID,ID,... or auto)");
+      }
     }
   }
+  if (a.bag.bag.empty()) {
+    Recording rec = services::loadRecording(a.recording);
+    if (route_auto || !route.empty()) {  // --route overrides the manifest's route
+      rec.route_auto = route_auto;
+      rec.route = route;
+    }
+    return rec;
+  }
+  bag::BagInputOptions o = a.bag;
+  o.route = route;
+  o.route_auto = route_auto;
   if (!a.sensor_pose.empty()) {
     const auto& p = a.sensor_pose;
     o.sensor_pose_ego = mapping::poseFromXyzRpy(p[0], p[1], p[2], p[3], p[4], p[5]);
@@ -524,8 +539,7 @@ FrameRecord assessAndWrite(const Recording& rec, const FramePipeline& pipeline, 
     } else {
       std::snprintf(title, sizeof title,
                     "%s  frame %zu  t = %.3f s  |  limit %.1f m/s, min ahead %.1f m/s",
-                    rec.name.c_str(), r.index, r.stamp_s, r.speed_limit_mps,
-                    r.min_limit_ahead_mps);
+                    rec.name.c_str(), r.index, r.stamp_s, r.speed_limit_mps, r.min_limit_ahead_mps);
     }
     services::HeatmapOverlay overlay;
     overlay.speed_limits = speedLimitMarkers(o);
@@ -560,7 +574,7 @@ void runProcess(const ProcessArgs& a) {
   }
   const services::SrqConfig cfg =
       a.config.empty() ? services::defaultConfig() : services::loadConfig(a.config);
-  const Recording rec = loadInput(a);
+  Recording rec = loadInput(a);
   const auto lm_format = parseLaneMapFormat(rec.lane_map.format);
   Lanelet2Options l2;
   if (rec.lane_map.origin_lat_deg) {
@@ -568,6 +582,18 @@ void runProcess(const ProcessArgs& a) {
     l2.origin_lon_deg = *rec.lane_map.origin_lon_deg;
   }
   LaneMap lanes = loadLaneMap(rec.lane_map.file, *lm_format, l2);
+  if (rec.route_auto) {
+    const RouteMatch m = services::resolveAutoRoute(rec, lanes);
+    std::string ids;
+    for (const LaneId id : rec.route) {
+      ids += (ids.empty() ? "" : ", ") + std::to_string(id);
+    }
+    std::fprintf(
+        stderr, "srq process: route auto: [%s] (%zu lanes; the drive from lane %lld to %lld%s%s)\n",
+        ids.c_str(), rec.route.size(), static_cast<long long>(rec.route[m.first_driven]),
+        static_cast<long long>(rec.route[m.last_driven]),
+        m.ahead_note.empty() ? "" : "; ahead: ", m.ahead_note.c_str());
+  }
   FramePipeline pipeline(cfg, std::move(lanes), rec.route, *method);
 
   const fs::path out(a.out_dir);
@@ -718,7 +744,9 @@ void addProcessCommand(CLI::App& app) {
   cmd->add_option("--lane-map-origin", args->origin, "lanelet2 projection origin lat,lon [deg]")
       ->delimiter(',')
       ->expected(2);
-  cmd->add_option("--route", args->route, "route lane ids, comma-separated (with --bag)");
+  cmd->add_option("--route", args->route,
+                  "route lane ids, comma-separated, or auto (the lanes the ego poses follow); "
+                  "overrides the manifest's route");
   cmd->add_option("--sensor-pose", args->sensor_pose,
                   "lidar mounting T_ego_sensor x,y,z,roll,pitch,yaw [m, rad] (with --bag)")
       ->delimiter(',')

@@ -148,6 +148,10 @@ ServiceConfig loadServiceConfig(const std::string& path) {
     if (scene.has("recording")) {
       const std::string manifest = resolve(base, scene.require<std::string>("recording"));
       cfg.scene = loadRecording(manifest);
+      if (cfg.scene->route_auto) {
+        // The services need the route before the first frame: match the recording's drive now.
+        (void)resolveAutoRoute(*cfg.scene, loadSceneLaneMap(*cfg.scene));
+      }
       cfg.scene->frames.clear();  // only the scene is used; the frames belong to srq-replay
     } else {
       cfg.scene = readInlineScene(scene, base);

@@ -382,6 +382,45 @@ Eigen::Isometry3d readSensorSection(config::Section& sensor, const std::string& 
   return pose;
 }
 
+void readRouteKey(config::Section& root, Recording& rec) {
+  const YAML::Node node = root.raw("route");
+  rec.route.clear();
+  rec.route_auto = node.IsScalar() && node.Scalar() == "auto";
+  if (rec.route_auto) {
+    return;
+  }
+  if (!node.IsSequence()) {
+    root.fail("route", "must be a list of lane ids or auto");
+  }
+  try {
+    rec.route = node.as<std::vector<LaneId>>();
+  } catch (const YAML::Exception& e) {
+    root.fail("route", std::string("must be a list of lane ids or auto (") + e.msg + ")");
+  }
+  if (rec.route.empty()) {
+    root.fail("route", "must name at least one lane id (or be auto)");
+  }
+}
+
+RouteMatch resolveAutoRoute(Recording& rec, const LaneMap& map, const RouteMatchOptions& options) {
+  if (rec.frames.empty()) {
+    throw InputError(rec.manifest_file + ": route: auto needs frames with ego poses");
+  }
+  std::vector<RoutePose> poses;
+  poses.reserve(rec.frames.size());
+  for (const RecordingFrame& f : rec.frames) {
+    const risk::EgoState ego = rec.egoState(f);
+    poses.push_back(RoutePose{f.stamp_s, ego.position_m, ego.yaw_rad});
+  }
+  try {
+    RouteMatch m = matchRoute(map, poses, options);
+    rec.route = m.lane_ids;
+    return m;
+  } catch (const RouteError& e) {
+    throw RouteError(rec.manifest_file + ": " + e.what());
+  }
+}
+
 Recording loadRecording(const std::string& path) {
   fs::path manifest(path);
   if (fs::is_directory(manifest)) {
@@ -403,12 +442,9 @@ Recording loadRecording(const std::string& path) {
     rec.lane_map = readLaneMapSection(lm, base.string());
   }
   if (!root.has("route")) {
-    root.fail("route", "is required (a list of lane ids)");
+    root.fail("route", "is required (a list of lane ids, or auto)");
   }
-  rec.route = root.require<std::vector<LaneId>>("route");
-  if (rec.route.empty()) {
-    root.fail("route", "must name at least one lane id");
-  }
+  readRouteKey(root, rec);
 
   if (root.has("ego")) {
     config::Section ego = root.child("ego");

@@ -211,6 +211,78 @@ TEST_F(SampleRun, TwoWorkersGiveTheSameResults) {
   }
 }
 
+// `--route auto` finds the manifest's hand-written route from the two sweep poses (the lanes
+// risk/route_match_test.cpp checks by hand), so every output is the same as with the manifest's
+// route, and stderr says which route was matched.
+TEST_F(SampleRun, RouteAutoGivesTheManifestRoutesResults) {
+  ASSERT_EQ(result_->status, 0);
+  TempDir dir2("process_route_auto");
+  const std::string out2 = dir2.file("out");
+  const RunResult r =
+      runSrq({"process", "--recording", kSample, "--out", out2, "--route", "auto"}, dir2);
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(r.err.find("srq process: route auto: [38114426, 38114349, 38114428, 38114332, "
+                       "38109824] (5 lanes; the drive from lane 38114349 to 38114349; ahead: lane "
+                       "38109824 branches"),
+            std::string::npos)
+      << r.err;
+  for (const char* frame : {"frame_000000", "frame_000001"}) {
+    for (const char* file : {"risk.tiff", "visibility.pgm", "heatmap.png"}) {
+      EXPECT_EQ(readText((fs::path(out_) / frame / file).string()),
+                readText((fs::path(out2) / frame / file).string()))
+          << frame << "/" << file;
+    }
+  }
+  const auto r1 = lines(readText((fs::path(out_) / "frames.csv").string()));
+  const auto r2 = lines(readText((fs::path(out2) / "frames.csv").string()));
+  ASSERT_EQ(r1.size(), r2.size());
+  const auto header = cells(r1[0]);
+  for (std::size_t k = 1; k < r1.size(); ++k) {
+    const auto a = cells(r1[k]);
+    const auto b = cells(r2[k]);
+    for (std::size_t c = 0; c < header.size(); ++c) {
+      if (!header[c].ends_with("_ms")) {
+        EXPECT_EQ(a[c], b[c]) << header[c];
+      }
+    }
+  }
+}
+
+// A drive the lane graph cannot explain stops the run before any frame, naming the frame and
+// stamp: here the poses are moved 200 m east, off every lane of the map.
+TEST(ProcessCli, RouteAutoOffTheMapNamesTheFrame) {
+  TempDir dir("process_route_gap");
+  writeText(dir.file("poses.csv"),
+            "timestamp_ns,qw,qx,qy,qz,tx_m,ty_m,tz_m\n"
+            "315966265259836000,0.959913855389,-0.00744582713874,-0.0215228021716,"
+            "-0.279368428561,5423.81375744,2385.37305919,69.0697341039\n"
+            "315966265360032000,0.960756410542,-0.00741647918764,-0.0225619593665,"
+            "-0.276374878433,5423.8685546,2385.33568618,69.0706019693\n");
+  writeText(dir.file("recording.yaml"),
+            "clouds:\n  frame: ego\n  files:\n    - {file: " + kAv2 +
+                "/315966265259836000.bin, stamp_ns: 315966265259836000}\n"
+                "poses: {file: poses.csv}\n"
+                "sensor: {x: 1.35, y: 0, z: 1.64}\n"
+                "lane_map: {file: " +
+                kAv2 +
+                "/log_map_archive_7fab2350-7eaf-3b7e-a39d-6937a4c1bede____PIT_city_47896.json, "
+                "format: av2}\n"
+                "route: auto\n");
+  const RunResult r =
+      runSrq({"process", "--recording", dir.path().string(), "--out", dir.file("o")}, dir);
+  EXPECT_NE(r.status, 0);
+  EXPECT_NE(r.err.find("recording.yaml: route auto: frame 0 (stamp 315966265.260 s) at"),
+            std::string::npos)
+      << r.err;
+  EXPECT_NE(r.err.find("lies on no lane"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(dir.file("o") + "/frames.csv"));
+  // A --route that is neither ids nor auto is refused naming the value.
+  const RunResult bad =
+      runSrq({"process", "--recording", kSample, "--out", dir.file("o2"), "--route", "12,x3"}, dir);
+  EXPECT_EQ(bad.status, 2);
+  EXPECT_NE(bad.err.find("--route: 'x3' is not a lane id"), std::string::npos) << bad.err;
+}
+
 /// A recording of the two AV2 sweeps with extra frames between them (copies of sweep 0 at
 /// intermediate stamps, or a truncated file), all inside the poses' span.
 void writeAv2Recording(const TempDir& dir, const std::vector<std::string>& middle_files) {

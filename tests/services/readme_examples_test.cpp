@@ -117,6 +117,18 @@ TEST_F(ReadmeExamples, MissingCloudInARecording) {
   EXPECT_NE(r.output.find(text), std::string::npos) << r.output;
 }
 
+TEST_F(ReadmeExamples, RouteAutoOnTheBundledSample) {
+  const std::string text =
+      "srq process: route auto: [38114426, 38114349, 38114428, 38114332, 38109824] (5 lanes; the "
+      "drive from lane 38114349 to 38114349; ahead: lane 38109824 branches (successors 38114712, "
+      "38114672): the drive does not say which follows)";
+  ASSERT_NE(readme().find("    " + text + "\n"), std::string::npos);
+  const CliRun r = runInSourceDir("process --recording data/samples/av2_7fab2350 --quiet --out '" +
+                                  (dir_ / "out").string() + "' --route auto");
+  EXPECT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find(text + "\n"), std::string::npos) << r.output;
+}
+
 TEST_F(ReadmeExamples, BundledRiskScenarioRunsAsWritten) {
   const std::string cmd = "srq risk --scenario tests/risk/scenarios/av2_7fab2350.yaml --out ";
   ASSERT_NE(readme().find(cmd), std::string::npos);

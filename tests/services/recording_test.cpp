@@ -130,6 +130,42 @@ TEST_F(RecordingFixture, SpeedsFileOverridesDerivedSpeeds) {
   EXPECT_NEAR(rec.frames[1].accel_mps2, 0.5, 1e-12);
 }
 
+// `route: auto` leaves the route to resolveAutoRoute: the frames' poses (vehicle centre, heading)
+// matched on the lane map. Lane 1 runs (-10,0) -> (10,0), lane 2 continues to (30,0).
+TEST_F(RecordingFixture, RouteAutoIsResolvedFromTheFramePoses) {
+  writeManifest("", "auto");
+  writeText(dir.file("poses.csv"),
+            "stamp_s,x,y,z,roll,pitch,yaw\n10.0,0,0,0,0,0,0\n10.4,12.0,0.2,0,0,0,0\n");
+  Recording rec = loadRecording(dir.path().string());
+  EXPECT_TRUE(rec.route_auto);
+  EXPECT_TRUE(rec.route.empty());
+  std::vector<Lane> lanes(2);
+  lanes[0] = Lane{1, Polyline({{-10, 0}, {10, 0}}), 3.5, 13.9, {2}, {}, false};
+  lanes[1] = Lane{2, Polyline({{10, 0}, {30, 0}}), 3.5, 13.9, {}, {}, false};
+  const LaneMap map(std::move(lanes));
+  // Frames at x = 0, 3 (10.1 s) and 12 (10.4 s): lanes 1, 1, 2.
+  const RouteMatch m = resolveAutoRoute(rec, map);
+  EXPECT_EQ(rec.route, (std::vector<LaneId>{1, 2}));
+  EXPECT_EQ(m.pose_lane_ids, (std::vector<LaneId>{1, 1, 2}));
+
+  // The last frame turned across the lanes: a gap naming the manifest, frame and stamp.
+  writeText(dir.file("poses.csv"),
+            "stamp_s,x,y,z,roll,pitch,yaw\n10.0,0,0,0,0,0,0\n"
+            "10.3,9.0,0,0,0,0,0\n10.4,12.0,0,0,0,0,1.5707963267948966\n");
+  rec = loadRecording(dir.path().string());
+  try {
+    (void)resolveAutoRoute(rec, map);
+    FAIL() << "expected RouteError";
+  } catch (const RouteError& e) {
+    EXPECT_NE(std::string(e.what()).find("recording.yaml: route auto: frame 2 (stamp 10.400 s)"),
+              std::string::npos)
+        << e.what();
+  }
+  writeManifest("", "automatic");
+  EXPECT_NE(loadError().find("route: must be a list of lane ids or auto"), std::string::npos)
+      << loadError();
+}
+
 TEST_F(RecordingFixture, ErrorsNameTheFileAndKey) {
   EXPECT_NE(loadError().find("recording.yaml: no recording manifest"), std::string::npos);
 

@@ -144,8 +144,8 @@ Recording loadBagRecording(const BagInputOptions& o) {
       rec.lane_map = services::readLaneMapSection(lm, base);
       have_lane_map = true;
     }
-    if (root.has("route") && o.route.empty()) {
-      rec.route = root.require<std::vector<LaneId>>("route");
+    if (root.has("route")) {
+      services::readRouteKey(root, rec);
     }
     if (root.has("sensor") && !have_sensor) {
       config::Section sec = root.child("sensor");
@@ -176,9 +176,15 @@ Recording loadBagRecording(const BagInputOptions& o) {
   }
   if (!o.route.empty()) {
     rec.route = o.route;
+    rec.route_auto = false;
+  } else if (o.route_auto) {
+    rec.route.clear();
+    rec.route_auto = true;
   }
-  if (rec.route.empty()) {
-    throw ConfigError(o.bag + ": no route (give --route ID,ID,... or route: in the bag manifest)");
+  if (rec.route.empty() && !rec.route_auto) {
+    throw ConfigError(o.bag +
+                      ": no route (give --route ID,ID,... or --route auto, or route: in the bag "
+                      "manifest)");
   }
   if (!(tolerance_s >= 0.0)) {
     throw ConfigError(manifest + ": tolerance_s: must be >= 0");
@@ -399,7 +405,11 @@ std::size_t writeRecordingBag(const Recording& rec, const std::string& folder,
       << *rec.lane_map.origin_lon_deg << YAML::EndMap;
   }
   y << YAML::EndMap;
-  y << YAML::Key << "route" << YAML::Value << YAML::Flow << rec.route;
+  if (rec.route_auto && rec.route.empty()) {
+    y << YAML::Key << "route" << YAML::Value << "auto";
+  } else {
+    y << YAML::Key << "route" << YAML::Value << YAML::Flow << rec.route;
+  }
   const Eigen::Vector3d t = rec.sensor_pose_ego.translation();
   const Eigen::Quaterniond q(rec.sensor_pose_ego.linear());
   y << YAML::Key << "sensor" << YAML::Value << YAML::Flow << YAML::BeginMap;

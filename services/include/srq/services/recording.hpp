@@ -24,7 +24,8 @@
 //     file: ../../av2_7fab2350/log_map_archive_....json
 //     format: av2                 # yaml | lanelet2 | av2
 //     origin: {lat: 49.0, lon: 8.4}   # lanelet2 only: projection origin [deg]
-//   route: [38114426, 38114349]   # lane ids, each a successor of the one before
+//   route: [38114426, 38114349]   # lane ids, each a successor of the one before, or auto:
+//                                 # the lanes the ego poses follow (srq/risk/route_match.hpp)
 //   speeds:                       # optional; default: derived from the poses
 //     file: speeds.csv            # stamp column + speed_mps [+ accel_mps2]
 //   ego:                          # optional footprint (drawing) and reference point
@@ -58,6 +59,7 @@
 
 #include "srq/mapping/point_cloud.hpp"
 #include "srq/risk/ego_state.hpp"
+#include "srq/risk/route_match.hpp"
 #include "srq/risk/types.hpp"
 
 namespace srq::config {
@@ -101,7 +103,8 @@ struct Recording {
   bool clouds_in_ego_frame = false;                                   ///< clouds.frame == ego
   Eigen::Isometry3d sensor_pose_ego = Eigen::Isometry3d::Identity();  ///< T_ego_sensor
   LaneMapSource lane_map;
-  std::vector<LaneId> route;
+  std::vector<LaneId> route;    ///< empty until resolveAutoRoute() when route_auto
+  bool route_auto = false;      ///< `route: auto`: the route comes from the ego poses
   double ego_length_m = 4.6;    ///< [m] footprint length
   double ego_width_m = 1.9;     ///< [m] footprint width
   double ego_center_x_m = 0.0;  ///< [m] vehicle centre ahead of the pose origin (ego frame x)
@@ -120,6 +123,18 @@ struct Recording {
 /// (only checked to exist), so a corrupt cloud fails later, for that frame only.
 /// @throws ParseError / ConfigError / ValidationError / IoError naming the file and key or row.
 Recording loadRecording(const std::string& path);
+
+/// Reads the `route:` key of `root` into rec: a list of lane ids (at least one) or `auto`
+/// (rec.route_auto set, rec.route cleared). @throws ConfigError naming the key.
+void readRouteKey(config::Section& root, Recording& rec);
+
+/// Resolves `route: auto` (rec.route_auto): matches the frames' ego states (vehicle centre and
+/// heading, egoState()) on `map` and sets rec.route to the matched lanes.
+/// @returns the match (its pose lanes and why the route ends where it does).
+/// @throws RouteError naming the recording, frame and stamp when the drive does not follow the
+///         lane graph (srq::matchRoute), InputError when the recording has no frames.
+RouteMatch resolveAutoRoute(Recording& rec, const LaneMap& map,
+                            const RouteMatchOptions& options = {});
 
 /// Reads an `ego:` footprint section (length_m, width_m, center_x_m) into rec, keeping rec's values
 /// for absent keys; shared by recording manifests and the DDS services' inline scenes.

@@ -13,7 +13,7 @@
 //   map_frame: map                    # TFMessage poses: parent frame (default map)
 //   tolerance_s: 0.01                 # [s] as poses.tolerance_s of recording.yaml
 //   lane_map: {file: map.json, format: av2}   # as in recording.yaml
-//   route: [38114426, 38114349]
+//   route: [38114426, 38114349]   # or auto (the lanes the ego poses follow)
 //   sensor: {x: 1.35, y: 0, z: 1.64, qw: 1, qx: 0, qy: 0, qz: 0}   # as in recording.yaml
 //   ego: {length_m: 4.87, width_m: 1.85, center_x_m: 1.42}
 //
@@ -46,6 +46,7 @@ struct BagInputOptions {
   std::optional<double> origin_lat_deg;
   std::optional<double> origin_lon_deg;
   std::vector<LaneId> route;
+  bool route_auto = false;  ///< --route auto: the route the bag's ego poses follow
   std::optional<Eigen::Isometry3d> sensor_pose_ego;  ///< T_ego_sensor
 };
 
