@@ -28,7 +28,8 @@ srq_library(srq_eval
     src/sensing_compare.cpp
     src/plot.cpp
   PUBLIC_DEPS srq_eval_sim srq_planning Threads::Threads
-  PRIVATE_DEPS opencv_core opencv_imgproc opencv_imgcodecs
+  # PNGs go through srq_mapping's codecs plugin (srq/mapping/codecs.hpp), not imgcodecs.
+  PRIVATE_DEPS srq_mapping opencv_core opencv_imgproc
 )
 # OpenCV's include dirs as SYSTEM (its headers warn under C++20).
 target_include_directories(srq_eval SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})

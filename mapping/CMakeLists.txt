@@ -14,7 +14,27 @@ srq_library(srq_mapping
     src/visibility_raster.cpp
     src/mapping_pipeline.cpp
     src/grid_io.cpp
+    src/codecs.cpp
   PUBLIC_DEPS srq_risk Eigen3::Eigen
-  PRIVATE_DEPS pcl_common pcl_io pcl_filters octomap octomath opencv_core opencv_imgproc
-               opencv_imgcodecs yaml-cpp
+  # No pcl_io, no opencv_imgcodecs: those two (VTK, OpenNI, GDAL: ~190 shared libraries) are
+  # reached only through the codecs plugin below, dlopen()ed on first use (codecs.hpp).
+  PRIVATE_DEPS pcl_common pcl_filters octomap octomath opencv_core opencv_imgproc yaml-cpp
+               ${CMAKE_DL_LIBS}
 )
+# OpenCV's include dir for the IMREAD_* constants grid_io.cpp passes (headers only).
+target_include_directories(srq_mapping SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+
+# libsrq_codecs.so: the codecs plugin (PCD reading, image encode/decode). Installed into
+# <libdir>/srq, found beside an installed executable, in the build tree or at the install prefix.
+add_library(srq_codecs MODULE plugin/srq_codecs.cpp)
+target_link_libraries(srq_codecs PRIVATE pcl_common pcl_io opencv_core opencv_imgcodecs)
+target_include_directories(srq_codecs SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+set_target_properties(srq_codecs PROPERTIES CXX_VISIBILITY_PRESET hidden PREFIX "lib")
+srq_target_defaults(srq_codecs)
+target_compile_definitions(srq_mapping PRIVATE
+  SRQ_CODECS_BUILD_PATH="$<TARGET_FILE:srq_codecs>"
+  SRQ_CODECS_INSTALL_PATH="${CMAKE_INSTALL_FULL_LIBDIR}/srq/libsrq_codecs.so"
+  SRQ_CODECS_REL_PATH="../${CMAKE_INSTALL_LIBDIR}/srq/libsrq_codecs.so")
+# Whoever links srq_mapping in this tree gets the plugin built too.
+add_dependencies(srq_mapping srq_codecs)
+install(TARGETS srq_codecs LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}/srq)

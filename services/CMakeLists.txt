@@ -18,7 +18,8 @@ find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
 srq_library(srq_render
   SOURCES src/heatmap.cpp
   PUBLIC_DEPS srq_risk
-  PRIVATE_DEPS opencv_core opencv_imgproc opencv_imgcodecs
+  # Images are encoded by srq_mapping's codecs plugin (srq/mapping/codecs.hpp), not imgcodecs.
+  PRIVATE_DEPS srq_mapping opencv_core opencv_imgproc
 )
 target_include_directories(srq_render SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 

@@ -10,6 +10,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "srq/eval/report.hpp"
+#include "srq/mapping/codecs.hpp"
 #include "srq/risk/errors.hpp"
 #include "srq/services/palette.hpp"
 
@@ -129,7 +130,7 @@ void writeLinePlot(const std::string& file, const std::string& title, const std:
   bool ok = false;
   try {
     quietOpenCvLogging();
-    ok = cv::imwrite(file, img);
+    ok = mapping::codecs::imwrite(file, img);
   } catch (const cv::Exception& e) {
     throw IoError(file + ": cannot write PNG (" + e.what() + ")");
   }

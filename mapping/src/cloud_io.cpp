@@ -1,10 +1,10 @@
 // Cloud readers. KITTI .bin is read directly (one fread of float32 records); PCD goes through
 // PCL's PCDReader into a PCLPointCloud2 blob so that ascii, binary and binary_compressed files and
-// any field layout work, and a missing intensity field is not an error.
+// any field layout work, and a missing intensity field is not an error. The reader itself runs in
+// the codecs plugin (srq/mapping/codecs.hpp: libpcl_io stays out of every srq binary).
 #include "srq/mapping/cloud_io.hpp"
 
 #include <pcl/PCLPointCloud2.h>
-#include <pcl/io/pcd_io.h>
 
 #include <algorithm>
 #include <array>
@@ -18,6 +18,7 @@
 #include <string_view>
 #include <vector>
 
+#include "srq/mapping/codecs.hpp"
 #include "srq/risk/errors.hpp"
 
 namespace srq::mapping {
@@ -442,12 +443,10 @@ void checkPcdHeader(const std::string& path) {
 PointCloud readPcd(const std::string& path, CloudReadStats& stats) {
   checkPcdHeader(path);
   pcl::PCLPointCloud2 blob;
-  pcl::PCDReader reader;
-  int result = -1;
-  try {
-    result = reader.read(path, blob);
-  } catch (const std::exception& e) {
-    throw ParseError(path + ": not a readable PCD file (" + e.what() + ")");
+  std::string error;
+  const int result = codecs::readPcd(path, blob, error);  // PCL's reader, in the codecs plugin
+  if (!error.empty()) {
+    throw ParseError(path + ": not a readable PCD file (" + error + ")");
   }
   if (result < 0) {
     throw ParseError(path + ": not a readable PCD file (bad header or truncated data)");

@@ -12,10 +12,11 @@
 #include <iomanip>
 #include <opencv2/core.hpp>
 #include <opencv2/core/utils/logger.hpp>
-#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgcodecs.hpp>  // the IMREAD_* flags only (codecs.hpp reads)
 #include <opencv2/imgproc.hpp>
 #include <sstream>
 
+#include "srq/mapping/codecs.hpp"
 #include "srq/risk/errors.hpp"
 
 namespace srq::mapping {
@@ -159,7 +160,8 @@ VisibilityGrid readVisibilityPgm(const std::string& yaml_path) {
     throw IoError(yaml_path + ": cannot open its image " + img_path.string());
   }
   quietOpenCvLogging();
-  cv::Mat img = cv::imread(img_path.string(), cv::IMREAD_UNCHANGED);
+  cv::Mat img;
+  codecs::imread(img_path.string(), cv::IMREAD_UNCHANGED, img);
   if (img.empty()) {
     throw ParseError(yaml_path + ": image " + img_path.string() + " is not a readable image");
   }

@@ -9,6 +9,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "srq/mapping/codecs.hpp"
 #include "srq/risk/errors.hpp"
 
 namespace srq::services {
@@ -775,7 +776,7 @@ void writePng(const RgbImage& image, const std::string& path) {
   bool ok = false;
   try {
     quietOpenCvLogging();
-    ok = cv::imwrite(path, bgr);
+    ok = mapping::codecs::imwrite(path, bgr);
   } catch (const cv::Exception& e) {
     throw IoError(path + ": cannot write PNG (" + e.what() + ")");
   }
@@ -817,7 +818,7 @@ void writeFloatTiff(const FloatGrid& grid, const std::string& path) {
   bool ok = false;
   try {
     quietOpenCvLogging();
-    ok = cv::imwrite(path, m);
+    ok = mapping::codecs::imwrite(path, m);
   } catch (const cv::Exception& e) {
     throw IoError(path + ": cannot write TIFF (" + e.what() + ")");
   }

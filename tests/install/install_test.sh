@@ -21,6 +21,16 @@ for f in bin/srq bin/srq-perception-service bin/srq-planner-service bin/srq-repl
   fi
 done
 "$prefix/bin/srq" --help >/dev/null
+# The codecs plugin (PCD reading, PNG/TIFF) is installed beside the libraries and the installed
+# srq finds it there: writing the visibility PNG needs it.
+plugin=$(ls "$prefix"/lib/srq/libsrq_codecs.so "$prefix"/lib/*/srq/libsrq_codecs.so 2>/dev/null | head -n 1 || true)
+[ -n "$plugin" ] || { echo "install_test: lib/srq/libsrq_codecs.so missing" >&2; exit 1; }
+# (LD_DEBUG=files names each library as it is loaded: the installed plugin, not the build tree's.)
+LD_DEBUG=files "$prefix/bin/srq" visibility --cloud "$source_dir/data/kitti_raw/0000000000.bin" \
+  --out "$work/visibility" >/dev/null 2>"$work/ld_debug.log"
+grep -qF "file=$plugin " "$work/ld_debug.log" ||
+  { echo "install_test: the installed srq did not load $plugin" >&2; exit 1; }
+[ -s "$work/visibility/visibility.png" ] || { echo "install_test: no visibility.png" >&2; exit 1; }
 
 cmake -S "$source_dir/tests/install/consumer" -B "$work/consumer" -DCMAKE_PREFIX_PATH="$prefix" \
       -DCMAKE_CXX_COMPILER="$cxx" -DCMAKE_BUILD_TYPE=Release >"$work/configure.log" 2>&1 ||

@@ -66,3 +66,18 @@ endif()
 srq_test(srq_readme_examples_test SOURCES readme_examples_test.cpp LABELS services)
 target_compile_definitions(srq_readme_examples_test PRIVATE SRQ_BINARY="$<TARGET_FILE:srq>")
 add_dependencies(srq_readme_examples_test srq)
+
+# Start-up: srq maps neither PCL io nor OpenCV imgcodecs; the codecs plugin does that work and a
+# missing plugin is a clear error.
+add_test(NAME srq_codecs_plugin_test
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/codecs_plugin_test.sh $<TARGET_FILE:srq>
+                 $<TARGET_FILE:srq_codecs> ${SRQ_DATA_DIR})
+set_tests_properties(srq_codecs_plugin_test PROPERTIES LABELS services TIMEOUT 120)
+
+# Whole-process start-up time (fork/exec/wait) of `srq --help` and `srq visibility` on a KITTI
+# frame; SRQ_BASELINE_BINARY names another srq build to time in the same run.
+srq_benchmark(srq_startup_bench SOURCES startup_bench.cpp)
+if(TARGET srq_startup_bench)
+  target_compile_definitions(srq_startup_bench PRIVATE SRQ_BINARY="$<TARGET_FILE:srq>")
+  add_dependencies(srq_startup_bench srq)
+endif()

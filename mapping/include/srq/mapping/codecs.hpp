@@ -1,0 +1,46 @@
+#pragma once
+// Image and PCD file codecs, loaded on first use from srq's codecs plugin (libsrq_codecs.so).
+//
+// Why a plugin: OpenCV's imgcodecs pulls in GDAL and PCL's io pulls in VTK and OpenNI, ~190
+// shared libraries that every srq process would map at start-up (about 0.2 s before main()),
+// although most runs read no PCD file and many write no image. The plugin holds the only calls
+// into those two libraries; every srq binary stays free of them and dlopen()s the plugin the first
+// time it reads a PCD file or reads/writes a PNG or TIFF.
+//
+// Where it is looked for, first found wins: $SRQ_CODECS_PLUGIN (a file path); beside the running
+// executable's installed libraries (<exe>/../<libdir>/srq/libsrq_codecs.so); the build tree; the
+// configured install prefix. A missing or broken plugin is an IoError naming every place looked
+// at, raised by the call that needed it (the file it was for fails, nothing crashes).
+//
+// No OpenCV or PCL header is included here: callers that pass cv::Mat or pcl::PCLPointCloud2
+// include those headers themselves.
+
+#include <string>
+#include <vector>
+
+namespace cv {
+class Mat;
+}
+namespace pcl {
+struct PCLPointCloud2;
+}
+
+namespace srq::mapping::codecs {
+
+/// cv::imwrite through the plugin. @returns cv::imwrite's result.
+/// @throws IoError when the plugin cannot be loaded or OpenCV throws (text names `path`).
+bool imwrite(const std::string& path, const cv::Mat& image, const std::vector<int>& params = {});
+
+/// cv::imread through the plugin: an empty `out` when the file is not a readable image.
+/// @throws IoError when the plugin cannot be loaded or OpenCV throws (text names `path`).
+void imread(const std::string& path, int flags, cv::Mat& out);
+
+/// pcl::PCDReader::read through the plugin. @returns its result (< 0: unreadable); `error` gets
+/// the text of an exception PCL threw (then the result is -1).
+/// @throws IoError when the plugin cannot be loaded.
+int readPcd(const std::string& path, pcl::PCLPointCloud2& blob, std::string& error);
+
+/// Path of the loaded plugin (loads it). @throws IoError as above.
+std::string pluginPath();
+
+}  // namespace srq::mapping::codecs

@@ -1,0 +1,60 @@
+// libsrq_codecs.so: the only code of srq that calls OpenCV's imgcodecs and PCL's io (see
+// srq/mapping/codecs.hpp).
+#include <pcl/PCLPointCloud2.h>
+#include <pcl/io/pcd_io.h>
+
+#include <exception>
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+
+#include "codecs_api.hpp"
+
+namespace {
+
+using srq::mapping::codecs::CodecsApi;
+
+bool imwriteImpl(const std::string& path, const cv::Mat& image, const std::vector<int>& params,
+                 bool* written, std::string* error) {
+  try {
+    *written = cv::imwrite(path, image, params);
+    return true;
+  } catch (const std::exception& e) {
+    *error = e.what();
+  } catch (...) {
+    *error = "unknown exception";
+  }
+  return false;
+}
+
+bool imreadImpl(const std::string& path, int flags, cv::Mat* out, std::string* error) {
+  try {
+    *out = cv::imread(path, flags);
+    return true;
+  } catch (const std::exception& e) {
+    *error = e.what();
+  } catch (...) {
+    *error = "unknown exception";
+  }
+  return false;
+}
+
+int readPcdImpl(const std::string& path, pcl::PCLPointCloud2* blob, std::string* error) {
+  try {
+    pcl::PCDReader reader;
+    return reader.read(path, *blob);
+  } catch (const std::exception& e) {
+    *error = e.what();
+  } catch (...) {
+    *error = "unknown exception";
+  }
+  return -1;
+}
+
+const CodecsApi kApi{srq::mapping::codecs::kCodecsApiVersion, &imwriteImpl, &imreadImpl,
+                     &readPcdImpl};
+
+}  // namespace
+
+extern "C" __attribute__((visibility("default"))) const CodecsApi* srq_codecs_api() {
+  return &kApi;
+}

@@ -1,0 +1,50 @@
+#!/usr/bin/env bash
+# The srq binary maps neither PCL's io nor OpenCV's imgcodecs (nor what they pull in: VTK, GDAL,
+# OpenNI) at start-up; the codecs plugin does the PCD/PNG/TIFF work on first use, and a missing
+# plugin is one clear error naming the file it was needed for.
+# Usage: codecs_plugin_test.sh SRQ_BINARY PLUGIN DATA_DIR
+set -euo pipefail
+srq=$1
+plugin=$2
+data=$3
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+fail() { echo "codecs_plugin_test: $*" >&2; exit 1; }
+
+needed=$(readelf -d "$srq" | grep NEEDED || true)
+for lib in libpcl_io libopencv_imgcodecs; do
+  if grep -q "$lib" <<<"$needed"; then fail "$srq still NEEDs $lib"; fi
+done
+loaded=$(ldd "$srq")
+for lib in libvtk libgdal libOpenNI libpcl_io libopencv_imgcodecs; do
+  if grep -q "$lib" <<<"$loaded"; then fail "$srq still loads $lib at start-up"; fi
+done
+# The plugin is what carries them.
+readelf -d "$plugin" | grep -q "libpcl_io" || fail "$plugin does not link libpcl_io"
+readelf -d "$plugin" | grep -q "libopencv_imgcodecs" || fail "$plugin does not link imgcodecs"
+
+# With the plugin: the PNG is written.
+"$srq" visibility --cloud "$data/kitti_raw/0000000000.bin" --out "$tmp/ok" >/dev/null
+[ -s "$tmp/ok/visibility.png" ] || fail "visibility.png not written"
+head -c 8 "$tmp/ok/visibility.png" | od -An -c | grep -q "P   N   G" || fail "not a PNG"
+
+# Without it: exit status 2 and the error names the output and where the plugin was looked for.
+set +e
+err=$(SRQ_CODECS_PLUGIN="$tmp/none/libsrq_codecs.so" "$srq" visibility \
+        --cloud "$data/kitti_raw/0000000000.bin" --out "$tmp/missing" 2>&1 >/dev/null)
+status=$?
+set -e
+[ "$status" -eq 2 ] || fail "missing plugin: exit status $status, expected 2 ($err)"
+want="$tmp/missing/visibility.png: srq's codecs plugin libsrq_codecs.so (PCD reading, PNG/TIFF images) is missing; looked at: $tmp/none/libsrq_codecs.so"
+grep -qF "$want" <<<"$err" || fail "missing plugin: unexpected error: $err"
+
+# A file that is not the plugin is refused naming it (not a crash).
+printf 'not a shared object' >"$tmp/fake.so"
+set +e
+err=$(SRQ_CODECS_PLUGIN="$tmp/fake.so" "$srq" visibility \
+        --cloud "$data/kitti_raw/0000000000.bin" --out "$tmp/fake" 2>&1 >/dev/null)
+status=$?
+set -e
+[ "$status" -eq 2 ] || fail "fake plugin: exit status $status, expected 2 ($err)"
+grep -qF "$tmp/fake.so: cannot load srq's codecs plugin" <<<"$err" || fail "fake plugin: $err"
+echo "codecs_plugin_test: ok"
