@@ -10,6 +10,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "srq/mapping/codecs.hpp"
+#include "srq/mapping/png_write.hpp"
 #include "srq/risk/errors.hpp"
 
 namespace srq::services {
@@ -770,19 +771,13 @@ std::vector<std::uint8_t> renderHeatmapRgb(const VisibilityGrid& visibility, con
 }
 
 void writePng(const RgbImage& image, const std::string& path) {
-  cv::Mat rgb(image.height, image.width, CV_8UC3, const_cast<std::uint8_t*>(image.rgb.data()));
-  cv::Mat bgr;
-  cv::cvtColor(rgb, bgr, cv::COLOR_RGB2BGR);
-  bool ok = false;
-  try {
-    quietOpenCvLogging();
-    ok = mapping::codecs::imwrite(path, bgr);
-  } catch (const cv::Exception& e) {
-    throw IoError(path + ": cannot write PNG (" + e.what() + ")");
+  if (image.width <= 0 || image.height <= 0 ||
+      image.rgb.size() != static_cast<std::size_t>(image.width) * image.height * 3) {
+    throw IoError(path + ": cannot write an empty or inconsistent image as PNG");
   }
-  if (!ok) {
-    throw IoError(path + ": cannot write PNG");
-  }
+  // libdeflate, not cv::imwrite: the heatmap PNG was srq process's largest single cost
+  // (mapping/png_write.hpp); same pixels.
+  mapping::writePng8(path, image.rgb.data(), image.width, image.height, 3);
 }
 
 void writeHeatmapPng(const VisibilityGrid& visibility, const FloatGrid& risk,
