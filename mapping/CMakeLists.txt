@@ -20,6 +20,7 @@ srq_library(srq_mapping
     src/grid_io.cpp
     src/codecs.cpp
     src/png_write.cpp
+    src/tiff_write.cpp
   PUBLIC_DEPS srq_risk Eigen3::Eigen
   # No pcl_io, no opencv_imgcodecs: those two (VTK, OpenNI, GDAL: ~190 shared libraries) are
   # reached only through the codecs plugin below, dlopen()ed on first use (codecs.hpp).

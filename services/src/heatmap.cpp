@@ -11,6 +11,7 @@
 
 #include "srq/mapping/codecs.hpp"
 #include "srq/mapping/png_write.hpp"
+#include "srq/mapping/tiff_write.hpp"
 #include "srq/risk/errors.hpp"
 
 namespace srq::services {
@@ -805,21 +806,14 @@ void writeFloatTiff(const FloatGrid& grid, const std::string& path) {
   if (grid.values.size() != g.cellCount() || g.width <= 0 || g.height <= 0) {
     throw IoError(path + ": cannot write an empty or inconsistent float raster");
   }
-  cv::Mat m(g.height, g.width, CV_32FC1);
+  std::vector<float> rows(grid.values.size());
   for (int y = 0; y < g.height; ++y) {
     const float* src = grid.values.data() + static_cast<std::size_t>(y) * g.width;
-    std::copy(src, src + g.width, m.ptr<float>(g.height - 1 - y));  // +y up
+    std::copy(src, src + g.width,
+              rows.data() + static_cast<std::size_t>(g.height - 1 - y) * g.width);  // +y up
   }
-  bool ok = false;
-  try {
-    quietOpenCvLogging();
-    ok = mapping::codecs::imwrite(path, m);
-  } catch (const cv::Exception& e) {
-    throw IoError(path + ": cannot write TIFF (" + e.what() + ")");
-  }
-  if (!ok) {
-    throw IoError(path + ": cannot write TIFF");
-  }
+  // Not cv::imwrite: the same file (tiff_write.hpp) without loading the codecs plugin.
+  mapping::writeFloatTiff32(path, rows.data(), g.width, g.height);
 }
 
 }  // namespace srq::services

@@ -1,4 +1,5 @@
-// writePng8 (libdeflate PNG) decodes, with OpenCV's PNG reader, to exactly the pixels written.
+// writePng8 (libdeflate PNG) decodes, with OpenCV's PNG reader, to exactly the pixels written;
+// writeFloatTiff32 writes the very file cv::imwrite (libtiff) writes for a CV_32FC1 image.
 #include "srq/mapping/png_write.hpp"
 
 #include <gtest/gtest.h>
@@ -6,12 +7,15 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <random>
 #include <string>
 #include <vector>
 
+#include "srq/mapping/tiff_write.hpp"
 #include "srq/risk/errors.hpp"
 
 namespace srq::mapping {
@@ -95,6 +99,42 @@ TEST(PngWrite, BadInputAndUnwritablePathsAreErrors) {
               std::string::npos)
         << e.what();
   }
+}
+
+std::string readBytes(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+// Sizes: the risk raster's (500 x 500: 4-row strips, SHORT byte counts), a tiny one (one strip,
+// inline arrays), one whose rows exceed 8 KiB (one row per strip) and one of 16 strips
+// (16 strips: SHORT offsets and counts, out of line).
+TEST(TiffWrite, SameFileAsOpenCvAndSameValues) {
+  for (const auto& [w, h] : {std::pair{500, 500}, std::pair{7, 3}, std::pair{3000, 5},
+                            std::pair{64, 512}, std::pair{1, 1}}) {
+    SCOPED_TRACE(std::to_string(w) + "x" + std::to_string(h));
+    cv::Mat m(h, w, CV_32FC1);
+    std::mt19937 rng(3);
+    std::uniform_real_distribution<float> u(-1e3F, 1e3F);
+    for (int y = 0; y < h; ++y) {
+      for (int x = 0; x < w; ++x) {
+        m.at<float>(y, x) = (x + y) % 5 == 0 ? 0.0F : u(rng);
+      }
+    }
+    const fs::path ours = tmpFile("ours.tiff");
+    const fs::path theirs = tmpFile("theirs.tiff");
+    writeFloatTiff32(ours.string(), m.ptr<float>(0), w, h);
+    ASSERT_TRUE(cv::imwrite(theirs.string(), m));
+    EXPECT_EQ(readBytes(ours), readBytes(theirs));
+    const cv::Mat back = cv::imread(ours.string(), cv::IMREAD_UNCHANGED);
+    ASSERT_EQ(back.type(), CV_32FC1);
+    EXPECT_EQ(cv::norm(back, m, cv::NORM_INF), 0.0);
+    fs::remove(ours);
+    fs::remove(theirs);
+  }
+  const float v = 1.0F;
+  EXPECT_THROW(writeFloatTiff32(tmpFile("x.tiff").string(), &v, 0, 1), InvalidArgument);
+  EXPECT_THROW(writeFloatTiff32("/nonexistent_dir/x.tiff", &v, 1, 1), IoError);
 }
 
 }  // namespace
