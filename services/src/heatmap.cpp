@@ -1,15 +1,14 @@
 #include "srq/services/heatmap.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <opencv2/core.hpp>
 #include <opencv2/core/utils/logger.hpp>
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "srq/mapping/codecs.hpp"
 #include "srq/mapping/png_write.hpp"
 #include "srq/mapping/tiff_write.hpp"
 #include "srq/risk/errors.hpp"
@@ -240,14 +239,29 @@ std::vector<LegendRow> legendRows() {
 /// Darkens the pixels of the stripe pattern inside r where mask (CV_8UC1, same size as img, or
 /// empty for "everywhere") is set. The pattern is fixed in image coordinates.
 void hatch(cv::Mat& img, const cv::Rect& r, const cv::Mat& mask) {
+  // Only every kHatchPeriodPx-th pixel of a row is on a stripe, and the darkened value depends on
+  // the channel value alone: visit the stripe pixels and look the result up (the same lround as
+  // per pixel, computed once per value).
+  static const std::array<uchar, 256> darken = [] {
+    std::array<uchar, 256> t{};
+    for (int v = 0; v < 256; ++v) {
+      t[v] = static_cast<uchar>(std::lround(palette::kHatchDarken * v));
+    }
+    return t;
+  }();
+  constexpr int period = palette::kHatchPeriodPx;
   for (int y = r.y; y < r.y + r.height; ++y) {
-    for (int x = r.x; x < r.x + r.width; ++x) {
-      if ((x + y) % palette::kHatchPeriodPx != 0 || (!mask.empty() && mask.at<uchar>(y, x) == 0)) {
+    // First x >= r.x with (x + y) % period == 0 (x + y >= 0 inside an image).
+    const int x0 = r.x + (period - (r.x + y) % period) % period;
+    auto* row = img.ptr<cv::Vec3b>(y);
+    const uchar* mrow = mask.empty() ? nullptr : mask.ptr<uchar>(y);
+    for (int x = x0; x < r.x + r.width; x += period) {
+      if (mrow != nullptr && mrow[x] == 0) {
         continue;
       }
-      cv::Vec3b& p = img.at<cv::Vec3b>(y, x);
+      cv::Vec3b& p = row[x];
       for (int ch = 0; ch < 3; ++ch) {
-        p[ch] = static_cast<uchar>(std::lround(palette::kHatchDarken * p[ch]));
+        p[ch] = darken[p[ch]];
       }
     }
   }

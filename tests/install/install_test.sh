@@ -21,13 +21,17 @@ for f in bin/srq bin/srq-perception-service bin/srq-planner-service bin/srq-repl
   fi
 done
 "$prefix/bin/srq" --help >/dev/null
-# The codecs plugin (PCD reading, PNG/TIFF) is installed beside the libraries and the installed
-# srq finds it there: writing the visibility PNG needs it.
+# The codecs plugin (PCD reading) is installed beside the libraries and the installed srq finds
+# it there: reading a PCD cloud needs it.
 plugin=$(ls "$prefix"/lib/srq/libsrq_codecs.so "$prefix"/lib/*/srq/libsrq_codecs.so 2>/dev/null | head -n 1 || true)
 [ -n "$plugin" ] || { echo "install_test: lib/srq/libsrq_codecs.so missing" >&2; exit 1; }
+{
+  printf 'VERSION .7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 3\nHEIGHT 1\n'
+  printf 'VIEWPOINT 0 0 0 1 0 0 0\nPOINTS 3\nDATA ascii\n5 0 0\n0 5 0\n-5 0 0\n'
+} >"$work/cloud.pcd"
 # (LD_DEBUG=files names each library as it is loaded: the installed plugin, not the build tree's.)
-LD_DEBUG=files "$prefix/bin/srq" visibility --cloud "$source_dir/data/kitti_raw/0000000000.bin" \
-  --out "$work/visibility" >/dev/null 2>"$work/ld_debug.log"
+LD_DEBUG=files "$prefix/bin/srq" visibility --cloud "$work/cloud.pcd" --out "$work/visibility" \
+  >/dev/null 2>"$work/ld_debug.log"
 grep -qF "file=$plugin " "$work/ld_debug.log" ||
   { echo "install_test: the installed srq did not load $plugin" >&2; exit 1; }
 [ -s "$work/visibility/visibility.png" ] || { echo "install_test: no visibility.png" >&2; exit 1; }

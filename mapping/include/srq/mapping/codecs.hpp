@@ -3,9 +3,10 @@
 //
 // Why a plugin: OpenCV's imgcodecs pulls in GDAL and PCL's io pulls in VTK and OpenNI, ~190
 // shared libraries that every srq process would map at start-up (about 0.2 s before main()),
-// although most runs read no PCD file and many write no image. The plugin holds the only calls
-// into those two libraries; every srq binary stays free of them and dlopen()s the plugin the first
-// time it reads a PCD file or reads/writes a PNG or TIFF.
+// although most runs read no PCD file. The plugin holds the only calls into those two libraries;
+// every srq binary stays free of them and dlopen()s the plugin the first time it reads a PCD file
+// or a map_server image, or srq-eval writes a plot. (Heatmap / visibility PNGs and risk.tiff are
+// written without it: png_write.hpp, tiff_write.hpp.)
 //
 // Where it is looked for, first found wins: $SRQ_CODECS_PLUGIN (a file path); beside the running
 // executable's installed libraries (<exe>/../<libdir>/srq/libsrq_codecs.so); the build tree; the
