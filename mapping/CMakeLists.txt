@@ -4,7 +4,7 @@
 # include_directories()/add_definitions() with PCL_* variables (that would leak them globally).
 find_package(PCL 1.13 REQUIRED COMPONENTS common io filters)
 find_package(octomap REQUIRED)
-find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs videoio)
 # libdeflate: PNG compression (png_write.cpp), several times faster than zlib at equal ratio.
 # A plain library (no imported target), so the installed srq::mapping needs nothing more to find.
 find_library(SRQ_LIBDEFLATE deflate REQUIRED)
@@ -30,10 +30,11 @@ srq_library(srq_mapping
 # OpenCV's include dir for the IMREAD_* constants grid_io.cpp passes (headers only).
 target_include_directories(srq_mapping SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 
-# libsrq_codecs.so: the codecs plugin (PCD reading, image encode/decode). Installed into
+# libsrq_codecs.so: the codecs plugin (PCD reading, image encode/decode, MJPG video). Installed into
 # <libdir>/srq, found beside an installed executable, in the build tree or at the install prefix.
 add_library(srq_codecs MODULE plugin/srq_codecs.cpp)
-target_link_libraries(srq_codecs PRIVATE pcl_common pcl_io opencv_core opencv_imgcodecs)
+target_link_libraries(srq_codecs PRIVATE pcl_common pcl_io opencv_core opencv_imgcodecs
+                                         opencv_videoio)
 target_include_directories(srq_codecs SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 set_target_properties(srq_codecs PROPERTIES CXX_VISIBILITY_PRESET hidden PREFIX "lib")
 srq_target_defaults(srq_codecs)

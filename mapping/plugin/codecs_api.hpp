@@ -16,7 +16,7 @@ struct PCLPointCloud2;
 namespace srq::mapping::codecs {
 
 /// Bumped on every change of this struct; the host refuses a plugin of another version.
-inline constexpr int kCodecsApiVersion = 1;
+inline constexpr int kCodecsApiVersion = 2;
 
 struct CodecsApi {
   int version = kCodecsApiVersion;
@@ -27,6 +27,13 @@ struct CodecsApi {
   bool (*imread)(const std::string& path, int flags, cv::Mat* out, std::string* error) = nullptr;
   /// pcl::PCDReader::read; its result, or -1 with `error` set when PCL threw.
   int (*read_pcd)(const std::string& path, pcl::PCLPointCloud2* blob, std::string* error) = nullptr;
+  /// cv::VideoWriter (MJPG in AVI): a handle, or nullptr with `error` set.
+  void* (*video_open)(const std::string& path, double fps, int width, int height,
+                      std::string* error) = nullptr;
+  /// Appends one BGR frame of the opened size; false with `error` set.
+  bool (*video_write)(void* handle, const cv::Mat& bgr, std::string* error) = nullptr;
+  /// Finishes the file and frees the handle (nullptr: no-op).
+  void (*video_close)(void* handle) = nullptr;
 };
 
 }  // namespace srq::mapping::codecs

@@ -61,7 +61,8 @@ Loaded load() {
     auto entry = reinterpret_cast<Entry>(dlsym(handle, "srq_codecs_api"));
     const CodecsApi* api = entry != nullptr ? entry() : nullptr;
     if (api == nullptr || api->version != kCodecsApiVersion || api->imwrite == nullptr ||
-        api->imread == nullptr || api->read_pcd == nullptr) {
+        api->imread == nullptr || api->read_pcd == nullptr || api->video_open == nullptr ||
+        api->video_write == nullptr || api->video_close == nullptr) {
       l.error = path + ": not srq's codecs plugin of this version (API " +
                 std::to_string(kCodecsApiVersion) + ")";
       return l;
@@ -111,6 +112,33 @@ void imread(const std::string& path, int flags, cv::Mat& out) {
 
 int readPcd(const std::string& path, pcl::PCLPointCloud2& blob, std::string& error) {
   return api(path).read_pcd(path, &blob, &error);
+}
+
+VideoWriter::VideoWriter(const std::string& path, double fps, int width, int height) : path_(path) {
+  std::string error;
+  handle_ = api(path).video_open(path, fps, width, height, &error);
+  if (handle_ == nullptr) {
+    throw IoError(path + ": cannot write video (" + error + ")");
+  }
+}
+
+VideoWriter::~VideoWriter() { close(); }
+
+void VideoWriter::write(const cv::Mat& bgr) {
+  if (handle_ == nullptr) {
+    throw IoError(path_ + ": video already closed");
+  }
+  std::string error;
+  if (!api(path_).video_write(handle_, bgr, &error)) {
+    throw IoError(path_ + ": cannot write a video frame (" + error + ")");
+  }
+}
+
+void VideoWriter::close() {
+  if (handle_ != nullptr) {
+    loaded().api->video_close(handle_);
+    handle_ = nullptr;
+  }
 }
 
 std::string pluginPath() {

@@ -33,6 +33,7 @@
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <condition_variable>
@@ -265,7 +266,7 @@ std::string fmt(const char* f, double v) {
 
 /// The static index page: a summary, the table of frames.csv and the heatmaps in order.
 std::string indexHtml(const Recording& rec, const std::vector<FrameRecord>& records,
-                      std::size_t total_frames, bool finished) {
+                      std::size_t total_frames, bool finished, const std::string& video_href) {
   std::ostringstream h;
   h << "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n<title>srq process: "
     << htmlEscape(rec.name) << "</title>\n<style>\n"
@@ -279,7 +280,11 @@ std::string indexHtml(const Recording& rec, const std::vector<FrameRecord>& reco
     << "<p>Recording <code>" << htmlEscape(rec.manifest_file) << "</code>: " << records.size()
     << " of " << total_frames << " frames " << (finished ? "processed" : "processed so far")
     << ". Table: <a href=\"frames.csv\">frames.csv</a>; fused OctoMap: "
-       "<a href=\"fused_map.bt\">fused_map.bt</a> (octovis).</p>\n";
+       "<a href=\"fused_map.bt\">fused_map.bt</a> (octovis)."
+    << (video_href.empty() ? std::string()
+                           : " Heatmap video (MJPG AVI): <a href=\"" + htmlEscape(video_href) +
+                                 "\">" + htmlEscape(video_href) + "</a>.")
+    << "</p>\n";
   h << "<table>\n<tr><th>frame</th><th>stamp [s]</th><th>status</th><th>points</th>"
        "<th>nodes</th><th>PVS</th><th>limit at ego [m/s]</th><th>min limit ahead [m/s]</th>"
        "<th>ego speed [m/s]</th><th>max risk</th><th>mapping [ms]</th><th>risk [ms]</th>"
@@ -426,6 +431,7 @@ struct ProcessArgs {
   std::vector<double> origin;       ///< --lane-map-origin lat,lon
   std::string bag_out;
   std::string bag_out_storage = "sqlite3";
+  std::string video;  ///< --video FILE.avi
   bool overwrite = false;
 };
 
@@ -494,7 +500,8 @@ std::vector<std::pair<double, double>> speedLimitMarkers(const FrameOutput& o) {
 
 /// Stage 2 of one frame: risk, limits, plan, rendering and the per-frame files.
 FrameRecord assessAndWrite(const Recording& rec, const FramePipeline& pipeline, const fs::path& out,
-                           Stage1Item item, bag::ProcessBagOutput* bag_out) {
+                           Stage1Item item, bag::ProcessBagOutput* bag_out,
+                           services::HeatmapVideo* video) {
   FrameRecord r;
   r.index = item.index;
   r.stamp_s = rec.frames[item.index].stamp_s;
@@ -556,12 +563,27 @@ FrameRecord assessAndWrite(const Recording& rec, const FramePipeline& pipeline, 
     if (bag_out != nullptr) {
       bag_out->writeFrame(rec, rec.frames[item.index], o, image);
     }
+    if (video != nullptr) {
+      video->write(image);
+    }
     r.write_ms = msSince(t0);
     r.ok = true;
   } catch (const std::exception& e) {
     r.error = e.what();
   }
   return r;
+}
+
+/// [1/s] the video's playback rate: the recording's frame rate (frames over the stamps' span),
+/// 10 Hz for a single frame, clamped to [1, 100] Hz so players accept it.
+double videoRateHz(const Recording& rec) {
+  const std::size_t n = rec.frames.size();
+  if (n < 2) {
+    return 10.0;
+  }
+  const double span_s = rec.frames.back().stamp_s - rec.frames.front().stamp_s;
+  const double rate = span_s > 0.0 ? static_cast<double>(n - 1) / span_s : 10.0;
+  return std::clamp(rate, 1.0, 100.0);
 }
 
 void runProcess(const ProcessArgs& a) {
@@ -602,6 +624,12 @@ void runProcess(const ProcessArgs& a) {
   if (!a.bag_out.empty()) {
     bag_out = std::make_unique<bag::ProcessBagOutput>(a.bag_out, a.bag_out_storage, rec);
   }
+  std::unique_ptr<services::HeatmapVideo> video;
+  std::string video_href;  // as index.html links it: relative to OUT
+  if (!a.video.empty()) {
+    video = std::make_unique<services::HeatmapVideo>(a.video, videoRateHz(rec));
+    video_href = fs::absolute(a.video).lexically_relative(fs::absolute(out)).string();
+  }
   std::ofstream csv(out / "frames.csv", std::ios::binary | std::ios::trunc);
   if (!csv) {
     throw IoError((out / "frames.csv").string() + ": cannot write");
@@ -640,7 +668,7 @@ void runProcess(const ProcessArgs& a) {
     }
     csv << csvRow(r) << "\n" << std::flush;
     records.push_back(std::move(r));
-    writeAtomically(out / "index.html", indexHtml(rec, records, n, false));
+    writeAtomically(out / "index.html", indexHtml(rec, records, n, false, video_href));
     if (!a.quiet) {
       progress.update(records.size(), line);
     }
@@ -648,7 +676,8 @@ void runProcess(const ProcessArgs& a) {
 
   if (a.workers == 1) {
     for (std::size_t k = 0; k < n && !g_stop.load(); ++k) {
-      finishFrame(assessAndWrite(rec, pipeline, out, readAndMap(rec, k, pipeline), bag_out.get()));
+      finishFrame(assessAndWrite(rec, pipeline, out, readAndMap(rec, k, pipeline), bag_out.get(),
+                                 video.get()));
     }
   } else {
     // Two-stage pipeline: mapping (sequential, it fuses) on a worker thread, risk + rendering of
@@ -670,7 +699,8 @@ void runProcess(const ProcessArgs& a) {
     });
     try {
       while (auto item = queue.pop()) {
-        finishFrame(assessAndWrite(rec, pipeline, out, std::move(*item), bag_out.get()));
+        finishFrame(
+            assessAndWrite(rec, pipeline, out, std::move(*item), bag_out.get(), video.get()));
         if (g_stop.load()) {
           break;
         }
@@ -688,11 +718,14 @@ void runProcess(const ProcessArgs& a) {
   }
   progress.finish();
 
+  if (video) {
+    video->close();
+  }
   if (bag_out) {
     bag_out->close();
   }
   pipeline.writeFusedMap((out / "fused_map.bt").string());
-  writeAtomically(out / "index.html", indexHtml(rec, records, n, true));
+  writeAtomically(out / "index.html", indexHtml(rec, records, n, true, video_href));
   const double wall_s = std::chrono::duration<double>(Clock::now() - t_start).count();
   const bool interrupted = g_stop.load();
   std::printf(
@@ -753,6 +786,9 @@ void addProcessCommand(CLI::App& app) {
       ->expected(6);
   cmd->add_option("--bag-out", args->bag_out,
                   "also write the outputs as a ROS 2 bag (new folder; ros2 bag play, Foxglove)");
+  cmd->add_option("--video", args->video,
+                  "also write the heatmaps as an MJPG .avi video at the recording's frame rate "
+                  "(failed frames are left out)");
   cmd->add_option("--bag-out-storage", args->bag_out_storage, "sqlite3 or mcap")
       ->default_val("sqlite3");
   cmd->add_option("--out", args->out_dir,

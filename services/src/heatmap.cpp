@@ -5,10 +5,12 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <memory>
 #include <opencv2/core.hpp>
 #include <opencv2/core/utils/logger.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "srq/mapping/codecs.hpp"
 #include "srq/mapping/png_write.hpp"
 #include "srq/mapping/tiff_write.hpp"
 #include "srq/risk/errors.hpp"
@@ -828,6 +830,60 @@ void writeFloatTiff(const FloatGrid& grid, const std::string& path) {
   }
   // Not cv::imwrite: the same file (tiff_write.hpp) without loading the codecs plugin.
   mapping::writeFloatTiff32(path, rows.data(), g.width, g.height);
+}
+
+struct HeatmapVideo::Impl {
+  std::unique_ptr<mapping::codecs::VideoWriter> writer;
+  cv::Size size;
+  bool closed = false;
+};
+
+HeatmapVideo::HeatmapVideo(std::string path, double fps_hz)
+    : path_(std::move(path)), fps_hz_(fps_hz), impl_(std::make_unique<Impl>()) {
+  if (!std::isfinite(fps_hz) || fps_hz <= 0.0) {
+    throw InvalidArgument(path_ + ": video frame rate must be finite and > 0");
+  }
+  // The writer lives in the codecs plugin: a missing plugin stops the run here, before any
+  // frame, not as a failure of every frame.
+  try {
+    (void)mapping::codecs::pluginPath();
+  } catch (const IoError& e) {
+    throw IoError(path_ + ": cannot write video (" + e.what() + ")");
+  }
+}
+
+HeatmapVideo::~HeatmapVideo() = default;
+
+void HeatmapVideo::write(const RgbImage& image) {
+  if (impl_->closed) {
+    throw IoError(path_ + ": video already closed");
+  }
+  if (image.width <= 0 || image.height <= 0 ||
+      image.rgb.size() != static_cast<std::size_t>(image.width) * image.height * 3) {
+    throw IoError(path_ + ": cannot add an empty or inconsistent image to the video");
+  }
+  cv::Mat rgb(image.height, image.width, CV_8UC3, const_cast<std::uint8_t*>(image.rgb.data()));
+  cv::Mat bgr;
+  cv::cvtColor(rgb, bgr, cv::COLOR_RGB2BGR);
+  if (!impl_->writer) {
+    impl_->size = bgr.size();
+    impl_->writer =
+        std::make_unique<mapping::codecs::VideoWriter>(path_, fps_hz_, bgr.cols, bgr.rows);
+  }
+  if (bgr.size() != impl_->size) {
+    cv::Mat scaled;
+    cv::resize(bgr, scaled, impl_->size, 0, 0, cv::INTER_AREA);
+    bgr = scaled;
+  }
+  impl_->writer->write(bgr);
+  ++frames_;
+}
+
+void HeatmapVideo::close() {
+  if (impl_->writer) {
+    impl_->writer->close();
+  }
+  impl_->closed = true;
 }
 
 }  // namespace srq::services

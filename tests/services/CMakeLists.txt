@@ -19,9 +19,9 @@ srq_test(srq_process_heatmap_test SOURCES process_heatmap_test.cpp
 # config readers; the CLI test runs the real srq binary.
 if(SRQ_HAVE_CONFIG_READERS)
   srq_test(srq_config_test SOURCES config_test.cpp DEPS srq_config LABELS services)
-  find_package(OpenCV REQUIRED COMPONENTS core imgcodecs)
+  find_package(OpenCV REQUIRED COMPONENTS core imgcodecs videoio)
   srq_test(srq_process_cmd_test SOURCES process_cmd_test.cpp
-           DEPS srq_render opencv_core opencv_imgcodecs LABELS services)
+           DEPS srq_render opencv_core opencv_imgcodecs opencv_videoio LABELS services)
   target_include_directories(srq_process_cmd_test SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
   target_compile_definitions(srq_process_cmd_test PRIVATE SRQ_BINARY="$<TARGET_FILE:srq>")
   add_dependencies(srq_process_cmd_test srq)

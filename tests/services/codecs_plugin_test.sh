@@ -55,6 +55,16 @@ set -e
 want="$pcd: srq's codecs plugin libsrq_codecs.so (PCD reading, PNG/TIFF images) is missing; looked at: $tmp/none/libsrq_codecs.so"
 grep -qF "$want" <<<"$err" || fail "missing plugin: unexpected error: $err"
 
+# srq process --video needs the plugin too: refused before any frame, naming the video.
+set +e
+err=$(SRQ_CODECS_PLUGIN="$tmp/none/libsrq_codecs.so" "$srq" process \
+        --recording "$data/samples/av2_7fab2350" --out "$tmp/proc" --video "$tmp/v.avi" 2>&1 >/dev/null)
+status=$?
+set -e
+[ "$status" -eq 2 ] || fail "video without plugin: exit status $status, expected 2 ($err)"
+grep -qF "$tmp/v.avi: cannot write video (srq codecs plugin: srq's codecs plugin libsrq_codecs.so" \
+  <<<"$err" || fail "video without plugin: unexpected error: $err"
+
 # A file that is not the plugin is refused naming it (not a crash).
 printf 'not a shared object' >"$tmp/fake.so"
 set +e

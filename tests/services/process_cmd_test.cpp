@@ -9,7 +9,9 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/videoio.hpp>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -246,6 +248,36 @@ TEST_F(SampleRun, RouteAutoGivesTheManifestRoutesResults) {
       }
     }
   }
+}
+
+// --video writes the heatmaps as an MJPG AVI at the recording's rate: read back with OpenCV, it
+// has one frame per processed frame, the heatmap's size, ~10 Hz (the sweeps are 0.1002 s apart),
+// and frame 1 looks like frame 1's heatmap.png (MJPG is lossy: mean difference only).
+TEST_F(SampleRun, VideoHasEveryHeatmapAtTheRecordingsRate) {
+  ASSERT_EQ(result_->status, 0);
+  TempDir dir2("process_video");
+  const std::string out2 = dir2.file("out");
+  const std::string avi = dir2.file("heatmaps.avi");
+  const RunResult r =
+      runSrq({"process", "--recording", kSample, "--out", out2, "--video", avi}, dir2);
+  ASSERT_EQ(r.status, 0) << r.err;
+  cv::VideoCapture cap(avi, cv::CAP_OPENCV_MJPEG);
+  ASSERT_TRUE(cap.isOpened());
+  EXPECT_EQ(cap.get(cv::CAP_PROP_FRAME_COUNT), 2.0);
+  EXPECT_NEAR(cap.get(cv::CAP_PROP_FPS), 1.0 / 0.100196, 0.05);
+  std::vector<cv::Mat> frames;
+  for (cv::Mat f; cap.read(f);) {
+    frames.push_back(f.clone());
+  }
+  ASSERT_EQ(frames.size(), 2U);
+  const cv::Mat png =
+      cv::imread((fs::path(out_) / "frame_000001" / "heatmap.png").string(), cv::IMREAD_COLOR);
+  ASSERT_EQ(frames[1].size(), png.size());
+  cv::Mat diff;
+  cv::absdiff(frames[1], png, diff);
+  EXPECT_LT(cv::mean(diff)[0], 4.0);
+  const std::string html = readText((fs::path(out2) / "index.html").string());
+  EXPECT_NE(html.find("<a href=\"../heatmaps.avi\">"), std::string::npos);
 }
 
 // A drive the lane graph cannot explain stops the run before any frame, naming the frame and

@@ -5,6 +5,7 @@
 // OpenCV stays inside heatmap.cpp.
 
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <utility>
 #include <vector>
@@ -180,6 +181,34 @@ void writeHeatmapPng(const VisibilityGrid& visibility, const FloatGrid& risk,
                      const HeatmapOptions& options, const std::string& path);
 /// @throws InvalidArgument if a pointer of the scene is null; IoError naming the file.
 void writeHeatmapPng(const HeatmapScene& scene, const std::string& path);
+/// Heatmaps as an MJPG AVI video (OpenCV's own MJPG writer, through the codecs plugin), one video
+/// frame per heatmap. The file is opened at the first frame with that frame's size; a later frame
+/// of another size is scaled to it.
+class HeatmapVideo {
+ public:
+  /// @param fps_hz [1/s] playback rate (the recording's frame rate)
+  /// @throws InvalidArgument when fps_hz is not finite and > 0.
+  HeatmapVideo(std::string path, double fps_hz);
+  ~HeatmapVideo();
+  HeatmapVideo(const HeatmapVideo&) = delete;
+  HeatmapVideo& operator=(const HeatmapVideo&) = delete;
+  HeatmapVideo(HeatmapVideo&&) = delete;
+  HeatmapVideo& operator=(HeatmapVideo&&) = delete;
+
+  /// Appends one frame. @throws IoError naming the file (plugin missing, cannot write).
+  void write(const RgbImage& image);
+  /// Finishes the file; further writes throw. Also done by the destructor.
+  void close();
+  std::size_t frames() const { return frames_; }
+
+ private:
+  struct Impl;
+  std::string path_;
+  double fps_hz_;
+  std::size_t frames_ = 0;
+  std::unique_ptr<Impl> impl_;
+};
+
 /// Writes an RgbImage as PNG. @throws IoError naming the file.
 void writePng(const RgbImage& image, const std::string& path);
 
