@@ -5,6 +5,7 @@
 #include <array>
 #include <cstdio>
 #include <memory>
+#include <string_view>
 #include <vector>
 
 #include "srq/risk/errors.hpp"
@@ -20,11 +21,11 @@ void putU32(std::vector<std::uint8_t>& out, std::uint32_t v) {
 }
 
 /// Appends one PNG chunk: length, type, data, CRC-32 of type + data.
-void putChunk(std::vector<std::uint8_t>& out, const char (&type)[5], const std::uint8_t* data,
+void putChunk(std::vector<std::uint8_t>& out, std::string_view type, const std::uint8_t* data,
               std::size_t size) {
   putU32(out, static_cast<std::uint32_t>(size));
   const std::size_t type_at = out.size();
-  out.insert(out.end(), type, type + 4);
+  out.insert(out.end(), type.begin(), type.end());
   out.insert(out.end(), data, data + size);
   putU32(out, libdeflate_crc32(0, out.data() + type_at, size + 4));
 }
