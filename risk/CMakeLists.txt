@@ -18,6 +18,7 @@ srq_library(srq_risk
     src/set_based.cpp
     src/risk_assessment.cpp
     src/registration.cpp
+    src/occlusion_memory.cpp
     src/lane_io.cpp
     src/lane_io_yaml.cpp
     src/lane_io_lanelet2.cpp

@@ -16,6 +16,12 @@ srq_test(srq_risk_tests
           baselines_test.cpp
   DEPS srq_risk srq_mapping
   LABELS risk)
+# Occlusion memory: hidden agents stay inside the tracked set (property test), regrowth by hand,
+# every reset rule.
+srq_test(srq_occlusion_memory_tests
+  SOURCES occlusion_memory_test.cpp
+  DEPS srq_risk
+  LABELS risk)
 srq_benchmark(srq_risk_bench
   SOURCES risk_bench.cpp
   DEPS srq_risk srq_mapping)

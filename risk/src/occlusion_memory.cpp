@@ -1,0 +1,653 @@
+#include "srq/risk/occlusion_memory.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <limits>
+#include <unordered_map>
+
+#include "srq/risk/errors.hpp"
+
+namespace srq::risk {
+namespace {
+
+// Largest ratio of the 8-neighbour chamfer distance (steps 1 and sqrt 2) to the Euclidean
+// distance, reached at 22.5 deg: cos(pi/8) + (sqrt 2 - 1) sin(pi/8) = 1.08239. Dividing a chamfer
+// distance by it gives a lower bound of the Euclidean one (rounded up: still a lower bound).
+constexpr double kChamferRatio = 1.0824;
+constexpr int kMaxSpillDepth = 64;
+
+bool finite(double v) { return std::isfinite(v); }
+
+/// A piece of a lane centerline inside one raster cell: lane s in [s0, s1], cell = linear index
+/// into the raster, or -1 outside it.
+struct Span {
+  double s0 = 0.0;
+  double s1 = 0.0;
+  long cell = -1;
+};
+
+// Exact traversal of the centerline through the raster cells (Amanatides & Woo), so that every
+// piece of the lane is assigned to the cell the risk stage reads it from.
+void laneSpans(const Lane& lane, const GridGeometry& g, std::vector<Span>& out) {
+  out.clear();
+  const auto& pts = lane.centerline.points();
+  const auto& vs = lane.centerline.vertexArcLengths();
+  const double inv = 1.0 / g.resolution_m;
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  auto emit = [&](int ix, int iy, double s0, double s1) {
+    if (!(s1 > s0)) {
+      return;
+    }
+    const long cell = (ix >= 0 && iy >= 0 && ix < g.width && iy < g.height)
+                          ? static_cast<long>(iy) * g.width + ix
+                          : -1L;
+    if (!out.empty() && out.back().cell == cell && std::abs(out.back().s1 - s0) < 1e-12) {
+      out.back().s1 = s1;
+      return;
+    }
+    out.push_back({s0, s1, cell});
+  };
+  for (std::size_t k = 0; k + 1 < pts.size(); ++k) {
+    const double len = vs[k + 1] - vs[k];
+    const double ax = (pts[k].x() - g.origin_m.x()) * inv;
+    const double ay = (pts[k].y() - g.origin_m.y()) * inv;
+    const double dx = (pts[k + 1].x() - g.origin_m.x()) * inv - ax;
+    const double dy = (pts[k + 1].y() - g.origin_m.y()) * inv - ay;
+    int ix = static_cast<int>(std::floor(ax));
+    int iy = static_cast<int>(std::floor(ay));
+    const int step_x = dx > 0.0 ? 1 : -1;
+    const int step_y = dy > 0.0 ? 1 : -1;
+    double t_max_x = dx != 0.0 ? ((dx > 0.0 ? ix + 1 : ix) - ax) / dx : kInf;
+    double t_max_y = dy != 0.0 ? ((dy > 0.0 ? iy + 1 : iy) - ay) / dy : kInf;
+    const double t_dx = dx != 0.0 ? 1.0 / std::abs(dx) : kInf;
+    const double t_dy = dy != 0.0 ? 1.0 / std::abs(dy) : kInf;
+    double t = 0.0;
+    const long max_steps = 4 + static_cast<long>(std::abs(dx) + std::abs(dy)) * 2;
+    for (long n = 0; n < max_steps; ++n) {
+      const double t_next = std::min({t_max_x, t_max_y, 1.0});
+      emit(ix, iy, vs[k] + t * len, vs[k] + t_next * len);
+      if (t_next >= 1.0) {
+        break;
+      }
+      if (t_max_x < t_max_y) {
+        ix += step_x;
+        t = t_max_x;
+        t_max_x += t_dx;
+      } else {
+        iy += step_y;
+        t = t_max_y;
+        t_max_y += t_dy;
+      }
+    }
+  }
+}
+
+void normalize(std::vector<LaneInterval>& v) {
+  std::sort(v.begin(), v.end(),
+            [](const LaneInterval& a, const LaneInterval& b) { return a.lo_m < b.lo_m; });
+  std::size_t w = 0;
+  for (std::size_t i = 0; i < v.size(); ++i) {
+    if (w > 0 && v[i].lo_m <= v[w - 1].hi_m) {
+      v[w - 1].hi_m = std::max(v[w - 1].hi_m, v[i].hi_m);
+    } else {
+      v[w++] = v[i];
+    }
+  }
+  v.resize(w);
+}
+
+// possible minus the (sorted, merged) visible stretches. Ends stay closed: a phantom right at
+// the edge of a visible stretch is kept (conservative).
+std::vector<LaneInterval> subtract(const std::vector<LaneInterval>& possible,
+                                   const std::vector<LaneInterval>& visible) {
+  std::vector<LaneInterval> out;
+  std::size_t j = 0;
+  for (LaneInterval p : possible) {
+    while (j < visible.size() && visible[j].hi_m <= p.lo_m) {
+      ++j;
+    }
+    std::size_t k = j;
+    double lo = p.lo_m;
+    while (k < visible.size() && visible[k].lo_m < p.hi_m) {
+      if (visible[k].lo_m > lo) {
+        out.push_back({lo, visible[k].lo_m});
+      }
+      lo = std::max(lo, visible[k].hi_m);
+      ++k;
+    }
+    if (p.hi_m > lo) {
+      out.push_back({lo, p.hi_m});
+    } else if (lo == p.lo_m && p.hi_m == p.lo_m) {
+      out.push_back(p);  // a point not inside any visible stretch
+    }
+  }
+  return out;
+}
+
+struct LaneWork {
+  const Lane* lane = nullptr;
+  std::vector<Span> spans;
+  std::vector<LaneInterval> next;  // grown, then cut
+};
+
+class VehicleStep {
+ public:
+  VehicleStep(std::vector<LaneWork>& work, const std::unordered_map<LaneId, std::size_t>& index,
+              double grow_m)
+      : work_(work), index_(index), grow_m_(grow_m) {}
+
+  /// A phantom at the end of `from` with `amount_m` of its reach left continues into every
+  /// successor (paper IV-B-2: reach pieces over every successor branch).
+  void spillInto(LaneId id, double amount_m, int depth) {
+    if (amount_m <= 0.0 || depth > kMaxSpillDepth) {
+      return;
+    }
+    const auto it = index_.find(id);
+    if (it == index_.end()) {
+      return;  // untracked lanes are all possible anyway
+    }
+    LaneWork& w = work_[it->second];
+    const double len = w.lane->centerline.length_m();
+    w.next.push_back({0.0, std::min(amount_m, len)});
+    if (amount_m > len) {
+      for (LaneId s : w.lane->successors) {
+        spillInto(s, amount_m - len, depth + 1);
+      }
+    }
+  }
+
+  /// Grows `prev` (intervals on lane `lane`) by grow_m forward; into `own` if given.
+  void grow(const Lane& lane, const std::vector<LaneInterval>& prev,
+            std::vector<LaneInterval>* own) {
+    const double len = lane.centerline.length_m();
+    double overflow = 0.0;
+    for (const LaneInterval& p : prev) {
+      const double hi = p.hi_m + grow_m_;
+      if (own != nullptr) {
+        own->push_back({p.lo_m, std::min(hi, len)});
+      }
+      overflow = std::max(overflow, hi - len);
+    }
+    if (overflow > 0.0) {
+      for (LaneId s : lane.successors) {
+        spillInto(s, overflow, 1);
+      }
+    }
+  }
+
+ private:
+  std::vector<LaneWork>& work_;
+  const std::unordered_map<LaneId, std::size_t>& index_;
+  double grow_m_;
+};
+
+/// Two-pass 8-neighbour chamfer distance [cells] from the cells where seed != 0.
+void chamfer(std::vector<float>& d, int w, int h) {
+  constexpr float kDiag = 1.41421356F;
+  for (int y = 0; y < h; ++y) {
+    float* row = d.data() + static_cast<std::size_t>(y) * static_cast<std::size_t>(w);
+    const float* up = y > 0 ? row - w : nullptr;
+    for (int x = 0; x < w; ++x) {
+      float v = row[x];
+      if (x > 0) {
+        v = std::min(v, row[x - 1] + 1.0F);
+      }
+      if (up != nullptr) {
+        v = std::min(v, up[x] + 1.0F);
+        if (x > 0) {
+          v = std::min(v, up[x - 1] + kDiag);
+        }
+        if (x + 1 < w) {
+          v = std::min(v, up[x + 1] + kDiag);
+        }
+      }
+      row[x] = v;
+    }
+  }
+  for (int y = h - 1; y >= 0; --y) {
+    float* row = d.data() + static_cast<std::size_t>(y) * static_cast<std::size_t>(w);
+    const float* dn = y + 1 < h ? row + w : nullptr;
+    for (int x = w - 1; x >= 0; --x) {
+      float v = row[x];
+      if (x + 1 < w) {
+        v = std::min(v, row[x + 1] + 1.0F);
+      }
+      if (dn != nullptr) {
+        v = std::min(v, dn[x] + 1.0F);
+        if (x + 1 < w) {
+          v = std::min(v, dn[x + 1] + kDiag);
+        }
+        if (x > 0) {
+          v = std::min(v, dn[x - 1] + kDiag);
+        }
+      }
+      row[x] = v;
+    }
+  }
+}
+
+/// The pedestrian region of this frame: the route from pedestrian_margin_m behind the ego to the
+/// filter distance ahead plus the margin, widened by v_ped T_pred plus the margin, in raster
+/// cells [x0, x1) x [y0, y1) clipped to the raster.
+GridGeometry pedestrianRegion(const Route& route, const GridGeometry& g, const EgoState& ego,
+                              const RiskOptions& risk, const OcclusionMemoryOptions& o) {
+  const double len = route.length_m();
+  const double ego_s = std::clamp(route.projectEgo(ego.position_m).s_m, 0.0, len);
+  const double s0 = std::max(0.0, ego_s - o.pedestrian_margin_m);
+  const double s1 = std::min(
+      len, ego_s + risk.filterDistance_m(std::max(0.0, ego.speed_mps)) + o.pedestrian_margin_m);
+  Position2d lo = route.path().pointAt(s0);
+  Position2d hi = lo;
+  for (double s = s0; s < s1 + 0.5; s += 0.5) {
+    const Position2d p = route.path().pointAt(std::min(s, s1));
+    lo = lo.cwiseMin(p);
+    hi = hi.cwiseMax(p);
+  }
+  // Route vertices inside [s0, s1] (a corner between two samples).
+  const auto& vs = route.path().vertexArcLengths();
+  for (std::size_t k = 0; k < vs.size(); ++k) {
+    if (vs[k] >= s0 && vs[k] <= s1) {
+      lo = lo.cwiseMin(route.path().points()[k]);
+      hi = hi.cwiseMax(route.path().points()[k]);
+    }
+  }
+  const double widen = risk.pedestrian_v_max_mps * risk.t_pred_s + o.pedestrian_margin_m;
+  lo.array() -= widen;
+  hi.array() += widen;
+  const double inv = 1.0 / g.resolution_m;
+  const int x0 =
+      std::clamp(static_cast<int>(std::floor((lo.x() - g.origin_m.x()) * inv)), 0, g.width);
+  const int y0 =
+      std::clamp(static_cast<int>(std::floor((lo.y() - g.origin_m.y()) * inv)), 0, g.height);
+  const int x1 =
+      std::clamp(static_cast<int>(std::ceil((hi.x() - g.origin_m.x()) * inv)), x0, g.width);
+  const int y1 =
+      std::clamp(static_cast<int>(std::ceil((hi.y() - g.origin_m.y()) * inv)), y0, g.height);
+  GridGeometry r;
+  r.resolution_m = g.resolution_m;
+  r.origin_m = g.origin_m + g.resolution_m * Position2d(x0, y0);
+  r.width = x1 - x0;
+  r.height = y1 - y0;
+  return r;
+}
+
+/// Integer cell offset from lattice origin a to b, if both lie on one lattice of resolution res.
+bool latticeOffset(const Position2d& a, const Position2d& b, double res, long* dx, long* dy) {
+  const double fx = (b.x() - a.x()) / res;
+  const double fy = (b.y() - a.y()) / res;
+  const double rx = std::round(fx);
+  const double ry = std::round(fy);
+  if (std::abs(fx - rx) > 1e-6 || std::abs(fy - ry) > 1e-6) {
+    return false;
+  }
+  *dx = static_cast<long>(rx);
+  *dy = static_cast<long>(ry);
+  return true;
+}
+
+MemoryReset whyReset(const OcclusionMemory& prev, std::uint64_t map_key, const Route& route,
+                     const VisibilityGrid& grid, const EgoState& ego, double stamp_s,
+                     bool scan_degenerate, const OcclusionMemoryOptions& o) {
+  if (!prev.valid) {
+    return MemoryReset::kFirstFrame;
+  }
+  if (!finite(stamp_s) || !(stamp_s > prev.stamp_s)) {
+    return MemoryReset::kStampNotIncreasing;
+  }
+  const double dt = stamp_s - prev.stamp_s;
+  if (dt > o.max_gap_s) {
+    return MemoryReset::kStampGap;
+  }
+  if (!(ego.position_m - prev.ego_position_m).allFinite() ||
+      (ego.position_m - prev.ego_position_m).norm() >
+          o.max_ego_speed_mps * dt + o.pose_jump_tolerance_m) {
+    return MemoryReset::kPoseJump;
+  }
+  if (map_key != prev.map_key) {
+    return MemoryReset::kMapChanged;
+  }
+  if (route.laneIds() != prev.route) {
+    return MemoryReset::kRouteChanged;
+  }
+  if (scan_degenerate) {
+    return MemoryReset::kDegenerateScan;
+  }
+  long dx = 0;
+  long dy = 0;
+  if (grid.geometry.resolution_m != prev.grid.resolution_m ||
+      grid.geometry.width != prev.grid.width || grid.geometry.height != prev.grid.height ||
+      !latticeOffset(prev.grid.origin_m, grid.geometry.origin_m, grid.geometry.resolution_m, &dx,
+                     &dy)) {
+    return MemoryReset::kGridChanged;
+  }
+  return MemoryReset::kNone;
+}
+
+void checkGrid(const VisibilityGrid& g, const char* name) {
+  if (g.cells.size() != g.geometry.cellCount() || !(g.geometry.resolution_m > 0.0)) {
+    throw InvalidArgument(std::string("occlusion memory: ") + name + " raster has " +
+                          std::to_string(g.cells.size()) + " cells, geometry says " +
+                          std::to_string(g.geometry.cellCount()));
+  }
+}
+
+}  // namespace
+
+bool OcclusionMemoryOptions::IsValid(std::string* why) const {
+  auto bad = [&](const char* field, const char* what) {
+    if (why != nullptr) {
+      *why = std::string(field) + " " + what;
+    }
+    return false;
+  };
+  if (!finite(max_gap_s) || max_gap_s <= 0.0) {
+    return bad("max_gap_s", "must be finite and > 0");
+  }
+  if (!finite(max_ego_speed_mps) || max_ego_speed_mps <= 0.0) {
+    return bad("max_ego_speed_mps", "must be finite and > 0");
+  }
+  if (!finite(pose_jump_tolerance_m) || pose_jump_tolerance_m < 0.0) {
+    return bad("pose_jump_tolerance_m", "must be finite and >= 0");
+  }
+  if (!finite(pedestrian_margin_m) || pedestrian_margin_m < 0.0) {
+    return bad("pedestrian_margin_m", "must be finite and >= 0");
+  }
+  return true;
+}
+
+std::string_view toString(MemoryReset reset) {
+  switch (reset) {
+    case MemoryReset::kNone:
+      return "none";
+    case MemoryReset::kFirstFrame:
+      return "first-frame";
+    case MemoryReset::kStampNotIncreasing:
+      return "stamp-not-increasing";
+    case MemoryReset::kStampGap:
+      return "stamp-gap";
+    case MemoryReset::kPoseJump:
+      return "pose-jump";
+    case MemoryReset::kMapChanged:
+      return "map-changed";
+    case MemoryReset::kRouteChanged:
+      return "route-changed";
+    case MemoryReset::kDegenerateScan:
+      return "degenerate-scan";
+    case MemoryReset::kGridChanged:
+      return "grid-changed";
+  }
+  return "none";
+}
+
+std::uint64_t laneMapKey(const LaneMap& map) {
+  // FNV-1a over ids, links and centerline vertices.
+  std::uint64_t h = 1469598103934665603ULL;
+  auto mix = [&](std::uint64_t v) {
+    for (int b = 0; b < 8; ++b) {
+      h ^= (v >> (8 * b)) & 0xFFU;
+      h *= 1099511628211ULL;
+    }
+  };
+  auto mixD = [&](double d) {
+    std::uint64_t v = 0;
+    static_assert(sizeof(v) == sizeof(d));
+    std::memcpy(&v, &d, sizeof(d));
+    mix(v);
+  };
+  mix(map.size());
+  for (const Lane& l : map.lanes()) {
+    mix(static_cast<std::uint64_t>(l.id));
+    for (LaneId s : l.successors) {
+      mix(static_cast<std::uint64_t>(s));
+    }
+    for (const Position2d& p : l.centerline.points()) {
+      mixD(p.x());
+      mixD(p.y());
+    }
+  }
+  return h;
+}
+
+bool isPossible(const TrackedLane& lane, double s_m) {
+  return std::any_of(lane.possible.begin(), lane.possible.end(),
+                     [&](const LaneInterval& i) { return s_m >= i.lo_m && s_m <= i.hi_m; });
+}
+
+const TrackedLane* findTrackedLane(const OcclusionMemory& memory, LaneId id) {
+  const auto it = std::lower_bound(memory.lanes.begin(), memory.lanes.end(), id,
+                                   [](const TrackedLane& l, LaneId v) { return l.id < v; });
+  return it != memory.lanes.end() && it->id == id ? &*it : nullptr;
+}
+
+OcclusionMemoryUpdate updateOcclusionMemory(const OcclusionMemory& previous, const LaneMap& map,
+                                            const Route& route, const VisibilityGrid& vehicle,
+                                            const VisibilityGrid& pedestrian, const EgoState& ego,
+                                            double stamp_s, bool scan_degenerate,
+                                            const RiskOptions& risk,
+                                            const OcclusionMemoryOptions& options) {
+  std::string why;
+  if (!options.IsValid(&why)) {
+    throw InvalidArgument("occlusion memory options: " + why);
+  }
+  if (!risk.IsValid(&why)) {
+    throw InvalidArgument("risk options: " + why);
+  }
+  checkGrid(vehicle, "vehicle");
+  checkGrid(pedestrian, "pedestrian");
+  const GridGeometry& g = vehicle.geometry;
+  if (pedestrian.geometry.width != g.width || pedestrian.geometry.height != g.height ||
+      pedestrian.geometry.resolution_m != g.resolution_m ||
+      pedestrian.geometry.origin_m != g.origin_m) {
+    throw InvalidArgument("occlusion memory: vehicle and pedestrian rasters differ in geometry");
+  }
+
+  OcclusionMemoryUpdate out;
+  const std::uint64_t key = laneMapKey(map);
+  out.reset = whyReset(previous, key, route, vehicle, ego, stamp_s, scan_degenerate, options);
+  const bool carry = out.reset == MemoryReset::kNone;
+  const double dt = carry ? stamp_s - previous.stamp_s : 0.0;
+  OcclusionMemory& m = out.memory;
+  m.valid = true;
+  m.stamp_s = stamp_s;
+  m.ego_position_m = ego.position_m;
+  m.map_key = key;
+  m.route = route.laneIds();
+  m.grid = g;
+  m.frames = carry ? previous.frames + 1 : 0;
+
+  // ----- Phantom vehicles: intervals of lane s, grown v_max dt downstream, cut by VISIBLE -----
+  double radius = 0.0;
+  for (int cx : {0, 1}) {
+    for (int cy : {0, 1}) {
+      const Position2d corner =
+          g.origin_m + g.resolution_m * Position2d(cx * g.width, cy * g.height);
+      radius = std::max(radius, (corner - ego.position_m).norm());
+    }
+  }
+  std::vector<LaneId> ids = map.lanesNear(ego.position_m, radius + g.resolution_m);
+  std::sort(ids.begin(), ids.end());
+  std::vector<LaneWork> work(ids.size());
+  std::unordered_map<LaneId, std::size_t> index;
+  index.reserve(ids.size());
+  for (std::size_t i = 0; i < ids.size(); ++i) {
+    work[i].lane = &map.at(ids[i]);
+    index.emplace(ids[i], i);
+    laneSpans(*work[i].lane, g, work[i].spans);
+  }
+  const OcclusionMemory empty;
+  const OcclusionMemory& prev = carry ? previous : empty;
+  VehicleStep step(work, index, risk.vehicle_v_max_mps * dt);
+  auto prevOf = [&](const Lane& lane,
+                    std::vector<LaneInterval>& tmp) -> const std::vector<LaneInterval>& {
+    if (const TrackedLane* t = findTrackedLane(prev, lane.id)) {
+      return t->possible;
+    }
+    tmp.assign(1, {0.0, lane.centerline.length_m()});  // never tracked: all possible
+    return tmp;
+  };
+  std::vector<LaneInterval> tmp;
+  std::vector<LaneId> outside_preds;
+  for (LaneWork& w : work) {
+    step.grow(*w.lane, prevOf(*w.lane, tmp), &w.next);
+    if (w.lane->predecessors.empty()) {
+      // A lane start without predecessors is an entry (map edge, driveway): a phantom may come
+      // in there at any time.
+      w.next.push_back({0.0, std::min(risk.vehicle_v_max_mps * dt, w.lane->centerline.length_m())});
+      if (risk.vehicle_v_max_mps * dt > w.lane->centerline.length_m()) {
+        for (LaneId s : w.lane->successors) {
+          step.spillInto(s, risk.vehicle_v_max_mps * dt - w.lane->centerline.length_m(), 1);
+        }
+      }
+    }
+    for (LaneId p : w.lane->predecessors) {
+      if (index.find(p) == index.end()) {
+        outside_preds.push_back(p);
+      }
+    }
+  }
+  std::sort(outside_preds.begin(), outside_preds.end());
+  outside_preds.erase(std::unique(outside_preds.begin(), outside_preds.end()), outside_preds.end());
+  for (LaneId p : outside_preds) {
+    const Lane& lane = map.at(p);
+    step.grow(lane, prevOf(lane, tmp), nullptr);  // only its spill into tracked successors
+  }
+  std::vector<LaneInterval> visible;
+  m.lanes.reserve(work.size());
+  for (LaneWork& w : work) {
+    normalize(w.next);
+    visible.clear();
+    for (const Span& sp : w.spans) {
+      if (sp.cell >= 0 && vehicle.cells[static_cast<std::size_t>(sp.cell)] == CellState::kVisible) {
+        if (!visible.empty() && sp.s0 <= visible.back().hi_m + 1e-9) {
+          visible.back().hi_m = std::max(visible.back().hi_m, sp.s1);
+        } else {
+          visible.push_back({sp.s0, sp.s1});
+        }
+      }
+    }
+    m.lanes.push_back({w.lane->id, subtract(w.next, visible)});
+  }
+
+  // ----- Phantom pedestrians: distance lower bound on the route region -----
+  const GridGeometry region = pedestrianRegion(route, g, ego, risk, options);
+  m.pedestrian_region = region;
+  const int rw = region.width;
+  const int rh = region.height;
+  const std::size_t rn = region.cellCount();
+  std::vector<float> dprime(rn, 0.0F);
+  long ox = 0;
+  long oy = 0;
+  if (carry && previous.pedestrian_region.cellCount() > 0 &&
+      latticeOffset(previous.pedestrian_region.origin_m, region.origin_m, g.resolution_m, &ox,
+                    &oy)) {
+    // Growth by v_ped dt: dist(x, P (+) r) >= dist(x, P) - r.
+    const auto r = static_cast<float>(risk.pedestrian_v_max_mps * dt);
+    const GridGeometry& pg = previous.pedestrian_region;
+    for (int y = 0; y < rh; ++y) {
+      const long py = y + oy;
+      if (py < 0 || py >= pg.height) {
+        continue;
+      }
+      for (int x = 0; x < rw; ++x) {
+        const long px = x + ox;
+        if (px < 0 || px >= pg.width) {
+          continue;
+        }
+        const float d = previous.pedestrian_clear_m[static_cast<std::size_t>(py) *
+                                                        static_cast<std::size_t>(pg.width) +
+                                                    static_cast<std::size_t>(px)];
+        dprime[static_cast<std::size_t>(y) * static_cast<std::size_t>(rw) +
+               static_cast<std::size_t>(x)] = std::max(0.0F, d - r);
+      }
+    }
+  }
+  const int x0 =
+      static_cast<int>(std::lround((region.origin_m.x() - g.origin_m.x()) / g.resolution_m));
+  const int y0 =
+      static_cast<int>(std::lround((region.origin_m.y() - g.origin_m.y()) / g.resolution_m));
+  auto rawPed = [&](int x, int y) {
+    return pedestrian.cells[static_cast<std::size_t>(y + y0) * static_cast<std::size_t>(g.width) +
+                            static_cast<std::size_t>(x + x0)];
+  };
+  // S: cells a hidden pedestrian can be in now (grown set minus VISIBLE). S1: S dilated by one
+  // cell (3 x 3), with the region's border (next to the untracked, all-possible outside). The
+  // Euclidean distance between cell centres and S1 is the gap between a cell and S's cells, a
+  // lower bound of the distance from any point of the cell to the phantom set.
+  std::vector<std::uint8_t> in_s(rn, 0);
+  for (int y = 0; y < rh; ++y) {
+    for (int x = 0; x < rw; ++x) {
+      const std::size_t i =
+          static_cast<std::size_t>(y) * static_cast<std::size_t>(rw) + static_cast<std::size_t>(x);
+      in_s[i] = dprime[i] == 0.0F && rawPed(x, y) != CellState::kVisible ? 1 : 0;
+    }
+  }
+  constexpr float kFar = 1e30F;
+  std::vector<float> dist(rn, kFar);
+  for (int y = 0; y < rh; ++y) {
+    for (int x = 0; x < rw; ++x) {
+      bool near = x == 0 || y == 0 || x == rw - 1 || y == rh - 1;
+      for (int dy = -1; dy <= 1 && !near; ++dy) {
+        for (int dx = -1; dx <= 1 && !near; ++dx) {
+          near = in_s[static_cast<std::size_t>(y + dy) * static_cast<std::size_t>(rw) +
+                      static_cast<std::size_t>(x + dx)] != 0;
+        }
+      }
+      if (near) {
+        dist[static_cast<std::size_t>(y) * static_cast<std::size_t>(rw) +
+             static_cast<std::size_t>(x)] = 0.0F;
+      }
+    }
+  }
+  chamfer(dist, rw, rh);
+  m.pedestrian_clear_m.assign(rn, 0.0F);
+  const auto to_m = static_cast<float>(g.resolution_m / kChamferRatio);
+  for (std::size_t i = 0; i < rn; ++i) {
+    m.pedestrian_clear_m[i] = in_s[i] != 0 ? 0.0F : std::max(dprime[i], dist[i] * to_m);
+  }
+
+  // ----- The rasters the risk stage reads -----
+  out.vehicle = vehicle;
+  out.pedestrian = pedestrian;
+  if (!carry) {
+    return out;  // the memoryless rasters, bit for bit
+  }
+  // Vehicle raster: an OCCLUDED cell crossed by tracked lanes none of whose pieces in it can hold
+  // a phantom is set VISIBLE. flags bit 0: a lane piece lies in the cell; bit 1: a possible one.
+  std::vector<std::uint8_t> flags(g.cellCount(), 0);
+  for (std::size_t k = 0; k < work.size(); ++k) {
+    const std::vector<LaneInterval>& pos = m.lanes[k].possible;
+    std::size_t j = 0;
+    for (const Span& sp : work[k].spans) {
+      if (sp.cell < 0) {
+        continue;
+      }
+      while (j < pos.size() && pos[j].hi_m < sp.s0) {
+        ++j;
+      }
+      const bool possible = j < pos.size() && pos[j].lo_m <= sp.s1;
+      flags[static_cast<std::size_t>(sp.cell)] |= possible ? 3U : 1U;
+    }
+  }
+  for (std::size_t i = 0; i < flags.size(); ++i) {
+    if (flags[i] == 1U && out.vehicle.cells[i] == CellState::kOccluded) {
+      out.vehicle.cells[i] = CellState::kVisible;
+      ++out.vehicle_cells_cleared;
+    }
+  }
+  for (int y = 0; y < rh; ++y) {
+    for (int x = 0; x < rw; ++x) {
+      const std::size_t i =
+          static_cast<std::size_t>(y) * static_cast<std::size_t>(rw) + static_cast<std::size_t>(x);
+      const std::size_t gi = static_cast<std::size_t>(y + y0) * static_cast<std::size_t>(g.width) +
+                             static_cast<std::size_t>(x + x0);
+      if (m.pedestrian_clear_m[i] > 0.0F && out.pedestrian.cells[gi] == CellState::kOccluded) {
+        out.pedestrian.cells[gi] = CellState::kVisible;
+        ++out.pedestrian_cells_cleared;
+      }
+    }
+  }
+  return out;
+}
+
+}  // namespace srq::risk
