@@ -88,6 +88,13 @@ bool RiskOptions::IsValid(std::string* why) const {
   if (particle_count < 1 || particle_count > 10000000) {
     return fail("particle_count must be in [1, 1e7]");
   }
+  std::string memory_why;
+  if (!memory.IsValid(&memory_why)) {
+    if (why != nullptr) {
+      *why = "memory." + memory_why;
+    }
+    return false;
+  }
   return true;
 }
 

@@ -13,12 +13,20 @@
 //                         cluster limit of each class, inf without one), then stage
 //                         times [ms]: read (cloud file), mapping, risk, paint, limits, plan,
 //                         render (heatmap image), write (PNG encode + PGM/YAML + TIFF), total,
+//                         the occlusion memory (risk.memory, docs/occlusion_memory.md):
+//                         memory ("off", "carried" or the reset that restarted it),
+//                         memory_ms, vehicle_cells_cleared / pedestrian_cells_cleared (OCCLUDED
+//                         cells no phantom can have reached), tracked_pvs / tracked_ppz_lines
+//                         (dynamic PVS and PPZ lines on the memory's rasters; empty when off),
 //                         scan ("ok", or "degenerate": too few returns or azimuths with
 //                         returns; the rasters are then OCCLUDED but for the sensor's cell)
 //   index.html            static page: the table and every heatmap in order
 //   fused_map.bt          the OctoMap fused over all mapped frames (octovis opens it)
 //   frame_NNNNNN/heatmap.png, visibility.pgm, visibility.yaml, risk.tiff (visibility.*: the
-//                         pedestrian raster, mapping::MappingFrameResult::visibility)
+//                         pedestrian raster, mapping::MappingFrameResult::visibility); with the
+//                         occlusion memory on also heatmap_memory.png, the same heatmap over the
+//                         memory's pedestrian raster (occluded space no phantom can have reached
+//                         drawn as visible), to set beside heatmap.png
 //
 // Robustness: frames.csv is flushed and index.html rewritten (atomically) after every frame, so
 // the outputs are valid at any moment; SIGINT or SIGTERM stops after the current frame, writes
@@ -197,6 +205,9 @@ struct FrameRecord {
   double pedestrian_limit_mps = std::numeric_limits<double>::infinity();
   std::string plan_status;
   bool scan_degenerate = false;
+  services::FrameMemory memory;  ///< enabled, reset and counts (rasters left empty)
+  std::size_t tracked_pvs = 0;
+  std::size_t tracked_ppz_lines = 0;
   double read_ms = 0.0;
   services::FrameStageTimes times;
   double render_ms = 0.0;
@@ -213,25 +224,38 @@ const char* kCsvHeader =
     "frame,stamp_s,status,points,nodes,pvs,speed_limit_mps,min_limit_ahead_mps,ego_speed_mps,"
     "plan_v_end_mps,plan_status,max_risk,vehicle_r_c,pedestrian_r_c,vehicle_limit_mps,"
     "pedestrian_limit_mps,read_ms,mapping_ms,risk_ms,paint_ms,limits_ms,plan_ms,"
-    "render_ms,write_ms,total_ms,scan";
+    "render_ms,write_ms,total_ms,memory,memory_ms,vehicle_cells_cleared,pedestrian_cells_cleared,"
+    "tracked_pvs,tracked_ppz_lines,scan";
 
 std::string csvRow(const FrameRecord& r) {
   char buf[1024];
   if (!r.ok) {
-    std::snprintf(buf, sizeof buf, "%zu,%.6f,failed,,,,,,,,,,,,,,%.3f,,,,,,,,,", r.index, r.stamp_s,
-                  r.read_ms);
+    std::snprintf(buf, sizeof buf, "%zu,%.6f,failed,,,,,,,,,,,,,,%.3f,,,,,,,,,,,,,,,", r.index,
+                  r.stamp_s, r.read_ms);
     return buf;
   }
   const double total = r.read_ms + r.times.total() + r.render_ms + r.write_ms;
+  char memory[160];
+  if (r.memory.enabled) {
+    const std::string_view reset = r.memory.reset == risk::MemoryReset::kNone
+                                       ? std::string_view("carried")
+                                       : risk::toString(r.memory.reset);
+    std::snprintf(memory, sizeof memory, "%.*s,%.3f,%zu,%zu,%zu,%zu",
+                  static_cast<int>(reset.size()), reset.data(), r.times.memory_ms,
+                  r.memory.vehicle_cells_cleared, r.memory.pedestrian_cells_cleared,
+                  r.tracked_pvs, r.tracked_ppz_lines);
+  } else {
+    std::snprintf(memory, sizeof memory, "off,,,,,");
+  }
   std::snprintf(buf, sizeof buf,
                 "%zu,%.6f,%s,%zu,%zu,%zu,%.4f,%.4f,%.4f,%.4f,%s,%.6g,%.6g,%.6g,%.4f,%.4f,%.3f,%.3f,"
-                "%.3f,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f,%s",
+                "%.3f,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f,%s,%s",
                 r.index, r.stamp_s, r.status.c_str(), r.points, r.nodes, r.pvs, r.speed_limit_mps,
                 r.min_limit_ahead_mps, r.ego_speed_mps, r.plan_v_end_mps, r.plan_status.c_str(),
                 r.max_risk, r.vehicle_r_c, r.pedestrian_r_c, r.vehicle_limit_mps,
                 r.pedestrian_limit_mps, r.read_ms, r.times.mapping_ms, r.times.risk_ms,
                 r.times.paint_ms, r.times.limits_ms, r.times.plan_ms, r.render_ms, r.write_ms,
-                total, r.scan_degenerate ? "degenerate" : "ok");
+                total, memory, r.scan_degenerate ? "degenerate" : "ok");
   return buf;
 }
 
@@ -525,6 +549,12 @@ FrameRecord assessAndWrite(const Recording& rec, const FramePipeline& pipeline, 
     r.plan_v_end_mps = o.profile.v_mps.empty() ? 0.0 : o.profile.v_mps.back();
     r.plan_status = planning::toString(o.profile.summary.status);
     r.scan_degenerate = o.scan_degenerate;
+    r.memory.enabled = o.memory.enabled;
+    r.memory.reset = o.memory.reset;
+    r.memory.vehicle_cells_cleared = o.memory.vehicle_cells_cleared;
+    r.memory.pedestrian_cells_cleared = o.memory.pedestrian_cells_cleared;
+    r.tracked_pvs = o.memory.enabled ? o.risk.dynamic_pvs.size() : 0;
+    r.tracked_ppz_lines = o.memory.enabled ? o.risk.ppz.lines.size() : 0;
     for (float v : o.risk_map.values) {
       r.max_risk = std::max(r.max_risk, static_cast<double>(v));
     }
@@ -557,6 +587,12 @@ FrameRecord assessAndWrite(const Recording& rec, const FramePipeline& pipeline, 
     r.render_ms = msSince(t0);
     t0 = Clock::now();
     services::writePng(image, (dir / "heatmap.png").string());
+    if (o.memory.enabled && !o.memory.pedestrian.cells.empty()) {
+      services::writePng(services::renderHeatmap(o.memory.pedestrian, o.risk_map, o.risk,
+                                                 pipeline.laneMap(), pipeline.route(), o.ego,
+                                                 overlay, services::HeatmapOptions{}),
+                         (dir / "heatmap_memory.png").string());
+    }
     mapping::writeVisibilityPgm(o.visibility, (dir / "visibility.pgm").string(),
                                 (dir / "visibility.yaml").string());
     services::writeRiskTiff(o.risk_map, (dir / "risk.tiff").string());

@@ -63,6 +63,14 @@ risk:
   route_step_m: 0.5            # [m] step of the route risk profile and of the pedestrian approach lines
   particle_count: 40000        # [-] particle baseline: N_k (paper V-D: N_k <= 4e4)
   particle_seed: 1             # [-] particle baseline: random seed (deterministic results)
+  memory:
+    # Occlusion memory across frames (docs/occlusion_memory.md): space seen empty stays free of
+    # phantoms until one could have reached it. Off: every frame memoryless (the paper's method).
+    enabled: false             # [bool] track phantom space across frames
+    max_gap_s: 0.5             # [s] a larger stamp gap restarts the memory (five lost frames at 10 Hz)
+    max_ego_speed_mps: 30.0    # [m/s] pose-jump rule: a move above this * dt + tolerance restarts it
+    pose_jump_tolerance_m: 1.0 # [m] pose-jump rule slack (localisation noise)
+    pedestrian_margin_m: 5.0   # [m] margin of the tracked pedestrian region around the route and the PPZ
 
 planning:
   # Driving strategy (paper IV-E). Values the paper does not fix carry the choice documented in

@@ -22,6 +22,22 @@ void readRiskOptions(Section& sec, risk::RiskOptions& out) {
   sec.get("route_step_m", out.route_step_m);
   sec.get("particle_count", out.particle_count);
   sec.get("particle_seed", out.particle_seed);
+  {
+    // risk.memory: the occlusion memory across frames (docs/occlusion_memory.md).
+    Section mem = sec.child("memory");
+    mem.get("enabled", out.memory.enabled);
+    mem.get("max_gap_s", out.memory.max_gap_s);
+    mem.get("max_ego_speed_mps", out.memory.max_ego_speed_mps);
+    mem.get("pose_jump_tolerance_m", out.memory.pose_jump_tolerance_m);
+    mem.get("pedestrian_margin_m", out.memory.pedestrian_margin_m);
+    mem.finish();
+    std::string why;
+    if (!out.memory.IsValid(&why)) {
+      const auto space = why.find(' ');
+      mem.fail(why.substr(0, space),
+               why.substr(space == std::string::npos ? why.size() : space + 1));
+    }
+  }
   sec.finish();
   std::string why;
   if (!out.IsValid(&why)) {

@@ -31,6 +31,7 @@ struct FramePipeline::Impl {
   Route route;
   risk::RiskMethod method = risk::RiskMethod::kSrq;
   mapping::MappingPipeline mapping;
+  risk::OcclusionMemory memory;  // the occlusion memory across frames (risk.memory)
 
   Impl(const SrqConfig& c, LaneMap l, const std::vector<LaneId>& ids, risk::RiskMethod m)
       : config(c.forMethod(m)),
@@ -74,8 +75,34 @@ MappedFrame FramePipeline::map(const FrameInput& in) {
   out.visibility = std::move(r.visibility);
   out.visibility_vehicle = std::move(r.visibility_vehicle);
   out.scan_degenerate = r.scan_degenerate;
+  trackOcclusion(out);
   return out;
 }
+
+void FramePipeline::trackOcclusion(MappedFrame& m) {
+  const risk::RiskOptions& ro = impl_->config.risk;
+  if (!ro.memory.enabled) {
+    return;
+  }
+  const auto t0 = Clock::now();
+  const VisibilityGrid& veh =
+      m.visibility_vehicle.cells.empty() ? m.visibility : m.visibility_vehicle;
+  risk::OcclusionMemoryUpdate u =
+      risk::updateOcclusionMemory(impl_->memory, impl_->lanes, impl_->route, veh, m.visibility,
+                                  m.ego, m.stamp_s, m.scan_degenerate, ro, ro.memory);
+  impl_->memory = std::move(u.memory);
+  m.memory.enabled = true;
+  m.memory.reset = u.reset;
+  m.memory.vehicle_cells_cleared = u.vehicle_cells_cleared;
+  m.memory.pedestrian_cells_cleared = u.pedestrian_cells_cleared;
+  m.memory.vehicle = std::move(u.vehicle);
+  m.memory.pedestrian = std::move(u.pedestrian);
+  m.times.memory_ms = msSince(t0);
+}
+
+void FramePipeline::resetOcclusionMemory() { impl_->memory = risk::OcclusionMemory{}; }
+
+const risk::OcclusionMemory& FramePipeline::occlusionMemory() const { return impl_->memory; }
 
 FrameOutput FramePipeline::assessVisibility(const VisibilityGrid& visibility,
                                             const risk::EgoState& ego, double stamp_s,
@@ -105,6 +132,7 @@ FrameOutput FramePipeline::assess(MappedFrame mapped, const AssessOptions& optio
   out.visibility = std::move(mapped.visibility);
   out.visibility_vehicle = std::move(mapped.visibility_vehicle);
   out.scan_degenerate = mapped.scan_degenerate;
+  out.memory = std::move(mapped.memory);
 
   // Ego on the route: the planner's s origin is the route's, so limits and profile share it.
   const FrenetPoint ego_f = impl_->route.projectEgo(out.ego.position_m);
@@ -136,10 +164,17 @@ FrameOutput FramePipeline::assess(MappedFrame mapped, const AssessOptions& optio
 
   // Risk (paper IV-A..IV-D): nodes, zones and the risk profile along the route; the vehicle
   // stages on the vehicle raster, the pedestrian zones on the pedestrian raster.
-  const bool two_rasters = !out.visibility_vehicle.cells.empty();
-  out.risk = risk::assessRisk(impl_->lanes, impl_->route,
-                              two_rasters ? out.visibility_vehicle : out.visibility, out.ego,
-                              cfg.risk, impl_->method, two_rasters ? &out.visibility : nullptr);
+  // With the occlusion memory on, both read the memory's rasters instead: OCCLUDED cells no
+  // phantom of the class can have reached since they were seen are VISIBLE there.
+  if (out.memory.enabled) {
+    out.risk = risk::assessRisk(impl_->lanes, impl_->route, out.memory.vehicle, out.ego, cfg.risk,
+                                impl_->method, &out.memory.pedestrian);
+  } else {
+    const bool two_rasters = !out.visibility_vehicle.cells.empty();
+    out.risk = risk::assessRisk(impl_->lanes, impl_->route,
+                                two_rasters ? out.visibility_vehicle : out.visibility, out.ego,
+                                cfg.risk, impl_->method, two_rasters ? &out.visibility : nullptr);
+  }
   out.times.risk_ms = msSince(t0);
 
   // Speed limits (paper IV-E): route risk clusters, the static stop point, curvature, road. They

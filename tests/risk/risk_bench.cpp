@@ -6,6 +6,10 @@
 // (its vehicle and pedestrian rasters, as the frame pipeline passes them).
 // BM_LanesNear/<tiles>/<index>: lanes within 60 m of the AV2 ego on a city of tiles x tiles
 // copies of the AV2 map, through LaneMap's spatial index (1) or a scan of every lane (0).
+// BM_Memory/<with_risk>: the occlusion memory update on the AV2 rasters, carried over from the
+// previous frame 0.1 s earlier (steady state; the first sweep's rasters twice, the update's cost
+// does not depend on how much it clears), alone (0) or followed by the risk stage on its rasters
+// (1); compare with BM_Assess/scene:4/method:0 of the same run (the memoryless risk stage).
 // BM_Paint: painting the RiskMap at 500 x 500 cells. BM_Scaling/<scale>/<method>: occluded area
 // grown with scale (1 = base, 10 = tenfold).
 #include <benchmark/benchmark.h>
@@ -15,6 +19,7 @@
 
 #include "risk/av2_scene.hpp"
 #include "risk/test_utils.hpp"
+#include "srq/risk/occlusion_memory.hpp"
 
 namespace srq::risk {
 namespace {
@@ -76,6 +81,29 @@ BENCHMARK(BM_Assess)
     ->ArgsProduct({{0, 1, 2, 3, 4}, {0, 1, 2}})
     ->ArgNames({"scene", "method"})
     ->Unit(benchmark::kMicrosecond);
+
+void BM_Memory(benchmark::State& state) {
+  const Inputs& in = sceneInputs(4);
+  RiskOptions options = in.options;
+  options.memory.enabled = true;
+  const OcclusionMemory prev =
+      updateOcclusionMemory(OcclusionMemory{}, in.map, in.route, in.grid, in.pedestrian_grid,
+                            in.ego, 0.0, false, options, options.memory)
+          .memory;
+  const bool with_risk = state.range(0) != 0;
+  for (auto _ : state) {
+    OcclusionMemoryUpdate u = updateOcclusionMemory(prev, in.map, in.route, in.grid,
+                                                    in.pedestrian_grid, in.ego, 0.1, false,
+                                                    options, options.memory);
+    benchmark::DoNotOptimize(u.vehicle.cells.data());
+    if (with_risk) {
+      RiskResult r = assessRisk(in.map, in.route, u.vehicle, in.ego, in.options, RiskMethod::kSrq,
+                                &u.pedestrian);
+      benchmark::DoNotOptimize(r.route_profile.risk.data());
+    }
+  }
+}
+BENCHMARK(BM_Memory)->Arg(0)->Arg(1)->ArgName("with_risk")->Unit(benchmark::kMicrosecond);
 
 void BM_Paint(benchmark::State& state) {
   const Inputs& in = sceneInputs(static_cast<int>(state.range(0)));

@@ -104,6 +104,11 @@ TEST(Config, ShippedFileLoadsAndEqualsTheDefaults) {
   SRQ_SAME(risk.route_step_m);
   SRQ_SAME(risk.particle_count);
   SRQ_SAME(risk.particle_seed);
+  SRQ_SAME(risk.memory.enabled);
+  SRQ_SAME(risk.memory.max_gap_s);
+  SRQ_SAME(risk.memory.max_ego_speed_mps);
+  SRQ_SAME(risk.memory.pose_jump_tolerance_m);
+  SRQ_SAME(risk.memory.pedestrian_margin_m);
   // speed_limits (SpeedLimitOptions)
   SRQ_SAME(speed_limits.cluster_gap_m);
   SRQ_SAME(speed_limits.min_point_risk);
@@ -233,6 +238,25 @@ TEST(Config, WrongTypesAndInvalidValuesNameTheKey) {
   EXPECT_NE(configError("risk:\n  t_pred_s: -1.0\n").find("t_pred_s"), std::string::npos);
   EXPECT_NE(configError("mapping: [1, 2]\n").find("mapping"), std::string::npos);
   EXPECT_THROW(loadConfig(SRQ_SOURCE_DIR "/services/config/no_such_file.yaml"), ParseError);
+}
+
+TEST(Config, MemoryKeysAreReadAndValidatedLikeTheOthers) {
+  const SrqConfig cfg =
+      loadConfigFromString("risk:\n  memory:\n    enabled: true\n    max_gap_s: 0.3\n", "m.yaml");
+  EXPECT_TRUE(cfg.risk.memory.enabled);
+  EXPECT_EQ(cfg.risk.memory.max_gap_s, 0.3);
+  EXPECT_FALSE(defaultConfig().risk.memory.enabled);  // `proposed` stays memoryless
+  EXPECT_NE(configError("risk:\n  memory:\n    enabeld: true\n").find("risk.memory.enabeld"),
+            std::string::npos);
+  EXPECT_NE(configError("risk:\n  memory:\n    max_gap_s: 0\n").find("risk.memory.max_gap_s"),
+            std::string::npos);
+  EXPECT_NE(configError("risk:\n  memory:\n    enabled: maybe\n").find("risk.memory.enabled"),
+            std::string::npos);
+  SrqConfig bad = defaultConfig();
+  bad.risk.memory.pedestrian_margin_m = -1.0;
+  std::string why;
+  EXPECT_FALSE(bad.IsValid(&why));
+  EXPECT_NE(why.find("memory.pedestrian_margin_m"), std::string::npos) << why;
 }
 
 TEST(Config, IsValidNamesTheSection) {

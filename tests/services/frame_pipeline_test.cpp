@@ -346,6 +346,73 @@ TEST_F(SamplePipeline, FullyVisibleSceneHasNodesOnlyAtTheBorder) {
   EXPECT_GE(clear.min_limit_ahead_mps, o.min_limit_ahead_mps);
 }
 
+// The occlusion memory (risk.memory): off by default; on, the first frame is the memoryless
+// result bit for bit, the second carries the first over and only ever turns OCCLUDED cells
+// VISIBLE in the rasters the risk stage reads.
+TEST_F(SamplePipeline, OcclusionMemoryIsOffByDefault) {
+  for (const FrameOutput& o : outputs_) {
+    EXPECT_FALSE(o.memory.enabled);
+    EXPECT_TRUE(o.memory.vehicle.cells.empty());
+    EXPECT_EQ(o.times.memory_ms, 0.0);
+  }
+  EXPECT_FALSE(pipeline_->occlusionMemory().valid);
+}
+
+TEST_F(SamplePipeline, OcclusionMemoryCarriesTheFirstSweepOver) {
+  SrqConfig cfg = defaultConfig();
+  cfg.risk.memory.enabled = true;
+  FramePipeline mem(cfg, sampleLanes(*rec_), rec_->route);
+  const FrameOutput first = mem.process(inputOf(*rec_, 0));
+  ASSERT_TRUE(first.memory.enabled);
+  EXPECT_EQ(first.memory.reset, risk::MemoryReset::kFirstFrame);
+  EXPECT_EQ(first.memory.vehicle.cells, outputs_[0].visibility_vehicle.cells);
+  EXPECT_EQ(first.memory.pedestrian.cells, outputs_[0].visibility.cells);
+  EXPECT_EQ(first.risk.route_profile.vehicle_risk, outputs_[0].risk.route_profile.vehicle_risk);
+  EXPECT_EQ(first.risk.route_profile.pedestrian_risk,
+            outputs_[0].risk.route_profile.pedestrian_risk);
+  EXPECT_EQ(first.limits.v_limit_mps, outputs_[0].limits.v_limit_mps);
+
+  const FrameOutput second = mem.process(inputOf(*rec_, 1));
+  EXPECT_EQ(second.memory.reset, risk::MemoryReset::kNone);  // sweeps 0.1 s apart
+  EXPECT_TRUE(mem.occlusionMemory().valid);
+  EXPECT_EQ(second.visibility.cells, outputs_[1].visibility.cells);  // published: the plain one
+  std::size_t ped_changed = 0;
+  std::size_t veh_changed = 0;
+  for (std::size_t i = 0; i < second.visibility.cells.size(); ++i) {
+    if (second.memory.pedestrian.cells[i] != second.visibility.cells[i]) {
+      ASSERT_EQ(second.visibility.cells[i], CellState::kOccluded);
+      ASSERT_EQ(second.memory.pedestrian.cells[i], CellState::kVisible);
+      ++ped_changed;
+    }
+    if (second.memory.vehicle.cells[i] != second.visibility_vehicle.cells[i]) {
+      ASSERT_EQ(second.visibility_vehicle.cells[i], CellState::kOccluded);
+      ASSERT_EQ(second.memory.vehicle.cells[i], CellState::kVisible);
+      ++veh_changed;
+    }
+  }
+  EXPECT_EQ(ped_changed, second.memory.pedestrian_cells_cleared);
+  EXPECT_EQ(veh_changed, second.memory.vehicle_cells_cleared);
+  // The ego drove on: cells the first sweep saw and the second does not are cleared.
+  EXPECT_GT(ped_changed + veh_changed, 0U);
+}
+
+TEST_F(SamplePipeline, OcclusionMemoryResetsOnARepeatedStamp) {
+  SrqConfig cfg = defaultConfig();
+  cfg.risk.memory.enabled = true;
+  FramePipeline mem(cfg, sampleLanes(*rec_), rec_->route);
+  mem.process(inputOf(*rec_, 0));
+  FrameInput again = inputOf(*rec_, 1);
+  again.stamp_s = rec_->frames[0].stamp_s;  // stamps must increase
+  const FrameOutput o = mem.process(again);
+  EXPECT_EQ(o.memory.reset, risk::MemoryReset::kStampNotIncreasing);
+  EXPECT_EQ(o.risk.route_profile.vehicle_risk, outputs_[1].risk.route_profile.vehicle_risk);
+  EXPECT_EQ(o.risk.route_profile.pedestrian_risk, outputs_[1].risk.route_profile.pedestrian_risk);
+  EXPECT_EQ(o.risk_map.values, outputs_[1].risk_map.values);
+  // resetOcclusionMemory(): the next frame is a first frame.
+  mem.resetOcclusionMemory();
+  EXPECT_FALSE(mem.occlusionMemory().valid);
+}
+
 TEST(FramePipeline, RejectsAnInvalidConfigAndABadRoute) {
   const Recording rec = loadRecording(kSample);
   SrqConfig cfg = defaultConfig();

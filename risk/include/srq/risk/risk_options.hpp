@@ -22,6 +22,33 @@ std::string_view toString(RiskMethod method);
 /// "set_based" included, so a typo is an error rather than a silently chosen method).
 std::optional<RiskMethod> parseRiskMethod(std::string_view text);
 
+/// Options of the occlusion memory (risk/occlusion_memory.hpp, docs/occlusion_memory.md;
+/// `risk.memory:` in the srq YAML config).
+struct OcclusionMemoryOptions {
+  /// Track phantom space across frames. Default false: every frame is assessed on its own, the
+  /// paper's memoryless method (the eval's `proposed`); `proposed-memory` turns it on.
+  bool enabled = false;
+  /// [s] a stamp gap above this resets the memory: over a longer gap a dropped stretch of scans
+  /// says nothing about what happened in between, and frames are 0.1 s apart at 10 Hz. 0.5 s =
+  /// five lost frames.
+  double max_gap_s = 0.5;
+  /// [m/s] bound on the ego's speed for the pose-jump rule: a move of more than
+  /// max_ego_speed_mps * dt + pose_jump_tolerance_m between two frames is a relocalisation, and
+  /// the earlier rasters were placed with the wrong pose. 30 m/s = 108 km/h, above any urban
+  /// speed.
+  double max_ego_speed_mps = 30.0;
+  /// [m] slack of the pose-jump rule for localisation noise (1 m).
+  double pose_jump_tolerance_m = 1.0;
+  /// [m] the pedestrian memory covers the route from this far behind the ego to the filter
+  /// distance ahead plus this, widened by v_ped T_pred plus this (where the phantom pedestrian
+  /// zone can reach); outside it every unseen cell stays possible. 5 m: a pedestrian needs 3 s to
+  /// cross it, longer than T_pred.
+  double pedestrian_margin_m = 5.0;
+
+  /// True when every field is finite and in range; otherwise false and *why names the field.
+  bool IsValid(std::string* why) const;
+};
+
 /// Options of the risk stage. Defaults are documented in place.
 struct RiskOptions {
   /// [s] prediction horizon T_pred: a phantom appearing later than this can still be avoided. Not
@@ -77,6 +104,10 @@ struct RiskOptions {
   int particle_count = 40000;
   /// Particle baseline: seed of its random generator (deterministic results).
   std::uint64_t particle_seed = 1;
+
+  /// Occlusion memory across frames (FramePipeline and the eval's `proposed-memory`); off by
+  /// default. Its speed bounds are vehicle_v_max_mps and pedestrian_v_max_mps above.
+  OcclusionMemoryOptions memory;
 
   /// Speed at which the filter distance is evaluated [m].
   double filterDistance_m(double ego_speed_mps) const;

@@ -26,6 +26,7 @@
 #include "srq/risk/ego_state.hpp"
 #include "srq/risk/grid.hpp"
 #include "srq/risk/lane_map.hpp"
+#include "srq/risk/occlusion_memory.hpp"
 #include "srq/risk/registration.hpp"
 #include "srq/risk/risk_options.hpp"
 #include "srq/risk/risk_result.hpp"
@@ -46,11 +47,12 @@ struct FrameInput {
 /// Wall-clock time of each stage [ms].
 struct FrameStageTimes {
   double mapping_ms = 0.0;  ///< MappingPipeline::processFrame (preprocess, OctoMap, raster)
+  double memory_ms = 0.0;   ///< risk::updateOcclusionMemory (0 when risk.memory is off)
   double risk_ms = 0.0;     ///< risk::assessRisk (nodes, zones, route profile)
   double paint_ms = 0.0;    ///< risk::paintRiskMap
   double limits_ms = 0.0;   ///< planning::computeSpeedLimits
   double plan_ms = 0.0;     ///< planning::planSpeedProfile
-  double total() const { return mapping_ms + risk_ms + paint_ms + limits_ms + plan_ms; }
+  double total() const { return mapping_ms + memory_ms + risk_ms + paint_ms + limits_ms + plan_ms; }
 };
 
 /// Sizes of one frame's results.
@@ -70,6 +72,17 @@ struct FrameCounts {
   std::size_t pvsCount(bool has_static) const { return dynamic_pvs + (has_static ? 1 : 0); }
 };
 
+/// The occlusion memory's part of a frame (risk.memory; docs/occlusion_memory.md). With the
+/// memory on, the risk stage reads `vehicle` and `pedestrian` instead of the plain rasters.
+struct FrameMemory {
+  bool enabled = false;  ///< risk.memory.enabled: the fields below are filled
+  risk::MemoryReset reset = risk::MemoryReset::kNone;  ///< kNone: carried over from the last frame
+  std::size_t vehicle_cells_cleared = 0;     ///< OCCLUDED cells no phantom vehicle can be in
+  std::size_t pedestrian_cells_cleared = 0;  ///< OCCLUDED cells no phantom pedestrian can be in
+  VisibilityGrid vehicle;     ///< the vehicle raster the risk stage reads (cleared cells VISIBLE)
+  VisibilityGrid pedestrian;  ///< the pedestrian raster the risk stage reads
+};
+
 /// The mapping stage's result (the input of assess()).
 struct MappedFrame {
   double stamp_s = 0.0;
@@ -79,6 +92,7 @@ struct MappedFrame {
   VisibilityGrid visibility_vehicle;
   bool scan_degenerate = false;  ///< mapping::MappingFrameResult::scan_degenerate
   Position3d sensor_origin_map = Position3d::Zero();
+  FrameMemory memory;     ///< the occlusion memory after this frame (map() with risk.memory on)
   FrameCounts counts;     ///< mapping counts filled
   FrameStageTimes times;  ///< mapping_ms filled
 };
@@ -118,6 +132,8 @@ struct FrameOutput {
   /// the footprint is OCCLUDED in both rasters.
   bool scan_degenerate = false;
   Position3d sensor_origin_map = Position3d::Zero();
+  /// The occlusion memory (risk.memory): tracked rasters the risk stage read, the reset, counts.
+  FrameMemory memory;
   FloatGrid risk_map;  ///< same geometry as `visibility`
   risk::RiskResult risk;
   planning::SpeedLimitProfile limits;
@@ -165,8 +181,19 @@ class FramePipeline {
   FrameOutput process(const FrameInput& in, const AssessOptions& options = {});
 
   /// The mapping stage: fuses the cloud into the OctoMap and rasterises visibility around the
-  /// current sensor origin. Sequential (not thread-safe with itself or writeFusedMap()).
+  /// current sensor origin; with risk.memory on, then updates the occlusion memory (the
+  /// pipeline's second state across frames) and puts its rasters into MappedFrame::memory.
+  /// Sequential, in stamp order (not thread-safe with itself or writeFusedMap()).
   MappedFrame map(const FrameInput& in);
+
+  /// The occlusion memory step alone for a mapped frame (map() calls it; simulators with ready
+  /// rasters call it before assess()). No-op when risk.memory is off. Sequential as map().
+  void trackOcclusion(MappedFrame& mapped);
+
+  /// Forgets the occlusion memory: the next frame starts from "everything unseen is possible".
+  void resetOcclusionMemory();
+  /// The occlusion memory's state after the last frame.
+  const risk::OcclusionMemory& occlusionMemory() const;
 
   /// The registration check (config().registration) and, if it passes, risk (paper IV-A..IV-D)
   /// and speed limits (IV-E) for a mapped frame; a misregistered frame gets the stop limit
@@ -188,7 +215,8 @@ class FramePipeline {
 
   /// The same chain from a ready visibility raster (simulators, `srq risk` scenarios with a PGM);
   /// `vehicle_visibility`, when given, is the vehicle raster (`visibility` is then the pedestrian
-  /// one, as map() gives them); nullptr = one raster for both.
+  /// one, as map() gives them); nullptr = one raster for both. Memoryless (const): a caller that
+  /// wants the occlusion memory builds a MappedFrame, calls trackOcclusion(), then assess().
   FrameOutput assessVisibility(const VisibilityGrid& visibility, const risk::EgoState& ego,
                                double stamp_s, const AssessOptions& options = {},
                                const VisibilityGrid* vehicle_visibility = nullptr) const;
