@@ -182,59 +182,54 @@ class VehicleStep {
   double grow_m_;
 };
 
-/// Two-pass 8-neighbour chamfer distance [cells] from the cells where seed != 0.
+/// Two-pass 8-neighbour chamfer distance [cells] from the cells holding 0 (others: a large
+/// value). Each pass takes the row before (up, diagonals: no dependency along the row, so the
+/// compiler vectorises it) and then sweeps along the row; that is the usual raster-scan mask.
 void chamfer(std::vector<float>& d, int w, int h) {
   constexpr float kDiag = 1.41421356F;
+  const auto uw = static_cast<std::size_t>(w);
   for (int y = 0; y < h; ++y) {
-    float* row = d.data() + static_cast<std::size_t>(y) * static_cast<std::size_t>(w);
-    const float* up = y > 0 ? row - w : nullptr;
-    for (int x = 0; x < w; ++x) {
-      float v = row[x];
-      if (x > 0) {
-        v = std::min(v, row[x - 1] + 1.0F);
+    float* row = d.data() + static_cast<std::size_t>(y) * uw;
+    if (y > 0) {
+      const float* up = row - w;
+      row[0] = std::min({row[0], up[0] + 1.0F, w > 1 ? up[1] + kDiag : row[0]});
+      for (int x = 1; x + 1 < w; ++x) {
+        row[x] = std::min({row[x], up[x] + 1.0F, up[x - 1] + kDiag, up[x + 1] + kDiag});
       }
-      if (up != nullptr) {
-        v = std::min(v, up[x] + 1.0F);
-        if (x > 0) {
-          v = std::min(v, up[x - 1] + kDiag);
-        }
-        if (x + 1 < w) {
-          v = std::min(v, up[x + 1] + kDiag);
-        }
+      if (w > 1) {
+        row[w - 1] = std::min({row[w - 1], up[w - 1] + 1.0F, up[w - 2] + kDiag});
       }
-      row[x] = v;
+    }
+    for (int x = 1; x < w; ++x) {
+      row[x] = std::min(row[x], row[x - 1] + 1.0F);
     }
   }
   for (int y = h - 1; y >= 0; --y) {
-    float* row = d.data() + static_cast<std::size_t>(y) * static_cast<std::size_t>(w);
-    const float* dn = y + 1 < h ? row + w : nullptr;
-    for (int x = w - 1; x >= 0; --x) {
-      float v = row[x];
-      if (x + 1 < w) {
-        v = std::min(v, row[x + 1] + 1.0F);
+    float* row = d.data() + static_cast<std::size_t>(y) * uw;
+    if (y + 1 < h) {
+      const float* dn = row + w;
+      row[0] = std::min({row[0], dn[0] + 1.0F, w > 1 ? dn[1] + kDiag : row[0]});
+      for (int x = 1; x + 1 < w; ++x) {
+        row[x] = std::min({row[x], dn[x] + 1.0F, dn[x - 1] + kDiag, dn[x + 1] + kDiag});
       }
-      if (dn != nullptr) {
-        v = std::min(v, dn[x] + 1.0F);
-        if (x + 1 < w) {
-          v = std::min(v, dn[x + 1] + kDiag);
-        }
-        if (x > 0) {
-          v = std::min(v, dn[x - 1] + kDiag);
-        }
+      if (w > 1) {
+        row[w - 1] = std::min({row[w - 1], dn[w - 1] + 1.0F, dn[w - 2] + kDiag});
       }
-      row[x] = v;
+    }
+    for (int x = w - 2; x >= 0; --x) {
+      row[x] = std::min(row[x], row[x + 1] + 1.0F);
     }
   }
 }
 
-/// The pedestrian region of this frame: the route from pedestrian_margin_m behind the ego to the
-/// filter distance ahead plus the margin, widened by v_ped T_pred plus the margin, in raster
+/// The pedestrian region of this frame: the route from the ego to the filter distance ahead plus
+/// pedestrian_margin_m (the PPZ reads no line behind the ego), widened by v_ped T_pred plus the margin, in raster
 /// cells [x0, x1) x [y0, y1) clipped to the raster.
 GridGeometry pedestrianRegion(const Route& route, const GridGeometry& g, const EgoState& ego,
                               const RiskOptions& risk, const OcclusionMemoryOptions& o) {
   const double len = route.length_m();
   const double ego_s = std::clamp(route.projectEgo(ego.position_m).s_m, 0.0, len);
-  const double s0 = std::max(0.0, ego_s - o.pedestrian_margin_m);
+  const double s0 = ego_s;  // the PPZ's lines start at the ego
   const double s1 = std::min(
       len, ego_s + risk.filterDistance_m(std::max(0.0, ego.speed_mps)) + o.pedestrian_margin_m);
   Position2d lo = route.path().pointAt(s0);
@@ -381,13 +376,15 @@ std::string_view toString(MemoryReset reset) {
 }
 
 std::uint64_t laneMapKey(const LaneMap& map) {
-  // FNV-1a over ids, links and centerline vertices.
-  std::uint64_t h = 1469598103934665603ULL;
+  // A 64-bit mix (splitmix64's finaliser) over ids, links, vertex counts, lengths and end points.
+  std::uint64_t h = 0x9E3779B97F4A7C15ULL;
   auto mix = [&](std::uint64_t v) {
-    for (int b = 0; b < 8; ++b) {
-      h ^= (v >> (8 * b)) & 0xFFU;
-      h *= 1099511628211ULL;
-    }
+    h ^= v + 0x9E3779B97F4A7C15ULL + (h << 6) + (h >> 2);
+    h ^= h >> 30;
+    h *= 0xBF58476D1CE4E5B9ULL;
+    h ^= h >> 27;
+    h *= 0x94D049BB133111EBULL;
+    h ^= h >> 31;
   };
   auto mixD = [&](double d) {
     std::uint64_t v = 0;
@@ -401,10 +398,13 @@ std::uint64_t laneMapKey(const LaneMap& map) {
     for (LaneId s : l.successors) {
       mix(static_cast<std::uint64_t>(s));
     }
-    for (const Position2d& p : l.centerline.points()) {
-      mixD(p.x());
-      mixD(p.y());
-    }
+    const auto& pts = l.centerline.points();
+    mix(pts.size());
+    mixD(l.centerline.length_m());
+    mixD(pts.front().x());
+    mixD(pts.front().y());
+    mixD(pts.back().x());
+    mixD(pts.back().y());
   }
   return h;
 }
@@ -582,20 +582,28 @@ OcclusionMemoryUpdate updateOcclusionMemory(const OcclusionMemory& previous, con
       in_s[i] = dprime[i] == 0.0F && rawPed(x, y) != CellState::kVisible ? 1 : 0;
     }
   }
+  // 3 x 3 dilation, separable: along rows, then along columns.
+  std::vector<std::uint8_t> row_or(rn, 0);
+  for (int y = 0; y < rh; ++y) {
+    const std::size_t r0 = static_cast<std::size_t>(y) * static_cast<std::size_t>(rw);
+    for (int x = 0; x < rw; ++x) {
+      const std::size_t i = r0 + static_cast<std::size_t>(x);
+      row_or[i] = static_cast<std::uint8_t>(in_s[i] | (x > 0 ? in_s[i - 1] : 0) |
+                                            (x + 1 < rw ? in_s[i + 1] : 0));
+    }
+  }
   constexpr float kFar = 1e30F;
   std::vector<float> dist(rn, kFar);
   for (int y = 0; y < rh; ++y) {
+    const std::size_t r0 = static_cast<std::size_t>(y) * static_cast<std::size_t>(rw);
+    const bool edge_row = y == 0 || y == rh - 1;
     for (int x = 0; x < rw; ++x) {
-      bool near = x == 0 || y == 0 || x == rw - 1 || y == rh - 1;
-      for (int dy = -1; dy <= 1 && !near; ++dy) {
-        for (int dx = -1; dx <= 1 && !near; ++dx) {
-          near = in_s[static_cast<std::size_t>(y + dy) * static_cast<std::size_t>(rw) +
-                      static_cast<std::size_t>(x + dx)] != 0;
-        }
-      }
+      const std::size_t i = r0 + static_cast<std::size_t>(x);
+      const bool near = edge_row || x == 0 || x == rw - 1 || row_or[i] != 0 ||
+                        row_or[i - static_cast<std::size_t>(rw)] != 0 ||
+                        row_or[i + static_cast<std::size_t>(rw)] != 0;
       if (near) {
-        dist[static_cast<std::size_t>(y) * static_cast<std::size_t>(rw) +
-             static_cast<std::size_t>(x)] = 0.0F;
+        dist[i] = 0.0F;
       }
     }
   }
@@ -629,10 +637,17 @@ OcclusionMemoryUpdate updateOcclusionMemory(const OcclusionMemory& previous, con
       flags[static_cast<std::size_t>(sp.cell)] |= possible ? 3U : 1U;
     }
   }
-  for (std::size_t i = 0; i < flags.size(); ++i) {
-    if (flags[i] == 1U && out.vehicle.cells[i] == CellState::kOccluded) {
-      out.vehicle.cells[i] = CellState::kVisible;
-      ++out.vehicle_cells_cleared;
+  for (const LaneWork& w : work) {
+    for (const Span& sp : w.spans) {
+      if (sp.cell < 0) {
+        continue;
+      }
+      const auto i = static_cast<std::size_t>(sp.cell);
+      if (flags[i] == 1U && out.vehicle.cells[i] == CellState::kOccluded) {
+        out.vehicle.cells[i] = CellState::kVisible;
+        ++out.vehicle_cells_cleared;
+      }
+      flags[i] |= 4U;  // counted once
     }
   }
   for (int y = 0; y < rh; ++y) {

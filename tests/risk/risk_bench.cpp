@@ -102,6 +102,8 @@ void BM_Memory(benchmark::State& state) {
       benchmark::DoNotOptimize(r.route_profile.risk.data());
     }
   }
+  state.counters["region_cells"] = static_cast<double>(prev.pedestrian_region.cellCount());
+  state.counters["lanes"] = static_cast<double>(prev.lanes.size());
 }
 BENCHMARK(BM_Memory)->Arg(0)->Arg(1)->ArgName("with_risk")->Unit(benchmark::kMicrosecond);
 

@@ -39,10 +39,10 @@ struct OcclusionMemoryOptions {
   double max_ego_speed_mps = 30.0;
   /// [m] slack of the pose-jump rule for localisation noise (1 m).
   double pose_jump_tolerance_m = 1.0;
-  /// [m] the pedestrian memory covers the route from this far behind the ego to the filter
-  /// distance ahead plus this, widened by v_ped T_pred plus this (where the phantom pedestrian
-  /// zone can reach); outside it every unseen cell stays possible. 5 m: a pedestrian needs 3 s to
-  /// cross it, longer than T_pred.
+  /// [m] the pedestrian memory covers the route from the ego to the filter distance ahead plus
+  /// this, widened by v_ped T_pred plus this (where the phantom pedestrian zone reads, and some
+  /// history for cells it will read next); outside it every unseen cell stays possible. 5 m: a
+  /// pedestrian needs 3 s to cross it, as long as T_pred.
   double pedestrian_margin_m = 5.0;
 
   /// True when every field is finite and in range; otherwise false and *why names the field.
