@@ -274,7 +274,8 @@ int main(int argc, char** argv) {
   app.add_option("--scenarios", scenarios_dir, "directory of scenario *.yaml files")->required();
   app.add_option("--runs", runs, "runs per scenario and method")->check(CLI::NonNegativeNumber);
   app.add_option("--methods", methods_list,
-                 "comma-separated: proposed,baseline1,baseline2,baseline3");
+                 "comma-separated: proposed,baseline1,baseline2,baseline3,proposed-memory "
+                 "(proposed with the occlusion memory across frames)");
   app.add_option("--seed", seed, "base seed; every run's draws derive from (seed, run)");
   app.add_option("--sensing", sensing,
                  "fast (footprints into the visibility raster) or lidar "

@@ -2,6 +2,7 @@
 
 #include <atomic>
 #include <exception>
+#include <memory>
 #include <mutex>
 #include <thread>
 
@@ -74,8 +75,10 @@ BatchResult runBatch(const std::vector<PreparedScenario>& scenarios, const Batch
     FramePlanner planner = makePlanner(m, ps.scenario, config.method(m));
     std::vector<FrameRow> rows;
     if (spec.dump_agent_free_frames) {
-      planner = [&rows, m, &ps, &config](const FrameContext& ctx) {
-        const FrameDebug d = planFrameDebug(m, ps.scenario, config.method(m), ctx);
+      auto memory = std::make_shared<risk::OcclusionMemory>();
+      planner = [&rows, m, &ps, &config, memory](const FrameContext& ctx) {
+        const FrameDebug d = planFrameDebug(m, ps.scenario, config.method(m), ctx,
+                                            m == Method::kProposedMemory ? memory.get() : nullptr);
         FrameRow r;
         r.scenario = ps.scenario.name;
         r.method = std::string(toString(m));
@@ -138,7 +141,9 @@ BatchResult runBatch(const std::vector<PreparedScenario>& scenarios, const Batch
     Sensor sensor(config.eval.sensing, config.mapping);
     const RunDraws draws = drawRun(ps.scenario, spec.seed, run);
     EpisodeOptions eo;
-    eo.replay = replay ? &caches[sm] : nullptr;
+    // A planner with state across frames (proposed-memory's occlusion memory) must see every
+    // frame itself, so its runs are never replayed.
+    eo.replay = replay && m != Method::kProposedMemory ? &caches[sm] : nullptr;
     eo.keep_trace = spec.trace_first_run && run == 0;
     RunResult r = runEpisode(ps, config.eval, planner, draws, sensor, eo);
     r.method = std::string(toString(m));

@@ -116,6 +116,15 @@ EvalConfig readEvalConfig(config::Section& root) {
     readMethodSections(ms, cfg.method(m));
     ms.finish();
   }
+  {
+    // proposed-memory: proposed (its thresholds included) with the occlusion memory on.
+    MethodOptions& pm = cfg.method(Method::kProposedMemory);
+    pm = cfg.method(Method::kProposed);
+    pm.risk.memory.enabled = true;
+    config::Section ms = methods.child(std::string(toString(Method::kProposedMemory)));
+    readMethodSections(ms, pm);
+    ms.finish();
+  }
   methods.finish();
   root.finish();
   return cfg;

@@ -20,12 +20,14 @@ std::string_view toString(Method method) {
       return "baseline2";
     case Method::kBaseline3:
       return "baseline3";
+    case Method::kProposedMemory:
+      return "proposed-memory";
   }
   return "?";
 }
 
 std::optional<Method> parseMethod(std::string_view text) {
-  for (Method m : allMethods()) {
+  for (Method m : knownMethods()) {
     if (toString(m) == text) {
       return m;
     }
@@ -35,6 +37,12 @@ std::optional<Method> parseMethod(std::string_view text) {
 
 std::vector<Method> allMethods() {
   return {Method::kProposed, Method::kBaseline1, Method::kBaseline2, Method::kBaseline3};
+}
+
+std::vector<Method> knownMethods() {
+  std::vector<Method> m = allMethods();
+  m.push_back(Method::kProposedMemory);
+  return m;
 }
 
 risk::EgoState riskEgoState(const Scenario& scenario, const FrameContext& ctx) {
@@ -49,21 +57,31 @@ risk::EgoState riskEgoState(const Scenario& scenario, const FrameContext& ctx) {
 }
 
 FrameDebug planFrameDebug(Method method, const Scenario& sc, const MethodOptions& o,
-                          const FrameContext& ctx) {
+                          const FrameContext& ctx, risk::OcclusionMemory* memory) {
   FrameDebug out;
   std::optional<double> stop_s;
   if (method != Method::kBaseline1) {
     const risk::EgoState ego = riskEgoState(sc, ctx);
-    const risk::RiskMethod rm = method == Method::kProposed    ? risk::RiskMethod::kSrq
+    const risk::RiskMethod rm = method == Method::kProposed || method == Method::kProposedMemory
+                                    ? risk::RiskMethod::kSrq
                                 : method == Method::kBaseline2 ? risk::RiskMethod::kParticles
                                                                : risk::RiskMethod::kSetBased;
     const auto t0 = std::chrono::steady_clock::now();
     // Lidar sensing gives two rasters: vehicle stages on the vehicle one, pedestrian zones on
     // the pedestrian one (ctx.grid).
-    const risk::RiskResult rr =
-        ctx.grid_vehicle != nullptr
-            ? risk::assessRisk(sc.lanes, sc.route, *ctx.grid_vehicle, ego, o.risk, rm, ctx.grid)
-            : risk::assessRisk(sc.lanes, sc.route, *ctx.grid, ego, o.risk, rm);
+    const VisibilityGrid& veh = ctx.grid_vehicle != nullptr ? *ctx.grid_vehicle : *ctx.grid;
+    risk::RiskResult rr;
+    if (memory != nullptr && o.risk.memory.enabled) {
+      // The occlusion memory as FramePipeline::trackOcclusion runs it, on the simulator's stamps.
+      risk::OcclusionMemoryUpdate u = risk::updateOcclusionMemory(
+          *memory, sc.lanes, sc.route, veh, *ctx.grid, ego, ctx.t_s, false, o.risk, o.risk.memory);
+      *memory = std::move(u.memory);
+      rr = risk::assessRisk(sc.lanes, sc.route, u.vehicle, ego, o.risk, rm, &u.pedestrian);
+    } else {
+      rr = ctx.grid_vehicle != nullptr
+               ? risk::assessRisk(sc.lanes, sc.route, veh, ego, o.risk, rm, ctx.grid)
+               : risk::assessRisk(sc.lanes, sc.route, veh, ego, o.risk, rm);
+    }
     out.risk_ms =
         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     out.risk_s_m = rr.route_profile.s_m;
@@ -125,8 +143,12 @@ FramePlanner makePlanner(Method method, const Scenario& scenario, const MethodOp
       !options.planner.IsValid(&why)) {
     throw InvalidArgument(std::string("method ") + std::string(toString(method)) + ": " + why);
   }
-  return [method, &scenario, options](const FrameContext& ctx) {
-    FrameDebug d = planFrameDebug(method, scenario, options, ctx);
+  // proposed-memory: the occlusion memory lives with the planner (one per run, like the
+  // pipeline's state per input stream).
+  auto memory = std::make_shared<risk::OcclusionMemory>();
+  return [method, &scenario, options, memory](const FrameContext& ctx) {
+    FrameDebug d = planFrameDebug(method, scenario, options, ctx,
+                                  method == Method::kProposedMemory ? memory.get() : nullptr);
     FramePlan plan;
     plan.t_s = std::move(d.profile.t_s);
     plan.v_mps = std::move(d.profile.v_mps);

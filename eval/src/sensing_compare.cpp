@@ -168,6 +168,8 @@ void writeScenarioPlots(const std::string& out_dir, const std::vector<PreparedSc
         return palette::bgrHex(palette::kSeries[2]);  // green
       case Method::kBaseline3:
         return palette::bgrHex(palette::kSeries[3]);  // orange
+      case Method::kProposedMemory:
+        return palette::bgrHex(palette::kSeries[4]);
     }
     return 0;
   };

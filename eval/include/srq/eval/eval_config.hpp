@@ -19,7 +19,7 @@ namespace srq::eval {
 struct EvalConfig {
   EvalOptions eval;
   mapping::MappingOptions mapping;         ///< lidar mode's mapping stage
-  std::array<MethodOptions, 4> methods{};  ///< indexed by Method
+  std::array<MethodOptions, 5> methods{};  ///< indexed by Method
   std::string source = "<defaults>";
 
   const MethodOptions& method(Method m) const { return methods[static_cast<std::size_t>(m)]; }
@@ -27,7 +27,8 @@ struct EvalConfig {
 };
 
 /// Reads sim, ego, reactive, sensing, mapping, risk, planning and methods.<name>.{risk,planning}
-/// (a method's sections override the shared ones). Absent keys keep the built-in defaults.
+/// (a method's sections override the shared ones; proposed-memory starts from proposed's options
+/// with risk.memory.enabled true, then applies methods.proposed-memory). Absent keys keep the built-in defaults.
 /// @throws ConfigError naming file and key on unknown keys, wrong types or invalid values.
 EvalConfig readEvalConfig(config::Section& root);
 /// @throws ParseError, ConfigError.

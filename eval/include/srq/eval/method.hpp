@@ -4,6 +4,8 @@
 //  baseline1 : PJSO with road and curvature limits only (no occlusion awareness)
 //  baseline2 : particle risk (Yu et al. 2019) -> the same speed limits -> PJSO
 //  baseline3 : set-based risk (Koschi & Althoff 2020) -> the same speed limits -> PJSO
+//  proposed-memory : proposed with the occlusion memory across frames (risk.memory on,
+//                    docs/occlusion_memory.md); its options start from proposed's
 // Every method shares the simulator's reactive layer.
 
 #include <optional>
@@ -15,18 +17,21 @@
 #include "srq/planning/speed_limits.hpp"
 #include "srq/planning/speed_optimizer.hpp"
 #include "srq/risk/ego_state.hpp"
+#include "srq/risk/occlusion_memory.hpp"
 #include "srq/risk/risk_options.hpp"
 
 namespace srq::eval {
 
-enum class Method { kProposed, kBaseline1, kBaseline2, kBaseline3 };
+enum class Method { kProposed, kBaseline1, kBaseline2, kBaseline3, kProposedMemory };
 
-/// "proposed", "baseline1", "baseline2", "baseline3".
+/// "proposed", "baseline1", "baseline2", "baseline3", "proposed-memory".
 std::string_view toString(Method method);
-/// Inverse of toString; nullopt otherwise.
+/// Inverse of toString (every known method); nullopt otherwise.
 std::optional<Method> parseMethod(std::string_view text);
-/// All four, in table order.
+/// The paper's four, in table order (the default set of a run).
 std::vector<Method> allMethods();
+/// The paper's four and proposed-memory.
+std::vector<Method> knownMethods();
 
 /// Risk and planning parameters of one method.
 struct MethodOptions {
@@ -58,9 +63,11 @@ struct FrameDebug {
   std::vector<double> pedestrian_risk;  ///< phantom pedestrian route risk density [m^3/s]
   planning::SpeedLimitProfile limits;
   planning::SpeedProfile profile;
-  double risk_ms = 0.0;
+  double risk_ms = 0.0;  ///< the occlusion memory's update included (proposed-memory)
 };
+/// `memory`: the occlusion memory's state, updated in place (proposed-memory); nullptr runs the
+/// frame memoryless.
 FrameDebug planFrameDebug(Method method, const Scenario& scenario, const MethodOptions& options,
-                          const FrameContext& ctx);
+                          const FrameContext& ctx, risk::OcclusionMemory* memory = nullptr);
 
 }  // namespace srq::eval
