@@ -40,5 +40,43 @@ TEST(EvalDirectionTest, ProposedSaferThanBaseline1AndBaseline3Slowest) {
   EXPECT_EQ(proposed.freeze_rate, 0.0);
 }
 
+// proposed-memory is proposed (its thresholds) with the occlusion memory on; the paper's four stay
+// the default set; its runs do not depend on the replay of the agent-free run (never replayed).
+TEST(EvalDirectionTest, ProposedMemoryIsProposedWithTheMemoryOn) {
+  const std::string dir = std::string(SRQ_SOURCE_DIR) + "/eval";
+  EvalConfig cfg = loadEvalConfig(dir + "/config/eval.yaml");
+  ASSERT_EQ(parseMethod("proposed-memory"), Method::kProposedMemory);
+  EXPECT_EQ(toString(Method::kProposedMemory), "proposed-memory");
+  EXPECT_EQ(allMethods().size(), 4U);
+  const MethodOptions& p = cfg.method(Method::kProposed);
+  const MethodOptions& pm = cfg.method(Method::kProposedMemory);
+  EXPECT_FALSE(p.risk.memory.enabled);
+  EXPECT_TRUE(pm.risk.memory.enabled);
+  EXPECT_EQ(pm.limits.vehicle.c_th_min, p.limits.vehicle.c_th_min);
+  EXPECT_EQ(pm.limits.vehicle.c_th_max, p.limits.vehicle.c_th_max);
+  EXPECT_EQ(pm.limits.pedestrian.v_occ_min_mps, p.limits.pedestrian.v_occ_min_mps);
+  EXPECT_EQ(pm.risk.t_pred_s, p.risk.t_pred_s);
+
+  cfg.eval.sensing.mode = SensingMode::kFast;
+  std::vector<PreparedScenario> scenarios;
+  scenarios.push_back(prepareScenario(loadScenario(dir + "/scenarios/s1_left_turn.yaml")));
+  BatchSpec spec;
+  spec.methods = {Method::kProposedMemory};
+  spec.runs = 3;
+  spec.seed = 7;
+  spec.threads = 2;
+  spec.trace_first_run = false;
+  const BatchResult a = runBatch(scenarios, spec, cfg);
+  spec.use_replay = false;
+  const BatchResult b = runBatch(scenarios, spec, cfg);
+  ASSERT_EQ(a.runs.size(), 3U);
+  for (std::size_t i = 0; i < a.runs.size(); ++i) {
+    EXPECT_EQ(a.runs[i].method, "proposed-memory");
+    EXPECT_EQ(a.runs[i].duration_s, b.runs[i].duration_s);
+    EXPECT_EQ(a.runs[i].computed_frames, a.runs[i].frames);  // every frame planned
+    EXPECT_EQ(a.runs[i].collided, b.runs[i].collided);
+  }
+}
+
 }  // namespace
 }  // namespace srq::eval
