@@ -5,6 +5,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
@@ -163,6 +164,15 @@ TEST_F(SampleRun, WritesEveryOutputFramesCsvAndIndexHtml) {
       EXPECT_EQ(c.back(), "ok") << "full 360 deg sweeps are not degenerate";
     }
     EXPECT_EQ(header.back(), "scan");
+    // The occlusion memory is off by default: its columns say so and stay empty.
+    const auto mem = std::find(header.begin(), header.end(), "memory");
+    ASSERT_NE(mem, header.end());
+    const auto mem_col = static_cast<std::size_t>(mem - header.begin());
+    for (std::size_t k = 1; k < rows.size(); ++k) {
+      EXPECT_EQ(cells(rows[k])[mem_col], "off");
+      EXPECT_EQ(cells(rows[k])[mem_col + 1], "");
+    }
+    EXPECT_FALSE(fs::exists(fs::path(out_) / "frame_000000" / "heatmap_memory.png"));
     // The stamps are the sweeps' (ns -> s).
     EXPECT_EQ(cells(rows[1])[1], "315966265.259836");
     EXPECT_EQ(cells(rows[2])[1], "315966265.360032");
@@ -341,6 +351,43 @@ void writeAv2Recording(const TempDir& dir, const std::vector<std::string>& middl
 
 // A truncated sweep in the middle (size not a multiple of 16 bytes) is reported naming the file,
 // recorded as failed and skipped; the frames before and after are processed; exit status 1.
+// risk.memory.enabled: the first sweep restarts the memory (the memoryless result), the second
+// carries it over; frames.csv counts the cleared cells and the tracked PVS / PPZ lines, and each
+// frame gets heatmap_memory.png beside heatmap.png.
+TEST(ProcessCli, OcclusionMemoryColumnsAndHeatmap) {
+  TempDir dir("process_memory");
+  writeText(dir.file("memory.yaml"), "risk:\n  memory:\n    enabled: true\n");
+  const std::string out = dir.file("out");
+  const RunResult r = runSrq({"process", "--quiet", "--recording", kSample, "--config",
+                              dir.file("memory.yaml"), "--out", out},
+                             dir);
+  ASSERT_EQ(r.status, 0) << r.err << r.out;
+  const auto rows = lines(readText(out + "/frames.csv"));
+  ASSERT_EQ(rows.size(), 3u);
+  const auto header = cells(rows[0]);
+  const auto col = [&](const char* name) {
+    const auto it = std::find(header.begin(), header.end(), name);
+    EXPECT_NE(it, header.end()) << name;
+    return static_cast<std::size_t>(it - header.begin());
+  };
+  const auto f0 = cells(rows[1]);
+  const auto f1 = cells(rows[2]);
+  EXPECT_EQ(f0[col("memory")], "first-frame");
+  EXPECT_EQ(f0[col("vehicle_cells_cleared")], "0");
+  EXPECT_EQ(f0[col("pedestrian_cells_cleared")], "0");
+  EXPECT_EQ(f1[col("memory")], "carried");
+  EXPECT_GT(std::stoul(f1[col("vehicle_cells_cleared")]) +
+                std::stoul(f1[col("pedestrian_cells_cleared")]),
+            0u);
+  EXPECT_GE(std::stoul(f1[col("tracked_ppz_lines")]), 1u);
+  EXPECT_EQ(f0[col("tracked_pvs")], f0[col("pvs")]);  // one dynamic PVS, no static one
+  for (const char* frame : {"frame_000000", "frame_000001"}) {
+    const cv::Mat png =
+        cv::imread((fs::path(out) / frame / "heatmap_memory.png").string(), cv::IMREAD_COLOR);
+    EXPECT_FALSE(png.empty()) << frame;
+  }
+}
+
 TEST(ProcessCli, CorruptFrameIsReportedAndSkipped) {
   TempDir dir("process_corrupt");
   const std::string sweep = readText(kAv2 + "/315966265259836000.bin");
