@@ -183,71 +183,91 @@ class VehicleStep {
 };
 
 /// Two-pass 8-neighbour chamfer distance [cells] from the cells holding 0 (others: a large
-/// value). Each pass takes the row before (up, diagonals: no dependency along the row, so the
-/// compiler vectorises it) and then sweeps along the row; that is the usual raster-scan mask.
-void chamfer(std::vector<float>& d, int w, int h) {
+/// value), swept over the cells [x_lo[y], x_hi[y]) of each row; the cells outside hold 0 and stay
+/// so, which makes this the full-raster transform with them as seeds. Each pass takes the row
+/// before (up, diagonals: no dependency along the row, so the compiler vectorises it) and then
+/// sweeps along the row: the usual raster-scan mask.
+void chamfer(std::vector<float>& d, const std::vector<int>& x_lo, const std::vector<int>& x_hi,
+             int w, int h) {
   constexpr float kDiag = 1.41421356F;
   const auto uw = static_cast<std::size_t>(w);
+  auto vertical = [&](float* row, const float* nb, int a, int b) {
+    for (int x = a; x < b; ++x) {
+      float v = std::min(row[x], nb[x] + 1.0F);
+      if (x > 0) {
+        v = std::min(v, nb[x - 1] + kDiag);
+      }
+      if (x + 1 < w) {
+        v = std::min(v, nb[x + 1] + kDiag);
+      }
+      row[x] = v;
+    }
+  };
   for (int y = 0; y < h; ++y) {
+    const int a = x_lo[static_cast<std::size_t>(y)];
+    const int b = x_hi[static_cast<std::size_t>(y)];
     float* row = d.data() + static_cast<std::size_t>(y) * uw;
     if (y > 0) {
-      const float* up = row - w;
-      row[0] = std::min({row[0], up[0] + 1.0F, w > 1 ? up[1] + kDiag : row[0]});
-      for (int x = 1; x + 1 < w; ++x) {
-        row[x] = std::min({row[x], up[x] + 1.0F, up[x - 1] + kDiag, up[x + 1] + kDiag});
-      }
-      if (w > 1) {
-        row[w - 1] = std::min({row[w - 1], up[w - 1] + 1.0F, up[w - 2] + kDiag});
-      }
+      vertical(row, row - w, a, b);
     }
-    for (int x = 1; x < w; ++x) {
+    for (int x = std::max(a, 1); x < b; ++x) {
       row[x] = std::min(row[x], row[x - 1] + 1.0F);
     }
   }
   for (int y = h - 1; y >= 0; --y) {
+    const int a = x_lo[static_cast<std::size_t>(y)];
+    const int b = x_hi[static_cast<std::size_t>(y)];
     float* row = d.data() + static_cast<std::size_t>(y) * uw;
     if (y + 1 < h) {
-      const float* dn = row + w;
-      row[0] = std::min({row[0], dn[0] + 1.0F, w > 1 ? dn[1] + kDiag : row[0]});
-      for (int x = 1; x + 1 < w; ++x) {
-        row[x] = std::min({row[x], dn[x] + 1.0F, dn[x - 1] + kDiag, dn[x + 1] + kDiag});
-      }
-      if (w > 1) {
-        row[w - 1] = std::min({row[w - 1], dn[w - 1] + 1.0F, dn[w - 2] + kDiag});
-      }
+      vertical(row, row + w, a, b);
     }
-    for (int x = w - 2; x >= 0; --x) {
+    for (int x = std::min(b, w - 1) - 1; x >= a; --x) {
       row[x] = std::min(row[x], row[x + 1] + 1.0F);
     }
   }
 }
 
 /// The pedestrian region of this frame: the route from the ego to the filter distance ahead plus
-/// pedestrian_margin_m (the PPZ reads no line behind the ego), widened by v_ped T_pred plus the margin, in raster
-/// cells [x0, x1) x [y0, y1) clipped to the raster.
-GridGeometry pedestrianRegion(const Route& route, const GridGeometry& g, const EgoState& ego,
-                              const RiskOptions& risk, const OcclusionMemoryOptions& o) {
+/// pedestrian_margin_m (the PPZ reads no line behind the ego), widened by v_ped T_pred plus the
+/// margin. `geometry` is its bounding box on the raster's lattice, clipped to the raster; per row
+/// of it, cells [x_lo, x_hi) hold the band (the union of discs of that radius around the route
+/// points, as the hull of each row); the rest of the box is outside, like the outside of the box.
+struct PedestrianRegion {
+  GridGeometry geometry;
+  std::vector<int> x_lo;
+  std::vector<int> x_hi;
+};
+
+PedestrianRegion pedestrianRegion(const Route& route, const GridGeometry& g, const EgoState& ego,
+                                  const RiskOptions& risk, const OcclusionMemoryOptions& o) {
   const double len = route.length_m();
   const double ego_s = std::clamp(route.projectEgo(ego.position_m).s_m, 0.0, len);
-  const double s0 = ego_s;  // the PPZ's lines start at the ego
+  const double s0 = ego_s;
   const double s1 = std::min(
       len, ego_s + risk.filterDistance_m(std::max(0.0, ego.speed_mps)) + o.pedestrian_margin_m);
-  Position2d lo = route.path().pointAt(s0);
-  Position2d hi = lo;
-  for (double s = s0; s < s1 + 0.5; s += 0.5) {
-    const Position2d p = route.path().pointAt(std::min(s, s1));
-    lo = lo.cwiseMin(p);
-    hi = hi.cwiseMax(p);
+  // Route points at most half a cell apart (and the vertices between): discs around them cover
+  // the band around the path.
+  std::vector<Position2d> pts;
+  const double step = std::max(0.05, 0.5 * g.resolution_m);
+  for (double s = s0; s < s1 + step; s += step) {
+    pts.push_back(route.path().pointAt(std::min(s, s1)));
   }
-  // Route vertices inside [s0, s1] (a corner between two samples).
   const auto& vs = route.path().vertexArcLengths();
   for (std::size_t k = 0; k < vs.size(); ++k) {
     if (vs[k] >= s0 && vs[k] <= s1) {
-      lo = lo.cwiseMin(route.path().points()[k]);
-      hi = hi.cwiseMax(route.path().points()[k]);
+      pts.push_back(route.path().points()[k]);
     }
   }
-  const double widen = risk.pedestrian_v_max_mps * risk.t_pred_s + o.pedestrian_margin_m;
+  // + one cell: the disc test below is on cell centres, a cell any of whose points is in the
+  // band is in it.
+  const double widen =
+      risk.pedestrian_v_max_mps * risk.t_pred_s + o.pedestrian_margin_m + g.resolution_m;
+  Position2d lo = pts.front();
+  Position2d hi = lo;
+  for (const Position2d& p : pts) {
+    lo = lo.cwiseMin(p);
+    hi = hi.cwiseMax(p);
+  }
   lo.array() -= widen;
   hi.array() += widen;
   const double inv = 1.0 / g.resolution_m;
@@ -259,11 +279,37 @@ GridGeometry pedestrianRegion(const Route& route, const GridGeometry& g, const E
       std::clamp(static_cast<int>(std::ceil((hi.x() - g.origin_m.x()) * inv)), x0, g.width);
   const int y1 =
       std::clamp(static_cast<int>(std::ceil((hi.y() - g.origin_m.y()) * inv)), y0, g.height);
-  GridGeometry r;
-  r.resolution_m = g.resolution_m;
-  r.origin_m = g.origin_m + g.resolution_m * Position2d(x0, y0);
-  r.width = x1 - x0;
-  r.height = y1 - y0;
+  PedestrianRegion r;
+  r.geometry.resolution_m = g.resolution_m;
+  r.geometry.origin_m = g.origin_m + g.resolution_m * Position2d(x0, y0);
+  r.geometry.width = x1 - x0;
+  r.geometry.height = y1 - y0;
+  const int rw = r.geometry.width;
+  const int rh = r.geometry.height;
+  r.x_lo.assign(static_cast<std::size_t>(rh), rw);
+  r.x_hi.assign(static_cast<std::size_t>(rh), 0);
+  for (const Position2d& p : pts) {
+    // p in local cell units (cell centres at integer + 0.5).
+    const double px = (p.x() - r.geometry.origin_m.x()) * inv;
+    const double py = (p.y() - r.geometry.origin_m.y()) * inv;
+    const double rad = widen * inv;
+    const int ya = std::max(0, static_cast<int>(std::floor(py - rad)));
+    const int yb = std::min(rh - 1, static_cast<int>(std::ceil(py + rad)));
+    for (int y = ya; y <= yb; ++y) {
+      const double dy = (y + 0.5) - py;
+      const double half2 = rad * rad - dy * dy;
+      if (half2 < 0.0) {
+        continue;
+      }
+      const double half = std::sqrt(half2);
+      const int xa = std::max(0, static_cast<int>(std::floor(px - half - 0.5)));
+      const int xb = std::min(rw, static_cast<int>(std::ceil(px + half + 0.5)));
+      auto& l = r.x_lo[static_cast<std::size_t>(y)];
+      auto& h = r.x_hi[static_cast<std::size_t>(y)];
+      l = std::min(l, xa);
+      h = std::max(h, xb);
+    }
+  }
   return r;
 }
 
@@ -529,89 +575,86 @@ OcclusionMemoryUpdate updateOcclusionMemory(const OcclusionMemory& previous, con
     m.lanes.push_back({w.lane->id, subtract(w.next, visible)});
   }
 
-  // ----- Phantom pedestrians: distance lower bound on the route region -----
-  const GridGeometry region = pedestrianRegion(route, g, ego, risk, options);
+  // ----- Phantom pedestrians: distance lower bound on the route band -----
+  const PedestrianRegion band = pedestrianRegion(route, g, ego, risk, options);
+  const GridGeometry& region = band.geometry;
   m.pedestrian_region = region;
   const int rw = region.width;
   const int rh = region.height;
   const std::size_t rn = region.cellCount();
-  std::vector<float> dprime(rn, 0.0F);
-  long ox = 0;
-  long oy = 0;
-  if (carry && previous.pedestrian_region.cellCount() > 0 &&
-      latticeOffset(previous.pedestrian_region.origin_m, region.origin_m, g.resolution_m, &ox,
-                    &oy)) {
-    // Growth by v_ped dt: dist(x, P (+) r) >= dist(x, P) - r.
-    const auto r = static_cast<float>(risk.pedestrian_v_max_mps * dt);
-    const GridGeometry& pg = previous.pedestrian_region;
-    for (int y = 0; y < rh; ++y) {
-      const long py = y + oy;
-      if (py < 0 || py >= pg.height) {
-        continue;
-      }
-      for (int x = 0; x < rw; ++x) {
-        const long px = x + ox;
-        if (px < 0 || px >= pg.width) {
-          continue;
-        }
-        const float d = previous.pedestrian_clear_m[static_cast<std::size_t>(py) *
-                                                        static_cast<std::size_t>(pg.width) +
-                                                    static_cast<std::size_t>(px)];
-        dprime[static_cast<std::size_t>(y) * static_cast<std::size_t>(rw) +
-               static_cast<std::size_t>(x)] = std::max(0.0F, d - r);
-      }
-    }
-  }
+  const auto uw = static_cast<std::size_t>(rw);
+  auto rowLo = [&](int y) { return band.x_lo[static_cast<std::size_t>(y)]; };
+  auto rowHi = [&](int y) { return band.x_hi[static_cast<std::size_t>(y)]; };
   const int x0 =
       static_cast<int>(std::lround((region.origin_m.x() - g.origin_m.x()) / g.resolution_m));
   const int y0 =
       static_cast<int>(std::lround((region.origin_m.y() - g.origin_m.y()) / g.resolution_m));
-  auto rawPed = [&](int x, int y) {
-    return pedestrian.cells[static_cast<std::size_t>(y + y0) * static_cast<std::size_t>(g.width) +
-                            static_cast<std::size_t>(x + x0)];
-  };
-  // S: cells a hidden pedestrian can be in now (grown set minus VISIBLE). S1: S dilated by one
-  // cell (3 x 3), with the region's border (next to the untracked, all-possible outside). The
-  // Euclidean distance between cell centres and S1 is the gap between a cell and S's cells, a
-  // lower bound of the distance from any point of the cell to the phantom set.
-  std::vector<std::uint8_t> in_s(rn, 0);
+  long ox = 0;
+  long oy = 0;
+  const bool have_prev =
+      carry && previous.pedestrian_region.cellCount() > 0 &&
+      latticeOffset(previous.pedestrian_region.origin_m, region.origin_m, g.resolution_m, &ox, &oy);
+  const GridGeometry& pg = previous.pedestrian_region;
+  // Growth by v_ped dt: dist(x, P (+) r) >= dist(x, P) - r.
+  const auto r_grow = static_cast<float>(risk.pedestrian_v_max_mps * dt);
+  // D' (grown bound) and S (cells a hidden pedestrian can be in now: D' = 0 and not VISIBLE) on
+  // the band; outside the band (and the box) everything is possible: in_s = 1, D' = 0.
+  std::vector<float> dprime(rn, 0.0F);
+  std::vector<std::uint8_t> in_s(rn, 1);
   for (int y = 0; y < rh; ++y) {
-    for (int x = 0; x < rw; ++x) {
-      const std::size_t i =
-          static_cast<std::size_t>(y) * static_cast<std::size_t>(rw) + static_cast<std::size_t>(x);
-      in_s[i] = dprime[i] == 0.0F && rawPed(x, y) != CellState::kVisible ? 1 : 0;
+    const std::size_t r0 = static_cast<std::size_t>(y) * uw;
+    const long py = y + oy;
+    const bool prev_row = have_prev && py >= 0 && py < pg.height;
+    const CellState* raw = pedestrian.cells.data() +
+                           static_cast<std::size_t>(y + y0) * static_cast<std::size_t>(g.width) +
+                           static_cast<std::size_t>(x0);
+    for (int x = rowLo(y); x < rowHi(y); ++x) {
+      const std::size_t i = r0 + static_cast<std::size_t>(x);
+      float d = 0.0F;
+      const long px = x + ox;
+      if (prev_row && px >= 0 && px < pg.width) {
+        d = std::max(0.0F, previous.pedestrian_clear_m[static_cast<std::size_t>(py) *
+                                                           static_cast<std::size_t>(pg.width) +
+                                                       static_cast<std::size_t>(px)] -
+                               r_grow);
+      }
+      dprime[i] = d;
+      in_s[i] = d == 0.0F && raw[x] != CellState::kVisible ? 1 : 0;
     }
   }
-  // 3 x 3 dilation, separable: along rows, then along columns.
-  std::vector<std::uint8_t> row_or(rn, 0);
+  // S1: S dilated by one cell (3 x 3; the box's edge counts as next to the all-possible outside).
+  // The Euclidean distance between cell centres and S1 is the gap between a cell and S's cells, a
+  // lower bound of the distance from any point of the cell to the phantom set. Separable: along
+  // rows, then along columns.
+  std::vector<std::uint8_t> row_or(rn, 1);
   for (int y = 0; y < rh; ++y) {
-    const std::size_t r0 = static_cast<std::size_t>(y) * static_cast<std::size_t>(rw);
-    for (int x = 0; x < rw; ++x) {
+    const std::size_t r0 = static_cast<std::size_t>(y) * uw;
+    for (int x = rowLo(y); x < rowHi(y); ++x) {
       const std::size_t i = r0 + static_cast<std::size_t>(x);
-      row_or[i] = static_cast<std::uint8_t>(in_s[i] | (x > 0 ? in_s[i - 1] : 0) |
-                                            (x + 1 < rw ? in_s[i + 1] : 0));
+      row_or[i] = static_cast<std::uint8_t>(x == 0 || x + 1 == rw || in_s[i - 1] != 0 ||
+                                            in_s[i] != 0 || in_s[i + 1] != 0);
     }
   }
   constexpr float kFar = 1e30F;
-  std::vector<float> dist(rn, kFar);
+  std::vector<float> dist(rn, 0.0F);
   for (int y = 0; y < rh; ++y) {
-    const std::size_t r0 = static_cast<std::size_t>(y) * static_cast<std::size_t>(rw);
+    const std::size_t r0 = static_cast<std::size_t>(y) * uw;
     const bool edge_row = y == 0 || y == rh - 1;
-    for (int x = 0; x < rw; ++x) {
+    for (int x = rowLo(y); x < rowHi(y); ++x) {
       const std::size_t i = r0 + static_cast<std::size_t>(x);
-      const bool near = edge_row || x == 0 || x == rw - 1 || row_or[i] != 0 ||
-                        row_or[i - static_cast<std::size_t>(rw)] != 0 ||
-                        row_or[i + static_cast<std::size_t>(rw)] != 0;
-      if (near) {
-        dist[i] = 0.0F;
-      }
+      const bool near = edge_row || row_or[i] != 0 || row_or[i - uw] != 0 || row_or[i + uw] != 0;
+      dist[i] = near ? 0.0F : kFar;
     }
   }
-  chamfer(dist, rw, rh);
+  chamfer(dist, band.x_lo, band.x_hi, rw, rh);
   m.pedestrian_clear_m.assign(rn, 0.0F);
   const auto to_m = static_cast<float>(g.resolution_m / kChamferRatio);
-  for (std::size_t i = 0; i < rn; ++i) {
-    m.pedestrian_clear_m[i] = in_s[i] != 0 ? 0.0F : std::max(dprime[i], dist[i] * to_m);
+  for (int y = 0; y < rh; ++y) {
+    const std::size_t r0 = static_cast<std::size_t>(y) * uw;
+    for (int x = rowLo(y); x < rowHi(y); ++x) {
+      const std::size_t i = r0 + static_cast<std::size_t>(x);
+      m.pedestrian_clear_m[i] = in_s[i] != 0 ? 0.0F : std::max(dprime[i], dist[i] * to_m);
+    }
   }
 
   // ----- The rasters the risk stage reads -----
@@ -651,7 +694,7 @@ OcclusionMemoryUpdate updateOcclusionMemory(const OcclusionMemory& previous, con
     }
   }
   for (int y = 0; y < rh; ++y) {
-    for (int x = 0; x < rw; ++x) {
+    for (int x = rowLo(y); x < rowHi(y); ++x) {
       const std::size_t i =
           static_cast<std::size_t>(y) * static_cast<std::size_t>(rw) + static_cast<std::size_t>(x);
       const std::size_t gi = static_cast<std::size_t>(y + y0) * static_cast<std::size_t>(g.width) +
