@@ -42,6 +42,7 @@
 
 #include <CLI/CLI.hpp>
 #include <algorithm>
+#include <array>
 #include <atomic>
 #include <chrono>
 #include <condition_variable>
@@ -235,17 +236,18 @@ std::string csvRow(const FrameRecord& r) {
     return buf;
   }
   const double total = r.read_ms + r.times.total() + r.render_ms + r.write_ms;
-  char memory[160];
+  // The occlusion memory's columns (empty but its state when off).
+  std::string memory = "off,,,,,";
   if (r.memory.enabled) {
     const std::string_view reset = r.memory.reset == risk::MemoryReset::kNone
                                        ? std::string_view("carried")
                                        : risk::toString(r.memory.reset);
-    std::snprintf(memory, sizeof memory, "%.*s,%.3f,%zu,%zu,%zu,%zu",
-                  static_cast<int>(reset.size()), reset.data(), r.times.memory_ms,
-                  r.memory.vehicle_cells_cleared, r.memory.pedestrian_cells_cleared,
-                  r.tracked_pvs, r.tracked_ppz_lines);
-  } else {
-    std::snprintf(memory, sizeof memory, "off,,,,,");
+    std::array<char, 64> ms{};
+    std::snprintf(ms.data(), ms.size(), "%.3f", r.times.memory_ms);
+    memory = std::string(reset) + "," + ms.data() + "," +
+             std::to_string(r.memory.vehicle_cells_cleared) + "," +
+             std::to_string(r.memory.pedestrian_cells_cleared) + "," +
+             std::to_string(r.tracked_pvs) + "," + std::to_string(r.tracked_ppz_lines);
   }
   std::snprintf(buf, sizeof buf,
                 "%zu,%.6f,%s,%zu,%zu,%zu,%.4f,%.4f,%.4f,%.4f,%s,%.6g,%.6g,%.6g,%.4f,%.4f,%.3f,%.3f,"
@@ -255,7 +257,7 @@ std::string csvRow(const FrameRecord& r) {
                 r.max_risk, r.vehicle_r_c, r.pedestrian_r_c, r.vehicle_limit_mps,
                 r.pedestrian_limit_mps, r.read_ms, r.times.mapping_ms, r.times.risk_ms,
                 r.times.paint_ms, r.times.limits_ms, r.times.plan_ms, r.render_ms, r.write_ms,
-                total, memory, r.scan_degenerate ? "degenerate" : "ok");
+                total, memory.c_str(), r.scan_degenerate ? "degenerate" : "ok");
   return buf;
 }
 
@@ -588,10 +590,10 @@ FrameRecord assessAndWrite(const Recording& rec, const FramePipeline& pipeline, 
     t0 = Clock::now();
     services::writePng(image, (dir / "heatmap.png").string());
     if (o.memory.enabled && !o.memory.pedestrian.cells.empty()) {
-      services::writePng(services::renderHeatmap(o.memory.pedestrian, o.risk_map, o.risk,
-                                                 pipeline.laneMap(), pipeline.route(), o.ego,
-                                                 overlay, services::HeatmapOptions{}),
-                         (dir / "heatmap_memory.png").string());
+      services::writePng(
+          services::renderHeatmap(o.memory.pedestrian, o.risk_map, o.risk, pipeline.laneMap(),
+                                  pipeline.route(), o.ego, overlay, services::HeatmapOptions{}),
+          (dir / "heatmap_memory.png").string());
     }
     mapping::writeVisibilityPgm(o.visibility, (dir / "visibility.pgm").string(),
                                 (dir / "visibility.yaml").string());

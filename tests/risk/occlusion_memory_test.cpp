@@ -311,7 +311,8 @@ TEST(OcclusionMemoryProperty, HiddenAgentsAlwaysStayInsideTheTrackedSet) {
     };
     std::vector<VehicleAgent> cars;
     for (int i = 0; i < 40; ++i) {
-      const Lane& l = map.lanes()[static_cast<std::size_t>(u01(rng) * map.size())];
+      const Lane& l =
+          map.lanes()[static_cast<std::size_t>(u01(rng) * static_cast<double>(map.size()))];
       const VehicleAgent a{l.id, u01(rng) * l.centerline.length_m()};
       if (hidden(veh, l.centerline.pointAt(a.s_m))) {
         cars.push_back(a);
