@@ -245,11 +245,11 @@ PedestrianRegion pedestrianRegion(const Route& route, const GridGeometry& g, con
   const double s0 = ego_s;
   const double s1 = std::min(
       len, ego_s + risk.filterDistance_m(std::max(0.0, ego.speed_mps)) + o.pedestrian_margin_m);
-  // Route points at most half a cell apart (and the vertices between): discs around them cover
-  // the band around the path.
+  // Route points kStep apart (and the vertices between); discs of the band's radius plus half
+  // the step around them cover the band around the path between them.
+  constexpr double kStep = 1.0;  // [m]
   std::vector<Position2d> pts;
-  const double step = std::max(0.05, 0.5 * g.resolution_m);
-  for (double s = s0; s < s1 + step; s += step) {
+  for (double s = s0; s < s1 + kStep; s += kStep) {
     pts.push_back(route.path().pointAt(std::min(s, s1)));
   }
   const auto& vs = route.path().vertexArcLengths();
@@ -260,8 +260,8 @@ PedestrianRegion pedestrianRegion(const Route& route, const GridGeometry& g, con
   }
   // + one cell: the disc test below is on cell centres, a cell any of whose points is in the
   // band is in it.
-  const double widen =
-      risk.pedestrian_v_max_mps * risk.t_pred_s + o.pedestrian_margin_m + g.resolution_m;
+  const double widen = risk.pedestrian_v_max_mps * risk.t_pred_s + o.pedestrian_margin_m +
+                       0.5 * kStep + g.resolution_m;
   Position2d lo = pts.front();
   Position2d hi = lo;
   for (const Position2d& p : pts) {
