@@ -417,6 +417,8 @@ std::string_view toString(MemoryReset reset) {
       return "degenerate-scan";
     case MemoryReset::kGridChanged:
       return "grid-changed";
+    case MemoryReset::kMisregistered:
+      return "misregistered";
   }
   return "none";
 }

@@ -87,6 +87,23 @@ void FramePipeline::trackOcclusion(MappedFrame& m) {
   const auto t0 = Clock::now();
   const VisibilityGrid& veh =
       m.visibility_vehicle.cells.empty() ? m.visibility : m.visibility_vehicle;
+  // A frame that fails the registration check is not assessed (assess() gives the stop limit),
+  // and what it saw cannot be placed on the map: carrying it over would clear phantom space on
+  // the strength of a wrong pose. The state is dropped, so the next frame starts from
+  // "everything unseen is possible".
+  if (!risk::checkRegistration(impl_->lanes, impl_->route, m.visibility, m.ego,
+                               impl_->config.registration)
+           .ok()) {
+    impl_->memory = risk::OcclusionMemory{};
+    m.memory.enabled = true;
+    m.memory.reset = risk::MemoryReset::kMisregistered;
+    m.memory.vehicle_cells_cleared = 0;
+    m.memory.pedestrian_cells_cleared = 0;
+    m.memory.vehicle = veh;
+    m.memory.pedestrian = m.visibility;
+    m.times.memory_ms = msSince(t0);
+    return;
+  }
   risk::OcclusionMemoryUpdate u =
       risk::updateOcclusionMemory(impl_->memory, impl_->lanes, impl_->route, veh, m.visibility,
                                   m.ego, m.stamp_s, m.scan_degenerate, ro, ro.memory);

@@ -413,6 +413,35 @@ TEST_F(SamplePipeline, OcclusionMemoryResetsOnARepeatedStamp) {
   EXPECT_FALSE(mem.occlusionMemory().valid);
 }
 
+// A misregistered frame (here: the cloud placed 100 m off the lanes, the ego where it was) says
+// nothing that can be placed: the memory drops its state, so the frame after it starts from
+// "everything unseen is possible" rather than from what the misplaced scan cleared.
+TEST_F(SamplePipeline, OcclusionMemoryDropsItsStateOnAMisregisteredFrame) {
+  SrqConfig cfg = defaultConfig();
+  cfg.risk.memory.enabled = true;
+  FramePipeline mem(cfg, sampleLanes(*rec_), rec_->route);
+  mem.process(inputOf(*rec_, 0));
+  ASSERT_TRUE(mem.occlusionMemory().valid);
+
+  FrameInput off = inputOf(*rec_, 1);
+  off.cloud_pose_map.translation() += Position3d(100.0, 0.0, 0.0);
+  const FrameOutput bad = mem.process(off);
+  ASSERT_TRUE(bad.misregistered());
+  EXPECT_EQ(bad.memory.reset, risk::MemoryReset::kMisregistered);
+  EXPECT_EQ(bad.memory.vehicle_cells_cleared + bad.memory.pedestrian_cells_cleared, 0U);
+  EXPECT_FALSE(mem.occlusionMemory().valid);
+  EXPECT_EQ(bad.speed_limit_mps, 0.0);
+
+  // The next good frame (the same sweep, placed right) is a first frame: the rasters the risk
+  // stage reads are the plain ones, nothing cleared.
+  const FrameOutput next = mem.process(inputOf(*rec_, 1));
+  ASSERT_FALSE(next.misregistered());
+  EXPECT_EQ(next.memory.reset, risk::MemoryReset::kFirstFrame);
+  EXPECT_EQ(next.memory.vehicle.cells, next.visibility_vehicle.cells);
+  EXPECT_EQ(next.memory.pedestrian.cells, next.visibility.cells);
+  EXPECT_TRUE(mem.occlusionMemory().valid);
+}
+
 TEST(FramePipeline, RejectsAnInvalidConfigAndABadRoute) {
   const Recording rec = loadRecording(kSample);
   SrqConfig cfg = defaultConfig();

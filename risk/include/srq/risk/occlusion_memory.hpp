@@ -42,9 +42,13 @@ enum class MemoryReset : std::uint8_t {
   kRouteChanged,        ///< the route's lane ids differ
   kDegenerateScan,      ///< the scan was degenerate (blocked or failing lidar)
   kGridChanged,         ///< raster resolution or size changed, or rasters of unequal geometry
+  /// The frame failed the registration check (risk/registration.hpp): its pose, route or raster
+  /// do not line up, so nothing it saw can be placed. Set by the caller (FramePipeline), which
+  /// then drops the state: the next frame is a first frame.
+  kMisregistered,
 };
 /// "none", "first-frame", "stamp-not-increasing", "stamp-gap", "pose-jump", "map-changed",
-/// "route-changed", "degenerate-scan", "grid-changed".
+/// "route-changed", "degenerate-scan", "grid-changed", "misregistered".
 std::string_view toString(MemoryReset reset);
 
 /// A closed interval of lane arc length [m].
