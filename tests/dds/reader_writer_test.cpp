@@ -69,6 +69,24 @@ TEST_F(DdsLayer, MegabyteImageCrossesParticipantsIntact) {
   EXPECT_EQ(received[0].values, risk.values);
 }
 
+// The sensor-input reader (BEST_EFFORT, VOLATILE) matches a ROS 2 sensor-data writer and a
+// RELIABLE, TRANSIENT_LOCAL one (srq-replay's); a RELIABLE reader never matches a BEST_EFFORT
+// writer, which is why the services read clouds and ego poses with sensorData().
+TEST_F(DdsLayer, SensorDataReaderMatchesBestEffortAndReliableWriters) {
+  Participant p(domain_);
+  Topic<msg::EgoState> topic(p, "rt/ego_state");
+  Reader<msg::EgoState> sensor_reader(p, topic, qos(Qos::sensorData(5)));
+  Reader<msg::EgoState> reliable_reader(p, topic, qos(Qos::standard(5)));
+  Writer<msg::EgoState> best_effort_writer(p, topic, qos(Qos::sensorData(5)));
+  Writer<msg::EgoState> reliable_writer(p, topic, qos(Qos::latched(5)));
+  ASSERT_TRUE(sensor_reader.waitForWriters(2, 10s));
+  ASSERT_TRUE(reliable_reader.waitForWriters(1, 10s));
+  EXPECT_EQ(sensor_reader.matchedWriters(), 2U);
+  EXPECT_EQ(best_effort_writer.matchedReaders(), 1U);  // the sensor reader only
+  EXPECT_EQ(reliable_writer.matchedReaders(), 2U);
+  EXPECT_EQ(reliable_reader.matchedWriters(), 1U);
+}
+
 TEST_F(DdsLayer, TransientLocalGivesLateJoinerTheLastSample) {
   Participant p(domain_);
   Topic<msg::ServiceStatus> topic(p, "rt/srq/status");

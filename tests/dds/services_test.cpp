@@ -274,6 +274,50 @@ TEST_F(DdsServices, MalformedInputsAreRejectedCountedAndTheNextGoodFrameIsServed
   EXPECT_EQ(test::countOf(log, "out of order"), 2U) << log;
 }
 
+// A ROS 2 lidar driver and localisation publish with the sensor-data profile (BEST_EFFORT,
+// KEEP_LAST 5, VOLATILE): the perception service matches them and publishes every output.
+TEST_F(DdsServices, BestEffortSensorWritersDriveThePerceptionService) {
+  const services::Recording rec = services::loadRecording(test::kAv2Recording);
+  const services::RecordingFrame& f = rec.frames.front();
+  const mapping::PointCloud cloud =
+      mapping::readCloud(f.cloud_file, *mapping::cloudFormatFromName(f.format));
+
+  test::OutputCollector out(domain_, partition_);
+  Participant p(domain_);
+  Topic<msg::PointCloud2> t_points(p, topics::kPoints);
+  Topic<msg::EgoState> t_ego(p, topics::kEgoState);
+  const Qos sensor = Qos::sensorData(5).partition(partition_);
+  Writer<msg::PointCloud2> w_points(p, t_points, sensor);
+  Writer<msg::EgoState> w_ego(p, t_ego, sensor);
+  auto perception = startPerception();
+  ASSERT_TRUE(w_points.waitForReaders(1, kServiceTimeout)) << perception->log();
+  ASSERT_TRUE(w_ego.waitForReaders(1, kServiceTimeout)) << perception->log();
+
+  // Best effort may drop a sample: resend the frame (new stamps) until its outputs come.
+  double stamp = 200.0;
+  ASSERT_TRUE(out.spinUntil(
+      [&] {
+        if (!out.limits.empty() && !out.risk.empty() && !out.visibility.empty()) {
+          return true;
+        }
+        stamp += 0.1;
+        StampedEgoState ego;
+        ego.stamp_s = stamp;
+        ego.pose_map = f.ego_pose_map;
+        ego.speed_mps = f.speed_mps;
+        EgoStateMessage em = toEgoStateMessage(ego, "map");
+        w_ego.write(em.view());
+        PointCloud2Message cm = toPointCloud2(cloud, {stamp, "base_link"});
+        w_points.write(cm.view());
+        out.spinOnce(500ms);
+        return false;
+      },
+      kServiceTimeout))
+      << perception->log();
+  EXPECT_GT(out.limits.front().header.stamp_s, 200.0);
+  EXPECT_EQ(perception->terminate(SIGTERM, 20s), 0) << perception->log();
+}
+
 // Limits published by the test; the planner is killed (SIGKILL, a crash) and restarted.
 TEST_F(DdsServices, PlannerResumesWithTheNextLimitsAfterARestart) {
   // Limits without a route: a risk cluster at s 30..34 m (see convert_planning_test).
@@ -305,6 +349,7 @@ TEST_F(DdsServices, PlannerResumesWithTheNextLimitsAfterARestart) {
 
   auto planner = startPlanner("planner1.log");
   ASSERT_TRUE(w_limits.waitForReaders(1, kServiceTimeout)) << planner->log();
+  ASSERT_TRUE(w_ego.waitForReaders(1, kServiceTimeout)) << planner->log();  // volatile reader
   publish(1.0, 5.0, 8.0);
   ASSERT_TRUE(out.spinUntil([&] { return byStamp(out.profiles, 1.0) != nullptr; }, kServiceTimeout))
       << planner->log();
@@ -320,13 +365,25 @@ TEST_F(DdsServices, PlannerResumesWithTheNextLimitsAfterARestart) {
   }
 
   EXPECT_EQ(planner->terminate(SIGKILL, 5s), -SIGKILL);
-  publish(2.0, 10.0, 7.0);  // while no planner runs (kept by TRANSIENT_LOCAL)
+  publish(2.0, 10.0, 7.0);  // while no planner runs (the limits are kept by TRANSIENT_LOCAL)
   auto restarted = startPlanner("planner2.log");
-  // The restarted planner first re-plans the TRANSIENT_LOCAL history (stamp 2.0). Waiting for
+  // The restarted planner first re-plans the TRANSIENT_LOCAL limits history (stamp 2.0). Its ego
+  // reader is a VOLATILE sensor input (it must match BEST_EFFORT localisation writers), so it
+  // gets no past ego state: the ego state 2.0 is repeated, as a localisation stream would send
+  // the next one, until the profile comes (the repeats are rejected as duplicates). Waiting for
   // that profile, not for a matched reader (the killed planner's reader stays matched until its
   // lease ends), makes 3.0 a live sample: its ego state arrives before its limits, as in
-  // operation, instead of both topics' history in any order.
-  ASSERT_TRUE(out.spinUntil([&] { return byStamp(out.profiles, 2.0) != nullptr; }, kServiceTimeout))
+  // operation.
+  ASSERT_TRUE(out.spinUntil(
+      [&] {
+        StampedEgoState ego;
+        ego.stamp_s = 2.0;
+        ego.speed_mps = 7.0;
+        EgoStateMessage em = toEgoStateMessage(ego, "map");
+        w_ego.write(em.view());
+        return byStamp(out.profiles, 2.0) != nullptr;
+      },
+      kServiceTimeout))
       << restarted->log();
   publish(3.0, 15.0, 6.0);
   ASSERT_TRUE(out.spinUntil([&] { return byStamp(out.profiles, 3.0) != nullptr; }, kServiceTimeout))

@@ -76,8 +76,8 @@ struct PerceptionNode::Impl {
         t_visibility(participant, topics::kVisibility),
         t_limits(participant, topics::kSpeedLimits),
         t_status(participant, topics::kStatus),
-        r_points(participant, t_points, qos(topics::kPoints)),
-        r_ego(participant, t_ego, qos(topics::kEgoState)),
+        r_points(participant, t_points, sensorQos()),
+        r_ego(participant, t_ego, sensorQos()),
         w_risk(participant, t_risk, qos(topics::kRisk)),
         w_heatmap(participant, t_heatmap, qos(topics::kHeatmap)),
         w_visibility(participant, t_visibility, qos(topics::kVisibility)),
@@ -94,6 +94,7 @@ struct PerceptionNode::Impl {
   Qos qos(const char* topic) const {
     return topics::qosFor(topic, cfg.dds.history_depth, cfg.dds.partition);
   }
+  Qos sensorQos() const { return topics::sensorInputQos(cfg.dds.history_depth, cfg.dds.partition); }
 
   void takeInputs() {
     r_ego.take([&](const msg::EgoState& m, const SampleInfo&) {

@@ -42,7 +42,7 @@ struct PlannerNode::Impl {
         t_profile(participant, topics::kSpeedProfile),
         t_status(participant, topics::kStatus),
         r_limits(participant, t_limits, qos(topics::kSpeedLimits)),
-        r_ego(participant, t_ego, qos(topics::kEgoState)),
+        r_ego(participant, t_ego, sensorQos()),
         w_profile(participant, t_profile, qos(topics::kSpeedProfile)),
         w_status(participant, t_status, qos(topics::kStatus)),
         waitset(participant),
@@ -55,6 +55,7 @@ struct PlannerNode::Impl {
   Qos qos(const char* topic) const {
     return topics::qosFor(topic, cfg.dds.history_depth, cfg.dds.partition);
   }
+  Qos sensorQos() const { return topics::sensorInputQos(cfg.dds.history_depth, cfg.dds.partition); }
 
   void takeInputs() {
     r_ego.take([&](const msg::EgoState& m, const SampleInfo&) {

@@ -27,6 +27,12 @@ Qos Qos::latched(std::int32_t depth) {
   return q;
 }
 
+Qos Qos::sensorData(std::int32_t depth) {
+  Qos q;
+  q.bestEffort().keepLast(depth).xcdr1().volatileDurability();
+  return q;
+}
+
 Qos& Qos::reliable(std::int64_t max_blocking_ms) {
   dds_qset_reliability(qos_.get(), DDS_RELIABILITY_RELIABLE, DDS_MSECS(max_blocking_ms));
   return *this;

@@ -14,4 +14,12 @@ Qos qosFor(const std::string& topic, int depth, const std::string& partition) {
   return q;
 }
 
+Qos sensorInputQos(int depth, const std::string& partition) {
+  Qos q = Qos::sensorData(depth);
+  if (!partition.empty()) {
+    q.partition(partition);
+  }
+  return q;
+}
+
 }  // namespace srq::dds::topics

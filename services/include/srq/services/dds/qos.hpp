@@ -1,6 +1,7 @@
 #pragma once
 // A QoS builder over dds_qos_t. srq's defaults for every topic: RELIABLE,
-// KEEP_LAST, XCDR1 data representation (what ROS 2's rmw_cyclonedds uses for @final types).
+// KEEP_LAST, XCDR1 data representation (what ROS 2's rmw_cyclonedds uses for @final types); the
+// readers of sensor inputs use sensorData() instead.
 
 #include <dds/dds.h>
 
@@ -24,6 +25,11 @@ class Qos {
   static Qos standard(std::int32_t depth);
   /// standard(depth) plus TRANSIENT_LOCAL: a late joiner gets the last `depth` samples.
   static Qos latched(std::int32_t depth);
+  /// The readers of sensor inputs: BEST_EFFORT, KEEP_LAST depth, XCDR1, VOLATILE. DDS matches a
+  /// reader whose requested QoS is no stronger than the writer's offer, so this reader matches
+  /// both ROS 2 sensor-data writers (BEST_EFFORT, VOLATILE) and RELIABLE / TRANSIENT_LOCAL ones;
+  /// a RELIABLE reader never matches a BEST_EFFORT writer.
+  static Qos sensorData(std::int32_t depth);
 
   /// RELIABLE; write() blocks at most max_blocking_ms [ms] when the writer history is full.
   Qos& reliable(std::int64_t max_blocking_ms = 1000);

@@ -1,8 +1,9 @@
 #pragma once
 // srq's DDS topics (ROS 2 naming: "rt/" + ROS topic) and the QoS each uses. Readers and writers
-// of a topic take the same QoS from here, so they always match. All are RELIABLE, KEEP_LAST
+// of a topic take the same QoS from here, so they always match. Writers are RELIABLE, KEEP_LAST
 // `depth`, XCDR1; TRANSIENT_LOCAL where a late joiner should get the last value (ego state, the
-// visibility map, limits, profile, status).
+// visibility map, limits, profile, status, route). The services read sensor inputs (clouds, ego
+// pose) with sensorInputQos(), which matches BEST_EFFORT and RELIABLE writers alike.
 
 #include <string>
 
@@ -18,6 +19,12 @@ inline constexpr const char* kVisibility = "rt/visibility";           ///< Occup
 inline constexpr const char* kSpeedLimits = "rt/speed_limits";        ///< srq SpeedLimits
 inline constexpr const char* kSpeedProfile = "rt/speed_profile";      ///< srq SpeedProfile out
 inline constexpr const char* kStatus = "rt/srq/status";               ///< srq ServiceStatus out
+
+/// The reader QoS of the sensor inputs (rt/points, the ego state or odometry): Qos::sensorData
+/// (BEST_EFFORT, VOLATILE, KEEP_LAST `depth`), with `partition` when not empty. A lidar driver
+/// publishes with ROS 2's sensor-data profile (BEST_EFFORT), which a RELIABLE reader never
+/// matches; a lost cloud is better replaced by the next one than retransmitted late.
+Qos sensorInputQos(int depth, const std::string& partition);
 
 /// The QoS of `topic` (one of the above; others get the volatile standard QoS), with `depth`
 /// and, when not empty, `partition`.
