@@ -1,6 +1,7 @@
 # srq_idl: ROS 2-compatible DDS types (builtin_interfaces, std_msgs, geometry_msgs, sensor_msgs,
-# nav_msgs) and srq's own messages (srq_msgs), generated to C by Cyclone DDS idlc (hence LANGUAGES C
-# in the top-level project). Type names follow rmw_cyclonedds: <pkg>::msg::dds_::<Name>_, @final.
+# nav_msgs, grid_map_msgs) and srq's own messages (srq_msgs), generated to C by Cyclone DDS idlc
+# (hence LANGUAGES C in the top-level project). Type names follow rmw_cyclonedds:
+# <pkg>::msg::dds_::<Name>_, @final.
 find_package(CycloneDDS REQUIRED)
 
 set(SRQ_IDL_FILES
@@ -9,6 +10,7 @@ set(SRQ_IDL_FILES
   ${CMAKE_CURRENT_SOURCE_DIR}/geometry_msgs.idl
   ${CMAKE_CURRENT_SOURCE_DIR}/sensor_msgs.idl
   ${CMAKE_CURRENT_SOURCE_DIR}/nav_msgs.idl
+  ${CMAKE_CURRENT_SOURCE_DIR}/grid_map_msgs.idl
   ${CMAKE_CURRENT_SOURCE_DIR}/srq_msgs.idl
 )
 # The generated target is an INTERFACE library carrying the .c files; compile them once into the

@@ -13,7 +13,13 @@ dds:
   ego_wait_s: 1.0                # [s] wall time a cloud waits for its ego state before rejection (1.0)
   status_period_s: 1.0           # [s] heartbeat period of rt/srq/status (1.0; also sent on every change)
   publish_heatmap: true          # [bool] publish rt/occlusion_risk/heatmap rgb8 every frame (true)
-  history_depth: 10              # [frames] KEEP_LAST depth of every topic, RELIABLE (10)
+  history_depth: 10              # [frames] KEEP_LAST depth of every topic (10)
+  ego_input: ego_state           # [-] ego_state (srq_msgs/EgoState on rt/ego_state) | odometry (ego_state)
+  odometry:                      # nav_msgs/Odometry ego input, used with ego_input: odometry
+    topic: rt/localization/kinematic_state  # [-] DDS topic (rt/localization/kinematic_state, Autoware's)
+    frame_id: map                # [-] required header.frame_id, the lane map's frame (map)
+    child_frame_id: base_link    # [-] required child_frame_id, the rear-axle vehicle frame (base_link)
+  costmap_full_scale_risk: 10.0  # [risk] risk drawn as cost 100 on rt/occlusion_risk/costmap (10.0)
 
 scene:                           # perception only; the planner ignores it
   # Lane map, route, sensor mounting, cloud frame and ego footprint from a recording manifest

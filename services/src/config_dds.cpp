@@ -107,6 +107,15 @@ bool DdsServiceOptions::IsValid(std::string* why) const {
   if (history_depth < 1) {
     return fail("history_depth must be >= 1");
   }
+  if (ego_input != "ego_state" && ego_input != "odometry") {
+    return fail("ego_input must be ego_state or odometry, not '" + ego_input + "'");
+  }
+  if (odometry.topic.empty() || odometry.frame_id.empty() || odometry.child_frame_id.empty()) {
+    return fail("odometry: topic, frame_id and child_frame_id must not be empty");
+  }
+  if (!(std::isfinite(costmap_full_scale_risk) && costmap_full_scale_risk > 0.0)) {
+    return fail("costmap_full_scale_risk must be a finite value > 0");
+  }
   return true;
 }
 
@@ -125,6 +134,15 @@ void readDdsServiceOptions(config::Section& sec, DdsServiceOptions& out) {
   sec.get("status_period_s", out.status_period_s);
   sec.get("publish_heatmap", out.publish_heatmap);
   sec.get("history_depth", out.history_depth);
+  sec.get("ego_input", out.ego_input);
+  if (sec.has("odometry")) {
+    config::Section odom = sec.child("odometry");
+    odom.get("topic", out.odometry.topic);
+    odom.get("frame_id", out.odometry.frame_id);
+    odom.get("child_frame_id", out.odometry.child_frame_id);
+    odom.finish();
+  }
+  sec.get("costmap_full_scale_risk", out.costmap_full_scale_risk);
   sec.finish();
   std::string why;
   if (!out.IsValid(&why)) {

@@ -96,5 +96,26 @@ TEST(DdsServiceConfig, ShippedExampleLoads) {
   EXPECT_TRUE(cfg.dds.IsValid(&why)) << why;
 }
 
+TEST(DdsServiceConfig, EgoInputOdometryAndItsFrames) {
+  const ServiceConfig cfg = loadServiceConfig(writeFile(
+      "odom.yaml",
+      "dds:\n  ego_input: odometry\n  odometry:\n    topic: rt/odom\n    frame_id: world\n"));
+  EXPECT_EQ(cfg.dds.ego_input, "odometry");
+  EXPECT_EQ(cfg.dds.odometry.topic, "rt/odom");
+  EXPECT_EQ(cfg.dds.odometry.frame_id, "world");
+  EXPECT_EQ(cfg.dds.odometry.child_frame_id, "base_link");  // default
+  expectConfigError(
+      [&] { loadServiceConfig(writeFile("bad_ego.yaml", "dds:\n  ego_input: tf\n")); },
+      "ego_input");
+  expectConfigError(
+      [&] { loadServiceConfig(writeFile("bad_odom.yaml", "dds:\n  odometry:\n    frame: map\n")); },
+      "frame");
+  expectConfigError(
+      [&] {
+        loadServiceConfig(writeFile("bad_scale.yaml", "dds:\n  costmap_full_scale_risk: 0\n"));
+      },
+      "costmap_full_scale_risk");
+}
+
 }  // namespace
 }  // namespace srq::services

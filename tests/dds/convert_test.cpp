@@ -382,3 +382,75 @@ TEST(DdsEgoState, RejectsNaNPosesAndBadSpeeds) {
 
 }  // namespace
 }  // namespace srq::dds
+
+namespace srq::dds {
+namespace {
+
+OdometryMessage goodOdometry() {
+  OdometryMessage m;
+  m.header = {12.5, "map"};
+  m.child_frame_id = "base_link";
+  m.x_m = 10.0;
+  m.y_m = -4.0;
+  m.z_m = 0.5;
+  // 90 deg yaw: q = (0, 0, sin 45, cos 45).
+  m.qz = std::sqrt(0.5);
+  m.qw = std::sqrt(0.5);
+  m.vx_mps = 7.5;
+  return m;
+}
+
+TEST(DdsOdometry, PoseTwistAndStamp) {
+  OdometryMessage m = goodOdometry();
+  const StampedEgoState e = fromOdometry(m.view(), {"map", "base_link"});
+  EXPECT_DOUBLE_EQ(e.stamp_s, 12.5);
+  EXPECT_NEAR(e.pose_map.translation().x(), 10.0, 1e-12);
+  EXPECT_NEAR(e.pose_map.translation().y(), -4.0, 1e-12);
+  EXPECT_NEAR(e.toRiskEgo().yaw_rad, M_PI / 2.0, 1e-12);
+  EXPECT_DOUBLE_EQ(e.speed_mps, 7.5);   // twist.linear.x in the child frame
+  EXPECT_DOUBLE_EQ(e.accel_mps2, 0.0);  // Odometry has no acceleration
+}
+
+TEST(DdsOdometry, ReversingPlansFromStandstill) {
+  OdometryMessage m = goodOdometry();
+  m.vx_mps = -1.2;
+  EXPECT_DOUBLE_EQ(fromOdometry(m.view(), {"map", "base_link"}).speed_mps, 0.0);
+}
+
+TEST(DdsOdometry, RejectsWrongFramesAndNaNs) {
+  const OdometryFrames frames{"map", "base_link"};
+  {
+    OdometryMessage m = goodOdometry();
+    m.header.frame_id = "odom";
+    expectRejected([&] { fromOdometry(m.view(), frames); }, "Odometry.header.frame_id");
+  }
+  {
+    OdometryMessage m = goodOdometry();
+    m.child_frame_id = "lidar";
+    expectRejected([&] { fromOdometry(m.view(), frames); }, "Odometry.child_frame_id");
+  }
+  {
+    OdometryMessage m = goodOdometry();
+    m.y_m = std::numeric_limits<double>::quiet_NaN();
+    expectRejected([&] { fromOdometry(m.view(), frames); }, "Odometry.pose.pose.position.y");
+  }
+  {
+    OdometryMessage m = goodOdometry();
+    m.qw = std::numeric_limits<double>::infinity();
+    expectRejected([&] { fromOdometry(m.view(), frames); }, "Odometry.pose.pose.orientation");
+  }
+  {
+    OdometryMessage m = goodOdometry();
+    m.qz = 0.0;
+    m.qw = 0.1;  // norm 0.1: not a rotation
+    expectRejected([&] { fromOdometry(m.view(), frames); }, "Odometry.pose.pose.orientation");
+  }
+  {
+    OdometryMessage m = goodOdometry();
+    m.vx_mps = std::numeric_limits<double>::quiet_NaN();
+    expectRejected([&] { fromOdometry(m.view(), frames); }, "Odometry.twist.twist.linear.x");
+  }
+}
+
+}  // namespace
+}  // namespace srq::dds

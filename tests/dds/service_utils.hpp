@@ -34,9 +34,11 @@ inline std::string makeTestDir(const std::string& tag) {
   return dir.string();
 }
 
-/// Writes a service config for the AV2 sample scene on `domain`/`partition`.
+/// Writes a service config for the AV2 sample scene on `domain`/`partition`;
+/// `extra_dds`: more lines of the dds: section ("  key: value\n").
 inline std::string writeServiceConfig(const std::string& dir, std::uint32_t domain,
-                                      const std::string& partition) {
+                                      const std::string& partition,
+                                      const std::string& extra_dds = "") {
   const std::string path = dir + "/service.yaml";
   std::ofstream out(path);
   out << "srq_config: " << kSrqYaml << "\n"
@@ -45,7 +47,7 @@ inline std::string writeServiceConfig(const std::string& dir, std::uint32_t doma
       << "  partition: " << partition << "\n"
       << "  ego_wait_s: 5.0\n"
       << "  status_period_s: 0.5\n"
-      << "scene:\n"
+      << extra_dds << "scene:\n"
       << "  recording: " << kAv2Recording << "\n";
   return path;
 }
@@ -180,6 +182,28 @@ class OutputCollector {
   Reader<msg::ServiceStatus> r_status_;
   WaitSet ws_;
 };
+
+/// Calls probe(k) (k = 0, 1, ...), which publishes one sample, until `node`'s status counts a
+/// received message. A writer matched to a service's reader is not yet known to that reader; the
+/// sensor readers are BEST_EFFORT and VOLATILE, so what a writer sends before that is lost (a
+/// RELIABLE TRANSIENT_LOCAL reader would have been sent it later). Writers created earlier by the
+/// same participant are known by then too (discovery is delivered in order).
+inline bool waitUntilHeard(OutputCollector& out, const std::string& node,
+                           const std::function<void(int)>& probe,
+                           std::chrono::milliseconds timeout) {
+  int k = 0;
+  return out.spinUntil(
+      [&] {
+        const ReceivedStatus* s = out.lastStatus(node);
+        if (s != nullptr && s->received > 0) {
+          return true;
+        }
+        probe(k++);
+        out.spinOnce(std::chrono::milliseconds(100));
+        return false;
+      },
+      timeout);
+}
 
 /// Stamp equality after the Time round trip ([s]; Time has ns resolution, the double ~60 ns at
 /// 3e8 s).

@@ -215,6 +215,18 @@ TEST_F(DdsServices, MalformedInputsAreRejectedCountedAndTheNextGoodFrameIsServed
   auto perception = startPerception();
   ASSERT_TRUE(w_points.waitForReaders(1, kServiceTimeout)) << perception->log();
   ASSERT_TRUE(w_ego.waitForReaders(1, kServiceTimeout)) << perception->log();
+  // Ego states long before the frames (accepted, never paired with a cloud).
+  ASSERT_TRUE(test::waitUntilHeard(
+      out, "srq_perception",
+      [&](int k) {
+        StampedEgoState ego;
+        ego.stamp_s = 99.5 + 0.001 * k;
+        ego.pose_map = f.ego_pose_map;
+        EgoStateMessage em = toEgoStateMessage(ego, "map");
+        w_ego.write(em.view());
+      },
+      kServiceTimeout))
+      << perception->log();
 
   auto publish = [&](double stamp, const std::function<void(PointCloud2Message&)>& spoil_cloud,
                      const std::function<void(EgoStateMessage&)>& spoil_ego) {
@@ -318,6 +330,100 @@ TEST_F(DdsServices, BestEffortSensorWritersDriveThePerceptionService) {
   EXPECT_EQ(perception->terminate(SIGTERM, 20s), 0) << perception->log();
 }
 
+// With `ego_input: odometry` the perception service takes its ego pose from nav_msgs/Odometry
+// (BEST_EFFORT, as a localisation stack publishes it). Odometry in the wrong frame, of the wrong
+// body, or with a NaN pose is rejected with one log line naming the field, counted, and the next
+// good frame is served.
+TEST_F(DdsServices, OdometryEgoInputDrivesPerceptionAndMalformedOdometryIsRejected) {
+  config_ = test::writeServiceConfig(dir_, domain_, partition_, "  ego_input: odometry\n");
+  const services::Recording rec = services::loadRecording(test::kAv2Recording);
+  const services::RecordingFrame& f = rec.frames.front();
+  const mapping::PointCloud cloud =
+      mapping::readCloud(f.cloud_file, *mapping::cloudFormatFromName(f.format));
+
+  test::OutputCollector out(domain_, partition_);
+  Participant p(domain_);
+  Topic<msg::PointCloud2> t_points(p, topics::kPoints);
+  Topic<msg::Odometry> t_odom(p, "rt/localization/kinematic_state");
+  const Qos sensor = Qos::sensorData(5).partition(partition_);
+  Writer<msg::PointCloud2> w_points(p, t_points, sensor);
+  Writer<msg::Odometry> w_odom(p, t_odom, sensor);
+  auto perception = startPerception();
+  ASSERT_TRUE(w_points.waitForReaders(1, kServiceTimeout)) << perception->log();
+  ASSERT_TRUE(w_odom.waitForReaders(1, kServiceTimeout)) << perception->log();
+
+  const Eigen::Quaterniond q(f.ego_pose_map.linear());
+  auto odometry = [&](double stamp) {
+    OdometryMessage m;
+    m.header = {stamp, "map"};
+    m.child_frame_id = "base_link";
+    const Eigen::Vector3d t = f.ego_pose_map.translation();
+    m.x_m = t.x();
+    m.y_m = t.y();
+    m.z_m = t.z();
+    m.qx = q.x();
+    m.qy = q.y();
+    m.qz = q.z();
+    m.qw = q.w();
+    m.vx_mps = f.speed_mps;
+    return m;
+  };
+  // Best effort: a frame whose sample was lost is replaced by the next one.
+  double stamp = 300.0;
+  auto serveGoodFrame = [&] {
+    const std::size_t before = out.limits.size();
+    return out.spinUntil(
+        [&] {
+          if (out.limits.size() > before) {
+            return true;
+          }
+          stamp += 0.1;
+          OdometryMessage om = odometry(stamp);
+          w_odom.write(om.view());
+          PointCloud2Message cm = toPointCloud2(cloud, {stamp, "base_link"});
+          w_points.write(cm.view());
+          out.spinOnce(500ms);
+          return false;
+        },
+        kServiceTimeout);
+  };
+  ASSERT_TRUE(serveGoodFrame()) << perception->log();
+  ASSERT_TRUE(out.spinUntil([&] { return out.lastStatus("srq_perception") != nullptr; }, 10s));
+  const std::uint64_t rejected_before = out.lastStatus("srq_perception")->rejected;
+  const std::uint64_t published_before = out.limits.size();
+
+  OdometryMessage wrong_frame = odometry(stamp + 1.0);
+  wrong_frame.header.frame_id = "odom";
+  w_odom.write(wrong_frame.view());
+  OdometryMessage wrong_child = odometry(stamp + 1.1);
+  wrong_child.child_frame_id = "lidar";
+  w_odom.write(wrong_child.view());
+  OdometryMessage nan_pose = odometry(stamp + 1.2);
+  nan_pose.x_m = std::numeric_limits<double>::quiet_NaN();
+  w_odom.write(nan_pose.view());
+  stamp += 1.2;
+  ASSERT_TRUE(serveGoodFrame()) << perception->log();
+  ASSERT_TRUE(out.spinUntil(
+      [&] {
+        const auto* s = out.lastStatus("srq_perception");
+        return s && s->rejected >= rejected_before + 3 && s->published >= out.limits.size();
+      },
+      30s))
+      << perception->log();
+  const test::ReceivedStatus* s = out.lastStatus("srq_perception");
+  EXPECT_EQ(s->rejected, rejected_before + 3) << perception->log();
+  EXPECT_EQ(s->failed, 0U);
+  EXPECT_GT(out.limits.size(), published_before);
+  EXPECT_NE(s->last_rejection.find("Odometry.pose.pose.position.x"), std::string::npos)
+      << s->last_rejection;
+
+  EXPECT_EQ(perception->terminate(SIGTERM, 20s), 0);
+  const std::string log = perception->log();
+  EXPECT_EQ(test::countOf(log, "Odometry.header.frame_id: 'odom'"), 1U) << log;
+  EXPECT_EQ(test::countOf(log, "Odometry.child_frame_id: 'lidar'"), 1U) << log;
+  EXPECT_EQ(test::countOf(log, "Odometry.pose.pose.position.x"), 1U) << log;
+}
+
 // Limits published by the test; the planner is killed (SIGKILL, a crash) and restarted.
 TEST_F(DdsServices, PlannerResumesWithTheNextLimitsAfterARestart) {
   // Limits without a route: a risk cluster at s 30..34 m (see convert_planning_test).
@@ -349,7 +455,18 @@ TEST_F(DdsServices, PlannerResumesWithTheNextLimitsAfterARestart) {
 
   auto planner = startPlanner("planner1.log");
   ASSERT_TRUE(w_limits.waitForReaders(1, kServiceTimeout)) << planner->log();
-  ASSERT_TRUE(w_ego.waitForReaders(1, kServiceTimeout)) << planner->log();  // volatile reader
+  ASSERT_TRUE(w_ego.waitForReaders(1, kServiceTimeout)) << planner->log();
+  ASSERT_TRUE(test::waitUntilHeard(
+      out, "srq_planner",
+      [&](int k) {
+        StampedEgoState ego;
+        ego.stamp_s = 0.5 + 0.001 * k;
+        ego.speed_mps = 8.0;
+        EgoStateMessage em = toEgoStateMessage(ego, "map");
+        w_ego.write(em.view());
+      },
+      kServiceTimeout))
+      << planner->log();
   publish(1.0, 5.0, 8.0);
   ASSERT_TRUE(out.spinUntil([&] { return byStamp(out.profiles, 1.0) != nullptr; }, kServiceTimeout))
       << planner->log();

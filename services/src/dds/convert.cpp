@@ -1,5 +1,6 @@
 #include "srq/services/dds/convert.hpp"
 
+#include <algorithm>
 #include <bit>
 #include <cmath>
 #include <cstring>
@@ -263,35 +264,67 @@ StampedCloud fromPointCloud2(const msg::PointCloud2& m) {
   return out;
 }
 
-StampedEgoState fromEgoState(const msg::EgoState& m) {
-  StampedEgoState e;
-  e.stamp_s = validateStamp(m.header.stamp, "EgoState.header");
-  const msg::Point& p = m.pose.position;
+namespace {
+
+/// T_map_body of a pose message, validated; `what` prefixes the field names ("EgoState.pose").
+Eigen::Isometry3d poseFrom(const msg::Pose& pose, const std::string& what) {
+  const msg::Point& p = pose.position;
   if (!finite3(p.x, p.y, p.z)) {
     const char* axis = !std::isfinite(p.x) ? "x" : (!std::isfinite(p.y) ? "y" : "z");
-    invalid(std::string("EgoState.pose.position.") + axis, "is not finite");
+    invalid(what + ".position." + axis, "is not finite");
   }
-  const msg::Quaternion& q = m.pose.orientation;
+  const msg::Quaternion& q = pose.orientation;
   if (!finite3(q.x, q.y, q.z) || !std::isfinite(q.w)) {
-    invalid("EgoState.pose.orientation", "is not finite");
+    invalid(what + ".orientation", "is not finite");
   }
   const double norm = std::sqrt(q.x * q.x + q.y * q.y + q.z * q.z + q.w * q.w);
   if (norm < 0.5 || norm > 2.0) {
-    invalid("EgoState.pose.orientation",
+    invalid(what + ".orientation",
             "norm " + std::to_string(norm) + " is not close to 1 (not a rotation)");
   }
+  const Eigen::Quaterniond qn = Eigen::Quaterniond(q.w, q.x, q.y, q.z).normalized();
+  Eigen::Isometry3d out = Eigen::Isometry3d::Identity();
+  out.linear() = qn.toRotationMatrix();
+  out.translation() = Eigen::Vector3d(p.x, p.y, p.z);
+  return out;
+}
+
+}  // namespace
+
+StampedEgoState fromEgoState(const msg::EgoState& m) {
+  StampedEgoState e;
+  e.stamp_s = validateStamp(m.header.stamp, "EgoState.header");
+  e.pose_map = poseFrom(m.pose, "EgoState.pose");
   if (!std::isfinite(m.speed_mps) || m.speed_mps < 0.0) {
     invalid("EgoState.speed_mps", std::to_string(m.speed_mps) + " is not a finite value >= 0");
   }
   if (!std::isfinite(m.acceleration_mps2)) {
     invalid("EgoState.acceleration_mps2", "is not finite");
   }
-  const Eigen::Quaterniond qn = Eigen::Quaterniond(q.w, q.x, q.y, q.z).normalized();
-  e.pose_map = Eigen::Isometry3d::Identity();
-  e.pose_map.linear() = qn.toRotationMatrix();
-  e.pose_map.translation() = Eigen::Vector3d(p.x, p.y, p.z);
   e.speed_mps = m.speed_mps;
   e.accel_mps2 = m.acceleration_mps2;
+  return e;
+}
+
+StampedEgoState fromOdometry(const msg::Odometry& m, const OdometryFrames& frames) {
+  StampedEgoState e;
+  e.stamp_s = validateStamp(m.header.stamp, "Odometry.header");
+  // A pose in another frame (odom, a local map) would place the ego wrongly on the lane map.
+  if (str(m.header.frame_id) != frames.frame_id) {
+    invalid("Odometry.header.frame_id",
+            "'" + str(m.header.frame_id) + "' is not the configured '" + frames.frame_id + "'");
+  }
+  if (str(m.child_frame_id) != frames.child_frame_id) {
+    invalid("Odometry.child_frame_id", "'" + str(m.child_frame_id) + "' is not the configured '" +
+                                           frames.child_frame_id + "'");
+  }
+  e.pose_map = poseFrom(m.pose.pose, "Odometry.pose.pose");
+  const double vx = m.twist.twist.linear.x;
+  if (!std::isfinite(vx)) {
+    invalid("Odometry.twist.twist.linear.x", "is not finite");
+  }
+  e.speed_mps = std::max(0.0, vx);
+  e.accel_mps2 = 0.0;
   return e;
 }
 

@@ -101,6 +101,22 @@ const msg::EgoState& EgoStateMessage::view() {
   return msg_;
 }
 
+const msg::Odometry& OdometryMessage::view() {
+  fillHeader(msg_.header, header);
+  msg_.child_frame_id = cstr(child_frame_id);
+  msg_.pose.pose.position = msg::Point{x_m, y_m, z_m};
+  msg_.pose.pose.orientation = msg::Quaternion{qx, qy, qz, qw};
+  msg_.twist.twist.linear = msg::Vector3{vx_mps, vy_mps, vz_mps};
+  msg_.twist.twist.angular = msg::Vector3{0.0, 0.0, wz_radps};
+  return msg_;
+}
+
+const msg::Route& RouteMessage::view() {
+  fillHeader(msg_.header, header);
+  pointSeq(msg_.lane_ids, lane_ids);
+  return msg_;
+}
+
 const msg::SpeedLimits& SpeedLimitsMessage::view() {
   fillHeader(msg_.header, header);
   msg_.ego_s_m = ego_s_m;

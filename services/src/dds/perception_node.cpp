@@ -10,6 +10,7 @@
 
 #include "srq/services/dds/convert_planning.hpp"
 #include "srq/services/dds/ego_history.hpp"
+#include "srq/services/dds/ego_input.hpp"
 #include "srq/services/dds/reader.hpp"
 #include "srq/services/dds/topics.hpp"
 #include "srq/services/dds/waitset.hpp"
@@ -70,14 +71,13 @@ struct PerceptionNode::Impl {
         pipeline(c.srq, services::loadSceneLaneMap(scene), scene.route),
         participant(c.dds.domain_id),
         t_points(participant, topics::kPoints),
-        t_ego(participant, topics::kEgoState),
         t_risk(participant, topics::kRisk),
         t_heatmap(participant, topics::kHeatmap),
         t_visibility(participant, topics::kVisibility),
         t_limits(participant, topics::kSpeedLimits),
         t_status(participant, topics::kStatus),
         r_points(participant, t_points, sensorQos()),
-        r_ego(participant, t_ego, sensorQos()),
+        ego_in(participant, c.dds),
         w_risk(participant, t_risk, qos(topics::kRisk)),
         w_heatmap(participant, t_heatmap, qos(topics::kHeatmap)),
         w_visibility(participant, t_visibility, qos(topics::kVisibility)),
@@ -87,7 +87,7 @@ struct PerceptionNode::Impl {
         guard(kNode),
         gate(StampGateOptions{c.dds.max_lag_s}) {
     waitset.attach(r_points);
-    waitset.attach(r_ego);
+    ego_in.attachTo(waitset);
     heatmap_options.pixels_per_cell = 1;  // 500 x 500 cells -> ~0.9 MB rgb8 per frame
   }
 
@@ -97,12 +97,9 @@ struct PerceptionNode::Impl {
   Qos sensorQos() const { return topics::sensorInputQos(cfg.dds.history_depth, cfg.dds.partition); }
 
   void takeInputs() {
-    r_ego.take([&](const msg::EgoState& m, const SampleInfo&) {
-      guard.accept(topics::kEgoState, [&] {
-        StampedEgoState e = fromEgoState(m);
-        gate.admit(topics::kEgoState, e.stamp_s);
-        egos.push(e);
-      });
+    ego_in.take(guard, [&](const StampedEgoState& e) {
+      gate.admit(ego_in.topic(), e.stamp_s);
+      egos.push(e);
     });
     r_points.take([&](const msg::PointCloud2& m, const SampleInfo&) {
       guard.accept(topics::kPoints, [&] {
@@ -299,14 +296,13 @@ struct PerceptionNode::Impl {
   services::HeatmapOptions heatmap_options;
   Participant participant;
   Topic<msg::PointCloud2> t_points;
-  Topic<msg::EgoState> t_ego;
   Topic<msg::Image> t_risk;
   Topic<msg::Image> t_heatmap;
   Topic<msg::OccupancyGrid> t_visibility;
   Topic<msg::SpeedLimits> t_limits;
   Topic<msg::ServiceStatus> t_status;
   Reader<msg::PointCloud2> r_points;
-  Reader<msg::EgoState> r_ego;
+  EgoInput ego_in;
   Writer<msg::Image> w_risk;
   Writer<msg::Image> w_heatmap;
   Writer<msg::OccupancyGrid> w_visibility;
@@ -341,8 +337,8 @@ const BoundaryGuard& PerceptionNode::guard() const { return impl_->guard; }
 
 std::uint64_t PerceptionNode::run(const std::atomic<bool>& stop) {
   Impl& s = *impl_;
-  spdlog::info("{}: serving {} on domain {}{}; route of {} lanes", kNode, topics::kPoints,
-               s.participant.domainId(),
+  spdlog::info("{}: serving {} and {} on domain {}{}; route of {} lanes", kNode, topics::kPoints,
+               s.ego_in.topic(), s.participant.domainId(),
                s.cfg.dds.partition.empty() ? "" : ", partition " + s.cfg.dds.partition,
                s.scene.route.size());
   s.publishStatus();

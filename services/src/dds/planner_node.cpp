@@ -10,6 +10,7 @@
 
 #include "srq/services/dds/convert_planning.hpp"
 #include "srq/services/dds/ego_history.hpp"
+#include "srq/services/dds/ego_input.hpp"
 #include "srq/services/dds/reader.hpp"
 #include "srq/services/dds/topics.hpp"
 #include "srq/services/dds/waitset.hpp"
@@ -38,32 +39,27 @@ struct PlannerNode::Impl {
       : cfg(c),
         participant(c.dds.domain_id),
         t_limits(participant, topics::kSpeedLimits),
-        t_ego(participant, topics::kEgoState),
         t_profile(participant, topics::kSpeedProfile),
         t_status(participant, topics::kStatus),
         r_limits(participant, t_limits, qos(topics::kSpeedLimits)),
-        r_ego(participant, t_ego, sensorQos()),
+        ego_in(participant, c.dds),
         w_profile(participant, t_profile, qos(topics::kSpeedProfile)),
         w_status(participant, t_status, qos(topics::kStatus)),
         waitset(participant),
         guard(kNode),
         gate(StampGateOptions{c.dds.max_lag_s}) {
     waitset.attach(r_limits);
-    waitset.attach(r_ego);
+    ego_in.attachTo(waitset);
   }
 
   Qos qos(const char* topic) const {
     return topics::qosFor(topic, cfg.dds.history_depth, cfg.dds.partition);
   }
-  Qos sensorQos() const { return topics::sensorInputQos(cfg.dds.history_depth, cfg.dds.partition); }
 
   void takeInputs() {
-    r_ego.take([&](const msg::EgoState& m, const SampleInfo&) {
-      guard.accept(topics::kEgoState, [&] {
-        StampedEgoState e = fromEgoState(m);
-        gate.admit(topics::kEgoState, e.stamp_s);
-        egos.push(e);
-      });
+    ego_in.take(guard, [&](const StampedEgoState& e) {
+      gate.admit(ego_in.topic(), e.stamp_s);
+      egos.push(e);
     });
     r_limits.take([&](const msg::SpeedLimits& m, const SampleInfo&) {
       guard.accept(topics::kSpeedLimits, [&] {
@@ -148,11 +144,10 @@ struct PlannerNode::Impl {
   services::ServiceConfig cfg;
   Participant participant;
   Topic<msg::SpeedLimits> t_limits;
-  Topic<msg::EgoState> t_ego;
   Topic<msg::SpeedProfile> t_profile;
   Topic<msg::ServiceStatus> t_status;
   Reader<msg::SpeedLimits> r_limits;
-  Reader<msg::EgoState> r_ego;
+  EgoInput ego_in;
   Writer<msg::SpeedProfile> w_profile;
   Writer<msg::ServiceStatus> w_status;
   WaitSet waitset;

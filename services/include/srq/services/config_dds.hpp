@@ -28,6 +28,17 @@
 
 namespace srq::services {
 
+/// The nav_msgs/Odometry ego input (`dds.odometry:`), used when `dds.ego_input: odometry`.
+struct OdometryInputOptions {
+  /// [-] DDS topic ("rt/" + the ROS topic; Autoware's /localization/kinematic_state).
+  std::string topic = "rt/localization/kinematic_state";
+  /// [-] required header.frame_id: the frame of the pose, the lane map's frame.
+  std::string frame_id = "map";
+  /// [-] required child_frame_id: the vehicle frame the pose places and the twist is given in
+  /// (the rear-axle base frame the scene's sensor mounting refers to).
+  std::string child_frame_id = "base_link";
+};
+
 /// DDS settings shared by the services (`dds:`).
 struct DdsServiceOptions {
   /// [-] DDS domain id (0..232). Absent: Cyclone's default domain (0 unless CYCLONEDDS_URI says
@@ -50,6 +61,13 @@ struct DdsServiceOptions {
   /// [frames] KEEP_LAST depth of the inputs and outputs (RELIABLE: a slow reader holds this many
   /// before the writer blocks).
   int history_depth = 10;
+  /// [-] the ego input of both services: "ego_state" (srq_msgs/EgoState on rt/ego_state) or
+  /// "odometry" (nav_msgs/Odometry, see `odometry`).
+  std::string ego_input = "ego_state";
+  OdometryInputOptions odometry;
+  /// [risk] risk that maps to cost 100 on rt/occlusion_risk/costmap (cost = ceil(100 risk /
+  /// this), capped at 100; see docs/grid_map.md). SRQ risk is in m^2/s.
+  double costmap_full_scale_risk = 10.0;
 
   bool IsValid(std::string* why) const;
 };

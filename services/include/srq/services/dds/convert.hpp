@@ -99,6 +99,21 @@ StampedCloud fromPointCloud2(const msg::PointCloud2& m);
 /// quaternion of norm outside [0.5, 2], negative speed, bad stamp.
 StampedEgoState fromEgoState(const msg::EgoState& m);
 
+/// The frames an Odometry ego input must carry (services::OdometryInputOptions).
+struct OdometryFrames {
+  std::string frame_id = "map";              ///< header.frame_id: the frame of the pose
+  std::string child_frame_id = "base_link";  ///< the vehicle frame (pose target, twist frame)
+};
+
+/// nav_msgs/Odometry -> ego state: the pose places child_frame_id in header.frame_id (T_map_ego),
+/// speed = max(0, twist.twist.linear.x) (REP 105: the twist is in the child frame; srq plans
+/// forward motion only, so a reversing vehicle plans from standstill), acceleration 0 (Odometry
+/// carries none). The orientation is normalised; covariances are not read.
+/// @throws ValidationError naming the field: header.frame_id or child_frame_id other than
+/// `frames`, NaN/Inf position, orientation or twist.linear.x, a quaternion of norm outside
+/// [0.5, 2], bad stamp.
+StampedEgoState fromOdometry(const msg::Odometry& m, const OdometryFrames& frames);
+
 /// Checks an image's sizes: known encoding (32FC1, rgb8, bgr8, mono8), step >= width x channels x
 /// bytes per channel, data size == height x step.
 /// @throws ValidationError naming the field.

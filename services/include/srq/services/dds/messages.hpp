@@ -91,6 +91,35 @@ class EgoStateMessage {
   msg::EgoState msg_{};
 };
 
+/// nav_msgs/Odometry (covariances 0): the pose of child_frame_id in header.frame_id, the twist
+/// in child_frame_id.
+class OdometryMessage {
+ public:
+  HeaderValue header;  ///< frame_id: the pose's frame ("map")
+  std::string child_frame_id = "base_link";
+  double x_m = 0.0, y_m = 0.0, z_m = 0.0;           ///< [m] position
+  double qx = 0.0, qy = 0.0, qz = 0.0, qw = 1.0;    ///< orientation
+  double vx_mps = 0.0, vy_mps = 0.0, vz_mps = 0.0;  ///< [m/s] twist.linear
+  double wz_radps = 0.0;                            ///< [rad/s] twist.angular.z
+
+  const msg::Odometry& view();
+
+ private:
+  msg::Odometry msg_{};
+};
+
+/// srq_msgs/Route: lane ids of the loaded lane map, each a successor of the one before.
+class RouteMessage {
+ public:
+  HeaderValue header;
+  std::vector<std::int64_t> lane_ids;
+
+  const msg::Route& view();
+
+ private:
+  msg::Route msg_{};
+};
+
 /// One speed limit interval (srq_msgs SpeedLimit).
 struct SpeedLimitValue {
   double s_start_m = 0.0;

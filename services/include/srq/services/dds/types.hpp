@@ -7,6 +7,7 @@
 
 #include "builtin_interfaces.h"
 #include "geometry_msgs.h"
+#include "grid_map_msgs.h"
 #include "nav_msgs.h"
 #include "sensor_msgs.h"
 #include "srq_msgs.h"
@@ -20,6 +21,12 @@ using Header = std_msgs_msg_dds__Header_;
 using Point = geometry_msgs_msg_dds__Point_;
 using Quaternion = geometry_msgs_msg_dds__Quaternion_;
 using Pose = geometry_msgs_msg_dds__Pose_;
+using Vector3 = geometry_msgs_msg_dds__Vector3_;
+using MultiArrayDimension = std_msgs_msg_dds__MultiArrayDimension_;
+using Float32MultiArray = std_msgs_msg_dds__Float32MultiArray_;
+using Odometry = nav_msgs_msg_dds__Odometry_;
+using GridMap = grid_map_msgs_msg_dds__GridMap_;
+using Route = srq_msgs_msg_dds__Route_;
 using Image = sensor_msgs_msg_dds__Image_;
 using PointField = sensor_msgs_msg_dds__PointField_;
 using PointCloud2 = sensor_msgs_msg_dds__PointCloud2_;
@@ -48,7 +55,10 @@ struct TopicTraits;
 SRQ_DDS_TOPIC_TYPE(sensor_msgs_msg_dds__Image_)
 SRQ_DDS_TOPIC_TYPE(sensor_msgs_msg_dds__PointCloud2_)
 SRQ_DDS_TOPIC_TYPE(nav_msgs_msg_dds__OccupancyGrid_)
+SRQ_DDS_TOPIC_TYPE(nav_msgs_msg_dds__Odometry_)
+SRQ_DDS_TOPIC_TYPE(grid_map_msgs_msg_dds__GridMap_)
 SRQ_DDS_TOPIC_TYPE(srq_msgs_msg_dds__EgoState_)
+SRQ_DDS_TOPIC_TYPE(srq_msgs_msg_dds__Route_)
 SRQ_DDS_TOPIC_TYPE(srq_msgs_msg_dds__SpeedLimits_)
 SRQ_DDS_TOPIC_TYPE(srq_msgs_msg_dds__SpeedProfile_)
 SRQ_DDS_TOPIC_TYPE(srq_msgs_msg_dds__ServiceStatus_)
