@@ -133,6 +133,7 @@ void readDdsServiceOptions(config::Section& sec, DdsServiceOptions& out) {
   sec.get("ego_wait_s", out.ego_wait_s);
   sec.get("status_period_s", out.status_period_s);
   sec.get("publish_heatmap", out.publish_heatmap);
+  sec.get("publish_grid_map", out.publish_grid_map);
   sec.get("history_depth", out.history_depth);
   sec.get("ego_input", out.ego_input);
   if (sec.has("odometry")) {

@@ -31,3 +31,20 @@ target_compile_definitions(dds_readme_test PRIVATE
   SRQ_MONITOR_BIN="$<TARGET_FILE:srq-monitor>"
   SRQ_REPLAY_BIN="$<TARGET_FILE:srq-replay>")
 add_dependencies(dds_readme_test srq-perception-service srq-planner-service srq-replay srq-monitor)
+
+# An independent ROS 2 subscriber: its own types generated from tests/dds/ros2_idl (the ROS 2
+# message definitions), plain Cyclone C API, no srq library; it runs the services and checks the
+# GridMap and costmap they publish.
+find_package(CycloneDDS REQUIRED)
+idlc_generate(TARGET srq_test_ros2_idl_generated FILES ${CMAKE_CURRENT_SOURCE_DIR}/ros2_idl/ros2_msgs.idl
+              DEFAULT_EXTENSIBILITY final)
+add_library(srq_test_ros2_idl STATIC)
+target_link_libraries(srq_test_ros2_idl PRIVATE srq_test_ros2_idl_generated PUBLIC CycloneDDS::ddsc)
+target_include_directories(srq_test_ros2_idl SYSTEM PUBLIC ${CMAKE_CURRENT_BINARY_DIR})
+add_dependencies(srq_test_ros2_idl srq_test_ros2_idl_generated_generate)
+srq_test(dds_ros2_subscriber_test SOURCES ros2_subscriber_test.cpp DEPS srq_test_ros2_idl
+         LABELS dds TIMEOUT 300)
+target_compile_definitions(dds_ros2_subscriber_test PRIVATE
+  SRQ_PERCEPTION_BIN="$<TARGET_FILE:srq-perception-service>"
+  SRQ_REPLAY_BIN="$<TARGET_FILE:srq-replay>")
+add_dependencies(dds_ros2_subscriber_test srq-perception-service srq-replay)

@@ -454,3 +454,100 @@ TEST(DdsOdometry, RejectsWrongFramesAndNaNs) {
 
 }  // namespace
 }  // namespace srq::dds
+
+namespace srq::dds {
+namespace {
+
+// A 3 x 2 raster at 0.5 m with its corner at (10, 20): every cell a different risk, one of each
+// visibility state.
+struct SmallRasters {
+  VisibilityGrid vis;
+  FloatGrid risk;
+  SmallRasters() {
+    GridGeometry g;
+    g.origin_m = Position2d(10.0, 20.0);
+    g.resolution_m = 0.5;
+    g.width = 3;
+    g.height = 2;
+    vis.geometry = g;
+    vis.cells = {CellState::kVisible,  CellState::kOccupied, CellState::kOccluded,
+                 CellState::kOccluded, CellState::kVisible,  CellState::kOccluded};
+    risk = FloatGrid::zeros(g);
+    risk.values = {0.0F, 0.0F, 0.0F, 2.5F, 0.01F, 40.0F};
+  }
+};
+
+// grid_map's geometry: info.pose is the centre, index (0, 0) the cell of largest x and y, the
+// position of index (r, c) is centre + length / 2 - (index + 0.5) resolution per axis, and the
+// column-major data holds (r, c) at c * size_x + r.
+TEST(DdsGridMap, GeometryLayoutAndLayersAsGridMapReadsThem) {
+  SmallRasters s;
+  GridMapMessage m = toGridMap(s.vis, s.risk, {7.0, "map"});
+  const msg::GridMap& v = m.view();
+  EXPECT_DOUBLE_EQ(v.info.resolution, 0.5);
+  EXPECT_DOUBLE_EQ(v.info.length_x, 1.5);
+  EXPECT_DOUBLE_EQ(v.info.length_y, 1.0);
+  EXPECT_DOUBLE_EQ(v.info.pose.position.x, 10.75);
+  EXPECT_DOUBLE_EQ(v.info.pose.position.y, 20.5);
+  EXPECT_DOUBLE_EQ(v.info.pose.orientation.w, 1.0);
+  ASSERT_EQ(v.layers._length, 3U);
+  EXPECT_STREQ(v.layers._buffer[0], "visibility");
+  EXPECT_STREQ(v.layers._buffer[1], "occupied");
+  EXPECT_STREQ(v.layers._buffer[2], "risk");
+  EXPECT_EQ(v.basic_layers._length, 0U);
+  EXPECT_EQ(v.outer_start_index, 0);
+  EXPECT_EQ(v.inner_start_index, 0);
+  ASSERT_EQ(v.data._length, 3U);
+  for (std::uint32_t l = 0; l < 3; ++l) {
+    const msg::Float32MultiArray& a = v.data._buffer[l];
+    ASSERT_EQ(a.layout.dim._length, 2U);
+    EXPECT_STREQ(a.layout.dim._buffer[0].label, "column_index");
+    EXPECT_EQ(a.layout.dim._buffer[0].size, 2U);  // columns = cells along y
+    EXPECT_EQ(a.layout.dim._buffer[0].stride, 6U);
+    EXPECT_STREQ(a.layout.dim._buffer[1].label, "row_index");
+    EXPECT_EQ(a.layout.dim._buffer[1].size, 3U);  // rows = cells along x
+    EXPECT_EQ(a.layout.dim._buffer[1].stride, 3U);
+    EXPECT_EQ(a.layout.data_offset, 0U);
+    ASSERT_EQ(a.data._length, 6U);
+  }
+  for (int r = 0; r < 3; ++r) {
+    for (int c = 0; c < 2; ++c) {
+      const Position2d p(10.75 + 0.75 - (r + 0.5) * 0.5, 20.5 + 0.5 - (c + 0.5) * 0.5);
+      const std::size_t cell = s.vis.geometry.linearIndex(*s.vis.geometry.cellOf(p));
+      const std::size_t k = static_cast<std::size_t>(c) * 3 + static_cast<std::size_t>(r);
+      EXPECT_EQ(v.data._buffer[2].data._buffer[k], s.risk.values[cell]) << r << "," << c;
+      EXPECT_EQ(v.data._buffer[0].data._buffer[k],
+                s.vis.cells[cell] == CellState::kVisible ? 1.0F : 0.0F);
+      EXPECT_EQ(v.data._buffer[1].data._buffer[k],
+                s.vis.cells[cell] == CellState::kOccupied ? 1.0F : 0.0F);
+    }
+  }
+  // Index (0, 0) is the top-right cell (largest x and y): raster cell (2, 1), risk 40.
+  EXPECT_EQ(v.data._buffer[2].data._buffer[0], 40.0F);
+}
+
+TEST(DdsGridMap, RejectsRastersOfDifferentGeometry) {
+  SmallRasters s;
+  s.risk.geometry.origin_m.x() += 0.5;
+  EXPECT_THROW(toGridMap(s.vis, s.risk, {7.0, "map"}), InvalidArgument);
+  EXPECT_THROW(toRiskCostmap(s.risk, s.vis, 10.0, {7.0, "map"}), InvalidArgument);
+}
+
+// cost = ceil(100 risk / 10) capped at 100, at least 1 for any risk; no risk: -1 occluded, 0 seen.
+TEST(DdsRiskCostmap, ScalingAndUnknownCells) {
+  SmallRasters s;
+  OccupancyGridMessage m = toRiskCostmap(s.risk, s.vis, 10.0, {7.0, "map"});
+  EXPECT_EQ(m.width, 3U);
+  EXPECT_EQ(m.height, 2U);
+  EXPECT_FLOAT_EQ(m.resolution_m, 0.5F);
+  EXPECT_DOUBLE_EQ(m.origin_x_m, 10.0);
+  EXPECT_DOUBLE_EQ(m.origin_y_m, 20.0);
+  const std::vector<std::int8_t> want = {0, 0, -1, 25, 1, 100};
+  EXPECT_EQ(m.data, want);
+  s.risk.values[0] = std::numeric_limits<float>::quiet_NaN();
+  EXPECT_EQ(toRiskCostmap(s.risk, s.vis, 10.0, {7.0, "map"}).data[0], 100);
+  EXPECT_THROW(toRiskCostmap(s.risk, s.vis, 0.0, {7.0, "map"}), InvalidArgument);
+}
+
+}  // namespace
+}  // namespace srq::dds

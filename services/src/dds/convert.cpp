@@ -160,6 +160,72 @@ OccupancyGridMessage toOccupancyGrid(const VisibilityGrid& grid, const HeaderVal
   return m;
 }
 
+namespace {
+
+void requireSameRaster(const VisibilityGrid& visibility, const FloatGrid& risk, const char* what) {
+  const GridGeometry& g = visibility.geometry;
+  const GridGeometry& r = risk.geometry;
+  if (g.width != r.width || g.height != r.height || g.resolution_m != r.resolution_m ||
+      g.origin_m != r.origin_m) {
+    throw InvalidArgument(std::string(what) +
+                          ": the risk and visibility rasters differ in geometry");
+  }
+  if (visibility.cells.size() != g.cellCount() || risk.values.size() != g.cellCount()) {
+    throw InvalidArgument(std::string(what) + ": raster sizes differ from the geometry");
+  }
+}
+
+}  // namespace
+
+GridMapMessage toGridMap(const VisibilityGrid& visibility, const FloatGrid& risk,
+                         const HeaderValue& header) {
+  requireSameRaster(visibility, risk, "toGridMap");
+  const GridGeometry& g = visibility.geometry;
+  GridMapMessage m;
+  m.header = header;
+  m.resolution_m = g.resolution_m;
+  m.size_x = static_cast<std::uint32_t>(g.width);
+  m.size_y = static_cast<std::uint32_t>(g.height);
+  m.length_x_m = g.resolution_m * g.width;
+  m.length_y_m = g.resolution_m * g.height;
+  m.center_x_m = g.origin_m.x() + 0.5 * m.length_x_m;
+  m.center_y_m = g.origin_m.y() + 0.5 * m.length_y_m;
+  m.layers = {grid_layers::kVisibility, grid_layers::kOccupied, grid_layers::kRisk};
+  const std::size_t n = g.cellCount();
+  m.data.assign(3, std::vector<float>(n, 0.0F));
+  for (std::size_t k = 0; k < n; ++k) {
+    // grid_map index (r, c) = raster cell (width - 1 - r, height - 1 - c), stored at c * width +
+    // r: the raster's linear index reversed.
+    const std::size_t cell = n - 1 - k;
+    m.data[0][k] = visibility.cells[cell] == CellState::kVisible ? 1.0F : 0.0F;
+    m.data[1][k] = visibility.cells[cell] == CellState::kOccupied ? 1.0F : 0.0F;
+    m.data[2][k] = risk.values[cell];
+  }
+  return m;
+}
+
+OccupancyGridMessage toRiskCostmap(const FloatGrid& risk, const VisibilityGrid& visibility,
+                                   double full_scale_risk, const HeaderValue& header) {
+  requireSameRaster(visibility, risk, "toRiskCostmap");
+  if (!(std::isfinite(full_scale_risk) && full_scale_risk > 0.0)) {
+    throw InvalidArgument("toRiskCostmap: full_scale_risk must be a finite value > 0");
+  }
+  OccupancyGridMessage m = toOccupancyGrid(visibility, header);
+  for (std::size_t i = 0; i < m.data.size(); ++i) {
+    const double r = risk.values[i];
+    if (!std::isfinite(r)) {
+      m.data[i] = 100;  // never less than the worst cost
+    } else if (r > 0.0) {
+      m.data[i] =
+          static_cast<std::int8_t>(std::clamp(std::ceil(100.0 * r / full_scale_risk), 1.0, 100.0));
+    } else {
+      // No risk: unknown where nothing was seen (absence of evidence is not free space).
+      m.data[i] = visibility.cells[i] == CellState::kOccluded ? kGridOccluded : kGridVisible;
+    }
+  }
+  return m;
+}
+
 PointCloud2Message toPointCloud2(const mapping::PointCloud& cloud, const HeaderValue& header) {
   PointCloud2Message m;
   m.header = header;

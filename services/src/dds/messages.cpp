@@ -101,6 +101,55 @@ const msg::EgoState& EgoStateMessage::view() {
   return msg_;
 }
 
+const msg::GridMap& GridMapMessage::view() {
+  const std::size_t cells = static_cast<std::size_t>(size_x) * size_y;
+  if (data.size() != layers.size()) {
+    throw InvalidArgument("GridMapMessage: " + std::to_string(layers.size()) + " layers but " +
+                          std::to_string(data.size()) + " data arrays");
+  }
+  for (std::size_t l = 0; l < data.size(); ++l) {
+    if (data[l].size() != cells) {
+      throw InvalidArgument("GridMapMessage: layer '" + layers[l] + "' has " +
+                            std::to_string(data[l].size()) + " values, expected " +
+                            std::to_string(size_x) + " x " + std::to_string(size_y));
+    }
+  }
+  fillHeader(msg_.header, header);
+  msg_.info.resolution = resolution_m;
+  msg_.info.length_x = length_x_m;
+  msg_.info.length_y = length_y_m;
+  msg_.info.pose.position = msg::Point{center_x_m, center_y_m, 0.0};
+  msg_.info.pose.orientation = msg::Quaternion{0.0, 0.0, 0.0, 1.0};
+  c_layers_.clear();
+  for (std::string& l : layers) {
+    c_layers_.push_back(cstr(l));
+  }
+  c_basic_.clear();
+  for (std::string& l : basic_layers) {
+    c_basic_.push_back(cstr(l));
+  }
+  pointSeq(msg_.layers, c_layers_);
+  pointSeq(msg_.basic_layers, c_basic_);
+  c_dims_.resize(data.size());
+  c_data_.resize(data.size());
+  for (std::size_t l = 0; l < data.size(); ++l) {
+    // grid_map's column-major layout: outer dimension the columns, inner the rows.
+    c_dims_[l][0] = {cstr(column_label_), size_y, static_cast<std::uint32_t>(cells)};
+    c_dims_[l][1] = {cstr(row_label_), size_x, size_x};
+    msg::Float32MultiArray& a = c_data_[l];
+    a.layout.dim._maximum = 2;
+    a.layout.dim._length = 2;
+    a.layout.dim._buffer = c_dims_[l].data();
+    a.layout.dim._release = false;
+    a.layout.data_offset = 0;
+    pointSeq(a.data, data[l]);
+  }
+  pointSeq(msg_.data, c_data_);
+  msg_.outer_start_index = 0;
+  msg_.inner_start_index = 0;
+  return msg_;
+}
+
 const msg::Odometry& OdometryMessage::view() {
   fillHeader(msg_.header, header);
   msg_.child_frame_id = cstr(child_frame_id);

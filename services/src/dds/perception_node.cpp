@@ -74,6 +74,8 @@ struct PerceptionNode::Impl {
         t_risk(participant, topics::kRisk),
         t_heatmap(participant, topics::kHeatmap),
         t_visibility(participant, topics::kVisibility),
+        t_grid(participant, topics::kGridMap),
+        t_costmap(participant, topics::kCostmap),
         t_limits(participant, topics::kSpeedLimits),
         t_status(participant, topics::kStatus),
         r_points(participant, t_points, sensorQos()),
@@ -81,6 +83,8 @@ struct PerceptionNode::Impl {
         w_risk(participant, t_risk, qos(topics::kRisk)),
         w_heatmap(participant, t_heatmap, qos(topics::kHeatmap)),
         w_visibility(participant, t_visibility, qos(topics::kVisibility)),
+        w_grid(participant, t_grid, qos(topics::kGridMap)),
+        w_costmap(participant, t_costmap, qos(topics::kCostmap)),
         w_limits(participant, t_limits, qos(topics::kSpeedLimits)),
         w_status(participant, t_status, qos(topics::kStatus)),
         waitset(participant),
@@ -201,7 +205,8 @@ struct PerceptionNode::Impl {
     status_dirty = true;
   }
 
-  /// Publisher thread: risk image, visibility grid and heatmap of each frame, in order.
+  /// Publisher thread: risk image, visibility grid, costmap, grid map and heatmap of each frame,
+  /// in order.
   void publisherLoop() {
     for (;;) {
       services::FrameOutput out;
@@ -230,6 +235,14 @@ struct PerceptionNode::Impl {
       w_risk.write(risk.view());
       OccupancyGridMessage vis = toOccupancyGrid(out.visibility, header);
       w_visibility.write(vis.view());
+      // The outputs a viewer or planner can place on the map (docs/grid_map.md).
+      OccupancyGridMessage cost =
+          toRiskCostmap(out.risk_map, out.visibility, cfg.dds.costmap_full_scale_risk, header);
+      w_costmap.write(cost.view());
+      if (cfg.dds.publish_grid_map) {
+        GridMapMessage grid = toGridMap(out.visibility, out.risk_map, header);
+        w_grid.write(grid.view());
+      }
       if (cfg.dds.publish_heatmap) {
         services::HeatmapOverlay overlay;
         for (const planning::RiskCluster& c : out.limits.clusters) {
@@ -299,6 +312,8 @@ struct PerceptionNode::Impl {
   Topic<msg::Image> t_risk;
   Topic<msg::Image> t_heatmap;
   Topic<msg::OccupancyGrid> t_visibility;
+  Topic<msg::GridMap> t_grid;
+  Topic<msg::OccupancyGrid> t_costmap;
   Topic<msg::SpeedLimits> t_limits;
   Topic<msg::ServiceStatus> t_status;
   Reader<msg::PointCloud2> r_points;
@@ -306,6 +321,8 @@ struct PerceptionNode::Impl {
   Writer<msg::Image> w_risk;
   Writer<msg::Image> w_heatmap;
   Writer<msg::OccupancyGrid> w_visibility;
+  Writer<msg::GridMap> w_grid;
+  Writer<msg::OccupancyGrid> w_costmap;
   Writer<msg::SpeedLimits> w_limits;
   Writer<msg::ServiceStatus> w_status;
   WaitSet waitset;

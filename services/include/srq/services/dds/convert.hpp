@@ -77,6 +77,30 @@ ImageMessage toRgbImage(std::uint32_t width, std::uint32_t height,
 /// y (no flip); origin = cell (0,0)'s corner, identity orientation, z 0.
 OccupancyGridMessage toOccupancyGrid(const VisibilityGrid& grid, const HeaderValue& header);
 
+/// Layer names of the rt/occlusion_risk/grid GridMap (docs/grid_map.md).
+namespace grid_layers {
+inline constexpr const char* kVisibility = "visibility";  ///< 1 visible free, else 0
+inline constexpr const char* kOccupied = "occupied";      ///< 1 occupied, else 0
+inline constexpr const char* kRisk = "risk";              ///< the RiskMap value
+}  // namespace grid_layers
+
+/// Visibility and risk (same geometry) as one grid_map_msgs/GridMap with layers visibility,
+/// occupied (both 0 = occluded) and risk; no basic layers (every cell is valid, an occluded cell
+/// included: that is where the risk is). The map is centred on the raster, identity orientation;
+/// grid_map index (0, 0) is the cell of largest x and y, rows run along -x and columns along -y,
+/// so with column-major storage data[k] is raster cell N - 1 - k (N = cells).
+/// @throws InvalidArgument if the geometries or sizes differ.
+GridMapMessage toGridMap(const VisibilityGrid& visibility, const FloatGrid& risk,
+                         const HeaderValue& header);
+
+/// The risk as a nav_msgs/OccupancyGrid costmap on the raster's geometry (as toOccupancyGrid):
+/// cost = ceil(100 risk / full_scale_risk) capped at 100 where risk > 0 (a non-finite risk is
+/// 100), so any risk costs at least 1; where risk is 0: -1 (unknown) in occluded cells, 0 in
+/// visible and occupied ones.
+/// @throws InvalidArgument if the geometries or sizes differ or full_scale_risk is not > 0.
+OccupancyGridMessage toRiskCostmap(const FloatGrid& risk, const VisibilityGrid& visibility,
+                                   double full_scale_risk, const HeaderValue& header);
+
 /// A cloud as PointCloud2: one row, float32 fields x, y, z (+ intensity if the cloud has it),
 /// host byte order, dense.
 PointCloud2Message toPointCloud2(const mapping::PointCloud& cloud, const HeaderValue& header);

@@ -4,6 +4,7 @@
 // struct pointing into them (valid until the holder is modified, moved or destroyed). Writer<T>
 // serialises during write(), so `writer.write(holder.view())` needs no other copy.
 
+#include <array>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -48,6 +49,35 @@ class OccupancyGridMessage {
 
  private:
   msg::OccupancyGrid msg_{};
+};
+
+/// grid_map_msgs/GridMap: layers of one size_x x size_y matrix each, stored column-major as
+/// grid_map does (docs/grid_map.md). data[l][c * size_x + r] is layer l at row r, column c.
+class GridMapMessage {
+ public:
+  HeaderValue header;
+  double resolution_m = 0.0;  ///< [m/cell]
+  double length_x_m = 0.0;    ///< [m] size_x x resolution
+  double length_y_m = 0.0;    ///< [m] size_y x resolution
+  double center_x_m = 0.0;    ///< [m] the map's centre (info.pose.position), identity orientation
+  double center_y_m = 0.0;    ///< [m]
+  std::uint32_t size_x = 0;   ///< [cells] matrix rows (along x)
+  std::uint32_t size_y = 0;   ///< [cells] matrix columns (along y)
+  std::vector<std::string> layers;
+  std::vector<std::string> basic_layers;
+  std::vector<std::vector<float>> data;  ///< one per layer, size_x x size_y, column-major
+
+  /// @throws InvalidArgument if a layer's size is not size_x x size_y or layers and data differ
+  /// in number.
+  const msg::GridMap& view();
+
+ private:
+  std::vector<char*> c_layers_, c_basic_;
+  std::vector<msg::Float32MultiArray> c_data_;
+  std::vector<std::array<msg::MultiArrayDimension, 2>> c_dims_;
+  std::string column_label_ = "column_index";
+  std::string row_label_ = "row_index";
+  msg::GridMap msg_{};
 };
 
 /// One PointCloud2 field description.
