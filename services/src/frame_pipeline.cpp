@@ -206,6 +206,10 @@ void FramePipeline::writeFusedMap(const std::string& path) const {
 const SrqConfig& FramePipeline::config() const { return impl_->config; }
 const LaneMap& FramePipeline::laneMap() const { return impl_->lanes; }
 const Route& FramePipeline::route() const { return impl_->route; }
+
+void FramePipeline::setRoute(const std::vector<LaneId>& route) {
+  impl_->route = Route::build(impl_->lanes, route);  // built first: a RouteError changes nothing
+}
 risk::RiskMethod FramePipeline::method() const { return impl_->method; }
 std::size_t FramePipeline::framesMapped() const { return impl_->mapping.framesProcessed(); }
 

@@ -183,19 +183,19 @@ class OutputCollector {
   WaitSet ws_;
 };
 
-/// Calls probe(k) (k = 0, 1, ...), which publishes one sample, until `node`'s status counts a
-/// received message. A writer matched to a service's reader is not yet known to that reader; the
-/// sensor readers are BEST_EFFORT and VOLATILE, so what a writer sends before that is lost (a
-/// RELIABLE TRANSIENT_LOCAL reader would have been sent it later). Writers created earlier by the
-/// same participant are known by then too (discovery is delivered in order).
+/// Calls probe(k) (k = 0, 1, ...), which publishes one sample, until `node`'s status counts
+/// `at_least` received messages. A writer matched to a service's reader is not yet known to that
+/// reader; the sensor readers are BEST_EFFORT and VOLATILE, so what a writer sends before that is
+/// lost (a RELIABLE TRANSIENT_LOCAL reader would have been sent it later). Writers created earlier
+/// by the same participant are known by then too (discovery is delivered in order).
 inline bool waitUntilHeard(OutputCollector& out, const std::string& node,
-                           const std::function<void(int)>& probe,
-                           std::chrono::milliseconds timeout) {
+                           const std::function<void(int)>& probe, std::chrono::milliseconds timeout,
+                           std::uint64_t at_least = 1) {
   int k = 0;
   return out.spinUntil(
       [&] {
         const ReceivedStatus* s = out.lastStatus(node);
-        if (s != nullptr && s->received > 0) {
+        if (s != nullptr && s->received >= at_least) {
           return true;
         }
         probe(k++);

@@ -424,6 +424,107 @@ TEST_F(DdsServices, OdometryEgoInputDrivesPerceptionAndMalformedOdometryIsReject
   EXPECT_EQ(test::countOf(log, "Odometry.pose.pose.position.x"), 1U) << log;
 }
 
+// The route at run time (rt/srq/route, TRANSIENT_LOCAL + RELIABLE): a route published before the
+// service starts reaches it; a new route replaces the old one from the next frame; an invalid one
+// (unknown lane, not a successor) is rejected with one log line, counted, and the old one stays.
+// The routes are told apart by registration: the recording's route without its first three lanes
+// starts 12.8 m ahead of the ego, so its frames are misregistered (see the test below).
+TEST_F(DdsServices, RouteAtRunTimeReplacesTheOldOneAndInvalidRoutesAreRejected) {
+  const std::vector<std::int64_t> full = {38114426, 38114349, 38114428, 38114332, 38109824};
+  const std::vector<std::int64_t> ahead = {38114332, 38109824};
+  const services::Recording rec = services::loadRecording(test::kAv2Recording);
+  ASSERT_EQ(rec.route, full);
+  const services::RecordingFrame& f = rec.frames.front();
+  const mapping::PointCloud cloud =
+      mapping::readCloud(f.cloud_file, *mapping::cloudFormatFromName(f.format));
+
+  test::OutputCollector out(domain_, partition_);
+  Participant p(domain_);
+  Topic<msg::Route> t_route(p, topics::kRoute);
+  Topic<msg::PointCloud2> t_points(p, topics::kPoints);
+  Topic<msg::EgoState> t_ego(p, topics::kEgoState);
+  Writer<msg::Route> w_route(p, t_route, topics::qosFor(topics::kRoute, 10, partition_));
+  Writer<msg::PointCloud2> w_points(p, t_points, topics::qosFor(topics::kPoints, 10, partition_));
+  Writer<msg::EgoState> w_ego(p, t_ego, topics::qosFor(topics::kEgoState, 10, partition_));
+  auto sendRoute = [&](const std::vector<std::int64_t>& ids) {
+    RouteMessage m;
+    m.header = {1.0, "map"};
+    m.lane_ids = ids;
+    w_route.write(m.view());
+  };
+  sendRoute(ahead);  // before the service exists: kept for it by TRANSIENT_LOCAL
+
+  auto perception = startPerception();
+  // The route and at least one probe ego state heard (the probes are long before the frames).
+  ASSERT_TRUE(test::waitUntilHeard(
+      out, "srq_perception",
+      [&](int k) {
+        StampedEgoState ego;
+        ego.stamp_s = 50.0 + 0.001 * k;
+        ego.pose_map = f.ego_pose_map;
+        EgoStateMessage em = toEgoStateMessage(ego, "map");
+        w_ego.write(em.view());
+      },
+      kServiceTimeout, 2))
+      << perception->log();
+  auto frame = [&](double stamp) {
+    StampedEgoState ego;
+    ego.stamp_s = stamp;
+    ego.pose_map = f.ego_pose_map;
+    ego.speed_mps = f.speed_mps;
+    EgoStateMessage em = toEgoStateMessage(ego, "map");
+    w_ego.write(em.view());
+    PointCloud2Message cm = toPointCloud2(cloud, {stamp, "base_link"});
+    w_points.write(cm.view());
+    return out.spinUntil(
+        [&] {
+          for (const StampedLimits& l : out.limits) {
+            if (test::sameStamp(l.header.stamp_s, stamp)) {
+              return true;
+            }
+          }
+          return false;
+        },
+        kServiceTimeout);
+  };
+  auto status = [&] { return *out.lastStatus("srq_perception"); };
+  auto waitReceived = [&](std::uint64_t n) {
+    return out.spinUntil([&] { return status().received >= n; }, kServiceTimeout);
+  };
+
+  ASSERT_TRUE(frame(100.0)) << perception->log();
+  ASSERT_TRUE(out.spinUntil([&] { return status().published >= 1; }, kServiceTimeout));
+  EXPECT_EQ(status().misregistered, 1U) << "the late-joining service did not get the route";
+  EXPECT_EQ(out.limits.back().limits.vLimitAt(out.limits.back().ego_s_m), 0.0);
+
+  std::uint64_t received = status().received;
+  sendRoute(full);
+  ASSERT_TRUE(waitReceived(received + 1));
+  ASSERT_TRUE(frame(100.1)) << perception->log();
+  ASSERT_TRUE(out.spinUntil([&] { return status().published >= 2; }, kServiceTimeout));
+  EXPECT_EQ(status().misregistered, 1U) << "frame 100.1 still ran on the old route";
+  EXPECT_GT(out.limits.back().limits.vLimitAt(out.limits.back().ego_s_m), 0.0);
+
+  const std::uint64_t rejected = status().rejected;
+  received = status().received;
+  sendRoute({38114426, 12345});     // unknown lane id
+  sendRoute({38114426, 38109824});  // 38109824 is no successor of 38114426
+  ASSERT_TRUE(waitReceived(received + 2));
+  ASSERT_TRUE(frame(100.2)) << perception->log();
+  ASSERT_TRUE(out.spinUntil([&] { return status().published >= 3; }, kServiceTimeout));
+  EXPECT_EQ(status().rejected, rejected + 2);
+  EXPECT_EQ(status().misregistered, 1U) << "the old route did not stay";
+  EXPECT_GT(out.limits.back().limits.vLimitAt(out.limits.back().ego_s_m), 0.0);
+  EXPECT_NE(status().last_rejection.find("Route.lane_ids"), std::string::npos)
+      << status().last_rejection;
+
+  EXPECT_EQ(perception->terminate(SIGTERM, 20s), 0);
+  const std::string log = perception->log();
+  EXPECT_EQ(test::countOf(log, "rejected rt/srq/route: Route.lane_ids"), 2U) << log;
+  EXPECT_EQ(test::countOf(log, "12345"), 1U) << log;
+  EXPECT_EQ(test::countOf(log, "route replaced"), 2U) << log;
+}
+
 // Limits published by the test; the planner is killed (SIGKILL, a crash) and restarted.
 TEST_F(DdsServices, PlannerResumesWithTheNextLimitsAfterARestart) {
   // Limits without a route: a risk cluster at s 30..34 m (see convert_planning_test).

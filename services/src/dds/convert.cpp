@@ -394,6 +394,14 @@ StampedEgoState fromOdometry(const msg::Odometry& m, const OdometryFrames& frame
   return e;
 }
 
+std::vector<std::int64_t> fromRoute(const msg::Route& m) {
+  validateStamp(m.header.stamp, "Route.header");
+  if (m.lane_ids._length == 0) {
+    invalid("Route.lane_ids", "is empty (a route names at least one lane)");
+  }
+  return {m.lane_ids._buffer, m.lane_ids._buffer + m.lane_ids._length};
+}
+
 void validateImage(const msg::Image& m) {
   validateStamp(m.header.stamp, "Image.header");
   const std::string enc = str(m.encoding);

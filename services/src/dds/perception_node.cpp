@@ -78,8 +78,10 @@ struct PerceptionNode::Impl {
         t_costmap(participant, topics::kCostmap),
         t_limits(participant, topics::kSpeedLimits),
         t_status(participant, topics::kStatus),
+        t_route(participant, topics::kRoute),
         r_points(participant, t_points, sensorQos()),
         ego_in(participant, c.dds),
+        r_route(participant, t_route, qos(topics::kRoute)),
         w_risk(participant, t_risk, qos(topics::kRisk)),
         w_heatmap(participant, t_heatmap, qos(topics::kHeatmap)),
         w_visibility(participant, t_visibility, qos(topics::kVisibility)),
@@ -92,6 +94,7 @@ struct PerceptionNode::Impl {
         gate(StampGateOptions{c.dds.max_lag_s}) {
     waitset.attach(r_points);
     ego_in.attachTo(waitset);
+    waitset.attach(r_route);
     heatmap_options.pixels_per_cell = 1;  // 500 x 500 cells -> ~0.9 MB rgb8 per frame
   }
 
@@ -101,6 +104,10 @@ struct PerceptionNode::Impl {
   Qos sensorQos() const { return topics::sensorInputQos(cfg.dds.history_depth, cfg.dds.partition); }
 
   void takeInputs() {
+    // The route first: one that came with a cloud applies to that cloud.
+    r_route.take([&](const msg::Route& m, const SampleInfo&) {
+      guard.accept(topics::kRoute, [&] { replaceRoute(fromRoute(m)); });
+    });
     ego_in.take(guard, [&](const StampedEgoState& e) {
       gate.admit(ego_in.topic(), e.stamp_s);
       egos.push(e);
@@ -116,6 +123,25 @@ struct PerceptionNode::Impl {
         pending.push_back({std::move(c), Clock::now()});
       });
     });
+  }
+
+  /// A route received at run time replaces the old one from the next frame. The publisher
+  /// thread paints with the pipeline's route, so it is drained first (routes are rare).
+  /// @throws ValidationError naming the lane when the ids are no route of the lane map; the old
+  /// route stays.
+  void replaceRoute(const std::vector<LaneId>& ids) {
+    std::unique_lock lock(mu);
+    queue_cv.wait(lock, [&] { return outputs.empty() && !painting; });
+    try {
+      pipeline.setRoute(ids);
+    } catch (const RouteError& e) {
+      throw ValidationError(std::string("Route.lane_ids: ") + e.what() + "; the old route stays");
+    }
+    std::string list;
+    for (const LaneId id : ids) {
+      list += (list.empty() ? "" : ", ") + std::to_string(id);
+    }
+    spdlog::info("{}: route replaced from the next frame: {} lanes [{}]", kNode, ids.size(), list);
   }
 
   void processPending() {
@@ -218,9 +244,15 @@ struct PerceptionNode::Impl {
         }
         out = std::move(outputs.front());
         outputs.pop_front();
+        painting = true;
         queue_cv.notify_all();
       }
       publishMaps(out);
+      {
+        std::lock_guard lock(mu);
+        painting = false;
+      }
+      queue_cv.notify_all();
     }
   }
 
@@ -316,8 +348,10 @@ struct PerceptionNode::Impl {
   Topic<msg::OccupancyGrid> t_costmap;
   Topic<msg::SpeedLimits> t_limits;
   Topic<msg::ServiceStatus> t_status;
+  Topic<msg::Route> t_route;
   Reader<msg::PointCloud2> r_points;
   EgoInput ego_in;
+  Reader<msg::Route> r_route;
   Writer<msg::Image> w_risk;
   Writer<msg::Image> w_heatmap;
   Writer<msg::OccupancyGrid> w_visibility;
@@ -336,6 +370,7 @@ struct PerceptionNode::Impl {
   std::condition_variable queue_cv;
   std::deque<services::FrameOutput> outputs;  // guarded by mu
   bool closing = false;                       // guarded by mu
+  bool painting = false;  // guarded by mu: the publisher thread is in publishMaps()
   std::atomic<std::uint64_t> publish_failures{0};
   std::uint64_t misregistered = 0;   // service thread only
   std::string last_misregistration;  // service thread only
@@ -354,10 +389,10 @@ const BoundaryGuard& PerceptionNode::guard() const { return impl_->guard; }
 
 std::uint64_t PerceptionNode::run(const std::atomic<bool>& stop) {
   Impl& s = *impl_;
-  spdlog::info("{}: serving {} and {} on domain {}{}; route of {} lanes", kNode, topics::kPoints,
-               s.ego_in.topic(), s.participant.domainId(),
+  spdlog::info("{}: serving {} and {} on domain {}{}; route of {} lanes (replaced by {})", kNode,
+               topics::kPoints, s.ego_in.topic(), s.participant.domainId(),
                s.cfg.dds.partition.empty() ? "" : ", partition " + s.cfg.dds.partition,
-               s.scene.route.size());
+               s.scene.route.size(), topics::kRoute);
   s.publishStatus();
   const auto period = std::chrono::duration<double>(s.cfg.dds.status_period_s);
   while (!stop.load()) {

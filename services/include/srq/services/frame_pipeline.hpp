@@ -199,6 +199,10 @@ class FramePipeline {
   const SrqConfig& config() const;
   const LaneMap& laneMap() const;
   const Route& route() const;
+  /// Replaces the route from the next assessed frame (a route received at run time); the fused
+  /// map and every other state stay. Not thread-safe with assess() or paintRiskMap().
+  /// @throws RouteError as the constructor does; the old route stays then.
+  void setRoute(const std::vector<LaneId>& route);
   risk::RiskMethod method() const;
   std::size_t framesMapped() const;
 

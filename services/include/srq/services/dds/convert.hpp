@@ -13,6 +13,7 @@
 #include <cstdint>
 #include <span>
 #include <string>
+#include <vector>
 
 #include "srq/mapping/point_cloud.hpp"
 #include "srq/risk/ego_state.hpp"
@@ -137,6 +138,11 @@ struct OdometryFrames {
 /// `frames`, NaN/Inf position, orientation or twist.linear.x, a quaternion of norm outside
 /// [0.5, 2], bad stamp.
 StampedEgoState fromOdometry(const msg::Odometry& m, const OdometryFrames& frames);
+
+/// srq Route -> lane ids. Whether they form a route of the loaded lane map is the service's
+/// check (Route::build).
+/// @throws ValidationError naming the field: no lane ids, bad stamp.
+std::vector<std::int64_t> fromRoute(const msg::Route& m);
 
 /// Checks an image's sizes: known encoding (32FC1, rgb8, bgr8, mono8), step >= width x channels x
 /// bytes per channel, data size == height x step.
