@@ -66,6 +66,13 @@ int main(int argc, char** argv) {
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
   app.add_option("--depth", depth, "KEEP_LAST history depth")->check(CLI::PositiveNumber);
+  double settle_s = 0.5;
+  app.add_option("--settle", settle_s,
+                 "[s] pause between the readers' match and the first frame: a BEST_EFFORT reader "
+                 "drops the samples of a writer it has not discovered yet, and the two sides "
+                 "finish discovery at different times")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
   CLI11_PARSE(app, argc, argv);
 
   try {
@@ -123,6 +130,9 @@ int main(int argc, char** argv) {
       }
     }
 
+    if (wait_readers > 0 && settle_s > 0.0) {
+      std::this_thread::sleep_for(std::chrono::duration<double>(settle_s));
+    }
     const std::size_t n = rec.frames.size();
     const double span_s = rec.frames.back().stamp_s - rec.frames.front().stamp_s;
     const double loop_shift_s =

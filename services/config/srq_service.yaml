@@ -15,6 +15,7 @@ dds:
   publish_heatmap: true          # [bool] publish rt/occlusion_risk/heatmap rgb8 every frame (true)
   publish_grid_map: true         # [bool] publish rt/occlusion_risk/grid GridMap, ~3 MB, every frame (true)
   history_depth: 10              # [frames] KEEP_LAST depth of every topic (10)
+  sensor_reliability: best_effort  # [-] cloud/ego readers: best_effort (matches any writer) | reliable (repairs losses; reliable writers only) (best_effort)
   ego_input: ego_state           # [-] ego_state (srq_msgs/EgoState on rt/ego_state) | odometry (ego_state)
   odometry:                      # nav_msgs/Odometry ego input, used with ego_input: odometry
     topic: rt/localization/kinematic_state  # [-] DDS topic (rt/localization/kinematic_state, Autoware's)

@@ -107,6 +107,10 @@ bool DdsServiceOptions::IsValid(std::string* why) const {
   if (history_depth < 1) {
     return fail("history_depth must be >= 1");
   }
+  if (sensor_reliability != "best_effort" && sensor_reliability != "reliable") {
+    return fail("sensor_reliability must be best_effort or reliable, not '" + sensor_reliability +
+                "'");
+  }
   if (ego_input != "ego_state" && ego_input != "odometry") {
     return fail("ego_input must be ego_state or odometry, not '" + ego_input + "'");
   }
@@ -135,6 +139,7 @@ void readDdsServiceOptions(config::Section& sec, DdsServiceOptions& out) {
   sec.get("publish_heatmap", out.publish_heatmap);
   sec.get("publish_grid_map", out.publish_grid_map);
   sec.get("history_depth", out.history_depth);
+  sec.get("sensor_reliability", out.sensor_reliability);
   sec.get("ego_input", out.ego_input);
   if (sec.has("odometry")) {
     config::Section odom = sec.child("odometry");

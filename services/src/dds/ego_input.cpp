@@ -8,7 +8,8 @@ EgoInput::EgoInput(const Participant& participant, const services::DdsServiceOpt
     : topic_(options.ego_input == "odometry" ? options.odometry.topic
                                              : std::string(topics::kEgoState)),
       frames_{options.odometry.frame_id, options.odometry.child_frame_id} {
-  const Qos qos = topics::sensorInputQos(options.history_depth, options.partition);
+  const Qos qos = topics::sensorInputQos(options.history_depth, options.partition,
+                                         options.sensor_reliability == "reliable");
   if (options.ego_input == "odometry") {
     t_odom_ = std::make_unique<Topic<msg::Odometry>>(participant, topic_);
     r_odom_ = std::make_unique<Reader<msg::Odometry>>(participant, *t_odom_, qos);

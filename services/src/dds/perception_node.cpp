@@ -101,7 +101,10 @@ struct PerceptionNode::Impl {
   Qos qos(const char* topic) const {
     return topics::qosFor(topic, cfg.dds.history_depth, cfg.dds.partition);
   }
-  Qos sensorQos() const { return topics::sensorInputQos(cfg.dds.history_depth, cfg.dds.partition); }
+  Qos sensorQos() const {
+    return topics::sensorInputQos(cfg.dds.history_depth, cfg.dds.partition,
+                                  cfg.dds.sensor_reliability == "reliable");
+  }
 
   void takeInputs() {
     // The route first: one that came with a cloud applies to that cloud.

@@ -15,8 +15,8 @@ Qos qosFor(const std::string& topic, int depth, const std::string& partition) {
   return q;
 }
 
-Qos sensorInputQos(int depth, const std::string& partition) {
-  Qos q = Qos::sensorData(depth);
+Qos sensorInputQos(int depth, const std::string& partition, bool reliable) {
+  Qos q = reliable ? Qos::standard(depth) : Qos::sensorData(depth);
   if (!partition.empty()) {
     q.partition(partition);
   }

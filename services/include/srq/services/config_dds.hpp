@@ -63,6 +63,11 @@ struct DdsServiceOptions {
   /// [frames] KEEP_LAST depth of the inputs and outputs (RELIABLE: a slow reader holds this many
   /// before the writer blocks).
   int history_depth = 10;
+  /// [-] reliability of the sensor-input readers (clouds, ego pose): "best_effort" (default;
+  /// matches BEST_EFFORT and RELIABLE writers) or "reliable" (matches RELIABLE writers only, and
+  /// repairs lost fragments: over a lossy link a BEST_EFFORT megabyte cloud is lost whenever any
+  /// of its ~1000 datagrams is).
+  std::string sensor_reliability = "best_effort";
   /// [-] the ego input of both services: "ego_state" (srq_msgs/EgoState on rt/ego_state) or
   /// "odometry" (nav_msgs/Odometry, see `odometry`).
   std::string ego_input = "ego_state";

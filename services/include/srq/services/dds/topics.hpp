@@ -27,7 +27,9 @@ inline constexpr const char* kRoute = "rt/srq/route";                 ///< srq R
 /// (BEST_EFFORT, VOLATILE, KEEP_LAST `depth`), with `partition` when not empty. A lidar driver
 /// publishes with ROS 2's sensor-data profile (BEST_EFFORT), which a RELIABLE reader never
 /// matches; a lost cloud is better replaced by the next one than retransmitted late.
-Qos sensorInputQos(int depth, const std::string& partition);
+/// With `reliable` (config `sensor_reliability: reliable`): RELIABLE, VOLATILE instead, which
+/// matches RELIABLE writers only but repairs lost fragments on a lossy network.
+Qos sensorInputQos(int depth, const std::string& partition, bool reliable = false);
 
 /// The QoS of `topic` (one of the above; others get the volatile standard QoS), with `depth`
 /// and, when not empty, `partition`.
