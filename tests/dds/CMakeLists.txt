@@ -48,3 +48,13 @@ target_compile_definitions(dds_ros2_subscriber_test PRIVATE
   SRQ_PERCEPTION_BIN="$<TARGET_FILE:srq-perception-service>"
   SRQ_REPLAY_BIN="$<TARGET_FILE:srq-replay>")
 add_dependencies(dds_ros2_subscriber_test srq-perception-service srq-replay)
+
+# Three network namespaces on a bridge (root, ip netns, veth, tc netem); skips itself elsewhere.
+# SRQ_MULTIHOST_FRAMES=600 runs the full 600-frame version.
+srq_test(dds_multihost_test SOURCES multihost_test.cpp DEPS srq_dds_service srq_mapping
+         LABELS multihost TIMEOUT 900)
+target_compile_definitions(dds_multihost_test PRIVATE
+  SRQ_PERCEPTION_BIN="$<TARGET_FILE:srq-perception-service>"
+  SRQ_PLANNER_BIN="$<TARGET_FILE:srq-planner-service>"
+  SRQ_REPLAY_BIN="$<TARGET_FILE:srq-replay>")
+add_dependencies(dds_multihost_test srq-perception-service srq-planner-service srq-replay)
