@@ -115,6 +115,12 @@ TEST(DdsServiceConfig, EgoInputOdometryAndItsFrames) {
         loadServiceConfig(writeFile("bad_scale.yaml", "dds:\n  costmap_full_scale_risk: 0\n"));
       },
       "costmap_full_scale_risk");
+  expectConfigError(
+      [&] { loadServiceConfig(writeFile("bad_rel.yaml", "dds:\n  sensor_reliability: udp\n")); },
+      "sensor_reliability");
+  EXPECT_EQ(loadServiceConfig(writeFile("rel.yaml", "dds:\n  sensor_reliability: reliable\n"))
+                .dds.sensor_reliability,
+            "reliable");
 }
 
 }  // namespace
