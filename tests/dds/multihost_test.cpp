@@ -98,6 +98,8 @@ class Network {
   }
   Network(const Network&) = delete;
   Network& operator=(const Network&) = delete;
+  Network(Network&&) = delete;
+  Network& operator=(Network&&) = delete;
 
   bool ok() const { return ok_; }
   /// 10.77.X.1..3 for the namespaces 0..2, 10.77.X.254 for this process (i = 3).
@@ -212,7 +214,7 @@ std::string writeCycloneConfig(const std::string& path, const std::string& addre
     out << "<Peer address=\"" << net.address(i) << "\"/>";
   }
   out << "</Peers></Discovery>\n"
-      << "  <Internal><SocketReceiveBufferSize min=\"default\" max=\"8MB\"/>"
+      << R"(  <Internal><SocketReceiveBufferSize min="default" max="8MB"/>)"
       << "<Watermarks><WhcHigh>8MB</WhcHigh></Watermarks>"
       // Repair a lost fragment within ~10-20 ms instead of Cyclone's 100 ms defaults (a cloud is
       // ~1200 datagrams: at 5 % loss every cloud needs repairs).
@@ -255,7 +257,8 @@ class Collector {
       profiles.push_back({toSeconds(m.header.stamp), now, fromSpeedProfile(m)});
     });
     r_ego_.take([&](const msg::EgoState& m, const SampleInfo& info) {
-      ego_written_s[key(toSeconds(m.header.stamp))] = 1e-9 * info.source_timestamp_ns;
+      ego_written_s[key(toSeconds(m.header.stamp))] =
+          1e-9 * static_cast<double>(info.source_timestamp_ns);
     });
     r_status_.take([&](const msg::ServiceStatus& m, const SampleInfo&) {
       status[m.node] = {m.received, m.rejected, m.published, m.failed};
@@ -301,7 +304,8 @@ double replayStamp(const services::Recording& rec, std::size_t k) {
   const std::size_t n = rec.frames.size();
   const double span = rec.frames.back().stamp_s - rec.frames.front().stamp_s;
   const double shift = span + (n > 1 ? span / static_cast<double>(n - 1) : 1.0 / kRateHz);
-  return rec.frames[k % n].stamp_s + shift * static_cast<double>(k / n);
+  const std::size_t loop = k / n;
+  return rec.frames[k % n].stamp_s + shift * static_cast<double>(loop);
 }
 
 /// The offline pipeline's profiles for the first `frames` replayed frames, fed as the services
@@ -425,7 +429,7 @@ class Multihost : public ::testing::Test {
         startIn(1, SRQ_PERCEPTION_BIN, {"--config", config}, name + "_perception.log");
     auto planner = startIn(2, SRQ_PLANNER_BIN, {"--config", config}, name + "_planner.log");
     EXPECT_TRUE(out.spinUntil(
-        [&] { return out.status.count("srq_perception") && out.status.count("srq_planner"); },
+        [&] { return out.status.contains("srq_perception") && out.status.contains("srq_planner"); },
         120s))
         << perception->log() << planner->log();
     auto replay =
@@ -439,8 +443,9 @@ class Multihost : public ::testing::Test {
                 name + "_replay.log");
     bool restarted = false;
     std::size_t at_mid_stream = 0;
-    const auto deadline = Clock::now() + std::chrono::seconds(120) +
-                          std::chrono::seconds(static_cast<int>(frames_ / kRateHz) * 3);
+    const auto deadline =
+        Clock::now() + std::chrono::seconds(120) +
+        std::chrono::seconds(static_cast<int>(static_cast<double>(frames_) / kRateHz) * 3);
     while (Clock::now() < deadline && replay->running()) {
       out.spinOnce();
       if (mid_stream && !restarted && out.profiles.size() >= frames_ / 3) {

@@ -8,6 +8,8 @@
 #include <dds/dds.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <cstring>
@@ -130,8 +132,8 @@ GridMap copyGridMap(const grid_map_msgs_msg_dds__GridMap_& m) {
 class RawReader {
  public:
   RawReader(dds_entity_t participant, const dds_topic_descriptor_t* desc, const char* topic,
-            const std::string& partition) {
-    topic_ = dds_create_topic(participant, desc, topic, nullptr, nullptr);
+            const std::string& partition)
+      : topic_(dds_create_topic(participant, desc, topic, nullptr, nullptr)) {
     dds_qos_t* q = dds_create_qos();
     dds_qset_reliability(q, DDS_RELIABILITY_RELIABLE, DDS_SECS(1));
     dds_qset_history(q, DDS_HISTORY_KEEP_LAST, 10);
@@ -144,19 +146,20 @@ class RawReader {
   bool ok() const { return topic_ > 0 && reader_ > 0; }
   template <typename T, typename F>
   void take(F&& f) {
-    void* samples[4] = {};
-    dds_sample_info_t infos[4];
+    std::array<void*, 4> samples{};
+    std::array<dds_sample_info_t, 4> infos{};
     for (;;) {
-      const dds_return_t n = dds_take(reader_, samples, infos, 4, 4);
+      const dds_return_t n = dds_take(reader_, samples.data(), infos.data(), 4, 4);
       if (n <= 0) {
         return;
       }
       for (dds_return_t i = 0; i < n; ++i) {
-        if (infos[i].valid_data) {
-          f(*static_cast<const T*>(samples[i]));
+        const auto j = static_cast<std::size_t>(i);
+        if (infos[j].valid_data) {
+          f(*static_cast<const T*>(samples[j]));
         }
       }
-      dds_return_loan(reader_, samples, n);
+      dds_return_loan(reader_, samples.data(), n);
     }
   }
 
@@ -197,15 +200,13 @@ TEST(Ros2Subscriber, GridMapAndCostmapArePlaceableAndMatchTheRiskImage) {
                                       (dir / "replay.log").string());
 
   std::map<std::int64_t, GridMap> grids;
-  std::map<std::int64_t, Grid> costs, vis;
+  std::map<std::int64_t, Grid> costs;
+  std::map<std::int64_t, Grid> vis;
   std::map<std::int64_t, Image> risks;
   auto complete = [&] {
-    for (const auto& [k, g] : grids) {
-      if (costs.count(k) && vis.count(k) && risks.count(k)) {
-        return true;
-      }
-    }
-    return false;
+    return std::ranges::any_of(grids, [&](const auto& kv) {
+      return costs.contains(kv.first) && vis.contains(kv.first) && risks.contains(kv.first);
+    });
   };
   const auto deadline = std::chrono::steady_clock::now() + 120s;
   // Both frames, or what came when the replay has ended (a best-effort cloud may be lost).
@@ -229,7 +230,7 @@ TEST(Ros2Subscriber, GridMapAndCostmapArePlaceableAndMatchTheRiskImage) {
 
   int checked = 0;
   for (const auto& [stamp, gm] : grids) {
-    if (!costs.count(stamp) || !vis.count(stamp) || !risks.count(stamp)) {
+    if (!costs.contains(stamp) || !vis.contains(stamp) || !risks.contains(stamp)) {
       continue;
     }
     SCOPED_TRACE("frame " + std::to_string(stamp));
@@ -273,7 +274,8 @@ TEST(Ros2Subscriber, GridMapAndCostmapArePlaceableAndMatchTheRiskImage) {
     // Values, cell by cell through positions: grid_map index (r, c) is at centre + length / 2 -
     // (index + 0.5) resolution; the image shows raster column x at image column x and raster row
     // y at image row h - 1 - y; the OccupancyGrids are row-major from the corner.
-    std::size_t risky = 0, mismatches = 0;
+    std::size_t risky = 0;
+    std::size_t mismatches = 0;
     for (std::uint32_t r = 0; r < w; ++r) {
       for (std::uint32_t col = 0; col < h; ++col) {
         const double px = gm.cx + 0.5 * gm.length_x - (r + 0.5) * gm.resolution;

@@ -22,6 +22,8 @@ class EgoInput {
   ~EgoInput();
   EgoInput(const EgoInput&) = delete;
   EgoInput& operator=(const EgoInput&) = delete;
+  EgoInput(EgoInput&&) = delete;
+  EgoInput& operator=(EgoInput&&) = delete;
 
   /// Takes every sample; each converts (validated) and goes to on_state inside
   /// guard.accept(topic()), so a malformed message or an on_state that throws an InputError
