@@ -46,9 +46,10 @@ function(srq_executable name)
   srq_target_defaults(${name})
 endfunction()
 
-# srq_test(name SOURCES ... DEPS ... [LABELS ...]): a GoogleTest suite registered with CTest.
+# srq_test(name SOURCES ... DEPS ... [LABELS ...] [TIMEOUT s] [SERIAL]): a GoogleTest suite
+# registered with CTest; SERIAL: ctest runs its tests alone (RUN_SERIAL).
 function(srq_test name)
-  cmake_parse_arguments(ARG "" "TIMEOUT" "SOURCES;DEPS;LABELS" ${ARGN})
+  cmake_parse_arguments(ARG "SERIAL" "TIMEOUT" "SOURCES;DEPS;LABELS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE ${ARG_DEPS} GTest::gtest GTest::gtest_main)
   target_include_directories(${name} PRIVATE ${SRQ_SOURCE_DIR}/tests)
@@ -58,8 +59,12 @@ function(srq_test name)
   if(NOT ARG_TIMEOUT)
     set(ARG_TIMEOUT 600)
   endif()
+  set(serial FALSE)
+  if(ARG_SERIAL)
+    set(serial TRUE)
+  endif()
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT ${ARG_TIMEOUT}
-                       LABELS "${ARG_LABELS}")
+                       LABELS "${ARG_LABELS}" RUN_SERIAL ${serial})
 endfunction()
 
 # srq_benchmark(name SOURCES ... DEPS ...): a Google Benchmark target (never run by ctest).

@@ -52,7 +52,7 @@ add_dependencies(dds_ros2_subscriber_test srq-perception-service srq-replay)
 # Three network namespaces on a bridge (root, ip netns, veth, tc netem); skips itself elsewhere.
 # SRQ_MULTIHOST_FRAMES=600 runs the full 600-frame version.
 srq_test(dds_multihost_test SOURCES multihost_test.cpp DEPS srq_dds_service srq_mapping
-         LABELS multihost TIMEOUT 900)
+         LABELS multihost TIMEOUT 900 SERIAL)
 target_compile_definitions(dds_multihost_test PRIVATE
   SRQ_PERCEPTION_BIN="$<TARGET_FILE:srq-perception-service>"
   SRQ_PLANNER_BIN="$<TARGET_FILE:srq-planner-service>"

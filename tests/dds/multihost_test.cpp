@@ -456,12 +456,15 @@ class Multihost : public ::testing::Test {
     }
     EXPECT_TRUE(replay->waitExit(30s)) << replay->log();
     EXPECT_EQ(replay->exitStatus(), 0) << replay->log();
-    // The tail: every limits message the perception service published becomes a profile.
+    // The tail: every limits message the perception service published (its status says how
+    // many) is planned or rejected (the planner's status says how many).
     out.spinUntil(
         [&] {
-          const auto it = out.status.find("srq_perception");
-          return it != out.status.end() && out.limit_stamps.size() >= it->second.published &&
-                 out.profiles.size() >= out.limit_stamps.size();
+          const auto p = out.status.find("srq_perception");
+          const auto q = out.status.find("srq_planner");
+          return p != out.status.end() && q != out.status.end() &&
+                 out.limit_stamps.size() == p->second.published &&
+                 out.profiles.size() + q->second.rejected >= out.limit_stamps.size();
         },
         60s);
     out.spinUntil([] { return false; }, 2s);  // anything late or duplicated would show now
@@ -528,8 +531,10 @@ class Multihost : public ::testing::Test {
 };
 
 TEST_F(Multihost, CleanLinksLossyLinksAndAPerceptionRestart) {
-  // 1. Clean links, the default best-effort sensor readers: every frame, equal to offline.
-  const CaseResult clean = runCase("clean", "best_effort");
+  // 1. Clean links: every frame, equal to offline. The sensor readers are RELIABLE here: a
+  // BEST_EFFORT cloud is dropped whenever the receiving process falls behind its socket buffer,
+  // which a loaded shared machine makes happen (the restart case runs the default best_effort).
+  const CaseResult clean = runCase("clean", "reliable");
   EXPECT_EQ(clean.delivered, clean.sent);
   {
     const auto expected =
