@@ -107,6 +107,19 @@ bool DdsServiceOptions::IsValid(std::string* why) const {
   if (history_depth < 1) {
     return fail("history_depth must be >= 1");
   }
+  if (sensor_reliability != "best_effort" && sensor_reliability != "reliable") {
+    return fail("sensor_reliability must be best_effort or reliable, not '" + sensor_reliability +
+                "'");
+  }
+  if (ego_input != "ego_state" && ego_input != "odometry") {
+    return fail("ego_input must be ego_state or odometry, not '" + ego_input + "'");
+  }
+  if (odometry.topic.empty() || odometry.frame_id.empty() || odometry.child_frame_id.empty()) {
+    return fail("odometry: topic, frame_id and child_frame_id must not be empty");
+  }
+  if (!(std::isfinite(costmap_full_scale_risk) && costmap_full_scale_risk > 0.0)) {
+    return fail("costmap_full_scale_risk must be a finite value > 0");
+  }
   return true;
 }
 
@@ -124,7 +137,18 @@ void readDdsServiceOptions(config::Section& sec, DdsServiceOptions& out) {
   sec.get("ego_wait_s", out.ego_wait_s);
   sec.get("status_period_s", out.status_period_s);
   sec.get("publish_heatmap", out.publish_heatmap);
+  sec.get("publish_grid_map", out.publish_grid_map);
   sec.get("history_depth", out.history_depth);
+  sec.get("sensor_reliability", out.sensor_reliability);
+  sec.get("ego_input", out.ego_input);
+  if (sec.has("odometry")) {
+    config::Section odom = sec.child("odometry");
+    odom.get("topic", out.odometry.topic);
+    odom.get("frame_id", out.odometry.frame_id);
+    odom.get("child_frame_id", out.odometry.child_frame_id);
+    odom.finish();
+  }
+  sec.get("costmap_full_scale_risk", out.costmap_full_scale_risk);
   sec.finish();
   std::string why;
   if (!out.IsValid(&why)) {

@@ -215,6 +215,18 @@ TEST_F(DdsServices, MalformedInputsAreRejectedCountedAndTheNextGoodFrameIsServed
   auto perception = startPerception();
   ASSERT_TRUE(w_points.waitForReaders(1, kServiceTimeout)) << perception->log();
   ASSERT_TRUE(w_ego.waitForReaders(1, kServiceTimeout)) << perception->log();
+  // Ego states long before the frames (accepted, never paired with a cloud).
+  ASSERT_TRUE(test::waitUntilHeard(
+      out, "srq_perception",
+      [&](int k) {
+        StampedEgoState ego;
+        ego.stamp_s = 99.5 + 0.001 * k;
+        ego.pose_map = f.ego_pose_map;
+        EgoStateMessage em = toEgoStateMessage(ego, "map");
+        w_ego.write(em.view());
+      },
+      kServiceTimeout))
+      << perception->log();
 
   auto publish = [&](double stamp, const std::function<void(PointCloud2Message&)>& spoil_cloud,
                      const std::function<void(EgoStateMessage&)>& spoil_ego) {
@@ -274,6 +286,245 @@ TEST_F(DdsServices, MalformedInputsAreRejectedCountedAndTheNextGoodFrameIsServed
   EXPECT_EQ(test::countOf(log, "out of order"), 2U) << log;
 }
 
+// A ROS 2 lidar driver and localisation publish with the sensor-data profile (BEST_EFFORT,
+// KEEP_LAST 5, VOLATILE): the perception service matches them and publishes every output.
+TEST_F(DdsServices, BestEffortSensorWritersDriveThePerceptionService) {
+  const services::Recording rec = services::loadRecording(test::kAv2Recording);
+  const services::RecordingFrame& f = rec.frames.front();
+  const mapping::PointCloud cloud =
+      mapping::readCloud(f.cloud_file, *mapping::cloudFormatFromName(f.format));
+
+  test::OutputCollector out(domain_, partition_);
+  Participant p(domain_);
+  Topic<msg::PointCloud2> t_points(p, topics::kPoints);
+  Topic<msg::EgoState> t_ego(p, topics::kEgoState);
+  const Qos sensor = Qos::sensorData(5).partition(partition_);
+  Writer<msg::PointCloud2> w_points(p, t_points, sensor);
+  Writer<msg::EgoState> w_ego(p, t_ego, sensor);
+  auto perception = startPerception();
+  ASSERT_TRUE(w_points.waitForReaders(1, kServiceTimeout)) << perception->log();
+  ASSERT_TRUE(w_ego.waitForReaders(1, kServiceTimeout)) << perception->log();
+
+  // Best effort may drop a sample: resend the frame (new stamps) until its outputs come.
+  double stamp = 200.0;
+  ASSERT_TRUE(out.spinUntil(
+      [&] {
+        if (!out.limits.empty() && !out.risk.empty() && !out.visibility.empty()) {
+          return true;
+        }
+        stamp += 0.1;
+        StampedEgoState ego;
+        ego.stamp_s = stamp;
+        ego.pose_map = f.ego_pose_map;
+        ego.speed_mps = f.speed_mps;
+        EgoStateMessage em = toEgoStateMessage(ego, "map");
+        w_ego.write(em.view());
+        PointCloud2Message cm = toPointCloud2(cloud, {stamp, "base_link"});
+        w_points.write(cm.view());
+        out.spinOnce(500ms);
+        return false;
+      },
+      kServiceTimeout))
+      << perception->log();
+  EXPECT_GT(out.limits.front().header.stamp_s, 200.0);
+  EXPECT_EQ(perception->terminate(SIGTERM, 20s), 0) << perception->log();
+}
+
+// With `ego_input: odometry` the perception service takes its ego pose from nav_msgs/Odometry
+// (BEST_EFFORT, as a localisation stack publishes it). Odometry in the wrong frame, of the wrong
+// body, or with a NaN pose is rejected with one log line naming the field, counted, and the next
+// good frame is served.
+TEST_F(DdsServices, OdometryEgoInputDrivesPerceptionAndMalformedOdometryIsRejected) {
+  config_ = test::writeServiceConfig(dir_, domain_, partition_, "  ego_input: odometry\n");
+  const services::Recording rec = services::loadRecording(test::kAv2Recording);
+  const services::RecordingFrame& f = rec.frames.front();
+  const mapping::PointCloud cloud =
+      mapping::readCloud(f.cloud_file, *mapping::cloudFormatFromName(f.format));
+
+  test::OutputCollector out(domain_, partition_);
+  Participant p(domain_);
+  Topic<msg::PointCloud2> t_points(p, topics::kPoints);
+  Topic<msg::Odometry> t_odom(p, "rt/localization/kinematic_state");
+  const Qos sensor = Qos::sensorData(5).partition(partition_);
+  Writer<msg::PointCloud2> w_points(p, t_points, sensor);
+  Writer<msg::Odometry> w_odom(p, t_odom, sensor);
+  auto perception = startPerception();
+  ASSERT_TRUE(w_points.waitForReaders(1, kServiceTimeout)) << perception->log();
+  ASSERT_TRUE(w_odom.waitForReaders(1, kServiceTimeout)) << perception->log();
+
+  const Eigen::Quaterniond q(f.ego_pose_map.linear());
+  auto odometry = [&](double stamp) {
+    OdometryMessage m;
+    m.header = {stamp, "map"};
+    m.child_frame_id = "base_link";
+    const Eigen::Vector3d t = f.ego_pose_map.translation();
+    m.x_m = t.x();
+    m.y_m = t.y();
+    m.z_m = t.z();
+    m.qx = q.x();
+    m.qy = q.y();
+    m.qz = q.z();
+    m.qw = q.w();
+    m.vx_mps = f.speed_mps;
+    return m;
+  };
+  // Best effort: a frame whose sample was lost is replaced by the next one.
+  double stamp = 300.0;
+  auto serveGoodFrame = [&] {
+    const std::size_t before = out.limits.size();
+    return out.spinUntil(
+        [&] {
+          if (out.limits.size() > before) {
+            return true;
+          }
+          stamp += 0.1;
+          OdometryMessage om = odometry(stamp);
+          w_odom.write(om.view());
+          PointCloud2Message cm = toPointCloud2(cloud, {stamp, "base_link"});
+          w_points.write(cm.view());
+          out.spinOnce(500ms);
+          return false;
+        },
+        kServiceTimeout);
+  };
+  ASSERT_TRUE(serveGoodFrame()) << perception->log();
+  ASSERT_TRUE(out.spinUntil([&] { return out.lastStatus("srq_perception") != nullptr; }, 10s));
+  const std::uint64_t rejected_before = out.lastStatus("srq_perception")->rejected;
+  const std::uint64_t published_before = out.limits.size();
+
+  OdometryMessage wrong_frame = odometry(stamp + 1.0);
+  wrong_frame.header.frame_id = "odom";
+  w_odom.write(wrong_frame.view());
+  OdometryMessage wrong_child = odometry(stamp + 1.1);
+  wrong_child.child_frame_id = "lidar";
+  w_odom.write(wrong_child.view());
+  OdometryMessage nan_pose = odometry(stamp + 1.2);
+  nan_pose.x_m = std::numeric_limits<double>::quiet_NaN();
+  w_odom.write(nan_pose.view());
+  stamp += 1.2;
+  ASSERT_TRUE(serveGoodFrame()) << perception->log();
+  ASSERT_TRUE(out.spinUntil(
+      [&] {
+        const auto* s = out.lastStatus("srq_perception");
+        return s && s->rejected >= rejected_before + 3 && s->published >= out.limits.size();
+      },
+      30s))
+      << perception->log();
+  const test::ReceivedStatus* s = out.lastStatus("srq_perception");
+  EXPECT_EQ(s->rejected, rejected_before + 3) << perception->log();
+  EXPECT_EQ(s->failed, 0U);
+  EXPECT_GT(out.limits.size(), published_before);
+  EXPECT_NE(s->last_rejection.find("Odometry.pose.pose.position.x"), std::string::npos)
+      << s->last_rejection;
+
+  EXPECT_EQ(perception->terminate(SIGTERM, 20s), 0);
+  const std::string log = perception->log();
+  EXPECT_EQ(test::countOf(log, "Odometry.header.frame_id: 'odom'"), 1U) << log;
+  EXPECT_EQ(test::countOf(log, "Odometry.child_frame_id: 'lidar'"), 1U) << log;
+  EXPECT_EQ(test::countOf(log, "Odometry.pose.pose.position.x"), 1U) << log;
+}
+
+// The route at run time (rt/srq/route, TRANSIENT_LOCAL + RELIABLE): a route published before the
+// service starts reaches it; a new route replaces the old one from the next frame; an invalid one
+// (unknown lane, not a successor) is rejected with one log line, counted, and the old one stays.
+// The routes are told apart by registration: the recording's route without its first three lanes
+// starts 12.8 m ahead of the ego, so its frames are misregistered (see the test below).
+TEST_F(DdsServices, RouteAtRunTimeReplacesTheOldOneAndInvalidRoutesAreRejected) {
+  const std::vector<std::int64_t> full = {38114426, 38114349, 38114428, 38114332, 38109824};
+  const std::vector<std::int64_t> ahead = {38114332, 38109824};
+  const services::Recording rec = services::loadRecording(test::kAv2Recording);
+  ASSERT_EQ(rec.route, full);
+  const services::RecordingFrame& f = rec.frames.front();
+  const mapping::PointCloud cloud =
+      mapping::readCloud(f.cloud_file, *mapping::cloudFormatFromName(f.format));
+
+  test::OutputCollector out(domain_, partition_);
+  Participant p(domain_);
+  Topic<msg::Route> t_route(p, topics::kRoute);
+  Topic<msg::PointCloud2> t_points(p, topics::kPoints);
+  Topic<msg::EgoState> t_ego(p, topics::kEgoState);
+  Writer<msg::Route> w_route(p, t_route, topics::qosFor(topics::kRoute, 10, partition_));
+  Writer<msg::PointCloud2> w_points(p, t_points, topics::qosFor(topics::kPoints, 10, partition_));
+  Writer<msg::EgoState> w_ego(p, t_ego, topics::qosFor(topics::kEgoState, 10, partition_));
+  auto sendRoute = [&](const std::vector<std::int64_t>& ids) {
+    RouteMessage m;
+    m.header = {1.0, "map"};
+    m.lane_ids = ids;
+    w_route.write(m.view());
+  };
+  sendRoute(ahead);  // before the service exists: kept for it by TRANSIENT_LOCAL
+
+  auto perception = startPerception();
+  // The route and at least one probe ego state heard (the probes are long before the frames).
+  ASSERT_TRUE(test::waitUntilHeard(
+      out, "srq_perception",
+      [&](int k) {
+        StampedEgoState ego;
+        ego.stamp_s = 50.0 + 0.001 * k;
+        ego.pose_map = f.ego_pose_map;
+        EgoStateMessage em = toEgoStateMessage(ego, "map");
+        w_ego.write(em.view());
+      },
+      kServiceTimeout, 2))
+      << perception->log();
+  auto frame = [&](double stamp) {
+    StampedEgoState ego;
+    ego.stamp_s = stamp;
+    ego.pose_map = f.ego_pose_map;
+    ego.speed_mps = f.speed_mps;
+    EgoStateMessage em = toEgoStateMessage(ego, "map");
+    w_ego.write(em.view());
+    PointCloud2Message cm = toPointCloud2(cloud, {stamp, "base_link"});
+    w_points.write(cm.view());
+    return out.spinUntil(
+        [&] {
+          for (const StampedLimits& l : out.limits) {
+            if (test::sameStamp(l.header.stamp_s, stamp)) {
+              return true;
+            }
+          }
+          return false;
+        },
+        kServiceTimeout);
+  };
+  auto status = [&] { return *out.lastStatus("srq_perception"); };
+  auto waitReceived = [&](std::uint64_t n) {
+    return out.spinUntil([&] { return status().received >= n; }, kServiceTimeout);
+  };
+
+  ASSERT_TRUE(frame(100.0)) << perception->log();
+  ASSERT_TRUE(out.spinUntil([&] { return status().published >= 1; }, kServiceTimeout));
+  EXPECT_EQ(status().misregistered, 1U) << "the late-joining service did not get the route";
+  EXPECT_EQ(out.limits.back().limits.vLimitAt(out.limits.back().ego_s_m), 0.0);
+
+  std::uint64_t received = status().received;
+  sendRoute(full);
+  ASSERT_TRUE(waitReceived(received + 1));
+  ASSERT_TRUE(frame(100.1)) << perception->log();
+  ASSERT_TRUE(out.spinUntil([&] { return status().published >= 2; }, kServiceTimeout));
+  EXPECT_EQ(status().misregistered, 1U) << "frame 100.1 still ran on the old route";
+  EXPECT_GT(out.limits.back().limits.vLimitAt(out.limits.back().ego_s_m), 0.0);
+
+  const std::uint64_t rejected = status().rejected;
+  received = status().received;
+  sendRoute({38114426, 12345});     // unknown lane id
+  sendRoute({38114426, 38109824});  // 38109824 is no successor of 38114426
+  ASSERT_TRUE(waitReceived(received + 2));
+  ASSERT_TRUE(frame(100.2)) << perception->log();
+  ASSERT_TRUE(out.spinUntil([&] { return status().published >= 3; }, kServiceTimeout));
+  EXPECT_EQ(status().rejected, rejected + 2);
+  EXPECT_EQ(status().misregistered, 1U) << "the old route did not stay";
+  EXPECT_GT(out.limits.back().limits.vLimitAt(out.limits.back().ego_s_m), 0.0);
+  EXPECT_NE(status().last_rejection.find("Route.lane_ids"), std::string::npos)
+      << status().last_rejection;
+
+  EXPECT_EQ(perception->terminate(SIGTERM, 20s), 0);
+  const std::string log = perception->log();
+  EXPECT_EQ(test::countOf(log, "rejected rt/srq/route: Route.lane_ids"), 2U) << log;
+  EXPECT_EQ(test::countOf(log, "12345"), 1U) << log;
+  EXPECT_EQ(test::countOf(log, "route replaced"), 2U) << log;
+}
+
 // Limits published by the test; the planner is killed (SIGKILL, a crash) and restarted.
 TEST_F(DdsServices, PlannerResumesWithTheNextLimitsAfterARestart) {
   // Limits without a route: a risk cluster at s 30..34 m (see convert_planning_test).
@@ -305,6 +556,18 @@ TEST_F(DdsServices, PlannerResumesWithTheNextLimitsAfterARestart) {
 
   auto planner = startPlanner("planner1.log");
   ASSERT_TRUE(w_limits.waitForReaders(1, kServiceTimeout)) << planner->log();
+  ASSERT_TRUE(w_ego.waitForReaders(1, kServiceTimeout)) << planner->log();
+  ASSERT_TRUE(test::waitUntilHeard(
+      out, "srq_planner",
+      [&](int k) {
+        StampedEgoState ego;
+        ego.stamp_s = 0.5 + 0.001 * k;
+        ego.speed_mps = 8.0;
+        EgoStateMessage em = toEgoStateMessage(ego, "map");
+        w_ego.write(em.view());
+      },
+      kServiceTimeout))
+      << planner->log();
   publish(1.0, 5.0, 8.0);
   ASSERT_TRUE(out.spinUntil([&] { return byStamp(out.profiles, 1.0) != nullptr; }, kServiceTimeout))
       << planner->log();
@@ -320,13 +583,25 @@ TEST_F(DdsServices, PlannerResumesWithTheNextLimitsAfterARestart) {
   }
 
   EXPECT_EQ(planner->terminate(SIGKILL, 5s), -SIGKILL);
-  publish(2.0, 10.0, 7.0);  // while no planner runs (kept by TRANSIENT_LOCAL)
+  publish(2.0, 10.0, 7.0);  // while no planner runs (the limits are kept by TRANSIENT_LOCAL)
   auto restarted = startPlanner("planner2.log");
-  // The restarted planner first re-plans the TRANSIENT_LOCAL history (stamp 2.0). Waiting for
+  // The restarted planner first re-plans the TRANSIENT_LOCAL limits history (stamp 2.0). Its ego
+  // reader is a VOLATILE sensor input (it must match BEST_EFFORT localisation writers), so it
+  // gets no past ego state: the ego state 2.0 is repeated, as a localisation stream would send
+  // the next one, until the profile comes (the repeats are rejected as duplicates). Waiting for
   // that profile, not for a matched reader (the killed planner's reader stays matched until its
   // lease ends), makes 3.0 a live sample: its ego state arrives before its limits, as in
-  // operation, instead of both topics' history in any order.
-  ASSERT_TRUE(out.spinUntil([&] { return byStamp(out.profiles, 2.0) != nullptr; }, kServiceTimeout))
+  // operation.
+  ASSERT_TRUE(out.spinUntil(
+      [&] {
+        StampedEgoState ego;
+        ego.stamp_s = 2.0;
+        ego.speed_mps = 7.0;
+        EgoStateMessage em = toEgoStateMessage(ego, "map");
+        w_ego.write(em.view());
+        return byStamp(out.profiles, 2.0) != nullptr;
+      },
+      kServiceTimeout))
       << restarted->log();
   publish(3.0, 15.0, 6.0);
   ASSERT_TRUE(out.spinUntil([&] { return byStamp(out.profiles, 3.0) != nullptr; }, kServiceTimeout))

@@ -1,5 +1,6 @@
 #include "srq/services/dds/convert.hpp"
 
+#include <algorithm>
 #include <bit>
 #include <cmath>
 #include <cstring>
@@ -159,6 +160,72 @@ OccupancyGridMessage toOccupancyGrid(const VisibilityGrid& grid, const HeaderVal
   return m;
 }
 
+namespace {
+
+void requireSameRaster(const VisibilityGrid& visibility, const FloatGrid& risk, const char* what) {
+  const GridGeometry& g = visibility.geometry;
+  const GridGeometry& r = risk.geometry;
+  if (g.width != r.width || g.height != r.height || g.resolution_m != r.resolution_m ||
+      g.origin_m != r.origin_m) {
+    throw InvalidArgument(std::string(what) +
+                          ": the risk and visibility rasters differ in geometry");
+  }
+  if (visibility.cells.size() != g.cellCount() || risk.values.size() != g.cellCount()) {
+    throw InvalidArgument(std::string(what) + ": raster sizes differ from the geometry");
+  }
+}
+
+}  // namespace
+
+GridMapMessage toGridMap(const VisibilityGrid& visibility, const FloatGrid& risk,
+                         const HeaderValue& header) {
+  requireSameRaster(visibility, risk, "toGridMap");
+  const GridGeometry& g = visibility.geometry;
+  GridMapMessage m;
+  m.header = header;
+  m.resolution_m = g.resolution_m;
+  m.size_x = static_cast<std::uint32_t>(g.width);
+  m.size_y = static_cast<std::uint32_t>(g.height);
+  m.length_x_m = g.resolution_m * g.width;
+  m.length_y_m = g.resolution_m * g.height;
+  m.center_x_m = g.origin_m.x() + 0.5 * m.length_x_m;
+  m.center_y_m = g.origin_m.y() + 0.5 * m.length_y_m;
+  m.layers = {grid_layers::kVisibility, grid_layers::kOccupied, grid_layers::kRisk};
+  const std::size_t n = g.cellCount();
+  m.data.assign(3, std::vector<float>(n, 0.0F));
+  for (std::size_t k = 0; k < n; ++k) {
+    // grid_map index (r, c) = raster cell (width - 1 - r, height - 1 - c), stored at c * width +
+    // r: the raster's linear index reversed.
+    const std::size_t cell = n - 1 - k;
+    m.data[0][k] = visibility.cells[cell] == CellState::kVisible ? 1.0F : 0.0F;
+    m.data[1][k] = visibility.cells[cell] == CellState::kOccupied ? 1.0F : 0.0F;
+    m.data[2][k] = risk.values[cell];
+  }
+  return m;
+}
+
+OccupancyGridMessage toRiskCostmap(const FloatGrid& risk, const VisibilityGrid& visibility,
+                                   double full_scale_risk, const HeaderValue& header) {
+  requireSameRaster(visibility, risk, "toRiskCostmap");
+  if (!(std::isfinite(full_scale_risk) && full_scale_risk > 0.0)) {
+    throw InvalidArgument("toRiskCostmap: full_scale_risk must be a finite value > 0");
+  }
+  OccupancyGridMessage m = toOccupancyGrid(visibility, header);
+  for (std::size_t i = 0; i < m.data.size(); ++i) {
+    const double r = risk.values[i];
+    if (!std::isfinite(r)) {
+      m.data[i] = 100;  // never less than the worst cost
+    } else if (r > 0.0) {
+      m.data[i] =
+          static_cast<std::int8_t>(std::clamp(std::ceil(100.0 * r / full_scale_risk), 1.0, 100.0));
+    } else {
+      // No risk: unknown where nothing was seen (absence of evidence is not free space).
+      m.data[i] = visibility.cells[i] == CellState::kOccluded ? kGridOccluded : kGridVisible;
+    }
+  }
+  return m;
+}
+
 PointCloud2Message toPointCloud2(const mapping::PointCloud& cloud, const HeaderValue& header) {
   PointCloud2Message m;
   m.header = header;
@@ -263,36 +330,76 @@ StampedCloud fromPointCloud2(const msg::PointCloud2& m) {
   return out;
 }
 
-StampedEgoState fromEgoState(const msg::EgoState& m) {
-  StampedEgoState e;
-  e.stamp_s = validateStamp(m.header.stamp, "EgoState.header");
-  const msg::Point& p = m.pose.position;
+namespace {
+
+/// T_map_body of a pose message, validated; `what` prefixes the field names ("EgoState.pose").
+Eigen::Isometry3d poseFrom(const msg::Pose& pose, const std::string& what) {
+  const msg::Point& p = pose.position;
   if (!finite3(p.x, p.y, p.z)) {
     const char* axis = !std::isfinite(p.x) ? "x" : (!std::isfinite(p.y) ? "y" : "z");
-    invalid(std::string("EgoState.pose.position.") + axis, "is not finite");
+    invalid(what + ".position." + axis, "is not finite");
   }
-  const msg::Quaternion& q = m.pose.orientation;
+  const msg::Quaternion& q = pose.orientation;
   if (!finite3(q.x, q.y, q.z) || !std::isfinite(q.w)) {
-    invalid("EgoState.pose.orientation", "is not finite");
+    invalid(what + ".orientation", "is not finite");
   }
   const double norm = std::sqrt(q.x * q.x + q.y * q.y + q.z * q.z + q.w * q.w);
   if (norm < 0.5 || norm > 2.0) {
-    invalid("EgoState.pose.orientation",
+    invalid(what + ".orientation",
             "norm " + std::to_string(norm) + " is not close to 1 (not a rotation)");
   }
+  const Eigen::Quaterniond qn = Eigen::Quaterniond(q.w, q.x, q.y, q.z).normalized();
+  Eigen::Isometry3d out = Eigen::Isometry3d::Identity();
+  out.linear() = qn.toRotationMatrix();
+  out.translation() = Eigen::Vector3d(p.x, p.y, p.z);
+  return out;
+}
+
+}  // namespace
+
+StampedEgoState fromEgoState(const msg::EgoState& m) {
+  StampedEgoState e;
+  e.stamp_s = validateStamp(m.header.stamp, "EgoState.header");
+  e.pose_map = poseFrom(m.pose, "EgoState.pose");
   if (!std::isfinite(m.speed_mps) || m.speed_mps < 0.0) {
     invalid("EgoState.speed_mps", std::to_string(m.speed_mps) + " is not a finite value >= 0");
   }
   if (!std::isfinite(m.acceleration_mps2)) {
     invalid("EgoState.acceleration_mps2", "is not finite");
   }
-  const Eigen::Quaterniond qn = Eigen::Quaterniond(q.w, q.x, q.y, q.z).normalized();
-  e.pose_map = Eigen::Isometry3d::Identity();
-  e.pose_map.linear() = qn.toRotationMatrix();
-  e.pose_map.translation() = Eigen::Vector3d(p.x, p.y, p.z);
   e.speed_mps = m.speed_mps;
   e.accel_mps2 = m.acceleration_mps2;
   return e;
+}
+
+StampedEgoState fromOdometry(const msg::Odometry& m, const OdometryFrames& frames) {
+  StampedEgoState e;
+  e.stamp_s = validateStamp(m.header.stamp, "Odometry.header");
+  // A pose in another frame (odom, a local map) would place the ego wrongly on the lane map.
+  if (str(m.header.frame_id) != frames.frame_id) {
+    invalid("Odometry.header.frame_id",
+            "'" + str(m.header.frame_id) + "' is not the configured '" + frames.frame_id + "'");
+  }
+  if (str(m.child_frame_id) != frames.child_frame_id) {
+    invalid("Odometry.child_frame_id", "'" + str(m.child_frame_id) + "' is not the configured '" +
+                                           frames.child_frame_id + "'");
+  }
+  e.pose_map = poseFrom(m.pose.pose, "Odometry.pose.pose");
+  const double vx = m.twist.twist.linear.x;
+  if (!std::isfinite(vx)) {
+    invalid("Odometry.twist.twist.linear.x", "is not finite");
+  }
+  e.speed_mps = std::max(0.0, vx);
+  e.accel_mps2 = 0.0;
+  return e;
+}
+
+std::vector<std::int64_t> fromRoute(const msg::Route& m) {
+  validateStamp(m.header.stamp, "Route.header");
+  if (m.lane_ids._length == 0) {
+    invalid("Route.lane_ids", "is empty (a route names at least one lane)");
+  }
+  return {m.lane_ids._buffer, m.lane_ids._buffer + m.lane_ids._length};
 }
 
 void validateImage(const msg::Image& m) {

@@ -10,6 +10,7 @@
 
 #include "srq/services/dds/convert_planning.hpp"
 #include "srq/services/dds/ego_history.hpp"
+#include "srq/services/dds/ego_input.hpp"
 #include "srq/services/dds/reader.hpp"
 #include "srq/services/dds/topics.hpp"
 #include "srq/services/dds/waitset.hpp"
@@ -70,38 +71,49 @@ struct PerceptionNode::Impl {
         pipeline(c.srq, services::loadSceneLaneMap(scene), scene.route),
         participant(c.dds.domain_id),
         t_points(participant, topics::kPoints),
-        t_ego(participant, topics::kEgoState),
         t_risk(participant, topics::kRisk),
         t_heatmap(participant, topics::kHeatmap),
         t_visibility(participant, topics::kVisibility),
+        t_grid(participant, topics::kGridMap),
+        t_costmap(participant, topics::kCostmap),
         t_limits(participant, topics::kSpeedLimits),
         t_status(participant, topics::kStatus),
-        r_points(participant, t_points, qos(topics::kPoints)),
-        r_ego(participant, t_ego, qos(topics::kEgoState)),
+        t_route(participant, topics::kRoute),
+        r_points(participant, t_points, sensorQos()),
+        ego_in(participant, c.dds),
+        r_route(participant, t_route, qos(topics::kRoute)),
         w_risk(participant, t_risk, qos(topics::kRisk)),
         w_heatmap(participant, t_heatmap, qos(topics::kHeatmap)),
         w_visibility(participant, t_visibility, qos(topics::kVisibility)),
+        w_grid(participant, t_grid, qos(topics::kGridMap)),
+        w_costmap(participant, t_costmap, qos(topics::kCostmap)),
         w_limits(participant, t_limits, qos(topics::kSpeedLimits)),
         w_status(participant, t_status, qos(topics::kStatus)),
         waitset(participant),
         guard(kNode),
         gate(StampGateOptions{c.dds.max_lag_s}) {
     waitset.attach(r_points);
-    waitset.attach(r_ego);
+    ego_in.attachTo(waitset);
+    waitset.attach(r_route);
     heatmap_options.pixels_per_cell = 1;  // 500 x 500 cells -> ~0.9 MB rgb8 per frame
   }
 
   Qos qos(const char* topic) const {
     return topics::qosFor(topic, cfg.dds.history_depth, cfg.dds.partition);
   }
+  Qos sensorQos() const {
+    return topics::sensorInputQos(cfg.dds.history_depth, cfg.dds.partition,
+                                  cfg.dds.sensor_reliability == "reliable");
+  }
 
   void takeInputs() {
-    r_ego.take([&](const msg::EgoState& m, const SampleInfo&) {
-      guard.accept(topics::kEgoState, [&] {
-        StampedEgoState e = fromEgoState(m);
-        gate.admit(topics::kEgoState, e.stamp_s);
-        egos.push(e);
-      });
+    // The route first: one that came with a cloud applies to that cloud.
+    r_route.take([&](const msg::Route& m, const SampleInfo&) {
+      guard.accept(topics::kRoute, [&] { replaceRoute(fromRoute(m)); });
+    });
+    ego_in.take(guard, [&](const StampedEgoState& e) {
+      gate.admit(ego_in.topic(), e.stamp_s);
+      egos.push(e);
     });
     r_points.take([&](const msg::PointCloud2& m, const SampleInfo&) {
       guard.accept(topics::kPoints, [&] {
@@ -114,6 +126,25 @@ struct PerceptionNode::Impl {
         pending.push_back({std::move(c), Clock::now()});
       });
     });
+  }
+
+  /// A route received at run time replaces the old one from the next frame. The publisher
+  /// thread paints with the pipeline's route, so it is drained first (routes are rare).
+  /// @throws ValidationError naming the lane when the ids are no route of the lane map; the old
+  /// route stays.
+  void replaceRoute(const std::vector<LaneId>& ids) {
+    std::unique_lock lock(mu);
+    queue_cv.wait(lock, [&] { return outputs.empty() && !painting; });
+    try {
+      pipeline.setRoute(ids);
+    } catch (const RouteError& e) {
+      throw ValidationError(std::string("Route.lane_ids: ") + e.what() + "; the old route stays");
+    }
+    std::string list;
+    for (const LaneId id : ids) {
+      list += (list.empty() ? "" : ", ") + std::to_string(id);
+    }
+    spdlog::info("{}: route replaced from the next frame: {} lanes [{}]", kNode, ids.size(), list);
   }
 
   void processPending() {
@@ -203,7 +234,8 @@ struct PerceptionNode::Impl {
     status_dirty = true;
   }
 
-  /// Publisher thread: risk image, visibility grid and heatmap of each frame, in order.
+  /// Publisher thread: risk image, visibility grid, costmap, grid map and heatmap of each frame,
+  /// in order.
   void publisherLoop() {
     for (;;) {
       services::FrameOutput out;
@@ -215,9 +247,15 @@ struct PerceptionNode::Impl {
         }
         out = std::move(outputs.front());
         outputs.pop_front();
+        painting = true;
         queue_cv.notify_all();
       }
       publishMaps(out);
+      {
+        std::lock_guard lock(mu);
+        painting = false;
+      }
+      queue_cv.notify_all();
     }
   }
 
@@ -232,6 +270,14 @@ struct PerceptionNode::Impl {
       w_risk.write(risk.view());
       OccupancyGridMessage vis = toOccupancyGrid(out.visibility, header);
       w_visibility.write(vis.view());
+      // The outputs a viewer or planner can place on the map (docs/grid_map.md).
+      OccupancyGridMessage cost =
+          toRiskCostmap(out.risk_map, out.visibility, cfg.dds.costmap_full_scale_risk, header);
+      w_costmap.write(cost.view());
+      if (cfg.dds.publish_grid_map) {
+        GridMapMessage grid = toGridMap(out.visibility, out.risk_map, header);
+        w_grid.write(grid.view());
+      }
       if (cfg.dds.publish_heatmap) {
         services::HeatmapOverlay overlay;
         for (const planning::RiskCluster& c : out.limits.clusters) {
@@ -298,17 +344,22 @@ struct PerceptionNode::Impl {
   services::HeatmapOptions heatmap_options;
   Participant participant;
   Topic<msg::PointCloud2> t_points;
-  Topic<msg::EgoState> t_ego;
   Topic<msg::Image> t_risk;
   Topic<msg::Image> t_heatmap;
   Topic<msg::OccupancyGrid> t_visibility;
+  Topic<msg::GridMap> t_grid;
+  Topic<msg::OccupancyGrid> t_costmap;
   Topic<msg::SpeedLimits> t_limits;
   Topic<msg::ServiceStatus> t_status;
+  Topic<msg::Route> t_route;
   Reader<msg::PointCloud2> r_points;
-  Reader<msg::EgoState> r_ego;
+  EgoInput ego_in;
+  Reader<msg::Route> r_route;
   Writer<msg::Image> w_risk;
   Writer<msg::Image> w_heatmap;
   Writer<msg::OccupancyGrid> w_visibility;
+  Writer<msg::GridMap> w_grid;
+  Writer<msg::OccupancyGrid> w_costmap;
   Writer<msg::SpeedLimits> w_limits;
   Writer<msg::ServiceStatus> w_status;
   WaitSet waitset;
@@ -322,6 +373,7 @@ struct PerceptionNode::Impl {
   std::condition_variable queue_cv;
   std::deque<services::FrameOutput> outputs;  // guarded by mu
   bool closing = false;                       // guarded by mu
+  bool painting = false;  // guarded by mu: the publisher thread is in publishMaps()
   std::atomic<std::uint64_t> publish_failures{0};
   std::uint64_t misregistered = 0;   // service thread only
   std::string last_misregistration;  // service thread only
@@ -340,10 +392,10 @@ const BoundaryGuard& PerceptionNode::guard() const { return impl_->guard; }
 
 std::uint64_t PerceptionNode::run(const std::atomic<bool>& stop) {
   Impl& s = *impl_;
-  spdlog::info("{}: serving {} on domain {}{}; route of {} lanes", kNode, topics::kPoints,
-               s.participant.domainId(),
+  spdlog::info("{}: serving {} and {} on domain {}{}; route of {} lanes (replaced by {})", kNode,
+               topics::kPoints, s.ego_in.topic(), s.participant.domainId(),
                s.cfg.dds.partition.empty() ? "" : ", partition " + s.cfg.dds.partition,
-               s.scene.route.size());
+               s.scene.route.size(), topics::kRoute);
   s.publishStatus();
   const auto period = std::chrono::duration<double>(s.cfg.dds.status_period_s);
   while (!stop.load()) {

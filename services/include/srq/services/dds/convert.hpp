@@ -13,6 +13,7 @@
 #include <cstdint>
 #include <span>
 #include <string>
+#include <vector>
 
 #include "srq/mapping/point_cloud.hpp"
 #include "srq/risk/ego_state.hpp"
@@ -77,6 +78,30 @@ ImageMessage toRgbImage(std::uint32_t width, std::uint32_t height,
 /// y (no flip); origin = cell (0,0)'s corner, identity orientation, z 0.
 OccupancyGridMessage toOccupancyGrid(const VisibilityGrid& grid, const HeaderValue& header);
 
+/// Layer names of the rt/occlusion_risk/grid GridMap (docs/grid_map.md).
+namespace grid_layers {
+inline constexpr const char* kVisibility = "visibility";  ///< 1 visible free, else 0
+inline constexpr const char* kOccupied = "occupied";      ///< 1 occupied, else 0
+inline constexpr const char* kRisk = "risk";              ///< the RiskMap value
+}  // namespace grid_layers
+
+/// Visibility and risk (same geometry) as one grid_map_msgs/GridMap with layers visibility,
+/// occupied (both 0 = occluded) and risk; no basic layers (every cell is valid, an occluded cell
+/// included: that is where the risk is). The map is centred on the raster, identity orientation;
+/// grid_map index (0, 0) is the cell of largest x and y, rows run along -x and columns along -y,
+/// so with column-major storage data[k] is raster cell N - 1 - k (N = cells).
+/// @throws InvalidArgument if the geometries or sizes differ.
+GridMapMessage toGridMap(const VisibilityGrid& visibility, const FloatGrid& risk,
+                         const HeaderValue& header);
+
+/// The risk as a nav_msgs/OccupancyGrid costmap on the raster's geometry (as toOccupancyGrid):
+/// cost = ceil(100 risk / full_scale_risk) capped at 100 where risk > 0 (a non-finite risk is
+/// 100), so any risk costs at least 1; where risk is 0: -1 (unknown) in occluded cells, 0 in
+/// visible and occupied ones.
+/// @throws InvalidArgument if the geometries or sizes differ or full_scale_risk is not > 0.
+OccupancyGridMessage toRiskCostmap(const FloatGrid& risk, const VisibilityGrid& visibility,
+                                   double full_scale_risk, const HeaderValue& header);
+
 /// A cloud as PointCloud2: one row, float32 fields x, y, z (+ intensity if the cloud has it),
 /// host byte order, dense.
 PointCloud2Message toPointCloud2(const mapping::PointCloud& cloud, const HeaderValue& header);
@@ -98,6 +123,26 @@ StampedCloud fromPointCloud2(const msg::PointCloud2& m);
 /// @throws ValidationError naming the field: NaN/Inf position, orientation or speed, a
 /// quaternion of norm outside [0.5, 2], negative speed, bad stamp.
 StampedEgoState fromEgoState(const msg::EgoState& m);
+
+/// The frames an Odometry ego input must carry (services::OdometryInputOptions).
+struct OdometryFrames {
+  std::string frame_id = "map";              ///< header.frame_id: the frame of the pose
+  std::string child_frame_id = "base_link";  ///< the vehicle frame (pose target, twist frame)
+};
+
+/// nav_msgs/Odometry -> ego state: the pose places child_frame_id in header.frame_id (T_map_ego),
+/// speed = max(0, twist.twist.linear.x) (REP 105: the twist is in the child frame; srq plans
+/// forward motion only, so a reversing vehicle plans from standstill), acceleration 0 (Odometry
+/// carries none). The orientation is normalised; covariances are not read.
+/// @throws ValidationError naming the field: header.frame_id or child_frame_id other than
+/// `frames`, NaN/Inf position, orientation or twist.linear.x, a quaternion of norm outside
+/// [0.5, 2], bad stamp.
+StampedEgoState fromOdometry(const msg::Odometry& m, const OdometryFrames& frames);
+
+/// srq Route -> lane ids. Whether they form a route of the loaded lane map is the service's
+/// check (Route::build).
+/// @throws ValidationError naming the field: no lane ids, bad stamp.
+std::vector<std::int64_t> fromRoute(const msg::Route& m);
 
 /// Checks an image's sizes: known encoding (32FC1, rgb8, bgr8, mono8), step >= width x channels x
 /// bytes per channel, data size == height x step.
