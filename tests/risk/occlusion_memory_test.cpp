@@ -163,6 +163,7 @@ TEST_P(ResetRule, RestoresTheMemorylessResultBitForBit) {
       break;
     }
     case MemoryReset::kNone:
+    case MemoryReset::kMisregistered:  // set by FramePipeline, not by the update (its own test)
       FAIL();
   }
   const OcclusionMemoryUpdate r =
