@@ -79,6 +79,7 @@ srq_library(srq_dds
     src/dds/convert.cpp
     src/dds/boundary.cpp
     src/dds/convert_planning.cpp
+    src/dds/input_monitor.cpp
   PUBLIC_DEPS srq_idl srq_risk srq_planning Eigen3::Eigen
   PRIVATE_DEPS spdlog::spdlog
 )
@@ -93,7 +94,7 @@ srq_library(srq_dds_service
 )
 target_sources(srq_dds_service PRIVATE
   src/dds/topics.cpp src/dds/signals.cpp src/dds/perception_node.cpp src/dds/planner_node.cpp
-  src/dds/service_main.cpp src/dds/ego_input.cpp)
+  src/dds/service_main.cpp src/dds/ego_input.cpp src/dds/sensor_faults.cpp)
 target_link_libraries(srq_dds_service PRIVATE CLI11::CLI11)
 srq_executable(srq-perception-service SOURCES srq_perception_service.cpp DEPS srq_dds_service)
 srq_executable(srq-planner-service SOURCES srq_planner_service.cpp DEPS srq_dds_service)

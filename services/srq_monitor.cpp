@@ -177,6 +177,12 @@ class Monitor {
           ", misregistered " + std::to_string(m.misregistered) +
           (m.last_misregistration != nullptr && *m.last_misregistration != '\0'
                ? std::string(" (") + m.last_misregistration + ")"
+               : std::string()) +
+          ", degenerate " + std::to_string(m.degenerate) + ", gaps " +
+          std::to_string(m.input_gaps) + ", stalls " + std::to_string(m.stalls) +
+          (m.stale ? ", STALE" : "") +
+          (m.last_fault != nullptr && *m.last_fault != '\0'
+               ? std::string("; last fault: ") + m.last_fault
                : std::string());
       // Heartbeats repeat the counters: print a node's status only when it changed.
       if (status_[node] != line) {

@@ -3,19 +3,22 @@
 // (srq/services/recording.hpp). For each frame the ego state goes out first, then the cloud,
 // both with the same header.stamp. By default it first waits until a reader (the perception
 // service) is matched on both topics: clouds are volatile, so a cloud published before the
-// service's readers exist is lost.
+// service's readers exist is lost. --fault KIND@FRAME injects sensor faults (dropped frames,
+// duplicated and out-of-order stamps, sparse and half clouds, stalls; sensor_faults.hpp).
 #include <spdlog/spdlog.h>
 
 #include <CLI/CLI.hpp>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <map>
 #include <optional>
 #include <thread>
 
 #include "srq/mapping/cloud_io.hpp"
 #include "srq/risk/errors.hpp"
 #include "srq/services/dds/convert.hpp"
+#include "srq/services/dds/sensor_faults.hpp"
 #include "srq/services/dds/signals.hpp"
 #include "srq/services/dds/topics.hpp"
 #include "srq/services/dds/writer.hpp"
@@ -46,6 +49,7 @@ int main(int argc, char** argv) {
   int wait_readers = 1;
   double wait_timeout_s = 30.0;
   int depth = 10;
+  std::vector<std::string> fault_texts;
   app.add_option("--recording", recording_dir, "recording directory (or its recording.yaml)")
       ->required();
   app.add_option("--rate", rate_hz, "[Hz] frames per second")->check(CLI::PositiveNumber);
@@ -73,6 +77,11 @@ int main(int argc, char** argv) {
                  "finish discovery at different times")
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber);
+  app.add_option("--fault", fault_texts,
+                 "inject a sensor fault at published frame K (from 0, across loops; repeatable): "
+                 "drop@K (cloud lost, ego state sent), duplicate@K, swap@K (K and K+1 out of "
+                 "order), sparse@K (10 points), half@K (azimuths [0, 180) deg removed), "
+                 "stall@K[:S] (nothing for S s, default 2, before K)");
   CLI11_PARSE(app, argc, argv);
 
   try {
@@ -81,16 +90,21 @@ int main(int argc, char** argv) {
     if (rec.frames.empty()) {
       throw srq::InputError(rec.manifest_file + ": no frames");
     }
+    std::vector<srq::dds::SensorFault> faults;
+    for (const std::string& t : fault_texts) {
+      faults.push_back(srq::dds::parseSensorFault(t));
+    }
     // Read and convert every cloud once: publication timing must not depend on the disk.
+    const std::string frame_id = rec.clouds_in_ego_frame ? "base_link" : "lidar";
+    std::vector<srq::mapping::PointCloud> raw;
     std::vector<srq::dds::PointCloud2Message> clouds;
     for (const srq::services::RecordingFrame& f : rec.frames) {
       const auto format = srq::mapping::cloudFormatFromName(f.format);
       if (!format) {
         throw srq::InputError(f.cloud_file + ": unknown cloud format '" + f.format + "'");
       }
-      const std::string frame_id = rec.clouds_in_ego_frame ? "base_link" : "lidar";
-      clouds.push_back(
-          srq::dds::toPointCloud2(srq::mapping::readCloud(f.cloud_file, *format), {0.0, frame_id}));
+      raw.push_back(srq::mapping::readCloud(f.cloud_file, *format));
+      clouds.push_back(srq::dds::toPointCloud2(raw.back(), {0.0, frame_id}));
     }
     if (domain_id && (*domain_id < 0 || *domain_id > 232)) {
       throw srq::ConfigError("--domain-id: must be in 0..232");
@@ -140,12 +154,38 @@ int main(int argc, char** argv) {
     const std::size_t total = duration_s > 0.0
                                   ? static_cast<std::size_t>(std::llround(duration_s * rate_hz))
                                   : n * static_cast<std::size_t>(loops);
+    const std::vector<srq::dds::ReplayStep> steps = srq::dds::replaySchedule(total, faults);
+    // The edited clouds of the faulty frames, made before the clock starts.
+    std::map<std::size_t, srq::dds::PointCloud2Message> edited;
+    for (std::size_t j = 0; j < steps.size(); ++j) {
+      const srq::dds::ReplayStep& st = steps[j];
+      if (st.edit == srq::dds::CloudEdit::kNone) {
+        continue;
+      }
+      const srq::mapping::PointCloud& c = raw[st.frame % n];
+      edited.emplace(
+          j, srq::dds::toPointCloud2(st.edit == srq::dds::CloudEdit::kSparse
+                                         ? srq::dds::sparseCloud(c)
+                                         : srq::dds::halfAzimuthCloud(c, rec.sensorOriginCloud()),
+                                     {0.0, frame_id}));
+    }
     const auto period = std::chrono::duration<double>(1.0 / rate_hz);
-    const auto t0 = Clock::now();
+    auto t0 = Clock::now();
     std::size_t published = 0;
-    for (std::size_t k = 0; k < total && !stop.load(); ++k) {
+    for (std::size_t j = 0; j < steps.size() && !stop.load(); ++j) {
+      const srq::dds::ReplayStep& st = steps[j];
+      if (st.pause_before_s > 0.0) {
+        std::fprintf(stderr, "srq-replay: fault: stall of %.1f s before frame %zu\n",
+                     st.pause_before_s, st.slot);
+        t0 += std::chrono::duration_cast<Clock::duration>(
+            std::chrono::duration<double>(st.pause_before_s));
+      }
       std::this_thread::sleep_until(
-          t0 + std::chrono::duration_cast<Clock::duration>(period * static_cast<double>(k)));
+          t0 + std::chrono::duration_cast<Clock::duration>(period * static_cast<double>(st.slot)));
+      if (stop.load()) {
+        break;
+      }
+      const std::size_t k = st.frame;
       const std::size_t i = k % n;
       const srq::services::RecordingFrame& f = rec.frames[i];
       const double stamp =
@@ -157,8 +197,14 @@ int main(int argc, char** argv) {
       ego.accel_mps2 = f.accel_mps2;
       srq::dds::EgoStateMessage em = srq::dds::toEgoStateMessage(ego, "map");
       w_ego.write(em.view());
-      clouds[i].header.stamp_s = stamp;
-      w_points.write(clouds[i].view());
+      if (!st.cloud) {
+        std::fprintf(stderr, "srq-replay: fault: frame %zu: cloud dropped (ego state sent)\n", k);
+        continue;
+      }
+      const auto e = edited.find(j);
+      srq::dds::PointCloud2Message& cm = e != edited.end() ? e->second : clouds[i];
+      cm.header.stamp_s = stamp;
+      w_points.write(cm.view());
       ++published;
     }
     // RELIABLE: let the readers acknowledge the tail before the writers go away.

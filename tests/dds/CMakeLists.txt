@@ -5,6 +5,8 @@ srq_test(dds_ego_history_test SOURCES ego_history_test.cpp DEPS srq_dds LABELS d
 srq_test(dds_reader_writer_test SOURCES reader_writer_test.cpp DEPS srq_dds LABELS dds)
 srq_test(dds_convert_planning_test SOURCES convert_planning_test.cpp DEPS srq_dds LABELS dds)
 srq_test(dds_config_test SOURCES config_dds_test.cpp DEPS srq_dds_service LABELS dds)
+srq_test(dds_input_monitor_test SOURCES input_monitor_test.cpp DEPS srq_dds LABELS dds)
+srq_test(dds_sensor_faults_test SOURCES sensor_faults_test.cpp DEPS srq_dds_service LABELS dds)
 
 # Real processes on loopback DDS: the tests start the service executables themselves.
 srq_test(dds_services_test SOURCES services_test.cpp DEPS srq_dds_service srq_mapping LABELS dds
@@ -14,6 +16,14 @@ target_compile_definitions(dds_services_test PRIVATE
   SRQ_PLANNER_BIN="$<TARGET_FILE:srq-planner-service>"
   SRQ_REPLAY_BIN="$<TARGET_FILE:srq-replay>")
 add_dependencies(dds_services_test srq-perception-service srq-planner-service srq-replay)
+# Sensor faults injected by srq-replay (--fault) into the same chain.
+srq_test(dds_faults_test SOURCES faults_test.cpp DEPS srq_dds_service srq_mapping LABELS dds
+         TIMEOUT 600)
+target_compile_definitions(dds_faults_test PRIVATE
+  SRQ_PERCEPTION_BIN="$<TARGET_FILE:srq-perception-service>"
+  SRQ_PLANNER_BIN="$<TARGET_FILE:srq-planner-service>"
+  SRQ_REPLAY_BIN="$<TARGET_FILE:srq-replay>")
+add_dependencies(dds_faults_test srq-perception-service srq-planner-service srq-replay)
 
 # End-to-end latency benchmark (not a ctest): build target dds_latency_bench, run by hand.
 srq_benchmark(dds_latency_bench SOURCES latency_bench.cpp DEPS srq_dds_service CLI11::CLI11)

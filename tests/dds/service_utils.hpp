@@ -73,6 +73,10 @@ struct ReceivedStatus {
   std::string last_rejection;
   std::uint64_t misregistered = 0;
   std::string last_misregistration;
+  std::uint64_t degenerate = 0, input_gaps = 0, stalls = 0;
+  bool stale = false;
+  double input_age_s = -1.0;
+  std::string last_fault;
 };
 
 inline ImageMessage copyImage(const msg::Image& m) {
@@ -139,7 +143,9 @@ class OutputCollector {
     r_status_.take([&](const msg::ServiceStatus& m, const SampleInfo&) {
       status.push_back({toSeconds(m.header.stamp), m.node, m.received, m.rejected, m.published,
                         m.failed, m.last_rejection, m.misregistered,
-                        m.last_misregistration != nullptr ? m.last_misregistration : ""});
+                        m.last_misregistration != nullptr ? m.last_misregistration : "",
+                        m.degenerate, m.input_gaps, m.stalls, m.stale, m.input_age_s,
+                        m.last_fault != nullptr ? m.last_fault : ""});
     });
   }
 

@@ -209,6 +209,12 @@ const msg::ServiceStatus& ServiceStatusMessage::view() {
   msg_.last_rejection = cstr(last_rejection);
   msg_.misregistered = misregistered;
   msg_.last_misregistration = cstr(last_misregistration);
+  msg_.degenerate = degenerate;
+  msg_.input_gaps = input_gaps;
+  msg_.stalls = stalls;
+  msg_.stale = stale;
+  msg_.input_age_s = input_age_s;
+  msg_.last_fault = cstr(last_fault);
   return msg_;
 }
 

@@ -11,6 +11,7 @@
 #include "srq/services/dds/convert_planning.hpp"
 #include "srq/services/dds/ego_history.hpp"
 #include "srq/services/dds/ego_input.hpp"
+#include "srq/services/dds/input_monitor.hpp"
 #include "srq/services/dds/reader.hpp"
 #include "srq/services/dds/topics.hpp"
 #include "srq/services/dds/waitset.hpp"
@@ -91,7 +92,8 @@ struct PerceptionNode::Impl {
         w_status(participant, t_status, qos(topics::kStatus)),
         waitset(participant),
         guard(kNode),
-        gate(StampGateOptions{c.dds.max_lag_s}) {
+        gate(StampGateOptions{c.dds.max_lag_s}),
+        monitor(topics::kPoints, InputMonitorOptions{.stall_s = c.dds.max_lag_s}) {
     waitset.attach(r_points);
     ego_in.attachTo(waitset);
     waitset.attach(r_route);
@@ -119,6 +121,7 @@ struct PerceptionNode::Impl {
       guard.accept(topics::kPoints, [&] {
         StampedCloud c = fromPointCloud2(m);
         gate.admit(topics::kPoints, c.header.stamp_s);
+        noteInput(kNode, monitor, c.header.stamp_s);
         if (c.dropped_non_finite > 0) {
           spdlog::debug("{}: cloud {:.6f}: dropped {} non-finite points", kNode, c.header.stamp_s,
                         c.dropped_non_finite);
@@ -210,8 +213,11 @@ struct PerceptionNode::Impl {
       guard.countPublished();
       if (out.scan_degenerate) {
         // Blocked or failing lidar: the rasters are OCCLUDED but for the sensor's cell.
-        spdlog::warn("{}: frame {:.6f}: degenerate scan (too few returns or azimuths with returns)",
-                     kNode, header.stamp_s);
+        ++degenerate;
+        monitor.note("frame " + std::to_string(header.stamp_s) + ": degenerate scan (" +
+                     std::to_string(out.counts.points_in) +
+                     " points; too few returns or azimuths with returns): assessed all OCCLUDED");
+        spdlog::warn("{}: {}", kNode, monitor.lastFault());
       }
       const services::FrameStageTimes& t = out.times;
       // One info line per frame: what a user watching the service wants to see it do.
@@ -326,6 +332,8 @@ struct PerceptionNode::Impl {
     s.last_rejection = guard.lastRejection();
     s.misregistered = misregistered;
     s.last_misregistration = last_misregistration;
+    s.degenerate = degenerate;
+    fillInputStatus(s, monitor);
     w_status.write(s.view());
     last_status = Clock::now();
     status_dirty = false;
@@ -365,6 +373,7 @@ struct PerceptionNode::Impl {
   WaitSet waitset;
   BoundaryGuard guard;
   StampGate gate;
+  InputMonitor monitor;  // rt/points: gaps and stalls
   EgoHistory egos;
   std::deque<Pending> pending;
   Clock::time_point last_status{};
@@ -376,6 +385,7 @@ struct PerceptionNode::Impl {
   bool painting = false;  // guarded by mu: the publisher thread is in publishMaps()
   std::atomic<std::uint64_t> publish_failures{0};
   std::uint64_t misregistered = 0;   // service thread only
+  std::uint64_t degenerate = 0;      // service thread only
   std::string last_misregistration;  // service thread only
   bool last_frame_misregistered = false;
   std::thread publisher;  // last member: started once everything else exists
@@ -410,6 +420,9 @@ std::uint64_t PerceptionNode::run(const std::atomic<bool>& stop) {
       s.status_dirty = true;
     }
     s.processPending();
+    if (checkStall(kNode, s.monitor)) {
+      s.status_dirty = true;
+    }
     if (s.status_dirty || Clock::now() - s.last_status >= period) {
       try {
         s.publishStatus();

@@ -11,6 +11,7 @@
 #include "srq/services/dds/convert_planning.hpp"
 #include "srq/services/dds/ego_history.hpp"
 #include "srq/services/dds/ego_input.hpp"
+#include "srq/services/dds/input_monitor.hpp"
 #include "srq/services/dds/reader.hpp"
 #include "srq/services/dds/topics.hpp"
 #include "srq/services/dds/waitset.hpp"
@@ -47,7 +48,8 @@ struct PlannerNode::Impl {
         w_status(participant, t_status, qos(topics::kStatus)),
         waitset(participant),
         guard(kNode),
-        gate(StampGateOptions{c.dds.max_lag_s}) {
+        gate(StampGateOptions{c.dds.max_lag_s}),
+        monitor(topics::kSpeedLimits, InputMonitorOptions{.stall_s = c.dds.max_lag_s}) {
     waitset.attach(r_limits);
     ego_in.attachTo(waitset);
   }
@@ -65,6 +67,7 @@ struct PlannerNode::Impl {
       guard.accept(topics::kSpeedLimits, [&] {
         StampedLimits l = fromSpeedLimits(m);
         gate.admit(topics::kSpeedLimits, l.header.stamp_s);
+        noteInput(kNode, monitor, l.header.stamp_s);
         queue.push_back({std::move(l), Clock::now()});
       });
     });
@@ -136,6 +139,7 @@ struct PlannerNode::Impl {
     s.published = guard.published();
     s.failed = guard.failed();
     s.last_rejection = guard.lastRejection();
+    fillInputStatus(s, monitor);
     w_status.write(s.view());
     last_status = Clock::now();
     status_dirty = false;
@@ -153,6 +157,7 @@ struct PlannerNode::Impl {
   WaitSet waitset;
   BoundaryGuard guard;
   StampGate gate;
+  InputMonitor monitor;  // rt/speed_limits: gaps and stalls (a stalled perception)
   EgoHistory egos;
   struct Queued {
     StampedLimits limits;
@@ -187,6 +192,9 @@ std::uint64_t PlannerNode::run(const std::atomic<bool>& stop) {
       s.status_dirty = true;
     }
     s.planReady();
+    if (checkStall(kNode, s.monitor)) {
+      s.status_dirty = true;
+    }
     if (s.status_dirty || Clock::now() - s.last_status >= period) {
       try {
         s.publishStatus();

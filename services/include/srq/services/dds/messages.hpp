@@ -202,6 +202,12 @@ class ServiceStatusMessage {
   std::string last_rejection;
   std::uint64_t misregistered = 0;  ///< frames not assessed (stop limit published)
   std::string last_misregistration;
+  std::uint64_t degenerate = 0;  ///< frames with a degenerate scan (assessed all OCCLUDED)
+  std::uint64_t input_gaps = 0;  ///< InputMonitor::gaps()
+  std::uint64_t stalls = 0;      ///< InputMonitor::stalls()
+  bool stale = false;            ///< InputMonitor::stale()
+  double input_age_s = -1.0;     ///< [s] InputMonitor::ageS()
+  std::string last_fault;        ///< InputMonitor::lastFault()
 
   const msg::ServiceStatus& view();
 
