@@ -35,6 +35,16 @@ if(TARGET dds_latency_bench)
   add_dependencies(dds_latency_bench srq-perception-service srq-planner-service srq-replay)
 endif()
 
+# Soak of the chain (not a ctest): build target dds_soak, run by scripts/soak.
+srq_benchmark(dds_soak SOURCES soak.cpp DEPS srq_dds_service CLI11::CLI11)
+if(TARGET dds_soak)
+  target_compile_definitions(dds_soak PRIVATE
+    SRQ_PERCEPTION_BIN="$<TARGET_FILE:srq-perception-service>"
+    SRQ_PLANNER_BIN="$<TARGET_FILE:srq-planner-service>"
+    SRQ_REPLAY_BIN="$<TARGET_FILE:srq-replay>")
+  add_dependencies(dds_soak srq-perception-service srq-planner-service srq-replay)
+endif()
+
 # The README's DDS commands as a shell script (services, replay, srq-monitor).
 srq_test(dds_readme_test SOURCES readme_dds_test.cpp DEPS srq_dds_service LABELS dds TIMEOUT 300)
 target_compile_definitions(dds_readme_test PRIVATE
