@@ -4,6 +4,9 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <numbers>
+
 #include "srq/risk/errors.hpp"
 
 namespace srq::dds {
@@ -98,7 +101,7 @@ TEST(SensorFaults, HalfCloudDropsTheLeftAzimuthsAboutTheSensor) {
   const Eigen::Vector3d origin(1.0, 2.0, 1.5);
   mapping::PointCloud c;
   for (int k = 0; k < 8; ++k) {
-    const double a = k * M_PI / 4.0;
+    const double a = k * std::numbers::pi / 4.0;
     c.xyz.emplace_back(static_cast<float>(origin.x() + 10.0 * std::cos(a)),
                        static_cast<float>(origin.y() + 10.0 * std::sin(a)), 0.0F);
   }

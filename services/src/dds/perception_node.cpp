@@ -419,10 +419,11 @@ std::uint64_t PerceptionNode::run(const std::atomic<bool>& stop) {
     if (s.guard.received() != received_before) {
       s.status_dirty = true;
     }
-    s.processPending();
+    // Right after the take: inputs waiting in the reader while a frame was processed are no stall.
     if (checkStall(kNode, s.monitor)) {
       s.status_dirty = true;
     }
+    s.processPending();
     if (s.status_dirty || Clock::now() - s.last_status >= period) {
       try {
         s.publishStatus();
