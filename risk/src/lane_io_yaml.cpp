@@ -33,7 +33,11 @@ T scalar(const YAML::Node& node, const std::string& element, const std::string& 
 void rejectUnknownKeys(const YAML::Node& map, const std::set<std::string>& known,
                        const std::string& element) {
   for (const auto& kv : map) {
-    const auto key = kv.first.as<std::string>();
+    // A key may be a null, a sequence or a map (e.g. "!tag:" or "? [a]"): not a key of this format.
+    if (!kv.first.IsScalar()) {
+      throw ValidationError(element + ": a key that is not a plain name");
+    }
+    const auto key = kv.first.Scalar();
     if (!known.contains(key)) {
       throw ValidationError(element + ": unknown key '" + key + "'");
     }

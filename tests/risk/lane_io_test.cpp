@@ -623,6 +623,19 @@ TEST(LaneMapFuzzRegressions, Lanelet2BoundThousandsOfKmLongIsRejectedNotResample
   expectError<ValidationError>([&] { loadLanelet2Osm(p); }, {p, "lanelet 20", "samples"});
 }
 
+// A flow-map key "!centerline:" (a tag on an empty node) is a null key: yaml-cpp's as<string>()
+// threw its own BadConversion out of the loader.
+TEST(LaneMapFuzzRegressions, YamlKeyThatIsNotANameIsAValidationError) {
+  const TempDir tmp;
+  const std::string p =
+      tmp.write("null_key.yaml",
+                "version: 1\nlanes:\n  - {id: 1,!centerline: [[0, 0], [10, 0]], width_m: 3.5}\n");
+  expectError<ValidationError>([&] { loadLaneMapYaml(p); }, {p, "a key that is not a plain name"});
+  const std::string stored =
+      std::string(SRQ_SOURCE_DIR) + "/tests/fuzz/regressions/lanes_yaml_null_key.yaml";
+  expectError<ValidationError>([&] { loadLaneMapYaml(stored); }, {stored, "not a plain name"});
+}
+
 TEST(LaneMapLoad, DispatchesByFormat) {
   EXPECT_EQ(loadLaneMap(kTJunction, LaneMapFormat::kYaml).size(), 12U);
   EXPECT_EQ(loadLaneMap(kLanelet2, LaneMapFormat::kLanelet2).size(), 337U);
