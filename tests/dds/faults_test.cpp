@@ -264,7 +264,13 @@ TEST_F(DdsFaults, SparseCloudIsDegenerateAndConservative) {
   ASSERT_NO_FATAL_FAILURE(runChain(2, {"sparse@2"}));
   const std::vector<double> slot = slotStamps(rec_, 4);
   ASSERT_NO_FATAL_FAILURE(settle(8, 4));
-  ASSERT_TRUE(out_->spinUntil([&] { return byStamp(out_->visibility, slot[2]) != nullptr; }, 30s));
+  // The grids come from the publisher thread, after the limits: wait for both frames' grids.
+  ASSERT_TRUE(out_->spinUntil(
+      [&] {
+        return byStamp(out_->visibility, slot[2]) != nullptr &&
+               byStamp(out_->visibility, slot[3]) != nullptr;
+      },
+      30s));
   const std::vector<services::FrameOutput> faulty =
       offline(cfg_, {{0, slot[0]}, {1, slot[1]}, {0, slot[2], CloudEdit::kSparse}, {1, slot[3]}});
   const std::vector<services::FrameOutput> clean =
@@ -301,7 +307,8 @@ TEST_F(DdsFaults, SparseCloudIsDegenerateAndConservative) {
 // The dark half stays OCCLUDED: no VISIBLE cell lies left of the sensor beyond the ego body, fewer
 // cells are VISIBLE than with the full cloud, and the limits are nowhere above the full cloud's.
 // (Not a subset of the full cloud's VISIBLE cells: the local ground comes from the scan's own
-// ground returns, so the lit half's cells can differ either way.) The outputs equal the offline pipeline's on the same inputs.
+// ground returns, so the lit half's cells can differ either way.) The outputs equal the offline
+// pipeline's on the same inputs.
 TEST_F(DdsFaults, HalfCloudLeavesItsDarkSideOccluded) {
   ASSERT_NO_FATAL_FAILURE(runChain(2, {"half@2"}));
   const std::vector<double> slot = slotStamps(rec_, 4);
@@ -338,7 +345,6 @@ TEST_F(DdsFaults, HalfCloudLeavesItsDarkSideOccluded) {
       if (d.y() > 0.5 && !in_ego_box) {
         ++dark_visible;
       }
-
     }
   }
   EXPECT_GT(visible, 0U) << "the lit half is seen";
