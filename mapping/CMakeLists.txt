@@ -5,10 +5,10 @@
 find_package(PCL 1.13 REQUIRED COMPONENTS common io filters)
 find_package(octomap REQUIRED)
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs videoio)
-# libdeflate: PNG compression (png_write.cpp), several times faster than zlib at equal ratio.
-# A plain library (no imported target), so the installed srq::mapping needs nothing more to find.
-find_library(SRQ_LIBDEFLATE deflate REQUIRED)
-find_path(SRQ_LIBDEFLATE_INCLUDE libdeflate.h REQUIRED)
+# libpng and libtiff write the heatmap/visibility PNGs and risk.tiff (png_write.cpp,
+# tiff_write.cpp) without OpenCV's imgcodecs: two small libraries OpenCV's codecs use anyway.
+find_package(PNG REQUIRED)
+find_package(TIFF REQUIRED)
 
 srq_library(srq_mapping
   SOURCES
@@ -25,7 +25,7 @@ srq_library(srq_mapping
   # No pcl_io, no opencv_imgcodecs: those two (VTK, OpenNI, GDAL: ~190 shared libraries) are
   # reached only through the codecs plugin below, dlopen()ed on first use (codecs.hpp).
   PRIVATE_DEPS pcl_common pcl_filters octomap octomath opencv_core opencv_imgproc yaml-cpp
-               ${CMAKE_DL_LIBS} ${SRQ_LIBDEFLATE}
+               ${CMAKE_DL_LIBS} PNG::PNG TIFF::TIFF
 )
 # OpenCV's include dir for the IMREAD_* constants grid_io.cpp passes (headers only).
 target_include_directories(srq_mapping SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})

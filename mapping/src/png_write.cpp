@@ -1,38 +1,69 @@
 #include "srq/mapping/png_write.hpp"
 
-#include <libdeflate.h>
+#include <png.h>
 
 #include <array>
+#include <csetjmp>
 #include <cstdio>
-#include <memory>
-#include <string_view>
-#include <vector>
+#include <string>
 
 #include "srq/risk/errors.hpp"
 
 namespace srq::mapping {
 namespace {
 
-void putU32(std::vector<std::uint8_t>& out, std::uint32_t v) {
-  out.push_back(static_cast<std::uint8_t>(v >> 24U));
-  out.push_back(static_cast<std::uint8_t>(v >> 16U));
-  out.push_back(static_cast<std::uint8_t>(v >> 8U));
-  out.push_back(static_cast<std::uint8_t>(v));
-}
-
-/// Appends one PNG chunk: length, type, data, CRC-32 of type + data.
-void putChunk(std::vector<std::uint8_t>& out, std::string_view type, const std::uint8_t* data,
-              std::size_t size) {
-  putU32(out, static_cast<std::uint32_t>(size));
-  const std::size_t type_at = out.size();
-  out.insert(out.end(), type.begin(), type.end());
-  out.insert(out.end(), data, data + size);
-  putU32(out, libdeflate_crc32(0, out.data() + type_at, size + 4));
-}
-
-struct CompressorFree {
-  void operator()(libdeflate_compressor* c) const { libdeflate_free_compressor(c); }
+/// libpng's error message, kept for the exception thrown once libpng has unwound (libpng is C:
+/// an exception must not cross it, so errors leave it by longjmp to encodePng).
+struct PngFailure {
+  std::array<char, 200> message{};
 };
+
+[[noreturn]] void onPngError(png_structp png, png_const_charp message) {
+  auto* failure = static_cast<PngFailure*>(png_get_error_ptr(png));
+  std::snprintf(failure->message.data(), failure->message.size(), "%s", message);
+  png_longjmp(png, 1);
+}
+
+void onPngWarning(png_structp /*png*/, png_const_charp /*message*/) {}
+
+/// Encodes the rows into `file`; false with `failure` filled in on a libpng error. Nothing with
+/// a destructor lives in this frame, so libpng's longjmp back to the setjmp below skips nothing.
+bool encodePng(std::FILE* file, const std::uint8_t* pixels, png_uint_32 width, png_uint_32 height,
+               int colour_type, std::size_t row_bytes, int level, PngFailure* failure) {
+  png_structp png =
+      png_create_write_struct(PNG_LIBPNG_VER_STRING, failure, onPngError, onPngWarning);
+  if (png == nullptr) {
+    std::snprintf(failure->message.data(), failure->message.size(), "out of memory");
+    return false;
+  }
+  png_infop info = png_create_info_struct(png);
+  if (info == nullptr) {
+    png_destroy_write_struct(&png, nullptr);
+    std::snprintf(failure->message.data(), failure->message.size(), "out of memory");
+    return false;
+  }
+  // libpng's documented error path: onPngError longjmps back here.
+  if (setjmp(png_jmpbuf(png)) != 0) {
+    png_destroy_write_struct(&png, &info);
+    return false;
+  }
+  png_init_io(png, file);
+  png_set_IHDR(png, info, width, height, 8, colour_type, PNG_INTERLACE_NONE,
+               PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
+  // No row filter: a heatmap is flat areas of a few colours, which zlib's fastest level already
+  // matches as repeated pixels. On the sample's heatmap this beat Sub (cv::imwrite's choice) by
+  // ~10 % in time and in size, and libpng's adaptive choice among all five filters by ~35 % in
+  // time (srq_png_bench and the measurements quoted in README.md).
+  png_set_filter(png, PNG_FILTER_TYPE_BASE, PNG_FILTER_NONE);
+  png_set_compression_level(png, level);
+  png_write_info(png, info);
+  for (png_uint_32 y = 0; y < height; ++y) {
+    png_write_row(png, pixels + y * row_bytes);
+  }
+  png_write_end(png, nullptr);
+  png_destroy_write_struct(&png, &info);
+  return true;
+}
 
 }  // namespace
 
@@ -44,60 +75,26 @@ void writePng8(const std::string& path, const std::uint8_t* pixels, int width, i
                           std::to_string(height) + " pixels with " + std::to_string(channels) +
                           " channels");
   }
-  if (level < 1 || level > 12) {
-    throw InvalidArgument(path + ": PNG compression level must be 1..12, not " +
+  if (level < 1 || level > 9) {
+    throw InvalidArgument(path + ": PNG compression level must be 1..9, not " +
                           std::to_string(level));
   }
-  const auto row_bytes = static_cast<std::size_t>(width) * static_cast<std::size_t>(channels);
-  const auto rows = static_cast<std::size_t>(height);
-  const auto bpp = static_cast<std::size_t>(channels);
-
-  // Filter type 1 (Sub) on every row: each byte minus the same channel of the pixel to its
-  // left. Flat areas (most of a heatmap) become zeros, which deflate shrinks well and fast.
-  std::vector<std::uint8_t> filtered(rows * (row_bytes + 1));
-  for (std::size_t y = 0; y < rows; ++y) {
-    const std::uint8_t* src = pixels + y * row_bytes;
-    std::uint8_t* dst = filtered.data() + y * (row_bytes + 1);
-    dst[0] = 1;
-    for (std::size_t i = 0; i < bpp; ++i) {
-      dst[1 + i] = src[i];
-    }
-    for (std::size_t i = bpp; i < row_bytes; ++i) {
-      dst[1 + i] = static_cast<std::uint8_t>(src[i] - src[i - bpp]);
-    }
-  }
-
-  const std::unique_ptr<libdeflate_compressor, CompressorFree> compressor(
-      libdeflate_alloc_compressor(level));
-  if (!compressor) {
-    throw IoError(path + ": cannot allocate a PNG compressor");
-  }
-  std::vector<std::uint8_t> idat(libdeflate_zlib_compress_bound(compressor.get(), filtered.size()));
-  const std::size_t idat_size = libdeflate_zlib_compress(compressor.get(), filtered.data(),
-                                                         filtered.size(), idat.data(), idat.size());
-  if (idat_size == 0) {
-    throw IoError(path + ": PNG compression failed");
-  }
-
-  std::vector<std::uint8_t> png{0x89, 'P', 'N', 'G', '\r', '\n', 0x1A, '\n'};
-  png.reserve(idat_size + 64);
-  std::vector<std::uint8_t> ihdr;
-  putU32(ihdr, static_cast<std::uint32_t>(width));
-  putU32(ihdr, static_cast<std::uint32_t>(height));
-  const std::uint8_t colour_type = channels == 1 ? 0 : channels == 3 ? 2 : 6;
-  // Bit depth 8, colour type, compression 0 (deflate), filter method 0, no interlace.
-  ihdr.insert(ihdr.end(), {8, colour_type, 0, 0, 0});
-  putChunk(png, "IHDR", ihdr.data(), ihdr.size());
-  putChunk(png, "IDAT", idat.data(), idat_size);
-  putChunk(png, "IEND", nullptr, 0);
-
-  std::FILE* f = std::fopen(path.c_str(), "wb");
-  if (f == nullptr) {
+  const int colour_type = channels == 1   ? PNG_COLOR_TYPE_GRAY
+                          : channels == 3 ? PNG_COLOR_TYPE_RGB
+                                          : PNG_COLOR_TYPE_RGB_ALPHA;
+  std::FILE* file = std::fopen(path.c_str(), "wb");
+  if (file == nullptr) {
     throw IoError(path + ": cannot write PNG (cannot open the file)");
   }
-  const bool written = std::fwrite(png.data(), 1, png.size(), f) == png.size();
-  const bool closed = std::fclose(f) == 0;
-  if (!written || !closed) {
+  PngFailure failure;
+  const bool encoded =
+      encodePng(file, pixels, static_cast<png_uint_32>(width), static_cast<png_uint_32>(height),
+                colour_type, static_cast<std::size_t>(width) * channels, level, &failure);
+  const bool closed = std::fclose(file) == 0;
+  if (!encoded) {
+    throw IoError(path + ": cannot write PNG (libpng: " + failure.message.data() + ")");
+  }
+  if (!closed) {
     throw IoError(path + ": cannot write PNG (write failed: disk full?)");
   }
 }

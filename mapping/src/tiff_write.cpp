@@ -1,10 +1,14 @@
 #include "srq/mapping/tiff_write.hpp"
 
+#include <tiffio.h>
+
 #include <algorithm>
-#include <bit>
+#include <array>
+#include <cstdarg>
 #include <cstdint>
 #include <cstdio>
-#include <cstring>
+#include <memory>
+#include <string>
 #include <vector>
 
 #include "srq/risk/errors.hpp"
@@ -12,129 +16,73 @@
 namespace srq::mapping {
 namespace {
 
-static_assert(std::endian::native == std::endian::little,
-              "TIFF writer assumes a little-endian host");
+/// libtiff's first error message for this file, instead of its default print to stderr.
+int keepTiffError(TIFF* /*tif*/, void* user_data, const char* module, const char* format,
+                  va_list args) {
+  auto* message = static_cast<std::string*>(user_data);
+  if (message->empty()) {
+    std::array<char, 256> text{};
+    std::vsnprintf(text.data(), text.size(), format, args);
+    *message = (module != nullptr ? std::string(module) + ": " : std::string()) + text.data();
+  }
+  return 1;  // handled: not also printed by the global handler
+}
 
-constexpr std::uint16_t kShort = 3;
-constexpr std::uint16_t kLong = 4;
+int ignoreTiffWarning(TIFF* /*tif*/, void* /*user_data*/, const char* /*module*/,
+                      const char* /*format*/, va_list /*args*/) {
+  return 1;
+}
 
-struct Entry {
-  std::uint16_t tag = 0;
-  std::vector<std::uint32_t> values;
+struct OptionsFree {
+  void operator()(TIFFOpenOptions* o) const { TIFFOpenOptionsFree(o); }
 };
-
-void put16(std::vector<std::uint8_t>& out, std::uint16_t v) {
-  out.push_back(static_cast<std::uint8_t>(v));
-  out.push_back(static_cast<std::uint8_t>(v >> 8U));
-}
-void put32(std::vector<std::uint8_t>& out, std::uint32_t v) {
-  put16(out, static_cast<std::uint16_t>(v));
-  put16(out, static_cast<std::uint16_t>(v >> 16U));
-}
-
-/// libtiff's choice (what cv::imwrite's files show): StripOffsets always LONG; StripByteCounts
-/// SHORT when there are several and every one fits, LONG for a single strip; the other tags
-/// SHORT when the value fits.
-std::uint16_t typeOf(const Entry& e) {
-  if (e.tag == 273 || (e.tag == 279 && e.values.size() == 1)) {
-    return kLong;
-  }
-  return std::all_of(e.values.begin(), e.values.end(), [](std::uint32_t v) { return v <= 0xFFFFU; })
-             ? kShort
-             : kLong;
-}
-std::size_t bytesOf(const Entry& e) { return e.values.size() * (typeOf(e) == kShort ? 2U : 4U); }
-
-void putValues(std::vector<std::uint8_t>& out, const Entry& e) {
-  for (const std::uint32_t v : e.values) {
-    if (typeOf(e) == kShort) {
-      put16(out, static_cast<std::uint16_t>(v));
-    } else {
-      put32(out, v);
-    }
-  }
-}
 
 }  // namespace
 
 void writeFloatTiff32(const std::string& path, const float* rows, int width, int height) {
-  if (width <= 0 || height <= 0 || rows == nullptr || width > 65535 || height > 65535) {
+  if (width <= 0 || height <= 0 || rows == nullptr) {
     throw InvalidArgument(path + ": cannot write a float TIFF of " + std::to_string(width) + " x " +
                           std::to_string(height) + " pixels");
   }
+  std::string error;
+  const std::unique_ptr<TIFFOpenOptions, OptionsFree> options(TIFFOpenOptionsAlloc());
+  if (!options) {
+    throw IoError(path + ": cannot write TIFF (out of memory)");
+  }
+  TIFFOpenOptionsSetErrorHandlerExtR(options.get(), keepTiffError, &error);
+  TIFFOpenOptionsSetWarningHandlerExtR(options.get(), ignoreTiffWarning, nullptr);
+  TIFF* tif = TIFFOpenExt(path.c_str(), "w", options.get());
+  if (tif == nullptr) {
+    throw IoError(path + ": cannot write TIFF (" +
+                  (error.empty() ? "cannot open the file" : error) + ")");
+  }
   const auto w = static_cast<std::uint32_t>(width);
   const auto h = static_cast<std::uint32_t>(height);
-  const std::uint32_t row_bytes = w * 4U;
-  // OpenCV's strip height: 8 KiB of rows, at least one, at most the image.
-  const std::uint32_t rows_per_strip =
-      std::min(h, std::max<std::uint32_t>(1U, (1U << 13U) / row_bytes));
-  const std::uint32_t strips = (h + rows_per_strip - 1U) / rows_per_strip;
-  const std::uint32_t data_bytes = row_bytes * h;
-
-  Entry offsets{273, {}};
-  Entry counts{279, {}};
-  for (std::uint32_t s = 0; s < strips; ++s) {
-    const std::uint32_t first = s * rows_per_strip;
-    offsets.values.push_back(8U + first * row_bytes);
-    counts.values.push_back(std::min(rows_per_strip, h - first) * row_bytes);
+  // The tags and strip height cv::imwrite gives a CV_32FC1 image (uncompressed strips of
+  // 8 KiB / row bytes rows, at least one row, at most the image), so risk.tiff is the file
+  // cv::imwrite writes, byte for byte.
+  const auto rows_per_strip = static_cast<std::uint32_t>(
+      std::min<std::uint64_t>(h, std::max<std::uint64_t>(1U, 8192U / (std::uint64_t{w} * 4U))));
+  bool ok = TIFFSetField(tif, TIFFTAG_IMAGEWIDTH, w) != 0 &&
+            TIFFSetField(tif, TIFFTAG_IMAGELENGTH, h) != 0 &&
+            TIFFSetField(tif, TIFFTAG_BITSPERSAMPLE, 32) != 0 &&
+            TIFFSetField(tif, TIFFTAG_COMPRESSION, COMPRESSION_NONE) != 0 &&
+            TIFFSetField(tif, TIFFTAG_PHOTOMETRIC, PHOTOMETRIC_MINISBLACK) != 0 &&
+            TIFFSetField(tif, TIFFTAG_PLANARCONFIG, PLANARCONFIG_CONTIG) != 0 &&
+            TIFFSetField(tif, TIFFTAG_ROWSPERSTRIP, rows_per_strip) != 0 &&
+            TIFFSetField(tif, TIFFTAG_SAMPLEFORMAT, SAMPLEFORMAT_IEEEFP) != 0 &&
+            TIFFSetField(tif, TIFFTAG_SAMPLESPERPIXEL, 1) != 0;
+  // TIFFWriteScanline takes a mutable row (codecs may encode in place): hand it a copy.
+  std::vector<float> row(w);
+  for (std::uint32_t y = 0; ok && y < h; ++y) {
+    std::copy_n(rows + static_cast<std::size_t>(y) * w, w, row.begin());
+    ok = TIFFWriteScanline(tif, row.data(), y, 0) == 1;
   }
-  std::vector<Entry> entries{{256, {w}}, {257, {h}}, {258, {32}}, {259, {1}},
-                             {262, {1}}, offsets,    {277, {1}},  {278, {rows_per_strip}},
-                             counts,     {284, {1}}, {339, {3}}};
-
-  // Layout: header, image data, directory, then the arrays too long to sit in their entry (in
-  // the order libtiff writes them: StripByteCounts before StripOffsets).
-  const std::uint32_t ifd_at = 8U + data_bytes;
-  const auto ifd_bytes = static_cast<std::uint32_t>(2U + 12U * entries.size() + 4U);
-  std::uint32_t extra_at = ifd_at + ifd_bytes;
-  std::vector<std::uint32_t> value_at(entries.size(), 0);
-  for (const std::uint16_t tag : {std::uint16_t{279}, std::uint16_t{273}}) {
-    for (std::size_t i = 0; i < entries.size(); ++i) {
-      if (entries[i].tag == tag && bytesOf(entries[i]) > 4U) {
-        value_at[i] = extra_at;
-        extra_at += static_cast<std::uint32_t>(bytesOf(entries[i]));
-      }
-    }
-  }
-
-  std::vector<std::uint8_t> head{'I', 'I', 42, 0};
-  put32(head, ifd_at);
-  std::vector<std::uint8_t> tail;
-  put16(tail, static_cast<std::uint16_t>(entries.size()));
-  for (std::size_t i = 0; i < entries.size(); ++i) {
-    const Entry& e = entries[i];
-    put16(tail, e.tag);
-    put16(tail, typeOf(e));
-    put32(tail, static_cast<std::uint32_t>(e.values.size()));
-    if (bytesOf(e) > 4U) {
-      put32(tail, value_at[i]);
-    } else {
-      std::vector<std::uint8_t> inline_value;
-      putValues(inline_value, e);
-      inline_value.resize(4, 0);
-      tail.insert(tail.end(), inline_value.begin(), inline_value.end());
-    }
-  }
-  put32(tail, 0);  // no next directory
-  for (const std::uint16_t tag : {std::uint16_t{279}, std::uint16_t{273}}) {
-    for (const Entry& e : entries) {
-      if (e.tag == tag && bytesOf(e) > 4U) {
-        putValues(tail, e);
-      }
-    }
-  }
-
-  std::FILE* f = std::fopen(path.c_str(), "wb");
-  if (f == nullptr) {
-    throw IoError(path + ": cannot write TIFF (cannot open the file)");
-  }
-  bool ok = std::fwrite(head.data(), 1, head.size(), f) == head.size();
-  ok = ok &&
-       std::fwrite(rows, 4, static_cast<std::size_t>(w) * h, f) == static_cast<std::size_t>(w) * h;
-  ok = ok && std::fwrite(tail.data(), 1, tail.size(), f) == tail.size();
-  const bool closed = std::fclose(f) == 0;
-  if (!ok || !closed) {
-    throw IoError(path + ": cannot write TIFF (write failed: disk full?)");
+  ok = ok && TIFFFlush(tif) != 0;
+  TIFFClose(tif);
+  if (!ok) {
+    throw IoError(path + ": cannot write TIFF (" +
+                  (error.empty() ? "write failed: disk full?" : error) + ")");
   }
 }
 

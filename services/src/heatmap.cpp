@@ -792,8 +792,8 @@ void writePng(const RgbImage& image, const std::string& path) {
       image.rgb.size() != static_cast<std::size_t>(image.width) * image.height * 3) {
     throw IoError(path + ": cannot write an empty or inconsistent image as PNG");
   }
-  // libdeflate, not cv::imwrite: the heatmap PNG was srq process's largest single cost
-  // (mapping/png_write.hpp); same pixels.
+  // libpng directly, not cv::imwrite (codecs plugin): the heatmap PNG was srq process's largest
+  // single cost (mapping/png_write.hpp); same pixels.
   mapping::writePng8(path, image.rgb.data(), image.width, image.height, 3);
 }
 

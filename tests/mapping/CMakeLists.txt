@@ -14,7 +14,7 @@ srq_test(srq_mapping_tests
   DEPS srq_mapping srq_config
   LABELS mapping)
 
-# The libdeflate PNG writer, read back with OpenCV's decoder (linked here directly).
+# The libpng/libtiff writers, read back with OpenCV's decoder (linked here directly).
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
 srq_test(srq_png_write_test SOURCES png_write_test.cpp
          DEPS srq_mapping opencv_core opencv_imgcodecs LABELS mapping)

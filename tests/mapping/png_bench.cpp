@@ -1,6 +1,7 @@
 // PNG encoding of a real heatmap (the bundled sample's preview.png, 1200 x 1028 RGB, the size
-// srq process writes per frame): srq's writePng8 (libdeflate) against cv::imwrite (zlib, what
-// srq used before: cvtColor to BGR + imwrite at OpenCV's default settings), same run.
+// srq process writes per frame): srq's writePng8 (libpng, no filter, zlib level 1) against
+// cv::imwrite (libpng too, at OpenCV's default settings: what srq used before, cvtColor to BGR +
+// imwrite), same run.
 #include <benchmark/benchmark.h>
 #include <unistd.h>
 
@@ -30,7 +31,7 @@ std::string outFile() {
       .string();
 }
 
-void BM_PngSrqLibdeflate(benchmark::State& state) {
+void BM_PngSrqLibpng(benchmark::State& state) {
   const cv::Mat& rgb = heatmapRgb();
   const std::string file = outFile();
   for (auto _ : state) {
@@ -40,7 +41,7 @@ void BM_PngSrqLibdeflate(benchmark::State& state) {
   state.counters["bytes"] = static_cast<double>(std::filesystem::file_size(file));
   std::filesystem::remove(file);
 }
-BENCHMARK(BM_PngSrqLibdeflate)->Arg(1)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_PngSrqLibpng)->Arg(1)->Unit(benchmark::kMillisecond);
 
 void BM_PngOpenCvImwrite(benchmark::State& state) {
   const cv::Mat& rgb = heatmapRgb();

@@ -1,4 +1,4 @@
-// writePng8 (libdeflate PNG) decodes, with OpenCV's PNG reader, to exactly the pixels written;
+// writePng8 (libpng) decodes, with OpenCV's PNG reader, to exactly the pixels written;
 // writeFloatTiff32 writes the very file cv::imwrite (libtiff) writes for a CV_32FC1 image.
 #include "srq/mapping/png_write.hpp"
 
@@ -80,7 +80,7 @@ void expectRoundTrip(int w, int h, int channels, int level) {
 
 TEST(PngWrite, DecodesToTheSamePixels) {
   expectRoundTrip(1200, 1028, 3, 1);  // the heatmap's size
-  expectRoundTrip(37, 5, 3, 12);
+  expectRoundTrip(37, 5, 3, 9);
   expectRoundTrip(64, 48, 1, 1);
   expectRoundTrip(17, 9, 4, 6);
   expectRoundTrip(1, 1, 3, 1);
@@ -91,6 +91,7 @@ TEST(PngWrite, BadInputAndUnwritablePathsAreErrors) {
   EXPECT_THROW(writePng8(tmpFile("a.png").string(), px.data(), 0, 4, 3), InvalidArgument);
   EXPECT_THROW(writePng8(tmpFile("a.png").string(), px.data(), 2, 2, 2), InvalidArgument);
   EXPECT_THROW(writePng8(tmpFile("a.png").string(), px.data(), 2, 2, 3, 0), InvalidArgument);
+  EXPECT_THROW(writePng8(tmpFile("a.png").string(), px.data(), 2, 2, 3, 10), InvalidArgument);
   try {
     writePng8("/nonexistent_dir/x.png", px.data(), 2, 2, 3);
     FAIL() << "expected IoError";
@@ -111,7 +112,7 @@ std::string readBytes(const fs::path& p) {
 // (16 strips: SHORT offsets and counts, out of line).
 TEST(TiffWrite, SameFileAsOpenCvAndSameValues) {
   for (const auto& [w, h] : {std::pair{500, 500}, std::pair{7, 3}, std::pair{3000, 5},
-                            std::pair{64, 512}, std::pair{1, 1}}) {
+                             std::pair{64, 512}, std::pair{1, 1}}) {
     SCOPED_TRACE(std::to_string(w) + "x" + std::to_string(h));
     cv::Mat m(h, w, CV_32FC1);
     std::mt19937 rng(3);
@@ -134,7 +135,36 @@ TEST(TiffWrite, SameFileAsOpenCvAndSameValues) {
   }
   const float v = 1.0F;
   EXPECT_THROW(writeFloatTiff32(tmpFile("x.tiff").string(), &v, 0, 1), InvalidArgument);
-  EXPECT_THROW(writeFloatTiff32("/nonexistent_dir/x.tiff", &v, 1, 1), IoError);
+  try {
+    writeFloatTiff32("/nonexistent_dir/x.tiff", &v, 1, 1);
+    FAIL() << "expected IoError";
+  } catch (const IoError& e) {
+    EXPECT_EQ(std::string(e.what()).rfind("/nonexistent_dir/x.tiff: cannot write TIFF (", 0), 0U)
+        << e.what();
+  }
+}
+
+// A device that refuses every write (/dev/full: "no space left"): libpng's and libtiff's own
+// write errors come back as IoError naming the file, not as a crash or a truncated file reported
+// written.
+TEST(ImageWrite, WriteFailuresAreIoErrors) {
+  if (!fs::exists("/dev/full")) {
+    GTEST_SKIP() << "no /dev/full";
+  }
+  const std::vector<std::uint8_t> px = testPixels(1200, 1028, 3);
+  try {
+    writePng8("/dev/full", px.data(), 1200, 1028, 3);
+    FAIL() << "expected IoError";
+  } catch (const IoError& e) {
+    EXPECT_EQ(std::string(e.what()).rfind("/dev/full: cannot write PNG", 0), 0U) << e.what();
+  }
+  const std::vector<float> risk(500 * 500, 0.5F);
+  try {
+    writeFloatTiff32("/dev/full", risk.data(), 500, 500);
+    FAIL() << "expected IoError";
+  } catch (const IoError& e) {
+    EXPECT_EQ(std::string(e.what()).rfind("/dev/full: cannot write TIFF", 0), 0U) << e.what();
+  }
 }
 
 }  // namespace

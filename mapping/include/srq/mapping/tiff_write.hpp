@@ -1,8 +1,8 @@
 #pragma once
-// Single-channel float32 TIFF writing without OpenCV (libtiff through cv::imwrite lives in the
-// codecs plugin, srq/mapping/codecs.hpp, whose libraries cost ~0.2 s to load). The file is laid out
-// as libtiff lays out cv::imwrite's CV_32FC1 TIFF (little endian, uncompressed strips of
-// 8 KiB / row bytes rows, image data first, then the directory): byte for byte the same file.
+// Single-channel float32 TIFF writing without OpenCV's imgcodecs (cv::imwrite lives in the codecs
+// plugin, srq/mapping/codecs.hpp, whose libraries cost ~0.2 s to load), with libtiff itself and
+// the tags and strip height cv::imwrite sets for a CV_32FC1 image (uncompressed strips of
+// 8 KiB / row bytes rows): byte for byte the file cv::imwrite writes.
 
 #include <string>
 
