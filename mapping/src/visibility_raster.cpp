@@ -143,56 +143,58 @@ void cleanFootprint(const GridGeometry& g, std::vector<std::uint8_t>& fp,
             fp[static_cast<std::size_t>(y) * w + x] != 0U ? 1 : 0;
       }
     }
-    // 1D passes of a (2r+1) window: along rows with prefix sums, along columns with running
-    // per-column counts (row by row, cache friendly). Dilation = any cell set in the window,
-    // erosion = all 2r+1 set (a window clipped by the buffer edge is never all set).
+    // 1D passes of a (2r+1) window on 0/1 cells: dilation = OR of the window, erosion = AND of
+    // it, where a window clipped by the buffer edge is never all set (erosion gives 0 there).
+    // Written as ORs/ANDs of whole shifted rows, which the compiler vectorises (one byte per cell).
     const int full = 2 * r + 1;
-    std::vector<int> prefix(static_cast<std::size_t>(pw) + 1);
-    std::vector<int> count(static_cast<std::size_t>(pw));
     auto pass = [&](const std::vector<std::uint8_t>& src, std::vector<std::uint8_t>& dst,
                     bool along_x, bool dilate) {
-      auto out = [&](int sum) -> std::uint8_t {
-        return dilate ? (sum > 0 ? 1 : 0) : (sum == full ? 1 : 0);
+      auto combine = [dilate](std::uint8_t* d, const std::uint8_t* s, int n) {
+        if (dilate) {
+          for (int i = 0; i < n; ++i) {
+            d[i] = static_cast<std::uint8_t>(d[i] | s[i]);
+          }
+        } else {
+          for (int i = 0; i < n; ++i) {
+            d[i] = static_cast<std::uint8_t>(d[i] & s[i]);
+          }
+        }
       };
       if (along_x) {
+        const int inner = pw - 2 * r;  // cells whose window lies inside the row
         for (int y = 0; y < ph; ++y) {
           const std::uint8_t* row = &src[static_cast<std::size_t>(y) * pw];
-          prefix[0] = 0;
-          for (int x = 0; x < pw; ++x) {
-            prefix[static_cast<std::size_t>(x) + 1] = prefix[static_cast<std::size_t>(x)] + row[x];
-          }
           std::uint8_t* drow = &dst[static_cast<std::size_t>(y) * pw];
-          for (int x = 0; x < pw; ++x) {
-            const int lo = std::max(0, x - r);
-            const int hi = std::min(pw - 1, x + r);
-            drow[x] = out(prefix[static_cast<std::size_t>(hi) + 1] -
-                          prefix[static_cast<std::size_t>(lo)]);
+          if (inner > 0) {
+            std::copy_n(row, inner, drow + r);
+            for (int d = 1; d <= 2 * r; ++d) {
+              combine(drow + r, row + d, inner);
+            }
+          }
+          // The clipped windows at both ends (all of the row if it is shorter than a window).
+          for (int x = 0; x < pw; x = (x == r - 1 && inner > 0) ? pw - r : x + 1) {
+            std::uint8_t v = 0;
+            if (dilate) {
+              for (int i = std::max(0, x - r); i <= std::min(pw - 1, x + r); ++i) {
+                v = static_cast<std::uint8_t>(v | row[i]);
+              }
+            }
+            drow[x] = v;
           }
         }
         return;
       }
-      std::fill(count.begin(), count.end(), 0);
-      for (int y = 0; y < std::min(r, ph); ++y) {
-        for (int x = 0; x < pw; ++x) {
-          count[static_cast<std::size_t>(x)] += src[static_cast<std::size_t>(y) * pw + x];
-        }
-      }
       for (int y = 0; y < ph; ++y) {
-        if (y + r < ph) {
-          const std::uint8_t* add = &src[static_cast<std::size_t>(y + r) * pw];
-          for (int x = 0; x < pw; ++x) {
-            count[static_cast<std::size_t>(x)] += add[x];
-          }
-        }
-        if (y - r - 1 >= 0) {
-          const std::uint8_t* sub = &src[static_cast<std::size_t>(y - r - 1) * pw];
-          for (int x = 0; x < pw; ++x) {
-            count[static_cast<std::size_t>(x)] -= sub[x];
-          }
-        }
         std::uint8_t* drow = &dst[static_cast<std::size_t>(y) * pw];
-        for (int x = 0; x < pw; ++x) {
-          drow[x] = out(count[static_cast<std::size_t>(x)]);
+        const int lo = std::max(0, y - r);
+        const int hi = std::min(ph - 1, y + r);
+        if (!dilate && hi - lo + 1 < full) {
+          std::fill_n(drow, pw, 0);
+          continue;
+        }
+        std::copy_n(&src[static_cast<std::size_t>(lo) * pw], pw, drow);
+        for (int yy = lo + 1; yy <= hi; ++yy) {
+          combine(drow, &src[static_cast<std::size_t>(yy) * pw], pw);
         }
       }
     };

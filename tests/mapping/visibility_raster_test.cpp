@@ -5,6 +5,10 @@
 
 #include <gtest/gtest.h>
 
+#include <random>
+#include <string>
+#include <utility>
+
 #include "srq/risk/errors.hpp"
 
 namespace srq::mapping {
@@ -261,6 +265,56 @@ TEST(CleanFootprint, SpeckleRemovedGapsClosed) {
   edge[g.linearIndex({1, 0})] = 1;
   cleanFootprint(g, edge, o);
   EXPECT_EQ(std::count(edge.begin(), edge.end(), 1), 2);
+}
+
+// The closing is the textbook one, cell by cell: dilate(c) = some obstacle cell within r
+// (Chebyshev) of c, the plane outside the grid empty; closed(c) = dilate set on the whole
+// (2r+1)^2 square around c. Random footprints, several radii and grid shapes (one row, one
+// column, narrower than a window), against that definition.
+TEST(CleanFootprint, ClosingIsDilationThenErosionCellByCell) {
+  std::mt19937 rng(11);
+  for (const int r : {1, 2, 3}) {
+    for (const auto& [w, h] : {std::pair{40, 33}, std::pair{7, 5}, std::pair{1, 1},
+                               std::pair{3, 60}, std::pair{57, 1}, std::pair{2, 2}}) {
+      SCOPED_TRACE("r " + std::to_string(r) + ", " + std::to_string(w) + "x" + std::to_string(h));
+      const GridGeometry g = unitGrid(w, h);
+      std::vector<std::uint8_t> fp(g.cellCount(), 0);
+      std::bernoulli_distribution set(0.25);
+      for (auto& c : fp) {
+        c = set(rng) ? 1 : 0;
+      }
+      auto at = [&](int x, int y) {
+        return x >= 0 && y >= 0 && x < w && y < h && fp[g.linearIndex({x, y})] != 0U;
+      };
+      auto dilated = [&](int x, int y) {
+        for (int dy = -r; dy <= r; ++dy) {
+          for (int dx = -r; dx <= r; ++dx) {
+            if (at(x + dx, y + dy)) {
+              return true;
+            }
+          }
+        }
+        return false;
+      };
+      std::vector<std::uint8_t> want(fp.size(), 0);
+      for (int y = 0; y < h; ++y) {
+        for (int x = 0; x < w; ++x) {
+          bool all = true;
+          for (int dy = -r; dy <= r && all; ++dy) {
+            for (int dx = -r; dx <= r && all; ++dx) {
+              all = dilated(x + dx, y + dy);
+            }
+          }
+          want[g.linearIndex({x, y})] = all ? 1 : 0;
+        }
+      }
+      VisibilityOptions o;
+      o.closing_radius_cells = r;
+      o.min_occluder_area_m2 = 0.0;  // closing only
+      cleanFootprint(g, fp, o);
+      EXPECT_EQ(fp, want);
+    }
+  }
 }
 
 }  // namespace
