@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
+#include <cstring>
 #include <limits>
 #include <numbers>
 
@@ -145,19 +146,23 @@ void cleanFootprint(const GridGeometry& g, std::vector<std::uint8_t>& fp,
     }
     // 1D passes of a (2r+1) window on 0/1 cells: dilation = OR of the window, erosion = AND of
     // it, where a window clipped by the buffer edge is never all set (erosion gives 0 there).
-    // Written as ORs/ANDs of whole shifted rows, which the compiler vectorises (one byte per cell).
+    // Written as ORs/ANDs of whole shifted rows, eight cells (bytes) per 64-bit operation.
     const int full = 2 * r + 1;
     auto pass = [&](const std::vector<std::uint8_t>& src, std::vector<std::uint8_t>& dst,
                     bool along_x, bool dilate) {
+      // d[i] = d[i] OR / AND s[i] for n cells, eight at a time in a 64-bit word.
       auto combine = [dilate](std::uint8_t* d, const std::uint8_t* s, int n) {
-        if (dilate) {
-          for (int i = 0; i < n; ++i) {
-            d[i] = static_cast<std::uint8_t>(d[i] | s[i]);
-          }
-        } else {
-          for (int i = 0; i < n; ++i) {
-            d[i] = static_cast<std::uint8_t>(d[i] & s[i]);
-          }
+        int i = 0;
+        for (; i + 8 <= n; i += 8) {
+          std::uint64_t dw = 0;
+          std::uint64_t sw = 0;
+          std::memcpy(&dw, d + i, 8);
+          std::memcpy(&sw, s + i, 8);
+          dw = dilate ? (dw | sw) : (dw & sw);
+          std::memcpy(d + i, &dw, 8);
+        }
+        for (; i < n; ++i) {
+          d[i] = static_cast<std::uint8_t>(dilate ? (d[i] | s[i]) : (d[i] & s[i]));
         }
       };
       if (along_x) {
