@@ -9,6 +9,7 @@ srq_library(srq_planning
     src/braking_profile.cpp
     src/speed_optimizer.cpp
     src/discomfort.cpp
+    src/risk_grid_limits.cpp
   PUBLIC_DEPS srq_risk
   PRIVATE_DEPS Ceres::ceres
 )

@@ -13,6 +13,7 @@ srq_library(srq_risk
     src/nodes.cpp
     src/phantom_zones.cpp
     src/risk_map.cpp
+    src/route_sampling.cpp
     src/baseline_common.cpp
     src/particles.cpp
     src/set_based.cpp

@@ -183,9 +183,11 @@ RouteRiskProfile computeRouteProfile(const RiskResult& result, const LaneMap& ma
   return prof;
 }
 
-FloatGrid paintRiskMap(const RiskResult& result, const LaneMap& map, const Route& route,
-                       const GridGeometry& geometry, const RiskOptions& options) {
-  (void)route;
+namespace {
+
+// The painting of paintRiskMap(), restricted to the phantom vehicles and/or the pedestrians.
+FloatGrid paint(const RiskResult& result, const LaneMap& map, const GridGeometry& geometry,
+                const RiskOptions& options, bool vehicles, bool pedestrians) {
   FloatGrid out = FloatGrid::zeros(geometry);
   // Sample spacing below cell / sqrt(2): every cell whose centre is in a set gets visited.
   const double h = 0.7 * geometry.resolution_m;
@@ -195,7 +197,8 @@ FloatGrid paintRiskMap(const RiskResult& result, const LaneMap& map, const Route
   const double oy = geometry.origin_m.y();
   MaxLayer layer(geometry.cellCount());
   std::vector<double> lut;
-  for (const DynamicPvs& pvs : result.dynamic_pvs) {
+  const std::vector<DynamicPvs> none;
+  for (const DynamicPvs& pvs : vehicles ? result.dynamic_pvs : none) {
     for (const PieceGeom& g : pieceGeoms(pvs, map, options)) {
       // One cell beyond the cutoff so that cells whose centre is inside get visited.
       const int n_d = static_cast<int>(std::ceil(g.cutoff_m / h)) + 1;
@@ -272,7 +275,7 @@ FloatGrid paintRiskMap(const RiskResult& result, const LaneMap& map, const Route
   const PedestrianZone& z = result.ppz;
   for (int side : {1, -1}) {
     for (const PedestrianLine& line : z.lines) {
-      if (line.side != side || line.runs.empty()) {
+      if (!pedestrians || line.side != side || line.runs.empty()) {
         continue;
       }
       const Vector2d across(-line.toward_route.y(), line.toward_route.x());
@@ -305,6 +308,20 @@ FloatGrid paintRiskMap(const RiskResult& result, const LaneMap& map, const Route
     }
   }
   return out;
+}
+
+}  // namespace
+
+FloatGrid paintRiskMap(const RiskResult& result, const LaneMap& map, const Route& route,
+                       const GridGeometry& geometry, const RiskOptions& options) {
+  (void)route;
+  return paint(result, map, geometry, options, true, true);
+}
+
+RiskLayers paintRiskLayers(const RiskResult& result, const LaneMap& map,
+                           const GridGeometry& geometry, const RiskOptions& options) {
+  return {paint(result, map, geometry, options, true, false),
+          paint(result, map, geometry, options, false, true)};
 }
 
 }  // namespace srq::risk

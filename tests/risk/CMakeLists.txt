@@ -25,3 +25,6 @@ srq_test(srq_occlusion_memory_tests
 srq_benchmark(srq_risk_bench
   SOURCES risk_bench.cpp
   DEPS srq_risk srq_mapping)
+
+# The route risk profile sampled from a risk raster (hand-made grids).
+srq_test(srq_route_sampling_test SOURCES route_sampling_test.cpp DEPS srq_risk LABELS risk)

@@ -7,8 +7,10 @@
 
 #include "services/test_utils.hpp"
 #include "srq/mapping/cloud_io.hpp"
+#include "srq/planning/risk_grid_limits.hpp"
 #include "srq/risk/errors.hpp"
 #include "srq/risk/lane_io.hpp"
+#include "srq/risk/risk_map.hpp"
 #include "srq/services/recording.hpp"
 
 namespace srq::services {
@@ -448,6 +450,82 @@ TEST(FramePipeline, RejectsAnInvalidConfigAndABadRoute) {
   cfg.risk.t_pred_s = -1.0;
   EXPECT_THROW(FramePipeline(cfg, sampleLanes(rec), rec.route), ConfigError);
   EXPECT_THROW(FramePipeline(defaultConfig(), sampleLanes(rec), {38114426, 38109824}), RouteError);
+}
+
+// The risk map -> limits chain on the bundled sample: the profile sampled from the painted class
+// layers (what rt/occlusion_risk/grid carries) reproduces the assessed route profile, and the
+// limits and plan built from it reproduce the frame's (docs/route_sampling.md: the raster holds
+// the field at cell centres, at most resolution / sqrt(2) = 0.14 m from the route point).
+TEST_F(SamplePipeline, RiskGridLimitsReproduceTheAssessedProfile) {
+  const SrqConfig& cfg = pipeline_->config();
+  for (const FrameOutput& o : outputs_) {
+    SCOPED_TRACE("frame " + std::to_string(o.stamp_s));
+    const risk::RiskLayers layers =
+        risk::paintRiskLayers(o.risk, pipeline_->laneMap(), o.visibility.geometry, cfg.risk);
+    risk::RiskGridLayers grid;
+    grid.geometry = o.visibility.geometry;
+    grid.vehicle_risk = layers.vehicle.values;
+    grid.pedestrian_risk = layers.pedestrian.values;
+    // The class layers add up to the RiskMap (float rounding only).
+    for (std::size_t i = 0; i < grid.vehicle_risk.size(); ++i) {
+      ASSERT_NEAR(grid.vehicle_risk[i] + grid.pedestrian_risk[i], o.risk_map.values[i],
+                  1e-5 * (1.0 + o.risk_map.values[i]))
+          << i;
+    }
+    risk::RouteSamplingOptions sampling;
+    sampling.step_m = cfg.risk.route_step_m;
+    std::optional<double> stop_s;
+    if (o.risk.static_pvs) {
+      stop_s = o.risk.static_pvs->stop_route_s_m;
+    }
+    const planning::RiskGridLimits g =
+        planning::limitsFromRiskGrid(grid, pipeline_->route(), stop_s, sampling, cfg.speed_limits);
+    const risk::RouteRiskProfile& ref = o.risk.route_profile;
+    ASSERT_EQ(g.profile.s_m, ref.s_m);
+    double veh_int = 0.0;
+    double veh_int_ref = 0.0;
+    double ped_int = 0.0;
+    double ped_int_ref = 0.0;
+    double max_dv = 0.0;
+    double max_dp = 0.0;
+    for (std::size_t k = 0; k < ref.size(); ++k) {
+      veh_int += g.profile.vehicle_risk[k];
+      veh_int_ref += ref.vehicle_risk[k];
+      ped_int += g.profile.pedestrian_risk[k];
+      ped_int_ref += ref.pedestrian_risk[k];
+      max_dv = std::max(max_dv, std::abs(g.profile.vehicle_risk[k] - ref.vehicle_risk[k]));
+      max_dp = std::max(max_dp, std::abs(g.profile.pedestrian_risk[k] - ref.pedestrian_risk[k]));
+    }
+    // Measured: vehicle +2 %, pedestrian -1 %, largest sample difference 7 m^2/s of the vehicle
+    // field (a cell centre 0.14 m from the route point on a steep flank of w(d)).
+    ASSERT_GT(veh_int_ref, 0.0);
+    ASSERT_GT(ped_int_ref, 0.0);
+    EXPECT_NEAR(veh_int / veh_int_ref, 1.0, 0.03);
+    EXPECT_NEAR(ped_int / ped_int_ref, 1.0, 0.03);
+    EXPECT_LT(max_dv, 10.0);
+    EXPECT_LT(max_dp, 2.0);
+    ASSERT_EQ(g.limits.s_m, o.limits.s_m);
+    double max_dl = 0.0;
+    for (std::size_t k = 0; k < o.limits.s_m.size(); ++k) {
+      max_dl = std::max(max_dl, std::abs(g.limits.v_limit_mps[k] - o.limits.v_limit_mps[k]));
+    }
+    const planning::PlannerOptions& po = cfg.planner;
+    const planning::SpeedProfile plan = planning::planSpeedProfile(
+        g.limits,
+        planning::startFromMeasured(o.ego_route_s_m, o.ego.speed_mps, o.ego.accel_mps2, po),
+        po.v_ref_mps, po);
+    ASSERT_EQ(plan.v_mps.size(), o.profile.v_mps.size());
+    double max_dplan = 0.0;
+    for (std::size_t k = 0; k < plan.v_mps.size(); ++k) {
+      max_dplan = std::max(max_dplan, std::abs(plan.v_mps[k] - o.profile.v_mps[k]));
+    }
+    // Measured: limits 0.045 m/s, plan 0.025 m/s at most.
+    EXPECT_EQ(g.limits.clusters.size(), o.limits.clusters.size());
+    EXPECT_EQ(g.limits.stop_s_m, o.limits.stop_s_m);
+    EXPECT_LE(max_dl, 0.1);
+    EXPECT_LE(max_dplan, 0.05);
+    EXPECT_TRUE(plan.summary.usable);
+  }
 }
 
 }  // namespace

@@ -36,4 +36,16 @@ RouteRiskProfile computeRouteProfile(const RiskResult& result, const LaneMap& ma
 FloatGrid paintRiskMap(const RiskResult& result, const LaneMap& map, const Route& route,
                        const GridGeometry& geometry, const RiskOptions& options);
 
+/// The RiskMap's two classes apart, as paintRiskMap paints them (units: docs/risk_units.md).
+struct RiskLayers {
+  FloatGrid vehicle;     ///< phantom vehicles' field r(s, d) [m^2/s]
+  FloatGrid pedestrian;  ///< phantom pedestrian lines [m^3/s per metre of route]
+};
+
+/// paintRiskMap() per class: `vehicle` holds only the dynamic PVS, `pedestrian` only the
+/// pedestrian lines (each capped at 1 for the set-based method). Their sum is the RiskMap up to
+/// float rounding; a consumer that clusters per class (the planner service) needs them apart.
+RiskLayers paintRiskLayers(const RiskResult& result, const LaneMap& map,
+                           const GridGeometry& geometry, const RiskOptions& options);
+
 }  // namespace srq::risk

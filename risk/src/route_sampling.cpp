@@ -1,0 +1,190 @@
+#include "srq/risk/route_sampling.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <optional>
+
+#include "srq/risk/errors.hpp"
+
+namespace srq::risk {
+namespace {
+
+// printf-style message (GCC 12's library has no std::format).
+template <typename... A>
+std::string format(const char* fmt, A... a) {
+  char buf[256];
+  std::snprintf(buf, sizeof buf, fmt, a...);
+  return buf;
+}
+
+// Reads one layer at map points (nearest cell or bilinear between cell centres).
+class LayerReader {
+ public:
+  LayerReader(const GridGeometry& g, const std::vector<float>& v, GridInterpolation interp)
+      : g_(g), v_(v), interp_(interp) {}
+
+  /// nullopt outside the grid.
+  std::optional<double> at(const Position2d& p) const {
+    const auto cell = g_.cellOf(p);
+    if (!cell) {
+      return std::nullopt;
+    }
+    if (interp_ == GridInterpolation::kNearest) {
+      return v_[g_.linearIndex(*cell)];
+    }
+    // Bilinear between the centres around p; at the border the edge cell repeats.
+    const double fx = (p.x() - g_.origin_m.x()) / g_.resolution_m - 0.5;
+    const double fy = (p.y() - g_.origin_m.y()) / g_.resolution_m - 0.5;
+    const double x0 = std::floor(fx);
+    const double y0 = std::floor(fy);
+    const double tx = fx - x0;
+    const double ty = fy - y0;
+    auto val = [&](double x, double y) {
+      const int ix = std::clamp(static_cast<int>(x), 0, g_.width - 1);
+      const int iy = std::clamp(static_cast<int>(y), 0, g_.height - 1);
+      return static_cast<double>(v_[g_.linearIndex({ix, iy})]);
+    };
+    return (1.0 - ty) * ((1.0 - tx) * val(x0, y0) + tx * val(x0 + 1.0, y0)) +
+           ty * ((1.0 - tx) * val(x0, y0 + 1.0) + tx * val(x0 + 1.0, y0 + 1.0));
+  }
+
+ private:
+  const GridGeometry& g_;
+  const std::vector<float>& v_;
+  GridInterpolation interp_;
+};
+
+void checkLayer(const RiskGridLayers& grid, const std::vector<float>& v, const char* name) {
+  if (v.empty()) {
+    return;
+  }
+  const GridGeometry& g = grid.geometry;
+  if (v.size() != g.cellCount()) {
+    throw ValidationError(format("risk grid layer %s: %zu values, the geometry has %zu cells", name,
+                                 v.size(), g.cellCount()));
+  }
+  for (std::size_t i = 0; i < v.size(); ++i) {
+    const float x = v[i];
+    if (!(std::isfinite(x) && x >= 0.0F)) {
+      const auto w = static_cast<std::size_t>(g.width);
+      throw ValidationError(
+          format("risk grid layer %s: cell (%zu, %zu) is %g (risk must be finite and >= 0)", name,
+                 i % w, i / w, static_cast<double>(x)));
+    }
+  }
+}
+
+}  // namespace
+
+const char* toString(GridInterpolation i) {
+  return i == GridInterpolation::kNearest ? "nearest" : "bilinear";
+}
+
+bool RouteSamplingOptions::IsValid(std::string* why) const {
+  auto fail = [&](const char* m) {
+    if (why != nullptr) {
+      *why = m;
+    }
+    return false;
+  };
+  if (!(std::isfinite(step_m) && step_m > 0.0)) {
+    return fail("step_m must be a finite value > 0");
+  }
+  if (!(std::isfinite(corridor_half_width_m) && corridor_half_width_m >= 0.0)) {
+    return fail("corridor_half_width_m must be a finite value >= 0");
+  }
+  return true;
+}
+
+void validateRiskGrid(const RiskGridLayers& grid) {
+  const GridGeometry& g = grid.geometry;
+  if (g.width <= 0 || g.height <= 0) {
+    throw ValidationError(format("risk grid: size %d x %d cells (must be > 0)", g.width, g.height));
+  }
+  if (!(std::isfinite(g.resolution_m) && g.resolution_m > 0.0)) {
+    throw ValidationError(format("risk grid: resolution %g m (must be > 0)", g.resolution_m));
+  }
+  if (!g.origin_m.allFinite()) {
+    throw ValidationError("risk grid: origin is not finite");
+  }
+  if (grid.risk.empty() && !grid.hasClassLayers()) {
+    throw ValidationError(
+        "risk grid: no risk layer (needs `risk` or both `vehicle_risk` and `pedestrian_risk`)");
+  }
+  checkLayer(grid, grid.vehicle_risk, "vehicle_risk");
+  checkLayer(grid, grid.pedestrian_risk, "pedestrian_risk");
+  checkLayer(grid, grid.risk, "risk");
+}
+
+RouteRiskProfile sampleRouteRisk(const RiskGridLayers& grid, const Polyline& path,
+                                 const RouteSamplingOptions& options) {
+  std::string why;
+  if (!options.IsValid(&why)) {
+    throw InvalidArgument("sampleRouteRisk: " + why);
+  }
+  if (path.empty()) {
+    throw InvalidArgument("sampleRouteRisk: empty route path");
+  }
+  const bool classes = grid.hasClassLayers();
+  const std::vector<float>& veh = classes ? grid.vehicle_risk : grid.risk;
+  const std::vector<float>& ped = classes ? grid.pedestrian_risk : grid.risk;
+  const std::size_t cells = grid.geometry.cellCount();
+  if (veh.size() != cells || ped.size() != cells) {
+    throw InvalidArgument("sampleRouteRisk: the risk layers do not match the grid geometry");
+  }
+  const LayerReader rv(grid.geometry, veh, options.interpolation);
+  const LayerReader rp(grid.geometry, ped, options.interpolation);
+
+  // Lateral offsets of the corridor: 0, then every half cell out to +-w, and +-w itself.
+  std::vector<double> offsets{0.0};
+  const double w = options.corridor_half_width_m;
+  if (w > 0.0) {
+    const double h = 0.5 * grid.geometry.resolution_m;
+    const auto n = static_cast<int>(std::ceil(w / h));
+    for (int j = 1; j <= n; ++j) {
+      const double d = std::min(w, j * h);
+      offsets.push_back(d);
+      offsets.push_back(-d);
+    }
+  }
+
+  RouteRiskProfile prof;
+  const double step = options.step_m;
+  const auto n = static_cast<std::size_t>(std::floor(path.length_m() / step + 1e-9)) + 1;
+  prof.s_m.resize(n);
+  prof.vehicle_risk.assign(n, 0.0);
+  prof.pedestrian_risk.assign(n, 0.0);
+  prof.risk.assign(n, 0.0);
+  for (std::size_t k = 0; k < n; ++k) {
+    const double s = static_cast<double>(k) * step;
+    prof.s_m[k] = s;
+    const Position2d c = path.pointAt(s);
+    const Vector2d t = path.tangentAt(s);
+    const Vector2d nrm(-t.y(), t.x());
+    double v = 0.0;
+    double p = 0.0;
+    for (double d : offsets) {
+      const Position2d q = c + d * nrm;
+      const auto a = rv.at(q);
+      const auto b = rp.at(q);
+      if (!a || !b) {
+        throw ValidationError(
+            format("risk grid: route s %.2f m (offset %.2f m) at (%.2f, %.2f) is outside the grid "
+                   "[%.2f, %.2f] x [%.2f, %.2f]",
+                   s, d, q.x(), q.y(), grid.geometry.origin_m.x(),
+                   grid.geometry.origin_m.x() + grid.geometry.width * grid.geometry.resolution_m,
+                   grid.geometry.origin_m.y(),
+                   grid.geometry.origin_m.y() + grid.geometry.height * grid.geometry.resolution_m));
+      }
+      v = std::max(v, *a);
+      p = std::max(p, *b);
+    }
+    prof.vehicle_risk[k] = v;
+    prof.pedestrian_risk[k] = p;
+    prof.risk[k] = v + p;
+  }
+  return prof;
+}
+
+}  // namespace srq::risk
