@@ -22,8 +22,11 @@ dds:
     frame_id: map                # [-] required header.frame_id, the lane map's frame (map)
     child_frame_id: base_link    # [-] required child_frame_id, the rear-axle vehicle frame (base_link)
   costmap_full_scale_risk: 10.0  # [risk] risk drawn as cost 100 on rt/occlusion_risk/costmap (10.0)
+  publish_speed_limits: true     # [bool] perception: publish rt/speed_limits; false with a planner on the risk map (true)
+  planner_input: limits          # [-] planner: limits (rt/speed_limits) | risk_map (rt/occlusion_risk/grid + /stop, sampled along the scene's route; docs/route_sampling.md) (limits)
+  risk_map_corridor_half_width_m: 0.1  # [m] planner, risk_map: half-width of the corridor the map is sampled over (0.1)
 
-scene:                           # perception only; the planner ignores it
+scene:                           # perception, and the planner with planner_input: risk_map
   # Lane map, route, sensor mounting, cloud frame and ego footprint from a recording manifest
   # (services/include/srq/services/recording.hpp) ...
   recording: ../../data/samples/av2_7fab2350/recording.yaml

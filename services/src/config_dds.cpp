@@ -120,6 +120,12 @@ bool DdsServiceOptions::IsValid(std::string* why) const {
   if (!(std::isfinite(costmap_full_scale_risk) && costmap_full_scale_risk > 0.0)) {
     return fail("costmap_full_scale_risk must be a finite value > 0");
   }
+  if (planner_input != "limits" && planner_input != "risk_map") {
+    return fail("planner_input must be limits or risk_map, not '" + planner_input + "'");
+  }
+  if (!(std::isfinite(risk_map_corridor_half_width_m) && risk_map_corridor_half_width_m >= 0.0)) {
+    return fail("risk_map_corridor_half_width_m must be a finite value >= 0");
+  }
   return true;
 }
 
@@ -149,6 +155,9 @@ void readDdsServiceOptions(config::Section& sec, DdsServiceOptions& out) {
     odom.finish();
   }
   sec.get("costmap_full_scale_risk", out.costmap_full_scale_risk);
+  sec.get("publish_speed_limits", out.publish_speed_limits);
+  sec.get("planner_input", out.planner_input);
+  sec.get("risk_map_corridor_half_width_m", out.risk_map_corridor_half_width_m);
   sec.finish();
   std::string why;
   if (!out.IsValid(&why)) {

@@ -123,5 +123,31 @@ TEST(DdsServiceConfig, EgoInputOdometryAndItsFrames) {
             "reliable");
 }
 
+TEST(DdsServiceConfig, RiskMapPlannerKeysAreReadAndValidated) {
+  const ServiceConfig d = loadServiceConfig(writeFile("d.yaml", "dds:\n  partition: x\n"));
+  EXPECT_TRUE(d.dds.publish_speed_limits);
+  EXPECT_EQ(d.dds.planner_input, "limits");
+  EXPECT_DOUBLE_EQ(d.dds.risk_map_corridor_half_width_m, 0.1);
+  const ServiceConfig c =
+      loadServiceConfig(writeFile("rm.yaml",
+                                  "dds:\n  publish_speed_limits: false\n  planner_input: risk_map\n"
+                                  "  risk_map_corridor_half_width_m: 0.3\n"));
+  EXPECT_FALSE(c.dds.publish_speed_limits);
+  EXPECT_EQ(c.dds.planner_input, "risk_map");
+  EXPECT_DOUBLE_EQ(c.dds.risk_map_corridor_half_width_m, 0.3);
+  expectConfigError(
+      [&] { loadServiceConfig(writeFile("bad_in.yaml", "dds:\n  planner_input: grid\n")); },
+      "planner_input");
+  expectConfigError(
+      [&] {
+        loadServiceConfig(
+            writeFile("bad_w.yaml", "dds:\n  risk_map_corridor_half_width_m: -0.1\n"));
+      },
+      "risk_map_corridor_half_width_m");
+  expectConfigError(
+      [&] { loadServiceConfig(writeFile("bad_b.yaml", "dds:\n  publish_speed_limits: maybe\n")); },
+      "publish_speed_limits");
+}
+
 }  // namespace
 }  // namespace srq::services

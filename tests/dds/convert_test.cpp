@@ -7,6 +7,7 @@
 
 #include <cmath>
 #include <cstring>
+#include <functional>
 #include <limits>
 #include <string>
 
@@ -476,6 +477,64 @@ struct SmallRasters {
     risk.values = {0.0F, 0.0F, 0.0F, 2.5F, 0.01F, 40.0F};
   }
 };
+
+// The planner's side: fromGridMap undoes toGridMap (geometry, raster order, the class layers),
+// and rejects what it cannot read, naming the field.
+TEST(DdsGridMap, FromGridMapRoundTripsTheRiskLayers) {
+  SmallRasters s;
+  FloatGrid veh = s.risk;
+  FloatGrid ped = FloatGrid::zeros(s.risk.geometry);
+  ped.values = {1.0F, 2.0F, 3.0F, 4.0F, 5.0F, 6.0F};
+  GridMapMessage m = toGridMap(s.vis, s.risk, {7.0, "map"}, &veh, &ped);
+  const StampedRiskGrid g = fromGridMap(m.view());
+  EXPECT_DOUBLE_EQ(g.stamp_s, 7.0);
+  EXPECT_EQ(g.frame_id, "map");
+  EXPECT_EQ(g.layers.geometry.width, 3);
+  EXPECT_EQ(g.layers.geometry.height, 2);
+  EXPECT_NEAR(g.layers.geometry.origin_m.x(), 10.0, 1e-12);
+  EXPECT_NEAR(g.layers.geometry.origin_m.y(), 20.0, 1e-12);
+  EXPECT_DOUBLE_EQ(g.layers.geometry.resolution_m, 0.5);
+  EXPECT_EQ(g.layers.risk, s.risk.values);
+  EXPECT_EQ(g.layers.vehicle_risk, veh.values);
+  EXPECT_EQ(g.layers.pedestrian_risk, ped.values);
+  // Without class layers: risk only.
+  GridMapMessage plain = toGridMap(s.vis, s.risk, {7.0, "map"});
+  const StampedRiskGrid p = fromGridMap(plain.view());
+  EXPECT_FALSE(p.layers.hasClassLayers());
+  EXPECT_EQ(p.layers.risk, s.risk.values);
+  EXPECT_THROW((void)toGridMap(s.vis, s.risk, {7.0, "map"}, &veh, nullptr), InvalidArgument);
+}
+
+TEST(DdsGridMap, FromGridMapRejectsWhatItCannotRead) {
+  SmallRasters s;
+  auto expectField = [&](const std::function<void(msg::GridMap&)>& spoil, const char* field) {
+    GridMapMessage m = toGridMap(s.vis, s.risk, {7.0, "map"});
+    msg::GridMap v = m.view();  // a shallow copy: the holder keeps the buffers
+    spoil(v);
+    try {
+      (void)fromGridMap(v);
+      ADD_FAILURE() << "expected ValidationError for " << field;
+    } catch (const ValidationError& e) {
+      EXPECT_NE(std::string(e.what()).find(field), std::string::npos) << e.what();
+    }
+  };
+  expectField([](msg::GridMap& v) { v.info.resolution = 0.0; }, "GridMap.info.resolution");
+  expectField([](msg::GridMap& v) { v.info.length_x = 1.3; }, "GridMap.info.length_x");
+  expectField([](msg::GridMap& v) { v.info.pose.orientation.z = 0.7071; },
+              "GridMap.info.pose.orientation");
+  expectField([](msg::GridMap& v) { v.outer_start_index = 1; }, "GridMap.outer_start_index");
+  expectField([](msg::GridMap& v) { v.data._length = 2; }, "GridMap.data");
+  expectField([](msg::GridMap& v) { v.data._buffer[2].data._length = 5; },
+              "GridMap.data[2] (risk).data");
+  expectField([](msg::GridMap& v) { v.data._buffer[2].layout.dim._buffer[0].size = 9; },
+              "GridMap.data[2] (risk).layout");
+  expectField(
+      [](msg::GridMap& v) {
+        v.layers._length = 2;
+        v.data._length = 2;
+      },
+      "GridMap.layers");
+}
 
 // grid_map's geometry: info.pose is the centre, index (0, 0) the cell of largest x and y, the
 // position of index (r, c) is centre + length / 2 - (index + 0.5) resolution per axis, and the

@@ -17,6 +17,7 @@
 
 #include "dds/service_utils.hpp"
 #include "srq/mapping/cloud_io.hpp"
+#include "srq/planning/risk_grid_limits.hpp"
 #include "srq/services/config_dds.hpp"
 #include "srq/services/dds/perception_node.hpp"
 #include "srq/services/dds/planner_node.hpp"
@@ -197,6 +198,208 @@ TEST_F(DdsServices, ReplayPerceptionPlannerMatchTheOfflinePipeline) {
   // SIGINT and SIGTERM end the services cleanly (exit status 0).
   EXPECT_EQ(perception->terminate(SIGINT, 20s), 0) << perception->log();
   EXPECT_EQ(planner->terminate(SIGTERM, 20s), 0) << planner->log();
+}
+
+// The planner on the risk map: perception publishes no rt/speed_limits, the planner samples
+// rt/occlusion_risk/grid along its route (docs/route_sampling.md), publishes the limits there
+// itself and plans. Every frame gets limits and a profile, equal to the offline FramePipeline's
+// within what the sampling allows (limits 0.1 m/s, profile 0.05 m/s: a cell centre is up to
+// 0.14 m from the route point; measured offline 0.045 and 0.025 m/s).
+TEST_F(DdsServices, PlannerOnTheRiskMapMatchesTheOfflinePipeline) {
+  config_ = test::writeServiceConfig(dir_, domain_, partition_,
+                                     "  publish_speed_limits: false\n"
+                                     "  planner_input: risk_map\n");
+  test::OutputCollector out(domain_, partition_);
+  auto perception = startPerception();
+  auto planner = startPlanner();
+  ASSERT_TRUE(out.spinUntil(
+      [&] { return out.lastStatus("srq_perception") && out.lastStatus("srq_planner"); },
+      kServiceTimeout))
+      << perception->log() << planner->log();
+  auto replay = start(SRQ_REPLAY_BIN,
+                      {"--recording", test::kAv2Recording, "--rate", "5", "--domain-id",
+                       std::to_string(domain_), "--partition", partition_, "--wait-readers", "1"},
+                      "replay.log");
+  ASSERT_TRUE(out.spinUntil([&] { return out.profiles.size() >= 2 && out.limits.size() >= 2; },
+                            kServiceTimeout))
+      << "limits " << out.limits.size() << ", profiles " << out.profiles.size() << "\n"
+      << perception->log() << planner->log() << replay->log();
+  ASSERT_TRUE(replay->waitExit(30s));
+  out.spinOnce(500ms);  // a second limits message per stamp would be perception's
+
+  const services::ServiceConfig cfg = services::loadServiceConfig(config_);
+  const std::vector<services::FrameOutput> expected = offlineOutputs(cfg);
+  ASSERT_EQ(expected.size(), 2U);
+  EXPECT_EQ(out.limits.size(), 2U) << "only the planner publishes rt/speed_limits";
+  for (const services::FrameOutput& e : expected) {
+    SCOPED_TRACE("frame " + std::to_string(e.stamp_s));
+    const StampedLimits* lim = nullptr;
+    for (const StampedLimits& l : out.limits) {
+      if (test::sameStamp(l.header.stamp_s, e.stamp_s)) {
+        lim = &l;
+      }
+    }
+    const test::ReceivedProfile* prof = byStamp(out.profiles, e.stamp_s);
+    ASSERT_TRUE(lim && prof);
+    EXPECT_NEAR(lim->ego_s_m, e.ego_route_s_m, 1e-9);
+    // The message carries the clusters with a limit.
+    ASSERT_EQ(lim->limits.clusters.size(), static_cast<std::size_t>(std::count_if(
+                                               e.limits.clusters.begin(), e.limits.clusters.end(),
+                                               [](const auto& c) { return c.hasLimit(); })));
+    EXPECT_EQ(lim->limits.stop_s_m.has_value(), e.limits.stop_s_m.has_value());
+    double max_dl = 0.0;
+    for (double s = e.limits.s_m.front(); s <= e.limits.s_m.back(); s += 0.1) {
+      max_dl = std::max(max_dl, std::abs(lim->limits.vLimitAt(s) - e.limits.vLimitAt(s)));
+    }
+    EXPECT_LE(max_dl, 0.1);
+    ASSERT_EQ(prof->profile.v_mps.size(), e.profile.v_mps.size());
+    double max_dv = 0.0;
+    for (std::size_t k = 0; k < e.profile.v_mps.size(); ++k) {
+      max_dv = std::max(max_dv, std::abs(prof->profile.v_mps[k] - e.profile.v_mps[k]));
+    }
+    EXPECT_LE(max_dv, 0.05);
+    EXPECT_TRUE(prof->profile.summary.usable);
+    std::printf("frame %.3f: limits max diff %.4f m/s, profile max diff %.4f m/s\n", e.stamp_s,
+                max_dl, max_dv);
+  }
+  const test::ReceivedStatus* s = out.lastStatus("srq_planner");
+  ASSERT_NE(s, nullptr);
+  EXPECT_EQ(s->rejected, 0U) << planner->log();
+  EXPECT_EQ(perception->terminate(SIGINT, 20s), 0) << perception->log();
+  EXPECT_EQ(planner->terminate(SIGTERM, 20s), 0) << planner->log();
+}
+
+// Hand-made maps from this process to a planner on the risk map: each malformed map (wrong frame,
+// NaN, negative, route outside it, stale) is rejected with one line naming what is wrong,
+// counted, and answered with the conservative limit (the lowest v_occ_min, 2.78 m/s), not the
+// road speed; good maps before and after give the road and curvature limit; a frame the
+// producer did not assess gives a stop.
+TEST_F(DdsServices, PlannerRejectsMalformedRiskMapsAndPlansTheConservativeLimit) {
+  config_ = test::writeServiceConfig(dir_, domain_, partition_, "  planner_input: risk_map\n");
+  const services::ServiceConfig cfg = services::loadServiceConfig(config_);
+  const services::Recording rec = services::loadRecording(test::kAv2Recording);
+  const services::RecordingFrame& f = rec.frames.front();
+  const double v_min = std::min(cfg.srq.speed_limits.vehicle.v_occ_min_mps,
+                                cfg.srq.speed_limits.pedestrian.v_occ_min_mps);
+
+  test::OutputCollector out(domain_, partition_);
+  Participant p(domain_);
+  Topic<msg::EgoState> t_ego(p, topics::kEgoState);
+  Topic<msg::GridMap> t_grid(p, topics::kGridMap);
+  Topic<msg::RiskMapStop> t_stop(p, topics::kRiskMapStop);
+  Writer<msg::EgoState> w_ego(p, t_ego, topics::qosFor(topics::kEgoState, 10, partition_));
+  Writer<msg::GridMap> w_grid(p, t_grid, topics::qosFor(topics::kGridMap, 10, partition_));
+  Writer<msg::RiskMapStop> w_stop(p, t_stop, topics::qosFor(topics::kRiskMapStop, 10, partition_));
+  auto planner = startPlanner();
+  ASSERT_TRUE(w_grid.waitForReaders(1, kServiceTimeout)) << planner->log();
+  ASSERT_TRUE(w_stop.waitForReaders(1, kServiceTimeout)) << planner->log();
+  ASSERT_TRUE(w_ego.waitForReaders(1, kServiceTimeout)) << planner->log();
+  auto ego = [&](double stamp) {
+    StampedEgoState e;
+    e.stamp_s = stamp;
+    e.pose_map = f.ego_pose_map;
+    e.speed_mps = f.speed_mps;
+    EgoStateMessage em = toEgoStateMessage(e, "map");
+    w_ego.write(em.view());
+  };
+  ASSERT_TRUE(test::waitUntilHeard(
+      out, "srq_planner", [&](int k) { ego(99.5 + 0.001 * k); }, kServiceTimeout))
+      << planner->log();
+
+  // A risk-free map of 100 m x 100 m at 0.2 m around the ego: the route is inside it.
+  const Position2d ego_xy = f.ego_pose_map.translation().head<2>();
+  const GridGeometry g = GridGeometry::centeredOn(ego_xy, 100.0, 100.0, 0.2);
+  const VisibilityGrid vis = VisibilityGrid::filled(g, CellState::kVisible);
+  const FloatGrid zero = FloatGrid::zeros(g);
+  auto publish = [&](double stamp, const std::function<void(GridMapMessage&)>& spoil,
+                     bool assessed = true, const GridGeometry* geometry = nullptr) {
+    ego(stamp);
+    RiskMapStopMessage stop;
+    stop.header = {stamp, "map"};
+    stop.assessed = assessed;
+    w_stop.write(stop.view());
+    const GridGeometry& gg = geometry ? *geometry : g;
+    const VisibilityGrid v = VisibilityGrid::filled(gg, CellState::kVisible);
+    const FloatGrid z = FloatGrid::zeros(gg);
+    GridMapMessage m = toGridMap(v, z, {stamp, "map"}, &z, &z);
+    if (spoil) {
+      spoil(m);
+    }
+    w_grid.write(m.view());
+  };
+  auto limitsAt = [&](double stamp) -> const StampedLimits* {
+    for (const StampedLimits& l : out.limits) {
+      if (test::sameStamp(l.header.stamp_s, stamp)) {
+        return &l;
+      }
+    }
+    return nullptr;
+  };
+  auto waitLimits = [&](double stamp) {
+    return out.spinUntil([&] { return limitsAt(stamp) != nullptr; }, kServiceTimeout);
+  };
+
+  publish(100.0, nullptr);
+  ASSERT_TRUE(waitLimits(100.0)) << planner->log();
+  const GridGeometry small = GridGeometry::centeredOn(ego_xy, 10.0, 10.0, 0.2);
+  // One at a time: the planner takes all ego states before the maps of a batch, so an ego state
+  // published ahead would make the maps before it stale.
+  publish(100.1, [](GridMapMessage& m) { m.header.frame_id = "odom"; });
+  ASSERT_TRUE(waitLimits(100.1)) << planner->log();
+  publish(100.2, [](GridMapMessage& m) {
+    m.data[3][12345] = std::numeric_limits<float>::quiet_NaN();  // vehicle_risk
+  });
+  ASSERT_TRUE(waitLimits(100.2)) << planner->log();
+  publish(100.3, [](GridMapMessage& m) { m.data[4][777] = -1.0F; });  // pedestrian_risk
+  ASSERT_TRUE(waitLimits(100.3)) << planner->log();
+  publish(100.4, nullptr, true, &small);  // the route leaves it
+  ASSERT_TRUE(waitLimits(100.4)) << planner->log();
+  ego(100.5);
+  ego(102.0);  // the map of 100.5 is now 1.5 s behind the newest input (max_lag_s 1)
+  {
+    RiskMapStopMessage stop;
+    stop.header = {100.5, "map"};
+    w_stop.write(stop.view());
+    GridMapMessage m = toGridMap(vis, zero, {100.5, "map"}, &zero, &zero);
+    w_grid.write(m.view());
+  }
+  ASSERT_TRUE(waitLimits(100.5)) << planner->log();
+  publish(102.1, nullptr);
+  ASSERT_TRUE(waitLimits(102.1)) << planner->log();
+  publish(102.2, nullptr, false);  // the producer did not assess this frame
+  ASSERT_TRUE(waitLimits(102.2)) << planner->log();
+  ASSERT_TRUE(out.spinUntil(
+      [&] {
+        const auto* s = out.lastStatus("srq_planner");
+        return s && s->published >= 8;
+      },
+      kServiceTimeout))
+      << planner->log();
+
+  auto atEgo = [&](double t) {
+    const StampedLimits* l = limitsAt(t);
+    return l->limits.vLimitAt(l->ego_s_m);
+  };
+  for (double t : {100.0, 102.1}) {
+    EXPECT_GT(atEgo(t), v_min + 1.0) << t << ": a risk-free map gives the road/curvature limit";
+  }
+  for (double t : {100.1, 100.2, 100.3, 100.4, 100.5}) {
+    EXPECT_NEAR(atEgo(t), v_min, 1e-9) << t;
+    const StampedLimits* l = limitsAt(t);
+    EXPECT_LE(l->limits.minOver(l->ego_s_m, l->ego_s_m + 100.0), v_min) << t;
+  }
+  EXPECT_EQ(atEgo(102.2), 0.0);
+  const test::ReceivedStatus* s = out.lastStatus("srq_planner");
+  EXPECT_EQ(s->rejected, 5U) << planner->log();
+  EXPECT_EQ(s->failed, 0U);
+  EXPECT_EQ(s->published, 8U);
+  EXPECT_EQ(planner->terminate(SIGTERM, 20s), 0);
+  const std::string log = planner->log();
+  EXPECT_EQ(test::countOf(log, "GridMap.header.frame_id: 'odom'"), 1U) << log;
+  EXPECT_EQ(test::countOf(log, "vehicle_risk: cell"), 1U) << log;
+  EXPECT_EQ(test::countOf(log, "pedestrian_risk: cell"), 1U) << log;
+  EXPECT_EQ(test::countOf(log, "outside the grid"), 1U) << log;
+  EXPECT_EQ(test::countOf(log, "is stale"), 1U) << log;
 }
 
 // Publishing from the test: one good frame, four bad inputs, one good frame.

@@ -178,8 +178,17 @@ void requireSameRaster(const VisibilityGrid& visibility, const FloatGrid& risk, 
 }  // namespace
 
 GridMapMessage toGridMap(const VisibilityGrid& visibility, const FloatGrid& risk,
-                         const HeaderValue& header) {
+                         const HeaderValue& header, const FloatGrid* vehicle_risk,
+                         const FloatGrid* pedestrian_risk) {
   requireSameRaster(visibility, risk, "toGridMap");
+  if ((vehicle_risk == nullptr) != (pedestrian_risk == nullptr)) {
+    throw InvalidArgument("toGridMap: vehicle_risk and pedestrian_risk go together");
+  }
+  const bool classes = vehicle_risk != nullptr;
+  if (classes) {
+    requireSameRaster(visibility, *vehicle_risk, "toGridMap");
+    requireSameRaster(visibility, *pedestrian_risk, "toGridMap");
+  }
   const GridGeometry& g = visibility.geometry;
   GridMapMessage m;
   m.header = header;
@@ -191,8 +200,12 @@ GridMapMessage toGridMap(const VisibilityGrid& visibility, const FloatGrid& risk
   m.center_x_m = g.origin_m.x() + 0.5 * m.length_x_m;
   m.center_y_m = g.origin_m.y() + 0.5 * m.length_y_m;
   m.layers = {grid_layers::kVisibility, grid_layers::kOccupied, grid_layers::kRisk};
+  if (classes) {
+    m.layers.emplace_back(grid_layers::kVehicleRisk);
+    m.layers.emplace_back(grid_layers::kPedestrianRisk);
+  }
   const std::size_t n = g.cellCount();
-  m.data.assign(3, std::vector<float>(n, 0.0F));
+  m.data.assign(m.layers.size(), std::vector<float>(n, 0.0F));
   for (std::size_t k = 0; k < n; ++k) {
     // grid_map index (r, c) = raster cell (width - 1 - r, height - 1 - c), stored at c * width +
     // r: the raster's linear index reversed.
@@ -200,6 +213,10 @@ GridMapMessage toGridMap(const VisibilityGrid& visibility, const FloatGrid& risk
     m.data[0][k] = visibility.cells[cell] == CellState::kVisible ? 1.0F : 0.0F;
     m.data[1][k] = visibility.cells[cell] == CellState::kOccupied ? 1.0F : 0.0F;
     m.data[2][k] = risk.values[cell];
+    if (classes) {
+      m.data[3][k] = vehicle_risk->values[cell];
+      m.data[4][k] = pedestrian_risk->values[cell];
+    }
   }
   return m;
 }
@@ -392,6 +409,101 @@ StampedEgoState fromOdometry(const msg::Odometry& m, const OdometryFrames& frame
   e.speed_mps = std::max(0.0, vx);
   e.accel_mps2 = 0.0;
   return e;
+}
+
+StampedRiskGrid fromGridMap(const msg::GridMap& m) {
+  StampedRiskGrid out;
+  out.stamp_s = validateStamp(m.header.stamp, "GridMap.header");
+  out.frame_id = str(m.header.frame_id);
+  const auto& info = m.info;
+  if (!(std::isfinite(info.resolution) && info.resolution > 0.0)) {
+    invalid("GridMap.info.resolution", std::to_string(info.resolution) + " is not a value > 0");
+  }
+  auto cells = [&](double length, const char* field) {
+    if (!(std::isfinite(length) && length > 0.0)) {
+      invalid(field, std::to_string(length) + " is not a value > 0");
+    }
+    const double n = std::round(length / info.resolution);
+    if (std::abs(n * info.resolution - length) > 1e-6 * length || n > 1e5) {
+      invalid(field, std::to_string(length) + " m is not a whole number of " +
+                         std::to_string(info.resolution) + " m cells (up to 100000)");
+    }
+    return static_cast<int>(n);
+  };
+  const int size_x = cells(info.length_x, "GridMap.info.length_x");
+  const int size_y = cells(info.length_y, "GridMap.info.length_y");
+  const msg::Point& c = info.pose.position;
+  if (!(std::isfinite(c.x) && std::isfinite(c.y))) {
+    invalid("GridMap.info.pose.position", "is not finite");
+  }
+  const msg::Quaternion& q = info.pose.orientation;
+  // srq reads axis-aligned maps only (as grid_map itself stores them: its pose is a position).
+  if (!(std::abs(q.x) < 1e-6 && std::abs(q.y) < 1e-6 && std::abs(q.z) < 1e-6 &&
+        std::abs(std::abs(q.w) - 1.0) < 1e-6)) {
+    invalid("GridMap.info.pose.orientation", "is not the identity (a rotated map)");
+  }
+  if (m.outer_start_index != 0 || m.inner_start_index != 0) {
+    invalid("GridMap.outer_start_index", "a circular-buffer shift (start indices not 0)");
+  }
+  if (m.layers._length != m.data._length) {
+    invalid("GridMap.data", std::to_string(m.data._length) + " matrices for " +
+                                std::to_string(m.layers._length) + " layers");
+  }
+  GridGeometry& g = out.layers.geometry;
+  g.resolution_m = info.resolution;
+  g.width = size_x;
+  g.height = size_y;
+  g.origin_m = Position2d(c.x - 0.5 * info.length_x, c.y - 0.5 * info.length_y);
+  const std::size_t n = g.cellCount();
+  for (std::uint32_t l = 0; l < m.layers._length; ++l) {
+    const std::string name = str(m.layers._buffer[l]);
+    std::vector<float>* dst = nullptr;
+    if (name == grid_layers::kRisk) {
+      dst = &out.layers.risk;
+    } else if (name == grid_layers::kVehicleRisk) {
+      dst = &out.layers.vehicle_risk;
+    } else if (name == grid_layers::kPedestrianRisk) {
+      dst = &out.layers.pedestrian_risk;
+    } else {
+      continue;
+    }
+    const std::string field = "GridMap.data[" + std::to_string(l) + "] (" + name + ")";
+    const msg::Float32MultiArray& a = m.data._buffer[l];
+    const auto& dim = a.layout.dim;
+    if (dim._length != 2 || dim._buffer[0].size != static_cast<std::uint32_t>(size_y) ||
+        dim._buffer[1].size != static_cast<std::uint32_t>(size_x) || a.layout.data_offset != 0) {
+      invalid(field + ".layout", "is not the column-major " + std::to_string(size_x) + " x " +
+                                     std::to_string(size_y) +
+                                     " matrix of the info (dim [columns, rows], offset 0)");
+    }
+    if (a.data._length != n) {
+      invalid(field + ".data",
+              "has " + std::to_string(a.data._length) + " values, expected " + std::to_string(n));
+    }
+    // grid_map's column-major data[k] is raster cell N - 1 - k (toGridMap).
+    dst->resize(n);
+    for (std::size_t k = 0; k < n; ++k) {
+      (*dst)[n - 1 - k] = a.data._buffer[k];
+    }
+  }
+  if (out.layers.risk.empty() && !out.layers.hasClassLayers()) {
+    invalid("GridMap.layers", "has no risk layer (risk, or vehicle_risk and pedestrian_risk)");
+  }
+  return out;
+}
+
+StampedRiskMapStop fromRiskMapStop(const msg::RiskMapStop& m) {
+  StampedRiskMapStop out;
+  out.stamp_s = validateStamp(m.header.stamp, "RiskMapStop.header");
+  out.frame_id = str(m.header.frame_id);
+  out.assessed = m.assessed;
+  if (m.has_stop) {
+    if (!(std::isfinite(m.x_m) && std::isfinite(m.y_m))) {
+      invalid("RiskMapStop.x_m", "the stop point is not finite");
+    }
+    out.stop_m = Position2d(m.x_m, m.y_m);
+  }
+  return out;
 }
 
 std::vector<std::int64_t> fromRoute(const msg::Route& m) {

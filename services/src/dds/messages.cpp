@@ -166,6 +166,15 @@ const msg::Route& RouteMessage::view() {
   return msg_;
 }
 
+const msg::RiskMapStop& RiskMapStopMessage::view() {
+  fillHeader(msg_.header, header);
+  msg_.assessed = assessed;
+  msg_.has_stop = has_stop;
+  msg_.x_m = x_m;
+  msg_.y_m = y_m;
+  return msg_;
+}
+
 const msg::SpeedLimits& SpeedLimitsMessage::view() {
   fillHeader(msg_.header, header);
   msg_.ego_s_m = ego_s_m;

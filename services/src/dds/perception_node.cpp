@@ -8,6 +8,7 @@
 #include <mutex>
 #include <thread>
 
+#include "srq/risk/risk_map.hpp"
 #include "srq/services/dds/convert_planning.hpp"
 #include "srq/services/dds/ego_history.hpp"
 #include "srq/services/dds/ego_input.hpp"
@@ -76,6 +77,7 @@ struct PerceptionNode::Impl {
         t_heatmap(participant, topics::kHeatmap),
         t_visibility(participant, topics::kVisibility),
         t_grid(participant, topics::kGridMap),
+        t_stop(participant, topics::kRiskMapStop),
         t_costmap(participant, topics::kCostmap),
         t_limits(participant, topics::kSpeedLimits),
         t_status(participant, topics::kStatus),
@@ -87,6 +89,7 @@ struct PerceptionNode::Impl {
         w_heatmap(participant, t_heatmap, qos(topics::kHeatmap)),
         w_visibility(participant, t_visibility, qos(topics::kVisibility)),
         w_grid(participant, t_grid, qos(topics::kGridMap)),
+        w_stop(participant, t_stop, qos(topics::kRiskMapStop)),
         w_costmap(participant, t_costmap, qos(topics::kCostmap)),
         w_limits(participant, t_limits, qos(topics::kSpeedLimits)),
         w_status(participant, t_status, qos(topics::kStatus)),
@@ -208,8 +211,10 @@ struct PerceptionNode::Impl {
         spdlog::info("{}: frame {:.6f}: registration ok again", kNode, header.stamp_s);
       }
       last_frame_misregistered = out.misregistered();
-      SpeedLimitsMessage limits = toSpeedLimits(out.limits, out.ego_route_s_m, header);
-      w_limits.write(limits.view());
+      if (cfg.dds.publish_speed_limits) {
+        SpeedLimitsMessage limits = toSpeedLimits(out.limits, out.ego_route_s_m, header);
+        w_limits.write(limits.view());
+      }
       guard.countPublished();
       if (out.scan_degenerate) {
         // Blocked or failing lidar: the rasters are OCCLUDED but for the sensor's cell.
@@ -281,7 +286,23 @@ struct PerceptionNode::Impl {
           toRiskCostmap(out.risk_map, out.visibility, cfg.dds.costmap_full_scale_risk, header);
       w_costmap.write(cost.view());
       if (cfg.dds.publish_grid_map) {
-        GridMapMessage grid = toGridMap(out.visibility, out.risk_map, header);
+        // What the map cannot carry goes first on its own topic with the same stamp: whether
+        // the frame was assessed, and the stop point (docs/grid_map.md).
+        RiskMapStopMessage stop;
+        stop.header = header;
+        stop.assessed = !out.misregistered();
+        if (out.risk.static_pvs) {
+          const Position2d p = pipeline.route().path().pointAt(out.risk.static_pvs->stop_route_s_m);
+          stop.has_stop = true;
+          stop.x_m = p.x();
+          stop.y_m = p.y();
+        }
+        w_stop.write(stop.view());
+        // The classes apart, for a planner that clusters per class (docs/route_sampling.md).
+        const risk::RiskLayers classes = risk::paintRiskLayers(
+            out.risk, pipeline.laneMap(), out.visibility.geometry, pipeline.config().risk);
+        GridMapMessage grid =
+            toGridMap(out.visibility, out.risk_map, header, &classes.vehicle, &classes.pedestrian);
         w_grid.write(grid.view());
       }
       if (cfg.dds.publish_heatmap) {
@@ -356,6 +377,7 @@ struct PerceptionNode::Impl {
   Topic<msg::Image> t_heatmap;
   Topic<msg::OccupancyGrid> t_visibility;
   Topic<msg::GridMap> t_grid;
+  Topic<msg::RiskMapStop> t_stop;
   Topic<msg::OccupancyGrid> t_costmap;
   Topic<msg::SpeedLimits> t_limits;
   Topic<msg::ServiceStatus> t_status;
@@ -367,6 +389,7 @@ struct PerceptionNode::Impl {
   Writer<msg::Image> w_heatmap;
   Writer<msg::OccupancyGrid> w_visibility;
   Writer<msg::GridMap> w_grid;
+  Writer<msg::RiskMapStop> w_stop;
   Writer<msg::OccupancyGrid> w_costmap;
   Writer<msg::SpeedLimits> w_limits;
   Writer<msg::ServiceStatus> w_status;

@@ -8,10 +8,13 @@
 #include <deque>
 #include <optional>
 
+#include "srq/planning/risk_grid_limits.hpp"
+#include "srq/risk/errors.hpp"
 #include "srq/services/dds/convert_planning.hpp"
 #include "srq/services/dds/ego_history.hpp"
 #include "srq/services/dds/ego_input.hpp"
 #include "srq/services/dds/input_monitor.hpp"
+#include "srq/services/dds/perception_node.hpp"
 #include "srq/services/dds/reader.hpp"
 #include "srq/services/dds/topics.hpp"
 #include "srq/services/dds/waitset.hpp"
@@ -27,6 +30,22 @@ double wallNow() {
   return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
 }
 
+/// The frame of the lane map, which the risk map must be given in.
+constexpr const char* kMapFrame = "map";
+/// Stop messages kept for pairing with maps of the same stamp.
+constexpr std::size_t kMaxStops = 64;
+
+bool riskMapInput(const services::ServiceConfig& c) { return c.dds.planner_input == "risk_map"; }
+
+services::Recording requireScene(const services::ServiceConfig& c) {
+  if (!c.scene) {
+    throw ConfigError(c.file +
+                      ": scene: is required for the planner with dds.planner_input: risk_map (the "
+                      "lane map and route it samples the risk map along)");
+  }
+  return *c.scene;
+}
+
 }  // namespace
 
 planning::PlannerState plannerStart(double ego_s_m, const StampedEgoState& ego,
@@ -36,21 +55,50 @@ planning::PlannerState plannerStart(double ego_s_m, const StampedEgoState& ego,
 }
 
 struct PlannerNode::Impl {
+  /// A received risk map (planner_input: risk_map).
+  struct QueuedMap {
+    std::optional<double> stamp_s;        ///< header.stamp, if it was valid
+    std::optional<StampedRiskGrid> grid;  ///< empty: rejected, plan the conservative limit
+    Clock::time_point arrived;
+  };
   explicit Impl(const services::ServiceConfig& c)
       : cfg(c),
         participant(c.dds.domain_id),
         t_limits(participant, topics::kSpeedLimits),
         t_profile(participant, topics::kSpeedProfile),
         t_status(participant, topics::kStatus),
-        r_limits(participant, t_limits, qos(topics::kSpeedLimits)),
         ego_in(participant, c.dds),
         w_profile(participant, t_profile, qos(topics::kSpeedProfile)),
         w_status(participant, t_status, qos(topics::kStatus)),
         waitset(participant),
         guard(kNode),
         gate(StampGateOptions{c.dds.max_lag_s}),
-        monitor(topics::kSpeedLimits, InputMonitorOptions{.stall_s = c.dds.max_lag_s}) {
-    waitset.attach(r_limits);
+        monitor(riskMapInput(c) ? topics::kGridMap : topics::kSpeedLimits,
+                InputMonitorOptions{.stall_s = c.dds.max_lag_s}) {
+    if (riskMapInput(c)) {
+      // The risk map in, the limits out on rt/speed_limits (for viewers, as perception would).
+      scene = requireScene(c);
+      lanes = services::loadSceneLaneMap(*scene);
+      route = Route::build(*lanes, scene->route);
+      sampling.step_m = c.srq.risk.route_step_m;
+      sampling.corridor_half_width_m = c.dds.risk_map_corridor_half_width_m;
+      t_grid = std::make_unique<Topic<msg::GridMap>>(participant, topics::kGridMap);
+      t_stop = std::make_unique<Topic<msg::RiskMapStop>>(participant, topics::kRiskMapStop);
+      t_route = std::make_unique<Topic<msg::Route>>(participant, topics::kRoute);
+      r_grid = std::make_unique<Reader<msg::GridMap>>(participant, *t_grid, qos(topics::kGridMap));
+      r_stop = std::make_unique<Reader<msg::RiskMapStop>>(participant, *t_stop,
+                                                          qos(topics::kRiskMapStop));
+      r_route = std::make_unique<Reader<msg::Route>>(participant, *t_route, qos(topics::kRoute));
+      w_limits = std::make_unique<Writer<msg::SpeedLimits>>(participant, t_limits,
+                                                            qos(topics::kSpeedLimits));
+      waitset.attach(*r_grid);
+      waitset.attach(*r_stop);
+      waitset.attach(*r_route);
+    } else {
+      r_limits = std::make_unique<Reader<msg::SpeedLimits>>(participant, t_limits,
+                                                            qos(topics::kSpeedLimits));
+      waitset.attach(*r_limits);
+    }
     ego_in.attachTo(waitset);
   }
 
@@ -63,14 +111,157 @@ struct PlannerNode::Impl {
       gate.admit(ego_in.topic(), e.stamp_s);
       egos.push(e);
     });
-    r_limits.take([&](const msg::SpeedLimits& m, const SampleInfo&) {
-      guard.accept(topics::kSpeedLimits, [&] {
-        StampedLimits l = fromSpeedLimits(m);
-        gate.admit(topics::kSpeedLimits, l.header.stamp_s);
-        noteInput(kNode, monitor, l.header.stamp_s);
-        queue.push_back({std::move(l), Clock::now()});
+    if (r_limits) {
+      r_limits->take([&](const msg::SpeedLimits& m, const SampleInfo&) {
+        guard.accept(topics::kSpeedLimits, [&] {
+          StampedLimits l = fromSpeedLimits(m);
+          gate.admit(topics::kSpeedLimits, l.header.stamp_s);
+          noteInput(kNode, monitor, l.header.stamp_s);
+          queue.push_back({std::move(l), Clock::now()});
+        });
+      });
+    }
+    if (r_grid) {
+      takeRiskMapInputs();
+    }
+  }
+
+  // ---- planner_input: risk_map ----------------------------------------------------------------
+
+  void takeRiskMapInputs() {
+    // The route first: one that came with a map applies to that map.
+    r_route->take([&](const msg::Route& m, const SampleInfo&) {
+      guard.accept(topics::kRoute, [&] {
+        const std::vector<LaneId> ids = fromRoute(m);
+        try {
+          route = Route::build(*lanes, ids);  // built first: a RouteError changes nothing
+        } catch (const RouteError& e) {
+          throw ValidationError(std::string("Route.lane_ids: ") + e.what() +
+                                "; the old route stays");
+        }
+        spdlog::info("{}: route replaced from the next map: {} lanes", kNode, ids.size());
       });
     });
+    r_stop->take([&](const msg::RiskMapStop& m, const SampleInfo&) {
+      guard.accept(topics::kRiskMapStop, [&] {
+        stops.push_back(fromRiskMapStop(m));
+        if (stops.size() > kMaxStops) {
+          stops.pop_front();
+        }
+      });
+    });
+    r_grid->take([&](const msg::GridMap& m, const SampleInfo&) {
+      QueuedMap q;
+      q.arrived = Clock::now();
+      try {
+        q.stamp_s = validateStamp(m.header.stamp, "GridMap.header");
+      } catch (const ValidationError&) {
+        q.stamp_s = std::nullopt;  // planned at the newest ego state's stamp
+      }
+      guard.accept(topics::kGridMap, [&] {
+        StampedRiskGrid g = fromGridMap(m);
+        if (g.frame_id != kMapFrame) {
+          throw ValidationError("GridMap.header.frame_id: '" + g.frame_id +
+                                "' is not the lane map's frame '" + kMapFrame + "'");
+        }
+        gate.admit(topics::kGridMap, g.stamp_s);  // stale beyond max_lag_s, out of order
+        noteInput(kNode, monitor, g.stamp_s);
+        q.grid = std::move(g);
+      });
+      // A rejected map is still answered: with the conservative limit, not the road speed.
+      maps.push_back(std::move(q));
+    });
+  }
+
+  const StampedRiskMapStop* stopFor(double stamp) const {
+    for (auto it = stops.rbegin(); it != stops.rend(); ++it) {
+      if (it->stamp_s == stamp) {
+        return &*it;
+      }
+    }
+    return nullptr;
+  }
+
+  /// Plans the queued maps in order; a head without its ego state or stop message waits
+  /// (bounded by ego_wait_s).
+  void planReadyMaps() {
+    while (!maps.empty()) {
+      QueuedMap& q = maps.front();
+      const bool waited_out =
+          Clock::now() - q.arrived > std::chrono::duration<double>(cfg.dds.ego_wait_s);
+      const StampedEgoState* ego = q.stamp_s ? egoFor(*q.stamp_s) : egos.newest();
+      if (ego == nullptr) {
+        if (!waited_out) {
+          return;
+        }
+        guard.reject(topics::kGridMap, "header.stamp: no ego state received to plan from");
+        maps.pop_front();
+        status_dirty = true;
+        continue;
+      }
+      const double stamp = q.stamp_s ? *q.stamp_s : ego->stamp_s;
+      std::optional<StampedRiskMapStop> stop;
+      if (q.grid) {
+        if (const StampedRiskMapStop* s = stopFor(stamp)) {
+          stop = *s;
+        } else if (!waited_out) {
+          return;
+        } else {
+          // Without it the map may hide a static phantom or an unassessed frame.
+          guard.reject(topics::kRiskMapStop, "no stop message with the map's stamp " +
+                                                 std::to_string(stamp) +
+                                                 " (planning the conservative limit)");
+          q.grid.reset();
+        }
+      }
+      planMap(q, stamp, *ego, stop);
+      maps.pop_front();
+    }
+  }
+
+  void planMap(const QueuedMap& q, double stamp, const StampedEgoState& ego,
+               const std::optional<StampedRiskMapStop>& stop) {
+    const auto t0 = Clock::now();
+    // The ego on the route as the perception service's pipeline places it.
+    const risk::EgoState e = makeFrameInput(*scene, StampedCloud{}, ego).ego;
+    const double ego_s = route->projectEgo(e.position_m).s_m;
+    const planning::SpeedLimitOptions& opts = cfg.srq.speed_limits;
+    planning::SpeedLimitProfile limits;
+    const char* basis = "risk map";
+    if (!q.grid) {
+      limits = planning::conservativeLimits(*route, ego_s, opts);
+      basis = "conservative (map rejected)";
+    } else if (!stop->assessed) {
+      // The producer says the frame was not assessed (misregistered): stop, as it would.
+      limits = planning::stopLimits(std::min(0.0, ego_s), std::max(route->length_m(), ego_s), opts);
+      basis = "stop (frame not assessed)";
+    } else {
+      try {
+        std::optional<double> stop_s;
+        if (stop->stop_m) {
+          stop_s = route->path().project(*stop->stop_m).s_m;
+        }
+        limits =
+            planning::limitsFromRiskGrid(q.grid->layers, *route, stop_s, sampling, opts).limits;
+      } catch (const InputError& err) {
+        guard.reject(topics::kGridMap,
+                     std::string(err.what()) + " (planning the conservative limit)");
+        limits = planning::conservativeLimits(*route, ego_s, opts);
+        basis = "conservative (map rejected)";
+      }
+    }
+    const double limits_ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+    StampedLimits l{{stamp, kMapFrame}, ego_s, std::move(limits)};
+    try {
+      SpeedLimitsMessage m = toSpeedLimits(l.limits, l.ego_s_m, l.header);
+      w_limits->write(m.view());
+    } catch (const std::exception& err) {
+      guard.countFailure();
+      spdlog::error("{}: map {:.6f}: publishing the limits failed: {}", kNode, stamp, err.what());
+    }
+    spdlog::info("{}: map {:.6f}: limits from {}: {:.2f} m/s at the ego ({:.2f} ms)", kNode, stamp,
+                 basis, l.limits.vLimitAt(ego_s), limits_ms);
+    plan(l, ego);
   }
 
   const StampedEgoState* egoFor(double stamp) const {
@@ -83,6 +274,7 @@ struct PlannerNode::Impl {
 
   /// Plans the queued limits in order; a head without any ego state waits (bounded).
   void planReady() {
+    planReadyMaps();
     while (!queue.empty()) {
       const double stamp = queue.front().limits.header.stamp_s;
       const StampedEgoState* ego = egoFor(stamp);
@@ -150,20 +342,35 @@ struct PlannerNode::Impl {
   Topic<msg::SpeedLimits> t_limits;
   Topic<msg::SpeedProfile> t_profile;
   Topic<msg::ServiceStatus> t_status;
-  Reader<msg::SpeedLimits> r_limits;
+  std::unique_ptr<Reader<msg::SpeedLimits>> r_limits;  // planner_input: limits
   EgoInput ego_in;
   Writer<msg::SpeedProfile> w_profile;
   Writer<msg::ServiceStatus> w_status;
   WaitSet waitset;
   BoundaryGuard guard;
   StampGate gate;
-  InputMonitor monitor;  // rt/speed_limits: gaps and stalls (a stalled perception)
+  InputMonitor monitor;  // rt/speed_limits or the risk map: gaps and stalls (a stalled perception)
   EgoHistory egos;
   struct Queued {
     StampedLimits limits;
     Clock::time_point arrived;
   };
   std::deque<Queued> queue;
+
+  // planner_input: risk_map (else empty / null).
+  std::optional<services::Recording> scene;
+  std::optional<LaneMap> lanes;
+  std::optional<Route> route;
+  risk::RouteSamplingOptions sampling;
+  std::unique_ptr<Topic<msg::GridMap>> t_grid;
+  std::unique_ptr<Topic<msg::RiskMapStop>> t_stop;
+  std::unique_ptr<Topic<msg::Route>> t_route;
+  std::unique_ptr<Reader<msg::GridMap>> r_grid;
+  std::unique_ptr<Reader<msg::RiskMapStop>> r_stop;
+  std::unique_ptr<Reader<msg::Route>> r_route;
+  std::unique_ptr<Writer<msg::SpeedLimits>> w_limits;
+  std::deque<QueuedMap> maps;
+  std::deque<StampedRiskMapStop> stops;
   Clock::time_point last_status{};
   bool status_dirty = true;
 };
@@ -175,8 +382,8 @@ PlannerNode::~PlannerNode() = default;
 
 std::uint64_t PlannerNode::run(const std::atomic<bool>& stop) {
   Impl& s = *impl_;
-  spdlog::info("{}: serving {} on domain {}{}", kNode, topics::kSpeedLimits,
-               s.participant.domainId(),
+  spdlog::info("{}: serving {} on domain {}{}", kNode,
+               s.r_grid ? topics::kGridMap : topics::kSpeedLimits, s.participant.domainId(),
                s.cfg.dds.partition.empty() ? "" : ", partition " + s.cfg.dds.partition);
   s.publishStatus();
   const auto period = std::chrono::duration<double>(s.cfg.dds.status_period_s);

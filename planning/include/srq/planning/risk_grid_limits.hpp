@@ -30,4 +30,14 @@ RiskGridLimits limitsFromRiskGrid(const risk::RiskGridLayers& grid, const Route&
                                   const risk::RouteSamplingOptions& sampling,
                                   const SpeedLimitOptions& options);
 
+/// The limit of a frame whose risk map was rejected (stale, wrong frame, the route outside it,
+/// bad values): its risk is unknown, and unknown is not free. The route's road and curvature
+/// limits capped over the whole route by the lowest v_occ_min of the two laws, i.e. as if one
+/// cluster at c_th_max covered it (one "occlusion" cluster of risk max c_th_max); no stop point
+/// (none is known). Not the road speed, and not a stop either: a dropped map makes the ego crawl
+/// until the next good one (a misregistered frame, which is known to be wrong, stops).
+/// @param ego_s_m the ego's route s; the cluster covers [min(0, ego_s), max(length, ego_s)]
+SpeedLimitProfile conservativeLimits(const Route& route, double ego_s_m,
+                                     const SpeedLimitOptions& options);
+
 }  // namespace srq::planning

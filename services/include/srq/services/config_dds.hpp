@@ -75,6 +75,16 @@ struct DdsServiceOptions {
   /// [risk] risk that maps to cost 100 on rt/occlusion_risk/costmap (cost = ceil(100 risk /
   /// this), capped at 100; see docs/grid_map.md). SRQ risk is in m^2/s.
   double costmap_full_scale_risk = 10.0;
+  /// [bool] perception: publish rt/speed_limits. false when the planner builds its limits from
+  /// the risk map (`planner_input: risk_map`); the planner then publishes them there itself.
+  bool publish_speed_limits = true;
+  /// [-] planner: what it plans from: "limits" (rt/speed_limits from perception) or "risk_map"
+  /// (rt/occlusion_risk/grid with rt/occlusion_risk/stop, sampled along the scene's route;
+  /// docs/route_sampling.md). risk_map needs a scene (lane map and route).
+  std::string planner_input = "limits";
+  /// [m] planner, risk_map: half-width of the ego's corridor the map is sampled over
+  /// (risk::RouteSamplingOptions::corridor_half_width_m; 0.1 m, half a 0.2 m cell).
+  double risk_map_corridor_half_width_m = 0.1;
 
   bool IsValid(std::string* why) const;
 };
@@ -85,7 +95,7 @@ struct ServiceConfig {
   SrqConfig srq = defaultConfig();  ///< from srq_config (or defaults)
   DdsServiceOptions dds;            ///< `dds:`
   /// `scene:`: lane map, route, sensor mounting, cloud frame and ego footprint, as a Recording
-  /// without frames (recording.hpp). Absent when the file has no scene (planner).
+  /// without frames (recording.hpp). Absent when the file has no scene (a planner on limits).
   std::optional<Recording> scene;
 };
 

@@ -11,6 +11,7 @@
 
 #include <Eigen/Geometry>
 #include <cstdint>
+#include <optional>
 #include <span>
 #include <string>
 #include <vector>
@@ -18,6 +19,7 @@
 #include "srq/mapping/point_cloud.hpp"
 #include "srq/risk/ego_state.hpp"
 #include "srq/risk/grid.hpp"
+#include "srq/risk/route_sampling.hpp"
 #include "srq/services/dds/messages.hpp"
 
 namespace srq::dds {
@@ -83,6 +85,8 @@ namespace grid_layers {
 inline constexpr const char* kVisibility = "visibility";  ///< 1 visible free, else 0
 inline constexpr const char* kOccupied = "occupied";      ///< 1 occupied, else 0
 inline constexpr const char* kRisk = "risk";              ///< the RiskMap value
+inline constexpr const char* kVehicleRisk = "vehicle_risk";        ///< phantom vehicles' share
+inline constexpr const char* kPedestrianRisk = "pedestrian_risk";  ///< phantom pedestrians'
 }  // namespace grid_layers
 
 /// Visibility and risk (same geometry) as one grid_map_msgs/GridMap with layers visibility,
@@ -90,9 +94,12 @@ inline constexpr const char* kRisk = "risk";              ///< the RiskMap value
 /// included: that is where the risk is). The map is centred on the raster, identity orientation;
 /// grid_map index (0, 0) is the cell of largest x and y, rows run along -x and columns along -y,
 /// so with column-major storage data[k] is raster cell N - 1 - k (N = cells).
+/// With `vehicle_risk` and `pedestrian_risk` (both or neither; the RiskMap's classes apart,
+/// risk::paintRiskLayers) the layers vehicle_risk and pedestrian_risk follow.
 /// @throws InvalidArgument if the geometries or sizes differ.
 GridMapMessage toGridMap(const VisibilityGrid& visibility, const FloatGrid& risk,
-                         const HeaderValue& header);
+                         const HeaderValue& header, const FloatGrid* vehicle_risk = nullptr,
+                         const FloatGrid* pedestrian_risk = nullptr);
 
 /// The risk as a nav_msgs/OccupancyGrid costmap on the raster's geometry (as toOccupancyGrid):
 /// cost = ceil(100 risk / full_scale_risk) capped at 100 where risk > 0 (a non-finite risk is
@@ -138,6 +145,35 @@ struct OdometryFrames {
 /// `frames`, NaN/Inf position, orientation or twist.linear.x, a quaternion of norm outside
 /// [0.5, 2], bad stamp.
 StampedEgoState fromOdometry(const msg::Odometry& m, const OdometryFrames& frames);
+
+/// A risk map received as a GridMap.
+struct StampedRiskGrid {
+  double stamp_s = 0.0;
+  std::string frame_id;          ///< header.frame_id (the receiver checks it against its own)
+  risk::RiskGridLayers layers;   ///< raster order (row-major from the corner of smallest x, y)
+};
+
+/// grid_map_msgs/GridMap -> risk layers (`risk`, and `vehicle_risk` + `pedestrian_risk` when
+/// both are present; other layers are ignored), undoing toGridMap()'s layout (docs/grid_map.md).
+/// Values are not checked here (risk::validateRiskGrid does).
+/// @throws ValidationError naming the field: bad stamp, resolution or lengths not finite and > 0
+/// or not a whole number of cells, a non-finite centre, a rotated map (orientation not
+/// identity), a circular-buffer shift (start indices not 0), layers and data differing in number,
+/// a layer's layout other than 2 dims (size_y columns, size_x rows, offset 0) or its data size,
+/// no risk layer.
+StampedRiskGrid fromGridMap(const msg::GridMap& m);
+
+/// The stop message of a risk map, as received.
+struct StampedRiskMapStop {
+  double stamp_s = 0.0;
+  std::string frame_id;
+  bool assessed = true;
+  std::optional<Position2d> stop_m;  ///< [m] the stop point, if there is one
+};
+
+/// srq RiskMapStop -> value. @throws ValidationError naming the field: bad stamp, non-finite
+/// stop point (when has_stop).
+StampedRiskMapStop fromRiskMapStop(const msg::RiskMapStop& m);
 
 /// srq Route -> lane ids. Whether they form a route of the loaded lane map is the service's
 /// check (Route::build).

@@ -150,6 +150,21 @@ class RouteMessage {
   msg::Route msg_{};
 };
 
+/// The srq RiskMapStop of a risk map (srq_msgs.idl).
+class RiskMapStopMessage {
+ public:
+  HeaderValue header;
+  bool assessed = true;
+  bool has_stop = false;
+  double x_m = 0.0;  ///< [m] stop point in header.frame_id
+  double y_m = 0.0;  ///< [m]
+
+  const msg::RiskMapStop& view();
+
+ private:
+  msg::RiskMapStop msg_{};
+};
+
 /// One speed limit interval (srq_msgs SpeedLimit).
 struct SpeedLimitValue {
   double s_start_m = 0.0;

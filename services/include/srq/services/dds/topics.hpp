@@ -16,6 +16,7 @@ inline constexpr const char* kEgoState = "rt/ego_state";              ///< srq E
 inline constexpr const char* kRisk = "rt/occlusion_risk";             ///< Image 32FC1 out
 inline constexpr const char* kHeatmap = "rt/occlusion_risk/heatmap";  ///< Image rgb8 out
 inline constexpr const char* kGridMap = "rt/occlusion_risk/grid";     ///< GridMap out
+inline constexpr const char* kRiskMapStop = "rt/occlusion_risk/stop";  ///< srq RiskMapStop
 inline constexpr const char* kCostmap = "rt/occlusion_risk/costmap";  ///< OccupancyGrid out
 inline constexpr const char* kVisibility = "rt/visibility";           ///< OccupancyGrid out
 inline constexpr const char* kSpeedLimits = "rt/speed_limits";        ///< srq SpeedLimits

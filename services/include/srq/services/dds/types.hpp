@@ -27,6 +27,7 @@ using Float32MultiArray = std_msgs_msg_dds__Float32MultiArray_;
 using Odometry = nav_msgs_msg_dds__Odometry_;
 using GridMap = grid_map_msgs_msg_dds__GridMap_;
 using Route = srq_msgs_msg_dds__Route_;
+using RiskMapStop = srq_msgs_msg_dds__RiskMapStop_;
 using Image = sensor_msgs_msg_dds__Image_;
 using PointField = sensor_msgs_msg_dds__PointField_;
 using PointCloud2 = sensor_msgs_msg_dds__PointCloud2_;
@@ -59,6 +60,7 @@ SRQ_DDS_TOPIC_TYPE(nav_msgs_msg_dds__Odometry_)
 SRQ_DDS_TOPIC_TYPE(grid_map_msgs_msg_dds__GridMap_)
 SRQ_DDS_TOPIC_TYPE(srq_msgs_msg_dds__EgoState_)
 SRQ_DDS_TOPIC_TYPE(srq_msgs_msg_dds__Route_)
+SRQ_DDS_TOPIC_TYPE(srq_msgs_msg_dds__RiskMapStop_)
 SRQ_DDS_TOPIC_TYPE(srq_msgs_msg_dds__SpeedLimits_)
 SRQ_DDS_TOPIC_TYPE(srq_msgs_msg_dds__SpeedProfile_)
 SRQ_DDS_TOPIC_TYPE(srq_msgs_msg_dds__ServiceStatus_)
