@@ -22,8 +22,10 @@ SpeedLimitProfile conservativeLimits(const Route& route, double ego_s_m,
   SpeedLimitProfile p = computeSpeedLimits({0.0}, {0.0}, {}, std::nullopt, &route, options);
   RiskCluster c;
   c.risk_class = RiskClass::kVehicle;
-  c.s_begin_m = std::min(0.0, ego_s_m);
-  c.s_end_m = std::max(route.length_m(), ego_s_m);
+  // Beyond the route's ends too (the sampled limits hold their end values there, and a plan
+  // from near the end reaches past it).
+  c.s_begin_m = std::min(0.0, ego_s_m) - options.extend_beyond_m;
+  c.s_end_m = std::max(route.length_m(), ego_s_m) + options.extend_beyond_m;
   c.weighted_s_m = c.s_begin_m;
   // The risk at which the law reaches v_occ_min (finite: the limits message carries it).
   c.total_risk = std::max(options.vehicle.c_th_max, options.pedestrian.c_th_max);

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
 
 #include "services/test_utils.hpp"
@@ -525,6 +526,32 @@ TEST_F(SamplePipeline, RiskGridLimitsReproduceTheAssessedProfile) {
     EXPECT_LE(max_dl, 0.1);
     EXPECT_LE(max_dplan, 0.05);
     EXPECT_TRUE(plan.summary.usable);
+  }
+}
+
+// A rejected map's limit: never above the lowest v_occ_min anywhere on the route (the road
+// speed would take absence of evidence for free road), and the road / curvature limit where that
+// is lower; no stop point.
+TEST_F(SamplePipeline, ConservativeLimitsCapTheRouteAtTheLowestOcclusionLimit) {
+  const SrqConfig& cfg = pipeline_->config();
+  const Route& route = pipeline_->route();
+  const double v_min =
+      std::min(cfg.speed_limits.vehicle.v_occ_min_mps, cfg.speed_limits.pedestrian.v_occ_min_mps);
+  const planning::SpeedLimitProfile road =
+      planning::computeSpeedLimits({0.0}, {0.0}, {}, std::nullopt, &route, cfg.speed_limits);
+  const planning::SpeedLimitProfile c = planning::conservativeLimits(route, 12.0, cfg.speed_limits);
+  EXPECT_FALSE(c.stop_s_m.has_value());
+  ASSERT_EQ(c.clusters.size(), 1U);
+  EXPECT_TRUE(std::isfinite(c.clusters[0].total_risk)) << "the limits message carries it";
+  bool road_above = false;
+  for (double s = -5.0; s <= route.length_m() + 5.0; s += 0.25) {
+    EXPECT_LE(c.vLimitAt(s), v_min) << s;
+    EXPECT_DOUBLE_EQ(c.vLimitAt(s), std::min(v_min, road.vLimitAt(s))) << s;
+    road_above = road_above || road.vLimitAt(s) > v_min + 1.0;
+  }
+  EXPECT_TRUE(road_above) << "the cap is not vacuous";
+  for (std::size_t k = 0; k < c.s_m.size(); ++k) {
+    EXPECT_LE(c.v_limit_mps[k], v_min);
   }
 }
 

@@ -37,6 +37,7 @@ RiskGridLimits limitsFromRiskGrid(const risk::RiskGridLayers& grid, const Route&
 /// (none is known). Not the road speed, and not a stop either: a dropped map makes the ego crawl
 /// until the next good one (a misregistered frame, which is known to be wrong, stops).
 /// @param ego_s_m the ego's route s; the cluster covers [min(0, ego_s), max(length, ego_s)]
+///        widened by options.extend_beyond_m at both ends
 SpeedLimitProfile conservativeLimits(const Route& route, double ego_s_m,
                                      const SpeedLimitOptions& options);
 

@@ -8,6 +8,15 @@
 // state is s = limits.ego_s_m and the speed and acceleration of the ego state nearest the limits'
 // stamp (within ego_match_s; else the newest ego state), clamped as FramePipeline does, so the
 // profile equals FrameOutput::profile for the same frame.
+//
+// With dds.planner_input: risk_map the planner reads rt/occlusion_risk/grid and
+// rt/occlusion_risk/stop (same stamp) instead, samples the map along the scene's route (or the
+// one received on rt/srq/route) with planning::limitsFromRiskGrid, publishes those limits on
+// rt/speed_limits and plans as above (ego s = the ego state projected onto the route as
+// FramePipeline does). A map it cannot use (frame id not `map`, stale or out-of-order stamp, bad
+// layout, NaN / negative cells, the route leaving it, no stop message within ego_wait_s) is
+// rejected in one line, counted, and answered with planning::conservativeLimits; a map whose
+// stop message says the frame was not assessed gets the stop limit (docs/route_sampling.md).
 
 #include <atomic>
 #include <memory>
