@@ -1,6 +1,7 @@
 #include "srq/risk/route_sampling.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <optional>
@@ -13,9 +14,10 @@ namespace {
 // printf-style message (GCC 12's library has no std::format).
 template <typename... A>
 std::string format(const char* fmt, A... a) {
-  char buf[256];
-  std::snprintf(buf, sizeof buf, fmt, a...);
-  return buf;
+  std::array<char, 256> buf{};
+  // NOLINTNEXTLINE(cppcoreguidelines-pro-type-vararg): printf-style by design (see above)
+  std::snprintf(buf.data(), buf.size(), fmt, a...);
+  return {buf.data()};
 }
 
 // Reads one layer at map points (nearest cell or bilinear between cell centres).

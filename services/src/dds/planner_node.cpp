@@ -174,12 +174,10 @@ struct PlannerNode::Impl {
   }
 
   const StampedRiskMapStop* stopFor(double stamp) const {
-    for (auto it = stops.rbegin(); it != stops.rend(); ++it) {
-      if (it->stamp_s == stamp) {
-        return &*it;
-      }
-    }
-    return nullptr;
+    // Exact: both stamps come from the same header.stamp through validateStamp.
+    const auto it = std::find_if(stops.rbegin(), stops.rend(),
+                                 [&](const StampedRiskMapStop& s) { return s.stamp_s == stamp; });
+    return it == stops.rend() ? nullptr : &*it;
   }
 
   /// Plans the queued maps in order; a head without its ego state or stop message waits
