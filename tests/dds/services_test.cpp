@@ -402,6 +402,93 @@ TEST_F(DdsServices, PlannerRejectsMalformedRiskMapsAndPlansTheConservativeLimit)
   EXPECT_EQ(test::countOf(log, "is stale"), 1U) << log;
 }
 
+// A hand-made map from this process with one vehicle-risk blob of 100 m^2/s on the route, over
+// the ten route samples s_k .. s_k+9 ahead of the ego (0.5 m apart, cells whose centre projects
+// within half a sample of them, up to 2 m either side): r_c = 10 x 100 x 0.5 m = 500 m^3/s, so the
+// law gives v_c = 8.33 + (2.78 - 8.33) (500 - 50) / (5000 - 50) = 7.8255 m/s in force from the
+// lead-in p_c - (1 s v_c + 2 m) to the blob's last sample, and the plan keeps under it there.
+TEST_F(DdsServices, PlannerSlowsBeforeARiskBlobAsTheLawPredicts) {
+  config_ = test::writeServiceConfig(dir_, domain_, partition_, "  planner_input: risk_map\n");
+  const services::ServiceConfig cfg = services::loadServiceConfig(config_);
+  const services::Recording rec = services::loadRecording(test::kAv2Recording);
+  const services::RecordingFrame& f = rec.frames.front();
+  const LaneMap lanes = services::loadSceneLaneMap(*cfg.scene);
+  const Route route = Route::build(lanes, cfg.scene->route);
+  StampedEgoState e;
+  e.stamp_s = 100.0;
+  e.pose_map = f.ego_pose_map;
+  e.speed_mps = f.speed_mps;
+  const double ego_s = route.projectEgo(makeFrameInput(*cfg.scene, {}, e).ego.position_m).s_m;
+  const double step = cfg.srq.risk.route_step_m;
+  const auto k0 = static_cast<int>(std::ceil(ego_s / step)) + 10;
+  const double s_first = k0 * step;
+  const double s_last = (k0 + 9) * step;
+  ASSERT_LT(s_last + 5.0, route.length_m());
+
+  const Position2d ego_xy = f.ego_pose_map.translation().head<2>();
+  const GridGeometry g = GridGeometry::centeredOn(ego_xy, 100.0, 100.0, 0.2);
+  FloatGrid veh = FloatGrid::zeros(g);
+  for (int y = 0; y < g.height; ++y) {
+    for (int x = 0; x < g.width; ++x) {
+      const FrenetPoint p = route.path().project(g.cellCenter({x, y}));
+      if (p.s_m > s_first - 0.5 * step && p.s_m < s_last + 0.5 * step && std::abs(p.d_m) < 2.0) {
+        veh.at({x, y}) = 100.0F;
+      }
+    }
+  }
+  const FloatGrid zero = FloatGrid::zeros(g);
+  const VisibilityGrid vis = VisibilityGrid::filled(g, CellState::kOccluded);
+
+  test::OutputCollector out(domain_, partition_);
+  Participant p(domain_);
+  Topic<msg::EgoState> t_ego(p, topics::kEgoState);
+  Topic<msg::GridMap> t_grid(p, topics::kGridMap);
+  Topic<msg::RiskMapStop> t_stop(p, topics::kRiskMapStop);
+  Writer<msg::EgoState> w_ego(p, t_ego, topics::qosFor(topics::kEgoState, 10, partition_));
+  Writer<msg::GridMap> w_grid(p, t_grid, topics::qosFor(topics::kGridMap, 10, partition_));
+  Writer<msg::RiskMapStop> w_stop(p, t_stop, topics::qosFor(topics::kRiskMapStop, 10, partition_));
+  auto planner = startPlanner();
+  ASSERT_TRUE(w_grid.waitForReaders(1, kServiceTimeout)) << planner->log();
+  ASSERT_TRUE(w_stop.waitForReaders(1, kServiceTimeout)) << planner->log();
+  ASSERT_TRUE(test::waitUntilHeard(
+      out, "srq_planner",
+      [&](int) {
+        EgoStateMessage em = toEgoStateMessage(e, "map");
+        w_ego.write(em.view());
+      },
+      kServiceTimeout))
+      << planner->log();
+  RiskMapStopMessage stop;
+  stop.header = {100.0, "map"};
+  w_stop.write(stop.view());
+  GridMapMessage m = toGridMap(vis, veh, {100.0, "map"}, &veh, &zero);
+  w_grid.write(m.view());
+  ASSERT_TRUE(
+      out.spinUntil([&] { return !out.limits.empty() && !out.profiles.empty(); }, kServiceTimeout))
+      << planner->log();
+
+  const StampedLimits& l = out.limits.front();
+  ASSERT_EQ(l.limits.clusters.size(), 1U) << planner->log();
+  const planning::RiskCluster& c = l.limits.clusters.front();
+  const double v_c = 8.33 + (2.78 - 8.33) * (500.0 - 50.0) / (5000.0 - 50.0);
+  const double p_c = 0.5 * (s_first + s_last);
+  EXPECT_NEAR(c.total_risk, 500.0, 1e-3);
+  EXPECT_NEAR(c.v_limit_mps, v_c, 1e-6);
+  EXPECT_NEAR(c.apply_begin_m, p_c - (1.0 * v_c + 2.0), 1e-6);
+  EXPECT_NEAR(c.apply_end_m, s_last, 1e-9);
+  const planning::SpeedProfile& prof = out.profiles.front().profile;
+  ASSERT_TRUE(prof.summary.usable);
+  bool reached = false;
+  for (std::size_t k = 0; k < prof.s_m.size(); ++k) {
+    if (prof.s_m[k] >= c.apply_begin_m && prof.s_m[k] <= c.apply_end_m) {
+      EXPECT_LE(prof.v_mps[k], v_c + 0.05) << "s " << prof.s_m[k];
+      reached = true;
+    }
+  }
+  EXPECT_TRUE(reached) << "the plan reaches the blob's range";
+  EXPECT_EQ(planner->terminate(SIGTERM, 20s), 0);
+}
+
 // Publishing from the test: one good frame, four bad inputs, one good frame.
 TEST_F(DdsServices, MalformedInputsAreRejectedCountedAndTheNextGoodFrameIsServed) {
   const services::Recording rec = services::loadRecording(test::kAv2Recording);
