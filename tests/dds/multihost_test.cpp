@@ -509,7 +509,10 @@ class Multihost : public ::testing::Test {
     // Nothing crashed: the services end cleanly on SIGTERM.
     EXPECT_EQ(perception->terminate(SIGTERM, 20s), 0) << perception->log();
     EXPECT_EQ(planner->terminate(SIGTERM, 20s), 0) << planner->log();
-    EXPECT_EQ(test::countOf(planner->log(), "is stale"), planner_status.rejected) << planner->log();
+    // Count the boundary's rejection lines only (" s is stale, "), not the input monitor's stall
+    // warning ("the last output is stale").
+    EXPECT_EQ(test::countOf(planner->log(), " s is stale, "), planner_status.rejected)
+        << planner->log();
     std::cout << "multihost " << name << ": " << frames_ << " frames at " << kRateHz
               << " Hz: limits delivered/sent " << r.limits << "/" << r.sent
               << ", profiles delivered/sent " << r.delivered << "/" << r.sent << " (" << r.stale
