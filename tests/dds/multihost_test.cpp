@@ -32,6 +32,7 @@
 #include <string>
 #include <vector>
 
+#include "dds/measure_utils.hpp"
 #include "dds/process_utils.hpp"
 #include "srq/mapping/cloud_io.hpp"
 #include "srq/services/config_dds.hpp"
@@ -49,6 +50,8 @@ namespace {
 using namespace std::chrono_literals;
 using Clock = std::chrono::steady_clock;
 using test::ChildProcess;
+using test::quantile;
+using test::wallNow;
 
 const std::string kRecording = std::string(SRQ_DATA_DIR) + "/samples/av2_7fab2350/recording.yaml";
 const std::string kSrqYaml = std::string(SRQ_SOURCE_DIR) + "/services/config/srq.yaml";
@@ -56,10 +59,6 @@ constexpr double kRateHz = 10.0;
 
 bool run(const std::string& cmd) {
   return std::system((cmd + " >/dev/null 2>&1").c_str()) == 0;  // NOLINT(cert-env33-c)
-}
-
-double wallNow() {
-  return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
 }
 
 /// The namespaces, veths and bridge of one test process; the destructor removes them.
@@ -338,15 +337,6 @@ std::map<std::int64_t, planning::SpeedProfile> offlineProfiles(const services::S
   return out;
 }
 
-double percentile(std::vector<double> v, double q) {
-  if (v.empty()) {
-    return 0.0;
-  }
-  std::sort(v.begin(), v.end());
-  const auto i = static_cast<std::size_t>(std::ceil(q * static_cast<double>(v.size()))) - 1;
-  return v[std::min(i, v.size() - 1)];
-}
-
 class Multihost : public ::testing::Test {
  protected:
   void SetUp() override {
@@ -516,12 +506,12 @@ class Multihost : public ::testing::Test {
     std::cout << "multihost " << name << ": " << frames_ << " frames at " << kRateHz
               << " Hz: limits delivered/sent " << r.limits << "/" << r.sent
               << ", profiles delivered/sent " << r.delivered << "/" << r.sent << " (" << r.stale
-              << " limits stale at the planner), latency p50 " << percentile(r.latency_ms, 0.5)
-              << " ms, p99 " << percentile(r.latency_ms, 0.99) << " ms (" << r.latency_ms.size()
+              << " limits stale at the planner), latency p50 " << quantile(r.latency_ms, 0.5)
+              << " ms, p99 " << quantile(r.latency_ms, 0.99) << " ms (" << r.latency_ms.size()
               << " measured)" << std::endl;
     RecordProperty(name + "_delivered", std::to_string(r.delivered));
-    RecordProperty(name + "_p50_ms", std::to_string(percentile(r.latency_ms, 0.5)));
-    RecordProperty(name + "_p99_ms", std::to_string(percentile(r.latency_ms, 0.99)));
+    RecordProperty(name + "_p50_ms", std::to_string(quantile(r.latency_ms, 0.5)));
+    RecordProperty(name + "_p99_ms", std::to_string(quantile(r.latency_ms, 0.99)));
     return r;
   }
 

@@ -16,37 +16,16 @@
 #include <map>
 #include <regex>
 
+#include "dds/measure_utils.hpp"
 #include "dds/service_utils.hpp"
 
 namespace {
 
 using namespace std::chrono_literals;
 using srq::dds::test::ChildProcess;
-
-double wallNow() {
-  return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
-}
-
-/// VmRSS of a process [kB] (0 if unreadable).
-long rssKb(pid_t pid) {
-  std::ifstream in("/proc/" + std::to_string(pid) + "/status");
-  std::string line;
-  while (std::getline(in, line)) {
-    if (line.rfind("VmRSS:", 0) == 0) {
-      return std::stol(line.substr(6));
-    }
-  }
-  return 0;
-}
-
-double quantile(std::vector<double> v, double q) {
-  if (v.empty()) {
-    return std::nan("");
-  }
-  std::sort(v.begin(), v.end());
-  const auto i = static_cast<std::size_t>(std::ceil(q * static_cast<double>(v.size()))) - 1;
-  return v[std::min(i, v.size() - 1)];
-}
+using srq::dds::test::quantile;
+using srq::dds::test::rssKb;
+using srq::dds::test::wallNow;
 
 double median(std::vector<double> v) { return quantile(std::move(v), 0.5); }
 

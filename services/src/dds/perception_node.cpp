@@ -14,6 +14,7 @@
 #include "srq/services/dds/ego_input.hpp"
 #include "srq/services/dds/input_monitor.hpp"
 #include "srq/services/dds/reader.hpp"
+#include "srq/services/dds/serve_loop.hpp"
 #include "srq/services/dds/topics.hpp"
 #include "srq/services/dds/waitset.hpp"
 #include "srq/services/dds/writer.hpp"
@@ -430,31 +431,7 @@ std::uint64_t PerceptionNode::run(const std::atomic<bool>& stop) {
                s.cfg.dds.partition.empty() ? "" : ", partition " + s.cfg.dds.partition,
                s.scene.route.size(), topics::kRoute);
   s.publishStatus();
-  const auto period = std::chrono::duration<double>(s.cfg.dds.status_period_s);
-  while (!stop.load()) {
-    s.waitset.wait(std::chrono::milliseconds(50));
-    const std::uint64_t received_before = s.guard.received();
-    try {
-      s.takeInputs();
-    } catch (const IoError& e) {
-      spdlog::error("{}: {}", kNode, e.what());
-    }
-    if (s.guard.received() != received_before) {
-      s.status_dirty = true;
-    }
-    // Right after the take: inputs waiting in the reader while a frame was processed are no stall.
-    if (checkStall(kNode, s.monitor)) {
-      s.status_dirty = true;
-    }
-    s.processPending();
-    if (s.status_dirty || Clock::now() - s.last_status >= period) {
-      try {
-        s.publishStatus();
-      } catch (const IoError& e) {
-        spdlog::error("{}: {}", kNode, e.what());
-      }
-    }
-  }
+  serveUntilStopped(kNode, s, stop, [&s] { s.processPending(); });
   s.stopPublisher();  // drains the queued maps first
   spdlog::info("{}: stopping: received {}, rejected {}, published {}, failed {}", kNode,
                s.guard.received(), s.guard.rejected(), s.guard.published(),
