@@ -82,7 +82,10 @@ class DdsFaults : public ::testing::Test {
     const std::string name = ::testing::UnitTest::GetInstance()->current_test_info()->name();
     dir_ = test::makeTestDir(name);
     partition_ = test::uniquePartition(name);
-    config_ = test::writeServiceConfig(dir_, domain_, partition_);
+    // Reliable sensor readers: these tests count every frame, and a best-effort reader may drop a
+    // megabyte cloud on a loaded machine (sanitizer builds).
+    config_ =
+        test::writeServiceConfig(dir_, domain_, partition_, "  sensor_reliability: reliable\n");
     cfg_ = services::loadServiceConfig(config_);
     rec_ = services::loadRecording(test::kAv2Recording);
     out_ = std::make_unique<test::OutputCollector>(domain_, partition_, 20);

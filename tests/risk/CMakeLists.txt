@@ -22,6 +22,10 @@ srq_test(srq_occlusion_memory_tests
   SOURCES occlusion_memory_test.cpp
   DEPS srq_risk
   LABELS risk)
+if(SRQ_SANITIZE)
+  # The property test runs fewer random sequences under the sanitizers' ~10-50x cost.
+  target_compile_definitions(srq_occlusion_memory_tests PRIVATE SRQ_SANITIZED=1)
+endif()
 srq_benchmark(srq_risk_bench
   SOURCES risk_bench.cpp
   DEPS srq_risk srq_mapping)

@@ -265,7 +265,11 @@ TEST(OcclusionMemoryProperty, HiddenAgentsAlwaysStayInsideTheTrackedSet) {
   opt.enabled = true;
   std::mt19937_64 rng(20261215);
   std::uniform_real_distribution<double> u01(0.0, 1.0);
+#ifdef SRQ_SANITIZED
+  constexpr int kSequences = 100;  // the same property; the sanitizer build checks memory safety
+#else
   constexpr int kSequences = 2000;
+#endif
   constexpr int kFrames = 16;
   std::size_t checked_vehicles = 0;
   std::size_t checked_pedestrians = 0;
@@ -447,9 +451,11 @@ TEST(OcclusionMemoryProperty, HiddenAgentsAlwaysStayInsideTheTrackedSet) {
     }
   }
   // The test exercised something: many agents checked, many cells cleared.
-  EXPECT_GT(checked_vehicles, 50000U);
-  EXPECT_GT(checked_pedestrians, 50000U);
-  EXPECT_GT(cleared_total, 100000U);
+  // (Thresholds per 2000 sequences, scaled to the number run.)
+  constexpr std::size_t kScale = kSequences;
+  EXPECT_GT(checked_vehicles, 25U * kScale);
+  EXPECT_GT(checked_pedestrians, 25U * kScale);
+  EXPECT_GT(cleared_total, 50U * kScale);
 }
 
 }  // namespace

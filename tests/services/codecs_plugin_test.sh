@@ -21,8 +21,10 @@ for lib in libvtk libgdal libOpenNI libpcl_io libopencv_imgcodecs; do
   if grep -q "$lib" <<<"$loaded"; then fail "$srq still loads $lib at start-up"; fi
 done
 # The plugin is what carries them.
-readelf -d "$plugin" | grep -q "libpcl_io" || fail "$plugin does not link libpcl_io"
-readelf -d "$plugin" | grep -q "libopencv_imgcodecs" || fail "$plugin does not link imgcodecs"
+# (Read into a variable first: `readelf | grep -q` under pipefail fails when grep exits early.)
+plugin_needed=$(readelf -d "$plugin")
+grep -q "libpcl_io" <<<"$plugin_needed" || fail "$plugin does not link libpcl_io"
+grep -q "libopencv_imgcodecs" <<<"$plugin_needed" || fail "$plugin does not link imgcodecs"
 
 # A small ASCII PCD cloud: reading it is the plugin's work (PCL's PCDReader).
 pcd="$tmp/cloud.pcd"
