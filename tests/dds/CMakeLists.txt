@@ -19,6 +19,9 @@ add_dependencies(dds_services_test srq-perception-service srq-planner-service sr
 # Sensor faults injected by srq-replay (--fault) into the same chain.
 srq_test(dds_faults_test SOURCES faults_test.cpp DEPS srq_dds_service srq_mapping LABELS dds
          TIMEOUT 600)
+if(SRQ_SANITIZE)
+  target_compile_definitions(dds_faults_test PRIVATE SRQ_SANITIZED=1)
+endif()
 target_compile_definitions(dds_faults_test PRIVATE
   SRQ_PERCEPTION_BIN="$<TARGET_FILE:srq-perception-service>"
   SRQ_PLANNER_BIN="$<TARGET_FILE:srq-planner-service>"
