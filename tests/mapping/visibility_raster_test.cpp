@@ -274,8 +274,11 @@ TEST(CleanFootprint, SpeckleRemovedGapsClosed) {
 TEST(CleanFootprint, ClosingIsDilationThenErosionCellByCell) {
   std::mt19937 rng(11);
   for (const int r : {1, 2, 3}) {
-    for (const auto& [w, h] : {std::pair{40, 33}, std::pair{7, 5}, std::pair{1, 1},
-                               std::pair{3, 60}, std::pair{57, 1}, std::pair{2, 2}}) {
+    for (const auto& wh : {std::pair{40, 33}, std::pair{7, 5}, std::pair{1, 1}, std::pair{3, 60},
+                           std::pair{57, 1}, std::pair{2, 2}}) {
+      // Plain ints, not a structured binding: Clang 14 cannot capture bindings in the lambdas.
+      const int w = wh.first;
+      const int h = wh.second;
       SCOPED_TRACE("r " + std::to_string(r) + ", " + std::to_string(w) + "x" + std::to_string(h));
       const GridGeometry g = unitGrid(w, h);
       std::vector<std::uint8_t> fp(g.cellCount(), 0);
