@@ -62,15 +62,7 @@ std::vector<services::FrameOutput> offline(const services::ServiceConfig& cfg,
     } else if (s.edit == CloudEdit::kHalfAzimuth) {
       cloud = halfAzimuthCloud(cloud, rec.sensorOriginCloud());
     }
-    PointCloud2Message cm = toPointCloud2(cloud, {s.stamp_s, "base_link"});
-    StampedEgoState ego;
-    ego.stamp_s = s.stamp_s;
-    ego.pose_map = f.ego_pose_map;
-    ego.speed_mps = f.speed_mps;
-    ego.accel_mps2 = f.accel_mps2;
-    EgoStateMessage em = toEgoStateMessage(ego, "map");
-    out.push_back(pipeline.process(
-        makeFrameInput(*cfg.scene, fromPointCloud2(cm.view()), fromEgoState(em.view()))));
+    out.push_back(test::processAsReceived(pipeline, *cfg.scene, cloud, f, s.stamp_s));
   }
   return out;
 }

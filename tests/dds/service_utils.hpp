@@ -15,10 +15,13 @@
 #include "dds/test_utils.hpp"
 #include "srq/services/dds/convert.hpp"
 #include "srq/services/dds/convert_planning.hpp"
+#include "srq/services/dds/perception_node.hpp"
 #include "srq/services/dds/reader.hpp"
 #include "srq/services/dds/topics.hpp"
 #include "srq/services/dds/waitset.hpp"
 #include "srq/services/dds/writer.hpp"
+#include "srq/services/frame_pipeline.hpp"
+#include "srq/services/recording.hpp"
 
 namespace srq::dds::test {
 
@@ -209,6 +212,24 @@ inline bool waitUntilHeard(OutputCollector& out, const std::string& node,
         return false;
       },
       timeout);
+}
+
+/// The offline FramePipeline's output for one recording frame fed exactly as the services receive
+/// it: `cloud` (the frame's, possibly edited) and its ego state through their DDS conversions,
+/// stamped `stamp_s`.
+inline services::FrameOutput processAsReceived(services::FramePipeline& pipeline,
+                                               const services::Recording& scene,
+                                               const mapping::PointCloud& cloud,
+                                               const services::RecordingFrame& f, double stamp_s) {
+  PointCloud2Message cm = toPointCloud2(cloud, {stamp_s, "base_link"});
+  StampedEgoState ego;
+  ego.stamp_s = stamp_s;
+  ego.pose_map = f.ego_pose_map;
+  ego.speed_mps = f.speed_mps;
+  ego.accel_mps2 = f.accel_mps2;
+  EgoStateMessage em = toEgoStateMessage(ego, "map");
+  return pipeline.process(
+      makeFrameInput(scene, fromPointCloud2(cm.view()), fromEgoState(em.view())));
 }
 
 /// Stamp equality after the Time round trip ([s]; Time has ns resolution, the double ~60 ns at

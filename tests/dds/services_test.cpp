@@ -72,15 +72,7 @@ std::vector<services::FrameOutput> offlineOutputs(const services::ServiceConfig&
   for (const services::RecordingFrame& f : rec.frames) {
     const mapping::PointCloud cloud =
         mapping::readCloud(f.cloud_file, *mapping::cloudFormatFromName(f.format));
-    PointCloud2Message cm = toPointCloud2(cloud, {f.stamp_s, "base_link"});
-    StampedEgoState ego;
-    ego.stamp_s = f.stamp_s;
-    ego.pose_map = f.ego_pose_map;
-    ego.speed_mps = f.speed_mps;
-    ego.accel_mps2 = f.accel_mps2;
-    EgoStateMessage em = toEgoStateMessage(ego, "map");
-    out.push_back(pipeline.process(
-        makeFrameInput(*cfg.scene, fromPointCloud2(cm.view()), fromEgoState(em.view()))));
+    out.push_back(test::processAsReceived(pipeline, *cfg.scene, cloud, f, f.stamp_s));
   }
   return out;
 }
