@@ -38,7 +38,10 @@ inline std::string makeTestDir(const std::string& tag) {
 }
 
 /// Writes a service config for the AV2 sample scene on `domain`/`partition`;
-/// `extra_dds`: more lines of the dds: section ("  key: value\n").
+/// `extra_dds`: more lines of the dds: section ("  key: value\n"). Sensors are read reliable
+/// unless `extra_dds` says otherwise: these tests count every frame, and a best-effort reader
+/// loses a whole ~1 MB cloud to one dropped datagram when a slow (sanitized, loaded) build lets
+/// the socket buffer overflow.
 inline std::string writeServiceConfig(const std::string& dir, std::uint32_t domain,
                                       const std::string& partition,
                                       const std::string& extra_dds = "") {
@@ -49,8 +52,11 @@ inline std::string writeServiceConfig(const std::string& dir, std::uint32_t doma
       << "  domain_id: " << domain << "\n"
       << "  partition: " << partition << "\n"
       << "  ego_wait_s: 5.0\n"
-      << "  status_period_s: 0.5\n"
-      << extra_dds << "scene:\n"
+      << "  status_period_s: 0.5\n";
+  if (extra_dds.find("sensor_reliability:") == std::string::npos) {
+    out << "  sensor_reliability: reliable\n";
+  }
+  out << extra_dds << "scene:\n"
       << "  recording: " << kAv2Recording << "\n";
   return path;
 }

@@ -576,6 +576,9 @@ TEST_F(DdsServices, BestEffortSensorWritersDriveThePerceptionService) {
   const mapping::PointCloud cloud =
       mapping::readCloud(f.cloud_file, *mapping::cloudFormatFromName(f.format));
 
+  // The service's own default: sensors read best effort, as a ROS 2 sensor-data writer needs.
+  config_ =
+      test::writeServiceConfig(dir_, domain_, partition_, "  sensor_reliability: best_effort\n");
   test::OutputCollector out(domain_, partition_);
   Participant p(domain_);
   Topic<msg::PointCloud2> t_points(p, topics::kPoints);
@@ -617,7 +620,9 @@ TEST_F(DdsServices, BestEffortSensorWritersDriveThePerceptionService) {
 // body, or with a NaN pose is rejected with one log line naming the field, counted, and the next
 // good frame is served.
 TEST_F(DdsServices, OdometryEgoInputDrivesPerceptionAndMalformedOdometryIsRejected) {
-  config_ = test::writeServiceConfig(dir_, domain_, partition_, "  ego_input: odometry\n");
+  // Sensors read best effort, as the service's default: the writers here are sensor-data ones.
+  config_ = test::writeServiceConfig(dir_, domain_, partition_,
+                                     "  ego_input: odometry\n  sensor_reliability: best_effort\n");
   const services::Recording rec = services::loadRecording(test::kAv2Recording);
   const services::RecordingFrame& f = rec.frames.front();
   const mapping::PointCloud cloud =
