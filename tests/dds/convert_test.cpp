@@ -585,6 +585,38 @@ TEST(DdsGridMap, GeometryLayoutAndLayersAsGridMapReadsThem) {
   EXPECT_EQ(v.data._buffer[2].data._buffer[0], 40.0F);
 }
 
+// With the occlusion memory's tracked rasters: two more layers after the class layers, 1 where
+// the tracked raster is OCCLUDED (a phantom can still be there), in grid_map's reversed order; a
+// cell the memory cleared reads visibility 0, occupied 0, phantom 0. fromGridMap ignores them.
+TEST(DdsGridMap, TrackedPhantomSpaceLayersFollowTheClassLayers) {
+  SmallRasters s;
+  const FloatGrid veh = s.risk;
+  const FloatGrid ped = FloatGrid::zeros(s.risk.geometry);
+  VisibilityGrid tv = s.vis;
+  tv.cells[2] = CellState::kVisible;  // occluded, cleared for vehicles only
+  VisibilityGrid tp = s.vis;
+  tp.cells[5] = CellState::kVisible;  // occluded, cleared for pedestrians only
+  GridMapMessage m = toGridMap(s.vis, s.risk, {7.0, "map"}, &veh, &ped, {&tv, &tp});
+  const msg::GridMap& v = m.view();
+  ASSERT_EQ(v.layers._length, 7U);
+  EXPECT_STREQ(v.layers._buffer[5], "phantom_vehicle_space");
+  EXPECT_STREQ(v.layers._buffer[6], "phantom_pedestrian_space");
+  ASSERT_EQ(v.data._length, 7U);
+  // Raster cell i is data[5 - i]: occluded cells 2, 3, 5; vehicles cleared at 2, pedestrians at 5.
+  const std::vector<float> want_v = {1.0F, 0.0F, 1.0F, 0.0F, 0.0F, 0.0F};  // cell 5, 4, ..., 0
+  const std::vector<float> want_p = {0.0F, 0.0F, 1.0F, 1.0F, 0.0F, 0.0F};
+  for (std::size_t k = 0; k < 6; ++k) {
+    EXPECT_EQ(v.data._buffer[5].data._buffer[k], want_v[k]) << k;
+    EXPECT_EQ(v.data._buffer[6].data._buffer[k], want_p[k]) << k;
+  }
+  const StampedRiskGrid g = fromGridMap(v);
+  EXPECT_EQ(g.layers.pedestrian_risk, ped.values);
+  // Both or neither, on the raster's geometry.
+  EXPECT_THROW(toGridMap(s.vis, s.risk, {7.0, "map"}, &veh, &ped, {&tv, nullptr}), InvalidArgument);
+  tp.geometry.origin_m.y() += 0.5;
+  EXPECT_THROW(toGridMap(s.vis, s.risk, {7.0, "map"}, &veh, &ped, {&tv, &tp}), InvalidArgument);
+}
+
 TEST(DdsGridMap, RejectsRastersOfDifferentGeometry) {
   SmallRasters s;
   s.risk.geometry.origin_m.x() += 0.5;

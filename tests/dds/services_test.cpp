@@ -14,6 +14,7 @@
 #include <fstream>
 #include <limits>
 #include <sstream>
+#include <thread>
 
 #include "dds/service_utils.hpp"
 #include "srq/mapping/cloud_io.hpp"
@@ -975,6 +976,95 @@ TEST_F(DdsServices, MisregisteredSceneIsCountedAndPublishesTheStopLimit) {
     EXPECT_NEAR(p.profile.v_mps.back(), 0.0, 1e-9);  // the plan ends at standstill
   }
   EXPECT_NE(perception->log().find("misregistered"), std::string::npos) << perception->log();
+}
+
+// With risk.memory on, rt/occlusion_risk/grid carries where phantoms can still be
+// (phantom_vehicle_space, phantom_pedestrian_space): the offline pipeline's tracked rasters on the
+// same inputs, cell for cell. The AV2 sample's second sweep carries the first one's memory over.
+TEST_F(DdsServices, GridMapCarriesTheOcclusionMemoryAsTheOfflinePipelineTracksIt) {
+  {
+    std::ifstream in(test::kSrqYaml);
+    std::stringstream text;
+    text << in.rdbuf();
+    std::string yaml = text.str();
+    const std::string off = "    enabled: false             # [bool] track phantom space";
+    const std::size_t at = yaml.find(off);
+    ASSERT_NE(at, std::string::npos) << "srq.yaml: risk.memory.enabled line";
+    yaml.replace(at, yaml.find('\n', at) - at, "    enabled: true");
+    std::ofstream(dir_ + "/srq_memory.yaml") << yaml;
+    std::ifstream svc(config_);
+    std::stringstream st;
+    st << svc.rdbuf();
+    std::string service = st.str();
+    service.replace(service.find(test::kSrqYaml), test::kSrqYaml.size(), dir_ + "/srq_memory.yaml");
+    std::ofstream(config_) << service;
+  }
+  const services::ServiceConfig cfg = services::loadServiceConfig(config_);
+  ASSERT_TRUE(cfg.srq.risk.memory.enabled);
+  const std::vector<services::FrameOutput> expected = offlineOutputs(cfg);
+  ASSERT_EQ(expected.size(), 2U);
+  ASSERT_TRUE(expected[1].memory.enabled);
+  ASSERT_EQ(expected[1].memory.reset, risk::MemoryReset::kNone) << "the memory carries over";
+
+  Participant p(domain_);
+  Topic<msg::GridMap> t_grid(p, topics::kGridMap);
+  Reader<msg::GridMap> r_grid(p, t_grid, topics::qosFor(topics::kGridMap, 4, partition_));
+  struct Tracked {
+    double stamp_s = 0.0;
+    std::vector<float> vehicle, pedestrian;
+  };
+  std::vector<Tracked> got;
+  auto perception = startPerception();
+  ASSERT_TRUE(r_grid.waitForWriters(1, kServiceTimeout)) << perception->log();
+  auto replay = start(SRQ_REPLAY_BIN,
+                      {"--recording", test::kAv2Recording, "--rate", "5", "--domain-id",
+                       std::to_string(domain_), "--partition", partition_, "--wait-readers", "1"},
+                      "replay.log");
+  const auto deadline = std::chrono::steady_clock::now() + kServiceTimeout;
+  while (got.size() < 2 && std::chrono::steady_clock::now() < deadline) {
+    std::this_thread::sleep_for(50ms);
+    r_grid.take([&](const msg::GridMap& m, const SampleInfo&) {
+      Tracked t;
+      t.stamp_s = toSeconds(m.header.stamp);
+      for (std::uint32_t l = 0; l < m.layers._length && l < m.data._length; ++l) {
+        const msg::Float32MultiArray& a = m.data._buffer[l];
+        const std::vector<float> v(a.data._buffer, a.data._buffer + a.data._length);
+        if (std::strcmp(m.layers._buffer[l], grid_layers::kPhantomVehicleSpace) == 0) {
+          t.vehicle = v;
+        } else if (std::strcmp(m.layers._buffer[l], grid_layers::kPhantomPedestrianSpace) == 0) {
+          t.pedestrian = v;
+        }
+      }
+      got.push_back(std::move(t));
+    });
+  }
+  ASSERT_EQ(got.size(), 2U) << perception->log() << replay->log();
+  for (const services::FrameOutput& e : expected) {
+    SCOPED_TRACE("frame " + std::to_string(e.stamp_s));
+    const Tracked* t = byStamp(got, e.stamp_s);
+    ASSERT_NE(t, nullptr);
+    const std::size_t n = e.memory.vehicle.cells.size();
+    ASSERT_EQ(t->vehicle.size(), n);
+    ASSERT_EQ(t->pedestrian.size(), n);
+    std::size_t mismatches = 0;
+    std::size_t cleared = 0;
+    for (std::size_t k = 0; k < n; ++k) {
+      const std::size_t cell = n - 1 - k;  // grid_map's order: the raster's reversed
+      const float want_v = e.memory.vehicle.cells[cell] == CellState::kOccluded ? 1.0F : 0.0F;
+      const float want_p = e.memory.pedestrian.cells[cell] == CellState::kOccluded ? 1.0F : 0.0F;
+      mismatches += (t->vehicle[k] != want_v ? 1U : 0U) + (t->pedestrian[k] != want_p ? 1U : 0U);
+      cleared += e.visibility.cells[cell] == CellState::kOccluded && want_p == 0.0F ? 1U : 0U;
+    }
+    EXPECT_EQ(mismatches, 0U);
+    EXPECT_EQ(cleared, e.memory.pedestrian_cells_cleared);
+  }
+  EXPECT_GT(expected[1].memory.pedestrian_cells_cleared, 0U)
+      << "the second sweep clears space the first one saw";
+  EXPECT_TRUE(replay->waitExit(30s)) << replay->log();
+  EXPECT_EQ(perception->terminate(SIGTERM, 20s), 0) << perception->log();
+  const std::string log = perception->log();
+  EXPECT_EQ(test::countOf(log, "occlusion memory restarts (first-frame)"), 1U) << log;
+  EXPECT_EQ(test::countOf(log, "occlusion memory restarts"), 1U) << log;
 }
 
 }  // namespace

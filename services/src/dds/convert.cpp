@@ -162,25 +162,45 @@ OccupancyGridMessage toOccupancyGrid(const VisibilityGrid& grid, const HeaderVal
 
 namespace {
 
-void requireSameRaster(const VisibilityGrid& visibility, const FloatGrid& risk, const char* what) {
-  const GridGeometry& g = visibility.geometry;
-  const GridGeometry& r = risk.geometry;
+/// Throws InvalidArgument unless raster b (`b_name`) has a's geometry and both hold one value per
+/// cell.
+void requireSameGeometry(const GridGeometry& g, std::size_t a_values, const GridGeometry& r,
+                         std::size_t b_values, const char* b_name, const char* what) {
   if (g.width != r.width || g.height != r.height || g.resolution_m != r.resolution_m ||
       g.origin_m != r.origin_m) {
-    throw InvalidArgument(std::string(what) +
-                          ": the risk and visibility rasters differ in geometry");
+    throw InvalidArgument(std::string(what) + ": the " + b_name +
+                          " and visibility rasters differ in geometry");
   }
-  if (visibility.cells.size() != g.cellCount() || risk.values.size() != g.cellCount()) {
+  if (a_values != g.cellCount() || b_values != g.cellCount()) {
     throw InvalidArgument(std::string(what) + ": raster sizes differ from the geometry");
   }
+}
+
+void requireSameRaster(const VisibilityGrid& visibility, const FloatGrid& risk, const char* what) {
+  requireSameGeometry(visibility.geometry, visibility.cells.size(), risk.geometry,
+                      risk.values.size(), "risk", what);
+}
+
+void requireSameRaster(const VisibilityGrid& visibility, const VisibilityGrid& tracked,
+                       const char* what) {
+  requireSameGeometry(visibility.geometry, visibility.cells.size(), tracked.geometry,
+                      tracked.cells.size(), "tracked", what);
 }
 
 }  // namespace
 
 GridMapMessage toGridMap(const VisibilityGrid& visibility, const FloatGrid& risk,
                          const HeaderValue& header, const FloatGrid* vehicle_risk,
-                         const FloatGrid* pedestrian_risk) {
+                         const FloatGrid* pedestrian_risk, const TrackedRasters& tracked) {
   requireSameRaster(visibility, risk, "toGridMap");
+  if ((tracked.vehicle == nullptr) != (tracked.pedestrian == nullptr)) {
+    throw InvalidArgument("toGridMap: the tracked vehicle and pedestrian rasters go together");
+  }
+  const bool memory = tracked.vehicle != nullptr;
+  if (memory) {
+    requireSameRaster(visibility, *tracked.vehicle, "toGridMap");
+    requireSameRaster(visibility, *tracked.pedestrian, "toGridMap");
+  }
   if ((vehicle_risk == nullptr) != (pedestrian_risk == nullptr)) {
     throw InvalidArgument("toGridMap: vehicle_risk and pedestrian_risk go together");
   }
@@ -204,6 +224,11 @@ GridMapMessage toGridMap(const VisibilityGrid& visibility, const FloatGrid& risk
     m.layers.emplace_back(grid_layers::kVehicleRisk);
     m.layers.emplace_back(grid_layers::kPedestrianRisk);
   }
+  const std::size_t l_memory = m.layers.size();
+  if (memory) {
+    m.layers.emplace_back(grid_layers::kPhantomVehicleSpace);
+    m.layers.emplace_back(grid_layers::kPhantomPedestrianSpace);
+  }
   const std::size_t n = g.cellCount();
   m.data.assign(m.layers.size(), std::vector<float>(n, 0.0F));
   for (std::size_t k = 0; k < n; ++k) {
@@ -216,6 +241,11 @@ GridMapMessage toGridMap(const VisibilityGrid& visibility, const FloatGrid& risk
     if (classes) {
       m.data[3][k] = vehicle_risk->values[cell];
       m.data[4][k] = pedestrian_risk->values[cell];
+    }
+    if (memory) {
+      m.data[l_memory][k] = tracked.vehicle->cells[cell] == CellState::kOccluded ? 1.0F : 0.0F;
+      m.data[l_memory + 1][k] =
+          tracked.pedestrian->cells[cell] == CellState::kOccluded ? 1.0F : 0.0F;
     }
   }
   return m;

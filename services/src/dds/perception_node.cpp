@@ -225,6 +225,11 @@ struct PerceptionNode::Impl {
                      " points; too few returns or azimuths with returns): assessed all OCCLUDED");
         spdlog::warn("{}: {}", kNode, monitor.lastFault());
       }
+      if (out.memory.enabled && out.memory.reset != risk::MemoryReset::kNone) {
+        // Not a fault: the frame is assessed as without memory (the conservative result).
+        spdlog::info("{}: frame {:.6f}: occlusion memory restarts ({})", kNode, header.stamp_s,
+                     risk::toString(out.memory.reset));
+      }
       const services::FrameStageTimes& t = out.times;
       // One info line per frame: what a user watching the service wants to see it do.
       spdlog::info(
@@ -302,8 +307,13 @@ struct PerceptionNode::Impl {
         // The classes apart, for a planner that clusters per class (docs/route_sampling.md).
         const risk::RiskLayers classes = risk::paintRiskLayers(
             out.risk, pipeline.laneMap(), out.visibility.geometry, pipeline.config().risk);
-        GridMapMessage grid =
-            toGridMap(out.visibility, out.risk_map, header, &classes.vehicle, &classes.pedestrian);
+        // With the occlusion memory on, where phantoms can still be (docs/grid_map.md).
+        TrackedRasters tracked;
+        if (out.memory.enabled) {
+          tracked = {&out.memory.vehicle, &out.memory.pedestrian};
+        }
+        GridMapMessage grid = toGridMap(out.visibility, out.risk_map, header, &classes.vehicle,
+                                        &classes.pedestrian, tracked);
         w_grid.write(grid.view());
       }
       if (cfg.dds.publish_heatmap) {

@@ -82,12 +82,23 @@ OccupancyGridMessage toOccupancyGrid(const VisibilityGrid& grid, const HeaderVal
 
 /// Layer names of the rt/occlusion_risk/grid GridMap (docs/grid_map.md).
 namespace grid_layers {
-inline constexpr const char* kVisibility = "visibility";  ///< 1 visible free, else 0
-inline constexpr const char* kOccupied = "occupied";      ///< 1 occupied, else 0
-inline constexpr const char* kRisk = "risk";              ///< the RiskMap value
+inline constexpr const char* kVisibility = "visibility";           ///< 1 visible free, else 0
+inline constexpr const char* kOccupied = "occupied";               ///< 1 occupied, else 0
+inline constexpr const char* kRisk = "risk";                       ///< the RiskMap value
 inline constexpr const char* kVehicleRisk = "vehicle_risk";        ///< phantom vehicles' share
 inline constexpr const char* kPedestrianRisk = "pedestrian_risk";  ///< phantom pedestrians'
+/// Occlusion memory on: 1 where a phantom vehicle can still be (tracked raster OCCLUDED), else 0
+inline constexpr const char* kPhantomVehicleSpace = "phantom_vehicle_space";
+/// Occlusion memory on: 1 where a phantom pedestrian can still be, else 0
+inline constexpr const char* kPhantomPedestrianSpace = "phantom_pedestrian_space";
 }  // namespace grid_layers
+
+/// The occlusion memory's tracked rasters (services::FrameMemory::vehicle / pedestrian), both or
+/// neither, on the raster's geometry.
+struct TrackedRasters {
+  const VisibilityGrid* vehicle = nullptr;
+  const VisibilityGrid* pedestrian = nullptr;
+};
 
 /// Visibility and risk (same geometry) as one grid_map_msgs/GridMap with layers visibility,
 /// occupied (both 0 = occluded) and risk; no basic layers (every cell is valid, an occluded cell
@@ -95,11 +106,16 @@ inline constexpr const char* kPedestrianRisk = "pedestrian_risk";  ///< phantom 
 /// grid_map index (0, 0) is the cell of largest x and y, rows run along -x and columns along -y,
 /// so with column-major storage data[k] is raster cell N - 1 - k (N = cells).
 /// With `vehicle_risk` and `pedestrian_risk` (both or neither; the RiskMap's classes apart,
-/// risk::paintRiskLayers) the layers vehicle_risk and pedestrian_risk follow.
-/// @throws InvalidArgument if the geometries or sizes differ.
+/// risk::paintRiskLayers) the layers vehicle_risk and pedestrian_risk follow; with `tracked`
+/// (the occlusion memory on) then phantom_vehicle_space and phantom_pedestrian_space: 1 where the
+/// tracked raster is OCCLUDED, i.e. where a phantom can still be. An occluded cell (visibility 0,
+/// occupied 0) whose phantom layer is 0 is one the memory cleared: seen empty recently enough
+/// that no phantom can have reached it since.
+/// @throws InvalidArgument if the geometries or sizes differ, or only one tracked raster is given.
 GridMapMessage toGridMap(const VisibilityGrid& visibility, const FloatGrid& risk,
                          const HeaderValue& header, const FloatGrid* vehicle_risk = nullptr,
-                         const FloatGrid* pedestrian_risk = nullptr);
+                         const FloatGrid* pedestrian_risk = nullptr,
+                         const TrackedRasters& tracked = {});
 
 /// The risk as a nav_msgs/OccupancyGrid costmap on the raster's geometry (as toOccupancyGrid):
 /// cost = ceil(100 risk / full_scale_risk) capped at 100 where risk > 0 (a non-finite risk is
@@ -149,8 +165,8 @@ StampedEgoState fromOdometry(const msg::Odometry& m, const OdometryFrames& frame
 /// A risk map received as a GridMap.
 struct StampedRiskGrid {
   double stamp_s = 0.0;
-  std::string frame_id;          ///< header.frame_id (the receiver checks it against its own)
-  risk::RiskGridLayers layers;   ///< raster order (row-major from the corner of smallest x, y)
+  std::string frame_id;         ///< header.frame_id (the receiver checks it against its own)
+  risk::RiskGridLayers layers;  ///< raster order (row-major from the corner of smallest x, y)
 };
 
 /// grid_map_msgs/GridMap -> risk layers (`risk`, and `vehicle_risk` + `pedestrian_risk` when
