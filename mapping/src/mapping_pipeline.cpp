@@ -60,19 +60,22 @@ void markEgoBody(const Pose3d& cloud_pose_map, const Position3d& sensor_origin_c
 
 }  // namespace
 
-bool MappingOptions::IsValid(std::string* why) const {
-  if (!preprocess.IsValid(why) || !octomap.IsValid(why) || !visibility.IsValid(why)) {
-    return false;
+std::optional<FieldError> MappingOptions::Validate() const {
+  if (auto e = nestedError("preprocess", preprocess.Validate())) {
+    return e;
+  }
+  if (auto e = nestedError("octomap", octomap.Validate())) {
+    return e;
+  }
+  if (auto e = nestedError("visibility", visibility.Validate())) {
+    return e;
   }
   if (visibility.resolution_m < octomap.resolution_m * 0.5) {
-    if (why != nullptr) {
-      *why =
-          "visibility.resolution_m must be at least half of octomap.resolution_m (a voxel "
-          "would leave holes in the footprint)";
-    }
-    return false;
+    return FieldError{"visibility.resolution_m",
+                      "must be at least half of octomap.resolution_m (a voxel would leave holes "
+                      "in the footprint)"};
   }
-  return true;
+  return std::nullopt;
 }
 
 std::vector<std::uint8_t> obstacleFootprint(const OccupancyMap& map, const GridGeometry& g,

@@ -103,35 +103,32 @@ struct OccupancyMap::Impl {
   octomap::OcTree tree;
 };
 
-bool OctoMapOptions::IsValid(std::string* why) const {
-  auto fail = [why](const char* msg) {
-    if (why != nullptr) {
-      *why = msg;
-    }
-    return false;
-  };
+std::optional<FieldError> OctoMapOptions::Validate() const {
   if (!(resolution_m >= 0.01 && resolution_m <= 10.0)) {
-    return fail("octomap: resolution_m must be in [0.01, 10]");
+    return FieldError{"resolution_m", "must be in [0.01, 10]"};
   }
   if (!(max_range_m > 0.0)) {
-    return fail("octomap: max_range_m must be > 0");
+    return FieldError{"max_range_m", "must be > 0"};
   }
   // OcTree keys are 16 bit: the map spans 65536 * resolution around the origin.
   if (!(prob_hit > 0.5 && prob_hit < 1.0) || !(prob_miss > 0.0 && prob_miss < 0.5)) {
-    return fail("octomap: need 0.5 < prob_hit < 1 and 0 < prob_miss < 0.5");
+    return FieldError{"prob_hit", "and prob_miss need 0.5 < prob_hit < 1 and 0 < prob_miss < 0.5"};
   }
   if (!(clamping_min > 0.0 && clamping_min < occupancy_threshold &&
         occupancy_threshold < clamping_max && clamping_max < 1.0)) {
-    return fail("octomap: need 0 < clamping_min < occupancy_threshold < clamping_max < 1");
+    return FieldError{
+        "clamping_min",
+        "and clamping_max need 0 < clamping_min < occupancy_threshold < clamping_max < 1"};
   }
   if (!(range_image_azimuth_bin_rad > 1e-4 && range_image_azimuth_bin_rad < 1.0) ||
       !(range_image_elevation_bin_rad > 1e-4 && range_image_elevation_bin_rad < 1.0)) {
-    return fail("octomap: range image bins must be in (1e-4, 1) rad");
+    return FieldError{"range_image_azimuth_bin_rad",
+                      "and range_image_elevation_bin_rad must be in (1e-4, 1) rad"};
   }
   if (!(range_image_margin_m >= 0.0)) {
-    return fail("octomap: range_image_margin_m must be >= 0");
+    return FieldError{"range_image_margin_m", "must be >= 0"};
   }
-  return true;
+  return std::nullopt;
 }
 
 OccupancyMap::OccupancyMap(const OctoMapOptions& options) : options_(options) {

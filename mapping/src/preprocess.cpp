@@ -183,34 +183,31 @@ FloatGrid estimateGround(const PointCloud& cloud, const Position3d& sensor,
 
 }  // namespace
 
-bool PreprocessOptions::IsValid(std::string* why) const {
-  auto fail = [why](const char* msg) {
-    if (why != nullptr) {
-      *why = msg;
-    }
-    return false;
-  };
+std::optional<FieldError> PreprocessOptions::Validate() const {
   if (!(min_range_m >= 0.0) || !(max_range_m > min_range_m)) {
-    return fail("preprocess: need 0 <= min_range_m < max_range_m");
+    return FieldError{"min_range_m", "and max_range_m need 0 <= min_range_m < max_range_m"};
   }
   if (remove_ego_box && !(ego_box_min_m.array() < ego_box_max_m.array()).all()) {
-    return fail("preprocess: ego_box_min_m must be below ego_box_max_m on every axis");
+    return FieldError{"ego_box_min_m", "must be below ego_box_max_m on every axis"};
   }
   if (!(voxel_leaf_m >= 0.0)) {
-    return fail("preprocess: voxel_leaf_m must be >= 0");
+    return FieldError{"voxel_leaf_m", "must be >= 0"};
   }
   if (remove_ground &&
       (!(ground_cell_m > 0.0) || !(ground_max_slope >= 0.0) || !(ground_step_tolerance_m >= 0.0) ||
        !(ground_height_threshold_m >= 0.0) || !(ground_seed_radius_m > 0.0))) {
-    return fail("preprocess: ground parameters must be positive (cell, seed radius) / >= 0");
+    return FieldError{"ground_cell_m",
+                      "and ground_seed_radius_m must be > 0, ground_max_slope, "
+                      "ground_step_tolerance_m and ground_height_threshold_m >= 0"};
   }
   if (remove_ground && max_range_m / ground_cell_m > 5000.0) {
-    return fail("preprocess: ground grid too large (max_range_m / ground_cell_m > 5000)");
+    return FieldError{"ground_cell_m",
+                      "too small: ground grid too large (max_range_m / ground_cell_m > 5000)"};
   }
   if (azimuth_bins < 1 || azimuth_bins > 100000) {
-    return fail("preprocess: azimuth_bins must be in [1, 100000]");
+    return FieldError{"azimuth_bins", "must be in [1, 100000]"};
   }
-  return true;
+  return std::nullopt;
 }
 
 double groundHeightAt(const FloatGrid& ground, const Position2d& p, double fallback_z_m) {

@@ -60,41 +60,34 @@ void walkCells(double u0, double v0, double u1, double v1, Visit&& visit) {
 
 }  // namespace
 
-bool VisibilityOptions::IsValid(std::string* why) const {
-  auto fail = [why](const char* msg) {
-    if (why != nullptr) {
-      *why = msg;
-    }
-    return false;
-  };
+std::optional<FieldError> VisibilityOptions::Validate() const {
   if (!(resolution_m > 0.0) || !(size_x_m >= resolution_m) || !(size_y_m >= resolution_m)) {
-    return fail("visibility: need resolution_m > 0 and size_x_m, size_y_m >= resolution_m");
+    return FieldError{"resolution_m", "must be > 0 and size_x_m, size_y_m >= resolution_m"};
   }
   if (size_x_m / resolution_m * (size_y_m / resolution_m) > 64.0e6) {
-    return fail("visibility: raster larger than 64 M cells");
+    return FieldError{"size_x_m", "and size_y_m give a raster larger than 64 M cells"};
   }
   if (!(height_min_m < height_max_m)) {
-    return fail("visibility: need height_min_m < height_max_m");
+    return FieldError{"height_min_m", "must be < height_max_m"};
   }
   if (!(max_range_m > 0.0)) {
-    return fail("visibility: need max_range_m > 0");
+    return FieldError{"max_range_m", "must be > 0"};
   }
   if (!(pedestrian_height_m > 0.0) || !(vehicle_height_m > 0.0)) {
-    return fail("visibility: need pedestrian_height_m > 0 and vehicle_height_m > 0");
+    return FieldError{"pedestrian_height_m", "and vehicle_height_m must be > 0"};
   }
   if (degenerate_min_points < 0 ||
       !(degenerate_min_azimuth_coverage >= 0.0 && degenerate_min_azimuth_coverage <= 1.0)) {
-    return fail(
-        "visibility: need degenerate_min_points >= 0 and degenerate_min_azimuth_coverage in "
-        "[0, 1]");
+    return FieldError{"degenerate_min_points",
+                      "must be >= 0 and degenerate_min_azimuth_coverage in [0, 1]"};
   }
   if (!(min_occluder_area_m2 >= 0.0)) {
-    return fail("visibility: min_occluder_area_m2 must be >= 0");
+    return FieldError{"min_occluder_area_m2", "must be >= 0"};
   }
   if (closing_radius_cells < 0 || closing_radius_cells > 20) {
-    return fail("visibility: closing_radius_cells must be in [0, 20]");
+    return FieldError{"closing_radius_cells", "must be in [0, 20]"};
   }
-  return true;
+  return std::nullopt;
 }
 
 std::vector<CellIndex> traverseCells(const GridGeometry& g, const Position2d& from_m,

@@ -13,13 +13,6 @@ namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
-bool fail(std::string* why, const std::string& what) {
-  if (why != nullptr) {
-    *why = what;
-  }
-  return false;
-}
-
 bool finitePositive(double x) { return std::isfinite(x) && x > 0.0; }
 bool finiteNonNegative(double x) { return std::isfinite(x) && x >= 0.0; }
 
@@ -68,60 +61,59 @@ std::optional<LimitPlacement> parseLimitPlacement(const std::string& name) {
   return std::nullopt;
 }
 
-bool OcclusionLaw::IsValid(std::string* why) const {
+std::optional<FieldError> OcclusionLaw::Validate() const {
   if (!finiteNonNegative(c_th_min)) {
-    return fail(why, "c_th_min must be >= 0");
+    return FieldError{"c_th_min", "must be >= 0"};
   }
   if (!std::isfinite(c_th_max) || c_th_max <= c_th_min) {
-    return fail(why, "c_th_max must be finite and > c_th_min");
+    return FieldError{"c_th_max", "must be finite and > c_th_min"};
   }
   if (!finiteNonNegative(v_occ_min_mps)) {
-    return fail(why, "v_occ_min_mps must be >= 0");
+    return FieldError{"v_occ_min_mps", "must be >= 0"};
   }
   if (!std::isfinite(v_occ_max_mps) || v_occ_max_mps < v_occ_min_mps) {
-    return fail(why, "v_occ_max_mps must be finite and >= v_occ_min_mps");
+    return FieldError{"v_occ_max_mps", "must be finite and >= v_occ_min_mps"};
   }
-  return true;
+  return std::nullopt;
 }
 
-bool SpeedLimitOptions::IsValid(std::string* why) const {
+std::optional<FieldError> SpeedLimitOptions::Validate() const {
   if (!finitePositive(cluster_gap_m)) {
-    return fail(why, "cluster_gap_m must be > 0");
+    return FieldError{"cluster_gap_m", "must be > 0"};
   }
   if (!finiteNonNegative(min_point_risk)) {
-    return fail(why, "min_point_risk must be >= 0");
+    return FieldError{"min_point_risk", "must be >= 0"};
   }
   for (const RiskClass c : {RiskClass::kVehicle, RiskClass::kPedestrian}) {
-    std::string w;
-    if (!law(c).IsValid(&w)) {
-      return fail(why, std::string(toString(c)) + "." + w);
+    if (auto e = nestedError(toString(c), law(c).Validate())) {
+      return e;
     }
   }
   if (!finiteNonNegative(cluster_lead_time_s)) {
-    return fail(why, "cluster_lead_time_s must be >= 0");
+    return FieldError{"cluster_lead_time_s", "must be >= 0"};
   }
   if (!finiteNonNegative(cluster_lead_min_m)) {
-    return fail(why, "cluster_lead_min_m must be >= 0");
+    return FieldError{"cluster_lead_min_m", "must be >= 0"};
   }
   if (!finitePositive(stop_decel_mps2)) {
-    return fail(why, "stop_decel_mps2 must be > 0");
+    return FieldError{"stop_decel_mps2", "must be > 0"};
   }
   if (!finiteNonNegative(stop_margin_m)) {
-    return fail(why, "stop_margin_m must be >= 0");
+    return FieldError{"stop_margin_m", "must be >= 0"};
   }
   if (!finitePositive(a_lat_max_mps2)) {
-    return fail(why, "a_lat_max_mps2 must be > 0");
+    return FieldError{"a_lat_max_mps2", "must be > 0"};
   }
   if (!finiteNonNegative(default_road_limit_mps)) {
-    return fail(why, "default_road_limit_mps must be >= 0");
+    return FieldError{"default_road_limit_mps", "must be >= 0"};
   }
   if (!finitePositive(sample_step_m)) {
-    return fail(why, "sample_step_m must be > 0");
+    return FieldError{"sample_step_m", "must be > 0"};
   }
   if (!finiteNonNegative(extend_beyond_m)) {
-    return fail(why, "extend_beyond_m must be >= 0");
+    return FieldError{"extend_beyond_m", "must be >= 0"};
   }
-  return true;
+  return std::nullopt;
 }
 
 bool RiskCluster::hasLimit() const { return std::isfinite(v_limit_mps); }

@@ -37,13 +37,6 @@ namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
-bool fail(std::string* why, const std::string& what) {
-  if (why != nullptr) {
-    *why = what;
-  }
-  return false;
-}
-
 bool finitePositive(double x) { return std::isfinite(x) && x > 0.0; }
 
 void validate(const PlannerState& start, double v_ref_mps, const PlannerOptions& options) {
@@ -455,72 +448,72 @@ int PlannerOptions::numIntervals() const {
   return std::max(1, static_cast<int>(std::lround(horizon_s / dt_s)));
 }
 
-bool PlannerOptions::IsValid(std::string* why) const {
+std::optional<FieldError> PlannerOptions::Validate() const {
   if (!finitePositive(dt_s)) {
-    return fail(why, "dt_s must be > 0");
+    return FieldError{"dt_s", "must be > 0"};
   }
   if (!finitePositive(horizon_s) || horizon_s < dt_s) {
-    return fail(why, "horizon_s must be >= dt_s");
+    return FieldError{"horizon_s", "must be >= dt_s"};
   }
   if (horizon_s / dt_s > 10000.0) {
-    return fail(why, "horizon_s / dt_s must be <= 10000 knots");
+    return FieldError{"horizon_s", "/ dt_s must be <= 10000 knots"};
   }
   if (!std::isfinite(w_accel) || w_accel < 0.0) {
-    return fail(why, "w_accel must be >= 0");
+    return FieldError{"w_accel", "must be >= 0"};
   }
   if (!std::isfinite(w_jerk) || w_jerk < 0.0) {
-    return fail(why, "w_jerk must be >= 0");
+    return FieldError{"w_jerk", "must be >= 0"};
   }
   if (!std::isfinite(w_ref_speed) || w_ref_speed < 0.0) {
-    return fail(why, "w_ref_speed must be >= 0");
+    return FieldError{"w_ref_speed", "must be >= 0"};
   }
   if (!std::isfinite(a_min_mps2) || a_min_mps2 >= 0.0) {
-    return fail(why, "a_min_mps2 must be < 0");
+    return FieldError{"a_min_mps2", "must be < 0"};
   }
   if (!std::isfinite(a_max_mps2) || a_max_mps2 <= 0.0) {
-    return fail(why, "a_max_mps2 must be > 0");
+    return FieldError{"a_max_mps2", "must be > 0"};
   }
   if (!std::isfinite(j_min_mps3) || j_min_mps3 >= 0.0) {
-    return fail(why, "j_min_mps3 must be < 0");
+    return FieldError{"j_min_mps3", "must be < 0"};
   }
   if (!std::isfinite(j_max_mps3) || j_max_mps3 <= 0.0) {
-    return fail(why, "j_max_mps3 must be > 0");
+    return FieldError{"j_max_mps3", "must be > 0"};
   }
   if (!std::isfinite(v_ref_mps) || v_ref_mps < 0.0) {
-    return fail(why, "v_ref_mps must be >= 0");
+    return FieldError{"v_ref_mps", "must be >= 0"};
   }
   if (!finitePositive(limit_decel_mps2)) {
-    return fail(why, "limit_decel_mps2 must be > 0");
+    return FieldError{"limit_decel_mps2", "must be > 0"};
   }
   if (!std::isfinite(limit_tolerance_mps) || limit_tolerance_mps < 0.0) {
-    return fail(why, "limit_tolerance_mps must be >= 0");
+    return FieldError{"limit_tolerance_mps", "must be >= 0"};
   }
   if (max_outer_iterations < 1) {
-    return fail(why, "max_outer_iterations must be >= 1");
+    return FieldError{"max_outer_iterations", "must be >= 1"};
   }
   if (plain_outer_iterations < 0) {
-    return fail(why, "plain_outer_iterations must be >= 0");
+    return FieldError{"plain_outer_iterations", "must be >= 0"};
   }
   if (max_solver_iterations < 1) {
-    return fail(why, "max_solver_iterations must be >= 1");
+    return FieldError{"max_solver_iterations", "must be >= 1"};
   }
   if (!finitePositive(kinematic_weight)) {
-    return fail(why, "kinematic_weight must be > 0");
+    return FieldError{"kinematic_weight", "must be > 0"};
   }
   if (!std::isfinite(bound_margin) || bound_margin < 0.0 ||
       2.0 * bound_margin >= std::min(-a_min_mps2, a_max_mps2)) {
-    return fail(why, "bound_margin must be >= 0 and small against the acceleration bounds");
+    return FieldError{"bound_margin", "must be >= 0 and small against the acceleration bounds"};
   }
   if (!finitePositive(constraint_weight)) {
-    return fail(why, "constraint_weight must be > 0");
+    return FieldError{"constraint_weight", "must be > 0"};
   }
   if (!finitePositive(state_constraint_weight)) {
-    return fail(why, "state_constraint_weight must be > 0");
+    return FieldError{"state_constraint_weight", "must be > 0"};
   }
   if (!finitePositive(kinematic_tolerance)) {
-    return fail(why, "kinematic_tolerance must be > 0");
+    return FieldError{"kinematic_tolerance", "must be > 0"};
   }
-  return true;
+  return std::nullopt;
 }
 
 const char* toString(PlanStatus status) {

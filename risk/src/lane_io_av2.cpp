@@ -59,20 +59,14 @@ std::vector<LaneId> links(const json& seg, const char* key, const std::string& e
 
 }  // namespace
 
-bool Av2Options::IsValid(std::string* why) const {
+std::optional<FieldError> Av2Options::Validate() const {
   if (!(resample_step_m > 0.0) || !std::isfinite(resample_step_m)) {
-    if (why != nullptr) {
-      *why = "resample_step_m must be > 0";
-    }
-    return false;
+    return FieldError{"resample_step_m", "must be > 0"};
   }
   if (!(default_speed_limit_mps > 0.0) || !std::isfinite(default_speed_limit_mps)) {
-    if (why != nullptr) {
-      *why = "default_speed_limit_mps must be > 0";
-    }
-    return false;
+    return FieldError{"default_speed_limit_mps", "must be > 0"};
   }
-  return true;
+  return std::nullopt;
 }
 
 LaneMap loadAv2MapJson(const std::string& path, const Av2Options& options,

@@ -123,29 +123,23 @@ double parseSpeedLimit(const std::string& text, const std::string& element) {
 
 }  // namespace
 
-bool Lanelet2Options::IsValid(std::string* why) const {
-  const auto fail = [why](const char* msg) {
-    if (why != nullptr) {
-      *why = msg;
-    }
-    return false;
-  };
+std::optional<FieldError> Lanelet2Options::Validate() const {
   if (!(std::abs(origin_lat_deg) < 85.0)) {
-    return fail("origin_lat_deg must lie in (-85, 85) deg");
+    return FieldError{"origin_lat_deg", "must lie in (-85, 85) deg"};
   }
   if (!(std::abs(origin_lon_deg) <= 180.0)) {
-    return fail("origin_lon_deg must lie in [-180, 180] deg");
+    return FieldError{"origin_lon_deg", "must lie in [-180, 180] deg"};
   }
   if (!(resample_step_m > 0.0) || !std::isfinite(resample_step_m)) {
-    return fail("resample_step_m must be > 0");
+    return FieldError{"resample_step_m", "must be > 0"};
   }
   if (!(default_speed_limit_mps > 0.0) || !std::isfinite(default_speed_limit_mps)) {
-    return fail("default_speed_limit_mps must be > 0");
+    return FieldError{"default_speed_limit_mps", "must be > 0"};
   }
   if (road_subtypes.empty()) {
-    return fail("road_subtypes must not be empty");
+    return FieldError{"road_subtypes", "must not be empty"};
   }
-  return true;
+  return std::nullopt;
 }
 
 Position2d projectLocalTransverseMercator(double lat_deg, double lon_deg, double origin_lat_deg,

@@ -375,26 +375,20 @@ void checkGrid(const VisibilityGrid& g, const char* name) {
 
 }  // namespace
 
-bool OcclusionMemoryOptions::IsValid(std::string* why) const {
-  auto bad = [&](const char* field, const char* what) {
-    if (why != nullptr) {
-      *why = std::string(field) + " " + what;
-    }
-    return false;
-  };
+std::optional<FieldError> OcclusionMemoryOptions::Validate() const {
   if (!finite(max_gap_s) || max_gap_s <= 0.0) {
-    return bad("max_gap_s", "must be finite and > 0");
+    return FieldError{"max_gap_s", "must be finite and > 0"};
   }
   if (!finite(max_ego_speed_mps) || max_ego_speed_mps <= 0.0) {
-    return bad("max_ego_speed_mps", "must be finite and > 0");
+    return FieldError{"max_ego_speed_mps", "must be finite and > 0"};
   }
   if (!finite(pose_jump_tolerance_m) || pose_jump_tolerance_m < 0.0) {
-    return bad("pose_jump_tolerance_m", "must be finite and >= 0");
+    return FieldError{"pose_jump_tolerance_m", "must be finite and >= 0"};
   }
   if (!finite(pedestrian_margin_m) || pedestrian_margin_m < 0.0) {
-    return bad("pedestrian_margin_m", "must be finite and >= 0");
+    return FieldError{"pedestrian_margin_m", "must be finite and >= 0"};
   }
-  return true;
+  return std::nullopt;
 }
 
 std::string_view toString(MemoryReset reset) {

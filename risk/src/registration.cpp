@@ -24,39 +24,33 @@ double angleDistance(double a_rad) {
 
 }  // namespace
 
-bool RegistrationOptions::IsValid(std::string* why) const {
-  auto fail = [why](const char* msg) {
-    if (why != nullptr) {
-      *why = msg;
-    }
-    return false;
-  };
+std::optional<FieldError> RegistrationOptions::Validate() const {
   auto nonneg = [](double v) { return std::isfinite(v) && v >= 0.0; };
   if (!nonneg(lateral_tolerance_m)) {
-    return fail("lateral_tolerance_m must be finite and >= 0");
+    return FieldError{"lateral_tolerance_m", "must be finite and >= 0"};
   }
   if (!nonneg(max_heading_error_rad) || max_heading_error_rad > std::numbers::pi) {
-    return fail("max_heading_error_rad must be in [0, pi]");
+    return FieldError{"max_heading_error_rad", "must be in [0, pi]"};
   }
   if (!nonneg(max_start_ahead_m)) {
-    return fail("max_start_ahead_m must be finite and >= 0");
+    return FieldError{"max_start_ahead_m", "must be finite and >= 0"};
   }
   if (!nonneg(max_start_behind_m)) {
-    return fail("max_start_behind_m must be finite and >= 0");
+    return FieldError{"max_start_behind_m", "must be finite and >= 0"};
   }
   if (!nonneg(max_past_end_m)) {
-    return fail("max_past_end_m must be finite and >= 0");
+    return FieldError{"max_past_end_m", "must be finite and >= 0"};
   }
   if (!(std::isfinite(overlap_radius_m) && overlap_radius_m > 0.0)) {
-    return fail("overlap_radius_m must be > 0");
+    return FieldError{"overlap_radius_m", "must be > 0"};
   }
   if (!(std::isfinite(overlap_step_m) && overlap_step_m > 0.0)) {
-    return fail("overlap_step_m must be > 0");
+    return FieldError{"overlap_step_m", "must be > 0"};
   }
   if (!(min_observed_lane_fraction >= 0.0 && min_observed_lane_fraction <= 1.0)) {
-    return fail("min_observed_lane_fraction must be in [0, 1]");
+    return FieldError{"min_observed_lane_fraction", "must be in [0, 1]"};
   }
-  return true;
+  return std::nullopt;
 }
 
 std::string_view toString(RegistrationIssue issue) {

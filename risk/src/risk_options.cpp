@@ -34,68 +34,55 @@ double RiskOptions::filterDistance_m(double ego_speed_mps) const {
   return std::max(filter_min_distance_m, filter_time_s * std::max(0.0, ego_speed_mps));
 }
 
-bool RiskOptions::IsValid(std::string* why) const {
-  auto fail = [why](const char* msg) {
-    if (why != nullptr) {
-      *why = msg;
-    }
-    return false;
-  };
+std::optional<FieldError> RiskOptions::Validate() const {
   auto pos = [](double v) { return std::isfinite(v) && v > 0.0; };
   auto nonneg = [](double v) { return std::isfinite(v) && v >= 0.0; };
   if (!pos(t_pred_s)) {
-    return fail("t_pred_s must be > 0");
+    return FieldError{"t_pred_s", "must be > 0"};
   }
   if (!pos(vehicle_v_max_mps)) {
-    return fail("vehicle_v_max_mps must be > 0");
+    return FieldError{"vehicle_v_max_mps", "must be > 0"};
   }
   if (!pos(pedestrian_v_max_mps)) {
-    return fail("pedestrian_v_max_mps must be > 0");
+    return FieldError{"pedestrian_v_max_mps", "must be > 0"};
   }
   if (!pos(node_step_m) || node_step_m > 5.0) {
-    return fail("node_step_m must be in (0, 5]");
+    return FieldError{"node_step_m", "must be in (0, 5]"};
   }
   if (!pos(search_radius_m)) {
-    return fail("search_radius_m must be > 0");
+    return FieldError{"search_radius_m", "must be > 0"};
   }
   if (!nonneg(node_clearance_m)) {
-    return fail("node_clearance_m must be >= 0");
+    return FieldError{"node_clearance_m", "must be >= 0"};
   }
   if (!nonneg(static_max_heading_deg) || static_max_heading_deg > 180.0) {
-    return fail("static_max_heading_deg must be in [0, 180]");
+    return FieldError{"static_max_heading_deg", "must be in [0, 180]"};
   }
   if (!nonneg(ego_max_accel_mps2)) {
-    return fail("ego_max_accel_mps2 must be >= 0");
+    return FieldError{"ego_max_accel_mps2", "must be >= 0"};
   }
   if (!nonneg(corridor_margin_m)) {
-    return fail("corridor_margin_m must be >= 0");
+    return FieldError{"corridor_margin_m", "must be >= 0"};
   }
   if (!(lateral_confidence > 0.0 && lateral_confidence < 1.0)) {
-    return fail("lateral_confidence must be in (0, 1)");
+    return FieldError{"lateral_confidence", "must be in (0, 1)"};
   }
   if (!pos(lateral_cutoff_sigma)) {
-    return fail("lateral_cutoff_sigma must be > 0");
+    return FieldError{"lateral_cutoff_sigma", "must be > 0"};
   }
   if (!nonneg(filter_time_s)) {
-    return fail("filter_time_s must be >= 0");
+    return FieldError{"filter_time_s", "must be >= 0"};
   }
   if (!nonneg(filter_min_distance_m)) {
-    return fail("filter_min_distance_m must be >= 0");
+    return FieldError{"filter_min_distance_m", "must be >= 0"};
   }
   if (!pos(route_step_m) || route_step_m > 5.0) {
-    return fail("route_step_m must be in (0, 5]");
+    return FieldError{"route_step_m", "must be in (0, 5]"};
   }
   if (particle_count < 1 || particle_count > 10000000) {
-    return fail("particle_count must be in [1, 1e7]");
+    return FieldError{"particle_count", "must be in [1, 1e7]"};
   }
-  std::string memory_why;
-  if (!memory.IsValid(&memory_why)) {
-    if (why != nullptr) {
-      *why = "memory." + memory_why;
-    }
-    return false;
-  }
-  return true;
+  return nestedError("memory", memory.Validate());
 }
 
 }  // namespace srq::risk

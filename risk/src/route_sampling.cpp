@@ -83,20 +83,14 @@ const char* toString(GridInterpolation i) {
   return i == GridInterpolation::kNearest ? "nearest" : "bilinear";
 }
 
-bool RouteSamplingOptions::IsValid(std::string* why) const {
-  auto fail = [&](const char* m) {
-    if (why != nullptr) {
-      *why = m;
-    }
-    return false;
-  };
+std::optional<FieldError> RouteSamplingOptions::Validate() const {
   if (!(std::isfinite(step_m) && step_m > 0.0)) {
-    return fail("step_m must be a finite value > 0");
+    return FieldError{"step_m", "must be a finite value > 0"};
   }
   if (!(std::isfinite(corridor_half_width_m) && corridor_half_width_m >= 0.0)) {
-    return fail("corridor_half_width_m must be a finite value >= 0");
+    return FieldError{"corridor_half_width_m", "must be a finite value >= 0"};
   }
-  return true;
+  return std::nullopt;
 }
 
 void validateRiskGrid(const RiskGridLayers& grid) {

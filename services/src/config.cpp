@@ -4,39 +4,25 @@
 
 namespace srq::services {
 
-bool SrqConfig::IsValid(std::string* why) const {
-  std::string w;
-  auto fail = [&](const char* section) {
-    if (why != nullptr) {
-      *why = std::string(section) + ": " + w;
+std::optional<FieldError> SrqConfig::Validate() const {
+  for (auto e : {nestedError("mapping", mapping.Validate()), nestedError("risk", risk.Validate()),
+                 nestedError("planning.speed_limits", speed_limits.Validate()),
+                 nestedError("planning.optimizer", planner.Validate()),
+                 nestedError("registration", registration.Validate())}) {
+    if (e) {
+      return e;
     }
-    return false;
-  };
-  if (!mapping.IsValid(&w)) {
-    return fail("mapping");
-  }
-  if (!risk.IsValid(&w)) {
-    return fail("risk");
-  }
-  if (!speed_limits.IsValid(&w)) {
-    return fail("planning.speed_limits");
-  }
-  if (!planner.IsValid(&w)) {
-    return fail("planning.optimizer");
-  }
-  if (!registration.IsValid(&w)) {
-    return fail("registration");
   }
   for (const auto& [name, m] :
        {std::pair{"methods.particles", &particles}, std::pair{"methods.set-based", &set_based}}) {
     planning::SpeedLimitOptions o = speed_limits;
     o.vehicle = m->vehicle;
     o.pedestrian = m->pedestrian;
-    if (!o.IsValid(&w)) {
-      return fail(name);
+    if (auto e = nestedError(name, o.Validate())) {
+      return e;
     }
   }
-  return true;
+  return std::nullopt;
 }
 
 SrqConfig SrqConfig::forMethod(risk::RiskMethod method) const {

@@ -81,52 +81,46 @@ Recording readInlineScene(config::Section& sec, const fs::path& base) {
 
 }  // namespace
 
-bool DdsServiceOptions::IsValid(std::string* why) const {
-  auto fail = [&](const std::string& w) {
-    if (why) {
-      *why = w;
-    }
-    return false;
-  };
+std::optional<FieldError> DdsServiceOptions::Validate() const {
   // DDSI maps domain d to UDP port 7400 + 250 d; above 232 the ports overflow.
   if (domain_id && *domain_id > 232) {
-    return fail("domain_id must be in 0..232");
+    return FieldError{"domain_id", "must be in 0..232"};
   }
   if (!(std::isfinite(max_lag_s) && max_lag_s > 0.0)) {
-    return fail("max_lag_s must be a finite value > 0");
+    return FieldError{"max_lag_s", "must be a finite value > 0"};
   }
   if (!(std::isfinite(ego_match_s) && ego_match_s >= 0.0)) {
-    return fail("ego_match_s must be a finite value >= 0");
+    return FieldError{"ego_match_s", "must be a finite value >= 0"};
   }
   if (!(std::isfinite(ego_wait_s) && ego_wait_s >= 0.0)) {
-    return fail("ego_wait_s must be a finite value >= 0");
+    return FieldError{"ego_wait_s", "must be a finite value >= 0"};
   }
   if (!(std::isfinite(status_period_s) && status_period_s > 0.0)) {
-    return fail("status_period_s must be a finite value > 0");
+    return FieldError{"status_period_s", "must be a finite value > 0"};
   }
   if (history_depth < 1) {
-    return fail("history_depth must be >= 1");
+    return FieldError{"history_depth", "must be >= 1"};
   }
   if (sensor_reliability != "best_effort" && sensor_reliability != "reliable") {
-    return fail("sensor_reliability must be best_effort or reliable, not '" + sensor_reliability +
-                "'");
+    return FieldError{"sensor_reliability",
+                      "must be best_effort or reliable, not '" + sensor_reliability + "'"};
   }
   if (ego_input != "ego_state" && ego_input != "odometry") {
-    return fail("ego_input must be ego_state or odometry, not '" + ego_input + "'");
+    return FieldError{"ego_input", "must be ego_state or odometry, not '" + ego_input + "'"};
   }
   if (odometry.topic.empty() || odometry.frame_id.empty() || odometry.child_frame_id.empty()) {
-    return fail("odometry: topic, frame_id and child_frame_id must not be empty");
+    return FieldError{"odometry", "topic, frame_id and child_frame_id must not be empty"};
   }
   if (!(std::isfinite(costmap_full_scale_risk) && costmap_full_scale_risk > 0.0)) {
-    return fail("costmap_full_scale_risk must be a finite value > 0");
+    return FieldError{"costmap_full_scale_risk", "must be a finite value > 0"};
   }
   if (planner_input != "limits" && planner_input != "risk_map") {
-    return fail("planner_input must be limits or risk_map, not '" + planner_input + "'");
+    return FieldError{"planner_input", "must be limits or risk_map, not '" + planner_input + "'"};
   }
   if (!(std::isfinite(risk_map_corridor_half_width_m) && risk_map_corridor_half_width_m >= 0.0)) {
-    return fail("risk_map_corridor_half_width_m must be a finite value >= 0");
+    return FieldError{"risk_map_corridor_half_width_m", "must be a finite value >= 0"};
   }
-  return true;
+  return std::nullopt;
 }
 
 void readDdsServiceOptions(config::Section& sec, DdsServiceOptions& out) {
@@ -159,10 +153,7 @@ void readDdsServiceOptions(config::Section& sec, DdsServiceOptions& out) {
   sec.get("planner_input", out.planner_input);
   sec.get("risk_map_corridor_half_width_m", out.risk_map_corridor_half_width_m);
   sec.finish();
-  std::string why;
-  if (!out.IsValid(&why)) {
-    throw ConfigError(sec.file() + ": " + sec.path() + ": " + why);
-  }
+  sec.requireValid(out);
 }
 
 ServiceConfig loadServiceConfig(const std::string& path) {

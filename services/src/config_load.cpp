@@ -42,10 +42,7 @@ SrqConfig readAll(config::Section& root) {
     sec.finish();
   }
   root.finish();
-  std::string why;
-  if (!cfg.IsValid(&why)) {
-    throw ConfigError(root.file() + ": " + why);
-  }
+  root.requireValid(cfg);  // rules across sections, e.g. every method's laws
   return cfg;
 }
 

@@ -23,9 +23,8 @@ void getVector3(Section& sec, const std::string& key, Eigen::Vector3d& v) {
 
 template <typename T>
 void check(const Section& parent, const std::string& key, const T& opts) {
-  std::string why;
-  if (!opts.IsValid(&why)) {
-    throw ConfigError(parent.file() + ": " + parent.keyPath(key) + ": " + why);
+  if (const auto e = opts.Validate()) {
+    parent.fail(key + "." + e->field, e->message);
   }
 }
 
@@ -98,11 +97,7 @@ void readMappingOptions(Section& sec, mapping::MappingOptions& out) {
     check(sec, "visibility", o);
   }
   sec.finish();
-  std::string why;
-  if (!out.IsValid(&why)) {
-    throw ConfigError(sec.file() + ": " + (sec.path().empty() ? "mapping" : sec.path()) + ": " +
-                      why);
-  }
+  sec.requireValid(out);  // the rules across its subsections
 }
 
 }  // namespace srq::config

@@ -6,24 +6,13 @@
 namespace srq::config {
 namespace {
 
-/// Throws ConfigError naming the key: IsValid() messages start with the field name, which is
-/// also the YAML key.
-template <typename Options>
-void validate(const Section& sec, const Options& options) {
-  std::string why;
-  if (!options.IsValid(&why)) {
-    const auto space = why.find(' ');
-    sec.fail(why.substr(0, space), why.substr(space == std::string::npos ? why.size() : space + 1));
-  }
-}
-
 void readLaw(Section& sec, planning::OcclusionLaw& law) {
   sec.get("c_th_min", law.c_th_min);
   sec.get("c_th_max", law.c_th_max);
   sec.get("v_occ_max_mps", law.v_occ_max_mps);
   sec.get("v_occ_min_mps", law.v_occ_min_mps);
   sec.finish();
-  validate(sec, law);
+  sec.requireValid(law);
 }
 
 void readSpeedLimitOptions(Section& sec, planning::SpeedLimitOptions& o) {
@@ -47,7 +36,7 @@ void readSpeedLimitOptions(Section& sec, planning::SpeedLimitOptions& o) {
   sec.get("sample_step_m", o.sample_step_m);
   sec.get("extend_beyond_m", o.extend_beyond_m);
   sec.finish();
-  validate(sec, o);
+  sec.requireValid(o);
 }
 
 void readPlannerOptions(Section& sec, planning::PlannerOptions& o) {
@@ -72,7 +61,7 @@ void readPlannerOptions(Section& sec, planning::PlannerOptions& o) {
   sec.get("bound_margin", o.bound_margin);
   sec.get("kinematic_tolerance", o.kinematic_tolerance);
   sec.finish();
-  validate(sec, o);
+  sec.requireValid(o);
 }
 
 }  // namespace

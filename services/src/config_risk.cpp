@@ -31,20 +31,10 @@ void readRiskOptions(Section& sec, risk::RiskOptions& out) {
     mem.get("pose_jump_tolerance_m", out.memory.pose_jump_tolerance_m);
     mem.get("pedestrian_margin_m", out.memory.pedestrian_margin_m);
     mem.finish();
-    std::string why;
-    if (!out.memory.IsValid(&why)) {
-      const auto space = why.find(' ');
-      mem.fail(why.substr(0, space),
-               why.substr(space == std::string::npos ? why.size() : space + 1));
-    }
+    mem.requireValid(out.memory);
   }
   sec.finish();
-  std::string why;
-  if (!out.IsValid(&why)) {
-    // why starts with the field name, which is also the YAML key.
-    const auto space = why.find(' ');
-    sec.fail(why.substr(0, space), why.substr(space == std::string::npos ? why.size() : space + 1));
-  }
+  sec.requireValid(out);
 }
 
 void readRegistrationOptions(Section& sec, risk::RegistrationOptions& out) {
@@ -57,11 +47,7 @@ void readRegistrationOptions(Section& sec, risk::RegistrationOptions& out) {
   sec.get("overlap_step_m", out.overlap_step_m);
   sec.get("min_observed_lane_fraction", out.min_observed_lane_fraction);
   sec.finish();
-  std::string why;
-  if (!out.IsValid(&why)) {
-    const auto space = why.find(' ');
-    sec.fail(why.substr(0, space), why.substr(space == std::string::npos ? why.size() : space + 1));
-  }
+  sec.requireValid(out);
 }
 
 }  // namespace srq::config

@@ -443,32 +443,26 @@ Rgb RgbImage::at(int x, int y) const {
   return {rgb[i], rgb[i + 1], rgb[i + 2]};
 }
 
-bool HeatmapOptions::IsValid(std::string* why) const {
-  auto fail = [why](const char* m) {
-    if (why != nullptr) {
-      *why = m;
-    }
-    return false;
-  };
+std::optional<FieldError> HeatmapOptions::Validate() const {
   if (pixels_per_cell < 1 || pixels_per_cell > 16) {
-    return fail("pixels_per_cell must be in [1, 16]");
+    return FieldError{"pixels_per_cell", "must be in [1, 16]"};
   }
   if (!std::isfinite(risk_max)) {
-    return fail("risk_max must be finite");
+    return FieldError{"risk_max", "must be finite"};
   }
   if (!(risk_min_visible >= 0.0) || !std::isfinite(risk_min_visible)) {
-    return fail("risk_min_visible must be finite and >= 0");
+    return FieldError{"risk_min_visible", "must be finite and >= 0"};
   }
   if (!(risk_threshold_fraction >= 0.0 && risk_threshold_fraction < 1.0)) {
-    return fail("risk_threshold_fraction must be in [0, 1)");
+    return FieldError{"risk_threshold_fraction", "must be in [0, 1)"};
   }
   if (!(risk_alpha >= 0.0 && risk_alpha <= 1.0)) {
-    return fail("risk_alpha must be in [0, 1]");
+    return FieldError{"risk_alpha", "must be in [0, 1]"};
   }
   if (colorbar_width_px < 0 || title_height_px < 0) {
-    return fail("panel sizes must be >= 0");
+    return FieldError{"panel", "sizes must be >= 0"};
   }
-  return true;
+  return std::nullopt;
 }
 
 HeatmapLayout heatmapLayout(const VisibilityGrid& visibility, const FloatGrid& risk,

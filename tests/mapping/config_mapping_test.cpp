@@ -57,7 +57,15 @@ TEST(ConfigMapping, BadKeysAndValuesAreConfigErrors) {
   expectConfigError("mapping:\n  octomap:\n    free_space: magic\n", "mapping.octomap.free_space");
   expectConfigError("mapping:\n  preprocess:\n    ego_box_min_m: [1, 2]\n",
                     "mapping.preprocess.ego_box_min_m");
-  expectConfigError("mapping:\n  visibility:\n    height_min_m: 3.0\n", "mapping.visibility");
+  // Out of range: the key path of the field Validate() names, then its message.
+  expectConfigError("mapping:\n  visibility:\n    height_min_m: 3.0\n",
+                    "mapping.visibility.height_min_m: must be < height_max_m");
+  expectConfigError("mapping:\n  preprocess:\n    min_range_m: 60.0\n",
+                    "mapping.preprocess.min_range_m: and max_range_m need 0 <= min_range_m");
+  // A rule across subsections names the field with its subsection.
+  expectConfigError("mapping:\n  visibility:\n    resolution_m: 0.05\n",
+                    "mapping.visibility.resolution_m: must be at least half of "
+                    "octomap.resolution_m");
   expectConfigError("mapping:\n  octomap:\n    prob_hit: high\n", "mapping.octomap.prob_hit");
   expectConfigError("mapping:\n  extra: 1\n", "extra");
 }

@@ -259,17 +259,32 @@ TEST(Config, MemoryKeysAreReadAndValidatedLikeTheOthers) {
   EXPECT_NE(why.find("memory.pedestrian_margin_m"), std::string::npos) << why;
 }
 
-TEST(Config, IsValidNamesTheSection) {
+// Validate() names the field with its whole path from the config's root and keeps the message
+// apart, so a reader never recovers a key from prose; IsValid() reports "field message".
+TEST(Config, ValidateNamesTheFieldWithItsPathApartFromTheMessage) {
   SrqConfig cfg = defaultConfig();
   std::string why;
   EXPECT_TRUE(cfg.IsValid(&why)) << why;
+  EXPECT_FALSE(cfg.Validate().has_value());
   cfg.planner.dt_s = 0.0;
+  auto e = cfg.Validate();
+  ASSERT_TRUE(e.has_value());
+  EXPECT_EQ(e->field, "planning.optimizer.dt_s");
+  EXPECT_EQ(e->message, "must be > 0");
   EXPECT_FALSE(cfg.IsValid(&why));
-  EXPECT_EQ(why.rfind("planning.optimizer: ", 0), 0u) << why;
+  EXPECT_EQ(why, "planning.optimizer.dt_s must be > 0");
   cfg = defaultConfig();
   cfg.mapping.octomap.resolution_m = -1.0;
-  EXPECT_FALSE(cfg.IsValid(&why));
-  EXPECT_EQ(why.rfind("mapping: ", 0), 0u) << why;
+  e = cfg.Validate();
+  ASSERT_TRUE(e.has_value());
+  EXPECT_EQ(e->field, "mapping.octomap.resolution_m");
+  EXPECT_EQ(e->message, "must be in [0.01, 10]");
+  cfg = defaultConfig();
+  cfg.speed_limits.pedestrian.c_th_max = cfg.speed_limits.pedestrian.c_th_min;
+  e = cfg.Validate();
+  ASSERT_TRUE(e.has_value());
+  EXPECT_EQ(e->field, "planning.speed_limits.pedestrian.c_th_max");
+  EXPECT_EQ(e->message, "must be finite and > c_th_min");
 }
 
 }  // namespace

@@ -15,14 +15,11 @@ void BoundaryGuard::reject(const std::string& topic, const std::string& what) {
   spdlog::warn("{}: {} (rejected so far: {})", node_, last_rejection_, rejected_);
 }
 
-bool StampGateOptions::IsValid(std::string* why) const {
+std::optional<FieldError> StampGateOptions::Validate() const {
   if (!(std::isfinite(max_lag_s) && max_lag_s > 0.0)) {
-    if (why) {
-      *why = "max_lag_s must be a finite value > 0";
-    }
-    return false;
+    return FieldError{"max_lag_s", "must be a finite value > 0"};
   }
-  return true;
+  return std::nullopt;
 }
 
 StampGate::StampGate(StampGateOptions options) : options_(options) {

@@ -10,23 +10,17 @@
 
 namespace srq::dds {
 
-bool InputMonitorOptions::IsValid(std::string* why) const {
-  auto fail = [&](const char* what) {
-    if (why != nullptr) {
-      *why = what;
-    }
-    return false;
-  };
+std::optional<FieldError> InputMonitorOptions::Validate() const {
   if (!(std::isfinite(gap_factor) && gap_factor > 1.0)) {
-    return fail("gap_factor must be a finite value > 1");
+    return FieldError{"gap_factor", "must be a finite value > 1"};
   }
   if (!(std::isfinite(stall_s) && stall_s > 0.0)) {
-    return fail("stall_s must be a finite value > 0");
+    return FieldError{"stall_s", "must be a finite value > 0"};
   }
   if (period_window == 0) {
-    return fail("period_window must be >= 1");
+    return FieldError{"period_window", "must be >= 1"};
   }
-  return true;
+  return std::nullopt;
 }
 
 InputMonitor::InputMonitor(std::string topic, InputMonitorOptions options)

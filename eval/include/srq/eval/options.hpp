@@ -2,7 +2,10 @@
 // Parameters of the closed-loop simulator. Defaults are the frozen values of
 // eval/config/eval.yaml (which documents why each was chosen).
 
+#include <optional>
 #include <string>
+
+#include "srq/risk/errors.hpp"
 
 namespace srq::eval {
 
@@ -12,7 +15,10 @@ struct SimOptions {
   double replan_period_s = 0.1;       ///< [s] sensing + risk + planning period (10 Hz)
   double min_timing_speed_mps = 1.0;  ///< [m/s] ego speed floor when timing an agent's release
 
-  bool IsValid(std::string* why) const;
+  /// The first field out of its documented range, or nullopt.
+  std::optional<FieldError> Validate() const;
+  /// Ceres-style: false and *why = "field message" if Validate() finds an error.
+  bool IsValid(std::string* why) const { return reportValidity(Validate(), why); }
 };
 
 /// Ego actuation limits. The planner has its own (tighter) comfort limits; these bound what the
@@ -24,7 +30,10 @@ struct EgoLimits {
   double emergency_jerk_mps3 = 30.0;  ///< [m/s^3] brake build-up rate in a reactive stop
   double speed_gain_per_s = 1.0;      ///< [1/s] feedback on plan speed error
 
-  bool IsValid(std::string* why) const;
+  /// The first field out of its documented range, or nullopt.
+  std::optional<FieldError> Validate() const;
+  /// Ceres-style: false and *why = "field message" if Validate() finds an error.
+  bool IsValid(std::string* why) const { return reportValidity(Validate(), why); }
 };
 
 /// Reactive layer shared by every method: brake for a visible, conflicting real agent.
@@ -33,7 +42,10 @@ struct ReactiveOptions {
   double time_margin_s = 1.0;  ///< [s] ego must clear the conflict this long before the agent
   double stop_margin_m = 1.0;  ///< [m] stop this far before the conflict zone
 
-  bool IsValid(std::string* why) const;
+  /// The first field out of its documented range, or nullopt.
+  std::optional<FieldError> Validate() const;
+  /// Ceres-style: false and *why = "field message" if Validate() finds an error.
+  bool IsValid(std::string* why) const { return reportValidity(Validate(), why); }
 };
 
 enum class SensingMode { kFast, kLidar };
@@ -47,7 +59,10 @@ struct LidarOptions {
   double max_range_m = 60.0;         ///< [m] returns beyond are dropped
   int min_hits_to_detect = 2;        ///< [-] returns on an agent needed to detect it
 
-  bool IsValid(std::string* why) const;
+  /// The first field out of its documented range, or nullopt.
+  std::optional<FieldError> Validate() const;
+  /// Ceres-style: false and *why = "field message" if Validate() finds an error.
+  bool IsValid(std::string* why) const { return reportValidity(Validate(), why); }
 };
 
 struct SensingOptions {
@@ -58,7 +73,10 @@ struct SensingOptions {
   double min_block_height_m = 0.5;  ///< [m] shapes lower than this do not occlude (fast mode)
   LidarOptions lidar;
 
-  bool IsValid(std::string* why) const;
+  /// The first field out of its documented range, or nullopt.
+  std::optional<FieldError> Validate() const;
+  /// Ceres-style: false and *why = "field message" if Validate() finds an error.
+  bool IsValid(std::string* why) const { return reportValidity(Validate(), why); }
 };
 
 struct EvalOptions {
@@ -67,7 +85,10 @@ struct EvalOptions {
   ReactiveOptions reactive;
   SensingOptions sensing;
 
-  bool IsValid(std::string* why) const;
+  /// The first field out of its documented range, or nullopt.
+  std::optional<FieldError> Validate() const;
+  /// Ceres-style: false and *why = "field message" if Validate() finds an error.
+  bool IsValid(std::string* why) const { return reportValidity(Validate(), why); }
 };
 
 }  // namespace srq::eval

@@ -4,12 +4,14 @@
 // frames are fused by pose in one OccupancyMap.
 
 #include <cstddef>
+#include <optional>
 #include <string>
 
 #include "srq/mapping/occupancy_map.hpp"
 #include "srq/mapping/point_cloud.hpp"
 #include "srq/mapping/preprocess.hpp"
 #include "srq/mapping/visibility_raster.hpp"
+#include "srq/risk/errors.hpp"
 #include "srq/risk/grid.hpp"
 
 namespace srq::mapping {
@@ -20,7 +22,10 @@ struct MappingOptions {
   VisibilityOptions visibility;
 
   /// Each part valid, and the parts consistent (e.g. raster height band inside the ranges).
-  bool IsValid(std::string* why) const;
+  /// The first field out of its documented range, or nullopt.
+  std::optional<FieldError> Validate() const;
+  /// Ceres-style: false and *why = "field message" if Validate() finds an error.
+  bool IsValid(std::string* why) const { return reportValidity(Validate(), why); }
 };
 
 /// Wall-clock time of each stage of processFrame() [ms]. Reading the file is NOT included (the

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "srq/mapping/point_cloud.hpp"
+#include "srq/risk/errors.hpp"
 
 namespace srq::mapping {
 
@@ -45,7 +46,10 @@ struct OctoMapOptions {
   /// much farther (range noise, voxel extent).
   double range_image_margin_m = 0.5;
 
-  bool IsValid(std::string* why) const;
+  /// The first field out of its documented range, or nullopt.
+  std::optional<FieldError> Validate() const;
+  /// Ceres-style: false and *why = "field message" if Validate() finds an error.
+  bool IsValid(std::string* why) const { return reportValidity(Validate(), why); }
 };
 
 /// What one insertion did.

@@ -4,10 +4,12 @@
 
 #include <Eigen/Core>
 #include <cstddef>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "srq/mapping/point_cloud.hpp"
+#include "srq/risk/errors.hpp"
 #include "srq/risk/grid.hpp"
 
 namespace srq::mapping {
@@ -53,7 +55,10 @@ struct PreprocessOptions {
   /// degenerate scans, see VisibilityOptions).
   int azimuth_bins = 720;
 
-  bool IsValid(std::string* why) const;
+  /// The first field out of its documented range, or nullopt.
+  std::optional<FieldError> Validate() const;
+  /// Ceres-style: false and *why = "field message" if Validate() finds an error.
+  bool IsValid(std::string* why) const { return reportValidity(Validate(), why); }
 };
 
 struct PreprocessStats {

@@ -30,10 +30,12 @@
 //    grid is represented.
 
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "srq/mapping/point_cloud.hpp"
+#include "srq/risk/errors.hpp"
 #include "srq/risk/grid.hpp"
 
 namespace srq::mapping {
@@ -71,7 +73,10 @@ struct VisibilityOptions {
   /// footprint fragments of one object (sparse far returns); 0 = off.
   int closing_radius_cells = 1;
 
-  bool IsValid(std::string* why) const;
+  /// The first field out of its documented range, or nullopt.
+  std::optional<FieldError> Validate() const;
+  /// Ceres-style: false and *why = "field message" if Validate() finds an error.
+  bool IsValid(std::string* why) const { return reportValidity(Validate(), why); }
 };
 
 /// Footprint cleaning (noise handling): morphological closing with a (2r+1)^2 square, then removal

@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "srq/risk/errors.hpp"
 #include "srq/risk/route.hpp"
 
 namespace srq::planning {
@@ -33,7 +34,10 @@ struct OcclusionLaw {
   double v_occ_min_mps = 2.78;
 
   /// @param why receives the first violated condition, starting with the field name.
-  bool IsValid(std::string* why) const;
+  /// The first field out of its documented range, or nullopt.
+  std::optional<FieldError> Validate() const;
+  /// Ceres-style: false and *why = "field message" if Validate() finds an error.
+  bool IsValid(std::string* why) const { return reportValidity(Validate(), why); }
 };
 
 /// Where a cluster's limit v_c is in force along the route.
@@ -101,7 +105,10 @@ struct SpeedLimitOptions {
   double extend_beyond_m = 150.0;
 
   /// @param why receives the first violated condition (may be nullptr).
-  bool IsValid(std::string* why) const;
+  /// The first field out of its documented range, or nullopt.
+  std::optional<FieldError> Validate() const;
+  /// Ceres-style: false and *why = "field message" if Validate() finds an error.
+  bool IsValid(std::string* why) const { return reportValidity(Validate(), why); }
 };
 
 /// One cluster of route points with occlusion risk (paper IV-E, eq. weighted average).

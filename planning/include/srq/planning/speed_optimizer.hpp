@@ -18,11 +18,13 @@
 // limit_tolerance_mps at every knot, bounds held, kinematic residual within tolerance; else the
 // braking fallback with kSolverFailure.
 
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "srq/planning/discomfort.hpp"
 #include "srq/planning/speed_limits.hpp"
+#include "srq/risk/errors.hpp"
 
 namespace srq::planning {
 
@@ -73,7 +75,10 @@ struct PlannerOptions {
 
   /// Number of intervals N; the plan has N + 1 knots.
   int numIntervals() const;
-  bool IsValid(std::string* why) const;
+  /// The first field out of its documented range, or nullopt.
+  std::optional<FieldError> Validate() const;
+  /// Ceres-style: false and *why = "field message" if Validate() finds an error.
+  bool IsValid(std::string* why) const { return reportValidity(Validate(), why); }
 };
 
 /// The ego's longitudinal state along the route at t = 0.

@@ -2,8 +2,10 @@
 // The one exception hierarchy of srq. Library code throws these with a message naming
 // the input (file, line, key or element id). Services catch srq::Error at the boundary.
 
+#include <optional>
 #include <stdexcept>
 #include <string>
+#include <string_view>
 
 namespace srq {
 
@@ -56,5 +58,34 @@ class IoError : public Error {
  public:
   using Error::Error;
 };
+
+/// What an Options struct's Validate() found out of its documented range: the field apart from
+/// the message, so a config reader names the YAML key without parsing prose. A nested options
+/// struct's field carries its member name ("memory.max_gap_s"); a rule over several fields names
+/// the first one a user should look at.
+struct FieldError {
+  std::string field;    ///< the member (= YAML key under the options' section)
+  std::string message;  ///< what is wrong, e.g. "must be > 0"
+  /// "field message", the text IsValid() reports.
+  std::string text() const { return field + " " + message; }
+};
+
+/// Ceres-style IsValid() from a Validate() result: true if there is no error, else false with
+/// *why (if given) = error->text().
+inline bool reportValidity(const std::optional<FieldError>& error, std::string* why) {
+  if (error && why != nullptr) {
+    *why = error->text();
+  }
+  return !error;
+}
+
+/// A nested options struct's error with "prefix." before its field.
+inline std::optional<FieldError> nestedError(std::string_view prefix,
+                                             std::optional<FieldError> error) {
+  if (error) {
+    error->field = std::string(prefix) + "." + error->field;
+  }
+  return error;
+}
 
 }  // namespace srq

@@ -41,6 +41,7 @@
 #include <string_view>
 #include <vector>
 
+#include "srq/risk/errors.hpp"
 #include "srq/risk/lane_map.hpp"
 
 namespace srq {
@@ -92,7 +93,10 @@ struct Lanelet2Options {
   /// and its road network is the 337 "road" lanelets); add "highway" here to load those too.
   std::vector<std::string> road_subtypes = {"road"};
 
-  bool IsValid(std::string* why) const;
+  /// The first field out of its documented range, or nullopt.
+  std::optional<FieldError> Validate() const;
+  /// Ceres-style: false and *why = "field message" if Validate() finds an error.
+  bool IsValid(std::string* why) const { return reportValidity(Validate(), why); }
 };
 
 /// Options of the Argoverse 2 map JSON loader.
@@ -109,7 +113,10 @@ struct Av2Options {
   /// lane and the missing id (use this to check a map that should be closed).
   bool drop_dangling_links = true;
 
-  bool IsValid(std::string* why) const;
+  /// The first field out of its documented range, or nullopt.
+  std::optional<FieldError> Validate() const;
+  /// Ceres-style: false and *why = "field message" if Validate() finds an error.
+  bool IsValid(std::string* why) const { return reportValidity(Validate(), why); }
 };
 
 /// Projects WGS84 lat/lon [deg] to the local metric frame described at Lanelet2Options [m].

@@ -7,10 +7,12 @@
 // then looks free of nodes and the risk is zero. Such a frame must not be assessed at all: its
 // result would be the road speed, the least conservative answer there is.
 
+#include <optional>
 #include <string>
 #include <string_view>
 
 #include "srq/risk/ego_state.hpp"
+#include "srq/risk/errors.hpp"
 #include "srq/risk/grid.hpp"
 #include "srq/risk/lane_map.hpp"
 #include "srq/risk/route.hpp"
@@ -50,7 +52,10 @@ struct RegistrationOptions {
   double min_observed_lane_fraction = 0.05;
 
   /// True when every field is finite and in range; otherwise false and *why names the field.
-  bool IsValid(std::string* why) const;
+  /// The first field out of its documented range, or nullopt.
+  std::optional<FieldError> Validate() const;
+  /// Ceres-style: false and *why = "field message" if Validate() finds an error.
+  bool IsValid(std::string* why) const { return reportValidity(Validate(), why); }
 };
 
 /// What checkRegistration() found wrong first (in the order of the checks).

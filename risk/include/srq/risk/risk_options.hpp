@@ -7,6 +7,8 @@
 #include <string>
 #include <string_view>
 
+#include "srq/risk/errors.hpp"
+
 namespace srq::risk {
 
 /// Which risk model assessRisk() runs: the paper's SRQ or one of its two baselines.
@@ -46,7 +48,10 @@ struct OcclusionMemoryOptions {
   double pedestrian_margin_m = 5.0;
 
   /// True when every field is finite and in range; otherwise false and *why names the field.
-  bool IsValid(std::string* why) const;
+  /// The first field out of its documented range, or nullopt.
+  std::optional<FieldError> Validate() const;
+  /// Ceres-style: false and *why = "field message" if Validate() finds an error.
+  bool IsValid(std::string* why) const { return reportValidity(Validate(), why); }
 };
 
 /// Options of the risk stage. Defaults are documented in place.
@@ -113,7 +118,10 @@ struct RiskOptions {
   double filterDistance_m(double ego_speed_mps) const;
 
   /// True when every field is finite and in range; otherwise false and *why names the field.
-  bool IsValid(std::string* why) const;
+  /// The first field out of its documented range, or nullopt.
+  std::optional<FieldError> Validate() const;
+  /// Ceres-style: false and *why = "field message" if Validate() finds an error.
+  bool IsValid(std::string* why) const { return reportValidity(Validate(), why); }
 };
 
 }  // namespace srq::risk

@@ -4,9 +4,11 @@
 // the producer. Pure functions over value types; docs/route_sampling.md explains the sampling
 // (resolution, interpolation, corridor) and how close it comes to the assessed profile.
 
+#include <optional>
 #include <string>
 #include <vector>
 
+#include "srq/risk/errors.hpp"
 #include "srq/risk/grid.hpp"
 #include "srq/risk/polyline.hpp"
 #include "srq/risk/risk_result.hpp"
@@ -56,7 +58,10 @@ struct RouteSamplingOptions {
   GridInterpolation interpolation = GridInterpolation::kNearest;
 
   /// @param why receives the first violated condition, starting with the field name.
-  bool IsValid(std::string* why) const;
+  /// The first field out of its documented range, or nullopt.
+  std::optional<FieldError> Validate() const;
+  /// Ceres-style: false and *why = "field message" if Validate() finds an error.
+  bool IsValid(std::string* why) const { return reportValidity(Validate(), why); }
 };
 
 /// Checks a raster before it is sampled: geometry (width, height > 0, finite origin, resolution

@@ -3,11 +3,13 @@
 // read through the module readers (services/src/config_<module>.cpp). The offline tool, the DDS
 // services and the closed-loop simulator all start from this.
 
+#include <optional>
 #include <string>
 
 #include "srq/mapping/mapping_pipeline.hpp"
 #include "srq/planning/speed_limits.hpp"
 #include "srq/planning/speed_optimizer.hpp"
+#include "srq/risk/errors.hpp"
 #include "srq/risk/registration.hpp"
 #include "srq/risk/risk_options.hpp"
 
@@ -45,7 +47,10 @@ struct SrqConfig {
   std::string source = "<defaults>";
 
   /// Every part valid; *why names the section and field of the first failure.
-  bool IsValid(std::string* why) const;
+  /// The first field out of its documented range, or nullopt.
+  std::optional<FieldError> Validate() const;
+  /// Ceres-style: false and *why = "field message" if Validate() finds an error.
+  bool IsValid(std::string* why) const { return reportValidity(Validate(), why); }
 
   /// The configuration one risk method runs with: speed_limits' vehicle and pedestrian laws
   /// replaced by the method's MethodLimits (srq: unchanged).

@@ -21,6 +21,7 @@
 #include <optional>
 #include <string>
 
+#include "srq/risk/errors.hpp"
 #include "srq/risk/lane_map.hpp"
 #include "srq/services/config.hpp"
 #include "srq/services/recording.hpp"
@@ -86,7 +87,10 @@ struct DdsServiceOptions {
   /// (risk::RouteSamplingOptions::corridor_half_width_m; 0.1 m, half a 0.2 m cell).
   double risk_map_corridor_half_width_m = 0.1;
 
-  bool IsValid(std::string* why) const;
+  /// The first field out of its documented range, or nullopt.
+  std::optional<FieldError> Validate() const;
+  /// Ceres-style: false and *why = "field message" if Validate() finds an error.
+  bool IsValid(std::string* why) const { return reportValidity(Validate(), why); }
 };
 
 /// A loaded service configuration.

@@ -109,12 +109,10 @@ struct AssessOptions {
   /// the planning benchmark).
   /// Default true, as above.
   bool plan_speed = true;
-  /// Always true: every combination is meaningful.
+  /// Never an error: every combination is meaningful.
   // NOLINTNEXTLINE(readability-convert-member-functions-to-static): same shape as every Options
-  bool IsValid(std::string* why) const {
-    (void)why;
-    return true;
-  }
+  std::optional<FieldError> Validate() const { return std::nullopt; }
+  bool IsValid(std::string* why) const { return reportValidity(Validate(), why); }
 };
 
 /// Everything one frame produces. After assess() with stages turned off, the fields those stages

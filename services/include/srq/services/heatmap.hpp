@@ -6,10 +6,12 @@
 
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
 
+#include "srq/risk/errors.hpp"
 #include "srq/risk/grid.hpp"
 #include "srq/risk/lane_map.hpp"
 #include "srq/risk/risk_assessment.hpp"
@@ -39,7 +41,10 @@ struct HeatmapOptions {
   int colorbar_width_px = 200;  ///< [px] right panel: colour bar and legend
   int title_height_px = 28;     ///< [px] title line on top
 
-  bool IsValid(std::string* why) const;
+  /// The first field out of its documented range, or nullopt.
+  std::optional<FieldError> Validate() const;
+  /// Ceres-style: false and *why = "field message" if Validate() finds an error.
+  bool IsValid(std::string* why) const { return reportValidity(Validate(), why); }
 };
 
 /// Optional extras drawn on top.

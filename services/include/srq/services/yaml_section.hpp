@@ -53,6 +53,14 @@ class Section {
   void finish() const;
   /// @throws ConfigError "<file>: <path>.<key>: <what>".
   [[noreturn]] void fail(const std::string& key, const std::string& what) const;
+  /// The options read from this section must pass their Validate(): else fail() on the field it
+  /// names (a key of this section, or a dotted path below it).
+  template <typename Options>
+  void requireValid(const Options& options) const {
+    if (const auto e = options.Validate()) {
+      fail(e->field, e->message);
+    }
+  }
 
   const std::string& path() const { return path_; }
   const std::string& file() const { return file_; }

@@ -61,7 +61,10 @@ struct StampGateOptions {
   /// 10 Hz lidar (tuning). Independent of the wall clock, so recorded stamps replay fine.
   double max_lag_s = 1.0;
 
-  bool IsValid(std::string* why) const;
+  /// The first field out of its documented range, or nullopt.
+  std::optional<FieldError> Validate() const;
+  /// Ceres-style: false and *why = "field message" if Validate() finds an error.
+  bool IsValid(std::string* why) const { return reportValidity(Validate(), why); }
 };
 
 /// Per-topic stamp monotonicity and cross-topic staleness.

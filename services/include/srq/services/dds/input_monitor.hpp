@@ -10,6 +10,7 @@
 #include <optional>
 #include <string>
 
+#include "srq/risk/errors.hpp"
 #include "srq/services/dds/messages.hpp"
 
 namespace srq::dds {
@@ -25,7 +26,10 @@ struct InputMonitorOptions {
   /// only lengthen intervals, so the minimum is the sensor's period).
   std::size_t period_window = 10;
 
-  bool IsValid(std::string* why) const;
+  /// The first field out of its documented range, or nullopt.
+  std::optional<FieldError> Validate() const;
+  /// Ceres-style: false and *why = "field message" if Validate() finds an error.
+  bool IsValid(std::string* why) const { return reportValidity(Validate(), why); }
 };
 
 class InputMonitor {
