@@ -3,7 +3,12 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <condition_variable>
+#include <functional>
+#include <future>
 #include <limits>
+#include <mutex>
+#include <thread>
 
 #include "srq/risk/errors.hpp"
 
@@ -113,6 +118,61 @@ std::vector<std::uint8_t> obstacleFootprint(const OccupancyMap& map, const GridG
   return fp;
 }
 
+/// One long-lived thread that runs one job at a time. Long-lived rather than a std::async per
+/// frame: the evidence keeps megabyte scratch buffers thread_local, and a fresh thread would
+/// fault them in again on every frame.
+class MappingPipeline::Worker {
+ public:
+  Worker() : thread_([this] { loop(); }) {}
+  ~Worker() {
+    {
+      const std::lock_guard lock(mu_);
+      stop_ = true;
+    }
+    cv_.notify_all();
+    thread_.join();
+  }
+  Worker(const Worker&) = delete;
+  Worker& operator=(const Worker&) = delete;
+  Worker(Worker&&) = delete;
+  Worker& operator=(Worker&&) = delete;
+
+  /// Runs `job` on the worker; the future holds its result or exception.
+  template <typename R>
+  std::future<R> run(std::function<R()> job) {
+    auto task = std::make_shared<std::packaged_task<R()>>(std::move(job));
+    std::future<R> result = task->get_future();
+    {
+      const std::lock_guard lock(mu_);
+      job_ = [task] { (*task)(); };
+    }
+    cv_.notify_all();
+    return result;
+  }
+
+ private:
+  void loop() {
+    std::unique_lock lock(mu_);
+    for (;;) {
+      cv_.wait(lock, [this] { return stop_ || job_; });
+      if (stop_) {
+        return;
+      }
+      std::function<void()> job = std::move(job_);
+      job_ = nullptr;
+      lock.unlock();
+      job();  // a packaged_task: its exception goes to the future
+      lock.lock();
+    }
+  }
+
+  std::mutex mu_;
+  std::condition_variable cv_;
+  std::function<void()> job_;
+  bool stop_ = false;
+  std::thread thread_;  // last: started after the members it uses
+};
+
 MappingPipeline::MappingPipeline(MappingOptions options)
     : options_(std::move(options)), map_([this] {
         std::string why;
@@ -120,7 +180,15 @@ MappingPipeline::MappingPipeline(MappingOptions options)
           throw InvalidArgument("mapping options: " + why);
         }
         return options_.octomap;
-      }()) {}
+      }()) {
+  if (options_.parallel_evidence) {
+    worker_ = std::make_unique<Worker>();
+  }
+}
+
+MappingPipeline::~MappingPipeline() = default;
+MappingPipeline::MappingPipeline(MappingPipeline&&) noexcept = default;
+MappingPipeline& MappingPipeline::operator=(MappingPipeline&&) noexcept = default;
 
 MappingFrameResult MappingPipeline::processFrame(const PointCloud& cloud,
                                                  const Pose3d& cloud_pose_map,
@@ -135,19 +203,10 @@ MappingFrameResult MappingPipeline::processFrame(const PointCloud& cloud,
   r.preprocess = pre.stats;
   r.times.preprocess_ms = msSince(t0);
 
-  t0 = Clock::now();
-  r.octomap = map_.insert(pre.non_ground, r.sensor_origin_map, pre.ground);
-  r.times.octomap_ms = msSince(t0);
-
-  t0 = Clock::now();
+  // The evidence needs only the scan and the ground: with a worker it runs while the OctoMap is
+  // updated and the footprint extracted (the footprint is laid over it at the end either way).
   const VisibilityOptions& vo = options_.visibility;
   const GridGeometry geometry = rasterGeometry(r.sensor_origin_map.head<2>(), vo);
-  // Without a ground grid (remove_ground off) the ground is taken 1.7 m below the sensor.
-  std::vector<std::uint8_t> fp =
-      obstacleFootprint(map_, geometry, pre.ground_elevation, r.sensor_origin_map.z() - 1.7, vo);
-  r.footprint_cells_raw = static_cast<std::size_t>(std::count(fp.begin(), fp.end(), 1));
-  cleanFootprint(geometry, fp, vo);
-  r.footprint_cells_clean = static_cast<std::size_t>(std::count(fp.begin(), fp.end(), 1));
   // Degenerate scans (blocked or failing lidar) give no evidence at all: absence of returns is
   // never visibility.
   const auto bins = static_cast<double>(std::max<std::size_t>(1, pre.azimuth_max_range_m.size()));
@@ -158,10 +217,37 @@ MappingFrameResult MappingPipeline::processFrame(const PointCloud& cloud,
   r.points_in_range = pre.returns.size();
   r.scan_degenerate = r.points_in_range < static_cast<std::size_t>(vo.degenerate_min_points) ||
                       r.azimuth_coverage < vo.degenerate_min_azimuth_coverage;
-  std::vector<VisibilityGrid> rasters =
-      evidenceVisibility(geometry, fp, r.scan_degenerate ? PointCloud{} : pre.returns,
-                         r.sensor_origin_map, pre.ground_elevation, r.sensor_origin_map.z() - 1.7,
-                         {vo.pedestrian_height_m, vo.vehicle_height_m}, vo);
+  const PointCloud no_returns;
+  // Without a ground grid (remove_ground off) the ground is taken 1.7 m below the sensor.
+  const double fallback_ground_z_m = r.sensor_origin_map.z() - 1.7;
+  std::function<std::vector<VisibilityGrid>()> evidence = [&] {
+    return evidenceRasters(geometry, r.scan_degenerate ? no_returns : pre.returns,
+                           r.sensor_origin_map, pre.ground_elevation, fallback_ground_z_m,
+                           {vo.pedestrian_height_m, vo.vehicle_height_m}, vo);
+  };
+  std::future<std::vector<VisibilityGrid>> pending;
+  if (worker_) {
+    pending = worker_->run(std::move(evidence));
+  }
+  std::vector<std::uint8_t> fp;
+  try {
+    t0 = Clock::now();
+    r.octomap = map_.insert(pre.non_ground, r.sensor_origin_map, pre.ground);
+    r.times.octomap_ms = msSince(t0);
+
+    t0 = Clock::now();
+    fp = obstacleFootprint(map_, geometry, pre.ground_elevation, fallback_ground_z_m, vo);
+    r.footprint_cells_raw = static_cast<std::size_t>(std::count(fp.begin(), fp.end(), 1));
+    cleanFootprint(geometry, fp, vo);
+    r.footprint_cells_clean = static_cast<std::size_t>(std::count(fp.begin(), fp.end(), 1));
+  } catch (...) {
+    if (pending.valid()) {
+      pending.wait();  // the job reads this frame's locals
+    }
+    throw;
+  }
+  std::vector<VisibilityGrid> rasters = pending.valid() ? pending.get() : evidence();
+  overlayFootprint(fp, rasters);
   r.visibility = std::move(rasters[0]);
   r.visibility_vehicle = std::move(rasters[1]);
   if (!r.scan_degenerate && options_.preprocess.remove_ego_box) {

@@ -341,17 +341,15 @@ struct GroundLookup {
 
 }  // namespace
 
-std::vector<VisibilityGrid> evidenceVisibility(
-    const GridGeometry& g, const std::vector<std::uint8_t>& fp, const PointCloud& returns,
-    const Position3d& sensor, const FloatGrid& ground_elevation, double fallback_ground_z_m,
-    const std::vector<double>& heights_m, const VisibilityOptions& o) {
+std::vector<VisibilityGrid> evidenceRasters(const GridGeometry& g, const PointCloud& returns,
+                                            const Position3d& sensor,
+                                            const FloatGrid& ground_elevation,
+                                            double fallback_ground_z_m,
+                                            const std::vector<double>& heights_m,
+                                            const VisibilityOptions& o) {
   std::string why;
   if (!o.IsValid(&why)) {
     throw InvalidArgument(why);
-  }
-  if (fp.size() != g.cellCount()) {
-    throw InvalidArgument("evidenceVisibility: footprint has " + std::to_string(fp.size()) +
-                          " cells, geometry " + std::to_string(g.cellCount()));
   }
   const auto sensor_cell = g.cellOf(sensor.head<2>());
   if (!sensor_cell) {
@@ -450,14 +448,15 @@ std::vector<VisibilityGrid> evidenceVisibility(
     sums.assign(static_cast<std::size_t>(n_az), 0);
     const std::int32_t* m = &marks[k * plane];
     const auto bit = static_cast<std::uint8_t>(1U << k);
+    // Plain pointers and no branch: the loop vectorises (thread_local vectors are re-read
+    // through the TLS block on every access otherwise).
+    std::int32_t* sum = sums.data();
     for (int b = 0; b < n_r; ++b) {
       const std::int32_t* mrow = m + static_cast<std::size_t>(b) * n_az;
       std::uint8_t* frow = &flags[static_cast<std::size_t>(b) * n_az];
       for (int a = 0; a < n_az; ++a) {
-        sums[static_cast<std::size_t>(a)] += mrow[a];
-        if (sums[static_cast<std::size_t>(a)] > 0) {
-          frow[a] = static_cast<std::uint8_t>(frow[a] | bit);
-        }
+        sum[a] += mrow[a];
+        frow[a] = static_cast<std::uint8_t>(frow[a] | (sum[a] > 0 ? bit : 0U));
       }
     }
   }
@@ -493,15 +492,37 @@ std::vector<VisibilityGrid> evidenceVisibility(
     }
   }
   const std::size_t sensor_idx = g.linearIndex(*sensor_cell);
-  for (std::size_t k = 0; k < n_h; ++k) {
-    VisibilityGrid& v = out[k];
-    v.cells[sensor_idx] = CellState::kVisible;  // the ray origin; blocked below if an obstacle
+  for (VisibilityGrid& v : out) {
+    v.cells[sensor_idx] = CellState::kVisible;  // the ray origin; overlayFootprint may block it
+  }
+  return out;
+}
+
+void overlayFootprint(const std::vector<std::uint8_t>& fp, std::vector<VisibilityGrid>& rasters) {
+  for (VisibilityGrid& v : rasters) {
+    if (fp.size() != v.cells.size()) {
+      throw InvalidArgument("overlayFootprint: footprint has " + std::to_string(fp.size()) +
+                            " cells, raster " + std::to_string(v.cells.size()));
+    }
     for (std::size_t i = 0; i < fp.size(); ++i) {
       if (fp[i] != 0U) {
         v.cells[i] = CellState::kOccupied;
       }
     }
   }
+}
+
+std::vector<VisibilityGrid> evidenceVisibility(
+    const GridGeometry& g, const std::vector<std::uint8_t>& fp, const PointCloud& returns,
+    const Position3d& sensor, const FloatGrid& ground_elevation, double fallback_ground_z_m,
+    const std::vector<double>& heights_m, const VisibilityOptions& o) {
+  if (fp.size() != g.cellCount()) {
+    throw InvalidArgument("evidenceVisibility: footprint has " + std::to_string(fp.size()) +
+                          " cells, geometry " + std::to_string(g.cellCount()));
+  }
+  std::vector<VisibilityGrid> out =
+      evidenceRasters(g, returns, sensor, ground_elevation, fallback_ground_z_m, heights_m, o);
+  overlayFootprint(fp, out);
   return out;
 }
 

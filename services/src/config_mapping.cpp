@@ -31,6 +31,7 @@ void check(const Section& parent, const std::string& key, const T& opts) {
 }  // namespace
 
 void readMappingOptions(Section& sec, mapping::MappingOptions& out) {
+  sec.get("parallel_evidence", out.parallel_evidence);
   {
     Section s = sec.child("preprocess");
     mapping::PreprocessOptions& o = out.preprocess;

@@ -23,6 +23,7 @@ TEST(ConfigMapping, ShippedYamlReadsAndEqualsTheDefaults) {
   EXPECT_EQ(o.visibility.degenerate_min_points, d.visibility.degenerate_min_points);
   EXPECT_EQ(o.octomap.free_space, d.octomap.free_space);
   EXPECT_EQ(o.visibility.closing_radius_cells, d.visibility.closing_radius_cells);
+  EXPECT_EQ(o.parallel_evidence, d.parallel_evidence);
 }
 
 TEST(ConfigMapping, ValuesAndEnumsAreRead) {

@@ -6,6 +6,7 @@
 //
 // BM_WholeStage: read the .bin + preprocess + OctoMap update + raster, fresh pipeline (one frame).
 // BM_WholeStageFused: the same with one pipeline fusing the three KITTI frames in turn.
+// BM_WholeStageFusedSerial: BM_WholeStageFused with parallel_evidence off (the baseline).
 // BM_PlainInsertPointCloud: octomap::OcTree(0.2).insertPointCloud(non-ground points, origin, 50 m)
 //   of frame 0's non-ground points (our ground removal, no voxel grid: ~15k-65k points).
 // BM_Preprocess / BM_OctoMapInsert / BM_Raster: the stages of BM_WholeStage on their own
@@ -53,6 +54,21 @@ void BM_WholeStageFused(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_WholeStageFused)->Unit(benchmark::kMillisecond);
+
+// BM_WholeStageFused with parallel_evidence off: the evidence after the footprint, one thread.
+void BM_WholeStageFusedSerial(benchmark::State& state) {
+  MappingOptions o = benchOptions();
+  o.parallel_evidence = false;
+  MappingPipeline pipeline(o);
+  int frame = 0;
+  for (auto _ : state) {
+    PointCloud cloud = readCloud(kittiFrame(frame), CloudFormat::kKitti);
+    MappingFrameResult r = pipeline.processFrame(cloud, Pose3d::Identity(), Position3d::Zero());
+    benchmark::DoNotOptimize(r.cells_visible);
+    frame = (frame + 1) % 3;
+  }
+}
+BENCHMARK(BM_WholeStageFusedSerial)->Unit(benchmark::kMillisecond);
 
 PointCloud nonGroundFrame0() {
   PreprocessOptions o;

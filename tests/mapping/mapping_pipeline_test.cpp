@@ -158,6 +158,38 @@ TEST(MappingPipeline, PoseAndSensorOriginPlaceTheRaster) {
   EXPECT_EQ(p.framesProcessed(), 1U);
 }
 
+// The evidence thread changes when the evidence is computed, never what: the three KITTI frames
+// fused in turn give the same rasters and counts with parallel_evidence on and off, and a moved
+// pipeline keeps its worker and its map. A degenerate frame in between (3 points) is the same.
+TEST(MappingPipeline, ParallelEvidenceGivesTheSerialRastersCellForCell) {
+  MappingOptions serial_options;
+  serial_options.parallel_evidence = false;
+  MappingPipeline serial{serial_options};
+  MappingPipeline parallel_first{MappingOptions{}};
+  MappingPipeline parallel = std::move(parallel_first);
+  PointCloud three;
+  three.xyz = {{5.0F, 0.0F, -1.7F}, {0.0F, 5.0F, -1.7F}, {-5.0F, 0.0F, -1.7F}};
+  for (const int i : {0, 1, 2, -1}) {
+    SCOPED_TRACE("frame " + std::to_string(i));
+    const PointCloud cloud =
+        i < 0 ? three
+              : readCloud(test::dataDir() + "/kitti_raw/000000000" + std::to_string(i) + ".bin",
+                          CloudFormat::kKitti);
+    const Pose3d pose = poseFromXyzRpy(0.8 * (i + 1), 0.0, 0.0, 0.0, 0.0, 0.0);
+    const MappingFrameResult a = serial.processFrame(cloud, pose, Position3d::Zero());
+    const MappingFrameResult b = parallel.processFrame(cloud, pose, Position3d::Zero());
+    EXPECT_EQ(a.scan_degenerate, i < 0);
+    EXPECT_EQ(b.scan_degenerate, a.scan_degenerate);
+    EXPECT_EQ(b.visibility.geometry.origin_m, a.visibility.geometry.origin_m);
+    EXPECT_TRUE(b.visibility.cells == a.visibility.cells);
+    EXPECT_TRUE(b.visibility_vehicle.cells == a.visibility_vehicle.cells);
+    EXPECT_EQ(b.footprint_cells_clean, a.footprint_cells_clean);
+    EXPECT_EQ(b.cells_visible, a.cells_visible);
+    EXPECT_GT(a.cells_occupied, 0U) << "the fused footprint stays";
+  }
+  EXPECT_EQ(parallel.framesProcessed(), 4U);
+}
+
 // --- real KITTI frame -------------------------------------------------------------------------
 
 class KittiFrame : public ::testing::Test {

@@ -4,6 +4,7 @@
 // frames are fused by pose in one OccupancyMap.
 
 #include <cstddef>
+#include <memory>
 #include <optional>
 #include <string>
 
@@ -20,9 +21,14 @@ struct MappingOptions {
   PreprocessOptions preprocess;
   OctoMapOptions octomap;
   VisibilityOptions visibility;
+  /// Compute the visibility evidence on a second thread while the OctoMap is updated and the
+  /// footprint extracted (it needs only the scan and the ground): the results are identical,
+  /// the frame's latency drops by the evidence's share (~a quarter on an HDL-64 frame) where a
+  /// second core is free. Default true.
+  bool parallel_evidence = true;
 
-  /// Each part valid, and the parts consistent (e.g. raster height band inside the ranges).
-  /// The first field out of its documented range, or nullopt.
+  /// Each part valid, and the parts consistent (e.g. raster height band inside the ranges): the
+  /// first field out of its documented range, or nullopt.
   std::optional<FieldError> Validate() const;
   /// Ceres-style: false and *why = "field message" if Validate() finds an error.
   bool IsValid(std::string* why) const { return reportValidity(Validate(), why); }
@@ -69,6 +75,11 @@ class MappingPipeline {
  public:
   /// @throws InvalidArgument naming the bad option if !options.IsValid()
   explicit MappingPipeline(MappingOptions options);
+  ~MappingPipeline();
+  MappingPipeline(MappingPipeline&&) noexcept;
+  MappingPipeline& operator=(MappingPipeline&&) noexcept;
+  MappingPipeline(const MappingPipeline&) = delete;
+  MappingPipeline& operator=(const MappingPipeline&) = delete;
 
   /// Processes one cloud given in its own frame.
   /// @param cloud_pose_map      pose of the cloud frame in the map frame (T_map_cloud)
@@ -82,9 +93,12 @@ class MappingPipeline {
   std::size_t framesProcessed() const { return frames_; }
 
  private:
+  class Worker;  // the evidence thread (options.parallel_evidence)
+
   MappingOptions options_;
   OccupancyMap map_;
   std::size_t frames_ = 0;
+  std::unique_ptr<Worker> worker_;
 };
 
 /// The obstacle footprint of `map` on `geometry`: 1 where an occupied voxel's centre lies in the

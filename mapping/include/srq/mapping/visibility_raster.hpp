@@ -113,6 +113,18 @@ std::vector<VisibilityGrid> evidenceVisibility(
     double fallback_ground_z_m, const std::vector<double>& target_heights_m,
     const VisibilityOptions& options);
 
+/// evidenceVisibility() in two steps, so the evidence (which needs only the scan and the ground)
+/// can be computed while the footprint is still being extracted: evidenceRasters() gives the
+/// rasters with the sensor's cell VISIBLE and no footprint; overlayFootprint() then sets every
+/// footprint cell OCCUPIED. Together they equal evidenceVisibility() cell for cell.
+/// @throws InvalidArgument as evidenceVisibility() (overlayFootprint: a footprint of another size)
+std::vector<VisibilityGrid> evidenceRasters(
+    const GridGeometry& geometry, const PointCloud& returns_map, const Position3d& sensor_map,
+    const FloatGrid& ground_elevation, double fallback_ground_z_m,
+    const std::vector<double>& target_heights_m, const VisibilityOptions& options);
+void overlayFootprint(const std::vector<std::uint8_t>& obstacle_footprint,
+                      std::vector<VisibilityGrid>& rasters);
+
 /// The cells a ray from `from_m` to `to_m` visits, in order (Amanatides & Woo; both end cells
 /// included; cells outside the grid are skipped and the walk stops when it leaves the grid).
 /// Exposed so tests and tools can check the traversal rules.
