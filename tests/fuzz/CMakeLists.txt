@@ -32,4 +32,5 @@ srq_fuzzer(service_config SOURCES service_config_fuzz.cpp DEPS srq_dds_service)
 srq_fuzzer(scenario SOURCES scenario_fuzz.cpp DEPS srq_eval_sim)
 srq_fuzzer(eval_config SOURCES eval_config_fuzz.cpp DEPS srq_eval)
 srq_fuzzer(dds_message SOURCES dds_message_fuzz.cpp DEPS srq_dds)
+srq_fuzzer(bag_storage SOURCES bag_storage_fuzz.cpp DEPS srq_bag)
 
