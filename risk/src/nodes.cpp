@@ -11,6 +11,71 @@
 
 namespace srq::risk {
 namespace detail {
+namespace {
+
+// Lane s between s_hidden (not VISIBLE) and s_visible (VISIBLE) where the lane becomes VISIBLE,
+// bisected to a tenth of a cell.
+double visibleBoundaryS(const RiskScene::Impl& m, const Lane& lane, double s_hidden,
+                        double s_visible) {
+  const double tol = 0.1 * m.grid->geometry.resolution_m;
+  for (int it = 0; it < 30 && std::abs(s_visible - s_hidden) > tol; ++it) {
+    const double mid = 0.5 * (s_hidden + s_visible);
+    if (m.stateAt(lane.centerline.pointAt(mid)) == CellState::kVisible) {
+      s_visible = mid;
+    } else {
+      s_hidden = mid;
+    }
+  }
+  return 0.5 * (s_hidden + s_visible);
+}
+
+// Length of the not-VISIBLE stretch of the lane that adjoins the node at lane s `s_node` on its
+// hidden side (`downstream` for a visible->occluded node), up to `enough_m`. Occupied samples
+// count as hidden (a vehicle seen in part may hide the rest) and so do centreline points between
+// two hidden samples; a stretch that reaches the lane's end continues on the next lanes and
+// counts as enough_m. Both choices can only keep a node static, never drop one.
+double hiddenStretch_m(RiskScene::Impl& m, LaneSamples& ls, double s_node, bool downstream,
+                       double enough_m) {
+  const auto n = static_cast<long>(ls.size());
+  const long span = static_cast<long>(std::ceil(enough_m / ls.step_m)) + 2;
+  const auto at = [&ls](long j) {
+    return std::min(ls.length_m(), ls.s(static_cast<std::size_t>(j)));
+  };
+  if (downstream) {
+    const long i = static_cast<long>(std::floor(s_node / ls.step_m)) + 1;
+    if (i >= n) {
+      return enough_m;
+    }
+    m.ensure(ls, static_cast<std::size_t>(i), static_cast<std::size_t>(std::min(n - 1, i + span)));
+    for (long j = i; j < n; ++j) {
+      if (ls.state[static_cast<std::size_t>(j)] == CellState::kVisible) {
+        const double s_hidden = j == i ? s_node : at(j - 1);
+        return std::min(enough_m, visibleBoundaryS(m, *ls.lane, s_hidden, at(j)) - s_node);
+      }
+      if (at(j) - s_node >= enough_m) {
+        return enough_m;
+      }
+    }
+    return enough_m;
+  }
+  const long i = std::min(n - 1, static_cast<long>(std::floor(s_node / ls.step_m)));
+  if (i < 0) {
+    return enough_m;
+  }
+  m.ensure(ls, static_cast<std::size_t>(std::max(0L, i - span)), static_cast<std::size_t>(i));
+  for (long j = i; j >= 0; --j) {
+    if (ls.state[static_cast<std::size_t>(j)] == CellState::kVisible) {
+      const double s_hidden = j == i ? s_node : at(j + 1);
+      return std::min(enough_m, s_node - visibleBoundaryS(m, *ls.lane, s_hidden, at(j)));
+    }
+    if (s_node - at(j) >= enough_m) {
+      return enough_m;
+    }
+  }
+  return enough_m;
+}
+
+}  // namespace
 
 NodeSearch searchNodes(const RiskScene& scene) {
   RiskScene::Impl& m = scene.impl();
@@ -66,6 +131,16 @@ NodeSearch searchNodes(const RiskScene& scene) {
       const Vector2d lane_dir = lane.centerline.tangentAt(n.lane_s_m);
       const Vector2d route_dir = m.route->path().tangentAt(n.route_s_m);
       n.is_static = lane_dir.dot(route_dir) >= cos_max - 1e-12;
+    }
+    // The static PVS is a vehicle stopped at the node (paper IV-B-1, IV-C): its lane must have
+    // room for one on the node's hidden side. Otherwise the node stays dynamic: an
+    // occluded->visible one still gets its (short) dynamic PVS, and the next static node along
+    // the route becomes the first one.
+    if (n.is_static && opt.static_min_hidden_length_m > 0.0) {
+      const bool downstream = n.transition == NodeTransition::kVisibleToOccluded;
+      const double len = hiddenStretch_m(m, m.samples(n.lane_id), n.lane_s_m, downstream,
+                                         opt.static_min_hidden_length_m);
+      n.is_static = len >= opt.static_min_hidden_length_m - 1e-9;
     }
     // Paper eq. RN/IN: FRS(node, T_pred) meets the route (ahead of the ego).
     const auto hit = m.firstConflict(n.lane_id, n.lane_s_m, reach);

@@ -64,6 +64,9 @@ bool RiskOptions::IsValid(std::string* why) const {
   if (!nonneg(static_max_heading_deg) || static_max_heading_deg > 180.0) {
     return fail("static_max_heading_deg must be in [0, 180]");
   }
+  if (!nonneg(static_min_hidden_length_m)) {
+    return fail("static_min_hidden_length_m must be >= 0");
+  }
   if (!nonneg(ego_max_accel_mps2)) {
     return fail("ego_max_accel_mps2 must be >= 0");
   }

@@ -53,6 +53,7 @@ risk:
   search_radius_m: 60.0        # [m] lanes passing within this distance of the ego are searched for nodes
   node_clearance_m: 0.5        # [m] nodes closer than this to an occupied cell are excluded (paper IV-A-1: no agent fits)
   static_max_heading_deg: 45.0 # [deg] a static node's lane must run the route's way within this angle (else it stays dynamic)
+  static_min_hidden_length_m: 2.5 # [m] a static node needs this much hidden lane on its occluded side, room for a stopped car (else it stays dynamic)
   ego_max_accel_mps2: 2.0      # [m/s^2] ego max acceleration for FRS(x_ego, T_pred) along the route (static nodes, paper IV-A-2)
   corridor_margin_m: 0.0       # [m] added to half the route lane width: the corridor a phantom must enter to conflict
   lateral_confidence: 0.9      # [-] share of w(d) inside the lane: sigma = (w/2) / Z(0.95) (paper IV-D: 90 %)

@@ -12,6 +12,7 @@ void readRiskOptions(Section& sec, risk::RiskOptions& out) {
   sec.get("search_radius_m", out.search_radius_m);
   sec.get("node_clearance_m", out.node_clearance_m);
   sec.get("static_max_heading_deg", out.static_max_heading_deg);
+  sec.get("static_min_hidden_length_m", out.static_min_hidden_length_m);
   sec.get("ego_max_accel_mps2", out.ego_max_accel_mps2);
   sec.get("corridor_margin_m", out.corridor_margin_m);
   sec.get("lateral_confidence", out.lateral_confidence);

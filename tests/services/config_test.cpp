@@ -94,6 +94,7 @@ TEST(Config, ShippedFileLoadsAndEqualsTheDefaults) {
   SRQ_SAME(risk.search_radius_m);
   SRQ_SAME(risk.node_clearance_m);
   SRQ_SAME(risk.static_max_heading_deg);
+  SRQ_SAME(risk.static_min_hidden_length_m);
   SRQ_SAME(risk.ego_max_accel_mps2);
   SRQ_SAME(risk.corridor_margin_m);
   SRQ_SAME(risk.lateral_confidence);

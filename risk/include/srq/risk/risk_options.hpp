@@ -73,6 +73,17 @@ struct RiskOptions {
   /// oncoming or crossing lane inside the corridor is not one the ego follows and stops behind;
   /// it stays a dynamic node. 45 deg: lanes merging into or splitting from the route still count.
   double static_max_heading_deg = 45.0;
+  /// [m] a node is static (paper eq. S) only if the occluded stretch of its lane on the node's
+  /// hidden side (downstream of a visible->occluded node, upstream of an occluded->visible one;
+  /// occupied samples count as hidden, a stretch that reaches the lane's end counts as long
+  /// enough) is at least this long. The static PVS is a vehicle assumed stopped at the node
+  /// (paper IV-B-1, IV-C): a vehicle longer than the stretch would stand on VISIBLE centreline
+  /// samples, where the scan proves it would have been seen, so a shorter stretch cannot hide
+  /// it (paper IV-A-1 likewise drops nodes where no agent fits). A lidar's blind ring beside the
+  /// ego (no beam comes below the target height within ~1.5 m of the sensor) gives such slivers
+  /// on every lane that leaves the ego's body. 2.5 m: below the shortest passenger car (~2.7 m),
+  /// the class the vehicle raster's target height stands for; 0 turns the rule off.
+  double static_min_hidden_length_m = 2.5;
 
   /// [m/s^2] ego maximum acceleration for its forward reachable set FRS(x_ego, T_pred) along the
   /// route (paper IV-A-2: static nodes). 2 m/s^2 is a comfortable urban acceleration.
