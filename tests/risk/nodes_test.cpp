@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <optional>
 
 #include "risk/test_utils.hpp"
 #include "srq/risk/errors.hpp"
@@ -89,9 +90,10 @@ TEST(Nodes, StaticNeedsTheEgoToReachItWithinTPred) {
   EXPECT_TRUE(nodes[0].is_relevant);  // still on the route ahead
 }
 
-// A straight route lane with two hidden stretches, all inside the ego's FRS:
+// A straight route lane with two hidden stretches (3 m: room for a stopped car), all inside the
+// ego's FRS:
 //
-//   visible  [10..12 occluded]  visible  [20..22 occluded]  visible
+//   visible  [10..13 occluded]  visible  [20..23 occluded]  visible
 //   E=====================================================>  lane 1 (-10,0)->(50,0)
 //
 // Four static nodes; only the first one along the route is relevant (paper IV-A-3).
@@ -100,8 +102,8 @@ TEST(Nodes, OnlyTheFirstStaticNodeIsRelevant) {
   const Route route = Route::build(map, {1});
   VisibilityGrid grid =
       VisibilityGrid::filled(test::gridOver(-15, -10, 55, 10), CellState::kVisible);
-  test::fillBox(grid, Box{10, -3, 12, 3}, CellState::kOccluded);
-  test::fillBox(grid, Box{20, -3, 22, 3}, CellState::kOccluded);
+  test::fillBox(grid, Box{10, -3, 13, 3}, CellState::kOccluded);
+  test::fillBox(grid, Box{20, -3, 23, 3}, CellState::kOccluded);
   RiskOptions opt;
   const RiskScene scene(map, route, grid, test::egoAt(0, 0, 10.0), opt);
   const auto nodes = findNodes(scene);
@@ -116,6 +118,80 @@ TEST(Nodes, OnlyTheFirstStaticNodeIsRelevant) {
     }
   }
   EXPECT_EQ(relevant, 1);
+}
+
+// A straight route lane (ego at x = 0, 10 m/s: FRS 39 m) with a 1 m sliver of shadow and a 3 m
+// one, as the lidar's blind ring beside the ego leaves on lanes leaving the ego's body:
+//
+//   E=====[10..11 occluded]=====[16..19 occluded]=====>   lane 1 (-10,0)->(50,0)
+//
+// No car fits in the sliver (it would stand on VISIBLE centreline, where it would have been
+// seen), so its two nodes stay dynamic and the first static node is at x = 16 (route s 26); with
+// the rule off (0 m) it is the sliver's entry at x = 10 (route s 20).
+TEST(Nodes, StaticNodeNeedsRoomForAStoppedCar) {
+  LaneMap map({test::makeLane(1, {{-10, 0}, {50, 0}})});
+  const Route route = Route::build(map, {1});
+  VisibilityGrid grid =
+      VisibilityGrid::filled(test::gridOver(-15, -10, 55, 10), CellState::kVisible);
+  test::fillBox(grid, Box{10, -3, 11, 3}, CellState::kOccluded);
+  test::fillBox(grid, Box{16, -3, 19, 3}, CellState::kOccluded);
+  RiskOptions opt;
+  EXPECT_DOUBLE_EQ(opt.static_min_hidden_length_m, 2.5);
+  auto firstStatic = [&](const RiskOptions& o) -> std::optional<IntersectingNode> {
+    const RiskScene scene(map, route, grid, test::egoAt(0, 0, 10.0), o);
+    const auto nodes = findNodes(scene);
+    EXPECT_EQ(nodes.size(), 4U);
+    for (const auto& n : nodes) {
+      if (n.is_static && n.is_relevant) {
+        return n;
+      }
+    }
+    return std::nullopt;
+  };
+  const auto with_rule = firstStatic(opt);
+  ASSERT_TRUE(with_rule.has_value());
+  EXPECT_NEAR(with_rule->position_m.x(), 16.0, 0.03);
+  EXPECT_NEAR(with_rule->route_s_m, 26.0, 0.03);
+  EXPECT_EQ(with_rule->transition, NodeTransition::kVisibleToOccluded);
+  {
+    const RiskScene scene(map, route, grid, test::egoAt(0, 0, 10.0), opt);
+    for (const auto& n : findNodes(scene)) {
+      if (n.position_m.x() < 12.0) {
+        EXPECT_FALSE(n.is_static) << "sliver node at x = " << n.position_m.x();
+      }
+    }
+  }
+  opt.static_min_hidden_length_m = 0.0;
+  const auto without_rule = firstStatic(opt);
+  ASSERT_TRUE(without_rule.has_value());
+  EXPECT_NEAR(without_rule->route_s_m, 20.0, 0.03);
+  // 3 m of room is enough, 3.2 m is not: the 16..19 stretch is measured to a tenth of a cell.
+  opt.static_min_hidden_length_m = 3.2;
+  EXPECT_FALSE(firstStatic(opt).has_value());
+}
+
+// A short shadow that reaches the end of its lane goes on in the next lane: kept static (the
+// stretch is not measured past the lane's end, so the rule cannot drop a node there).
+//
+//   E======[11..12 occluded | 12..12.5 occluded]=====>   lane 1 (-10,0)->(12,0), lane 3 ->(50,0)
+TEST(Nodes, ShortShadowAtTheLaneEndStaysStatic) {
+  LaneMap map({test::makeLane(1, {{-10, 0}, {12, 0}}, {3}), test::makeLane(3, {{12, 0}, {50, 0}})});
+  const Route route = Route::build(map, {1, 3});
+  VisibilityGrid grid =
+      VisibilityGrid::filled(test::gridOver(-15, -10, 55, 10), CellState::kVisible);
+  test::fillBox(grid, Box{11, -3, 12.5, 3}, CellState::kOccluded);
+  RiskOptions opt;
+  const RiskScene scene(map, route, grid, test::egoAt(0, 0, 10.0), opt);
+  const auto nodes = findNodes(scene);
+  std::optional<IntersectingNode> first;
+  for (const auto& n : nodes) {
+    if (n.is_static && n.is_relevant) {
+      first = n;
+    }
+  }
+  ASSERT_TRUE(first.has_value());
+  EXPECT_EQ(first->lane_id, 1);
+  EXPECT_NEAR(first->route_s_m, 21.0, 0.03);
 }
 
 // A parked car right beside the centerline where it enters a shadow:

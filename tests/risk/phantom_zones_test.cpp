@@ -87,13 +87,13 @@ TEST(DynamicPvs, FilteredWhenTheConflictIsBeyondTheThresholdDistance) {
 // T-junction plus a static phantom on the route before the junction:
 //
 //   ##### | 2 |
-//   E====[occluded x 14..16]=====+=====>   the route is hidden at x in [14, 16]
+//   E====[occluded x 14..17]=====+=====>   the route is hidden at x in [14, 17]
 //
 // The first static node (route s = 24) lies before the PVS's conflict (route s = 30): the PVS is
 // filtered out (paper IV-D) and the static PVS is the stop point.
 TEST(DynamicPvs, FilteredWhenTheConflictIsBeyondTheStaticNode) {
   test::Scene sc = test::tJunctionScene(5.0);
-  test::fillBox(sc.grid, Box{14, -1.5, 16, 1.5}, CellState::kOccluded);
+  test::fillBox(sc.grid, Box{14, -1.5, 17, 1.5}, CellState::kOccluded);
   const PhantomZones z = zonesOf(sc);
   ASSERT_TRUE(z.static_pvs.has_value());
   EXPECT_NEAR(z.static_pvs->stop_route_s_m, 24.0, 0.03);
