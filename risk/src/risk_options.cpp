@@ -59,7 +59,7 @@ std::optional<FieldError> RiskOptions::Validate() const {
     return FieldError{"static_max_heading_deg", "must be in [0, 180]"};
   }
   if (!nonneg(static_min_hidden_length_m)) {
-    return fail("static_min_hidden_length_m must be >= 0");
+    return FieldError{"static_min_hidden_length_m", "must be >= 0"};
   }
   if (!nonneg(ego_max_accel_mps2)) {
     return FieldError{"ego_max_accel_mps2", "must be >= 0"};
