@@ -6,7 +6,9 @@
 #include <memory>
 
 #include "srq/risk/errors.hpp"
+#include "srq/planning/risk_grid_limits.hpp"
 #include "srq/risk/risk_assessment.hpp"
+#include "srq/risk/risk_map.hpp"
 
 namespace srq::eval {
 
@@ -59,47 +61,65 @@ risk::EgoState riskEgoState(const Scenario& scenario, const FrameContext& ctx) {
 FrameDebug planFrameDebug(Method method, const Scenario& sc, const MethodOptions& o,
                           const FrameContext& ctx, risk::OcclusionMemory* memory) {
   FrameDebug out;
-  std::optional<double> stop_s;
-  if (method != Method::kBaseline1) {
-    const risk::EgoState ego = riskEgoState(sc, ctx);
-    const risk::RiskMethod rm = method == Method::kProposed || method == Method::kProposedMemory
-                                    ? risk::RiskMethod::kSrq
-                                : method == Method::kBaseline2 ? risk::RiskMethod::kParticles
-                                                               : risk::RiskMethod::kSetBased;
-    const auto t0 = std::chrono::steady_clock::now();
-    // Lidar sensing gives two rasters: vehicle stages on the vehicle one, pedestrian zones on
-    // the pedestrian one (ctx.grid).
-    const VisibilityGrid& veh = ctx.grid_vehicle != nullptr ? *ctx.grid_vehicle : *ctx.grid;
-    risk::RiskResult rr;
-    if (memory != nullptr && o.risk.memory.enabled) {
-      // The occlusion memory as FramePipeline::trackOcclusion runs it, on the simulator's stamps.
-      risk::OcclusionMemoryUpdate u = risk::updateOcclusionMemory(
-          *memory, sc.lanes, sc.route, veh, *ctx.grid, ego, ctx.t_s, false, o.risk, o.risk.memory);
-      *memory = std::move(u.memory);
-      rr = risk::assessRisk(sc.lanes, sc.route, u.vehicle, ego, o.risk, rm, &u.pedestrian);
-    } else {
-      rr = ctx.grid_vehicle != nullptr
-               ? risk::assessRisk(sc.lanes, sc.route, veh, ego, o.risk, rm, ctx.grid)
-               : risk::assessRisk(sc.lanes, sc.route, veh, ego, o.risk, rm);
-    }
-    out.risk_ms =
-        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-    out.risk_s_m = rr.route_profile.s_m;
-    out.risk = rr.route_profile.risk;
-    out.vehicle_risk = rr.route_profile.vehicle_risk;
-    out.pedestrian_risk = rr.route_profile.pedestrian_risk;
-    if (rr.static_pvs) {
-      stop_s = rr.static_pvs->stop_route_s_m;
-    }
+  // The planner's ego: the simulator's route s (exact; the pipeline projects its pose) and the
+  // measured v, a as the chain's plan step takes them (startFromMeasured, the configured v_ref).
+  const planning::EgoOnRoute ego_on_route{ctx.ego.s_m, ctx.ego.v_mps, ctx.ego.a_mps2};
+  if (method == Method::kBaseline1) {
+    // No risk producer: the road and curvature limits alone, planned by the same plan step.
+    out.limits = planning::computeSpeedLimits({}, {}, {}, std::nullopt, &sc.route, o.limits);
+    out.profile = planning::planFromLimits(out.limits, ego_on_route, o.planner);
+    return out;
   }
-  out.limits = planning::computeSpeedLimits(out.risk_s_m, out.vehicle_risk, out.pedestrian_risk,
-                                            stop_s, &sc.route, o.limits);
-  planning::PlannerState start;
-  start.s_m = ctx.ego.s_m;
-  start.v_mps = ctx.ego.v_mps;
-  start.a_mps2 = ctx.ego.a_mps2;
-  const double v_ref = sc.route.speedLimitAt(ctx.ego.s_m);
-  out.profile = planning::planSpeedProfile(out.limits, start, v_ref, o.planner);
+  const risk::EgoState ego = riskEgoState(sc, ctx);
+  const risk::RiskMethod rm = method == Method::kProposed || method == Method::kProposedMemory
+                                  ? risk::RiskMethod::kSrq
+                              : method == Method::kBaseline2 ? risk::RiskMethod::kParticles
+                                                             : risk::RiskMethod::kSetBased;
+  const auto t0 = std::chrono::steady_clock::now();
+  // Lidar sensing gives two rasters: vehicle stages on the vehicle one, pedestrian zones on
+  // the pedestrian one (ctx.grid).
+  const VisibilityGrid& veh = ctx.grid_vehicle != nullptr ? *ctx.grid_vehicle : *ctx.grid;
+  risk::RiskResult rr;
+  if (memory != nullptr && o.risk.memory.enabled) {
+    // The occlusion memory as FramePipeline::trackOcclusion runs it, on the simulator's stamps.
+    risk::OcclusionMemoryUpdate u = risk::updateOcclusionMemory(
+        *memory, sc.lanes, sc.route, veh, *ctx.grid, ego, ctx.t_s, false, o.risk, o.risk.memory);
+    *memory = std::move(u.memory);
+    rr = risk::assessRisk(sc.lanes, sc.route, u.vehicle, ego, o.risk, rm, &u.pedestrian);
+  } else {
+    rr = ctx.grid_vehicle != nullptr
+             ? risk::assessRisk(sc.lanes, sc.route, veh, ego, o.risk, rm, ctx.grid)
+             : risk::assessRisk(sc.lanes, sc.route, veh, ego, o.risk, rm);
+  }
+  out.risk_ms =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+
+  // Risk map -> limits -> plan: the chain the frame pipeline and the planner service run
+  // (planning::riskMapLimits / planFromLimits), on the class layers painted on the frame's
+  // raster, with the assessed profile where the route's corridor leaves the raster.
+  risk::RiskLayers painted = risk::paintRiskLayers(rr, sc.lanes, ctx.grid->geometry, o.risk);
+  risk::RiskGridLayers grid;
+  grid.geometry = ctx.grid->geometry;
+  grid.vehicle_risk = std::move(painted.vehicle.values);
+  grid.pedestrian_risk = std::move(painted.pedestrian.values);
+  planning::RiskMapFrame frame;
+  frame.grid = &grid;
+  if (rr.static_pvs) {
+    frame.stop_m = sc.route.path().pointAt(rr.static_pvs->stop_route_s_m);
+  }
+  frame.beyond_map = &rr.route_profile;
+  frame.ego = ego_on_route;
+  planning::RiskMapChainOptions chain;
+  chain.sampling.step_m = o.risk.route_step_m;
+  chain.limits = o.limits;
+  chain.planner = o.planner;
+  planning::RiskMapPlan plan = planning::planRiskMapFrame(frame, sc.route, chain);
+  out.risk_s_m = std::move(plan.limits.profile.s_m);
+  out.risk = std::move(plan.limits.profile.risk);
+  out.vehicle_risk = std::move(plan.limits.profile.vehicle_risk);
+  out.pedestrian_risk = std::move(plan.limits.profile.pedestrian_risk);
+  out.limits = std::move(plan.limits.limits);
+  out.profile = std::move(plan.profile);
   return out;
 }
 

@@ -114,7 +114,7 @@ void validateRiskGrid(const RiskGridLayers& grid) {
 }
 
 RouteRiskProfile sampleRouteRisk(const RiskGridLayers& grid, const Polyline& path,
-                                 const RouteSamplingOptions& options) {
+                                 const RouteSamplingOptions& options, std::vector<bool>* covered) {
   std::string why;
   if (!options.IsValid(&why)) {
     throw InvalidArgument("sampleRouteRisk: " + why);
@@ -152,6 +152,9 @@ RouteRiskProfile sampleRouteRisk(const RiskGridLayers& grid, const Polyline& pat
   prof.vehicle_risk.assign(n, 0.0);
   prof.pedestrian_risk.assign(n, 0.0);
   prof.risk.assign(n, 0.0);
+  if (covered != nullptr) {
+    covered->assign(n, true);
+  }
   for (std::size_t k = 0; k < n; ++k) {
     const double s = static_cast<double>(k) * step;
     prof.s_m[k] = s;
@@ -164,6 +167,12 @@ RouteRiskProfile sampleRouteRisk(const RiskGridLayers& grid, const Polyline& pat
       const Position2d q = c + d * nrm;
       const auto a = rv.at(q);
       const auto b = rp.at(q);
+      if ((!a || !b) && covered != nullptr) {
+        (*covered)[k] = false;  // the whole sample is the caller's: a part would read low
+        v = 0.0;
+        p = 0.0;
+        break;
+      }
       if (!a || !b) {
         throw ValidationError(
             format("risk grid: route s %.2f m (offset %.2f m) at (%.2f, %.2f) is outside the grid "

@@ -17,10 +17,55 @@ double msSince(Clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
 }
 
+planning::EgoOnRoute egoOnRoute(const FrameOutput& out) {
+  return {out.ego_route_s_m, out.ego.speed_mps, out.ego.accel_mps2};
+}
+
 /// The planner's start from the ego state at its route position.
 planning::PlannerState plannerStart(const FrameOutput& out, const planning::PlannerOptions& opts) {
-  return planning::startFromMeasured(out.ego_route_s_m, out.ego.speed_mps, out.ego.accel_mps2,
-                                     opts);
+  const planning::EgoOnRoute e = egoOnRoute(out);
+  return planning::startFromMeasured(e.s_m, e.speed_mps, e.accel_mps2, opts);
+}
+
+/// The chain's options from the pipeline's config: the map is read on the risk stage's route
+/// step with the default corridor (the planner service's dds.risk_map_corridor_half_width_m
+/// default), so its limits are the planner's on the same map.
+planning::RiskMapChainOptions chainOptions(const SrqConfig& cfg) {
+  planning::RiskMapChainOptions o;
+  o.sampling.step_m = cfg.risk.route_step_m;
+  o.limits = cfg.speed_limits;
+  o.planner = cfg.planner;
+  return o;
+}
+
+/// Paints the frame's two class layers and runs the chain's limits step on them, as a consumer
+/// of rt/occlusion_risk/grid would; where the route's corridor leaves the raster the assessed
+/// profile stands in (the risk stage assessed there, the raster merely ends).
+void mapLimits(FrameOutput& out, const LaneMap& lanes, const Route& route, const SrqConfig& cfg) {
+  out.risk_layers = risk::paintRiskLayers(out.risk, lanes, out.visibility.geometry, cfg.risk);
+  // The layers move into the chain's value type and back: no copy of the rasters.
+  risk::RiskGridLayers grid;
+  grid.geometry = out.visibility.geometry;
+  grid.vehicle_risk = std::move(out.risk_layers.vehicle.values);
+  grid.pedestrian_risk = std::move(out.risk_layers.pedestrian.values);
+  planning::RiskMapFrame frame;
+  frame.grid = &grid;
+  frame.assessed = !out.misregistered();
+  if (out.risk.static_pvs) {
+    // As a position, the way the map's stop message carries it.
+    frame.stop_m = route.path().pointAt(out.risk.static_pvs->stop_route_s_m);
+  }
+  frame.beyond_map = &out.risk.route_profile;
+  frame.ego = egoOnRoute(out);
+  planning::RiskMapLimits l = planning::riskMapLimits(frame, route, chainOptions(cfg));
+  out.risk_layers.vehicle.values = std::move(grid.vehicle_risk);
+  out.risk_layers.pedestrian.values = std::move(grid.pedestrian_risk);
+  // A rejection (kConservative) cannot come from the pipeline's own raster, which is finite,
+  // non-negative and read with the assessed profile beyond its edge; were it to, the limits are
+  // the planner service's answer to the same map.
+  out.limits = std::move(l.limits);
+  out.limits_profile = std::move(l.profile);
+  out.samples_beyond_map = l.samples_beyond_map;
 }
 
 }  // namespace
@@ -166,8 +211,9 @@ FrameOutput FramePipeline::assess(MappedFrame mapped, const AssessOptions& optio
     out.risk.method = impl_->method;
     out.risk.ego_route_s_m = ego_f.s_m;
     out.times.risk_ms = msSince(t0);
-    out.limits = planning::stopLimits(
-        std::min(0.0, ego_f.s_m), std::max(impl_->route.length_m(), ego_f.s_m), cfg.speed_limits);
+    t0 = Clock::now();
+    mapLimits(out, impl_->lanes, impl_->route, cfg);  // the stop limit over the route
+    out.times.limits_ms = msSince(t0);
     out.speed_limit_mps = 0.0;
     out.min_limit_ahead_mps = 0.0;
     if (options.paint_risk_map) {
@@ -194,16 +240,11 @@ FrameOutput FramePipeline::assess(MappedFrame mapped, const AssessOptions& optio
   }
   out.times.risk_ms = msSince(t0);
 
-  // Speed limits (paper IV-E): route risk clusters, the static stop point, curvature, road. They
-  // read the route profile only, not the painted RiskMap, so painting can come later.
+  // Speed limits (paper IV-E) from the risk map, as its consumers compute them: the class layers
+  // sampled along the route, clusters, the static stop point, curvature, road. The summed
+  // RiskMap (the image) is not needed for them, so its painting can come later.
   t0 = Clock::now();
-  std::optional<double> stop_s;
-  if (out.risk.static_pvs) {
-    stop_s = out.risk.static_pvs->stop_route_s_m;
-  }
-  out.limits = planning::computeSpeedLimits(
-      out.risk.route_profile.s_m, out.risk.route_profile.vehicle_risk,
-      out.risk.route_profile.pedestrian_risk, stop_s, &impl_->route, cfg.speed_limits);
+  mapLimits(out, impl_->lanes, impl_->route, cfg);
   out.times.limits_ms = msSince(t0);
 
   out.speed_limit_mps = out.limits.vLimitAt(out.ego_route_s_m);
@@ -242,11 +283,10 @@ void FramePipeline::paintRiskMap(FrameOutput& out) const {
 }
 
 void FramePipeline::planSpeedProfile(FrameOutput& out) const {
-  // Piecewise-jerk speed profile from the ego state, limits as hard constraints (paper IV-E).
+  // The chain's plan step, as the planner service runs it (paper IV-E).
   const planning::PlannerOptions& opts = impl_->config.planner;
   const auto t0 = Clock::now();
-  out.profile =
-      planning::planSpeedProfile(out.limits, plannerStart(out, opts), opts.v_ref_mps, opts);
+  out.profile = planning::planFromLimits(out.limits, egoOnRoute(out), opts);
   out.times.plan_ms = msSince(t0);
   out.planned = true;
 }

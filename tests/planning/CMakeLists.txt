@@ -4,7 +4,7 @@ find_package(Ceres REQUIRED)
 
 srq_test(srq_planning_tests
   SOURCES speed_limits_test.cpp speed_optimizer_test.cpp braking_profile_test.cpp
-          discomfort_test.cpp cost_test.cpp
+          discomfort_test.cpp cost_test.cpp risk_map_chain_test.cpp
   DEPS srq_planning Ceres::ceres
   LABELS planning)
 target_include_directories(srq_planning_tests PRIVATE ${SRQ_SOURCE_DIR}/planning/src)

@@ -146,6 +146,25 @@ TEST(RouteSampling, ARouteLeavingTheGridIsAnError) {
   EXPECT_THROW((void)sampleRouteRisk(g, straightPath(), o), ValidationError);
 }
 
+// With `covered`, a route leaving the grid is no error: the samples whose corridor leaves it
+// read 0 and are marked, for the caller to fill (the frame pipeline's assessed profile).
+TEST(RouteSampling, CoveredMarksTheSamplesOutsideTheGrid) {
+  RiskGridLayers g = classLayers();
+  g.vehicle_risk.assign(100, 3.0F);
+  g.pedestrian_risk.assign(100, 1.0F);
+  std::vector<bool> covered;
+  // (5, 5) -> (12, 5): s = 0..7; x = 5 + s is inside for s < 5.
+  const RouteRiskProfile p = sampleRouteRisk(g, Polyline({{5.0, 5.0}, {12.0, 5.0}}), {}, &covered);
+  ASSERT_EQ(p.size(), 15u);
+  ASSERT_EQ(covered.size(), 15u);
+  for (std::size_t k = 0; k < p.size(); ++k) {
+    const bool inside = p.s_m[k] < 5.0;
+    EXPECT_EQ(covered[k], inside) << "s " << p.s_m[k];
+    EXPECT_DOUBLE_EQ(p.vehicle_risk[k], inside ? 3.0 : 0.0);
+    EXPECT_DOUBLE_EQ(p.pedestrian_risk[k], inside ? 1.0 : 0.0);
+  }
+}
+
 TEST(RouteSampling, InvalidOptionsAndEmptyPathsAreRejected) {
   const RiskGridLayers g = classLayers();
   RouteSamplingOptions o;

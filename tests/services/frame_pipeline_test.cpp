@@ -453,36 +453,29 @@ TEST(FramePipeline, RejectsAnInvalidConfigAndABadRoute) {
   EXPECT_THROW(FramePipeline(defaultConfig(), sampleLanes(rec), {38114426, 38109824}), RouteError);
 }
 
-// The risk map -> limits chain on the bundled sample: the profile sampled from the painted class
-// layers (what rt/occlusion_risk/grid carries) reproduces the assessed route profile, and the
-// limits and plan built from it reproduce the frame's (docs/route_sampling.md: the raster holds
-// the field at cell centres, at most resolution / sqrt(2) = 0.14 m from the route point).
-TEST_F(SamplePipeline, RiskGridLimitsReproduceTheAssessedProfile) {
+// The risk map -> limits chain on the bundled sample. The pipeline's limits are clustered from
+// its painted class layers (what rt/occlusion_risk/grid carries) sampled along the route; that
+// profile reproduces the assessed route profile within what the sampling allows
+// (docs/route_sampling.md: the raster holds the field at cell centres, at most resolution /
+// sqrt(2) = 0.14 m from the route point), and so do the limits and the plan the direct route
+// profile would give.
+TEST_F(SamplePipeline, LimitsAreSampledFromThePaintedRiskMap) {
   const SrqConfig& cfg = pipeline_->config();
   for (const FrameOutput& o : outputs_) {
     SCOPED_TRACE("frame " + std::to_string(o.stamp_s));
-    const risk::RiskLayers layers =
-        risk::paintRiskLayers(o.risk, pipeline_->laneMap(), o.visibility.geometry, cfg.risk);
-    risk::RiskGridLayers grid;
-    grid.geometry = o.visibility.geometry;
-    grid.vehicle_risk = layers.vehicle.values;
-    grid.pedestrian_risk = layers.pedestrian.values;
     // The class layers add up to the RiskMap (float rounding only).
-    for (std::size_t i = 0; i < grid.vehicle_risk.size(); ++i) {
-      ASSERT_NEAR(grid.vehicle_risk[i] + grid.pedestrian_risk[i], o.risk_map.values[i],
-                  1e-5 * (1.0 + o.risk_map.values[i]))
+    ASSERT_EQ(o.risk_layers.vehicle.values.size(), o.risk_map.values.size());
+    ASSERT_EQ(o.risk_layers.pedestrian.values.size(), o.risk_map.values.size());
+    for (std::size_t i = 0; i < o.risk_map.values.size(); ++i) {
+      ASSERT_NEAR(o.risk_layers.vehicle.values[i] + o.risk_layers.pedestrian.values[i],
+                  o.risk_map.values[i], 1e-5 * (1.0 + o.risk_map.values[i]))
           << i;
     }
-    risk::RouteSamplingOptions sampling;
-    sampling.step_m = cfg.risk.route_step_m;
-    std::optional<double> stop_s;
-    if (o.risk.static_pvs) {
-      stop_s = o.risk.static_pvs->stop_route_s_m;
-    }
-    const planning::RiskGridLimits g =
-        planning::limitsFromRiskGrid(grid, pipeline_->route(), stop_s, sampling, cfg.speed_limits);
+    // The route lies inside the sample's raster: every sample is read from the map.
+    EXPECT_EQ(o.samples_beyond_map, 0U);
+    const risk::RouteRiskProfile& got = o.limits_profile;
     const risk::RouteRiskProfile& ref = o.risk.route_profile;
-    ASSERT_EQ(g.profile.s_m, ref.s_m);
+    ASSERT_EQ(got.s_m, ref.s_m);
     double veh_int = 0.0;
     double veh_int_ref = 0.0;
     double ped_int = 0.0;
@@ -490,12 +483,12 @@ TEST_F(SamplePipeline, RiskGridLimitsReproduceTheAssessedProfile) {
     double max_dv = 0.0;
     double max_dp = 0.0;
     for (std::size_t k = 0; k < ref.size(); ++k) {
-      veh_int += g.profile.vehicle_risk[k];
+      veh_int += got.vehicle_risk[k];
       veh_int_ref += ref.vehicle_risk[k];
-      ped_int += g.profile.pedestrian_risk[k];
+      ped_int += got.pedestrian_risk[k];
       ped_int_ref += ref.pedestrian_risk[k];
-      max_dv = std::max(max_dv, std::abs(g.profile.vehicle_risk[k] - ref.vehicle_risk[k]));
-      max_dp = std::max(max_dp, std::abs(g.profile.pedestrian_risk[k] - ref.pedestrian_risk[k]));
+      max_dv = std::max(max_dv, std::abs(got.vehicle_risk[k] - ref.vehicle_risk[k]));
+      max_dp = std::max(max_dp, std::abs(got.pedestrian_risk[k] - ref.pedestrian_risk[k]));
     }
     // Measured: vehicle +2 %, pedestrian -1 %, largest sample difference 7 m^2/s of the vehicle
     // field (a cell centre 0.14 m from the route point on a steep flank of w(d)).
@@ -505,27 +498,71 @@ TEST_F(SamplePipeline, RiskGridLimitsReproduceTheAssessedProfile) {
     EXPECT_NEAR(ped_int / ped_int_ref, 1.0, 0.03);
     EXPECT_LT(max_dv, 10.0);
     EXPECT_LT(max_dp, 2.0);
-    ASSERT_EQ(g.limits.s_m, o.limits.s_m);
+
+    // The direct chain (assessed profile -> limits -> plan) the pipeline ran before: within the
+    // sampling's tolerance of the pipeline's.
+    std::optional<double> stop_s;
+    if (o.risk.static_pvs) {
+      stop_s = o.risk.static_pvs->stop_route_s_m;
+    }
+    const planning::SpeedLimitProfile direct =
+        planning::computeSpeedLimits(ref.s_m, ref.vehicle_risk, ref.pedestrian_risk, stop_s,
+                                     &pipeline_->route(), cfg.speed_limits);
+    ASSERT_EQ(direct.s_m, o.limits.s_m);
     double max_dl = 0.0;
     for (std::size_t k = 0; k < o.limits.s_m.size(); ++k) {
-      max_dl = std::max(max_dl, std::abs(g.limits.v_limit_mps[k] - o.limits.v_limit_mps[k]));
+      max_dl = std::max(max_dl, std::abs(direct.v_limit_mps[k] - o.limits.v_limit_mps[k]));
     }
-    const planning::PlannerOptions& po = cfg.planner;
-    const planning::SpeedProfile plan = planning::planSpeedProfile(
-        g.limits,
-        planning::startFromMeasured(o.ego_route_s_m, o.ego.speed_mps, o.ego.accel_mps2, po),
-        po.v_ref_mps, po);
+    const planning::SpeedProfile plan = planning::planFromLimits(
+        direct, {o.ego_route_s_m, o.ego.speed_mps, o.ego.accel_mps2}, cfg.planner);
     ASSERT_EQ(plan.v_mps.size(), o.profile.v_mps.size());
     double max_dplan = 0.0;
     for (std::size_t k = 0; k < plan.v_mps.size(); ++k) {
       max_dplan = std::max(max_dplan, std::abs(plan.v_mps[k] - o.profile.v_mps[k]));
     }
     // Measured: limits 0.045 m/s, plan 0.025 m/s at most.
-    EXPECT_EQ(g.limits.clusters.size(), o.limits.clusters.size());
-    EXPECT_EQ(g.limits.stop_s_m, o.limits.stop_s_m);
+    EXPECT_EQ(direct.clusters.size(), o.limits.clusters.size());
+    ASSERT_TRUE(o.limits.stop_s_m.has_value() == direct.stop_s_m.has_value());
+    if (direct.stop_s_m) {
+      EXPECT_NEAR(*o.limits.stop_s_m, *direct.stop_s_m, 1e-9);
+    }
     EXPECT_LE(max_dl, 0.1);
     EXPECT_LE(max_dplan, 0.05);
-    EXPECT_TRUE(plan.summary.usable);
+    EXPECT_GT(max_dl, 0.0) << "the limits do come from the map, not the assessed profile";
+    EXPECT_TRUE(o.profile.summary.usable);
+  }
+}
+
+// A consumer of the map (the planner service) runs the same chain on the same layers and gets
+// the pipeline's limits and plan exactly: the stop point travels as a position, the route is
+// inside the raster, so no sample needs the producer's profile.
+TEST_F(SamplePipeline, AConsumerOfTheMapGetsThePipelinesLimitsAndPlanExactly) {
+  const SrqConfig& cfg = pipeline_->config();
+  planning::RiskMapChainOptions chain;
+  chain.sampling.step_m = cfg.risk.route_step_m;
+  chain.limits = cfg.speed_limits;
+  chain.planner = cfg.planner;
+  for (const FrameOutput& o : outputs_) {
+    SCOPED_TRACE("frame " + std::to_string(o.stamp_s));
+    risk::RiskGridLayers grid;
+    grid.geometry = o.visibility.geometry;
+    grid.vehicle_risk = o.risk_layers.vehicle.values;
+    grid.pedestrian_risk = o.risk_layers.pedestrian.values;
+    planning::RiskMapFrame frame;
+    frame.grid = &grid;
+    if (o.risk.static_pvs) {
+      frame.stop_m = pipeline_->route().path().pointAt(o.risk.static_pvs->stop_route_s_m);
+    }
+    frame.ego = {o.ego_route_s_m, o.ego.speed_mps, o.ego.accel_mps2};
+    const planning::RiskMapPlan p = planning::planRiskMapFrame(frame, pipeline_->route(), chain);
+    EXPECT_EQ(p.limits.basis, planning::LimitsBasis::kRiskMap);
+    EXPECT_TRUE(p.limits.rejection.empty()) << p.limits.rejection;
+    EXPECT_EQ(p.limits.profile.vehicle_risk, o.limits_profile.vehicle_risk);
+    EXPECT_EQ(p.limits.profile.pedestrian_risk, o.limits_profile.pedestrian_risk);
+    EXPECT_EQ(p.limits.limits.v_limit_mps, o.limits.v_limit_mps);
+    EXPECT_EQ(p.limits.limits.stop_s_m, o.limits.stop_s_m);
+    EXPECT_EQ(p.profile.v_mps, o.profile.v_mps);
+    EXPECT_EQ(p.profile.s_m, o.profile.s_m);
   }
 }
 

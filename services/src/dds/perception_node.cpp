@@ -304,16 +304,16 @@ struct PerceptionNode::Impl {
           stop.y_m = p.y();
         }
         w_stop.write(stop.view());
-        // The classes apart, for a planner that clusters per class (docs/route_sampling.md).
-        const risk::RiskLayers classes = risk::paintRiskLayers(
-            out.risk, pipeline.laneMap(), out.visibility.geometry, pipeline.config().risk);
+        // The classes apart, for a planner that clusters per class (docs/route_sampling.md):
+        // the layers the pipeline's own limits were sampled from.
         // With the occlusion memory on, where phantoms can still be (docs/grid_map.md).
         TrackedRasters tracked;
         if (out.memory.enabled) {
           tracked = {&out.memory.vehicle, &out.memory.pedestrian};
         }
-        GridMapMessage grid = toGridMap(out.visibility, out.risk_map, header, &classes.vehicle,
-                                        &classes.pedestrian, tracked);
+        GridMapMessage grid =
+            toGridMap(out.visibility, out.risk_map, header, &out.risk_layers.vehicle,
+                      &out.risk_layers.pedestrian, tracked);
         w_grid.write(grid.view());
       }
       if (cfg.dds.publish_heatmap) {

@@ -81,8 +81,10 @@ struct PlannerNode::Impl {
       scene = requireScene(c);
       lanes = services::loadSceneLaneMap(*scene);
       route = Route::build(*lanes, scene->route);
-      sampling.step_m = c.srq.risk.route_step_m;
-      sampling.corridor_half_width_m = c.dds.risk_map_corridor_half_width_m;
+      chain.sampling.step_m = c.srq.risk.route_step_m;
+      chain.sampling.corridor_half_width_m = c.dds.risk_map_corridor_half_width_m;
+      chain.limits = c.srq.speed_limits;
+      chain.planner = c.srq.planner;
       t_grid = std::make_unique<Topic<msg::GridMap>>(participant, topics::kGridMap);
       t_stop = std::make_unique<Topic<msg::RiskMapStop>>(participant, topics::kRiskMapStop);
       t_route = std::make_unique<Topic<msg::Route>>(participant, topics::kRoute);
@@ -224,33 +226,26 @@ struct PlannerNode::Impl {
     // The ego on the route as the perception service's pipeline places it.
     const risk::EgoState e = makeFrameInput(*scene, StampedCloud{}, ego).ego;
     const double ego_s = route->projectEgo(e.position_m).s_m;
-    const planning::SpeedLimitOptions& opts = cfg.srq.speed_limits;
-    planning::SpeedLimitProfile limits;
-    const char* basis = "risk map";
-    if (!q.grid) {
-      limits = planning::conservativeLimits(*route, ego_s, opts);
-      basis = "conservative (map rejected)";
-    } else if (!stop->assessed) {
-      // The producer says the frame was not assessed (misregistered): stop, as it would.
-      limits = planning::stopLimits(std::min(0.0, ego_s), std::max(route->length_m(), ego_s), opts);
-      basis = "stop (frame not assessed)";
-    } else {
-      try {
-        std::optional<double> stop_s;
-        if (stop->stop_m) {
-          stop_s = route->path().project(*stop->stop_m).s_m;
-        }
-        limits =
-            planning::limitsFromRiskGrid(q.grid->layers, *route, stop_s, sampling, opts).limits;
-      } catch (const InputError& err) {
-        guard.reject(topics::kGridMap,
-                     std::string(err.what()) + " (planning the conservative limit)");
-        limits = planning::conservativeLimits(*route, ego_s, opts);
-        basis = "conservative (map rejected)";
-      }
+    // The chain's limits step (planning::riskMapLimits), as the frame pipeline runs it on the
+    // map it paints: a map that fails validation or does not cover the route is rejected.
+    planning::RiskMapFrame frame;
+    frame.grid = q.grid ? &q.grid->layers : nullptr;
+    // Only a map with its stop message says whether the producer assessed the frame.
+    frame.assessed = !q.grid || stop->assessed;
+    if (q.grid && stop->stop_m) {
+      frame.stop_m = *stop->stop_m;
     }
+    frame.ego = {ego_s, e.speed_mps, e.accel_mps2};
+    planning::RiskMapLimits r = planning::riskMapLimits(frame, *route, chain);
+    if (!r.rejection.empty()) {
+      guard.reject(topics::kGridMap, r.rejection + " (planning the conservative limit)");
+    }
+    const char* basis = r.basis == planning::LimitsBasis::kRiskMap ? "risk map"
+                        : r.basis == planning::LimitsBasis::kStop
+                            ? "stop (frame not assessed)"
+                            : "conservative (map rejected)";
     const double limits_ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
-    StampedLimits l{{stamp, kMapFrame}, ego_s, std::move(limits)};
+    StampedLimits l{{stamp, kMapFrame}, ego_s, std::move(r.limits)};
     try {
       SpeedLimitsMessage m = toSpeedLimits(l.limits, l.ego_s_m, l.header);
       w_limits->write(m.view());
@@ -298,9 +293,9 @@ struct PlannerNode::Impl {
     const double stamp = limits.header.stamp_s;
     try {
       const auto t0 = Clock::now();
-      const planning::PlannerState start = plannerStart(limits.ego_s_m, ego, cfg.srq.planner);
-      const planning::SpeedProfile profile = planning::planSpeedProfile(
-          limits.limits, start, cfg.srq.planner.v_ref_mps, cfg.srq.planner);
+      // The chain's plan step, as FramePipeline::planSpeedProfile runs it.
+      const planning::SpeedProfile profile = planning::planFromLimits(
+          limits.limits, {limits.ego_s_m, ego.speed_mps, ego.accel_mps2}, cfg.srq.planner);
       SpeedProfileMessage m = toSpeedProfile(profile, {stamp, "map"});
       w_profile.write(m.view());
       guard.countPublished();
@@ -360,7 +355,7 @@ struct PlannerNode::Impl {
   std::optional<services::Recording> scene;
   std::optional<LaneMap> lanes;
   std::optional<Route> route;
-  risk::RouteSamplingOptions sampling;
+  planning::RiskMapChainOptions chain;
   std::unique_ptr<Topic<msg::GridMap>> t_grid;
   std::unique_ptr<Topic<msg::RiskMapStop>> t_stop;
   std::unique_ptr<Topic<msg::Route>> t_route;

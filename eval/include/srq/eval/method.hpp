@@ -55,7 +55,9 @@ void markOcclusionLimits(const planning::SpeedLimitProfile& limits, double ego_s
                          double ego_speed_mps, const planning::SpeedLimitOptions& options,
                          FramePlan& plan);
 
-/// The limits and plan of one frame with their inputs, for plots and debugging.
+/// The limits and plan of one frame with their inputs, for plots and debugging. The route
+/// profile is the one the limits were clustered from: sampled from the frame's painted risk map
+/// (the assessed profile where the route leaves the raster; empty for baseline 1).
 struct FrameDebug {
   std::vector<double> risk_s_m;
   std::vector<double> risk;             ///< vehicle + pedestrian (a summary only, never a limit)

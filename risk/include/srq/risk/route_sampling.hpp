@@ -76,9 +76,15 @@ void validateRiskGrid(const RiskGridLayers& grid);
 /// vehicle and the pedestrian share (each law then sees at least its own class's risk, so its
 /// limit is never higher: conservative). `risk` of the result is vehicle + pedestrian.
 /// Does not validate the values (validateRiskGrid does).
+/// @param covered nullptr: a sample whose corridor leaves the grid is an error (a consumer that
+///        has nothing but the map: what it does not cover is unknown). Otherwise it receives one
+///        entry per sample, false where the corridor leaves the grid; such a sample reads 0 and
+///        the caller supplies its value (the frame pipeline: its own assessed profile).
 /// @throws InvalidArgument if the options are invalid or the path is empty; ValidationError if a
-///         sample (with its corridor) lies outside the grid, naming its route s and position.
+///         sample (with its corridor) lies outside the grid and `covered` is nullptr, naming its
+///         route s and position.
 RouteRiskProfile sampleRouteRisk(const RiskGridLayers& grid, const Polyline& path,
-                                 const RouteSamplingOptions& options);
+                                 const RouteSamplingOptions& options,
+                                 std::vector<bool>* covered = nullptr);
 
 }  // namespace srq::risk

@@ -1,8 +1,11 @@
 #pragma once
 // One frame through the whole srq chain: mapping with OctoMap fusion across
-// frames -> risk assessment -> RiskMap painting -> speed limits -> speed profile. The offline tool
-// (`srq process`), the DDS perception service and the closed-loop simulator all call this, so
-// their risk images agree for the same inputs.
+// frames -> risk assessment -> risk map (the two class layers) -> speed limits -> speed profile.
+// The offline tool (`srq process`) and the DDS perception service call this, so their risk images
+// agree for the same inputs. The "risk map -> limits -> plan" part is
+// planning::riskMapLimits / planFromLimits (srq/planning/risk_grid_limits.hpp), the same
+// functions the planner service runs on the received map and the closed-loop eval runs on its
+// frames: one chain.
 //
 // Threading: map() is sequential (it fuses into one OctoMap); assess(), paintRiskMap() and
 // planSpeedProfile() are const and may run on other threads while map() processes the next frame
@@ -21,6 +24,7 @@
 
 #include "srq/mapping/mapping_pipeline.hpp"
 #include "srq/mapping/point_cloud.hpp"
+#include "srq/planning/risk_grid_limits.hpp"
 #include "srq/planning/speed_limits.hpp"
 #include "srq/planning/speed_optimizer.hpp"
 #include "srq/risk/ego_state.hpp"
@@ -28,6 +32,7 @@
 #include "srq/risk/lane_map.hpp"
 #include "srq/risk/occlusion_memory.hpp"
 #include "srq/risk/registration.hpp"
+#include "srq/risk/risk_map.hpp"
 #include "srq/risk/risk_options.hpp"
 #include "srq/risk/risk_result.hpp"
 #include "srq/risk/route.hpp"
@@ -50,7 +55,8 @@ struct FrameStageTimes {
   double memory_ms = 0.0;   ///< risk::updateOcclusionMemory (0 when risk.memory is off)
   double risk_ms = 0.0;     ///< risk::assessRisk (nodes, zones, route profile)
   double paint_ms = 0.0;    ///< risk::paintRiskMap
-  double limits_ms = 0.0;   ///< planning::computeSpeedLimits
+  /// risk::paintRiskLayers + planning::riskMapLimits (validation, sampling, clustering, limits)
+  double limits_ms = 0.0;
   double plan_ms = 0.0;     ///< planning::planSpeedProfile
   double total() const { return mapping_ms + memory_ms + risk_ms + paint_ms + limits_ms + plan_ms; }
 };
@@ -133,8 +139,17 @@ struct FrameOutput {
   /// The occlusion memory (risk.memory): tracked rasters the risk stage read, the reset, counts.
   FrameMemory memory;
   FloatGrid risk_map;  ///< same geometry as `visibility`
+  /// The risk map's two class layers on `visibility`'s geometry (risk::paintRiskLayers), always
+  /// painted: the limits are sampled from them, and rt/occlusion_risk/grid carries them.
+  risk::RiskLayers risk_layers;
   risk::RiskResult risk;
+  /// planning::riskMapLimits on `risk_layers` along the route (the assessed route profile where
+  /// the corridor leaves the raster), as the planner service computes them from the map.
   planning::SpeedLimitProfile limits;
+  /// The route profile the limits were clustered from (sampled from `risk_layers`); empty for a
+  /// misregistered frame.
+  risk::RouteRiskProfile limits_profile;
+  std::size_t samples_beyond_map = 0;  ///< route samples read from risk.route_profile
   planning::SpeedProfile profile;
   double ego_route_s_m = 0.0;  ///< [m] ego projected onto the route
   double ego_route_d_m = 0.0;  ///< [m] signed lateral offset from the route (> 0 left)
