@@ -2,8 +2,11 @@
 
 #include <algorithm>
 #include <array>
+#include <bit>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
+#include <limits>
 #include <optional>
 
 #include "srq/risk/errors.hpp"
@@ -65,6 +68,17 @@ void checkLayer(const RiskGridLayers& grid, const std::vector<float>& v, const c
   if (v.size() != g.cellCount()) {
     throw ValidationError(format("risk grid layer %s: %zu values, the geometry has %zu cells", name,
                                  v.size(), g.cellCount()));
+  }
+  // One branch-free pass first (the planner reads a 500 x 500 map every frame): as IEEE-754
+  // bits, the floats in [+0, FLT_MAX] are exactly the words <= 0x7F7FFFFF (sign clear, exponent
+  // not all ones), so the largest word says whether any value is NaN, infinite or negative; a
+  // max reduction vectorises. -0.0 (0x80000000) takes the exact loop below, which accepts it.
+  std::uint32_t max_bits = 0;
+  for (const float x : v) {
+    max_bits = std::max(max_bits, std::bit_cast<std::uint32_t>(x));
+  }
+  if (max_bits <= std::bit_cast<std::uint32_t>(std::numeric_limits<float>::max())) {
+    return;
   }
   for (std::size_t i = 0; i < v.size(); ++i) {
     const float x = v[i];

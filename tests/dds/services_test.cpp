@@ -195,9 +195,12 @@ TEST_F(DdsServices, ReplayPerceptionPlannerMatchTheOfflinePipeline) {
 
 // The planner on the risk map: perception publishes no rt/speed_limits, the planner samples
 // rt/occlusion_risk/grid along its route (docs/route_sampling.md), publishes the limits there
-// itself and plans. Every frame gets limits and a profile, equal to the offline FramePipeline's
-// within what the sampling allows (limits 0.1 m/s, profile 0.05 m/s: a cell centre is up to
-// 0.14 m from the route point; measured offline 0.045 and 0.025 m/s).
+// itself and plans. Every frame gets limits and a profile, equal to the offline FramePipeline's:
+// the pipeline's limits are sampled from the same class layers by the same chain
+// (planning::riskMapLimits / planFromLimits), the GridMap carries the float32 cells bit for bit
+// and the stop point as the position the pipeline samples with, and the sample's route lies inside
+// the raster. So both are compared exactly (measured: 0 m/s on both frames; before the pipeline
+// sampled its own map, 0.045 m/s for the limits and 0.025 m/s for the plan).
 TEST_F(DdsServices, PlannerOnTheRiskMapMatchesTheOfflinePipeline) {
   config_ = test::writeServiceConfig(dir_, domain_, partition_,
                                      "  publish_speed_limits: false\n"
@@ -244,15 +247,15 @@ TEST_F(DdsServices, PlannerOnTheRiskMapMatchesTheOfflinePipeline) {
     for (double s = e.limits.s_m.front(); s <= e.limits.s_m.back(); s += 0.1) {
       max_dl = std::max(max_dl, std::abs(lim->limits.vLimitAt(s) - e.limits.vLimitAt(s)));
     }
-    EXPECT_LE(max_dl, 0.1);
+    EXPECT_EQ(max_dl, 0.0);
     ASSERT_EQ(prof->profile.v_mps.size(), e.profile.v_mps.size());
     double max_dv = 0.0;
     for (std::size_t k = 0; k < e.profile.v_mps.size(); ++k) {
       max_dv = std::max(max_dv, std::abs(prof->profile.v_mps[k] - e.profile.v_mps[k]));
     }
-    EXPECT_LE(max_dv, 0.05);
+    EXPECT_EQ(max_dv, 0.0);
     EXPECT_TRUE(prof->profile.summary.usable);
-    std::printf("frame %.3f: limits max diff %.4f m/s, profile max diff %.4f m/s\n", e.stamp_s,
+    std::printf("frame %.3f: limits max diff %.3g m/s, profile max diff %.3g m/s\n", e.stamp_s,
                 max_dl, max_dv);
   }
   const test::ReceivedStatus* s = out.lastStatus("srq_planner");

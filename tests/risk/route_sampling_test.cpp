@@ -199,6 +199,17 @@ TEST(ValidateRiskGrid, NamesTheLayerAndCellOfABadValue) {
   g = classLayers();
   g.vehicle_risk[3] = std::numeric_limits<float>::infinity();
   EXPECT_THROW(validateRiskGrid(g), ValidationError);
+  g = classLayers();
+  g.vehicle_risk[3] = -std::numeric_limits<float>::infinity();
+  EXPECT_THROW(validateRiskGrid(g), ValidationError);
+  g = classLayers();
+  g.vehicle_risk[3] = -std::numeric_limits<float>::denorm_min();  // negative, however small
+  EXPECT_THROW(validateRiskGrid(g), ValidationError);
+  // The extremes of the valid range pass: -0.0 (== 0) and the largest finite float.
+  g = classLayers();
+  g.vehicle_risk[3] = -0.0F;
+  g.pedestrian_risk[5] = std::numeric_limits<float>::max();
+  EXPECT_NO_THROW(validateRiskGrid(g));
 }
 
 TEST(ValidateRiskGrid, RejectsMissingLayersSizesAndGeometry) {

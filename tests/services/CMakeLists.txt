@@ -81,3 +81,7 @@ if(TARGET srq_startup_bench)
   target_compile_definitions(srq_startup_bench PRIVATE SRQ_BINARY="$<TARGET_FILE:srq>")
   add_dependencies(srq_startup_bench srq)
 endif()
+
+# The planner's added cost on the risk map (sampling + clustering) against the direct route
+# profile -> limits, on the bundled AV2 sample scene (docs/route_sampling.md).
+srq_benchmark(srq_chain_bench SOURCES chain_bench.cpp DEPS srq_pipeline srq_recording)
