@@ -115,9 +115,9 @@ TEST(RiskMapChain, TheStopPositionIsProjectedOnTheRoute) {
   f.stop_m = Position2d(15.0, 0.3);
   const RiskMapLimits r = riskMapLimits(f, sc.route, sc.options);
   ASSERT_TRUE(r.limits.stop_s_m.has_value());
-  const SpeedLimitProfile expect = computeSpeedLimits(
-      r.profile.s_m, r.profile.vehicle_risk, r.profile.pedestrian_risk, 15.0, &sc.route,
-      sc.options.limits);
+  const SpeedLimitProfile expect =
+      computeSpeedLimits(r.profile.s_m, r.profile.vehicle_risk, r.profile.pedestrian_risk, 15.0,
+                         &sc.route, sc.options.limits);
   EXPECT_DOUBLE_EQ(*r.limits.stop_s_m, *expect.stop_s_m);
   EXPECT_EQ(r.limits.v_limit_mps, expect.v_limit_mps);
 }

@@ -241,9 +241,8 @@ struct PlannerNode::Impl {
       guard.reject(topics::kGridMap, r.rejection + " (planning the conservative limit)");
     }
     const char* basis = r.basis == planning::LimitsBasis::kRiskMap ? "risk map"
-                        : r.basis == planning::LimitsBasis::kStop
-                            ? "stop (frame not assessed)"
-                            : "conservative (map rejected)";
+                        : r.basis == planning::LimitsBasis::kStop  ? "stop (frame not assessed)"
+                                                                   : "conservative (map rejected)";
     const double limits_ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
     StampedLimits l{{stamp, kMapFrame}, ego_s, std::move(r.limits)};
     try {

@@ -55,9 +55,8 @@ struct FrameStageTimes {
   double memory_ms = 0.0;   ///< risk::updateOcclusionMemory (0 when risk.memory is off)
   double risk_ms = 0.0;     ///< risk::assessRisk (nodes, zones, route profile)
   double paint_ms = 0.0;    ///< risk::paintRiskMap
-  /// risk::paintRiskLayers + planning::riskMapLimits (validation, sampling, clustering, limits)
-  double limits_ms = 0.0;
-  double plan_ms = 0.0;     ///< planning::planSpeedProfile
+  double limits_ms = 0.0;   ///< risk::paintRiskLayers + planning::riskMapLimits
+  double plan_ms = 0.0;     ///< planning::planFromLimits
   double total() const { return mapping_ms + memory_ms + risk_ms + paint_ms + limits_ms + plan_ms; }
 };
 
