@@ -41,23 +41,14 @@ SpeedLimitProfile conservativeLimits(const Route& route, double ego_s_m,
   return p;
 }
 
-bool RiskMapChainOptions::IsValid(std::string* why) const {
-  std::string w;
-  const char* part = nullptr;
-  if (!sampling.IsValid(&w)) {
-    part = "sampling.";
-  } else if (!limits.IsValid(&w)) {
-    part = "limits.";
-  } else if (!planner.IsValid(&w)) {
-    part = "planner.";
+std::optional<FieldError> RiskMapChainOptions::Validate() const {
+  if (auto e = nestedError("sampling", sampling.Validate())) {
+    return e;
   }
-  if (part == nullptr) {
-    return true;
+  if (auto e = nestedError("limits", limits.Validate())) {
+    return e;
   }
-  if (why != nullptr) {
-    *why = part + w;
-  }
-  return false;
+  return nestedError("planner", planner.Validate());
 }
 
 const char* toString(LimitsBasis basis) {

@@ -13,6 +13,7 @@
 
 #include "srq/planning/speed_limits.hpp"
 #include "srq/planning/speed_optimizer.hpp"
+#include "srq/risk/errors.hpp"
 #include "srq/risk/grid.hpp"
 #include "srq/risk/risk_result.hpp"
 #include "srq/risk/route.hpp"
@@ -58,8 +59,10 @@ struct RiskMapChainOptions {
   /// The Ceres plan; its v_ref_mps is the plan's reference speed (srq.yaml: 13.89 m/s).
   PlannerOptions planner;
 
-  /// @param why receives the first violated condition, starting with the field name.
-  bool IsValid(std::string* why) const;
+  /// The first violated condition, its field nested ("sampling.step_m"); nullopt if valid.
+  std::optional<FieldError> Validate() const;
+  /// Ceres-style: false and *why = "field message" if Validate() finds an error.
+  bool IsValid(std::string* why) const { return reportValidity(Validate(), why); }
 };
 
 /// The ego as the chain plans from it.
