@@ -442,6 +442,327 @@ void finishSummary(SpeedProfile& p, const SpeedLimitProfile& limits, const Plann
   p.summary.final_cost = profileCost(p, limits, v_ref, o);
 }
 
+/// The envelope planSpeedProfile plans under: the comfortable deceleration's, or the full
+/// bound's if the start is already above the comfortable envelope (the braking profile showed
+/// the limits can still be met).
+SpeedEnvelope plannerEnvelope(const SpeedLimitProfile& limits, const PlannerState& start,
+                              const PlannerOptions& options) {
+  SpeedEnvelope envelope(limits, options.limit_decel_mps2);
+  if (start.v_mps > envelope.at(start.s_m).value - options.bound_margin) {
+    envelope = SpeedEnvelope(limits, -options.a_min_mps2);
+  }
+  return envelope;
+}
+
+/// The outer loop of planSpeedProfile as named steps on the state they share: the optimiser's
+/// knot states and jerks, the bounds with their shifts, the active set, and the one Subproblem
+/// kept across the iterations (semi-smooth Newton on the regularised problem with an
+/// augmented-Lagrangian repair).
+class OuterLoop {
+ public:
+  /// Warm-starts the variables from `guess` and activates the guess's violations.
+  OuterLoop(const SpeedLimitProfile& limits, const PlannerState& start, double v_ref_mps,
+            const PlannerOptions& options, SpeedEnvelope envelope, const SpeedProfile& guess)
+      : limits_(limits),
+        start_(start),
+        v_ref_mps_(v_ref_mps),
+        options_(options),
+        margin_(options.bound_margin),
+        n_(static_cast<std::size_t>(options.numIntervals())),
+        envelope_(std::move(envelope)),
+        states_(knotStates(guess)),
+        jerk_(guess.j_mps3.begin(), guess.j_mps3.end() - 1),
+        subproblem_(states_, jerk_, options) {
+    initBounds();
+    linearise(true);
+    initActiveSet();
+    updateActiveSet(false);  // the guess's violations start active
+  }
+  OuterLoop(const OuterLoop&) = delete;
+  OuterLoop& operator=(const OuterLoop&) = delete;
+  OuterLoop(OuterLoop&&) = delete;
+  OuterLoop& operator=(OuterLoop&&) = delete;
+  ~OuterLoop() = default;
+
+  /// Runs the outer iterations until convergence, a solver failure or the iteration limit.
+  void run() {
+    for (outer_ = 1; outer_ <= options_.max_outer_iterations; ++outer_) {
+      if (!iterate()) {
+        break;
+      }
+    }
+  }
+
+  /// The plan: the optimised jerks (clamped to their bounds) integrated exactly, the last
+  /// exactly feasible iterate if the loop did not settle within the tolerances, or `braking`
+  /// flagged as a solver failure.
+  SpeedProfile result(SpeedProfile braking) {
+    double kin_worst = 0.0;
+    SpeedProfile current = exactProfile(&kin_worst);
+    outer_ = std::min(outer_, options_.max_outer_iterations);
+    summarise(current, kin_worst);
+    bool within = current.summary.max_limit_violation_mps <= options_.limit_tolerance_mps &&
+                  current.summary.max_bound_violation <= options_.limit_tolerance_mps &&
+                  kin_worst <= options_.kinematic_tolerance;
+    if ((!converged_ || !within) && best_) {
+      // Not settled (or settled slightly outside): fall back to the last exactly feasible iterate.
+      current = std::move(*best_);
+      summarise(current, best_kin_);
+      kin_worst = best_kin_;
+      termination_ += ", returned the feasible iterate of solve " + std::to_string(best_outer_);
+      within = true;
+      converged_ = false;
+      failed_ = false;
+    }
+    failed_ = failed_ || kin_worst > options_.kinematic_tolerance;
+    if (!failed_ && within) {
+      std::ostringstream msg;
+      msg << (converged_ ? "converged" : "not settled") << " after " << outer_
+          << " Ceres subproblem solves, " << repairs_ << " repair rounds (last: " << termination_
+          << ")";
+      current.summary.termination = msg.str();
+      current.summary.status = PlanStatus::kOk;
+      current.summary.usable = true;
+      return current;
+    }
+    // The braking profile meets every limit (checked by the caller): return it, flagged.
+    braking.summary.status = PlanStatus::kSolverFailure;
+    braking.summary.usable = false;
+    braking.summary.iterations = iterations_;
+    braking.summary.outer_iterations = outer_;
+    std::ostringstream msg;
+    msg << "solver failure (" << termination_ << ", limit violation "
+        << current.summary.max_limit_violation_mps << " m/s, bound violation "
+        << current.summary.max_bound_violation << ", kinematic residual " << kin_worst
+        << "): braking fallback";
+    braking.summary.termination = msg.str();
+    return braking;
+  }
+
+ private:
+  static constexpr int kRepairEvery = 8;  // [solves] unconditional repair while cycling
+
+  static std::vector<std::array<double, 3>> knotStates(const SpeedProfile& p) {
+    std::vector<std::array<double, 3>> states(p.s_m.size());
+    for (std::size_t k = 0; k < states.size(); ++k) {
+      states[k] = {p.s_m[k], p.v_mps[k], p.a_mps2[k]};
+    }
+    return states;
+  }
+
+  void initBounds() {
+    bounds_.limit.resize(n_ + 1);
+    bounds_.a_lo.resize(n_ + 1);
+    bounds_.a_hi.resize(n_ + 1);
+    bounds_.j_lo = options_.j_min_mps3;
+    bounds_.j_hi = options_.j_max_mps3;
+    for (std::size_t k = 1; k <= n_; ++k) {
+      const double t = static_cast<double>(k) * options_.dt_s;
+      bounds_.a_lo[k] = accelLower(start_, options_, t) + margin_;
+      bounds_.a_hi[k] = accelUpper(start_, options_, t) - margin_;
+    }
+  }
+
+  void initActiveSet() {
+    bounds_.shift_limit.assign(n_ + 1, 0.0);
+    bounds_.shift_v.assign(n_ + 1, 0.0);
+    bounds_.shift_a_lo.assign(n_ + 1, 0.0);
+    bounds_.shift_a_hi.assign(n_ + 1, 0.0);
+    active_ = ActiveSet{
+        std::vector<Active>(n_ + 1, Active::kFree), std::vector<Active>(n_ + 1, Active::kFree),
+        std::vector<Active>(n_ + 1, Active::kFree), std::vector<Active>(n_, Active::kFree)};
+  }
+
+  /// One outer iteration: solve, keep the iterate if it is exactly feasible, re-linearise the
+  /// s-dependent limits at the new s, update the active set and repair. False when the loop
+  /// ends (converged or solver failure).
+  bool iterate() {
+    const SolveResult r = subproblem_.solve(bounds_, active_, v_ref_mps_);
+    iterations_ += r.iterations;
+    termination_ = r.termination;
+    if (!r.ceres_ok) {
+      failed_ = true;
+      return false;
+    }
+    keepIfFeasible();
+    const bool relinearised = linearise(false);
+    const int changed = updateActiveSet(outer_ <= options_.plain_outer_iterations);
+    if (changed != 0 && primalFeasible()) {
+      // Every untightened bound holds at the new s: the remaining active-set changes would only
+      // refine optimality (release bounds), so stop here (feasible, near-optimal).
+      converged_ = true;
+      return false;
+    }
+    if (changed == 0 && !relinearised) {
+      // Converged for these shifts: done if the unshifted bounds hold (the regularisation's
+      // slack is within the margin they were tightened by).
+      if (repair() <= margin_) {
+        converged_ = true;
+        return false;
+      }
+      ++repairs_;
+      updateActiveSet(true);
+    } else if (outer_ % kRepairEvery == 0 && !best_) {
+      // Cycling without a feasible iterate (an arc along the envelope): shift the violated
+      // bounds inward anyway, which moves the cycle into the feasible side.
+      if (repair() > margin_) {
+        ++repairs_;
+        updateActiveSet(true);
+      }
+    }
+    return true;
+  }
+
+  /// Remembers the current iterate if it meets every limit and bound exactly: the answer if
+  /// the loop ends without settling (cycling active sets on constrained arcs).
+  void keepIfFeasible() {
+    double kin = 0.0;
+    SpeedProfile p = exactProfile(&kin);
+    if (kin <= options_.kinematic_tolerance && limitViolation(p, limits_, 1) <= 0.0 &&
+        boundViolation(p, start_, options_) <= 1e-9) {
+      best_ = std::move(p);
+      best_kin_ = kin;
+      best_outer_ = outer_;
+    }
+  }
+
+  /// Linearises each knot's limit at s (exact within the envelope segment); true if any
+  /// changed. A knot keeps its line while that line is within a quarter margin of the envelope
+  /// at the new s (the margin absorbs it), which saves solves when a knot merely crosses a
+  /// sample.
+  bool linearise(bool force) {
+    bool changed = false;
+    for (std::size_t k = 1; k <= n_; ++k) {
+      const double s_k = states_[k][0];
+      SpeedEnvelope::Piece p = envelope_.at(s_k);
+      p.value -= margin_;
+      p.offset -= margin_;
+      SpeedEnvelope::Piece& q = bounds_.limit[k];
+      if (force || std::abs(q.offset + q.slope * s_k - p.value) > 0.25 * margin_) {
+        changed = changed || !force;
+        q = p;
+      } else {
+        q.value = q.offset + q.slope * s_k;
+      }
+    }
+    return changed;
+  }
+
+  /// Semi-smooth Newton on the regularised problem: a state constraint is in the active set
+  /// exactly when the current iterate violates its (shifted) bound; a jerk bound follows the
+  /// primal-dual rule (released when its multiplier changes sign, in the first iterations
+  /// only). Returns the number of changes.
+  int updateActiveSet(bool allow_release) {
+    int changed = 0;
+    for (std::size_t k = 1; k <= n_; ++k) {
+      const SpeedEnvelope::Piece& lim = bounds_.limit[k];
+      const double g = states_[k][1] - lim.slope * states_[k][0];
+      changed += static_cast<int>(
+          updateActive(active_.limit[k], g, -kInf, lim.offset - bounds_.shift_limit[k], true));
+      changed += static_cast<int>(
+          updateActive(active_.v_nonneg[k], states_[k][1], bounds_.shift_v[k], kInf, true));
+      changed += static_cast<int>(updateActive(active_.a[k], states_[k][2],
+                                               bounds_.a_lo[k] + bounds_.shift_a_lo[k],
+                                               bounds_.a_hi[k] - bounds_.shift_a_hi[k], true));
+    }
+    for (std::size_t k = 0; k < n_; ++k) {
+      changed += static_cast<int>(
+          updateActive(active_.j[k], jerk_[k], bounds_.j_lo, bounds_.j_hi, allow_release));
+    }
+    return changed;
+  }
+
+  /// Augmented-Lagrangian repair: where the converged regularised solution still violates a
+  /// state bound, shift that bound inward by the violation and solve again. Returns the worst
+  /// violation before shifting.
+  double repair() {
+    double worst = 0.0;
+    auto shift = [&](double violation, double& sh) {
+      if (violation > margin_) {
+        sh += violation;
+        worst = std::max(worst, violation);
+      }
+    };
+    for (std::size_t k = 1; k <= n_; ++k) {
+      const SpeedEnvelope::Piece& lim = bounds_.limit[k];
+      shift(states_[k][1] - lim.slope * states_[k][0] - lim.offset, bounds_.shift_limit[k]);
+      shift(-states_[k][1], bounds_.shift_v[k]);
+      shift(bounds_.a_lo[k] - states_[k][2], bounds_.shift_a_lo[k]);
+      shift(states_[k][2] - bounds_.a_hi[k], bounds_.shift_a_hi[k]);
+    }
+    return worst;
+  }
+
+  /// True when the current solution meets every bound before tightening by the margin: the
+  /// envelope (so v <= v_limit), v >= 0, and the acceleration bounds.
+  bool primalFeasible() const {
+    for (std::size_t k = 1; k <= n_; ++k) {
+      const SpeedEnvelope::Piece& lim = bounds_.limit[k];
+      if (states_[k][1] > lim.value + margin_ || states_[k][1] < -margin_ ||
+          states_[k][2] < bounds_.a_lo[k] - margin_ || states_[k][2] > bounds_.a_hi[k] + margin_) {
+        return false;
+      }
+    }
+    for (double j : jerk_) {
+      if (j < bounds_.j_lo - 1e-6 || j > bounds_.j_hi + 1e-6) {
+        return false;
+      }
+    }
+    return true;
+  }
+
+  /// The profile of the current solver state: its jerks (clamped to their bounds) integrated
+  /// exactly; *kin receives the largest difference from the solver's states.
+  SpeedProfile exactProfile(double* kin) const {
+    std::vector<double> clamped(jerk_);
+    for (double& j : clamped) {
+      j = std::clamp(j, options_.j_min_mps3, options_.j_max_mps3);
+    }
+    SpeedProfile p = integrateJerks(start_, clamped, options_.dt_s);
+    *kin = 0.0;
+    for (std::size_t k = 0; k <= n_; ++k) {
+      *kin =
+          std::max({*kin, std::abs(states_[k][0] - p.s_m[k]), std::abs(states_[k][1] - p.v_mps[k]),
+                    std::abs(states_[k][2] - p.a_mps2[k])});
+      // Round-off can leave a stopped plan at v = -1e-12: that is standstill.
+      if (p.v_mps[k] < 0.0 && p.v_mps[k] > -margin_) {
+        p.v_mps[k] = 0.0;
+      }
+    }
+    return p;
+  }
+
+  void summarise(SpeedProfile& p, double kin) const {
+    finishSummary(p, limits_, start_, v_ref_mps_, options_);
+    p.summary.iterations = iterations_;
+    p.summary.outer_iterations = outer_;
+    p.summary.max_kinematic_residual = kin;
+  }
+
+  const SpeedLimitProfile& limits_;
+  const PlannerState& start_;
+  double v_ref_mps_;
+  const PlannerOptions& options_;
+  double margin_;
+  std::size_t n_;
+  SpeedEnvelope envelope_;
+  // The optimiser's variables; subproblem_ keeps references to them.
+  std::vector<std::array<double, 3>> states_;
+  std::vector<double> jerk_;
+  SubproblemBounds bounds_;
+  ActiveSet active_;
+  Subproblem subproblem_;
+  int iterations_ = 0;
+  int outer_ = 0;
+  int repairs_ = 0;
+  std::string termination_ = "not run";
+  bool converged_ = false;
+  bool failed_ = false;
+  std::optional<SpeedProfile> best_;
+  double best_kin_ = 0.0;
+  int best_outer_ = 0;
+};
+
 }  // namespace
 
 int PlannerOptions::numIntervals() const {
@@ -578,8 +899,6 @@ PlannerState startFromMeasured(double s_m, double v_mps, double a_mps2,
 SpeedProfile planSpeedProfile(const SpeedLimitProfile& limits, const PlannerState& start,
                               double v_ref_mps, const PlannerOptions& options) {
   validate(start, v_ref_mps, options);
-  const double dt = options.dt_s;
-  const double margin = options.bound_margin;
   SpeedProfile braking = brakingProfile(limits, start, options);
   if (braking.summary.status == PlanStatus::kInfeasibleStart) {
     braking.summary.termination = "infeasible start: even the braking profile violates a limit";
@@ -593,245 +912,11 @@ SpeedProfile planSpeedProfile(const SpeedLimitProfile& limits, const PlannerStat
     braking.summary.termination = "stopping: v reaches 0 while a < 0; eases off to standstill";
     return braking;
   }
-  const auto n = static_cast<std::size_t>(options.numIntervals());
-  // The envelope's deceleration: the comfortable one, or the full bound if the start is already
-  // above the comfortable envelope (the braking profile showed the limits can still be met).
-  SpeedEnvelope envelope(limits, options.limit_decel_mps2);
-  if (start.v_mps > envelope.at(start.s_m).value - margin) {
-    envelope = SpeedEnvelope(limits, -options.a_min_mps2);
-  }
-  SpeedProfile current = initialGuess(envelope, start, v_ref_mps, options);
-
-  // Subproblem variables, warm-started from the guess.
-  std::vector<std::array<double, 3>> states(n + 1);
-  std::vector<double> jerk(current.j_mps3.begin(), current.j_mps3.end() - 1);
-  for (std::size_t k = 0; k <= n; ++k) {
-    states[k] = {current.s_m[k], current.v_mps[k], current.a_mps2[k]};
-  }
-  SubproblemBounds bounds;
-  bounds.limit.resize(n + 1);
-  bounds.a_lo.resize(n + 1);
-  bounds.a_hi.resize(n + 1);
-  bounds.j_lo = options.j_min_mps3;
-  bounds.j_hi = options.j_max_mps3;
-  for (std::size_t k = 1; k <= n; ++k) {
-    const double t = static_cast<double>(k) * dt;
-    bounds.a_lo[k] = accelLower(start, options, t) + margin;
-    bounds.a_hi[k] = accelUpper(start, options, t) - margin;
-  }
-  // Linearise each knot's limit at s (exact within the envelope segment); true if any changed.
-  // A knot keeps its line while that line is within a quarter margin of the envelope at the new
-  // s (the margin absorbs it), which saves solves when a knot merely crosses a sample.
-  auto linearise = [&](bool force) {
-    bool changed = false;
-    for (std::size_t k = 1; k <= n; ++k) {
-      const double s_k = states[k][0];
-      SpeedEnvelope::Piece p = envelope.at(s_k);
-      p.value -= margin;
-      p.offset -= margin;
-      SpeedEnvelope::Piece& q = bounds.limit[k];
-      if (force || std::abs(q.offset + q.slope * s_k - p.value) > 0.25 * margin) {
-        changed = changed || !force;
-        q = p;
-      } else {
-        q.value = q.offset + q.slope * s_k;
-      }
-    }
-    return changed;
-  };
-  linearise(true);
-  bounds.shift_limit.assign(n + 1, 0.0);
-  bounds.shift_v.assign(n + 1, 0.0);
-  bounds.shift_a_lo.assign(n + 1, 0.0);
-  bounds.shift_a_hi.assign(n + 1, 0.0);
-  ActiveSet active{
-      std::vector<Active>(n + 1, Active::kFree), std::vector<Active>(n + 1, Active::kFree),
-      std::vector<Active>(n + 1, Active::kFree), std::vector<Active>(n, Active::kFree)};
-  // Semi-smooth Newton on the regularised problem: a state constraint is in the active set
-  // exactly when the current iterate violates its (shifted) bound; a jerk bound follows the
-  // primal-dual rule (released when its multiplier changes sign, in the first iterations only).
-  auto updateAll = [&](bool allow_release) {
-    int changed = 0;
-    for (std::size_t k = 1; k <= n; ++k) {
-      const SpeedEnvelope::Piece& lim = bounds.limit[k];
-      const double g = states[k][1] - lim.slope * states[k][0];
-      changed += static_cast<int>(
-          updateActive(active.limit[k], g, -kInf, lim.offset - bounds.shift_limit[k], true));
-      changed += static_cast<int>(
-          updateActive(active.v_nonneg[k], states[k][1], bounds.shift_v[k], kInf, true));
-      changed += static_cast<int>(updateActive(active.a[k], states[k][2],
-                                               bounds.a_lo[k] + bounds.shift_a_lo[k],
-                                               bounds.a_hi[k] - bounds.shift_a_hi[k], true));
-    }
-    for (std::size_t k = 0; k < n; ++k) {
-      changed += static_cast<int>(
-          updateActive(active.j[k], jerk[k], bounds.j_lo, bounds.j_hi, allow_release));
-    }
-    return changed;
-  };
-  // Augmented-Lagrangian repair: where the converged regularised solution still violates a
-  // state bound, shift that bound inward by the violation and solve again. Returns the worst
-  // violation before shifting.
-  auto repair = [&]() {
-    double worst = 0.0;
-    auto shift = [&](double violation, double& sh) {
-      if (violation > margin) {
-        sh += violation;
-        worst = std::max(worst, violation);
-      }
-    };
-    for (std::size_t k = 1; k <= n; ++k) {
-      const SpeedEnvelope::Piece& lim = bounds.limit[k];
-      shift(states[k][1] - lim.slope * states[k][0] - lim.offset, bounds.shift_limit[k]);
-      shift(-states[k][1], bounds.shift_v[k]);
-      shift(bounds.a_lo[k] - states[k][2], bounds.shift_a_lo[k]);
-      shift(states[k][2] - bounds.a_hi[k], bounds.shift_a_hi[k]);
-    }
-    return worst;
-  };
-  // True when the current solution meets every bound before tightening by the margin: the
-  // envelope (so v <= v_limit), v >= 0, and the acceleration bounds.
-  auto primalFeasible = [&]() {
-    for (std::size_t k = 1; k <= n; ++k) {
-      const SpeedEnvelope::Piece& lim = bounds.limit[k];
-      if (states[k][1] > lim.value + margin || states[k][1] < -margin ||
-          states[k][2] < bounds.a_lo[k] - margin || states[k][2] > bounds.a_hi[k] + margin) {
-        return false;
-      }
-    }
-    for (double j : jerk) {
-      if (j < bounds.j_lo - 1e-6 || j > bounds.j_hi + 1e-6) {
-        return false;
-      }
-    }
-    return true;
-  };
-  updateAll(false);  // the guess's violations start active
-
-  int iterations = 0;
-  int outer = 0;
-  int repairs = 0;
-  std::string termination = "not run";
-  bool converged = false;
-  bool failed = false;
-  double kin_worst = 0.0;
-  Subproblem subproblem(states, jerk, options);
-  // The profile of the current solver state: its jerks (clamped to their bounds) integrated
-  // exactly; *kin receives the largest difference from the solver's states.
-  auto exactProfile = [&](double* kin) {
-    std::vector<double> clamped(jerk);
-    for (double& j : clamped) {
-      j = std::clamp(j, options.j_min_mps3, options.j_max_mps3);
-    }
-    SpeedProfile p = integrateJerks(start, clamped, dt);
-    *kin = 0.0;
-    for (std::size_t k = 0; k <= n; ++k) {
-      *kin = std::max({*kin, std::abs(states[k][0] - p.s_m[k]), std::abs(states[k][1] - p.v_mps[k]),
-                       std::abs(states[k][2] - p.a_mps2[k])});
-      // Round-off can leave a stopped plan at v = -1e-12: that is standstill.
-      if (p.v_mps[k] < 0.0 && p.v_mps[k] > -margin) {
-        p.v_mps[k] = 0.0;
-      }
-    }
-    return p;
-  };
-  // The latest iterate that met every limit and bound exactly: the answer if the loop ends
-  // without settling (cycling active sets on constrained arcs).
-  std::optional<SpeedProfile> best;
-  constexpr int kRepairEvery = 8;  // [solves] unconditional repair while cycling
-  double best_kin = 0.0;
-  int best_outer = 0;
-  for (outer = 1; outer <= options.max_outer_iterations; ++outer) {
-    const SolveResult r = subproblem.solve(bounds, active, v_ref_mps);
-    iterations += r.iterations;
-    termination = r.termination;
-    if (!r.ceres_ok) {
-      failed = true;
-      break;
-    }
-    {
-      double kin = 0.0;
-      SpeedProfile p = exactProfile(&kin);
-      if (kin <= options.kinematic_tolerance && limitViolation(p, limits, 1) <= 0.0 &&
-          boundViolation(p, start, options) <= 1e-9) {
-        best = std::move(p);
-        best_kin = kin;
-        best_outer = outer;
-      }
-    }
-    // Re-linearise the s-dependent limits at the new s, then update the active set.
-    const bool relinearised = linearise(false);
-    const int changed = updateAll(outer <= options.plain_outer_iterations);
-    if (changed != 0 && primalFeasible()) {
-      // Every untightened bound holds at the new s: the remaining active-set changes would only
-      // refine optimality (release bounds), so stop here (feasible, near-optimal).
-      converged = true;
-      break;
-    }
-    if (changed == 0 && !relinearised) {
-      // Converged for these shifts: done if the unshifted bounds hold (the regularisation's
-      // slack is within the margin they were tightened by).
-      if (repair() <= margin) {
-        converged = true;
-        break;
-      }
-      ++repairs;
-      updateAll(true);
-    } else if (outer % kRepairEvery == 0 && !best) {
-      // Cycling without a feasible iterate (an arc along the envelope): shift the violated
-      // bounds inward anyway, which moves the cycle into the feasible side.
-      if (repair() > margin) {
-        ++repairs;
-        updateAll(true);
-      }
-    }
-  }
-  // The returned profile: the optimised jerks (clamped to their bounds) integrated exactly.
-  current = exactProfile(&kin_worst);
-  outer = std::min(outer, options.max_outer_iterations);
-  finishSummary(current, limits, start, v_ref_mps, options);
-  current.summary.iterations = iterations;
-  current.summary.outer_iterations = outer;
-  current.summary.max_kinematic_residual = kin_worst;
-  bool within = current.summary.max_limit_violation_mps <= options.limit_tolerance_mps &&
-                current.summary.max_bound_violation <= options.limit_tolerance_mps &&
-                kin_worst <= options.kinematic_tolerance;
-  if ((!converged || !within) && best) {
-    // Not settled (or settled slightly outside): fall back to the last exactly feasible iterate.
-    current = std::move(*best);
-    finishSummary(current, limits, start, v_ref_mps, options);
-    current.summary.iterations = iterations;
-    current.summary.outer_iterations = outer;
-    current.summary.max_kinematic_residual = best_kin;
-    kin_worst = best_kin;
-    termination += ", returned the feasible iterate of solve " + std::to_string(best_outer);
-    within = true;
-    converged = false;
-    failed = false;
-  }
-  failed = failed || kin_worst > options.kinematic_tolerance;
-  if (!failed && within) {
-    std::ostringstream msg;
-    msg << (converged ? "converged" : "not settled") << " after " << outer
-        << " Ceres subproblem solves, " << repairs << " repair rounds (last: " << termination
-        << ")";
-    current.summary.termination = msg.str();
-    current.summary.status = PlanStatus::kOk;
-    current.summary.usable = true;
-    return current;
-  }
-  // The braking profile meets every limit (checked above): return it, flagged.
-  braking.summary.status = PlanStatus::kSolverFailure;
-  braking.summary.usable = false;
-  braking.summary.iterations = iterations;
-  braking.summary.outer_iterations = outer;
-  std::ostringstream msg;
-  msg << "solver failure (" << termination << ", limit violation "
-      << current.summary.max_limit_violation_mps << " m/s, bound violation "
-      << current.summary.max_bound_violation << ", kinematic residual " << kin_worst
-      << "): braking fallback";
-  braking.summary.termination = msg.str();
-  return braking;
+  const SpeedEnvelope envelope = plannerEnvelope(limits, start, options);
+  OuterLoop loop(limits, start, v_ref_mps, options, envelope,
+                 initialGuess(envelope, start, v_ref_mps, options));
+  loop.run();
+  return loop.result(std::move(braking));
 }
 
 SpeedProfile constantDecelerationProfile(const SpeedLimitProfile& limits, const PlannerState& start,
