@@ -421,7 +421,10 @@ RouteMatch resolveAutoRoute(Recording& rec, const LaneMap& map, const RouteMatch
   }
 }
 
-Recording loadRecording(const std::string& path) {
+namespace {
+
+/// The manifest of a recording given as its directory or as the file itself.
+fs::path manifestPath(const std::string& path) {
   fs::path manifest(path);
   if (fs::is_directory(manifest)) {
     manifest /= "recording.yaml";
@@ -429,6 +432,184 @@ Recording loadRecording(const std::string& path) {
   if (!fs::is_regular_file(manifest)) {
     throw IoError(manifest.string() + ": no recording manifest (expected recording.yaml)");
   }
+  return manifest;
+}
+
+/// The ego poses of a recording and how far outside them a frame's stamp may lie.
+struct PoseTrack {
+  std::string file;
+  double tolerance_s = 0.01;
+  std::vector<StampedPose> poses;
+};
+
+PoseTrack readPosesSection(config::Section& root, const fs::path& base) {
+  config::Section sec = root.child("poses");
+  PoseTrack track;
+  track.file = requireFile(sec, base, "file");
+  sec.get("tolerance_s", track.tolerance_s);
+  if (!(track.tolerance_s >= 0.0)) {
+    sec.fail("tolerance_s", "must be >= 0");
+  }
+  sec.finish();
+  track.poses = readPoseCsv(track.file);
+  return track;
+}
+
+/// Measured speeds (and optionally accelerations): a speeds file, else the pose file's own
+/// columns, else none (samples empty).
+struct SpeedTrack {
+  std::string file;                  ///< empty when the speeds come from the pose file
+  std::vector<StampedPose> samples;  ///< only stamp + speed/accel used
+};
+
+SpeedTrack readSpeedsSection(config::Section& root, const fs::path& base,
+                             const std::vector<StampedPose>& poses) {
+  SpeedTrack track;
+  if (!root.has("speeds")) {
+    if (poses.front().speed_mps.has_value()) {
+      track.samples = poses;
+    }
+    return track;
+  }
+  config::Section sp = root.child("speeds");
+  track.file = requireFile(sp, base, "file");
+  sp.finish();
+  const CsvTable t = readCsv(track.file);
+  const auto c = t.column({"speed_mps"});
+  if (!c) {
+    throw ParseError(track.file + ": no speed_mps column");
+  }
+  const auto ca = t.column({"accel_mps2"});
+  std::vector<StampedPose>& speeds = track.samples;
+  for (std::size_t r = 0; r < t.rows.size(); ++r) {
+    StampedPose s;
+    s.stamp_s = stampOf(t, r);
+    s.speed_mps = t.number(r, *c);
+    if (ca) {
+      s.accel_mps2 = t.number(r, *ca);
+    }
+    if (!speeds.empty() && s.stamp_s <= speeds.back().stamp_s) {
+      throw ParseError(track.file + ": line " + std::to_string(t.line_numbers[r]) +
+                       ": stamps must be strictly increasing");
+    }
+    speeds.push_back(s);
+  }
+  if (speeds.empty()) {
+    throw ParseError(track.file + ": no rows");
+  }
+  return track;
+}
+
+void checkCloudFormat(config::Section& s, const std::string& key, const std::string& f) {
+  if (f != "kitti" && f != "kitti5" && f != "pcd") {
+    s.fail(key, "must be kitti, kitti5 or pcd, not '" + f + "'");
+  }
+}
+
+/// One entry of clouds.files: its file, format and stamp, posed from the pose track.
+RecordingFrame readCloudEntry(config::Section& fsec, const fs::path& base,
+                              const std::string& default_format, const Recording& rec,
+                              const PoseTrack& poses) {
+  RecordingFrame f;
+  f.index = rec.frames.size();
+  f.cloud_file = resolve(base, fsec.require<std::string>("file"));
+  if (!fs::is_regular_file(f.cloud_file)) {
+    fsec.fail("file", "no such file: " + f.cloud_file);
+  }
+  f.format = default_format;
+  fsec.get("format", f.format);
+  checkCloudFormat(fsec, "format", f.format);
+  if (fsec.has("stamp_ns")) {
+    f.stamp_s = static_cast<double>(fsec.require<std::int64_t>("stamp_ns")) * 1e-9;
+  } else if (fsec.has("stamp_s")) {
+    f.stamp_s = fsec.require<double>("stamp_s");
+  } else {
+    fsec.fail("stamp_s", "is required (or stamp_ns)");
+  }
+  if (!rec.frames.empty() && f.stamp_s <= rec.frames.back().stamp_s) {
+    fsec.fail("stamp_s", "stamps must be strictly increasing");
+  }
+  fsec.finish();
+  const std::string what = rec.manifest_file + ": " + fsec.path();
+  f.ego_pose_map = interpolatePose(poses.poses, f.stamp_s, poses.tolerance_s,
+                                   what + " (poses " + poses.file + ")");
+  f.yaw_rad = yawOf(f.ego_pose_map);
+  return f;
+}
+
+/// The clouds section: the cloud frame and the frames, in stamp order.
+void readCloudsSection(config::Section& root, const fs::path& base, const PoseTrack& poses,
+                       Recording& rec) {
+  config::Section clouds = root.child("clouds");
+  std::string default_format = "kitti";
+  clouds.get("format", default_format);
+  std::string cloud_frame = "sensor";
+  clouds.get("frame", cloud_frame);
+  if (cloud_frame != "sensor" && cloud_frame != "ego") {
+    clouds.fail("frame", "must be sensor or ego, not '" + cloud_frame + "'");
+  }
+  rec.clouds_in_ego_frame = cloud_frame == "ego";
+  checkCloudFormat(clouds, "format", default_format);
+  auto files = clouds.children("files");
+  if (files.empty()) {
+    clouds.fail("files", "must list at least one cloud");
+  }
+  for (config::Section& fsec : files) {
+    rec.frames.push_back(readCloudEntry(fsec, base, default_format, rec, poses));
+  }
+  clouds.finish();
+}
+
+/// Frame speeds: the measured ones (interpolated linearly, clamped to the ends) or, without
+/// any, derived from the pose segments.
+void assignSpeeds(const PoseTrack& poses, const SpeedTrack& measured, Recording& rec) {
+  const std::vector<StampedPose>& speeds = measured.samples;
+  for (auto& f : rec.frames) {
+    if (!speeds.empty()) {
+      if (speeds.size() == 1 || f.stamp_s <= speeds.front().stamp_s) {
+        f.speed_mps = *speeds.front().speed_mps;
+        f.accel_mps2 = speeds.front().accel_mps2.value_or(0.0);
+      } else if (f.stamp_s >= speeds.back().stamp_s) {
+        f.speed_mps = *speeds.back().speed_mps;
+        f.accel_mps2 = speeds.back().accel_mps2.value_or(0.0);
+      } else {
+        const std::size_t i = segmentOf(speeds, f.stamp_s);
+        const double u =
+            (f.stamp_s - speeds[i].stamp_s) / (speeds[i + 1].stamp_s - speeds[i].stamp_s);
+        f.speed_mps = (1 - u) * *speeds[i].speed_mps + u * *speeds[i + 1].speed_mps;
+        f.accel_mps2 = (1 - u) * speeds[i].accel_mps2.value_or(0.0) +
+                       u * speeds[i + 1].accel_mps2.value_or(0.0);
+      }
+      if (f.speed_mps < 0.0) {
+        throw ValidationError((measured.file.empty() ? poses.file : measured.file) +
+                              ": negative speed_mps");
+      }
+    } else if (poses.poses.size() >= 2) {
+      const std::vector<StampedPose>& p = poses.poses;
+      const std::size_t i = segmentOf(p, f.stamp_s);
+      const Eigen::Vector3d d = p[i + 1].pose.translation() - p[i].pose.translation();
+      f.speed_mps = d.head<2>().norm() / (p[i + 1].stamp_s - p[i].stamp_s);
+    }
+  }
+}
+
+/// Frame accelerations by central differences of the frame speeds (one-sided at the ends).
+void differentiateSpeeds(Recording& rec) {
+  if (rec.frames.size() < 2) {
+    return;
+  }
+  auto& fr = rec.frames;
+  for (std::size_t k = 0; k < fr.size(); ++k) {
+    const std::size_t a = k == 0 ? 0 : k - 1;
+    const std::size_t b = k + 1 < fr.size() ? k + 1 : k;
+    fr[k].accel_mps2 = (fr[b].speed_mps - fr[a].speed_mps) / (fr[b].stamp_s - fr[a].stamp_s);
+  }
+}
+
+}  // namespace
+
+Recording loadRecording(const std::string& path) {
+  const fs::path manifest = manifestPath(path);
   const fs::path base = manifest.parent_path();
   config::Section root = config::Section::fromFile(manifest.string());
   Recording rec;
@@ -457,138 +638,14 @@ Recording loadRecording(const std::string& path) {
     rec.sensor_pose_ego = readSensorSection(sensor, base.string());
   }
 
-  // Poses and optional speeds.
-  config::Section poses_sec = root.child("poses");
-  const std::string poses_file = requireFile(poses_sec, base, "file");
-  double tolerance_s = 0.01;
-  poses_sec.get("tolerance_s", tolerance_s);
-  if (!(tolerance_s >= 0.0)) {
-    poses_sec.fail("tolerance_s", "must be >= 0");
-  }
-  poses_sec.finish();
-  const std::vector<StampedPose> poses = readPoseCsv(poses_file);
-
-  std::vector<StampedPose> speeds;  // only stamp + speed/accel used
-  bool have_speeds = poses.front().speed_mps.has_value();
-  std::string speeds_file;
-  if (root.has("speeds")) {
-    config::Section sp = root.child("speeds");
-    speeds_file = requireFile(sp, base, "file");
-    sp.finish();
-    const CsvTable t = readCsv(speeds_file);
-    const auto c = t.column({"speed_mps"});
-    if (!c) {
-      throw ParseError(speeds_file + ": no speed_mps column");
-    }
-    const auto ca = t.column({"accel_mps2"});
-    for (std::size_t r = 0; r < t.rows.size(); ++r) {
-      StampedPose s;
-      s.stamp_s = stampOf(t, r);
-      s.speed_mps = t.number(r, *c);
-      if (ca) {
-        s.accel_mps2 = t.number(r, *ca);
-      }
-      if (!speeds.empty() && s.stamp_s <= speeds.back().stamp_s) {
-        throw ParseError(speeds_file + ": line " + std::to_string(t.line_numbers[r]) +
-                         ": stamps must be strictly increasing");
-      }
-      speeds.push_back(s);
-    }
-    if (speeds.empty()) {
-      throw ParseError(speeds_file + ": no rows");
-    }
-    have_speeds = true;
-  } else if (have_speeds) {
-    speeds = poses;
-  }
-
-  // Frames.
-  config::Section clouds = root.child("clouds");
-  std::string default_format = "kitti";
-  clouds.get("format", default_format);
-  std::string cloud_frame = "sensor";
-  clouds.get("frame", cloud_frame);
-  if (cloud_frame != "sensor" && cloud_frame != "ego") {
-    clouds.fail("frame", "must be sensor or ego, not '" + cloud_frame + "'");
-  }
-  rec.clouds_in_ego_frame = cloud_frame == "ego";
-  auto check_format = [](config::Section& s, const std::string& key, const std::string& f) {
-    if (f != "kitti" && f != "kitti5" && f != "pcd") {
-      s.fail(key, "must be kitti, kitti5 or pcd, not '" + f + "'");
-    }
-  };
-  check_format(clouds, "format", default_format);
-  auto files = clouds.children("files");
-  if (files.empty()) {
-    clouds.fail("files", "must list at least one cloud");
-  }
-  for (std::size_t i = 0; i < files.size(); ++i) {
-    config::Section& fsec = files[i];
-    RecordingFrame f;
-    f.index = i;
-    f.cloud_file = resolve(base, fsec.require<std::string>("file"));
-    if (!fs::is_regular_file(f.cloud_file)) {
-      fsec.fail("file", "no such file: " + f.cloud_file);
-    }
-    f.format = default_format;
-    fsec.get("format", f.format);
-    check_format(fsec, "format", f.format);
-    if (fsec.has("stamp_ns")) {
-      f.stamp_s = static_cast<double>(fsec.require<std::int64_t>("stamp_ns")) * 1e-9;
-    } else if (fsec.has("stamp_s")) {
-      f.stamp_s = fsec.require<double>("stamp_s");
-    } else {
-      fsec.fail("stamp_s", "is required (or stamp_ns)");
-    }
-    if (!rec.frames.empty() && f.stamp_s <= rec.frames.back().stamp_s) {
-      fsec.fail("stamp_s", "stamps must be strictly increasing");
-    }
-    fsec.finish();
-    const std::string what = rec.manifest_file + ": " + fsec.path();
-    f.ego_pose_map =
-        interpolatePose(poses, f.stamp_s, tolerance_s, what + " (poses " + poses_file + ")");
-    f.yaw_rad = yawOf(f.ego_pose_map);
-    rec.frames.push_back(f);
-  }
-  clouds.finish();
+  const PoseTrack poses = readPosesSection(root, base);
+  const SpeedTrack speeds = readSpeedsSection(root, base, poses.poses);
+  readCloudsSection(root, base, poses, rec);
   root.finish();
 
-  // Speeds: given (interpolated linearly, clamped) or derived from the pose segments.
-  for (auto& f : rec.frames) {
-    if (have_speeds) {
-      if (speeds.size() == 1 || f.stamp_s <= speeds.front().stamp_s) {
-        f.speed_mps = *speeds.front().speed_mps;
-        f.accel_mps2 = speeds.front().accel_mps2.value_or(0.0);
-      } else if (f.stamp_s >= speeds.back().stamp_s) {
-        f.speed_mps = *speeds.back().speed_mps;
-        f.accel_mps2 = speeds.back().accel_mps2.value_or(0.0);
-      } else {
-        const std::size_t i = segmentOf(speeds, f.stamp_s);
-        const double u =
-            (f.stamp_s - speeds[i].stamp_s) / (speeds[i + 1].stamp_s - speeds[i].stamp_s);
-        f.speed_mps = (1 - u) * *speeds[i].speed_mps + u * *speeds[i + 1].speed_mps;
-        f.accel_mps2 = (1 - u) * speeds[i].accel_mps2.value_or(0.0) +
-                       u * speeds[i + 1].accel_mps2.value_or(0.0);
-      }
-      if (f.speed_mps < 0.0) {
-        throw ValidationError((speeds_file.empty() ? poses_file : speeds_file) +
-                              ": negative speed_mps");
-      }
-    } else if (poses.size() >= 2) {
-      const std::size_t i = segmentOf(poses, f.stamp_s);
-      const Eigen::Vector3d d = poses[i + 1].pose.translation() - poses[i].pose.translation();
-      f.speed_mps = d.head<2>().norm() / (poses[i + 1].stamp_s - poses[i].stamp_s);
-    }
-  }
-  const bool have_accel = have_speeds && speeds.front().accel_mps2.has_value();
-  if (!have_accel && rec.frames.size() >= 2) {
-    const auto& fr = rec.frames;
-    for (std::size_t k = 0; k < fr.size(); ++k) {
-      const std::size_t a = k == 0 ? 0 : k - 1;
-      const std::size_t b = k + 1 < fr.size() ? k + 1 : k;
-      rec.frames[k].accel_mps2 =
-          (fr[b].speed_mps - fr[a].speed_mps) / (fr[b].stamp_s - fr[a].stamp_s);
-    }
+  assignSpeeds(poses, speeds, rec);
+  if (speeds.samples.empty() || !speeds.samples.front().accel_mps2.has_value()) {
+    differentiateSpeeds(rec);
   }
   return rec;
 }
