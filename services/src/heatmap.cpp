@@ -541,26 +541,38 @@ HeatmapLayout heatmapLayout(const VisibilityGrid& visibility, const FloatGrid& r
   return L;
 }
 
-RgbImage renderHeatmap(const VisibilityGrid& visibility, const FloatGrid& risk,
-                       const risk::RiskResult& result, const LaneMap& map, const Route& route,
-                       const risk::EgoState& ego, const HeatmapOverlay& overlay,
-                       const HeatmapOptions& options) {
-  const HeatmapLayout L =
-      heatmapLayout(visibility, risk, result, map, route, ego, overlay, options);
-  const GridGeometry& g = visibility.geometry;
-  const int k = options.pixels_per_cell;
-  const int title_h = options.title_height_px;
-  cv::Mat img(L.height, L.width, CV_8UC3, bgr(palette::kBackground));
-  const bool has_risk = L.colorbar_top > 0.0;
+namespace {
 
-  // Raster and risk overlay, one pixel per cell, rows flipped (+y up). Risk above the threshold
-  // filters the raster's colour (the colour carries the value, the lightness the visibility
-  // state), never over occupied cells: an obstacle stays an obstacle whatever the risk painted
-  // around it.
+/// The risk overlay's colouring: above the threshold a cell's colour is filtered by the risk
+/// colour (the colour carries the value, the lightness the visibility state).
+struct RiskTint {
+  bool has_risk;
+  double threshold;
+  double span;
+  double alpha;
+
+  RiskTint(const HeatmapLayout& L, const HeatmapOptions& options)
+      : has_risk(L.colorbar_top > 0.0),
+        threshold(L.threshold),
+        span(std::max(1e-12, L.colorbar_top - L.threshold)),
+        alpha(options.risk_alpha) {}
+
+  void apply(cv::Vec3b& px, double v) const {
+    if (has_risk && v > threshold) {
+      const cv::Vec3b rc = bgrVec(palette::riskColour((v - threshold) / span));
+      filter(px, rc, alpha);
+    }
+  }
+};
+
+/// Raster and risk overlay, one pixel per cell, rows flipped (+y up), scaled into the map area
+/// and occluded cells hatched. Risk is never drawn over occupied cells: an obstacle stays an
+/// obstacle whatever the risk painted around it.
+void drawRaster(cv::Mat& img, const VisibilityGrid& visibility, const FloatGrid& risk,
+                const HeatmapLayout& L, const RiskTint& tint) {
+  const GridGeometry& g = visibility.geometry;
   cv::Mat base(g.height, g.width, CV_8UC3);
   cv::Mat occluded(g.height, g.width, CV_8UC1, cv::Scalar(0));
-  const double span = std::max(1e-12, L.colorbar_top - L.threshold);
-  const double a = options.risk_alpha;
   for (int y = 0; y < g.height; ++y) {
     const int row = g.height - 1 - y;
     for (int x = 0; x < g.width; ++x) {
@@ -571,10 +583,8 @@ RgbImage renderHeatmap(const VisibilityGrid& visibility, const FloatGrid& risk,
                                                  : palette::kOccluded;
       cv::Vec3b px = bgrVec(col);
       occluded.at<uchar>(row, x) = s == CellState::kOccupied || s == CellState::kVisible ? 0 : 255;
-      const float v = risk.at(c);
-      if (has_risk && s != CellState::kOccupied && v > L.threshold) {
-        const cv::Vec3b rc = bgrVec(palette::riskColour((v - L.threshold) / span));
-        filter(px, rc, a);
+      if (s != CellState::kOccupied) {
+        tint.apply(px, risk.at(c));
       }
       base.at<cv::Vec3b>(row, x) = px;
     }
@@ -583,18 +593,50 @@ RgbImage renderHeatmap(const VisibilityGrid& visibility, const FloatGrid& risk,
   cv::Mat big;
   cv::resize(base, big, map_rect.size(), 0, 0, cv::INTER_NEAREST);
   big.copyTo(img(map_rect));
-  {
-    cv::Mat occ_big;
-    cv::resize(occluded, occ_big, map_rect.size(), 0, 0, cv::INTER_NEAREST);
-    cv::Mat mask(img.rows, img.cols, CV_8UC1, cv::Scalar(0));
-    occ_big.copyTo(mask(map_rect));
-    hatch(img, map_rect, mask);
+  cv::Mat occ_big;
+  cv::resize(occluded, occ_big, map_rect.size(), 0, 0, cv::INTER_NEAREST);
+  cv::Mat mask(img.rows, img.cols, CV_8UC1, cv::Scalar(0));
+  occ_big.copyTo(mask(map_rect));
+  hatch(img, map_rect, mask);
+}
+
+/// Pedestrian zones, dynamic PVS (occluded lane pieces and a cross at the conflict) and the
+/// static PVS's stop line.
+void drawZones(cv::Mat& img, const Canvas& canvas, const risk::RiskResult& result,
+               const LaneMap& map, const Route& route, int k) {
+  for (const risk::PedestrianLine& line : result.ppz.lines) {
+    for (const risk::PedestrianRun& run : line.runs) {
+      cv::line(img, canvas.px(line.pointAt(run.u_start_m)), canvas.px(line.pointAt(run.u_end_m)),
+               bgr(palette::kPpz), 1, cv::LINE_8);
+    }
   }
+  for (const risk::DynamicPvs& pvs : result.dynamic_pvs) {
+    for (const risk::LanePiece& pc : pvs.occluded_pieces) {
+      if (const Lane* lane = map.find(pc.lane_id)) {
+        drawPolyline(img, canvas, lane->centerline, pc.lane_s0_m, pc.lane_s1_m, bgr(palette::kPvs),
+                     std::max(3, k + 1));
+      }
+    }
+    const cv::Point c = canvas.px(pvs.conflict_position_m);
+    const int r = std::max(4, 2 * k);
+    cv::line(img, c + cv::Point(-r, -r), c + cv::Point(r, r), bgr(palette::kPvs), 2, cv::LINE_AA);
+    cv::line(img, c + cv::Point(-r, r), c + cv::Point(r, -r), bgr(palette::kPvs), 2, cv::LINE_AA);
+  }
+  if (result.static_pvs) {
+    const RouteTick t = routeTick(canvas, route, result.static_pvs->stop_route_s_m);
+    cv::line(img, t.a, t.b, bgr(palette::kStop), std::max(3, k + 1), cv::LINE_AA);
+  }
+}
 
-  const Canvas canvas(g, k, title_h);
-  const double m_px = canvas.pxPerMeter();
+/// The map area's drawing over the raster: lanes, route, zones, speed-limit ticks, nodes, the
+/// ego and the route labels.
+void drawMapOverlay(cv::Mat& img, const HeatmapLayout& L, const GridGeometry& g,
+                    const risk::RiskResult& result, const LaneMap& map, const Route& route,
+                    const risk::EgoState& ego, const HeatmapOverlay& overlay,
+                    const HeatmapOptions& options) {
+  const int k = options.pixels_per_cell;
+  const Canvas canvas(g, k, options.title_height_px);
   const int thin = std::max(1, k / 2);
-
   if (options.draw_lanes) {
     for (const Lane& lane : map.lanes()) {
       drawPolyline(img, canvas, lane.centerline, 0.0, lane.centerline.length_m(),
@@ -603,30 +645,8 @@ RgbImage renderHeatmap(const VisibilityGrid& visibility, const FloatGrid& risk,
   }
   drawPolyline(img, canvas, route.path(), 0.0, route.length_m(), bgr(palette::kRoute),
                std::max(2, k));
-
   if (options.draw_zones) {
-    for (const risk::PedestrianLine& line : result.ppz.lines) {
-      for (const risk::PedestrianRun& run : line.runs) {
-        cv::line(img, canvas.px(line.pointAt(run.u_start_m)), canvas.px(line.pointAt(run.u_end_m)),
-                 bgr(palette::kPpz), 1, cv::LINE_8);
-      }
-    }
-    for (const risk::DynamicPvs& pvs : result.dynamic_pvs) {
-      for (const risk::LanePiece& pc : pvs.occluded_pieces) {
-        if (const Lane* lane = map.find(pc.lane_id)) {
-          drawPolyline(img, canvas, lane->centerline, pc.lane_s0_m, pc.lane_s1_m,
-                       bgr(palette::kPvs), std::max(3, k + 1));
-        }
-      }
-      const cv::Point c = canvas.px(pvs.conflict_position_m);
-      const int r = std::max(4, 2 * k);
-      cv::line(img, c + cv::Point(-r, -r), c + cv::Point(r, r), bgr(palette::kPvs), 2, cv::LINE_AA);
-      cv::line(img, c + cv::Point(-r, r), c + cv::Point(r, -r), bgr(palette::kPvs), 2, cv::LINE_AA);
-    }
-    if (result.static_pvs) {
-      const RouteTick t = routeTick(canvas, route, result.static_pvs->stop_route_s_m);
-      cv::line(img, t.a, t.b, bgr(palette::kStop), std::max(3, k + 1), cv::LINE_AA);
-    }
+    drawZones(img, canvas, result, map, route, k);
   }
   for (const auto& [s, v] : overlay.speed_limits) {
     if (s < 0.0 || s > route.length_m() || !std::isfinite(v)) {
@@ -636,7 +656,7 @@ RgbImage renderHeatmap(const VisibilityGrid& visibility, const FloatGrid& risk,
     cv::line(img, t.a, t.b, bgr(palette::kLimit), 2, cv::LINE_AA);
   }
   if (options.draw_nodes) {
-    const int r = std::max(3, static_cast<int>(std::lround(0.6 * m_px)));
+    const int r = std::max(3, static_cast<int>(std::lround(0.6 * canvas.pxPerMeter())));
     for (const risk::IntersectingNode& n : result.nodes) {
       drawNode(img, canvas.px(n.position_m), r, n.is_static, n.is_relevant);
     }
@@ -645,82 +665,114 @@ RgbImage renderHeatmap(const VisibilityGrid& visibility, const FloatGrid& risk,
   for (const HeatmapLabel& l : L.labels) {
     drawLabel(img, l, l.text == "STOP" ? palette::kStop : palette::kLimit);
   }
+}
 
+/// The colour bar's ticks and, under it, the map and route maxima and the threshold (or that
+/// the frame has no risk).
+void drawColourBarText(cv::Mat& img, const HeatmapLayout& L, const RiskTint& tint, int x0) {
+  const cv::Rect bar = rect(L.colorbar);
+  auto yOf = [&](double v) {
+    return bar.y + static_cast<int>(std::lround((bar.height - 1) * (1.0 - v / L.colorbar_top)));
+  };
+  const int tx = bar.x + bar.width + 4;
+  const int line_y = bar.y + bar.height + 10 + kLinePx - 4;
+  if (!tint.has_risk) {
+    const std::string none = "no risk";
+    const cv::Size ts = textSize(none, kSmall);
+    putText(img, none, {tx + 3, bar.y + bar.height / 2 + ts.height / 2}, kSmall);
+    putText(img, "no risk in this frame", {x0 + kPanelPad, line_y}, kSmall);
+    return;
+  }
+  for (double t : L.ticks) {
+    const int y = yOf(t);
+    cv::line(img, {bar.x + bar.width, y}, {tx, y}, bgr(palette::kText), 1);
+    putText(img, riskText(t), {tx + 3, y + 4}, kSmall);
+  }
+  // Maxima marked on the bar's left edge, spelled out under it.
+  for (const double m : {L.risk_max, L.route_risk_max}) {
+    if (m > 0.0 && m <= L.colorbar_top) {
+      const int y = yOf(m);
+      cv::line(img, {bar.x - 6, y}, {bar.x + bar.width / 2, y}, bgr(palette::kText), 1);
+    }
+  }
+  putText(img, "map max " + riskText(L.risk_max), {x0 + kPanelPad, line_y}, kSmall);
+  putText(img, "route max " + riskText(L.route_risk_max), {x0 + kPanelPad, line_y + kLinePx},
+          kSmall);
+  putText(img, "< " + riskText(L.threshold) + " not drawn", {x0 + kPanelPad, line_y + 2 * kLinePx},
+          kSmall);
+}
+
+/// The panel right of the map: caption, colour bar with its text, legend.
+void drawPanel(cv::Mat& img, const HeatmapLayout& L, const RiskTint& tint,
+               const risk::RiskResult& result, const HeatmapOptions& options) {
+  const int title_h = options.title_height_px;
+  const int x0 = L.map.width;
+  cv::rectangle(img, cv::Rect(x0, title_h, options.colorbar_width_px, L.height - title_h),
+                bgr(palette::kBackground), cv::FILLED);
+  cv::line(img, {x0, title_h}, {x0, L.height - 1}, bgr(palette::kGrid), 1);
+  const bool indicator = result.method == risk::RiskMethod::kSetBased;
+  putText(img, indicator ? "reachable [0/1]" : "risk r = o*w [m^2/s]",
+          {x0 + kPanelPad, title_h + 18}, kSmall);
+  const cv::Rect bar = rect(L.colorbar);
+  // The bar shows what a visible cell looks like at each risk: the raster's colour below the
+  // threshold, the overlay above.
+  for (int i = 0; i < bar.height; ++i) {
+    const double v = L.colorbar_top * (bar.height - 1 - i) / std::max(1, bar.height - 1);
+    cv::Vec3b px = bgrVec(palette::kVisible);
+    tint.apply(px, v);
+    img(cv::Rect(bar.x, bar.y + i, bar.width, 1)).setTo(cv::Scalar(px[0], px[1], px[2]));
+  }
+  cv::rectangle(img, rect(inflate(L.colorbar, 1)), bgr(palette::kText), 1);
+  drawColourBarText(img, L, tint, x0);
+  if (options.draw_legend) {
+    drawLegend(img, L.legend_rows);
+  }
+}
+
+/// The overlay's title, or one summarising the result.
+std::string heatmapTitle(const HeatmapLayout& L, const risk::RiskResult& result,
+                         const HeatmapOverlay& overlay) {
+  if (!overlay.title.empty()) {
+    return overlay.title;
+  }
+  return std::string(risk::toString(result.method)) + "  max risk " + riskText(L.risk_max) +
+         " (route " + riskText(L.route_risk_max) + ")  |  " +
+         std::to_string(result.dynamic_pvs.size()) + " PVS" +
+         (result.static_pvs ? ", stop at s=" + fmt("%.1f m", result.static_pvs->stop_route_s_m)
+                            : std::string());
+}
+
+RgbImage toRgbImage(const cv::Mat& bgr_img) {
+  RgbImage out;
+  out.width = bgr_img.cols;
+  out.height = bgr_img.rows;
+  cv::Mat rgb;
+  cv::cvtColor(bgr_img, rgb, cv::COLOR_BGR2RGB);
+  out.rgb.assign(rgb.data, rgb.data + rgb.total() * rgb.elemSize());
+  return out;
+}
+
+}  // namespace
+
+RgbImage renderHeatmap(const VisibilityGrid& visibility, const FloatGrid& risk,
+                       const risk::RiskResult& result, const LaneMap& map, const Route& route,
+                       const risk::EgoState& ego, const HeatmapOverlay& overlay,
+                       const HeatmapOptions& options) {
+  const HeatmapLayout L =
+      heatmapLayout(visibility, risk, result, map, route, ego, overlay, options);
+  cv::Mat img(L.height, L.width, CV_8UC3, bgr(palette::kBackground));
+  const RiskTint tint(L, options);
+  drawRaster(img, visibility, risk, L, tint);
+  drawMapOverlay(img, L, visibility.geometry, result, map, route, ego, overlay, options);
   // Panels drawn last (over anything that spilled outside the map area).
   cv::rectangle(img, rect(L.title), bgr(palette::kBackground), cv::FILLED);
   if (options.colorbar_width_px > 0) {
-    const int x0 = L.map.width;
-    cv::rectangle(img, cv::Rect(x0, title_h, options.colorbar_width_px, L.height - title_h),
-                  bgr(palette::kBackground), cv::FILLED);
-    cv::line(img, {x0, title_h}, {x0, L.height - 1}, bgr(palette::kGrid), 1);
-    const bool indicator = result.method == risk::RiskMethod::kSetBased;
-    putText(img, indicator ? "reachable [0/1]" : "risk r = o*w [m^2/s]",
-            {x0 + kPanelPad, title_h + 18}, kSmall);
-    const cv::Rect bar = rect(L.colorbar);
-    // The bar shows what a visible cell looks like at each risk: the raster's colour below the
-    // threshold, the overlay above.
-    for (int i = 0; i < bar.height; ++i) {
-      const double v = L.colorbar_top * (bar.height - 1 - i) / std::max(1, bar.height - 1);
-      cv::Vec3b px = bgrVec(palette::kVisible);
-      if (has_risk && v > L.threshold) {
-        const cv::Vec3b rc = bgrVec(palette::riskColour((v - L.threshold) / span));
-        filter(px, rc, a);
-      }
-      img(cv::Rect(bar.x, bar.y + i, bar.width, 1)).setTo(cv::Scalar(px[0], px[1], px[2]));
-    }
-    cv::rectangle(img, rect(inflate(L.colorbar, 1)), bgr(palette::kText), 1);
-    auto yOf = [&](double v) {
-      return bar.y + static_cast<int>(std::lround((bar.height - 1) * (1.0 - v / L.colorbar_top)));
-    };
-    const int tx = bar.x + bar.width + 4;
-    int line_y = bar.y + bar.height + 10 + kLinePx - 4;
-    if (has_risk) {
-      for (double t : L.ticks) {
-        const int y = yOf(t);
-        cv::line(img, {bar.x + bar.width, y}, {tx, y}, bgr(palette::kText), 1);
-        putText(img, riskText(t), {tx + 3, y + 4}, kSmall);
-      }
-      // Maxima marked on the bar's left edge, spelled out under it.
-      for (const double m : {L.risk_max, L.route_risk_max}) {
-        if (m > 0.0 && m <= L.colorbar_top) {
-          const int y = yOf(m);
-          cv::line(img, {bar.x - 6, y}, {bar.x + bar.width / 2, y}, bgr(palette::kText), 1);
-        }
-      }
-      putText(img, "map max " + riskText(L.risk_max), {x0 + kPanelPad, line_y}, kSmall);
-      putText(img, "route max " + riskText(L.route_risk_max), {x0 + kPanelPad, line_y + kLinePx},
-              kSmall);
-      putText(img, "< " + riskText(L.threshold) + " not drawn",
-              {x0 + kPanelPad, line_y + 2 * kLinePx}, kSmall);
-    } else {
-      const std::string none = "no risk";
-      const cv::Size ts = textSize(none, kSmall);
-      putText(img, none, {tx + 3, bar.y + bar.height / 2 + ts.height / 2}, kSmall);
-      putText(img, "no risk in this frame", {x0 + kPanelPad, line_y}, kSmall);
-    }
-    if (options.draw_legend) {
-      drawLegend(img, L.legend_rows);
-    }
+    drawPanel(img, L, tint, result, options);
   }
-  if (title_h > 0) {
-    std::string title = overlay.title;
-    if (title.empty()) {
-      title = std::string(risk::toString(result.method)) + "  max risk " + riskText(L.risk_max) +
-              " (route " + riskText(L.route_risk_max) + ")  |  " +
-              std::to_string(result.dynamic_pvs.size()) + " PVS" +
-              (result.static_pvs ? ", stop at s=" + fmt("%.1f m", result.static_pvs->stop_route_s_m)
-                                 : std::string());
-    }
-    drawTitle(img, title, L.width, title_h);
+  if (options.title_height_px > 0) {
+    drawTitle(img, heatmapTitle(L, result, overlay), L.width, options.title_height_px);
   }
-
-  RgbImage out;
-  out.width = img.cols;
-  out.height = img.rows;
-  cv::Mat rgb;
-  cv::cvtColor(img, rgb, cv::COLOR_BGR2RGB);
-  out.rgb.assign(rgb.data, rgb.data + rgb.total() * rgb.elemSize());
-  return out;
+  return toRgbImage(img);
 }
 
 RgbImage renderVisibility(const VisibilityGrid& visibility, int pixels_per_cell) {
@@ -757,13 +809,7 @@ RgbImage renderVisibility(const VisibilityGrid& visibility, int pixels_per_cell)
   hatch(img, cv::Rect(0, 0, map_w, map_h), occluded);
   layoutLegend(rows, map_w + kPanelPad, kPanelPad, panel_w - 2 * kPanelPad);
   drawLegend(img, rows);
-  RgbImage out;
-  out.width = img.cols;
-  out.height = img.rows;
-  cv::Mat rgb;
-  cv::cvtColor(img, rgb, cv::COLOR_BGR2RGB);
-  out.rgb.assign(rgb.data, rgb.data + rgb.total() * rgb.elemSize());
-  return out;
+  return toRgbImage(img);
 }
 
 std::vector<std::uint8_t> renderHeatmapRgb(const VisibilityGrid& visibility, const FloatGrid& risk,
