@@ -177,6 +177,213 @@ Position2d projectLocalTransverseMercator(double lat_deg, double lon_deg, double
   return {x, y};
 }
 
+namespace {
+
+using NodeTable = std::unordered_map<long long, Node>;
+using WayTable = std::unordered_map<long long, Way>;
+
+/// One <node>: its local_x / local_y tags, else its lat / lon projected about the origin.
+Position2d nodePosition(const pugi::xml_node& n, const std::string& element,
+                        const Lanelet2Options& options) {
+  const bool has_x = hasTag(n, "local_x");
+  const bool has_y = hasTag(n, "local_y");
+  if (has_x != has_y) {
+    throw ValidationError(element + ": has only one of local_x / local_y");
+  }
+  if (has_x) {
+    return {tagNumber(n, "local_x", element), tagNumber(n, "local_y", element)};
+  }
+  double lat = 0.0;
+  double lon = 0.0;
+  if (!parseDouble(n.attribute("lat").value(), lat) || !std::isfinite(lat) ||
+      std::abs(lat) > 90.0) {
+    throw ValidationError(element + ": lat='" + n.attribute("lat").value() +
+                          "' is not a finite latitude");
+  }
+  if (!parseDouble(n.attribute("lon").value(), lon) || !std::isfinite(lon) ||
+      std::abs(lon) > 180.0) {
+    throw ValidationError(element + ": lon='" + n.attribute("lon").value() +
+                          "' is not a finite longitude");
+  }
+  return projectLocalTransverseMercator(lat, lon, options.origin_lat_deg, options.origin_lon_deg);
+}
+
+NodeTable readNodes(const pugi::xml_node& osm, const std::string& path,
+                    const Lanelet2Options& options) {
+  NodeTable nodes;
+  std::size_t index = 0;
+  for (const pugi::xml_node n : osm.children("node")) {
+    const long long id = requireId(n, path, "node", index++);
+    const std::string element = path + ": node " + std::to_string(id);
+    Node node;
+    node.p = nodePosition(n, element, options);
+    if (!nodes.emplace(id, node).second) {
+      throw ValidationError(element + ": duplicate node id");
+    }
+  }
+  return nodes;
+}
+
+WayTable readWays(const pugi::xml_node& osm, const std::string& path) {
+  WayTable ways;
+  std::size_t index = 0;
+  for (const pugi::xml_node w : osm.children("way")) {
+    const long long id = requireId(w, path, "way", index++);
+    Way way;
+    for (const pugi::xml_node nd : w.children("nd")) {
+      long long ref = 0;
+      if (!parseInt64(nd.attribute("ref").value(), ref)) {
+        throw ValidationError(path + ": way " + std::to_string(id) +
+                              ": <nd> with a missing or non-integer ref");
+      }
+      way.node_ids.push_back(ref);
+    }
+    if (!ways.emplace(id, std::move(way)).second) {
+      throw ValidationError(path + ": way " + std::to_string(id) + ": duplicate way id");
+    }
+  }
+  return ways;
+}
+
+/// The id of the one way member of a lanelet relation with the given role.
+long long boundWayId(const pugi::xml_node& rel, const char* role, const std::string& element) {
+  long long way_id = 0;
+  int found = 0;
+  for (const pugi::xml_node m : rel.children("member")) {
+    if (std::string_view(m.attribute("role").value()) == role) {
+      ++found;
+      if (std::string_view(m.attribute("type").value()) != "way" ||
+          !parseInt64(m.attribute("ref").value(), way_id)) {
+        throw ValidationError(element + ": " + role + " member is not a way with an integer ref");
+      }
+    }
+  }
+  if (found != 1) {
+    throw ValidationError(element + ": needs exactly one '" + role + "' way, has " +
+                          std::to_string(found));
+  }
+  return way_id;
+}
+
+/// A lanelet after reading: its lane and its bounds, oriented in the direction of travel.
+struct Built {
+  Lane lane;
+  Bound left;
+  Bound right;
+};
+
+/// The lanelets of an OSM file with their nodes and ways.
+class LaneletReader {
+ public:
+  LaneletReader(const pugi::xml_node& osm, const std::string& path, const Lanelet2Options& options)
+      : path_(path),
+        options_(options),
+        nodes_(readNodes(osm, path, options)),
+        ways_(readWays(osm, path)) {}
+
+  /// Lanelets of the road subtypes, in file order; *skipped counts the others.
+  std::vector<Built> readLanelets(const pugi::xml_node& osm, std::size_t* skipped) const {
+    std::vector<Built> built;
+    std::size_t index = 0;
+    for (const pugi::xml_node rel : osm.children("relation")) {
+      const std::size_t rel_index = index++;
+      if (tag(rel, "type") != "lanelet") {
+        continue;
+      }
+      const long long id = requireId(rel, path_, "relation", rel_index);
+      const std::string subtype = hasTag(rel, "subtype") ? tag(rel, "subtype") : "road";
+      if (std::find(options_.road_subtypes.begin(), options_.road_subtypes.end(), subtype) ==
+          options_.road_subtypes.end()) {
+        ++*skipped;
+        continue;
+      }
+      built.push_back(buildLanelet(rel, id));
+    }
+    return built;
+  }
+
+ private:
+  /// The bound of a lanelet with the given role, resolved to node positions.
+  Bound bound(const pugi::xml_node& rel, const char* role, const std::string& element) const {
+    const long long way_id = boundWayId(rel, role, element);
+    const auto it = ways_.find(way_id);
+    if (it == ways_.end()) {
+      throw ValidationError(element + ": " + role + " way " + std::to_string(way_id) +
+                            " is not in the file");
+    }
+    Bound b;
+    for (long long nid : it->second.node_ids) {
+      const auto nit = nodes_.find(nid);
+      if (nit == nodes_.end()) {
+        throw ValidationError(element + ": " + role + " way " + std::to_string(way_id) + ": node " +
+                              std::to_string(nid) + " is not in the file");
+      }
+      b.ids.push_back(nid);
+      b.pts.push_back(nit->second.p);
+    }
+    if (b.pts.size() < 2) {
+      throw ValidationError(element + ": " + role + " way " + std::to_string(way_id) +
+                            " has fewer than 2 nodes");
+    }
+    return b;
+  }
+
+  Built buildLanelet(const pugi::xml_node& rel, long long id) const {
+    const std::string element = path_ + ": lanelet " + std::to_string(id);
+    Bound left = bound(rel, "left", element);
+    Bound right = bound(rel, "right", element);
+    // Orient each bound so the other one lies on its correct side (Lanelet2's own rule, in
+    // geometry::align): the right bound's middle right of the left bound, and vice versa.
+    if (signedDistance(left.pts, middlePoint(right.pts)) > 0.0) {
+      left.reverse();
+    }
+    if (signedDistance(right.pts, middlePoint(left.pts)) < 0.0) {
+      right.reverse();
+    }
+    const auto geom = lane_io_detail::centerlineFromBounds(left.pts, right.pts,
+                                                           options_.resample_step_m, element);
+    Built b;
+    b.lane.id = id;
+    try {
+      b.lane.centerline = Polyline(geom.centerline);
+    } catch (const InvalidArgument&) {
+      throw ValidationError(element + ": centerline has fewer than 2 distinct points");
+    }
+    b.lane.width_m = geom.width_m;
+    b.lane.speed_limit_mps = hasTag(rel, "speed_limit")
+                                 ? parseSpeedLimit(tag(rel, "speed_limit"), element)
+                                 : options_.default_speed_limit_mps;
+    b.left = std::move(left);
+    b.right = std::move(right);
+    return b;
+  }
+
+  const std::string& path_;
+  const Lanelet2Options& options_;
+  NodeTable nodes_;
+  WayTable ways_;
+};
+
+/// Successors from shared end points: A -> B when both of A's bound ends are B's bound starts.
+void linkSuccessors(std::vector<Built>& built) {
+  const auto same = [](long long id_a, const Position2d& a, long long id_b, const Position2d& b) {
+    return id_a == id_b || (a - b).norm() <= kSharedPointTolerance_m;
+  };
+  for (Built& a : built) {
+    for (const Built& b : built) {
+      if (&a == &b) {
+        continue;
+      }
+      if (same(a.left.ids.back(), a.left.pts.back(), b.left.ids.front(), b.left.pts.front()) &&
+          same(a.right.ids.back(), a.right.pts.back(), b.right.ids.front(), b.right.pts.front())) {
+        a.lane.successors.push_back(b.lane.id);
+      }
+    }
+  }
+}
+
+}  // namespace
+
 LaneMap loadLanelet2Osm(const std::string& path, const Lanelet2Options& options,
                         LaneMapLoadReport* report) {
   std::string why;
@@ -194,162 +401,9 @@ LaneMap loadLanelet2Osm(const std::string& path, const Lanelet2Options& options,
   if (!osm) {
     throw ParseError(path + ": no <osm> root element");
   }
-
-  std::unordered_map<long long, Node> nodes;
-  std::size_t index = 0;
-  for (const pugi::xml_node n : osm.children("node")) {
-    const long long id = requireId(n, path, "node", index++);
-    const std::string element = path + ": node " + std::to_string(id);
-    Node node;
-    const bool has_x = hasTag(n, "local_x");
-    const bool has_y = hasTag(n, "local_y");
-    if (has_x != has_y) {
-      throw ValidationError(element + ": has only one of local_x / local_y");
-    }
-    if (has_x) {
-      node.p = {tagNumber(n, "local_x", element), tagNumber(n, "local_y", element)};
-    } else {
-      double lat = 0.0;
-      double lon = 0.0;
-      if (!parseDouble(n.attribute("lat").value(), lat) || !std::isfinite(lat) ||
-          std::abs(lat) > 90.0) {
-        throw ValidationError(element + ": lat='" + n.attribute("lat").value() +
-                              "' is not a finite latitude");
-      }
-      if (!parseDouble(n.attribute("lon").value(), lon) || !std::isfinite(lon) ||
-          std::abs(lon) > 180.0) {
-        throw ValidationError(element + ": lon='" + n.attribute("lon").value() +
-                              "' is not a finite longitude");
-      }
-      node.p =
-          projectLocalTransverseMercator(lat, lon, options.origin_lat_deg, options.origin_lon_deg);
-    }
-    if (!nodes.emplace(id, node).second) {
-      throw ValidationError(element + ": duplicate node id");
-    }
-  }
-
-  std::unordered_map<long long, Way> ways;
-  index = 0;
-  for (const pugi::xml_node w : osm.children("way")) {
-    const long long id = requireId(w, path, "way", index++);
-    Way way;
-    for (const pugi::xml_node nd : w.children("nd")) {
-      long long ref = 0;
-      if (!parseInt64(nd.attribute("ref").value(), ref)) {
-        throw ValidationError(path + ": way " + std::to_string(id) +
-                              ": <nd> with a missing or non-integer ref");
-      }
-      way.node_ids.push_back(ref);
-    }
-    if (!ways.emplace(id, std::move(way)).second) {
-      throw ValidationError(path + ": way " + std::to_string(id) + ": duplicate way id");
-    }
-  }
-
-  // The bound of a lanelet with the given role, resolved to node positions.
-  const auto bound = [&](const pugi::xml_node& rel, const char* role, const std::string& element) {
-    long long way_id = 0;
-    int found = 0;
-    for (const pugi::xml_node m : rel.children("member")) {
-      if (std::string_view(m.attribute("role").value()) == role) {
-        ++found;
-        if (std::string_view(m.attribute("type").value()) != "way" ||
-            !parseInt64(m.attribute("ref").value(), way_id)) {
-          throw ValidationError(element + ": " + role + " member is not a way with an integer ref");
-        }
-      }
-    }
-    if (found != 1) {
-      throw ValidationError(element + ": needs exactly one '" + role + "' way, has " +
-                            std::to_string(found));
-    }
-    const auto it = ways.find(way_id);
-    if (it == ways.end()) {
-      throw ValidationError(element + ": " + role + " way " + std::to_string(way_id) +
-                            " is not in the file");
-    }
-    Bound b;
-    for (long long nid : it->second.node_ids) {
-      const auto nit = nodes.find(nid);
-      if (nit == nodes.end()) {
-        throw ValidationError(element + ": " + role + " way " + std::to_string(way_id) + ": node " +
-                              std::to_string(nid) + " is not in the file");
-      }
-      b.ids.push_back(nid);
-      b.pts.push_back(nit->second.p);
-    }
-    if (b.pts.size() < 2) {
-      throw ValidationError(element + ": " + role + " way " + std::to_string(way_id) +
-                            " has fewer than 2 nodes");
-    }
-    return b;
-  };
-
-  struct Built {
-    Lane lane;
-    Bound left;
-    Bound right;
-  };
-  std::vector<Built> built;
   std::size_t skipped = 0;
-  index = 0;
-  for (const pugi::xml_node rel : osm.children("relation")) {
-    const std::size_t rel_index = index++;
-    if (tag(rel, "type") != "lanelet") {
-      continue;
-    }
-    const long long id = requireId(rel, path, "relation", rel_index);
-    const std::string element = path + ": lanelet " + std::to_string(id);
-    const std::string subtype = hasTag(rel, "subtype") ? tag(rel, "subtype") : "road";
-    if (std::find(options.road_subtypes.begin(), options.road_subtypes.end(), subtype) ==
-        options.road_subtypes.end()) {
-      ++skipped;
-      continue;
-    }
-    Bound left = bound(rel, "left", element);
-    Bound right = bound(rel, "right", element);
-    // Orient each bound so the other one lies on its correct side (Lanelet2's own rule, in
-    // geometry::align): the right bound's middle right of the left bound, and vice versa.
-    if (signedDistance(left.pts, middlePoint(right.pts)) > 0.0) {
-      left.reverse();
-    }
-    if (signedDistance(right.pts, middlePoint(left.pts)) < 0.0) {
-      right.reverse();
-    }
-    const auto geom =
-        lane_io_detail::centerlineFromBounds(left.pts, right.pts, options.resample_step_m, element);
-    Built b;
-    b.lane.id = id;
-    try {
-      b.lane.centerline = Polyline(geom.centerline);
-    } catch (const InvalidArgument&) {
-      throw ValidationError(element + ": centerline has fewer than 2 distinct points");
-    }
-    b.lane.width_m = geom.width_m;
-    b.lane.speed_limit_mps = hasTag(rel, "speed_limit")
-                                 ? parseSpeedLimit(tag(rel, "speed_limit"), element)
-                                 : options.default_speed_limit_mps;
-    b.left = std::move(left);
-    b.right = std::move(right);
-    built.push_back(std::move(b));
-  }
-
-  // Successors from shared end points: A -> B when both of A's bound ends are B's bound starts.
-  const auto same = [](long long id_a, const Position2d& a, long long id_b, const Position2d& b) {
-    return id_a == id_b || (a - b).norm() <= kSharedPointTolerance_m;
-  };
-  for (Built& a : built) {
-    for (const Built& b : built) {
-      if (&a == &b) {
-        continue;
-      }
-      if (same(a.left.ids.back(), a.left.pts.back(), b.left.ids.front(), b.left.pts.front()) &&
-          same(a.right.ids.back(), a.right.pts.back(), b.right.ids.front(), b.right.pts.front())) {
-        a.lane.successors.push_back(b.lane.id);
-      }
-    }
-  }
+  std::vector<Built> built = LaneletReader(osm, path, options).readLanelets(osm, &skipped);
+  linkSuccessors(built);
   std::vector<Lane> lanes;
   lanes.reserve(built.size());
   for (Built& b : built) {
