@@ -99,252 +99,328 @@ std::string laneMapFormatFor(const std::string& file) {
 
 }  // namespace
 
-Recording loadBagRecording(const BagInputOptions& o) {
-  BagReader reader(o.bag);
-  const BagInfo& info = reader.info();
-  Recording rec;
-  const fs::path bag_path(o.bag);
-  const fs::path bag_dir = fs::is_directory(bag_path) ? bag_path : bag_path.parent_path();
-  rec.manifest_file = o.bag;
-  rec.name = fs::path(o.bag).lexically_normal().filename().string();
+namespace {
 
-  // Manifest (optional).
-  std::string manifest = o.manifest;
-  if (manifest.empty() && fs::is_regular_file(bag_dir / "srq_bag.yaml")) {
-    manifest = (bag_dir / "srq_bag.yaml").string();
+/// loadBagRecording's steps on the state they share: the options, the open bag, the recording
+/// being filled, what the manifest and the options say about topics and frames, and the
+/// messages read.
+class BagLoader {
+ public:
+  explicit BagLoader(const BagInputOptions& o)
+      : o_(o),
+        reader_(o.bag),
+        info_(reader_.info()),
+        have_sensor_(o.sensor_pose_ego.has_value()),
+        sensor_(have_sensor_ ? *o.sensor_pose_ego : Eigen::Isometry3d::Identity()) {
+    rec_.manifest_file = o.bag;
+    rec_.name = fs::path(o.bag).lexically_normal().filename().string();
   }
-  std::string cloud_topic = o.cloud_topic;
-  std::string pose_topic = o.pose_topic;
-  std::string clouds_frame = o.clouds_frame;
-  std::string ego_frame = "base_link";
-  std::string map_frame = "map";
-  double tolerance_s = 0.01;
-  bool have_lane_map = false;
-  // A flag + value, not std::optional: GCC 12 warns maybe-uninitialized on optional<Isometry3d>.
-  bool have_sensor = o.sensor_pose_ego.has_value();
-  Eigen::Isometry3d sensor = have_sensor ? *o.sensor_pose_ego : Eigen::Isometry3d::Identity();
-  if (!manifest.empty()) {
-    config::Section root = config::Section::fromFile(manifest);
-    const std::string base = fs::path(manifest).parent_path().string();
-    root.get("name", rec.name);
+
+  Recording load() {
+    readManifest();
+    applyOptions();
+    chooseCloudTopic();
+    choosePoseTopic();
+    readMessages();
+    orderMessages();
+    mountSensor();
+    addFrames();
+    return std::move(rec_);
+  }
+
+ private:
+  /// The bag manifest (optional: given, or srq_bag.yaml beside the bag). Topics and the cloud
+  /// frame given as options win over the manifest's, and so do a lane map and a sensor mounting.
+  void readManifest() {
+    const fs::path bag_path(o_.bag);
+    const fs::path bag_dir = fs::is_directory(bag_path) ? bag_path : bag_path.parent_path();
+    manifest_ = o_.manifest;
+    if (manifest_.empty() && fs::is_regular_file(bag_dir / "srq_bag.yaml")) {
+      manifest_ = (bag_dir / "srq_bag.yaml").string();
+    }
+    cloud_topic_ = o_.cloud_topic;
+    pose_topic_ = o_.pose_topic;
+    clouds_frame_ = o_.clouds_frame;
+    if (manifest_.empty()) {
+      return;
+    }
+    config::Section root = config::Section::fromFile(manifest_);
+    const std::string base = fs::path(manifest_).parent_path().string();
+    root.get("name", rec_.name);
     std::string s;
     root.get("cloud_topic", s);
-    cloud_topic = cloud_topic.empty() ? s : cloud_topic;
+    cloud_topic_ = cloud_topic_.empty() ? s : cloud_topic_;
     s.clear();
     root.get("pose_topic", s);
-    pose_topic = pose_topic.empty() ? s : pose_topic;
+    pose_topic_ = pose_topic_.empty() ? s : pose_topic_;
     s.clear();
     root.get("clouds_frame", s);
-    clouds_frame = clouds_frame.empty() ? s : clouds_frame;
-    root.get("ego_frame", ego_frame);
-    root.get("map_frame", map_frame);
-    root.get("tolerance_s", tolerance_s);
-    if (root.has("lane_map") && o.lane_map_file.empty()) {
+    clouds_frame_ = clouds_frame_.empty() ? s : clouds_frame_;
+    root.get("ego_frame", ego_frame_);
+    root.get("map_frame", map_frame_);
+    root.get("tolerance_s", tolerance_s_);
+    if (root.has("lane_map") && o_.lane_map_file.empty()) {
       config::Section lm = root.child("lane_map");
-      rec.lane_map = services::readLaneMapSection(lm, base);
-      have_lane_map = true;
+      rec_.lane_map = services::readLaneMapSection(lm, base);
+      have_lane_map_ = true;
     }
     if (root.has("route")) {
-      services::readRouteKey(root, rec);
+      services::readRouteKey(root, rec_);
     }
-    if (root.has("sensor") && !have_sensor) {
+    if (root.has("sensor") && !have_sensor_) {
       config::Section sec = root.child("sensor");
-      sensor = services::readSensorSection(sec, base);
-      have_sensor = true;
+      sensor_ = services::readSensorSection(sec, base);
+      have_sensor_ = true;
     }
     if (root.has("ego")) {
       config::Section ego = root.child("ego");
-      services::readEgoFootprint(ego, rec);
+      services::readEgoFootprint(ego, rec_);
     }
     root.finish();
-    rec.manifest_file = manifest;
-  }
-  if (!o.lane_map_file.empty()) {
-    if (!fs::is_regular_file(o.lane_map_file)) {
-      throw IoError(o.lane_map_file + ": --lane-map: no such file");
-    }
-    rec.lane_map.file = o.lane_map_file;
-    rec.lane_map.format =
-        o.lane_map_format.empty() ? laneMapFormatFor(o.lane_map_file) : o.lane_map_format;
-    rec.lane_map.origin_lat_deg = o.origin_lat_deg;
-    rec.lane_map.origin_lon_deg = o.origin_lon_deg;
-    have_lane_map = true;
-  }
-  if (!have_lane_map) {
-    throw ConfigError(o.bag +
-                      ": no lane map (give --lane-map FILE or lane_map: in the bag manifest)");
-  }
-  if (!o.route.empty()) {
-    rec.route = o.route;
-    rec.route_auto = false;
-  } else if (o.route_auto) {
-    rec.route.clear();
-    rec.route_auto = true;
-  }
-  if (rec.route.empty() && !rec.route_auto) {
-    throw ConfigError(o.bag +
-                      ": no route (give --route ID,ID,... or --route auto, or route: in the bag "
-                      "manifest)");
-  }
-  if (!(tolerance_s >= 0.0)) {
-    throw ConfigError(manifest + ": tolerance_s: must be >= 0");
+    rec_.manifest_file = manifest_;
   }
 
-  // Topics.
-  if (cloud_topic.empty()) {
-    cloud_topic = topicOfType(info, kPointCloud2, "--cloud-topic");
-    if (cloud_topic.empty()) {
-      throw InputError(o.bag + ": no sensor_msgs/msg/PointCloud2 topic");
+  /// The lane map and route options (over the manifest's); both must be known by now.
+  void applyOptions() {
+    if (!o_.lane_map_file.empty()) {
+      if (!fs::is_regular_file(o_.lane_map_file)) {
+        throw IoError(o_.lane_map_file + ": --lane-map: no such file");
+      }
+      rec_.lane_map.file = o_.lane_map_file;
+      rec_.lane_map.format =
+          o_.lane_map_format.empty() ? laneMapFormatFor(o_.lane_map_file) : o_.lane_map_format;
+      rec_.lane_map.origin_lat_deg = o_.origin_lat_deg;
+      rec_.lane_map.origin_lon_deg = o_.origin_lon_deg;
+      have_lane_map_ = true;
+    }
+    if (!have_lane_map_) {
+      throw ConfigError(o_.bag +
+                        ": no lane map (give --lane-map FILE or lane_map: in the bag manifest)");
+    }
+    if (!o_.route.empty()) {
+      rec_.route = o_.route;
+      rec_.route_auto = false;
+    } else if (o_.route_auto) {
+      rec_.route.clear();
+      rec_.route_auto = true;
+    }
+    if (rec_.route.empty() && !rec_.route_auto) {
+      throw ConfigError(o_.bag +
+                        ": no route (give --route ID,ID,... or --route auto, or route: in the bag "
+                        "manifest)");
+    }
+    if (!(tolerance_s_ >= 0.0)) {
+      throw ConfigError(manifest_ + ": tolerance_s: must be >= 0");
     }
   }
-  const TopicInfo* ct = info.topic(cloud_topic);
-  if (ct == nullptr || ct->type != kPointCloud2) {
-    throw InputError(
-        o.bag + ": cloud topic " + cloud_topic +
-        (ct == nullptr ? " is not in the bag" : " has type " + ct->type + ", not " + kPointCloud2));
-  }
-  if (pose_topic.empty()) {
-    pose_topic = topicOfType(info, kOdometry, "--pose-topic");
-    if (pose_topic.empty() && info.topic("/tf") != nullptr) {
-      pose_topic = "/tf";
-    }
-    if (pose_topic.empty()) {
-      throw InputError(o.bag + ": no ego pose topic (nav_msgs/msg/Odometry or /tf)");
-    }
-  }
-  const TopicInfo* pt = info.topic(pose_topic);
-  if (pt == nullptr || (pt->type != kOdometry && pt->type != kTfMessage)) {
-    throw InputError(o.bag + ": pose topic " + pose_topic +
-                     (pt == nullptr
-                          ? " is not in the bag"
-                          : " has type " + pt->type + ", not " + kOdometry + " or " + kTfMessage));
-  }
-  const bool odometry = pt->type == kOdometry;
 
-  // Messages.
-  std::vector<CloudMessage> clouds;
-  std::vector<StampedPose> poses;
-  std::vector<TransformStamped> statics;
-  bool any_twist = false;
-  std::vector<std::string> wanted = {cloud_topic, pose_topic};
-  if (info.topic("/tf_static") != nullptr) {
-    wanted.emplace_back("/tf_static");
+  /// The named cloud topic, or the bag's one PointCloud2 topic.
+  void chooseCloudTopic() {
+    if (cloud_topic_.empty()) {
+      cloud_topic_ = topicOfType(info_, kPointCloud2, "--cloud-topic");
+      if (cloud_topic_.empty()) {
+        throw InputError(o_.bag + ": no sensor_msgs/msg/PointCloud2 topic");
+      }
+    }
+    const TopicInfo* ct = info_.topic(cloud_topic_);
+    if (ct == nullptr || ct->type != kPointCloud2) {
+      throw InputError(o_.bag + ": cloud topic " + cloud_topic_ +
+                       (ct == nullptr ? " is not in the bag"
+                                      : " has type " + ct->type + ", not " + kPointCloud2));
+    }
   }
-  std::map<std::size_t, std::size_t> seen;
-  reader.readMessages(wanted, [&](std::size_t k, std::int64_t ns, std::span<const std::uint8_t> d) {
-    const TopicInfo& t = info.topics[k];
-    const std::string what = o.bag + ": " + t.name + " message " + std::to_string(seen[k]++) +
-                             " (bag time " + std::to_string(ns) + " ns)";
-    if (t.name == cloud_topic) {
-      CdrReader r(d, what);
-      const RosHeader h = readHeader(r);
-      CloudMessage c;
-      c.stamp_ns = h.stampNs() > 0 ? h.stampNs() : ns;
-      c.frame_id = h.frame_id;
-      c.data = std::make_shared<const std::vector<std::uint8_t>>(d.begin(), d.end());
-      c.what = what;
-      clouds.push_back(std::move(c));
-    } else if (t.name == pose_topic && odometry) {
+
+  /// The named pose topic, or the bag's one Odometry topic, or /tf.
+  void choosePoseTopic() {
+    if (pose_topic_.empty()) {
+      pose_topic_ = topicOfType(info_, kOdometry, "--pose-topic");
+      if (pose_topic_.empty() && info_.topic("/tf") != nullptr) {
+        pose_topic_ = "/tf";
+      }
+      if (pose_topic_.empty()) {
+        throw InputError(o_.bag + ": no ego pose topic (nav_msgs/msg/Odometry or /tf)");
+      }
+    }
+    const TopicInfo* pt = info_.topic(pose_topic_);
+    if (pt == nullptr || (pt->type != kOdometry && pt->type != kTfMessage)) {
+      throw InputError(
+          o_.bag + ": pose topic " + pose_topic_ +
+          (pt == nullptr ? " is not in the bag"
+                         : " has type " + pt->type + ", not " + kOdometry + " or " + kTfMessage));
+    }
+    odometry_ = pt->type == kOdometry;
+  }
+
+  /// Clouds (kept encoded, decoded when a frame is loaded), ego poses and static transforms.
+  void readMessages() {
+    std::vector<std::string> wanted = {cloud_topic_, pose_topic_};
+    if (info_.topic("/tf_static") != nullptr) {
+      wanted.emplace_back("/tf_static");
+    }
+    std::map<std::size_t, std::size_t> seen;
+    reader_.readMessages(wanted, [&](std::size_t k, std::int64_t ns,
+                                     std::span<const std::uint8_t> d) {
+      const TopicInfo& t = info_.topics[k];
+      const std::string what = o_.bag + ": " + t.name + " message " + std::to_string(seen[k]++) +
+                               " (bag time " + std::to_string(ns) + " ns)";
+      if (t.name == cloud_topic_) {
+        addCloud(ns, d, what);
+      } else if (t.name == pose_topic_) {
+        addPoses(d, what);
+      } else {
+        for (const TransformStamped& tf : decodeTfMessage(d, what)) {
+          statics_.push_back(tf);
+        }
+      }
+    });
+  }
+
+  void addCloud(std::int64_t ns, std::span<const std::uint8_t> d, const std::string& what) {
+    CdrReader r(d, what);
+    const RosHeader h = readHeader(r);
+    CloudMessage c;
+    c.stamp_ns = h.stampNs() > 0 ? h.stampNs() : ns;
+    c.frame_id = h.frame_id;
+    c.data = std::make_shared<const std::vector<std::uint8_t>>(d.begin(), d.end());
+    c.what = what;
+    clouds_.push_back(std::move(c));
+  }
+
+  /// An Odometry message (which also names the ego frame), or the map -> ego transforms of a
+  /// TFMessage.
+  void addPoses(std::span<const std::uint8_t> d, const std::string& what) {
+    if (odometry_) {
       const Odometry m = decodeOdometry(d, what);
       StampedPose p;
       p.stamp_s = m.header.stampSeconds();
       p.pose = m.pose;
       p.speed_mps = m.linear_mps.head<2>().norm();
-      any_twist = any_twist || m.linear_mps.head<2>().norm() > 0.0;
+      any_twist_ = any_twist_ || m.linear_mps.head<2>().norm() > 0.0;
       if (!m.child_frame_id.empty()) {
-        ego_frame = m.child_frame_id;
+        ego_frame_ = m.child_frame_id;
       }
-      poses.push_back(p);
-    } else if (t.name == pose_topic) {
-      for (const TransformStamped& tf : decodeTfMessage(d, what)) {
-        if (tf.header.frame_id == map_frame && tf.child_frame_id == ego_frame) {
-          poses.push_back({tf.header.stampSeconds(), tf.transform, std::nullopt, std::nullopt});
+      poses_.push_back(p);
+      return;
+    }
+    for (const TransformStamped& tf : decodeTfMessage(d, what)) {
+      if (tf.header.frame_id == map_frame_ && tf.child_frame_id == ego_frame_) {
+        poses_.push_back({tf.header.stampSeconds(), tf.transform, std::nullopt, std::nullopt});
+      }
+    }
+  }
+
+  /// Clouds and poses in stamp order. Equal pose stamps: keep the last (a re-published pose),
+  /// so the interpolation is defined.
+  void orderMessages() {
+    if (clouds_.empty()) {
+      throw InputError(o_.bag + ": cloud topic " + cloud_topic_ + " has no messages");
+    }
+    if (poses_.empty()) {
+      throw InputError(
+          o_.bag + ": pose topic " + pose_topic_ + " has no " +
+          (odometry_ ? std::string("messages") : map_frame_ + " -> " + ego_frame_ + " transforms"));
+    }
+    std::stable_sort(clouds_.begin(), clouds_.end(),
+                     [](const auto& a, const auto& b) { return a.stamp_ns < b.stamp_ns; });
+    std::stable_sort(poses_.begin(), poses_.end(),
+                     [](const auto& a, const auto& b) { return a.stamp_s < b.stamp_s; });
+    std::vector<StampedPose> unique;
+    for (const auto& p : poses_) {
+      if (!unique.empty() && p.stamp_s <= unique.back().stamp_s) {
+        unique.back() = p;
+      } else {
+        unique.push_back(p);
+      }
+    }
+    poses_ = std::move(unique);
+  }
+
+  /// The clouds' frame (ego or sensor; by default from the first cloud's frame id) and the
+  /// sensor mounting (given, or the /tf_static ego -> sensor transform).
+  void mountSensor() {
+    const std::string cloud_frame_id = clouds_.front().frame_id;
+    if (clouds_frame_.empty()) {
+      clouds_frame_ = cloud_frame_id == ego_frame_ ? "ego" : "sensor";
+    }
+    if (clouds_frame_ != "ego" && clouds_frame_ != "sensor") {
+      throw ConfigError(o_.bag + ": clouds frame must be ego or sensor, not '" + clouds_frame_ +
+                        "'");
+    }
+    rec_.clouds_in_ego_frame = clouds_frame_ == "ego";
+    if (!have_sensor_) {
+      for (const auto& tf : statics_) {
+        if (tf.header.frame_id == ego_frame_ &&
+            (tf.child_frame_id == cloud_frame_id || rec_.clouds_in_ego_frame)) {
+          sensor_ = tf.transform;
+          have_sensor_ = true;
+          break;
         }
       }
-    } else {
-      for (const TransformStamped& tf : decodeTfMessage(d, what)) {
-        statics.push_back(tf);
-      }
     }
-  });
-  if (clouds.empty()) {
-    throw InputError(o.bag + ": cloud topic " + cloud_topic + " has no messages");
-  }
-  if (poses.empty()) {
-    throw InputError(
-        o.bag + ": pose topic " + pose_topic + " has no " +
-        (odometry ? std::string("messages") : map_frame + " -> " + ego_frame + " transforms"));
-  }
-  std::stable_sort(clouds.begin(), clouds.end(),
-                   [](const auto& a, const auto& b) { return a.stamp_ns < b.stamp_ns; });
-  std::stable_sort(poses.begin(), poses.end(),
-                   [](const auto& a, const auto& b) { return a.stamp_s < b.stamp_s; });
-  // Equal pose stamps: keep the last (a re-published pose), so the interpolation is defined.
-  std::vector<StampedPose> unique;
-  for (const auto& p : poses) {
-    if (!unique.empty() && p.stamp_s <= unique.back().stamp_s) {
-      unique.back() = p;
-    } else {
-      unique.push_back(p);
+    if (!have_sensor_) {
+      throw ConfigError(o_.bag + ": sensor mounting unknown (no /tf_static " + ego_frame_ + " -> " +
+                        cloud_frame_id + "; give --sensor-pose or sensor: in the bag manifest)");
     }
+    rec_.sensor_pose_ego = sensor_;
   }
-  poses = std::move(unique);
 
-  // Cloud frame and sensor mounting.
-  const std::string cloud_frame_id = clouds.front().frame_id;
-  if (clouds_frame.empty()) {
-    clouds_frame = cloud_frame_id == ego_frame ? "ego" : "sensor";
-  }
-  if (clouds_frame != "ego" && clouds_frame != "sensor") {
-    throw ConfigError(o.bag + ": clouds frame must be ego or sensor, not '" + clouds_frame + "'");
-  }
-  rec.clouds_in_ego_frame = clouds_frame == "ego";
-  if (!have_sensor) {
-    for (const auto& tf : statics) {
-      if (tf.header.frame_id == ego_frame &&
-          (tf.child_frame_id == cloud_frame_id || rec.clouds_in_ego_frame)) {
-        sensor = tf.transform;
-        have_sensor = true;
-        break;
+  /// One frame per cloud, posed and given a speed from the poses; accelerations by central
+  /// differences of the frame speeds.
+  void addFrames() {
+    for (std::size_t i = 0; i < clouds_.size(); ++i) {
+      const CloudMessage& c = clouds_[i];
+      RecordingFrame f;
+      f.index = i;
+      f.cloud_file = c.what;
+      f.format = "bag";
+      f.stamp_s = static_cast<double>(c.stamp_ns) * 1e-9;
+      if (!rec_.frames.empty() && f.stamp_s <= rec_.frames.back().stamp_s) {
+        throw InputError(c.what + ": cloud stamp repeats the previous cloud's");
+      }
+      f.ego_pose_map = services::interpolatePose(poses_, f.stamp_s, tolerance_s_,
+                                                 c.what + " (poses " + pose_topic_ + ")");
+      f.yaw_rad = yawOf(f.ego_pose_map);
+      f.speed_mps = any_twist_ ? speedAt(poses_, f.stamp_s) : segmentSpeed(poses_, f.stamp_s);
+      f.load_cloud = [data = c.data, what = c.what] {
+        return decodePointCloud(decodePointCloud2Message(*data, what), what).cloud;
+      };
+      rec_.frames.push_back(std::move(f));
+    }
+    auto& fr = rec_.frames;
+    if (fr.size() >= 2) {
+      for (std::size_t k = 0; k < fr.size(); ++k) {
+        const std::size_t a = k == 0 ? 0 : k - 1;
+        const std::size_t b = k + 1 < fr.size() ? k + 1 : k;
+        fr[k].accel_mps2 = (fr[b].speed_mps - fr[a].speed_mps) / (fr[b].stamp_s - fr[a].stamp_s);
       }
     }
   }
-  if (!have_sensor) {
-    throw ConfigError(o.bag + ": sensor mounting unknown (no /tf_static " + ego_frame + " -> " +
-                      cloud_frame_id + "; give --sensor-pose or sensor: in the bag manifest)");
-  }
-  rec.sensor_pose_ego = sensor;
 
-  // Frames.
-  for (std::size_t i = 0; i < clouds.size(); ++i) {
-    const CloudMessage& c = clouds[i];
-    RecordingFrame f;
-    f.index = i;
-    f.cloud_file = c.what;
-    f.format = "bag";
-    f.stamp_s = static_cast<double>(c.stamp_ns) * 1e-9;
-    if (!rec.frames.empty() && f.stamp_s <= rec.frames.back().stamp_s) {
-      throw InputError(c.what + ": cloud stamp repeats the previous cloud's");
-    }
-    f.ego_pose_map = services::interpolatePose(poses, f.stamp_s, tolerance_s,
-                                               c.what + " (poses " + pose_topic + ")");
-    f.yaw_rad = yawOf(f.ego_pose_map);
-    f.speed_mps = any_twist ? speedAt(poses, f.stamp_s) : segmentSpeed(poses, f.stamp_s);
-    f.load_cloud = [data = c.data, what = c.what] {
-      return decodePointCloud(decodePointCloud2Message(*data, what), what).cloud;
-    };
-    rec.frames.push_back(std::move(f));
-  }
-  auto& fr = rec.frames;
-  if (fr.size() >= 2) {
-    for (std::size_t k = 0; k < fr.size(); ++k) {
-      const std::size_t a = k == 0 ? 0 : k - 1;
-      const std::size_t b = k + 1 < fr.size() ? k + 1 : k;
-      fr[k].accel_mps2 = (fr[b].speed_mps - fr[a].speed_mps) / (fr[b].stamp_s - fr[a].stamp_s);
-    }
-  }
-  return rec;
-}
+  const BagInputOptions& o_;
+  BagReader reader_;
+  const BagInfo& info_;
+  Recording rec_;
+  std::string manifest_;
+  std::string cloud_topic_;
+  std::string pose_topic_;
+  std::string clouds_frame_;
+  std::string ego_frame_ = "base_link";
+  std::string map_frame_ = "map";
+  double tolerance_s_ = 0.01;
+  bool have_lane_map_ = false;
+  // A flag + value, not std::optional: GCC 12 warns maybe-uninitialized on optional<Isometry3d>.
+  bool have_sensor_;
+  Eigen::Isometry3d sensor_;
+  bool odometry_ = false;
+  std::vector<CloudMessage> clouds_;
+  std::vector<StampedPose> poses_;
+  std::vector<TransformStamped> statics_;
+  bool any_twist_ = false;
+};
+
+}  // namespace
+
+Recording loadBagRecording(const BagInputOptions& o) { return BagLoader(o).load(); }
 
 namespace {
 std::int64_t toNs(double s) { return std::llround(s * 1e9); }
