@@ -214,231 +214,283 @@ bool knownPcdType(const std::string& type, long long size) {
 // PCL's PCDReader can crash on garbage, so the header is checked here first: known keywords in
 // order (FIELDS, SIZE, TYPE, COUNT before DATA), consistent field counts and types, WIDTH x HEIGHT
 // == POINTS, a bounded point record and body, no header keyword after DATA, and for binary data a
-// file long enough for all points. @throws ParseError naming the file and the problem.
-void checkPcdHeader(const std::string& path) {
-  std::ifstream in(path, std::ios::binary | std::ios::ate);
-  if (!in) {
-    throw IoError(path + ": cannot open file");
+// file long enough for all points. Each step throws ParseError naming the file and the problem.
+class PcdHeaderCheck {
+ public:
+  explicit PcdHeaderCheck(const std::string& path)
+      : path_(path), in_(path, std::ios::binary | std::ios::ate) {
+    if (!in_) {
+      throw IoError(path + ": cannot open file");
+    }
+    file_size_ = static_cast<std::size_t>(in_.tellg());
+    in_.seekg(0);
   }
-  const auto file_size = static_cast<std::size_t>(in.tellg());
-  in.seekg(0);
-  auto bad = [&path](const std::string& what) {
-    return ParseError(path + ": not a valid PCD file (" + what + ")");
-  };
+
+  /// Reads the header line by line up to DATA, then checks the body against it.
+  void run() {
+    std::string line;
+    while (std::getline(in_, line)) {
+      ++line_no_;
+      if (line_no_ > 64) {
+        fail("no DATA line in the first 64 lines");
+      }
+      if (line.empty()) {
+        continue;  // PCL skips empty lines, and only those
+      }
+      checkPclLine(line, line_no_);
+      std::istringstream ls(line);
+      std::string key;
+      ls >> key;
+      if (key[0] == '#') {
+        continue;  // a comment, for PCL too (it compares the first token)
+      }
+      std::vector<std::string> vals;
+      for (std::string v; ls >> v;) {
+        vals.push_back(v);
+      }
+      if (key == "DATA" && vals.size() == 1) {
+        checkData(vals[0]);
+        return;
+      }
+      readHeaderLine(key, vals);
+    }
+    fail("no DATA line");
+  }
+
+ private:
+  [[noreturn]] void fail(const std::string& what) const {
+    throw ParseError(path_ + ": not a valid PCD file (" + what + ")");
+  }
+
   // PCL splits a line at spaces, tabs and CRs after trimming every isspace() character, srq's
   // check at every isspace() character: the two agree unless a line holds a vertical tab or form
   // feed. A blank line that is not empty ends PCL's header (and is a point without values in an
   // ASCII body).
-  auto checkPclLine = [&bad](const std::string& line, int no) {
+  void checkPclLine(const std::string& line, int no) const {
     if (line.find_first_of("\v\f") != std::string::npos) {
-      throw bad("line " + std::to_string(no) + " holds a vertical tab or form feed");
+      fail("line " + std::to_string(no) + " holds a vertical tab or form feed");
     }
     if (line.find_first_not_of(" \t\r") == std::string::npos) {
-      throw bad("line " + std::to_string(no) + " is blank but not empty");
-    }
-  };
-  std::vector<std::string> names;
-  std::vector<long long> sizes;
-  std::vector<std::string> types;
-  std::vector<long long> counts;
-  long long width = -1;
-  long long height = 1;
-  long long points = -1;
-  std::string line;
-  int line_no = 0;
-  while (std::getline(in, line)) {
-    ++line_no;
-    if (line_no > 64) {
-      throw bad("no DATA line in the first 64 lines");
-    }
-    if (line.empty()) {
-      continue;  // PCL skips empty lines, and only those
-    }
-    checkPclLine(line, line_no);
-    std::istringstream ls(line);
-    std::string key;
-    ls >> key;
-    if (key[0] == '#') {
-      continue;  // a comment, for PCL too (it compares the first token)
-    }
-    std::vector<std::string> vals;
-    for (std::string v; ls >> v;) {
-      vals.push_back(v);
-    }
-    auto toInt = [&](const std::string& v) {
-      std::size_t used = 0;
-      long long x = -1;
-      try {
-        x = std::stoll(v, &used);
-      } catch (const std::exception&) {
-        used = 0;
-      }
-      // PCL stores counts, widths and heights as uint32: larger values are not a PCD file, and
-      // the products below stay far from overflow.
-      if (used != v.size() || x < 0 || x > kMaxCount) {
-        throw bad("line " + std::to_string(line_no) + ": '" + v + "' is not a count");
-      }
-      return x;
-    };
-    // PCL requires FIELDS, SIZE, TYPE, COUNT in this order (each line sizes what the next reads).
-    auto once_after = [&](bool done, bool prerequisite, const char* what) {
-      if (done) {
-        throw bad(std::string(what) + " given twice");
-      }
-      if (!prerequisite) {
-        throw bad(std::string(what) + " before FIELDS, SIZE, TYPE in this order");
-      }
-    };
-    auto field_count = [&](const char* what) {
-      if (vals.size() != names.size()) {
-        throw bad(std::string(what) + " has " + std::to_string(vals.size()) + " entries for " +
-                  std::to_string(names.size()) + " fields");
-      }
-    };
-    if (key == "VERSION" || key == "VIEWPOINT") {
-    } else if (key == "FIELDS") {
-      once_after(!names.empty(), true, "FIELDS");
-      if (vals.empty()) {
-        throw bad("FIELDS names no field");
-      }
-      names = vals;
-    } else if (key == "SIZE") {
-      once_after(!sizes.empty(), !names.empty(), "SIZE");
-      field_count("SIZE");
-      for (const auto& v : vals) {
-        const long long size = toInt(v);
-        if (size != 1 && size != 2 && size != 4 && size != 8) {
-          throw bad("SIZE '" + v + "' is not 1, 2, 4 or 8 bytes");
-        }
-        sizes.push_back(size);
-      }
-    } else if (key == "TYPE") {
-      once_after(!types.empty(), !sizes.empty(), "TYPE");
-      field_count("TYPE");
-      for (std::size_t k = 0; k < vals.size(); ++k) {
-        if (!knownPcdType(vals[k], sizes[k])) {
-          throw bad("field '" + names[k].substr(0, 20) + "': TYPE '" + vals[k].substr(0, 20) +
-                    "' with SIZE " + std::to_string(sizes[k]) + " is not a PCD type");
-        }
-      }
-      types = vals;
-    } else if (key == "COUNT") {
-      once_after(!counts.empty(), !types.empty(), "COUNT");
-      field_count("COUNT");
-      for (std::size_t k = 0; k < vals.size(); ++k) {
-        const long long count = toInt(vals[k]);
-        if (count == 0) {
-          throw bad("field '" + names[k].substr(0, 20) + "': COUNT 0");
-        }
-        counts.push_back(count);
-      }
-    } else if (key == "WIDTH" && vals.size() == 1) {
-      width = toInt(vals[0]);
-    } else if (key == "HEIGHT" && vals.size() == 1) {
-      height = toInt(vals[0]);
-    } else if (key == "POINTS" && vals.size() == 1) {
-      points = toInt(vals[0]);
-    } else if (key == "DATA" && vals.size() == 1) {
-      const std::string& mode = vals[0];
-      if (mode != "ascii" && mode != "binary" && mode != "binary_compressed") {
-        throw bad("DATA must be ascii, binary or binary_compressed");
-      }
-      if (types.empty() || width < 0 || points < 0) {
-        throw bad("FIELDS, SIZE, TYPE, WIDTH and POINTS must come before DATA");
-      }
-      // Each factor is <= kMaxCount (< 2^32), a size <= 8 and the point record is bounded, so no
-      // unsigned product below overflows 64 bits, except POINTS x point size, which is checked.
-      if (static_cast<std::uint64_t>(width) * static_cast<std::uint64_t>(height) !=
-          static_cast<std::uint64_t>(points)) {
-        throw bad("WIDTH x HEIGHT != POINTS");
-      }
-      std::uint64_t point_bytes = 0;
-      for (std::size_t k = 0; k < sizes.size(); ++k) {
-        point_bytes += static_cast<std::uint64_t>(sizes[k]) *
-                       static_cast<std::uint64_t>(k < counts.size() ? counts[k] : 1);
-        if (point_bytes > kMaxPointBytes) {
-          throw bad("point record (SIZE x COUNT over the fields) larger than " +
-                    std::to_string(kMaxPointBytes) + " bytes");
-        }
-      }
-      const auto header_bytes = static_cast<std::uint64_t>(in.tellg());
-      const std::string keyword = keywordAfterData(in);
-      if (!keyword.empty()) {
-        throw bad("the line after DATA starts with header keyword '" + keyword + "'");
-      }
-      std::uint64_t data_bytes = 0;
-      const bool huge =
-          __builtin_mul_overflow(static_cast<std::uint64_t>(points), point_bytes, &data_bytes);
-      if (mode == "binary" && (huge || file_size < header_bytes + data_bytes)) {
-        throw bad("binary data shorter than POINTS x point size");
-      }
-      if (huge || data_bytes > kMaxCloudBytes) {
-        throw bad("POINTS x point size is more than " + std::to_string(kMaxCloudBytes) + " bytes");
-      }
-      if (mode == "ascii") {
-        // PCL's ASCII body reader trusts the token count of each line (a short or garbled line
-        // crashed it), so every point line is checked here: exactly one number per value.
-        std::uint64_t values_per_point = 0;
-        for (std::size_t k = 0; k < names.size(); ++k) {
-          values_per_point += static_cast<std::uint64_t>(k < counts.size() ? counts[k] : 1);
-        }
-        std::uint64_t seen = 0;
-        int body_line = line_no;
-        while (seen < static_cast<std::uint64_t>(points) && std::getline(in, line)) {
-          ++body_line;
-          if (line.empty()) {
-            continue;  // PCL skips empty lines, and only those
-          }
-          checkPclLine(line, body_line);
-          std::istringstream ls(line);
-          std::uint64_t tokens = 0;
-          for (std::string v; ls >> v; ++tokens) {
-            char* end = nullptr;
-            (void)std::strtod(v.c_str(), &end);
-            if (end != v.c_str() + v.size()) {
-              throw bad("line " + std::to_string(body_line) + ": '" + v.substr(0, 20) +
-                        "' is not a number");
-            }
-          }
-          if (tokens != values_per_point) {
-            throw bad("line " + std::to_string(body_line) + " has " + std::to_string(tokens) +
-                      " values, expected " + std::to_string(values_per_point));
-          }
-          ++seen;
-        }
-        if (seen < static_cast<std::uint64_t>(points)) {
-          throw bad("ascii data has " + std::to_string(seen) + " of " + std::to_string(points) +
-                    " points");
-        }
-      }
-      if (mode == "binary_compressed") {
-        // uint32 compressed size, uint32 uncompressed size (host order, as PCL writes them), LZF
-        // data. PCL unpacks POINTS records into a buffer of the stored uncompressed size without
-        // comparing the two (a crash when it is smaller), so that is checked here.
-        std::array<std::uint32_t, 2> stored = {0, 0};
-        if (!in.read(reinterpret_cast<char*>(stored.data()), sizeof(stored))) {
-          throw bad("binary_compressed data has no size header");
-        }
-        if (huge || stored[1] != data_bytes) {
-          throw bad("binary_compressed: uncompressed size " + std::to_string(stored[1]) +
-                    " is not POINTS x point size " + std::to_string(data_bytes));
-        }
-        if (file_size < header_bytes + sizeof(stored) + stored[0]) {
-          throw bad("binary_compressed data shorter than its compressed size");
-        }
-        if (static_cast<std::uint64_t>(stored[1]) > kMaxLzfRatio * stored[0]) {
-          throw bad("binary_compressed: uncompressed size " + std::to_string(stored[1]) +
-                    " is more than " + std::to_string(kMaxLzfRatio) + " x the compressed size " +
-                    std::to_string(stored[0]));
-        }
-      }
-      return;
-    } else {
-      throw bad("line " + std::to_string(line_no) + " starts with '" + key.substr(0, 20) + "'");
+      fail("line " + std::to_string(no) + " is blank but not empty");
     }
   }
-  throw bad("no DATA line");
-}
+
+  long long toInt(const std::string& v) const {
+    std::size_t used = 0;
+    long long x = -1;
+    try {
+      x = std::stoll(v, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    // PCL stores counts, widths and heights as uint32: larger values are not a PCD file, and
+    // the products below stay far from overflow.
+    if (used != v.size() || x < 0 || x > kMaxCount) {
+      fail("line " + std::to_string(line_no_) + ": '" + v + "' is not a count");
+    }
+    return x;
+  }
+
+  // PCL requires FIELDS, SIZE, TYPE, COUNT in this order (each line sizes what the next reads).
+  void onceAfter(bool done, bool prerequisite, const char* what) const {
+    if (done) {
+      fail(std::string(what) + " given twice");
+    }
+    if (!prerequisite) {
+      fail(std::string(what) + " before FIELDS, SIZE, TYPE in this order");
+    }
+  }
+
+  void checkFieldCount(const std::vector<std::string>& vals, const char* what) const {
+    if (vals.size() != names_.size()) {
+      fail(std::string(what) + " has " + std::to_string(vals.size()) + " entries for " +
+           std::to_string(names_.size()) + " fields");
+    }
+  }
+
+  /// A header line before DATA: FIELDS, SIZE, TYPE, COUNT, WIDTH, HEIGHT, POINTS, or one that
+  /// is skipped (VERSION, VIEWPOINT).
+  void readHeaderLine(const std::string& key, const std::vector<std::string>& vals) {
+    if (key == "VERSION" || key == "VIEWPOINT") {
+    } else if (key == "FIELDS") {
+      onceAfter(!names_.empty(), true, "FIELDS");
+      if (vals.empty()) {
+        fail("FIELDS names no field");
+      }
+      names_ = vals;
+    } else if (key == "SIZE") {
+      readSizes(vals);
+    } else if (key == "TYPE") {
+      readTypes(vals);
+    } else if (key == "COUNT") {
+      readCounts(vals);
+    } else if (key == "WIDTH" && vals.size() == 1) {
+      width_ = toInt(vals[0]);
+    } else if (key == "HEIGHT" && vals.size() == 1) {
+      height_ = toInt(vals[0]);
+    } else if (key == "POINTS" && vals.size() == 1) {
+      points_ = toInt(vals[0]);
+    } else {
+      fail("line " + std::to_string(line_no_) + " starts with '" + key.substr(0, 20) + "'");
+    }
+  }
+
+  void readSizes(const std::vector<std::string>& vals) {
+    onceAfter(!sizes_.empty(), !names_.empty(), "SIZE");
+    checkFieldCount(vals, "SIZE");
+    for (const auto& v : vals) {
+      const long long size = toInt(v);
+      if (size != 1 && size != 2 && size != 4 && size != 8) {
+        fail("SIZE '" + v + "' is not 1, 2, 4 or 8 bytes");
+      }
+      sizes_.push_back(size);
+    }
+  }
+
+  void readTypes(const std::vector<std::string>& vals) {
+    onceAfter(!types_.empty(), !sizes_.empty(), "TYPE");
+    checkFieldCount(vals, "TYPE");
+    for (std::size_t k = 0; k < vals.size(); ++k) {
+      if (!knownPcdType(vals[k], sizes_[k])) {
+        fail("field '" + names_[k].substr(0, 20) + "': TYPE '" + vals[k].substr(0, 20) +
+             "' with SIZE " + std::to_string(sizes_[k]) + " is not a PCD type");
+      }
+    }
+    types_ = vals;
+  }
+
+  void readCounts(const std::vector<std::string>& vals) {
+    onceAfter(!counts_.empty(), !types_.empty(), "COUNT");
+    checkFieldCount(vals, "COUNT");
+    for (std::size_t k = 0; k < vals.size(); ++k) {
+      const long long count = toInt(vals[k]);
+      if (count == 0) {
+        fail("field '" + names_[k].substr(0, 20) + "': COUNT 0");
+      }
+      counts_.push_back(count);
+    }
+  }
+
+  /// COUNT of field k (1 when the header has no COUNT line).
+  std::uint64_t countOf(std::size_t k) const {
+    return static_cast<std::uint64_t>(k < counts_.size() ? counts_[k] : 1);
+  }
+
+  /// The DATA line: the header is complete and consistent, and the body fits it.
+  void checkData(const std::string& mode) {
+    if (mode != "ascii" && mode != "binary" && mode != "binary_compressed") {
+      fail("DATA must be ascii, binary or binary_compressed");
+    }
+    if (types_.empty() || width_ < 0 || points_ < 0) {
+      fail("FIELDS, SIZE, TYPE, WIDTH and POINTS must come before DATA");
+    }
+    // Each factor is <= kMaxCount (< 2^32), a size <= 8 and the point record is bounded, so no
+    // unsigned product below overflows 64 bits, except POINTS x point size, which is checked.
+    if (static_cast<std::uint64_t>(width_) * static_cast<std::uint64_t>(height_) !=
+        static_cast<std::uint64_t>(points_)) {
+      fail("WIDTH x HEIGHT != POINTS");
+    }
+    std::uint64_t point_bytes = 0;
+    for (std::size_t k = 0; k < sizes_.size(); ++k) {
+      point_bytes += static_cast<std::uint64_t>(sizes_[k]) * countOf(k);
+      if (point_bytes > kMaxPointBytes) {
+        fail("point record (SIZE x COUNT over the fields) larger than " +
+             std::to_string(kMaxPointBytes) + " bytes");
+      }
+    }
+    const auto header_bytes = static_cast<std::uint64_t>(in_.tellg());
+    const std::string keyword = keywordAfterData(in_);
+    if (!keyword.empty()) {
+      fail("the line after DATA starts with header keyword '" + keyword + "'");
+    }
+    std::uint64_t data_bytes = 0;
+    const bool huge =
+        __builtin_mul_overflow(static_cast<std::uint64_t>(points_), point_bytes, &data_bytes);
+    if (mode == "binary" && (huge || file_size_ < header_bytes + data_bytes)) {
+      fail("binary data shorter than POINTS x point size");
+    }
+    if (huge || data_bytes > kMaxCloudBytes) {
+      fail("POINTS x point size is more than " + std::to_string(kMaxCloudBytes) + " bytes");
+    }
+    if (mode == "ascii") {
+      checkAsciiBody();
+    }
+    if (mode == "binary_compressed") {
+      checkCompressedSizes(header_bytes, data_bytes);
+    }
+  }
+
+  // PCL's ASCII body reader trusts the token count of each line (a short or garbled line crashed
+  // it), so every point line is checked here: exactly one number per value.
+  void checkAsciiBody() {
+    std::uint64_t values_per_point = 0;
+    for (std::size_t k = 0; k < names_.size(); ++k) {
+      values_per_point += countOf(k);
+    }
+    std::uint64_t seen = 0;
+    int body_line = line_no_;
+    std::string line;
+    while (seen < static_cast<std::uint64_t>(points_) && std::getline(in_, line)) {
+      ++body_line;
+      if (line.empty()) {
+        continue;  // PCL skips empty lines, and only those
+      }
+      checkPclLine(line, body_line);
+      std::istringstream ls(line);
+      std::uint64_t tokens = 0;
+      for (std::string v; ls >> v; ++tokens) {
+        char* end = nullptr;
+        (void)std::strtod(v.c_str(), &end);
+        if (end != v.c_str() + v.size()) {
+          fail("line " + std::to_string(body_line) + ": '" + v.substr(0, 20) + "' is not a number");
+        }
+      }
+      if (tokens != values_per_point) {
+        fail("line " + std::to_string(body_line) + " has " + std::to_string(tokens) +
+             " values, expected " + std::to_string(values_per_point));
+      }
+      ++seen;
+    }
+    if (seen < static_cast<std::uint64_t>(points_)) {
+      fail("ascii data has " + std::to_string(seen) + " of " + std::to_string(points_) + " points");
+    }
+  }
+
+  // uint32 compressed size, uint32 uncompressed size (host order, as PCL writes them), LZF data.
+  // PCL unpacks POINTS records into a buffer of the stored uncompressed size without comparing
+  // the two (a crash when it is smaller), so that is checked here.
+  void checkCompressedSizes(std::uint64_t header_bytes, std::uint64_t data_bytes) {
+    std::array<std::uint32_t, 2> stored = {0, 0};
+    if (!in_.read(reinterpret_cast<char*>(stored.data()), sizeof(stored))) {
+      fail("binary_compressed data has no size header");
+    }
+    if (stored[1] != data_bytes) {
+      fail("binary_compressed: uncompressed size " + std::to_string(stored[1]) +
+           " is not POINTS x point size " + std::to_string(data_bytes));
+    }
+    if (file_size_ < header_bytes + sizeof(stored) + stored[0]) {
+      fail("binary_compressed data shorter than its compressed size");
+    }
+    if (static_cast<std::uint64_t>(stored[1]) > kMaxLzfRatio * stored[0]) {
+      fail("binary_compressed: uncompressed size " + std::to_string(stored[1]) + " is more than " +
+           std::to_string(kMaxLzfRatio) + " x the compressed size " + std::to_string(stored[0]));
+    }
+  }
+
+  const std::string& path_;
+  std::ifstream in_;
+  std::size_t file_size_ = 0;
+  std::vector<std::string> names_;
+  std::vector<long long> sizes_;
+  std::vector<std::string> types_;
+  std::vector<long long> counts_;
+  long long width_ = -1;
+  long long height_ = 1;
+  long long points_ = -1;
+  int line_no_ = 0;
+};
+
+void checkPcdHeader(const std::string& path) { PcdHeaderCheck(path).run(); }
 
 PointCloud readPcd(const std::string& path, CloudReadStats& stats) {
   checkPcdHeader(path);
