@@ -155,6 +155,133 @@ mapping::Pose3d readPose(config::Section& pose) {
   return T;
 }
 
+/// lane_map: the file, its format (given or from the extension) and the Lanelet2 origin; loads
+/// the map.
+void readLaneMapBlock(config::Section& root, const fs::path& base, Scenario& sc) {
+  config::Section lm = root.child("lane_map");
+  sc.map_path = resolve(base, lm.require<std::string>("path"));
+  if (lm.has("format")) {
+    const std::string f = lm.require<std::string>("format");
+    const auto parsed = parseLaneMapFormat(f);
+    if (!parsed) {
+      lm.fail("format", "'" + f + "' is not one of yaml, lanelet2, av2");
+    }
+    sc.map_format = *parsed;
+  } else {
+    const auto guessed = guessLaneMapFormat(sc.map_path);
+    if (!guessed) {
+      lm.fail("path", "cannot tell the format from the extension; add lane_map.format");
+    }
+    sc.map_format = *guessed;
+  }
+  Lanelet2Options l2;
+  lm.get("origin_lat_deg", l2.origin_lat_deg);
+  lm.get("origin_lon_deg", l2.origin_lon_deg);
+  const bool has_origin = lm.has("origin_lat_deg") || lm.has("origin_lon_deg");
+  lm.finish();
+  std::string why;
+  if (!l2.IsValid(&why)) {
+    lm.fail("origin_lat_deg", why);
+  }
+  if (has_origin) {
+    sc.lanelet2 = l2;
+  }
+  const auto t0 = Clock::now();
+  sc.map = loadLaneMap(sc.map_path, sc.map_format, l2, Av2Options{});
+  sc.load_map_ms = msSince(t0);
+}
+
+void readRouteList(config::Section& root, Scenario& sc) {
+  if (!root.has("route")) {
+    root.fail("route", "is required");
+  }
+  const auto ids = root.require<std::vector<long long>>("route");
+  sc.route_ids.assign(ids.begin(), ids.end());
+  try {
+    sc.route = Route::build(sc.map, sc.route_ids);
+  } catch (const RouteError& e) {
+    root.fail("route", e.what());
+  }
+}
+
+void readEgoBlock(config::Section& root, Scenario& sc) {
+  config::Section eg = root.child("ego");
+  const auto p = fixedVector(eg, "position_m", 2, true);
+  sc.ego.position_m = Position2d(p[0], p[1]);
+  eg.get("yaw_rad", sc.ego.yaw_rad);
+  eg.get("speed_mps", sc.ego.speed_mps);
+  eg.get("accel_mps2", sc.ego.accel_mps2);
+  eg.get("length_m", sc.ego.length_m);
+  eg.get("width_m", sc.ego.width_m);
+  eg.finish();
+  if (!(sc.ego.speed_mps >= 0.0) || !std::isfinite(sc.ego.speed_mps)) {
+    eg.fail("speed_mps", "must be finite and >= 0");
+  }
+  if (!std::isfinite(sc.ego.yaw_rad) || !std::isfinite(sc.ego.accel_mps2)) {
+    eg.fail("yaw_rad", "yaw_rad and accel_mps2 must be finite");
+  }
+}
+
+/// One entry of visibility.clouds, read and fused into the pipeline; the rasters of the last one
+/// are the scenario's.
+void fuseCloud(config::Section& c, const fs::path& base, mapping::MappingPipeline& pipeline,
+               Scenario& sc) {
+  const std::string path = resolve(base, c.require<std::string>("path"));
+  std::string fmt = "kitti";
+  c.get("format", fmt);
+  const auto format = mapping::cloudFormatFromName(fmt);
+  if (!format) {
+    c.fail("format", "'" + fmt + "' is not one of kitti, kitti5, pcd");
+  }
+  config::Section pose = c.child("pose");
+  const mapping::Pose3d T = readPose(pose);
+  const auto origin = fixedVector(c, "sensor_origin_m", 3, false, {0.0, 0.0, 0.0});
+  c.finish();
+  const mapping::PointCloud cloud = mapping::readCloud(path, *format);
+  mapping::MappingFrameResult fr =
+      pipeline.processFrame(cloud, T, Eigen::Vector3d(origin[0], origin[1], origin[2]));
+  sc.mapping_times.preprocess_ms += fr.times.preprocess_ms;
+  sc.mapping_times.octomap_ms += fr.times.octomap_ms;
+  sc.mapping_times.raster_ms += fr.times.raster_ms;
+  sc.mapping_times.total_ms += fr.times.total_ms;
+  sc.grid = std::move(fr.visibility);
+  sc.grid_vehicle = std::move(fr.visibility_vehicle);
+  sc.visibility_source = path;
+  ++sc.clouds;
+}
+
+/// visibility: a ready PGM, or clouds mapped with the config's mapping options and the
+/// scenario's overrides.
+void readVisibilityBlock(config::Section& root, const fs::path& base, Scenario& sc) {
+  config::Section vs = root.child("visibility");
+  const bool has_pgm = vs.has("pgm_yaml");
+  const bool has_clouds = vs.has("clouds");
+  if (has_pgm == has_clouds) {
+    vs.fail(has_pgm ? "clouds" : "pgm_yaml",
+            "give exactly one of visibility.pgm_yaml or visibility.clouds");
+  }
+  const auto t0 = Clock::now();
+  if (has_pgm) {
+    const std::string pgm = resolve(base, vs.require<std::string>("pgm_yaml"));
+    sc.grid = mapping::readVisibilityPgm(pgm);
+    sc.visibility_source = pgm;
+  } else {
+    mapping::MappingOptions mopt = sc.config.mapping;
+    config::Section ms = vs.child("mapping");
+    config::readMappingOptions(ms, mopt);
+    auto clouds = vs.children("clouds");
+    if (clouds.empty()) {
+      vs.fail("clouds", "must list at least one cloud");
+    }
+    mapping::MappingPipeline pipeline(mopt);
+    for (config::Section& c : clouds) {
+      fuseCloud(c, base, pipeline, sc);
+    }
+  }
+  vs.finish();
+  sc.visibility_ms = msSince(t0);
+}
+
 Scenario loadScenario(const std::string& file) {
   Scenario sc;
   sc.file = file;
@@ -171,74 +298,10 @@ Scenario loadScenario(const std::string& file) {
         fs::absolute(resolve(base, root.require<std::string>("config"))).lexically_normal();
     sc.config = services::loadConfig(sc.config_file);
   }
-  mapping::MappingOptions mopt = sc.config.mapping;
   sc.risk = sc.config.risk;
-
-  {  // lane_map
-    config::Section lm = root.child("lane_map");
-    sc.map_path = resolve(base, lm.require<std::string>("path"));
-    if (lm.has("format")) {
-      const std::string f = lm.require<std::string>("format");
-      const auto parsed = parseLaneMapFormat(f);
-      if (!parsed) {
-        lm.fail("format", "'" + f + "' is not one of yaml, lanelet2, av2");
-      }
-      sc.map_format = *parsed;
-    } else {
-      const auto guessed = guessLaneMapFormat(sc.map_path);
-      if (!guessed) {
-        lm.fail("path", "cannot tell the format from the extension; add lane_map.format");
-      }
-      sc.map_format = *guessed;
-    }
-    Lanelet2Options l2;
-    lm.get("origin_lat_deg", l2.origin_lat_deg);
-    lm.get("origin_lon_deg", l2.origin_lon_deg);
-    const bool has_origin = lm.has("origin_lat_deg") || lm.has("origin_lon_deg");
-    lm.finish();
-    std::string why;
-    if (!l2.IsValid(&why)) {
-      lm.fail("origin_lat_deg", why);
-    }
-    if (has_origin) {
-      sc.lanelet2 = l2;
-    }
-    const auto t0 = Clock::now();
-    sc.map = loadLaneMap(sc.map_path, sc.map_format, l2, Av2Options{});
-    sc.load_map_ms = msSince(t0);
-  }
-
-  {  // route
-    if (!root.has("route")) {
-      root.fail("route", "is required");
-    }
-    const auto ids = root.require<std::vector<long long>>("route");
-    sc.route_ids.assign(ids.begin(), ids.end());
-    try {
-      sc.route = Route::build(sc.map, sc.route_ids);
-    } catch (const RouteError& e) {
-      root.fail("route", e.what());
-    }
-  }
-
-  {  // ego
-    config::Section eg = root.child("ego");
-    const auto p = fixedVector(eg, "position_m", 2, true);
-    sc.ego.position_m = Position2d(p[0], p[1]);
-    eg.get("yaw_rad", sc.ego.yaw_rad);
-    eg.get("speed_mps", sc.ego.speed_mps);
-    eg.get("accel_mps2", sc.ego.accel_mps2);
-    eg.get("length_m", sc.ego.length_m);
-    eg.get("width_m", sc.ego.width_m);
-    eg.finish();
-    if (!(sc.ego.speed_mps >= 0.0) || !std::isfinite(sc.ego.speed_mps)) {
-      eg.fail("speed_mps", "must be finite and >= 0");
-    }
-    if (!std::isfinite(sc.ego.yaw_rad) || !std::isfinite(sc.ego.accel_mps2)) {
-      eg.fail("yaw_rad", "yaw_rad and accel_mps2 must be finite");
-    }
-  }
-
+  readLaneMapBlock(root, base, sc);
+  readRouteList(root, sc);
+  readEgoBlock(root, sc);
   {  // risk overrides
     config::Section rs = root.child("risk");
     config::readRiskOptions(rs, sc.risk);
@@ -248,56 +311,7 @@ Scenario loadScenario(const std::string& file) {
     config::Section rg = root.child("registration");
     config::readRegistrationOptions(rg, sc.config.registration);
   }
-
-  {  // visibility
-    config::Section vs = root.child("visibility");
-    const bool has_pgm = vs.has("pgm_yaml");
-    const bool has_clouds = vs.has("clouds");
-    if (has_pgm == has_clouds) {
-      vs.fail(has_pgm ? "clouds" : "pgm_yaml",
-              "give exactly one of visibility.pgm_yaml or visibility.clouds");
-    }
-    const auto t0 = Clock::now();
-    if (has_pgm) {
-      const std::string pgm = resolve(base, vs.require<std::string>("pgm_yaml"));
-      sc.grid = mapping::readVisibilityPgm(pgm);
-      sc.visibility_source = pgm;
-    } else {
-      config::Section ms = vs.child("mapping");
-      config::readMappingOptions(ms, mopt);
-      auto clouds = vs.children("clouds");
-      if (clouds.empty()) {
-        vs.fail("clouds", "must list at least one cloud");
-      }
-      mapping::MappingPipeline pipeline(mopt);
-      for (config::Section& c : clouds) {
-        const std::string path = resolve(base, c.require<std::string>("path"));
-        std::string fmt = "kitti";
-        c.get("format", fmt);
-        const auto format = mapping::cloudFormatFromName(fmt);
-        if (!format) {
-          c.fail("format", "'" + fmt + "' is not one of kitti, kitti5, pcd");
-        }
-        config::Section pose = c.child("pose");
-        const mapping::Pose3d T = readPose(pose);
-        const auto origin = fixedVector(c, "sensor_origin_m", 3, false, {0.0, 0.0, 0.0});
-        c.finish();
-        const mapping::PointCloud cloud = mapping::readCloud(path, *format);
-        mapping::MappingFrameResult fr =
-            pipeline.processFrame(cloud, T, Eigen::Vector3d(origin[0], origin[1], origin[2]));
-        sc.mapping_times.preprocess_ms += fr.times.preprocess_ms;
-        sc.mapping_times.octomap_ms += fr.times.octomap_ms;
-        sc.mapping_times.raster_ms += fr.times.raster_ms;
-        sc.mapping_times.total_ms += fr.times.total_ms;
-        sc.grid = std::move(fr.visibility);
-        sc.grid_vehicle = std::move(fr.visibility_vehicle);
-        sc.visibility_source = path;
-        ++sc.clouds;
-      }
-    }
-    vs.finish();
-    sc.visibility_ms = msSince(t0);
-  }
+  readVisibilityBlock(root, base, sc);
   root.finish();
   return sc;
 }
@@ -412,87 +426,79 @@ services::PlanInput planInput(const Scenario& sc, risk::RiskMethod method,
   throw ExitStatus{4};
 }
 
-void runRisk(const RiskArgs& a) {
-  const auto method = risk::parseRiskMethod(a.method);
-  if (!method) {
-    throw InvalidArgument("--method: '" + a.method + "' is not one of srq, particles, set-based");
-  }
-  Scenario sc = loadScenario(a.scenario);
-  const fs::path out(a.out);
-  std::error_code ec;
-  fs::create_directories(out, ec);
-  if (ec) {
-    throw IoError(a.out + ": cannot create directory (" + ec.message() + ")");
-  }
+/// Stage timings of one srq risk run [ms]: the risk stage (scene, then the SRQ stages, or a
+/// baseline as one call: assess = their sum), then the outputs.
+struct RiskTimes {
+  double scene_ms = 0.0, nodes_ms = 0.0, zones_ms = 0.0, profile_ms = 0.0, assess_ms = 0.0;
+  double paint_ms = 0.0, render_ms = 0.0, write_ms = 0.0;
+};
 
-  // Registration first (risk/registration.hpp): a scene that does not line up is not assessed.
-  const services::SrqConfig cfg = sc.config.forMethod(*method);
-  const risk::RegistrationCheck reg =
-      risk::checkRegistration(sc.map, sc.route, sc.grid, sc.ego, cfg.registration);
-  if (!reg.ok()) {
-    reportMisregistered(sc, *method, reg, out, a.pixels_per_cell);
-  }
-
-  // Risk stage, timed per stage (SRQ) or as one call (baselines).
+/// The risk stage, timed per stage (SRQ) or as one call (baselines).
+risk::RiskResult assessScenario(const Scenario& sc, risk::RiskMethod method, RiskTimes& times) {
   auto t0 = Clock::now();
   // From clouds: the vehicle raster for the vehicle stages, the pedestrian one for the zones.
   const bool two_rasters = !sc.grid_vehicle.cells.empty();
   const risk::RiskScene scene(sc.map, sc.route, two_rasters ? sc.grid_vehicle : sc.grid, sc.ego,
                               sc.risk, two_rasters ? &sc.grid : nullptr);
-  const double scene_ms = msSince(t0);
-  double nodes_ms = 0.0;
-  double zones_ms = 0.0;
-  double profile_ms = 0.0;
-  double assess_ms = 0.0;
+  times.scene_ms = msSince(t0);
   risk::RiskResult r;
-  if (*method == risk::RiskMethod::kSrq) {
+  if (method != risk::RiskMethod::kSrq) {
     t0 = Clock::now();
-    r.method = risk::RiskMethod::kSrq;
-    r.ego_route_s_m = scene.egoRouteS_m();
-    r.ego_reach_m = scene.egoReach_m();
-    r.filter_distance_m = scene.filterDistance_m();
-    r.nodes = risk::findNodes(scene, &r.excluded_node_count);
-    nodes_ms = msSince(t0);
-    t0 = Clock::now();
-    risk::PhantomZones z = risk::inferPhantomZones(scene, r.nodes);
-    r.dynamic_pvs = std::move(z.dynamic_pvs);
-    r.filtered_pvs_count = z.filtered_pvs_count;
-    r.static_pvs = z.static_pvs;
-    r.ppz = std::move(z.ppz);
-    zones_ms = msSince(t0);
-    t0 = Clock::now();
-    r.route_profile = risk::computeRouteProfile(r, sc.map, sc.route, sc.risk);
-    profile_ms = msSince(t0);
-    assess_ms = nodes_ms + zones_ms + profile_ms;
-  } else {
-    t0 = Clock::now();
-    r = risk::assessRisk(scene, *method);
-    assess_ms = msSince(t0);
+    r = risk::assessRisk(scene, method);
+    times.assess_ms = msSince(t0);
+    return r;
   }
   t0 = Clock::now();
+  r.method = risk::RiskMethod::kSrq;
+  r.ego_route_s_m = scene.egoRouteS_m();
+  r.ego_reach_m = scene.egoReach_m();
+  r.filter_distance_m = scene.filterDistance_m();
+  r.nodes = risk::findNodes(scene, &r.excluded_node_count);
+  times.nodes_ms = msSince(t0);
+  t0 = Clock::now();
+  risk::PhantomZones z = risk::inferPhantomZones(scene, r.nodes);
+  r.dynamic_pvs = std::move(z.dynamic_pvs);
+  r.filtered_pvs_count = z.filtered_pvs_count;
+  r.static_pvs = z.static_pvs;
+  r.ppz = std::move(z.ppz);
+  times.zones_ms = msSince(t0);
+  t0 = Clock::now();
+  r.route_profile = risk::computeRouteProfile(r, sc.map, sc.route, sc.risk);
+  times.profile_ms = msSince(t0);
+  times.assess_ms = times.nodes_ms + times.zones_ms + times.profile_ms;
+  return r;
+}
+
+/// risk.tiff, risk.png, the CSV files and plan_input.yaml of an assessed scenario.
+void writeRiskOutputs(const Scenario& sc, risk::RiskMethod method,
+                      const risk::RegistrationCheck& reg, const risk::RiskResult& r,
+                      const fs::path& out, int pixels_per_cell, RiskTimes& times) {
+  auto t0 = Clock::now();
   const FloatGrid risk_map = risk::paintRiskMap(r, sc.map, sc.route, sc.grid.geometry, sc.risk);
-  const double paint_ms = msSince(t0);
+  times.paint_ms = msSince(t0);
 
   t0 = Clock::now();
   services::HeatmapOptions hopt;
-  hopt.pixels_per_cell = a.pixels_per_cell;
+  hopt.pixels_per_cell = pixels_per_cell;
   services::HeatmapOverlay overlay;
   char title[256];
   std::snprintf(title, sizeof title, "srq risk  %s  |  %s  |  ego %.1f m/s at route s %.1f m",
-                std::string(risk::toString(*method)).c_str(),
+                std::string(risk::toString(method)).c_str(),
                 fs::path(sc.file).filename().string().c_str(), sc.ego.speed_mps, r.ego_route_s_m);
   overlay.title = title;
   const services::RgbImage img =
       services::renderHeatmap(sc.grid, risk_map, r, sc.map, sc.route, sc.ego, overlay, hopt);
-  const double render_ms = msSince(t0);
+  times.render_ms = msSince(t0);
   t0 = Clock::now();
   services::writePng(img, (out / "risk.png").string());
   services::writeFloatTiff(risk_map, (out / "risk.tiff").string());
   writeCsvFiles(out, r);
-  services::writePlanInput(planInput(sc, *method, reg, &r), (out / "plan_input.yaml").string());
-  const double write_ms = msSince(t0);
+  services::writePlanInput(planInput(sc, method, reg, &r), (out / "plan_input.yaml").string());
+  times.write_ms = msSince(t0);
+}
 
-  // Summary.
+void printSummary(const Scenario& sc, risk::RiskMethod method, const risk::RegistrationCheck& reg,
+                  const risk::RiskResult& r, const RiskTimes& times, const fs::path& out) {
   std::size_t n_static = 0;
   std::size_t n_relevant = 0;
   for (const auto& n : r.nodes) {
@@ -531,7 +537,7 @@ void runRisk(const RiskArgs& a) {
       sc.grid.count(CellState::kVisible), sc.grid.count(CellState::kOccluded),
       sc.grid.count(CellState::kOccupied));
   std::printf("method:       %s (T_pred %.2f s, v_max %.2f m/s, pedestrians %s)\n",
-              std::string(risk::toString(*method)).c_str(), sc.risk.t_pred_s,
+              std::string(risk::toString(method)).c_str(), sc.risk.t_pred_s,
               sc.risk.vehicle_v_max_mps, sc.risk.pedestrians_enabled ? "on" : "off");
   std::printf("nodes:        %zu (%zu static, %zu relevant; %zu excluded near vehicles)\n",
               r.nodes.size(), n_static, n_relevant, r.excluded_node_count);
@@ -556,17 +562,43 @@ void runRisk(const RiskArgs& a) {
     std::printf(" (preprocess %.2f, octomap %.2f, raster %.2f)", sc.mapping_times.preprocess_ms,
                 sc.mapping_times.octomap_ms, sc.mapping_times.raster_ms);
   }
-  std::printf("\n              risk scene %.3f", scene_ms);
-  if (*method == risk::RiskMethod::kSrq) {
-    std::printf(", nodes %.3f, zones %.3f, SRQ + route profile %.3f", nodes_ms, zones_ms,
-                profile_ms);
+  std::printf("\n              risk scene %.3f", times.scene_ms);
+  if (method == risk::RiskMethod::kSrq) {
+    std::printf(", nodes %.3f, zones %.3f, SRQ + route profile %.3f", times.nodes_ms,
+                times.zones_ms, times.profile_ms);
   }
   std::printf(", risk stage total %.3f\n              paint %.3f, render %.2f, write %.2f\n",
-              scene_ms + assess_ms, paint_ms, render_ms, write_ms);
+              times.scene_ms + times.assess_ms, times.paint_ms, times.render_ms, times.write_ms);
   std::printf(
       "wrote:        %s/{risk.tiff, risk.png, route_risk.csv, plan_input.yaml, nodes.csv, "
       "pvs.csv}\n",
       out.string().c_str());
+}
+
+void runRisk(const RiskArgs& a) {
+  const auto method = risk::parseRiskMethod(a.method);
+  if (!method) {
+    throw InvalidArgument("--method: '" + a.method + "' is not one of srq, particles, set-based");
+  }
+  Scenario sc = loadScenario(a.scenario);
+  const fs::path out(a.out);
+  std::error_code ec;
+  fs::create_directories(out, ec);
+  if (ec) {
+    throw IoError(a.out + ": cannot create directory (" + ec.message() + ")");
+  }
+
+  // Registration first (risk/registration.hpp): a scene that does not line up is not assessed.
+  const services::SrqConfig cfg = sc.config.forMethod(*method);
+  const risk::RegistrationCheck reg =
+      risk::checkRegistration(sc.map, sc.route, sc.grid, sc.ego, cfg.registration);
+  if (!reg.ok()) {
+    reportMisregistered(sc, *method, reg, out, a.pixels_per_cell);
+  }
+  RiskTimes times;
+  const risk::RiskResult r = assessScenario(sc, *method, times);
+  writeRiskOutputs(sc, *method, reg, r, out, a.pixels_per_cell, times);
+  printSummary(sc, *method, reg, r, times, out);
 }
 
 void addRiskCommand(CLI::App& app) {
