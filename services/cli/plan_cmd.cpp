@@ -176,6 +176,148 @@ void closeOut(std::FILE* f, const std::string& file) {
   }
 }
 
+/// The plan's start, stop point and reference speed: the options, else the plan input.
+struct PlanStart {
+  double v0 = 0.0;
+  double a0 = 0.0;
+  double s0 = 0.0;
+  std::optional<double> stop_s;
+  double v_ref = 0.0;
+};
+
+PlanStart planStart(const PlanArgs& a, const std::optional<services::PlanInput>& input,
+                    const services::SrqConfig& cfg) {
+  if (!a.v0_mps && !input) {
+    throw InvalidArgument("--v0: required without a plan input (plan_input.yaml beside " +
+                          a.route_risk + ", or --plan-input)");
+  }
+  PlanStart st;
+  st.v0 = a.v0_mps ? *a.v0_mps : input->ego_speed_mps;
+  st.a0 = a.a0_mps2 ? *a.a0_mps2 : (input ? input->ego_accel_mps2 : 0.0);
+  st.s0 = a.s0_m ? *a.s0_m : (input ? input->ego_route_s_m : 0.0);
+  st.stop_s = a.stop_s_m ? a.stop_s_m : input ? input->stop_route_s_m : std::nullopt;
+  if (!std::isfinite(st.v0) || st.v0 < 0.0) {
+    throw InvalidArgument("--v0: must be finite and >= 0");
+  }
+  if (!std::isfinite(st.a0) || !std::isfinite(st.s0)) {
+    throw InvalidArgument("--a0 / --s0: must be finite");
+  }
+  st.v_ref = a.v_ref_mps.value_or(cfg.planner.v_ref_mps);
+  if (!std::isfinite(st.v_ref) || st.v_ref < 0.0) {
+    throw InvalidArgument("--v-ref: must be finite and >= 0");
+  }
+  return st;
+}
+
+/// The route of the plan input: it gives the curvature and lane speed limits.
+Route routeOfPlanInput(const services::PlanInput& input, const std::string& input_file) {
+  const auto format = parseLaneMapFormat(input.lane_map_format);
+  if (!format) {
+    throw ConfigError(input_file + ": lane_map.format: '" + input.lane_map_format +
+                      "' is not one of yaml, lanelet2, av2");
+  }
+  Lanelet2Options l2;
+  if (input.origin_lat_deg && input.origin_lon_deg) {
+    l2.origin_lat_deg = *input.origin_lat_deg;
+    l2.origin_lon_deg = *input.origin_lon_deg;
+  }
+  const LaneMap lanes = loadLaneMap(input.lane_map_path, *format, l2);
+  try {
+    return Route::build(lanes, input.route);
+  } catch (const RouteError& e) {
+    throw ConfigError(input_file + ": route: " + e.what());
+  }
+}
+
+void writePlanCsvFiles(const PlanArgs& a, const planning::SpeedProfile& profile,
+                       const planning::SpeedLimitProfile& limits) {
+  std::FILE* out = openOut(a.out);
+  std::fprintf(out, "t_s,s_m,v_mps,a_mps2,j_mps3\n");
+  for (std::size_t k = 0; k < profile.t_s.size(); ++k) {
+    std::fprintf(out, "%.9g,%.9g,%.9g,%.9g,%.9g\n", profile.t_s[k], profile.s_m[k],
+                 profile.v_mps[k], profile.a_mps2[k], profile.j_mps3[k]);
+  }
+  closeOut(out, a.out);
+  if (!a.limits_out.empty()) {
+    std::FILE* lf = openOut(a.limits_out);
+    std::fprintf(lf, "s_m,v_limit_mps\n");
+    for (std::size_t i = 0; i < limits.s_m.size(); ++i) {
+      std::fprintf(lf, "%.9g,%.9g\n", limits.s_m[i], limits.v_limit_mps[i]);
+    }
+    closeOut(lf, a.limits_out);
+  }
+}
+
+/// What the limits are made of: the misregistered stop, or the route risk's clusters.
+void printLimitsSummary(const PlanArgs& a, const std::optional<services::PlanInput>& input,
+                        bool misregistered, std::size_t risk_samples, const PlanStart& st,
+                        bool have_route, const planning::SpeedLimitProfile& limits) {
+  if (misregistered) {
+    std::printf("misregistered scene (%s): not assessed, the limit is 0 m/s (stop)\n",
+                input->reason.c_str());
+  } else {
+    std::printf("route risk: %zu samples from %s, %zu clusters", risk_samples, a.route_risk.c_str(),
+                limits.clusters.size());
+    if (st.stop_s) {
+      std::printf(", stop point at s = %.2f m", *st.stop_s);
+    }
+    std::printf("%s\n", have_route ? ", curvature and lane limits from the route"
+                                   : ", no route: road limit only");
+  }
+  for (const planning::RiskCluster& c : limits.clusters) {
+    std::printf("  %s cluster s = [%.2f, %.2f] m, p_c = %.2f m, r_c = %.6g, ",
+                planning::toString(c.risk_class), c.s_begin_m, c.s_end_m, c.weighted_s_m,
+                c.total_risk);
+    if (c.hasLimit()) {
+      std::printf("limit %.2f m/s on [%.2f, %.2f] m\n", c.v_limit_mps, c.apply_begin_m,
+                  c.apply_end_m);
+    } else {
+      std::printf("no limit (r_c < c_th_min)\n");
+    }
+  }
+}
+
+void printPlanSummary(const planning::SpeedProfile& profile) {
+  const planning::PlannerSummary& sum = profile.summary;
+  std::printf("plan: status %s, usable %s, %zu knots over %.2f s\n", planning::toString(sum.status),
+              sum.usable ? "yes" : "no", profile.t_s.size(),
+              profile.t_s.empty() ? 0.0 : profile.t_s.back());
+  std::printf("  termination: %s\n", sum.termination.c_str());
+  std::printf("  ceres iterations %d, outer iterations %d, final cost %.6g\n", sum.iterations,
+              sum.outer_iterations, sum.final_cost);
+  std::printf("  max limit violation %.4g m/s, max bound violation %.3g, kinematic residual %.3g\n",
+              sum.max_limit_violation_mps, sum.max_bound_violation, sum.max_kinematic_residual);
+  if (!profile.v_mps.empty()) {
+    std::printf("  v: %.2f -> %.2f m/s, s: %.2f -> %.2f m, discomfort score %.4g m/s^2\n",
+                profile.v_mps.front(), profile.v_mps.back(), profile.s_m.front(),
+                profile.s_m.back(), planning::discomfortScore(profile.t_s, profile.a_mps2));
+  }
+}
+
+/// Exit status 1 when the profile written is the braking profile (infeasible start or solver
+/// failure).
+void failUnlessPlanned(planning::PlanStatus status, const PlanStart& st,
+                       const services::SrqConfig& cfg) {
+  if (status == planning::PlanStatus::kInfeasibleStart) {
+    std::fprintf(stderr,
+                 "srq plan: infeasible start: from s0 = %.2f m at v0 = %.2f m/s the ego cannot "
+                 "stay under the speed limit even braking at a_min %.1f m/s^2%s; the profile "
+                 "written is that full-braking profile\n",
+                 st.s0, st.v0, cfg.planner.a_min_mps2,
+                 st.stop_s ? (" (the stop point at s = " + std::to_string(*st.stop_s) +
+                              " m minus the stop margin is closer than the braking distance)")
+                                 .c_str()
+                           : "");
+    throw ExitStatus{1};
+  }
+  if (status == planning::PlanStatus::kSolverFailure) {
+    std::fprintf(stderr,
+                 "srq plan: the optimiser failed; the profile written is the braking "
+                 "fallback\n");
+    throw ExitStatus{1};  // the files hold the braking fallback
+  }
+}
+
 void runPlan(const PlanArgs& a) {
   std::string input_file;
   const std::optional<services::PlanInput> input = findPlanInput(a, &input_file);
@@ -193,45 +335,10 @@ void runPlan(const PlanArgs& a) {
     }
     cfg = cfg.forMethod(*method);
   }
-  if (!a.v0_mps && !input) {
-    throw InvalidArgument("--v0: required without a plan input (plan_input.yaml beside " +
-                          a.route_risk + ", or --plan-input)");
-  }
-  const double v0 = a.v0_mps ? *a.v0_mps : input->ego_speed_mps;
-  const double a0 = a.a0_mps2 ? *a.a0_mps2 : (input ? input->ego_accel_mps2 : 0.0);
-  const double s0 = a.s0_m ? *a.s0_m : (input ? input->ego_route_s_m : 0.0);
-  const std::optional<double> stop_s = a.stop_s_m ? a.stop_s_m
-                                       : input    ? input->stop_route_s_m
-                                                  : std::nullopt;
-  if (!std::isfinite(v0) || v0 < 0.0) {
-    throw InvalidArgument("--v0: must be finite and >= 0");
-  }
-  if (!std::isfinite(a0) || !std::isfinite(s0)) {
-    throw InvalidArgument("--a0 / --s0: must be finite");
-  }
-  const double v_ref = a.v_ref_mps.value_or(cfg.planner.v_ref_mps);
-  if (!std::isfinite(v_ref) || v_ref < 0.0) {
-    throw InvalidArgument("--v-ref: must be finite and >= 0");
-  }
-  // The route of the plan input gives the curvature and lane speed limits.
+  const PlanStart st = planStart(a, input, cfg);
   std::optional<Route> route;
   if (input) {
-    const auto format = parseLaneMapFormat(input->lane_map_format);
-    if (!format) {
-      throw ConfigError(input_file + ": lane_map.format: '" + input->lane_map_format +
-                        "' is not one of yaml, lanelet2, av2");
-    }
-    Lanelet2Options l2;
-    if (input->origin_lat_deg && input->origin_lon_deg) {
-      l2.origin_lat_deg = *input->origin_lat_deg;
-      l2.origin_lon_deg = *input->origin_lon_deg;
-    }
-    const LaneMap lanes = loadLaneMap(input->lane_map_path, *format, l2);
-    try {
-      route = Route::build(lanes, input->route);
-    } catch (const RouteError& e) {
-      throw ConfigError(input_file + ": route: " + e.what());
-    }
+    route = routeOfPlanInput(*input, input_file);
   }
   const bool misregistered = input && input->status == "misregistered";
   std::vector<double> s_m, vehicle_risk, pedestrian_risk;
@@ -239,72 +346,22 @@ void runPlan(const PlanArgs& a) {
     readRouteRisk(a.route_risk, s_m, vehicle_risk, pedestrian_risk);
   }
   const planning::SpeedLimitProfile limits =
-      misregistered ? planning::stopLimits(std::min(0.0, s0), std::max(route->length_m(), s0),
+      misregistered ? planning::stopLimits(std::min(0.0, st.s0), std::max(route->length_m(), st.s0),
                                            cfg.speed_limits)
-                    : planning::computeSpeedLimits(s_m, vehicle_risk, pedestrian_risk, stop_s,
+                    : planning::computeSpeedLimits(s_m, vehicle_risk, pedestrian_risk, st.stop_s,
                                                    route ? &*route : nullptr, cfg.speed_limits);
   const planning::SpeedProfile profile = planning::planSpeedProfile(
-      limits, planning::startFromMeasured(s0, v0, a0, cfg.planner), v_ref, cfg.planner);
+      limits, planning::startFromMeasured(st.s0, st.v0, st.a0, cfg.planner), st.v_ref, cfg.planner);
+  writePlanCsvFiles(a, profile, limits);
 
-  std::FILE* out = openOut(a.out);
-  std::fprintf(out, "t_s,s_m,v_mps,a_mps2,j_mps3\n");
-  for (std::size_t k = 0; k < profile.t_s.size(); ++k) {
-    std::fprintf(out, "%.9g,%.9g,%.9g,%.9g,%.9g\n", profile.t_s[k], profile.s_m[k],
-                 profile.v_mps[k], profile.a_mps2[k], profile.j_mps3[k]);
-  }
-  closeOut(out, a.out);
-  if (!a.limits_out.empty()) {
-    std::FILE* lf = openOut(a.limits_out);
-    std::fprintf(lf, "s_m,v_limit_mps\n");
-    for (std::size_t i = 0; i < limits.s_m.size(); ++i) {
-      std::fprintf(lf, "%.9g,%.9g\n", limits.s_m[i], limits.v_limit_mps[i]);
-    }
-    closeOut(lf, a.limits_out);
-  }
-
-  const planning::PlannerSummary& sum = profile.summary;
   if (input) {
     std::printf("plan input: %s (status %s, method %s, route of %zu lanes, %.1f m)\n",
                 input_file.c_str(), input->status.c_str(), input->method.c_str(),
                 input->route.size(), route->length_m());
   }
-  std::printf("start: s0 = %.2f m, v0 = %.2f m/s, a0 = %.2f m/s^2\n", s0, v0, a0);
-  if (misregistered) {
-    std::printf("misregistered scene (%s): not assessed, the limit is 0 m/s (stop)\n",
-                input->reason.c_str());
-  } else {
-    std::printf("route risk: %zu samples from %s, %zu clusters", s_m.size(), a.route_risk.c_str(),
-                limits.clusters.size());
-    if (stop_s) {
-      std::printf(", stop point at s = %.2f m", *stop_s);
-    }
-    std::printf("%s\n", route ? ", curvature and lane limits from the route"
-                              : ", no route: road limit only");
-  }
-  for (const planning::RiskCluster& c : limits.clusters) {
-    std::printf("  %s cluster s = [%.2f, %.2f] m, p_c = %.2f m, r_c = %.6g, ",
-                planning::toString(c.risk_class), c.s_begin_m, c.s_end_m, c.weighted_s_m,
-                c.total_risk);
-    if (c.hasLimit()) {
-      std::printf("limit %.2f m/s on [%.2f, %.2f] m\n", c.v_limit_mps, c.apply_begin_m,
-                  c.apply_end_m);
-    } else {
-      std::printf("no limit (r_c < c_th_min)\n");
-    }
-  }
-  std::printf("plan: status %s, usable %s, %zu knots over %.2f s\n", planning::toString(sum.status),
-              sum.usable ? "yes" : "no", profile.t_s.size(),
-              profile.t_s.empty() ? 0.0 : profile.t_s.back());
-  std::printf("  termination: %s\n", sum.termination.c_str());
-  std::printf("  ceres iterations %d, outer iterations %d, final cost %.6g\n", sum.iterations,
-              sum.outer_iterations, sum.final_cost);
-  std::printf("  max limit violation %.4g m/s, max bound violation %.3g, kinematic residual %.3g\n",
-              sum.max_limit_violation_mps, sum.max_bound_violation, sum.max_kinematic_residual);
-  if (!profile.v_mps.empty()) {
-    std::printf("  v: %.2f -> %.2f m/s, s: %.2f -> %.2f m, discomfort score %.4g m/s^2\n",
-                profile.v_mps.front(), profile.v_mps.back(), profile.s_m.front(),
-                profile.s_m.back(), planning::discomfortScore(profile.t_s, profile.a_mps2));
-  }
+  std::printf("start: s0 = %.2f m, v0 = %.2f m/s, a0 = %.2f m/s^2\n", st.s0, st.v0, st.a0);
+  printLimitsSummary(a, input, misregistered, s_m.size(), st, route.has_value(), limits);
+  printPlanSummary(profile);
   std::printf("wrote %s%s%s\n", a.out.c_str(), a.limits_out.empty() ? "" : ", ",
               a.limits_out.c_str());
   std::fflush(stdout);
@@ -313,24 +370,7 @@ void runPlan(const PlanArgs& a) {
                  input_file.c_str());
     throw ExitStatus{4};
   }
-  if (sum.status == planning::PlanStatus::kInfeasibleStart) {
-    std::fprintf(stderr,
-                 "srq plan: infeasible start: from s0 = %.2f m at v0 = %.2f m/s the ego cannot "
-                 "stay under the speed limit even braking at a_min %.1f m/s^2%s; the profile "
-                 "written is that full-braking profile\n",
-                 s0, v0, cfg.planner.a_min_mps2,
-                 stop_s ? (" (the stop point at s = " + std::to_string(*stop_s) +
-                           " m minus the stop margin is closer than the braking distance)")
-                              .c_str()
-                        : "");
-    throw ExitStatus{1};
-  }
-  if (sum.status == planning::PlanStatus::kSolverFailure) {
-    std::fprintf(stderr,
-                 "srq plan: the optimiser failed; the profile written is the braking "
-                 "fallback\n");
-    throw ExitStatus{1};  // the files hold the braking fallback
-  }
+  failUnlessPlanned(profile.summary.status, st, cfg);
 }
 
 void addPlanCommand(CLI::App& app) {
