@@ -51,22 +51,25 @@ double parseNumber(const std::string& text, const std::string& what) {
   return v;
 }
 
-void runLanes(const LanesArgs& args) {
-  LaneMapFormat format{};
+/// --format, else the format the file's extension names.
+LaneMapFormat laneMapFormatOf(const LanesArgs& args) {
   if (!args.format.empty()) {
     const auto parsed = parseLaneMapFormat(args.format);
     if (!parsed) {
       throw InvalidArgument("--format: '" + args.format + "' is not one of yaml, lanelet2, av2");
     }
-    format = *parsed;
-  } else {
-    const auto guessed = guessLaneMapFormat(args.map_path);
-    if (!guessed) {
-      throw InvalidArgument(args.map_path +
-                            ": cannot tell the format from the extension; pass --format");
-    }
-    format = *guessed;
+    return *parsed;
   }
+  const auto guessed = guessLaneMapFormat(args.map_path);
+  if (!guessed) {
+    throw InvalidArgument(args.map_path +
+                          ": cannot tell the format from the extension; pass --format");
+  }
+  return *guessed;
+}
+
+/// The Lanelet2 options with the --origin projection origin, if given.
+Lanelet2Options lanelet2Options(const LanesArgs& args) {
   Lanelet2Options lanelet2;
   if (!args.origin.empty()) {
     const auto parts = splitCommas(args.origin);
@@ -80,9 +83,12 @@ void runLanes(const LanesArgs& args) {
       throw InvalidArgument("--origin: " + why);
     }
   }
-  LaneMapLoadReport report;
-  const LaneMap map = loadLaneMap(args.map_path, format, lanelet2, Av2Options{}, &report);
+  return lanelet2;
+}
 
+/// Lane count, widths, length, links and what the loader left out.
+void printMapSummary(const LanesArgs& args, LaneMapFormat format, const LaneMap& map,
+                     const LaneMapLoadReport& report) {
   std::vector<double> widths;
   double total_length_m = 0.0;
   std::size_t links = 0;
@@ -98,8 +104,6 @@ void runLanes(const LanesArgs& args) {
     const std::size_t n = widths.size();
     return n % 2 == 1 ? widths[n / 2] : 0.5 * (widths[n / 2 - 1] + widths[n / 2]);
   };
-
-  std::cout << std::fixed << std::setprecision(2);
   std::cout << "map:              " << args.map_path << " (" << laneMapFormatName(format) << ")\n";
   std::cout << "lanes:            " << map.size() << " (" << intersections
             << " in intersections)\n";
@@ -116,48 +120,67 @@ void runLanes(const LanesArgs& args) {
     std::cout << "dropped links:    " << report.dropped_dangling_links
               << " (to lanes outside the file)\n";
   }
+}
+
+/// --near: the lanes within --radius of the point, nearest first, with their successors.
+void printLanesNear(const LanesArgs& args, const LaneMap& map) {
+  const auto parts = splitCommas(args.near);
+  if (parts.size() != 2) {
+    throw InvalidArgument("--near: expected X,Y [m] in the map frame, got '" + args.near + "'");
+  }
+  if (!(args.radius_m > 0.0)) {
+    throw InvalidArgument("--radius: must be > 0 m");
+  }
+  const Position2d p(parseNumber(parts[0], "--near x"), parseNumber(parts[1], "--near y"));
+  const std::vector<LaneId> near = map.lanesNear(p, args.radius_m);
+  std::cout << "near:             " << near.size() << " lane(s) within " << args.radius_m
+            << " m of (" << p.x() << ", " << p.y() << "), nearest first\n";
+  for (const LaneId id : near) {
+    const Lane& lane = map.at(id);
+    const FrenetPoint f = lane.centerline.project(p);
+    std::string succ;
+    for (const LaneId s : lane.successors) {
+      succ += (succ.empty() ? "" : ",") + std::to_string(s);
+    }
+    std::cout << "  lane " << id << ": " << lane.centerline.distanceTo(p) << " m away, s " << f.s_m
+              << " of " << lane.centerline.length_m() << " m, width " << lane.width_m << " m"
+              << (lane.is_intersection ? ", in an intersection" : "")
+              << ", successors: " << (succ.empty() ? "none" : succ) << "\n";
+  }
+}
+
+/// --route: the lane ids, built into a route (each a successor of the one before).
+void printRoute(const LanesArgs& args, const LaneMap& map) {
+  std::vector<LaneId> ids;
+  for (const auto& part : splitCommas(args.route)) {
+    std::size_t used = 0;
+    long long id = 0;
+    try {
+      id = std::stoll(part, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (used == 0 || used != part.size()) {
+      throw InvalidArgument("--route: '" + part + "' is not a lane id");
+    }
+    ids.push_back(id);
+  }
+  const Route route = Route::build(map, ids);
+  std::cout << "route:            " << args.route << ", " << route.length_m() << " m\n";
+}
+
+void runLanes(const LanesArgs& args) {
+  const LaneMapFormat format = laneMapFormatOf(args);
+  const Lanelet2Options lanelet2 = lanelet2Options(args);
+  LaneMapLoadReport report;
+  const LaneMap map = loadLaneMap(args.map_path, format, lanelet2, Av2Options{}, &report);
+  std::cout << std::fixed << std::setprecision(2);
+  printMapSummary(args, format, map, report);
   if (!args.near.empty()) {
-    const auto parts = splitCommas(args.near);
-    if (parts.size() != 2) {
-      throw InvalidArgument("--near: expected X,Y [m] in the map frame, got '" + args.near + "'");
-    }
-    if (!(args.radius_m > 0.0)) {
-      throw InvalidArgument("--radius: must be > 0 m");
-    }
-    const Position2d p(parseNumber(parts[0], "--near x"), parseNumber(parts[1], "--near y"));
-    const std::vector<LaneId> near = map.lanesNear(p, args.radius_m);
-    std::cout << "near:             " << near.size() << " lane(s) within " << args.radius_m
-              << " m of (" << p.x() << ", " << p.y() << "), nearest first\n";
-    for (const LaneId id : near) {
-      const Lane& lane = map.at(id);
-      const FrenetPoint f = lane.centerline.project(p);
-      std::string succ;
-      for (const LaneId s : lane.successors) {
-        succ += (succ.empty() ? "" : ",") + std::to_string(s);
-      }
-      std::cout << "  lane " << id << ": " << lane.centerline.distanceTo(p) << " m away, s "
-                << f.s_m << " of " << lane.centerline.length_m() << " m, width " << lane.width_m
-                << " m" << (lane.is_intersection ? ", in an intersection" : "")
-                << ", successors: " << (succ.empty() ? "none" : succ) << "\n";
-    }
+    printLanesNear(args, map);
   }
   if (!args.route.empty()) {
-    std::vector<LaneId> ids;
-    for (const auto& part : splitCommas(args.route)) {
-      std::size_t used = 0;
-      long long id = 0;
-      try {
-        id = std::stoll(part, &used);
-      } catch (const std::exception&) {
-        used = 0;
-      }
-      if (used == 0 || used != part.size()) {
-        throw InvalidArgument("--route: '" + part + "' is not a lane id");
-      }
-      ids.push_back(id);
-    }
-    const Route route = Route::build(map, ids);
-    std::cout << "route:            " << args.route << ", " << route.length_m() << " m\n";
+    printRoute(args, map);
   }
   if (!args.out_yaml.empty()) {
     writeLaneMapYaml(map, args.out_yaml);
