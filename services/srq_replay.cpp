@@ -8,6 +8,7 @@
 #include <spdlog/spdlog.h>
 
 #include <CLI/CLI.hpp>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -32,13 +33,7 @@ double wallNow() {
   return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
-  CLI::App app{
-      "srq-replay: publishes a recording's clouds (rt/points) and ego states (rt/ego_state) over "
-      "DDS. Stamps are the recording's (shifted by whole recording spans when looping) unless "
-      "--restamp."};
+struct ReplayOptions {
   std::string recording_dir;
   double rate_hz = 10.0;
   int loops = 1;
@@ -49,170 +44,226 @@ int main(int argc, char** argv) {
   int wait_readers = 1;
   double wait_timeout_s = 30.0;
   int depth = 10;
+  double settle_s = 0.5;
   std::vector<std::string> fault_texts;
-  app.add_option("--recording", recording_dir, "recording directory (or its recording.yaml)")
+};
+
+void addOptions(CLI::App& app, ReplayOptions& o) {
+  app.add_option("--recording", o.recording_dir, "recording directory (or its recording.yaml)")
       ->required();
-  app.add_option("--rate", rate_hz, "[Hz] frames per second")->check(CLI::PositiveNumber);
-  app.add_option("--loops", loops, "play the recording this many times")
+  app.add_option("--rate", o.rate_hz, "[Hz] frames per second")->check(CLI::PositiveNumber);
+  app.add_option("--loops", o.loops, "play the recording this many times")
       ->check(CLI::PositiveNumber);
-  app.add_option("--duration", duration_s,
+  app.add_option("--duration", o.duration_s,
                  "[s] loop the recording for this long instead of --loops (0 = off)");
-  app.add_flag("--restamp", restamp,
+  app.add_flag("--restamp", o.restamp,
                "stamp every frame with the wall clock at publication (latency measurements)");
-  app.add_option("--domain-id", domain_id, "DDS domain id (default: Cyclone's default)");
-  app.add_option("--partition", partition, "DDS partition (default: none)");
-  app.add_option("--wait-readers", wait_readers,
+  app.add_option("--domain-id", o.domain_id, "DDS domain id (default: Cyclone's default)");
+  app.add_option("--partition", o.partition, "DDS partition (default: none)");
+  app.add_option("--wait-readers", o.wait_readers,
                  "wait until this many readers are matched on rt/points and on rt/ego_state "
                  "before publishing (0: publish at once)")
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber);
-  app.add_option("--wait-timeout", wait_timeout_s, "[s] bound of --wait-readers")
+  app.add_option("--wait-timeout", o.wait_timeout_s, "[s] bound of --wait-readers")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
-  app.add_option("--depth", depth, "KEEP_LAST history depth")->check(CLI::PositiveNumber);
-  double settle_s = 0.5;
-  app.add_option("--settle", settle_s,
+  app.add_option("--depth", o.depth, "KEEP_LAST history depth")->check(CLI::PositiveNumber);
+  app.add_option("--settle", o.settle_s,
                  "[s] pause between the readers' match and the first frame: a BEST_EFFORT reader "
                  "drops the samples of a writer it has not discovered yet, and the two sides "
                  "finish discovery at different times")
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber);
-  app.add_option("--fault", fault_texts,
+  app.add_option("--fault", o.fault_texts,
                  "inject a sensor fault at published frame K (from 0, across loops; repeatable): "
                  "drop@K (cloud lost, ego state sent), duplicate@K, swap@K (K and K+1 out of "
                  "order), sparse@K (10 points), half@K (azimuths [0, 180) deg removed), "
                  "stall@K[:S] (nothing for S s, default 2, before K)");
-  CLI11_PARSE(app, argc, argv);
+}
 
-  try {
-    const auto& stop = srq::dds::installStopSignals();
-    const srq::services::Recording rec = srq::services::loadRecording(recording_dir);
-    if (rec.frames.empty()) {
-      throw srq::InputError(rec.manifest_file + ": no frames");
+/// Every cloud of the recording, read and converted once: publication timing must not depend
+/// on the disk.
+struct ReplayClouds {
+  std::string frame_id;
+  std::vector<srq::mapping::PointCloud> raw;
+  std::vector<srq::dds::PointCloud2Message> messages;
+};
+
+ReplayClouds readClouds(const srq::services::Recording& rec) {
+  ReplayClouds c;
+  c.frame_id = rec.clouds_in_ego_frame ? "base_link" : "lidar";
+  for (const srq::services::RecordingFrame& f : rec.frames) {
+    const auto format = srq::mapping::cloudFormatFromName(f.format);
+    if (!format) {
+      throw srq::InputError(f.cloud_file + ": unknown cloud format '" + f.format + "'");
     }
-    std::vector<srq::dds::SensorFault> faults;
-    for (const std::string& t : fault_texts) {
-      faults.push_back(srq::dds::parseSensorFault(t));
+    c.raw.push_back(srq::mapping::readCloud(f.cloud_file, *format));
+    c.messages.push_back(srq::dds::toPointCloud2(c.raw.back(), {0.0, c.frame_id}));
+  }
+  return c;
+}
+
+using PointsWriter = srq::dds::Writer<srq::dds::msg::PointCloud2>;
+using EgoWriter = srq::dds::Writer<srq::dds::msg::EgoState>;
+
+/// Waits for --wait-readers readers on both topics. False when interrupted.
+/// @throws IoError when they are not there within --wait-timeout.
+bool waitForReaders(const PointsWriter& w_points, const EgoWriter& w_ego, const ReplayOptions& o,
+                    const std::atomic<bool>& stop) {
+  namespace topics = srq::dds::topics;
+  const auto want = static_cast<std::size_t>(o.wait_readers);
+  const auto deadline = Clock::now() + std::chrono::duration_cast<Clock::duration>(
+                                           std::chrono::duration<double>(o.wait_timeout_s));
+  std::fprintf(stderr, "srq-replay: waiting for %d reader(s) on %s and %s (up to %.0f s) ...\n",
+               o.wait_readers, topics::kPoints, topics::kEgoState, o.wait_timeout_s);
+  while ((w_points.matchedReaders() < want || w_ego.matchedReaders() < want) &&
+         Clock::now() < deadline && !stop.load()) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  if (stop.load()) {
+    return false;
+  }
+  if (w_points.matchedReaders() < want || w_ego.matchedReaders() < want) {
+    throw srq::IoError(
+        "no perception service after " + std::to_string(std::lround(o.wait_timeout_s)) +
+        " s: " + std::to_string(w_points.matchedReaders()) + " reader(s) on " + topics::kPoints +
+        ", " + std::to_string(w_ego.matchedReaders()) + " on " + topics::kEgoState + ", wanted " +
+        std::to_string(o.wait_readers) +
+        " (start srq-perception-service with the same CYCLONEDDS_URI, domain and partition, "
+        "or pass --wait-readers 0 to publish without readers)");
+  }
+  return true;
+}
+
+/// The edited clouds of the faulty frames by step index, made before the clock starts.
+std::map<std::size_t, srq::dds::PointCloud2Message> editedClouds(
+    const std::vector<srq::dds::ReplayStep>& steps, const ReplayClouds& clouds,
+    const srq::services::Recording& rec) {
+  const std::size_t n = rec.frames.size();
+  std::map<std::size_t, srq::dds::PointCloud2Message> edited;
+  for (std::size_t j = 0; j < steps.size(); ++j) {
+    const srq::dds::ReplayStep& st = steps[j];
+    if (st.edit == srq::dds::CloudEdit::kNone) {
+      continue;
     }
-    // Read and convert every cloud once: publication timing must not depend on the disk.
-    const std::string frame_id = rec.clouds_in_ego_frame ? "base_link" : "lidar";
-    std::vector<srq::mapping::PointCloud> raw;
-    std::vector<srq::dds::PointCloud2Message> clouds;
-    for (const srq::services::RecordingFrame& f : rec.frames) {
-      const auto format = srq::mapping::cloudFormatFromName(f.format);
-      if (!format) {
-        throw srq::InputError(f.cloud_file + ": unknown cloud format '" + f.format + "'");
-      }
-      raw.push_back(srq::mapping::readCloud(f.cloud_file, *format));
-      clouds.push_back(srq::dds::toPointCloud2(raw.back(), {0.0, frame_id}));
+    const srq::mapping::PointCloud& c = clouds.raw[st.frame % n];
+    edited.emplace(
+        j, srq::dds::toPointCloud2(st.edit == srq::dds::CloudEdit::kSparse
+                                       ? srq::dds::sparseCloud(c)
+                                       : srq::dds::halfAzimuthCloud(c, rec.sensorOriginCloud()),
+                                   {0.0, clouds.frame_id}));
+  }
+  return edited;
+}
+
+/// Publishes the schedule at --rate: per step the ego state, then the cloud (unless dropped),
+/// with the same stamp. Returns the number of clouds published.
+std::size_t publish(const srq::services::Recording& rec, ReplayClouds& clouds,
+                    const std::vector<srq::dds::ReplayStep>& steps, const ReplayOptions& o,
+                    PointsWriter& w_points, EgoWriter& w_ego, const std::atomic<bool>& stop) {
+  const std::size_t n = rec.frames.size();
+  const double span_s = rec.frames.back().stamp_s - rec.frames.front().stamp_s;
+  const double loop_shift_s =
+      span_s + (n > 1 ? span_s / static_cast<double>(n - 1) : 1.0 / o.rate_hz);
+  std::map<std::size_t, srq::dds::PointCloud2Message> edited = editedClouds(steps, clouds, rec);
+  const auto period = std::chrono::duration<double>(1.0 / o.rate_hz);
+  auto t0 = Clock::now();
+  std::size_t published = 0;
+  for (std::size_t j = 0; j < steps.size() && !stop.load(); ++j) {
+    const srq::dds::ReplayStep& st = steps[j];
+    if (st.pause_before_s > 0.0) {
+      std::fprintf(stderr, "srq-replay: fault: stall of %.1f s before frame %zu\n",
+                   st.pause_before_s, st.slot);
+      t0 += std::chrono::duration_cast<Clock::duration>(
+          std::chrono::duration<double>(st.pause_before_s));
     }
-    if (domain_id && (*domain_id < 0 || *domain_id > 232)) {
-      throw srq::ConfigError("--domain-id: must be in 0..232");
+    std::this_thread::sleep_until(
+        t0 + std::chrono::duration_cast<Clock::duration>(period * static_cast<double>(st.slot)));
+    if (stop.load()) {
+      break;
     }
-    srq::dds::Participant participant(
-        domain_id ? std::optional<std::uint32_t>(static_cast<std::uint32_t>(*domain_id))
+    const std::size_t k = st.frame;
+    const std::size_t i = k % n;
+    const srq::services::RecordingFrame& f = rec.frames[i];
+    const double stamp =
+        o.restamp ? wallNow() : f.stamp_s + loop_shift_s * static_cast<double>(k / n);
+    srq::dds::StampedEgoState ego;
+    ego.stamp_s = stamp;
+    ego.pose_map = f.ego_pose_map;
+    ego.speed_mps = f.speed_mps;
+    ego.accel_mps2 = f.accel_mps2;
+    srq::dds::EgoStateMessage em = srq::dds::toEgoStateMessage(ego, "map");
+    w_ego.write(em.view());
+    if (!st.cloud) {
+      std::fprintf(stderr, "srq-replay: fault: frame %zu: cloud dropped (ego state sent)\n", k);
+      continue;
+    }
+    const auto e = edited.find(j);
+    srq::dds::PointCloud2Message& cm = e != edited.end() ? e->second : clouds.messages[i];
+    cm.header.stamp_s = stamp;
+    w_points.write(cm.view());
+    ++published;
+  }
+  return published;
+}
+
+int replay(const ReplayOptions& o) {
+  const auto& stop = srq::dds::installStopSignals();
+  const srq::services::Recording rec = srq::services::loadRecording(o.recording_dir);
+  if (rec.frames.empty()) {
+    throw srq::InputError(rec.manifest_file + ": no frames");
+  }
+  std::vector<srq::dds::SensorFault> faults;
+  for (const std::string& t : o.fault_texts) {
+    faults.push_back(srq::dds::parseSensorFault(t));
+  }
+  ReplayClouds clouds = readClouds(rec);
+  if (o.domain_id && (*o.domain_id < 0 || *o.domain_id > 232)) {
+    throw srq::ConfigError("--domain-id: must be in 0..232");
+  }
+  srq::dds::Participant participant(
+      o.domain_id ? std::optional<std::uint32_t>(static_cast<std::uint32_t>(*o.domain_id))
                   : std::nullopt);
-    namespace topics = srq::dds::topics;
-    srq::dds::Topic<srq::dds::msg::PointCloud2> t_points(participant, topics::kPoints);
-    srq::dds::Topic<srq::dds::msg::EgoState> t_ego(participant, topics::kEgoState);
-    srq::dds::Writer<srq::dds::msg::PointCloud2> w_points(
-        participant, t_points, topics::qosFor(topics::kPoints, depth, partition));
-    srq::dds::Writer<srq::dds::msg::EgoState> w_ego(
-        participant, t_ego, topics::qosFor(topics::kEgoState, depth, partition));
-    if (wait_readers > 0) {
-      const auto want = static_cast<std::size_t>(wait_readers);
-      const auto deadline = Clock::now() + std::chrono::duration_cast<Clock::duration>(
-                                               std::chrono::duration<double>(wait_timeout_s));
-      std::fprintf(stderr, "srq-replay: waiting for %d reader(s) on %s and %s (up to %.0f s) ...\n",
-                   wait_readers, topics::kPoints, topics::kEgoState, wait_timeout_s);
-      while ((w_points.matchedReaders() < want || w_ego.matchedReaders() < want) &&
-             Clock::now() < deadline && !stop.load()) {
-        std::this_thread::sleep_for(std::chrono::milliseconds(20));
-      }
-      if (stop.load()) {
-        std::printf("srq-replay: published 0 frames of %s (interrupted)\n", rec.name.c_str());
-        return 0;
-      }
-      if (w_points.matchedReaders() < want || w_ego.matchedReaders() < want) {
-        throw srq::IoError(
-            "no perception service after " + std::to_string(std::lround(wait_timeout_s)) +
-            " s: " + std::to_string(w_points.matchedReaders()) + " reader(s) on " +
-            topics::kPoints + ", " + std::to_string(w_ego.matchedReaders()) + " on " +
-            topics::kEgoState + ", wanted " + std::to_string(wait_readers) +
-            " (start srq-perception-service with the same CYCLONEDDS_URI, domain and partition, "
-            "or pass --wait-readers 0 to publish without readers)");
-      }
-    }
-
-    if (wait_readers > 0 && settle_s > 0.0) {
-      std::this_thread::sleep_for(std::chrono::duration<double>(settle_s));
-    }
-    const std::size_t n = rec.frames.size();
-    const double span_s = rec.frames.back().stamp_s - rec.frames.front().stamp_s;
-    const double loop_shift_s =
-        span_s + (n > 1 ? span_s / static_cast<double>(n - 1) : 1.0 / rate_hz);
-    const std::size_t total = duration_s > 0.0
-                                  ? static_cast<std::size_t>(std::llround(duration_s * rate_hz))
-                                  : n * static_cast<std::size_t>(loops);
-    const std::vector<srq::dds::ReplayStep> steps = srq::dds::replaySchedule(total, faults);
-    // The edited clouds of the faulty frames, made before the clock starts.
-    std::map<std::size_t, srq::dds::PointCloud2Message> edited;
-    for (std::size_t j = 0; j < steps.size(); ++j) {
-      const srq::dds::ReplayStep& st = steps[j];
-      if (st.edit == srq::dds::CloudEdit::kNone) {
-        continue;
-      }
-      const srq::mapping::PointCloud& c = raw[st.frame % n];
-      edited.emplace(
-          j, srq::dds::toPointCloud2(st.edit == srq::dds::CloudEdit::kSparse
-                                         ? srq::dds::sparseCloud(c)
-                                         : srq::dds::halfAzimuthCloud(c, rec.sensorOriginCloud()),
-                                     {0.0, frame_id}));
-    }
-    const auto period = std::chrono::duration<double>(1.0 / rate_hz);
-    auto t0 = Clock::now();
-    std::size_t published = 0;
-    for (std::size_t j = 0; j < steps.size() && !stop.load(); ++j) {
-      const srq::dds::ReplayStep& st = steps[j];
-      if (st.pause_before_s > 0.0) {
-        std::fprintf(stderr, "srq-replay: fault: stall of %.1f s before frame %zu\n",
-                     st.pause_before_s, st.slot);
-        t0 += std::chrono::duration_cast<Clock::duration>(
-            std::chrono::duration<double>(st.pause_before_s));
-      }
-      std::this_thread::sleep_until(
-          t0 + std::chrono::duration_cast<Clock::duration>(period * static_cast<double>(st.slot)));
-      if (stop.load()) {
-        break;
-      }
-      const std::size_t k = st.frame;
-      const std::size_t i = k % n;
-      const srq::services::RecordingFrame& f = rec.frames[i];
-      const double stamp =
-          restamp ? wallNow() : f.stamp_s + loop_shift_s * static_cast<double>(k / n);
-      srq::dds::StampedEgoState ego;
-      ego.stamp_s = stamp;
-      ego.pose_map = f.ego_pose_map;
-      ego.speed_mps = f.speed_mps;
-      ego.accel_mps2 = f.accel_mps2;
-      srq::dds::EgoStateMessage em = srq::dds::toEgoStateMessage(ego, "map");
-      w_ego.write(em.view());
-      if (!st.cloud) {
-        std::fprintf(stderr, "srq-replay: fault: frame %zu: cloud dropped (ego state sent)\n", k);
-        continue;
-      }
-      const auto e = edited.find(j);
-      srq::dds::PointCloud2Message& cm = e != edited.end() ? e->second : clouds[i];
-      cm.header.stamp_s = stamp;
-      w_points.write(cm.view());
-      ++published;
-    }
-    // RELIABLE: let the readers acknowledge the tail before the writers go away.
-    w_points.waitForAcks(std::chrono::seconds(10));
-    w_ego.waitForAcks(std::chrono::seconds(10));
-    std::printf("srq-replay: published %zu frames of %s (%zu clouds) at %.2f Hz%s\n", published,
-                rec.name.c_str(), n, rate_hz, stop.load() ? " (interrupted)" : "");
+  namespace topics = srq::dds::topics;
+  srq::dds::Topic<srq::dds::msg::PointCloud2> t_points(participant, topics::kPoints);
+  srq::dds::Topic<srq::dds::msg::EgoState> t_ego(participant, topics::kEgoState);
+  PointsWriter w_points(participant, t_points,
+                        topics::qosFor(topics::kPoints, o.depth, o.partition));
+  EgoWriter w_ego(participant, t_ego, topics::qosFor(topics::kEgoState, o.depth, o.partition));
+  if (o.wait_readers > 0 && !waitForReaders(w_points, w_ego, o, stop)) {
+    std::printf("srq-replay: published 0 frames of %s (interrupted)\n", rec.name.c_str());
     return 0;
+  }
+  if (o.wait_readers > 0 && o.settle_s > 0.0) {
+    std::this_thread::sleep_for(std::chrono::duration<double>(o.settle_s));
+  }
+  const std::size_t n = rec.frames.size();
+  const std::size_t total = o.duration_s > 0.0
+                                ? static_cast<std::size_t>(std::llround(o.duration_s * o.rate_hz))
+                                : n * static_cast<std::size_t>(o.loops);
+  const std::vector<srq::dds::ReplayStep> steps = srq::dds::replaySchedule(total, faults);
+  const std::size_t published = publish(rec, clouds, steps, o, w_points, w_ego, stop);
+  // RELIABLE: let the readers acknowledge the tail before the writers go away.
+  w_points.waitForAcks(std::chrono::seconds(10));
+  w_ego.waitForAcks(std::chrono::seconds(10));
+  std::printf("srq-replay: published %zu frames of %s (%zu clouds) at %.2f Hz%s\n", published,
+              rec.name.c_str(), n, o.rate_hz, stop.load() ? " (interrupted)" : "");
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{
+      "srq-replay: publishes a recording's clouds (rt/points) and ego states (rt/ego_state) over "
+      "DDS. Stamps are the recording's (shifted by whole recording spans when looping) unless "
+      "--restamp."};
+  ReplayOptions options;
+  addOptions(app, options);
+  CLI11_PARSE(app, argc, argv);
+  try {
+    return replay(options);
   } catch (const srq::Error& e) {
     std::fprintf(stderr, "srq-replay: error: %s\n", e.what());
     return 2;
