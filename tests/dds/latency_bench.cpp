@@ -37,12 +37,16 @@ int main(int argc, char** argv) {
   double duration_s = 60.0, rate_hz = 10.0, warmup_s = 10.0;
   int domain = 7;
   bool heatmap = true;
+  std::string planner_input = "limits";
   std::string service_log = "warn";
   app.add_option("--duration", duration_s, "[s] replay duration");
   app.add_option("--rate", rate_hz, "[Hz] replay rate");
   app.add_option("--warmup", warmup_s, "[s] excluded from the statistics; RSS baseline time");
   app.add_option("--domain-id", domain, "DDS domain id");
   app.add_option("--heatmap", heatmap, "publish the rgb8 heatmap too (true/false)");
+  app.add_option(
+      "--planner-input", planner_input,
+      "the planner's input: limits (rt/speed_limits) or risk_map (rt/occlusion_risk/grid)");
   app.add_option("--service-log-level", service_log, "services' spdlog level (debug: per frame)");
   CLI11_PARSE(app, argc, argv);
 
@@ -50,7 +54,8 @@ int main(int argc, char** argv) {
   const std::string dir = srq::dds::test::makeTestDir("latency_bench");
   const std::string partition = srq::dds::test::uniquePartition("bench");
   const std::string config =
-      srq::dds::test::writeServiceConfig(dir, static_cast<std::uint32_t>(domain), partition);
+      srq::dds::test::writeServiceConfig(dir, static_cast<std::uint32_t>(domain), partition,
+                                         "  planner_input: " + planner_input + "\n");
   if (!heatmap) {
     // writeServiceConfig ends inside `scene:`; rewrite with the heatmap off.
     std::ifstream in(config);
