@@ -20,6 +20,7 @@
 #include "srq/services/bag/message_definitions.hpp"
 #include "srq/services/bag/pointcloud2.hpp"
 #include "srq/services/bag/ros_messages.hpp"
+#include "srq/services/bag/storage.hpp"
 #include "srq/services/recording.hpp"
 
 namespace srq::bag {
@@ -485,6 +486,22 @@ TEST(RecordingBag, ProcessingTheBagGivesTheFolderRecordingsFramesCsv) {
   EXPECT_EQ(out.info().topic("/occlusion_risk")->type, "sensor_msgs/msg/Image");
 }
 #endif
+
+// Found by the bag_storage fuzz target: an MCAP chunk of a few hundred zstd bytes claiming
+// ~2 GB uncompressed made the reader allocate them before decompressing. A claim beyond what the
+// codec can expand its input to is now a ParseError, before any allocation.
+TEST(McapStorage, ChunkClaimingMoreThanItsCodecCanExpandIsRejectedBeforeAllocating) {
+  const std::string file =
+      std::string(SRQ_SOURCE_DIR) + "/tests/fuzz/regressions/bag_mcap_chunk_claim_oom.mcap";
+  try {
+    (void)openMcapStorage(file);
+    ADD_FAILURE() << "no ParseError";
+  } catch (const ParseError& e) {
+    EXPECT_NE(std::string(e.what()).find("uncompressed bytes from"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("bag_mcap_chunk_claim_oom.mcap"), std::string::npos)
+        << e.what();
+  }
+}
 
 }  // namespace
 }  // namespace srq::bag

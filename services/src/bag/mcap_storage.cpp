@@ -250,6 +250,14 @@ class McapReader final : public StorageReader {
     if (usize > (std::uint64_t{1} << 34)) {
       r.fail("chunk claims " + std::to_string(usize) + " uncompressed bytes");
     }
+    // Neither codec can expand its input beyond a fixed ratio (zstd: an RLE block of 4 bytes gives
+    // at most 128 KiB; lz4: at most 255 bytes per input byte), so a larger claim is corrupt, and
+    // checking it before allocating keeps a few bytes from reserving gigabytes.
+    const std::uint64_t max_ratio = compression == "zstd" ? 32768 : 256;
+    if (!compression.empty() && usize > max_ratio * csize + (std::uint64_t{1} << 17)) {
+      r.fail("chunk claims " + std::to_string(usize) + " uncompressed bytes from " +
+             std::to_string(csize) + " " + compression + " bytes");
+    }
     std::vector<std::uint8_t> plain;
     if (compression.empty()) {
       plain.assign(comp.begin(), comp.end());
