@@ -43,8 +43,9 @@ void BM_WholeStage(benchmark::State& state) {
 }
 BENCHMARK(BM_WholeStage)->Unit(benchmark::kMillisecond);
 
-void BM_WholeStageFused(benchmark::State& state) {
-  MappingPipeline pipeline(benchOptions());
+// One pipeline fusing the three KITTI frames in turn.
+void runFused(benchmark::State& state, const MappingOptions& options) {
+  MappingPipeline pipeline(options);
   int frame = 0;
   for (auto _ : state) {
     PointCloud cloud = readCloud(kittiFrame(frame), CloudFormat::kKitti);
@@ -53,20 +54,15 @@ void BM_WholeStageFused(benchmark::State& state) {
     frame = (frame + 1) % 3;
   }
 }
+
+void BM_WholeStageFused(benchmark::State& state) { runFused(state, benchOptions()); }
 BENCHMARK(BM_WholeStageFused)->Unit(benchmark::kMillisecond);
 
 // BM_WholeStageFused with parallel_evidence off: the evidence after the footprint, one thread.
 void BM_WholeStageFusedSerial(benchmark::State& state) {
   MappingOptions o = benchOptions();
   o.parallel_evidence = false;
-  MappingPipeline pipeline(o);
-  int frame = 0;
-  for (auto _ : state) {
-    PointCloud cloud = readCloud(kittiFrame(frame), CloudFormat::kKitti);
-    MappingFrameResult r = pipeline.processFrame(cloud, Pose3d::Identity(), Position3d::Zero());
-    benchmark::DoNotOptimize(r.cells_visible);
-    frame = (frame + 1) % 3;
-  }
+  runFused(state, o);
 }
 BENCHMARK(BM_WholeStageFusedSerial)->Unit(benchmark::kMillisecond);
 
