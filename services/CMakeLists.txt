@@ -2,7 +2,7 @@
 
 # Config reading in one place (YAML -> Options structs, unknown keys rejected).
 srq_library(srq_config
-  SOURCES src/yaml_section.cpp src/csv.cpp
+  SOURCES src/yaml_section.cpp src/csv.cpp src/files.cpp
   PUBLIC_DEPS srq_risk yaml-cpp
 )
 # mapping: section reader.

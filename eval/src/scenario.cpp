@@ -274,8 +274,12 @@ std::vector<std::string> listScenarioFiles(const std::string& dir) {
     throw IoError(dir + ": not a directory of scenario files");
   }
   std::vector<std::string> files;
-  for (const auto& e : fs::directory_iterator(dir)) {
-    if (e.is_regular_file() && e.path().extension() == ".yaml") {
+  fs::directory_iterator listing(dir, ec);
+  if (ec) {
+    throw IoError(dir + ": cannot list directory (" + ec.message() + ")");
+  }
+  for (const auto& e : listing) {
+    if (e.is_regular_file(ec) && e.path().extension() == ".yaml") {
       files.push_back(e.path().string());
     }
   }

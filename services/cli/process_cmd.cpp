@@ -157,7 +157,11 @@ void prepareOutputDir(const fs::path& out, bool overwrite) {
   }
   std::size_t removed = 0;
   std::vector<std::string> others;
-  for (const fs::directory_entry& e : fs::directory_iterator(out)) {
+  fs::directory_iterator listing(out, ec);
+  if (ec) {
+    throw IoError(out.string() + ": cannot list directory (" + ec.message() + ")");
+  }
+  for (const fs::directory_entry& e : listing) {
     if (overwrite && isSrqOutput(e)) {
       fs::remove_all(e.path(), ec);
       if (ec) {

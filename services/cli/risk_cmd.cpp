@@ -65,6 +65,7 @@
 #include "srq/services/config.hpp"
 #include "srq/services/config_mapping.hpp"
 #include "srq/services/config_risk.hpp"
+#include "srq/services/files.hpp"
 #include "srq/services/heatmap.hpp"
 #include "srq/services/plan_input.hpp"
 #include "srq/services/yaml_section.hpp"
@@ -107,11 +108,6 @@ struct Scenario {
   mapping::MappingStageTimes mapping_times;  // summed over clouds
   std::size_t clouds = 0;
 };
-
-std::string resolve(const fs::path& base, const std::string& p) {
-  const fs::path path(p);
-  return path.is_absolute() ? path.string() : (base / path).lexically_normal().string();
-}
 
 std::vector<double> fixedVector(config::Section& sec, const std::string& key, std::size_t n,
                                 bool required, std::vector<double> fallback = {}) {
@@ -159,7 +155,7 @@ mapping::Pose3d readPose(config::Section& pose) {
 /// the map.
 void readLaneMapBlock(config::Section& root, const fs::path& base, Scenario& sc) {
   config::Section lm = root.child("lane_map");
-  sc.map_path = resolve(base, lm.require<std::string>("path"));
+  sc.map_path = services::resolvePath(base, lm.require<std::string>("path"));
   if (lm.has("format")) {
     const std::string f = lm.require<std::string>("format");
     const auto parsed = parseLaneMapFormat(f);
@@ -226,7 +222,7 @@ void readEgoBlock(config::Section& root, Scenario& sc) {
 /// are the scenario's.
 void fuseCloud(config::Section& c, const fs::path& base, mapping::MappingPipeline& pipeline,
                Scenario& sc) {
-  const std::string path = resolve(base, c.require<std::string>("path"));
+  const std::string path = services::resolvePath(base, c.require<std::string>("path"));
   std::string fmt = "kitti";
   c.get("format", fmt);
   const auto format = mapping::cloudFormatFromName(fmt);
@@ -262,7 +258,7 @@ void readVisibilityBlock(config::Section& root, const fs::path& base, Scenario& 
   }
   const auto t0 = Clock::now();
   if (has_pgm) {
-    const std::string pgm = resolve(base, vs.require<std::string>("pgm_yaml"));
+    const std::string pgm = services::resolvePath(base, vs.require<std::string>("pgm_yaml"));
     sc.grid = mapping::readVisibilityPgm(pgm);
     sc.visibility_source = pgm;
   } else {
@@ -294,8 +290,8 @@ Scenario loadScenario(const std::string& file) {
   root.get("description", sc.description);
 
   if (root.has("config")) {
-    sc.config_file =
-        fs::absolute(resolve(base, root.require<std::string>("config"))).lexically_normal();
+    sc.config_file = fs::absolute(services::resolvePath(base, root.require<std::string>("config")))
+                         .lexically_normal();
     sc.config = services::loadConfig(sc.config_file);
   }
   sc.risk = sc.config.risk;

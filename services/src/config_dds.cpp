@@ -5,24 +5,12 @@
 
 #include "srq/mapping/point_cloud.hpp"
 #include "srq/risk/lane_io.hpp"
+#include "srq/services/files.hpp"
 
 namespace srq::services {
 namespace fs = std::filesystem;
 
 namespace {
-
-std::string resolve(const fs::path& base, const std::string& p) {
-  const fs::path path(p);
-  return (path.is_absolute() ? path : base / path).lexically_normal().string();
-}
-
-std::string requireFile(config::Section& sec, const fs::path& base, const std::string& key) {
-  const std::string path = resolve(base, sec.require<std::string>(key));
-  if (!fs::is_regular_file(path)) {
-    sec.fail(key, "no such file: " + path);
-  }
-  return path;
-}
 
 Recording readInlineScene(config::Section& sec, const fs::path& base) {
   Recording rec;
@@ -30,7 +18,7 @@ Recording readInlineScene(config::Section& sec, const fs::path& base) {
   rec.name = "scene";
   {
     config::Section lm = sec.child("lane_map");
-    rec.lane_map.file = requireFile(lm, base, "file");
+    rec.lane_map.file = lm.requireFile(base, "file");
     rec.lane_map.format = lm.require<std::string>("format");
     if (!parseLaneMapFormat(rec.lane_map.format)) {
       lm.fail("format", "must be yaml, lanelet2 or av2, not '" + rec.lane_map.format + "'");
@@ -162,7 +150,7 @@ ServiceConfig loadServiceConfig(const std::string& path) {
   ServiceConfig cfg;
   cfg.file = path;
   if (root.has("srq_config")) {
-    const std::string srq_file = requireFile(root, base, "srq_config");
+    const std::string srq_file = root.requireFile(base, "srq_config");
     cfg.srq = loadConfig(srq_file);
   }
   config::Section dds = root.child("dds");
@@ -170,7 +158,7 @@ ServiceConfig loadServiceConfig(const std::string& path) {
   if (root.has("scene")) {
     config::Section scene = root.child("scene");
     if (scene.has("recording")) {
-      const std::string manifest = resolve(base, scene.require<std::string>("recording"));
+      const std::string manifest = resolvePath(base, scene.require<std::string>("recording"));
       cfg.scene = loadRecording(manifest);
       if (cfg.scene->route_auto) {
         // The services need the route before the first frame: match the recording's drive now.

@@ -9,6 +9,7 @@
 
 #include "srq/mapping/cloud_io.hpp"
 #include "srq/risk/errors.hpp"
+#include "srq/services/files.hpp"
 #include "srq/services/yaml_section.hpp"
 
 namespace srq::services {
@@ -200,19 +201,6 @@ Eigen::Isometry3d poseOfSection(config::Section& sec) {
   return pose;
 }
 
-std::string resolve(const fs::path& base, const std::string& rel) {
-  const fs::path p(rel);
-  return (p.is_absolute() ? p : base / p).lexically_normal().string();
-}
-
-std::string requireFile(config::Section& sec, const fs::path& base, const std::string& key) {
-  const std::string path = resolve(base, sec.require<std::string>(key));
-  if (!fs::is_regular_file(path)) {
-    sec.fail(key, "no such file: " + path);
-  }
-  return path;
-}
-
 double yawOf(const Eigen::Isometry3d& pose) {
   const Eigen::Vector3d fwd = pose.linear() * Eigen::Vector3d::UnitX();
   return std::atan2(fwd.y(), fwd.x());
@@ -336,7 +324,7 @@ void readEgoFootprint(config::Section& ego, Recording& rec) {
 LaneMapSource readLaneMapSection(config::Section& lm, const std::string& base_dir) {
   const fs::path base(base_dir);
   LaneMapSource src;
-  src.file = requireFile(lm, base, "file");
+  src.file = lm.requireFile(base, "file");
   src.format = lm.require<std::string>("format");
   if (src.format != "yaml" && src.format != "lanelet2" && src.format != "av2") {
     lm.fail("format", "must be yaml, lanelet2 or av2, not '" + src.format + "'");
@@ -357,7 +345,7 @@ Eigen::Isometry3d readSensorSection(config::Section& sensor, const std::string& 
   const fs::path base(base_dir);
   Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
   if (sensor.has("file")) {
-    const std::string file = requireFile(sensor, base, "file");
+    const std::string file = sensor.requireFile(base, "file");
     const std::string name = sensor.require<std::string>("name");
     const CsvTable t = readCsv(file);
     const auto col = t.column({"sensor_name", "name"});
@@ -426,10 +414,10 @@ namespace {
 /// The manifest of a recording given as its directory or as the file itself.
 fs::path manifestPath(const std::string& path) {
   fs::path manifest(path);
-  if (fs::is_directory(manifest)) {
+  if (isDirectory(manifest)) {
     manifest /= "recording.yaml";
   }
-  if (!fs::is_regular_file(manifest)) {
+  if (!isRegularFile(manifest)) {
     throw IoError(manifest.string() + ": no recording manifest (expected recording.yaml)");
   }
   return manifest;
@@ -445,7 +433,7 @@ struct PoseTrack {
 PoseTrack readPosesSection(config::Section& root, const fs::path& base) {
   config::Section sec = root.child("poses");
   PoseTrack track;
-  track.file = requireFile(sec, base, "file");
+  track.file = sec.requireFile(base, "file");
   sec.get("tolerance_s", track.tolerance_s);
   if (!(track.tolerance_s >= 0.0)) {
     sec.fail("tolerance_s", "must be >= 0");
@@ -472,7 +460,7 @@ SpeedTrack readSpeedsSection(config::Section& root, const fs::path& base,
     return track;
   }
   config::Section sp = root.child("speeds");
-  track.file = requireFile(sp, base, "file");
+  track.file = sp.requireFile(base, "file");
   sp.finish();
   const CsvTable t = readCsv(track.file);
   const auto c = t.column({"speed_mps"});
@@ -512,8 +500,8 @@ RecordingFrame readCloudEntry(config::Section& fsec, const fs::path& base,
                               const PoseTrack& poses) {
   RecordingFrame f;
   f.index = rec.frames.size();
-  f.cloud_file = resolve(base, fsec.require<std::string>("file"));
-  if (!fs::is_regular_file(f.cloud_file)) {
+  f.cloud_file = resolvePath(base, fsec.require<std::string>("file"));
+  if (!isRegularFile(f.cloud_file)) {
     fsec.fail("file", "no such file: " + f.cloud_file);
   }
   f.format = default_format;

@@ -2,6 +2,8 @@
 
 #include <utility>
 
+#include "srq/services/files.hpp"
+
 namespace srq::config {
 
 Section::Section(YAML::Node node, std::string path, std::string file)
@@ -38,6 +40,14 @@ bool Section::has(const std::string& key) const {
 
 std::string Section::keyPath(const std::string& key) const {
   return path_.empty() ? key : path_ + "." + key;
+}
+
+std::string Section::requireFile(const std::filesystem::path& base, const std::string& key) {
+  std::string path = services::resolvePath(base, require<std::string>(key));
+  if (!services::isRegularFile(path)) {
+    fail(key, "no such file: " + path);
+  }
+  return path;
 }
 
 Section Section::child(const std::string& key) {

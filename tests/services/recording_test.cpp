@@ -203,6 +203,28 @@ TEST_F(RecordingFixture, ErrorsNameTheFileAndKey) {
   EXPECT_THROW(loadRecording(dir.path().string()), ParseError);
 }
 
+// Found with tests/fuzz (fuzz_recording): a file name longer than the OS allows (ENAMETOOLONG)
+// made std::filesystem::is_regular_file throw filesystem_error out of the loader; it is a missing
+// file like any other, named with its key. Likewise a path through a regular file (ENOTDIR).
+TEST_F(RecordingFixture, UnopenablePathsAreMissingFilesNamedWithTheirKey) {
+  const std::string too_long(300, 'x');
+  writeText(dir.file("recording.yaml"),
+            "name: unit\nclouds: {format: kitti, files: [{file: a.bin, stamp_s: 10.0}]}\n"
+            "poses: {file: poses.csv}\nsensor: {x: 1.0}\n"
+            "lane_map: {file: " +
+                too_long + ".yaml, format: yaml}\nroute: [1]\n");
+  const std::string lanes = loadError();
+  EXPECT_NE(lanes.find("lane_map.file: no such file"), std::string::npos) << lanes;
+
+  writeManifest("    - {file: " + too_long + ".bin, stamp_s: 10.5}\n");
+  EXPECT_NE(loadError().find("clouds.files[3].file: no such file"), std::string::npos)
+      << loadError();
+  writeManifest("    - {file: a.bin/inside.bin, stamp_s: 10.5}\n");
+  EXPECT_NE(loadError().find("clouds.files[3].file: no such file"), std::string::npos)
+      << loadError();
+  EXPECT_THROW(loadRecording(dir.file(too_long + "/recording.yaml")), IoError);
+}
+
 // Found with tests/fuzz (fuzz_pose_csv): a repeated header name made a short row pass the cell
 // count check, and the stamp was then read past the end of the row (heap-buffer-overflow).
 TEST(PoseCsv, RepeatedColumnNameIsAParseError) {

@@ -11,6 +11,7 @@
 #include <sstream>
 
 #include "srq/risk/errors.hpp"
+#include "srq/services/files.hpp"
 
 namespace srq::bag {
 namespace fs = std::filesystem;
@@ -52,9 +53,9 @@ const TopicInfo* BagInfo::topic(const std::string& name) const {
 BagReader::BagReader(const std::string& path) {
   info_.path = path;
   const fs::path p(path);
-  if (fs::is_directory(p)) {
+  if (services::isDirectory(p)) {
     const fs::path meta = p / "metadata.yaml";
-    if (fs::is_regular_file(meta)) {
+    if (services::isRegularFile(meta)) {
       YAML::Node root;
       try {
         root = YAML::LoadFile(meta.string());
@@ -76,7 +77,9 @@ BagReader::BagReader(const std::string& path) {
         throw ParseError(meta.string() + ": " + e.what());
       }
     } else {
-      for (const auto& e : fs::directory_iterator(p)) {
+      std::error_code ec;
+      for (fs::directory_iterator it(p, ec), end; !ec && it != end; it.increment(ec)) {
+        const fs::directory_entry& e = *it;
         const std::string s = storageOfFile(e.path());
         if (!s.empty()) {
           info_.storage = s;
@@ -88,7 +91,7 @@ BagReader::BagReader(const std::string& path) {
     if (info_.files.empty()) {
       throw IoError(path + ": not a bag (no metadata.yaml and no .db3 or .mcap file)");
     }
-  } else if (fs::is_regular_file(p)) {
+  } else if (services::isRegularFile(p)) {
     info_.storage = storageOfFile(p);
     if (info_.storage.empty()) {
       throw InputError(path + ": not a bag file (expected a .db3 or .mcap file or a bag folder)");
@@ -249,7 +252,7 @@ BagWriter::BagWriter(const std::string& folder, const std::string& storage,
   if (storage != "sqlite3" && storage != "mcap") {
     throw InvalidArgument(folder + ": storage must be sqlite3 or mcap, not '" + storage + "'");
   }
-  if (fs::exists(folder)) {
+  if (services::pathExists(folder)) {
     throw IoError(folder + ": already exists (a bag is written into a new folder)");
   }
   std::error_code ec;

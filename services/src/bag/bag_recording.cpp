@@ -15,6 +15,7 @@
 #include "srq/services/bag/message_definitions.hpp"
 #include "srq/services/bag/pointcloud2.hpp"
 #include "srq/services/bag/ros_messages.hpp"
+#include "srq/services/files.hpp"
 #include "srq/services/yaml_section.hpp"
 
 namespace srq::bag {
@@ -133,9 +134,9 @@ class BagLoader {
   /// frame given as options win over the manifest's, and so do a lane map and a sensor mounting.
   void readManifest() {
     const fs::path bag_path(o_.bag);
-    const fs::path bag_dir = fs::is_directory(bag_path) ? bag_path : bag_path.parent_path();
+    const fs::path bag_dir = services::isDirectory(bag_path) ? bag_path : bag_path.parent_path();
     manifest_ = o_.manifest;
-    if (manifest_.empty() && fs::is_regular_file(bag_dir / "srq_bag.yaml")) {
+    if (manifest_.empty() && services::isRegularFile(bag_dir / "srq_bag.yaml")) {
       manifest_ = (bag_dir / "srq_bag.yaml").string();
     }
     cloud_topic_ = o_.cloud_topic;
@@ -183,7 +184,7 @@ class BagLoader {
   /// The lane map and route options (over the manifest's); both must be known by now.
   void applyOptions() {
     if (!o_.lane_map_file.empty()) {
-      if (!fs::is_regular_file(o_.lane_map_file)) {
+      if (!services::isRegularFile(o_.lane_map_file)) {
         throw IoError(o_.lane_map_file + ": --lane-map: no such file");
       }
       rec_.lane_map.file = o_.lane_map_file;

@@ -11,6 +11,7 @@
 
 #include "srq/risk/errors.hpp"
 #include "srq/services/bag/storage.hpp"
+#include "srq/services/files.hpp"
 
 namespace srq::bag {
 namespace {
@@ -589,7 +590,7 @@ class McapWriter final : public StorageWriter {
 }  // namespace
 
 std::unique_ptr<StorageReader> openMcapStorage(const std::string& file) {
-  if (!std::filesystem::is_regular_file(file)) {
+  if (!services::isRegularFile(file)) {
     throw IoError(file + ": no such file");
   }
   return std::make_unique<McapReader>(file);

@@ -7,6 +7,7 @@
 
 #include "srq/risk/errors.hpp"
 #include "srq/services/bag/storage.hpp"
+#include "srq/services/files.hpp"
 
 namespace srq::bag {
 namespace {
@@ -97,7 +98,8 @@ class Database {
 class SqliteReader final : public StorageReader {
  public:
   explicit SqliteReader(const std::string& file) : db_(file, SQLITE_OPEN_READONLY) {
-    if (std::filesystem::file_size(file) == 0) {
+    std::error_code ec;
+    if (std::filesystem::file_size(file, ec) == 0 || ec) {
       throw ParseError(file + ": empty file, not a rosbag2 sqlite3 storage");
     }
     bool has_qos = false;
@@ -249,7 +251,7 @@ class SqliteWriter final : public StorageWriter {
 }  // namespace
 
 std::unique_ptr<StorageReader> openSqliteStorage(const std::string& file) {
-  if (!std::filesystem::is_regular_file(file)) {
+  if (!services::isRegularFile(file)) {
     throw IoError(file + ": no such file");
   }
   return std::make_unique<SqliteReader>(file);

@@ -5,6 +5,7 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <filesystem>
 #include <set>
 #include <string>
 #include <vector>
@@ -42,6 +43,9 @@ class Section {
     }
     return as<T>(key);
   }
+  /// A required path, taken from `base` when relative, that must name a regular file.
+  /// @throws ConfigError "<file>: <path>.<key>: no such file: <resolved>" otherwise.
+  std::string requireFile(const std::filesystem::path& base, const std::string& key);
   /// A child map; an absent key gives an empty section. Marks the key as read.
   Section child(const std::string& key);
   /// Children of a sequence key, each as a section ("key[i]"). Absent: empty.
