@@ -48,6 +48,7 @@ find_package(pugixml REQUIRED)
 find_package(spdlog REQUIRED)
 find_package(Threads REQUIRED)
 
+add_subdirectory(base)
 add_subdirectory(risk)
 add_subdirectory(planning)
 add_subdirectory(mapping)
@@ -62,9 +63,9 @@ if(SRQ_BUILD_TESTS)
   add_subdirectory(tests)
 endif()
 
-# Installation: libraries + headers as the CMake package srq (srq::risk, srq::planning,
-# srq::mapping), the command-line tools and the shipped configuration.
-srq_install_libraries(srq_risk srq_planning srq_mapping)
+# Installation: libraries + headers as the CMake package srq (srq::base, srq::lanes, srq::risk,
+# srq::planning, srq::mapping), the command-line tools and the shipped configuration.
+srq_install_libraries(srq_base srq_lanes srq_risk srq_planning srq_mapping)
 install(EXPORT srqTargets NAMESPACE srq:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/srq)
 include(CMakePackageConfigHelpers)
 configure_package_config_file(cmake/srqConfig.cmake.in ${CMAKE_CURRENT_BINARY_DIR}/srqConfig.cmake

@@ -12,11 +12,11 @@
 #include <iostream>
 #include <sstream>
 
+#include "srq/base/errors.hpp"
 #include "srq/eval/batch.hpp"
 #include "srq/eval/eval_config.hpp"
 #include "srq/eval/report.hpp"
 #include "srq/eval/sensing_compare.hpp"
-#include "srq/risk/errors.hpp"
 
 namespace {
 
@@ -244,17 +244,16 @@ void runSweep(const std::vector<PreparedScenario>& scenarios, const BatchSpec& s
   }
   points.insert(points.begin(), front);
   points.insert(points.begin(), prop);
-  writeLinePlot(out_dir + "/tradeoff.png",
-                "mean over scenarios, " + std::to_string(spec.runs) +
-                    " runs per point and scenario",
-                "traversal time [s]", "collision [%]", points, {});
+  writeLinePlot(
+      out_dir + "/tradeoff.png",
+      "mean over scenarios, " + std::to_string(spec.runs) + " runs per point and scenario",
+      "traversal time [s]", "collision [%]", points, {});
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{
-      "srq-eval: closed-loop evaluation against the paper's Table 1 and Table 2"};
+  CLI::App app{"srq-eval: closed-loop evaluation against the paper's Table 1 and Table 2"};
   std::string scenarios_dir;
   std::string out_dir;
   std::string methods_list = "proposed,baseline1,baseline2,baseline3";

@@ -21,7 +21,7 @@ srq_library(srq_mapping
     src/codecs.cpp
     src/png_write.cpp
     src/tiff_write.cpp
-  PUBLIC_DEPS srq_risk Eigen3::Eigen
+  PUBLIC_DEPS srq_base Eigen3::Eigen
   # No pcl_io, no opencv_imgcodecs: those two (VTK, OpenNI, GDAL: ~190 shared libraries) are
   # reached only through the codecs plugin below, dlopen()ed on first use (codecs.hpp).
   PRIVATE_DEPS pcl_common pcl_filters octomap octomath opencv_core opencv_imgproc yaml-cpp

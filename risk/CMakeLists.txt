@@ -1,12 +1,24 @@
-# srq_risk: geometry, lanes, routes, node classification, phantom zones, SRQ, baselines.
-# Pure C++ over Eigen (+ the lane loaders' parsers). No PCL, OctoMap, OpenCV or DDS headers here.
-srq_library(srq_risk
+# srq_lanes: the lane-map model (lanes, successors, a spatial index), its four loaders (srq YAML,
+# Lanelet2 OSM with its map projection, Argoverse 2 JSON) and routes on it (paper III: lane
+# centerlines). The parsers are private, so their headers never reach users of the library.
+srq_library(srq_lanes
   SOURCES
-    src/polyline.cpp
     src/lane_map.cpp
     src/route.cpp
     src/route_match.cpp
-    src/grid.cpp
+    src/lane_io.cpp
+    src/lane_io_yaml.cpp
+    src/lane_io_lanelet2.cpp
+    src/lane_io_av2.cpp
+  PUBLIC_DEPS srq_base
+  PRIVATE_DEPS yaml-cpp pugixml::pugixml nlohmann_json::nlohmann_json
+)
+
+# srq_risk: the algorithms of paper IV - intersecting nodes and their classes, phantom zones,
+# SRQ and the baselines, occlusion memory, risk maps and route sampling. Pure C++ over Eigen: no
+# PCL, OctoMap, OpenCV or DDS headers here.
+srq_library(srq_risk
+  SOURCES
     src/srq.cpp
     src/risk_options.cpp
     src/risk_scene.cpp
@@ -20,11 +32,5 @@ srq_library(srq_risk
     src/risk_assessment.cpp
     src/registration.cpp
     src/occlusion_memory.cpp
-    src/lane_io.cpp
-    src/lane_io_yaml.cpp
-    src/lane_io_lanelet2.cpp
-    src/lane_io_av2.cpp
-  PUBLIC_DEPS Eigen3::Eigen
-  # Lane file parsers: private, so their headers never reach users of srq_risk.
-  PRIVATE_DEPS yaml-cpp pugixml::pugixml nlohmann_json::nlohmann_json
+  PUBLIC_DEPS srq_lanes srq_base
 )

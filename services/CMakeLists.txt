@@ -83,9 +83,6 @@ srq_library(srq_dds
   PUBLIC_DEPS srq_idl srq_risk srq_planning Eigen3::Eigen
   PRIVATE_DEPS spdlog::spdlog
 )
-# mapping::PointCloud is a header-only value type; take mapping's include dir without linking
-# the PCL/OctoMap library into every DDS consumer.
-target_include_directories(srq_dds PUBLIC ${SRQ_SOURCE_DIR}/mapping/include)
 # DDS services' config (own YAML pointing at srq.yaml, see config_dds.hpp) and node logic.
 srq_library(srq_dds_service
   SOURCES src/config_dds.cpp
@@ -114,7 +111,6 @@ srq_library(srq_bag
   PUBLIC_DEPS srq_recording srq_risk Eigen3::Eigen yaml-cpp
   PRIVATE_DEPS PkgConfig::SRQ_SQLITE3 PkgConfig::SRQ_ZSTD PkgConfig::SRQ_LZ4
 )
-target_include_directories(srq_bag PUBLIC ${SRQ_SOURCE_DIR}/mapping/include)
 # `srq process --bag-out`: the DDS services' message conversions, serialised into a bag.
 srq_library(srq_bag_output
   SOURCES src/bag/process_bag_output.cpp

@@ -17,7 +17,7 @@
 #include <set>
 #include <string>
 
-#include "srq/risk/errors.hpp"
+#include "srq/base/errors.hpp"
 #include "srq/services/dds/convert.hpp"
 #include "srq/services/dds/convert_planning.hpp"
 #include "srq/services/dds/reader.hpp"

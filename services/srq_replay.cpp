@@ -16,8 +16,9 @@
 #include <optional>
 #include <thread>
 
+#include "srq/base/clock.hpp"
+#include "srq/base/errors.hpp"
 #include "srq/mapping/cloud_io.hpp"
-#include "srq/risk/errors.hpp"
 #include "srq/services/dds/convert.hpp"
 #include "srq/services/dds/sensor_faults.hpp"
 #include "srq/services/dds/signals.hpp"
@@ -28,10 +29,6 @@
 namespace {
 
 using Clock = std::chrono::steady_clock;
-
-double wallNow() {
-  return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
-}
 
 struct ReplayOptions {
   std::string recording_dir;
@@ -86,7 +83,7 @@ void addOptions(CLI::App& app, ReplayOptions& o) {
 /// on the disk.
 struct ReplayClouds {
   std::string frame_id;
-  std::vector<srq::mapping::PointCloud> raw;
+  std::vector<srq::PointCloud> raw;
   std::vector<srq::dds::PointCloud2Message> messages;
 };
 
@@ -147,7 +144,7 @@ std::map<std::size_t, srq::dds::PointCloud2Message> editedClouds(
     if (st.edit == srq::dds::CloudEdit::kNone) {
       continue;
     }
-    const srq::mapping::PointCloud& c = clouds.raw[st.frame % n];
+    const srq::PointCloud& c = clouds.raw[st.frame % n];
     edited.emplace(
         j, srq::dds::toPointCloud2(st.edit == srq::dds::CloudEdit::kSparse
                                        ? srq::dds::sparseCloud(c)
@@ -187,7 +184,7 @@ std::size_t publish(const srq::services::Recording& rec, ReplayClouds& clouds,
     const std::size_t i = k % n;
     const srq::services::RecordingFrame& f = rec.frames[i];
     const double stamp =
-        o.restamp ? wallNow() : f.stamp_s + loop_shift_s * static_cast<double>(k / n);
+        o.restamp ? srq::wallNow() : f.stamp_s + loop_shift_s * static_cast<double>(k / n);
     srq::dds::StampedEgoState ego;
     ego.stamp_s = stamp;
     ego.pose_map = f.ego_pose_map;

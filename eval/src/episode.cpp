@@ -4,8 +4,8 @@
 #include <cmath>
 #include <limits>
 
+#include "srq/base/errors.hpp"
 #include "srq/eval/reactive.hpp"
-#include "srq/risk/errors.hpp"
 
 namespace srq::eval {
 namespace {

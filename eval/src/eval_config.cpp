@@ -1,6 +1,6 @@
 #include "srq/eval/eval_config.hpp"
 
-#include "srq/risk/errors.hpp"
+#include "srq/base/errors.hpp"
 #include "srq/services/config_mapping.hpp"
 #include "srq/services/config_planning.hpp"
 #include "srq/services/config_risk.hpp"

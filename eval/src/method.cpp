@@ -5,8 +5,8 @@
 #include <limits>
 #include <memory>
 
+#include "srq/base/errors.hpp"
 #include "srq/planning/risk_grid_limits.hpp"
-#include "srq/risk/errors.hpp"
 #include "srq/risk/risk_assessment.hpp"
 #include "srq/risk/risk_map.hpp"
 

@@ -9,9 +9,9 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "srq/base/errors.hpp"
 #include "srq/eval/report.hpp"
 #include "srq/mapping/codecs.hpp"
-#include "srq/risk/errors.hpp"
 #include "srq/services/palette.hpp"
 
 namespace srq::eval {

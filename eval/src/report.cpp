@@ -6,7 +6,7 @@
 #include <map>
 #include <sstream>
 
-#include "srq/risk/errors.hpp"
+#include "srq/base/errors.hpp"
 
 namespace srq::eval {
 namespace {

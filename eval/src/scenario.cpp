@@ -5,7 +5,7 @@
 #include <filesystem>
 #include <numbers>
 
-#include "srq/risk/errors.hpp"
+#include "srq/base/errors.hpp"
 #include "srq/services/yaml_section.hpp"
 
 namespace srq::eval {

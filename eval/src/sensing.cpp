@@ -178,10 +178,9 @@ SensingResult Sensor::sense(const WorldShapes& world, const Position3d& sensor_m
     out.agent_detected[k] = hits[k] >= o.lidar.min_hits_to_detect;
   }
   // Cloud frame: the vehicle frame on the ground under the ego centre (x forward, z up).
-  const mapping::Pose3d pose =
-      mapping::poseFromXyzRpy(ego_xy_m.x(), ego_xy_m.y(), 0.0, 0.0, 0.0, yaw_rad);
-  const mapping::Pose3d inv = pose.inverse();
-  mapping::PointCloud cloud;
+  const srq::Pose3d pose = srq::poseFromXyzRpy(ego_xy_m.x(), ego_xy_m.y(), 0.0, 0.0, 0.0, yaw_rad);
+  const srq::Pose3d inv = pose.inverse();
+  srq::PointCloud cloud;
   cloud.xyz.reserve(scan.points_m.size());
   for (const Position3d& p : scan.points_m) {
     cloud.xyz.emplace_back((inv * p).cast<float>());

@@ -4,8 +4,8 @@
 #include <cstdio>
 #include <fstream>
 
+#include "srq/base/errors.hpp"
 #include "srq/eval/report.hpp"
-#include "srq/risk/errors.hpp"
 #include "srq/services/palette.hpp"
 
 namespace srq::eval {

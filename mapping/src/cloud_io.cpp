@@ -18,8 +18,8 @@
 #include <string_view>
 #include <vector>
 
+#include "srq/base/errors.hpp"
 #include "srq/mapping/codecs.hpp"
-#include "srq/risk/errors.hpp"
 
 namespace srq::mapping {
 namespace {

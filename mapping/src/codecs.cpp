@@ -7,7 +7,7 @@
 #include <system_error>
 
 #include "../plugin/codecs_api.hpp"
-#include "srq/risk/errors.hpp"
+#include "srq/base/errors.hpp"
 
 namespace srq::mapping::codecs {
 namespace {

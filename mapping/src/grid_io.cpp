@@ -16,8 +16,8 @@
 #include <opencv2/imgproc.hpp>
 #include <sstream>
 
+#include "srq/base/errors.hpp"
 #include "srq/mapping/codecs.hpp"
-#include "srq/risk/errors.hpp"
 
 namespace srq::mapping {
 namespace {

@@ -10,15 +10,13 @@
 #include <mutex>
 #include <thread>
 
-#include "srq/risk/errors.hpp"
+#include "srq/base/clock.hpp"
+#include "srq/base/errors.hpp"
 
 namespace srq::mapping {
 namespace {
 
 using Clock = std::chrono::steady_clock;
-double msSince(Clock::time_point t0) {
-  return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
-}
 
 // Raster geometry around the sensor with its origin snapped to multiples of the resolution, so
 // that OctoMap voxels of the same resolution (aligned at the map origin) map 1:1 onto cells.

@@ -29,7 +29,7 @@
 #include <numbers>
 
 #include "fast_math.hpp"
-#include "srq/risk/errors.hpp"
+#include "srq/base/errors.hpp"
 
 namespace srq::mapping {
 namespace {

@@ -7,7 +7,7 @@
 #include <cstdio>
 #include <string>
 
-#include "srq/risk/errors.hpp"
+#include "srq/base/errors.hpp"
 
 namespace srq::mapping {
 namespace {

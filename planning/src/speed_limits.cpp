@@ -6,7 +6,7 @@
 #include <limits>
 #include <sstream>
 
-#include "srq/risk/errors.hpp"
+#include "srq/base/errors.hpp"
 
 namespace srq::planning {
 namespace {

@@ -30,7 +30,7 @@
 #include "cost/kinematic_residual.hpp"
 #include "cost/reference_speed_cost.hpp"
 #include "cost/speed_limit_residual.hpp"
-#include "srq/risk/errors.hpp"
+#include "srq/base/errors.hpp"
 
 namespace srq::planning {
 namespace {

@@ -8,8 +8,8 @@
 #include <sstream>
 
 #include "lane_io_detail.hpp"
-#include "srq/risk/errors.hpp"
-#include "srq/risk/polyline.hpp"
+#include "srq/base/errors.hpp"
+#include "srq/base/polyline.hpp"
 
 namespace srq {
 

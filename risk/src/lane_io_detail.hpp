@@ -6,7 +6,7 @@
 #include <string_view>
 #include <vector>
 
-#include "srq/risk/types.hpp"
+#include "srq/base/types.hpp"
 
 namespace srq::lane_io_detail {
 

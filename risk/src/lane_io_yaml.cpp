@@ -9,7 +9,7 @@
 #include <set>
 
 #include "lane_io_detail.hpp"
-#include "srq/risk/errors.hpp"
+#include "srq/base/errors.hpp"
 #include "srq/risk/lane_io.hpp"
 
 namespace srq {

@@ -5,7 +5,7 @@
 #include <limits>
 #include <utility>
 
-#include "srq/risk/errors.hpp"
+#include "srq/base/errors.hpp"
 
 namespace srq {
 namespace {

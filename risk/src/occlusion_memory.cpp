@@ -6,7 +6,7 @@
 #include <limits>
 #include <unordered_map>
 
-#include "srq/risk/errors.hpp"
+#include "srq/base/errors.hpp"
 
 namespace srq::risk {
 namespace {

@@ -5,7 +5,7 @@
 #include <cstdio>
 #include <numbers>
 
-#include "srq/risk/errors.hpp"
+#include "srq/base/errors.hpp"
 
 namespace srq::risk {
 namespace {

@@ -4,7 +4,7 @@
 #include <string>
 
 #include "scene_impl.hpp"
-#include "srq/risk/errors.hpp"
+#include "srq/base/errors.hpp"
 
 namespace srq::risk {
 namespace detail {

@@ -2,7 +2,7 @@
 
 #include <algorithm>
 
-#include "srq/risk/errors.hpp"
+#include "srq/base/errors.hpp"
 
 namespace srq {
 namespace {

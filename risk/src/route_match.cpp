@@ -11,7 +11,7 @@
 #include <unordered_map>
 #include <unordered_set>
 
-#include "srq/risk/errors.hpp"
+#include "srq/base/errors.hpp"
 
 namespace srq {
 namespace {

@@ -9,7 +9,7 @@
 #include <limits>
 #include <optional>
 
-#include "srq/risk/errors.hpp"
+#include "srq/base/errors.hpp"
 
 namespace srq::risk {
 namespace {

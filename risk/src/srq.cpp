@@ -4,7 +4,7 @@
 #include <numbers>
 #include <string>
 
-#include "srq/risk/errors.hpp"
+#include "srq/base/errors.hpp"
 
 namespace srq::risk {
 namespace {

@@ -10,7 +10,7 @@
 #include <string>
 #include <vector>
 
-#include "srq/risk/errors.hpp"
+#include "srq/base/errors.hpp"
 #include "srq/risk/lane_io.hpp"
 #include "srq/risk/route.hpp"
 #include "srq/services/cli_registry.hpp"

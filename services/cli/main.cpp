@@ -4,7 +4,7 @@
 #include <exception>
 #include <iostream>
 
-#include "srq/risk/errors.hpp"
+#include "srq/base/errors.hpp"
 #include "srq/services/cli_registry.hpp"
 
 namespace srq::cli {

@@ -27,9 +27,9 @@
 #include <string>
 #include <vector>
 
+#include "srq/base/errors.hpp"
 #include "srq/planning/speed_limits.hpp"
 #include "srq/planning/speed_optimizer.hpp"
-#include "srq/risk/errors.hpp"
 #include "srq/risk/lane_io.hpp"
 #include "srq/services/cli_registry.hpp"
 #include "srq/services/config.hpp"

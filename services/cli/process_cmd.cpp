@@ -63,9 +63,10 @@
 #include <variant>
 #include <vector>
 
+#include "srq/base/clock.hpp"
+#include "srq/base/errors.hpp"
 #include "srq/mapping/cloud_io.hpp"
 #include "srq/mapping/grid_io.hpp"
-#include "srq/risk/errors.hpp"
 #include "srq/risk/lane_io.hpp"
 #include "srq/services/bag/bag_recording.hpp"
 #include "srq/services/bag/process_bag_output.hpp"
@@ -86,10 +87,6 @@ using services::MappedFrame;
 using services::Recording;
 using services::RecordingFrame;
 using Clock = std::chrono::steady_clock;
-
-double msSince(Clock::time_point t0) {
-  return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
-}
 
 // ---- SIGINT / SIGTERM: stop after the current frame -----------------------------------------
 
@@ -500,7 +497,7 @@ Recording loadInput(const ProcessArgs& a) {
   o.route_auto = route_auto;
   if (!a.sensor_pose.empty()) {
     const auto& p = a.sensor_pose;
-    o.sensor_pose_ego = mapping::poseFromXyzRpy(p[0], p[1], p[2], p[3], p[4], p[5]);
+    o.sensor_pose_ego = srq::poseFromXyzRpy(p[0], p[1], p[2], p[3], p[4], p[5]);
   }
   if (!a.origin.empty()) {
     o.origin_lat_deg = a.origin[0];

@@ -54,10 +54,11 @@
 #include <string>
 #include <vector>
 
+#include "srq/base/clock.hpp"
+#include "srq/base/errors.hpp"
 #include "srq/mapping/cloud_io.hpp"
 #include "srq/mapping/grid_io.hpp"
 #include "srq/mapping/mapping_pipeline.hpp"
-#include "srq/risk/errors.hpp"
 #include "srq/risk/lane_io.hpp"
 #include "srq/risk/registration.hpp"
 #include "srq/risk/risk_assessment.hpp"
@@ -75,10 +76,6 @@ namespace {
 
 namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
-
-double msSince(Clock::time_point t0) {
-  return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
-}
 
 struct RiskArgs {
   std::string scenario;
@@ -129,9 +126,9 @@ std::vector<double> fixedVector(config::Section& sec, const std::string& key, st
   return v;
 }
 
-mapping::Pose3d readPose(config::Section& pose) {
+srq::Pose3d readPose(config::Section& pose) {
   const auto xyz = fixedVector(pose, "xyz_m", 3, true);
-  mapping::Pose3d T = mapping::Pose3d::Identity();
+  srq::Pose3d T = srq::Pose3d::Identity();
   if (pose.has("quat_wxyz")) {
     if (pose.has("rpy_rad")) {
       pose.fail("quat_wxyz", "give either rpy_rad or quat_wxyz, not both");
@@ -145,7 +142,7 @@ mapping::Pose3d readPose(config::Section& pose) {
     T.translation() = Eigen::Vector3d(xyz[0], xyz[1], xyz[2]);
   } else {
     const auto rpy = fixedVector(pose, "rpy_rad", 3, false, {0.0, 0.0, 0.0});
-    T = mapping::poseFromXyzRpy(xyz[0], xyz[1], xyz[2], rpy[0], rpy[1], rpy[2]);
+    T = srq::poseFromXyzRpy(xyz[0], xyz[1], xyz[2], rpy[0], rpy[1], rpy[2]);
   }
   pose.finish();
   return T;
@@ -230,10 +227,10 @@ void fuseCloud(config::Section& c, const fs::path& base, mapping::MappingPipelin
     c.fail("format", "'" + fmt + "' is not one of kitti, kitti5, pcd");
   }
   config::Section pose = c.child("pose");
-  const mapping::Pose3d T = readPose(pose);
+  const srq::Pose3d T = readPose(pose);
   const auto origin = fixedVector(c, "sensor_origin_m", 3, false, {0.0, 0.0, 0.0});
   c.finish();
-  const mapping::PointCloud cloud = mapping::readCloud(path, *format);
+  const srq::PointCloud cloud = mapping::readCloud(path, *format);
   mapping::MappingFrameResult fr =
       pipeline.processFrame(cloud, T, Eigen::Vector3d(origin[0], origin[1], origin[2]));
   sc.mapping_times.preprocess_ms += fr.times.preprocess_ms;

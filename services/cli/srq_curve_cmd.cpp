@@ -5,7 +5,7 @@
 #include <cstdio>
 #include <string>
 
-#include "srq/risk/errors.hpp"
+#include "srq/base/errors.hpp"
 #include "srq/risk/srq.hpp"
 #include "srq/services/cli_registry.hpp"
 #include "srq/services/csv.hpp"

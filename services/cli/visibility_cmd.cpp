@@ -10,10 +10,10 @@
 #include <string>
 #include <vector>
 
+#include "srq/base/errors.hpp"
 #include "srq/mapping/cloud_io.hpp"
 #include "srq/mapping/grid_io.hpp"
 #include "srq/mapping/mapping_pipeline.hpp"
-#include "srq/risk/errors.hpp"
 #include "srq/services/cli_registry.hpp"
 #include "srq/services/config.hpp"
 #include "srq/services/heatmap.hpp"
@@ -66,10 +66,10 @@ void runVisibility(const VisibilityArgs& a) {
   } else if (std::filesystem::path(a.cloud).extension() == ".pcd") {
     format = mapping::CloudFormat::kPcd;
   }
-  mapping::Pose3d pose = mapping::Pose3d::Identity();
+  srq::Pose3d pose = srq::Pose3d::Identity();
   if (!a.cloud_pose.empty()) {
     const auto p = parseNumbers(a.cloud_pose, 6, "--cloud-pose");
-    pose = mapping::poseFromXyzRpy(p[0], p[1], p[2], p[3], p[4], p[5]);
+    pose = srq::poseFromXyzRpy(p[0], p[1], p[2], p[3], p[4], p[5]);
   }
   Position3d origin = Position3d::Zero();
   if (!a.sensor_origin.empty()) {
@@ -90,7 +90,7 @@ void runVisibility(const VisibilityArgs& a) {
 
   const auto t0 = Clock::now();
   mapping::CloudReadStats read_stats;
-  const mapping::PointCloud cloud = mapping::readCloud(a.cloud, format, &read_stats);
+  const srq::PointCloud cloud = mapping::readCloud(a.cloud, format, &read_stats);
   const double read_ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
 
   mapping::MappingPipeline pipeline(options);

@@ -1,6 +1,6 @@
 #include "srq/services/config.hpp"
 
-#include "srq/risk/errors.hpp"
+#include "srq/base/errors.hpp"
 
 namespace srq::services {
 

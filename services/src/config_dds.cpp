@@ -3,7 +3,7 @@
 #include <cmath>
 #include <filesystem>
 
-#include "srq/mapping/point_cloud.hpp"
+#include "srq/base/point_cloud.hpp"
 #include "srq/risk/lane_io.hpp"
 #include "srq/services/files.hpp"
 
@@ -52,7 +52,7 @@ Recording readInlineScene(config::Section& sec, const fs::path& base) {
       }
     }
     s.finish();
-    rec.sensor_pose_ego = mapping::poseFromXyzRpy(x, y, z, roll, pitch, yaw);
+    rec.sensor_pose_ego = srq::poseFromXyzRpy(x, y, z, roll, pitch, yaw);
   }
   std::string frame = "sensor";
   sec.get("cloud_frame", frame);

@@ -1,5 +1,5 @@
 // loadConfig(): srq.yaml through the module readers (services/src/config_<module>.cpp).
-#include "srq/risk/errors.hpp"
+#include "srq/base/errors.hpp"
 #include "srq/services/config.hpp"
 #include "srq/services/config_mapping.hpp"
 #include "srq/services/config_planning.hpp"

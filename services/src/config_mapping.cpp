@@ -4,7 +4,7 @@
 #include <string>
 #include <vector>
 
-#include "srq/risk/errors.hpp"
+#include "srq/base/errors.hpp"
 
 namespace srq::config {
 namespace {

@@ -4,7 +4,8 @@
 #include <chrono>
 #include <cmath>
 
-#include "srq/risk/errors.hpp"
+#include "srq/base/clock.hpp"
+#include "srq/base/errors.hpp"
 #include "srq/risk/risk_assessment.hpp"
 #include "srq/risk/risk_map.hpp"
 
@@ -12,10 +13,6 @@ namespace srq::services {
 namespace {
 
 using Clock = std::chrono::steady_clock;
-
-double msSince(Clock::time_point t0) {
-  return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
-}
 
 planning::EgoOnRoute egoOnRoute(const FrameOutput& out) {
   return {out.ego_route_s_m, out.ego.speed_mps, out.ego.accel_mps2};

@@ -10,10 +10,10 @@
 #include <opencv2/core/utils/logger.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "srq/base/errors.hpp"
 #include "srq/mapping/codecs.hpp"
 #include "srq/mapping/png_write.hpp"
 #include "srq/mapping/tiff_write.hpp"
-#include "srq/risk/errors.hpp"
 
 namespace srq::services {
 namespace {

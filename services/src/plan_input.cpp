@@ -4,7 +4,7 @@
 #include <fstream>
 #include <iomanip>
 
-#include "srq/risk/errors.hpp"
+#include "srq/base/errors.hpp"
 #include "srq/services/yaml_section.hpp"
 
 namespace srq::services {

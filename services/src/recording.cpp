@@ -7,8 +7,9 @@
 #include <map>
 #include <sstream>
 
+#include "srq/base/errors.hpp"
+#include "srq/base/point_cloud.hpp"
 #include "srq/mapping/cloud_io.hpp"
-#include "srq/risk/errors.hpp"
 #include "srq/services/files.hpp"
 #include "srq/services/yaml_section.hpp"
 
@@ -201,11 +202,6 @@ Eigen::Isometry3d poseOfSection(config::Section& sec) {
   return pose;
 }
 
-double yawOf(const Eigen::Isometry3d& pose) {
-  const Eigen::Vector3d fwd = pose.linear() * Eigen::Vector3d::UnitX();
-  return std::atan2(fwd.y(), fwd.x());
-}
-
 /// Index i of the pose segment [i, i+1] containing t (clamped to the ends).
 std::size_t segmentOf(const std::vector<StampedPose>& poses, double t_s) {
   const auto it = std::upper_bound(poses.begin(), poses.end(), t_s,
@@ -278,7 +274,7 @@ Eigen::Isometry3d interpolatePose(const std::vector<StampedPose>& poses, double 
   return out;
 }
 
-mapping::PointCloud RecordingFrame::loadCloud() const {
+srq::PointCloud RecordingFrame::loadCloud() const {
   if (load_cloud) {
     return load_cloud();
   }

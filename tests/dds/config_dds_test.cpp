@@ -8,7 +8,7 @@
 #include <fstream>
 
 #include "dds/test_utils.hpp"
-#include "srq/risk/errors.hpp"
+#include "srq/base/errors.hpp"
 
 namespace srq::services {
 namespace {

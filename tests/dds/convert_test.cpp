@@ -11,7 +11,7 @@
 #include <limits>
 #include <string>
 
-#include "srq/risk/errors.hpp"
+#include "srq/base/errors.hpp"
 
 namespace srq::dds {
 namespace {
@@ -223,8 +223,8 @@ TEST(DdsOccupancyGrid, RejectsBadFields) {
 
 // ---- point clouds -----------------------------------------------------------------------------
 
-mapping::PointCloud threePoints(bool with_intensity) {
-  mapping::PointCloud c;
+srq::PointCloud threePoints(bool with_intensity) {
+  srq::PointCloud c;
   c.xyz = {{1.0F, 2.0F, 3.0F}, {-4.5F, 0.25F, 1e3F}, {0.0F, 0.0F, -1.0F}};
   if (with_intensity) {
     c.intensity = {0.1F, 0.2F, 0.3F};
@@ -233,7 +233,7 @@ mapping::PointCloud threePoints(bool with_intensity) {
 }
 
 TEST(DdsPointCloud2, RoundTripWithIntensity) {
-  const mapping::PointCloud in = threePoints(true);
+  const srq::PointCloud in = threePoints(true);
   PointCloud2Message m = toPointCloud2(in, {7.25, "lidar"});
   EXPECT_EQ(m.point_step, 16U);
   EXPECT_EQ(m.row_step, 48U);
@@ -281,9 +281,9 @@ TEST(DdsPointCloud2, FieldsFoundByNameWithPaddingAndRows) {
   const StampedCloud out = fromPointCloud2(m.view());
   ASSERT_EQ(out.cloud.size(), 3U);
   EXPECT_EQ(out.dropped_non_finite, 1U);
-  EXPECT_EQ(out.cloud.xyz[0], mapping::Point3f(1, 2, 3));
-  EXPECT_EQ(out.cloud.xyz[1], mapping::Point3f(4, 5, 6));
-  EXPECT_EQ(out.cloud.xyz[2], mapping::Point3f(7, 8, 9));
+  EXPECT_EQ(out.cloud.xyz[0], srq::Point3f(1, 2, 3));
+  EXPECT_EQ(out.cloud.xyz[1], srq::Point3f(4, 5, 6));
+  EXPECT_EQ(out.cloud.xyz[2], srq::Point3f(7, 8, 9));
   EXPECT_FALSE(out.cloud.hasIntensity());  // uint16 intensity is not read
 }
 
@@ -301,7 +301,7 @@ TEST(DdsPointCloud2, ZeroWidthCloudWithBillionsOfRowsIsEmpty) {
 }
 
 TEST(DdsPointCloud2, RejectsInconsistentLayouts) {
-  const mapping::PointCloud in = threePoints(false);
+  const srq::PointCloud in = threePoints(false);
   PointCloud2Message m = toPointCloud2(in, {1.0, "lidar"});
   m.fields.pop_back();  // no z
   expectRejected([&] { fromPointCloud2(m.view()); }, "no field named 'z'");

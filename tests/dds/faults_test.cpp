@@ -55,7 +55,7 @@ std::vector<services::FrameOutput> offline(const services::ServiceConfig& cfg,
   std::vector<services::FrameOutput> out;
   for (const SentFrame& s : frames) {
     const services::RecordingFrame& f = rec.frames[s.recording_frame];
-    mapping::PointCloud cloud =
+    srq::PointCloud cloud =
         mapping::readCloud(f.cloud_file, *mapping::cloudFormatFromName(f.format));
     if (s.edit == CloudEdit::kSparse) {
       cloud = sparseCloud(cloud);

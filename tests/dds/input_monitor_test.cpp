@@ -4,7 +4,7 @@
 
 #include <gtest/gtest.h>
 
-#include "srq/risk/errors.hpp"
+#include "srq/base/errors.hpp"
 
 namespace srq::dds {
 namespace {

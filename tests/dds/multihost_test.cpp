@@ -314,7 +314,7 @@ std::map<std::int64_t, planning::SpeedProfile> offlineProfiles(const services::S
   const services::Recording rec = services::loadRecording(kRecording);
   services::FramePipeline pipeline(cfg.srq, services::loadSceneLaneMap(*cfg.scene),
                                    cfg.scene->route);
-  std::vector<mapping::PointCloud> clouds;
+  std::vector<srq::PointCloud> clouds;
   for (const services::RecordingFrame& f : rec.frames) {
     clouds.push_back(mapping::readCloud(f.cloud_file, *mapping::cloudFormatFromName(f.format)));
   }

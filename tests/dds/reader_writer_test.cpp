@@ -8,7 +8,7 @@
 #include <vector>
 
 #include "dds/test_utils.hpp"
-#include "srq/risk/errors.hpp"
+#include "srq/base/errors.hpp"
 #include "srq/services/dds/convert.hpp"
 #include "srq/services/dds/reader.hpp"
 #include "srq/services/dds/waitset.hpp"

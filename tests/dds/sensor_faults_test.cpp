@@ -7,7 +7,7 @@
 #include <cmath>
 #include <numbers>
 
-#include "srq/risk/errors.hpp"
+#include "srq/base/errors.hpp"
 
 namespace srq::dds {
 namespace {
@@ -83,14 +83,14 @@ TEST(SensorFaults, ScheduleOfEachFault) {
 }
 
 TEST(SensorFaults, SparseCloudKeepsTheFirstPoints) {
-  mapping::PointCloud c;
+  srq::PointCloud c;
   for (int i = 0; i < 25; ++i) {
     c.xyz.emplace_back(static_cast<float>(i), 0.0F, 0.0F);
     c.intensity.push_back(static_cast<float>(i) / 100.0F);
   }
-  const mapping::PointCloud s = sparseCloud(c);
+  const srq::PointCloud s = sparseCloud(c);
   ASSERT_EQ(s.size(), kSparseCloudPoints);
-  EXPECT_EQ(s.xyz[9], mapping::Point3f(9, 0, 0));
+  EXPECT_EQ(s.xyz[9], srq::Point3f(9, 0, 0));
   ASSERT_TRUE(s.hasIntensity());
   EXPECT_FLOAT_EQ(s.intensity[9], 0.09F);
   EXPECT_EQ(sparseCloud(c, 100).size(), 25U);
@@ -99,16 +99,16 @@ TEST(SensorFaults, SparseCloudKeepsTheFirstPoints) {
 TEST(SensorFaults, HalfCloudDropsTheLeftAzimuthsAboutTheSensor) {
   // Eight points at azimuths 0, 45, ..., 315 deg around a sensor at (1, 2, 1.5).
   const Eigen::Vector3d origin(1.0, 2.0, 1.5);
-  mapping::PointCloud c;
+  srq::PointCloud c;
   for (int k = 0; k < 8; ++k) {
     const double a = k * std::numbers::pi / 4.0;
     c.xyz.emplace_back(static_cast<float>(origin.x() + 10.0 * std::cos(a)),
                        static_cast<float>(origin.y() + 10.0 * std::sin(a)), 0.0F);
   }
-  const mapping::PointCloud h = halfAzimuthCloud(c, origin);
+  const srq::PointCloud h = halfAzimuthCloud(c, origin);
   // [0, 180) deg is dropped: 0, 45, 90, 135; 180 (atan2 = pi), 225, 270, 315 stay.
   ASSERT_EQ(h.size(), 4U);
-  for (const mapping::Point3f& p : h.xyz) {
+  for (const srq::Point3f& p : h.xyz) {
     EXPECT_LE(p.y(), origin.y() + 1e-4) << p.transpose();
   }
   EXPECT_NEAR(h.xyz[0].x(), origin.x() - 10.0, 1e-4);  // 180 deg

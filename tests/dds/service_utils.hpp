@@ -225,7 +225,7 @@ inline bool waitUntilHeard(OutputCollector& out, const std::string& node,
 /// stamped `stamp_s`.
 inline services::FrameOutput processAsReceived(services::FramePipeline& pipeline,
                                                const services::Recording& scene,
-                                               const mapping::PointCloud& cloud,
+                                               const srq::PointCloud& cloud,
                                                const services::RecordingFrame& f, double stamp_s) {
   PointCloud2Message cm = toPointCloud2(cloud, {stamp_s, "base_link"});
   StampedEgoState ego;

@@ -71,7 +71,7 @@ std::vector<services::FrameOutput> offlineOutputs(const services::ServiceConfig&
                                    cfg.scene->route);
   std::vector<services::FrameOutput> out;
   for (const services::RecordingFrame& f : rec.frames) {
-    const mapping::PointCloud cloud =
+    const srq::PointCloud cloud =
         mapping::readCloud(f.cloud_file, *mapping::cloudFormatFromName(f.format));
     out.push_back(test::processAsReceived(pipeline, *cfg.scene, cloud, f, f.stamp_s));
   }
@@ -489,7 +489,7 @@ TEST_F(DdsServices, PlannerSlowsBeforeARiskBlobAsTheLawPredicts) {
 TEST_F(DdsServices, MalformedInputsAreRejectedCountedAndTheNextGoodFrameIsServed) {
   const services::Recording rec = services::loadRecording(test::kAv2Recording);
   const services::RecordingFrame& f = rec.frames.front();
-  const mapping::PointCloud cloud =
+  const srq::PointCloud cloud =
       mapping::readCloud(f.cloud_file, *mapping::cloudFormatFromName(f.format));
 
   test::OutputCollector out(domain_, partition_);
@@ -577,7 +577,7 @@ TEST_F(DdsServices, MalformedInputsAreRejectedCountedAndTheNextGoodFrameIsServed
 TEST_F(DdsServices, BestEffortSensorWritersDriveThePerceptionService) {
   const services::Recording rec = services::loadRecording(test::kAv2Recording);
   const services::RecordingFrame& f = rec.frames.front();
-  const mapping::PointCloud cloud =
+  const srq::PointCloud cloud =
       mapping::readCloud(f.cloud_file, *mapping::cloudFormatFromName(f.format));
 
   // The service's own default: sensors read best effort, as a ROS 2 sensor-data writer needs.
@@ -629,7 +629,7 @@ TEST_F(DdsServices, OdometryEgoInputDrivesPerceptionAndMalformedOdometryIsReject
                                      "  ego_input: odometry\n  sensor_reliability: best_effort\n");
   const services::Recording rec = services::loadRecording(test::kAv2Recording);
   const services::RecordingFrame& f = rec.frames.front();
-  const mapping::PointCloud cloud =
+  const srq::PointCloud cloud =
       mapping::readCloud(f.cloud_file, *mapping::cloudFormatFromName(f.format));
 
   test::OutputCollector out(domain_, partition_);
@@ -726,7 +726,7 @@ TEST_F(DdsServices, RouteAtRunTimeReplacesTheOldOneAndInvalidRoutesAreRejected) 
   const services::Recording rec = services::loadRecording(test::kAv2Recording);
   ASSERT_EQ(rec.route, full);
   const services::RecordingFrame& f = rec.frames.front();
-  const mapping::PointCloud cloud =
+  const srq::PointCloud cloud =
       mapping::readCloud(f.cloud_file, *mapping::cloudFormatFromName(f.format));
 
   test::OutputCollector out(domain_, partition_);

@@ -8,8 +8,8 @@
 #include <random>
 #include <set>
 
+#include "srq/base/errors.hpp"
 #include "srq/eval/report.hpp"
-#include "srq/risk/errors.hpp"
 #include "srq/services/palette.hpp"
 
 namespace srq::eval {

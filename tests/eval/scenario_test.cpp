@@ -2,7 +2,7 @@
 
 #include <gtest/gtest.h>
 
-#include "srq/risk/errors.hpp"
+#include "srq/base/errors.hpp"
 #include "srq/services/yaml_section.hpp"
 #include "test_utils.hpp"
 

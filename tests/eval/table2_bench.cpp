@@ -16,10 +16,10 @@
 #include <string>
 #include <vector>
 
+#include "srq/base/errors.hpp"
 #include "srq/eval/episode.hpp"
 #include "srq/eval/eval_config.hpp"
 #include "srq/eval/method.hpp"
-#include "srq/risk/errors.hpp"
 #include "srq/risk/risk_assessment.hpp"
 
 namespace srq::eval {

@@ -15,7 +15,7 @@
 #include <string_view>
 #include <vector>
 
-#include "srq/risk/errors.hpp"
+#include "srq/base/errors.hpp"
 
 namespace srq::fuzz {
 

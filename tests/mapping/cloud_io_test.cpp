@@ -10,7 +10,7 @@
 #include <limits>
 
 #include "mapping/test_utils.hpp"
-#include "srq/risk/errors.hpp"
+#include "srq/base/errors.hpp"
 
 namespace srq::mapping {
 namespace {

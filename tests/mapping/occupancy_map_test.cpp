@@ -5,7 +5,7 @@
 #include <gtest/gtest.h>
 
 #include "mapping/test_utils.hpp"
-#include "srq/risk/errors.hpp"
+#include "srq/base/errors.hpp"
 
 namespace srq::mapping {
 namespace {

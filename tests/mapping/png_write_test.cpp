@@ -15,8 +15,8 @@
 #include <string>
 #include <vector>
 
+#include "srq/base/errors.hpp"
 #include "srq/mapping/tiff_write.hpp"
-#include "srq/risk/errors.hpp"
 
 namespace srq::mapping {
 namespace {

@@ -9,8 +9,8 @@
 #include <numbers>
 
 #include "mapping/test_utils.hpp"
+#include "srq/base/errors.hpp"
 #include "srq/mapping/cloud_io.hpp"
-#include "srq/risk/errors.hpp"
 
 namespace srq::mapping {
 namespace {

@@ -15,7 +15,7 @@
 #include <string>
 #include <vector>
 
-#include "srq/mapping/point_cloud.hpp"
+#include "srq/base/point_cloud.hpp"
 
 namespace srq::mapping::test {
 

@@ -18,10 +18,10 @@
 #include <sstream>
 
 #include "mapping/test_utils.hpp"
+#include "srq/base/errors.hpp"
 #include "srq/mapping/cloud_io.hpp"
 #include "srq/mapping/grid_io.hpp"
 #include "srq/mapping/mapping_pipeline.hpp"
-#include "srq/risk/errors.hpp"
 
 namespace srq::mapping {
 namespace {

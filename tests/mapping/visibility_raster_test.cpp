@@ -9,7 +9,7 @@
 #include <string>
 #include <utility>
 
-#include "srq/risk/errors.hpp"
+#include "srq/base/errors.hpp"
 
 namespace srq::mapping {
 namespace {

@@ -6,7 +6,7 @@
 
 #include <string>
 
-#include "srq/risk/errors.hpp"
+#include "srq/base/errors.hpp"
 #include "srq/services/yaml_section.hpp"
 
 namespace srq::config {

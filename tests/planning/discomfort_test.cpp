@@ -5,7 +5,7 @@
 
 #include <cmath>
 
-#include "srq/risk/errors.hpp"
+#include "srq/base/errors.hpp"
 
 namespace srq::planning {
 namespace {

@@ -4,8 +4,8 @@
 #include <limits>
 #include <string>
 
+#include "srq/base/errors.hpp"
 #include "srq/planning/risk_grid_limits.hpp"
-#include "srq/risk/errors.hpp"
 
 namespace srq::planning {
 namespace {

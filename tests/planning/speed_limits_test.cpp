@@ -7,7 +7,7 @@
 #include <limits>
 
 #include "planning/test_utils.hpp"
-#include "srq/risk/errors.hpp"
+#include "srq/base/errors.hpp"
 #include "srq/risk/lane_map.hpp"
 #include "srq/risk/route.hpp"
 

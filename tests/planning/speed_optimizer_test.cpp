@@ -8,7 +8,7 @@
 #include <cmath>
 
 #include "planning/test_utils.hpp"
-#include "srq/risk/errors.hpp"
+#include "srq/base/errors.hpp"
 
 namespace srq::planning {
 namespace {

@@ -31,7 +31,7 @@ inline Av2Scene loadAv2Scene() {
   s.route = Route::build(s.map, {38114426, 38114349, 38114428, 38114332, 38109824});
   // sweep_poses_city_SE3_egovehicle.csv, first row (timestamp 315966265259836000).
   const Eigen::Quaterniond q(0.959913855389, -0.00744582713874, -0.0215228021716, -0.279368428561);
-  mapping::Pose3d T_city_ego = mapping::Pose3d::Identity();
+  srq::Pose3d T_city_ego = srq::Pose3d::Identity();
   T_city_ego.linear() = q.normalized().toRotationMatrix();
   T_city_ego.translation() = Eigen::Vector3d(5223.81375744, 2385.37305919, 69.0697341039);
   s.ego.position_m = T_city_ego.translation().head<2>();
@@ -41,7 +41,7 @@ inline Av2Scene loadAv2Scene() {
   // lidar_calibration_egovehicle_SE3_sensor.csv: up_lidar at (1.35018, 0, 1.64042) in the ego
   // frame; the sweep is already in the ego frame.
   mapping::MappingPipeline pipeline{mapping::MappingOptions{}};
-  const mapping::PointCloud cloud =
+  const srq::PointCloud cloud =
       mapping::readCloud(av2Dir() + "315966265259836000.bin", mapping::CloudFormat::kKitti);
   mapping::MappingFrameResult r =
       pipeline.processFrame(cloud, T_city_ego, Eigen::Vector3d(1.35018, 0.0, 1.64042));

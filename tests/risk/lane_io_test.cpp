@@ -14,7 +14,7 @@
 #include <sstream>
 #include <string>
 
-#include "srq/risk/errors.hpp"
+#include "srq/base/errors.hpp"
 #include "srq/risk/route.hpp"
 
 namespace srq {

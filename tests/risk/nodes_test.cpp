@@ -7,7 +7,7 @@
 #include <optional>
 
 #include "risk/test_utils.hpp"
-#include "srq/risk/errors.hpp"
+#include "srq/base/errors.hpp"
 
 namespace srq::risk {
 namespace {

@@ -8,7 +8,7 @@
 #include <random>
 
 #include "risk/test_utils.hpp"
-#include "srq/risk/errors.hpp"
+#include "srq/base/errors.hpp"
 
 namespace srq::risk {
 namespace {

@@ -1,11 +1,11 @@
-#include "srq/risk/polyline.hpp"
+#include "srq/base/polyline.hpp"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <numbers>
 
-#include "srq/risk/errors.hpp"
+#include "srq/base/errors.hpp"
 
 namespace srq {
 namespace {

@@ -8,7 +8,7 @@
 
 #include "risk/av2_scene.hpp"
 #include "risk/test_utils.hpp"
-#include "srq/risk/errors.hpp"
+#include "srq/base/errors.hpp"
 #include "srq/risk/srq.hpp"
 
 namespace srq::risk {

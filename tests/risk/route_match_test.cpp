@@ -7,7 +7,7 @@
 #include <numbers>
 #include <string>
 
-#include "srq/risk/errors.hpp"
+#include "srq/base/errors.hpp"
 #include "srq/risk/lane_io.hpp"
 #include "srq/risk/route.hpp"
 

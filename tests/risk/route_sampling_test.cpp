@@ -5,7 +5,7 @@
 #include <cmath>
 #include <limits>
 
-#include "srq/risk/errors.hpp"
+#include "srq/base/errors.hpp"
 
 namespace srq::risk {
 namespace {

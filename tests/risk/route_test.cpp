@@ -5,7 +5,7 @@
 #include <algorithm>
 #include <random>
 
-#include "srq/risk/errors.hpp"
+#include "srq/base/errors.hpp"
 #include "srq/risk/lane_io.hpp"
 
 namespace srq {

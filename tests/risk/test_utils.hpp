@@ -7,7 +7,7 @@
 #include <cmath>
 #include <vector>
 
-#include "srq/risk/grid.hpp"
+#include "srq/base/grid.hpp"
 #include "srq/risk/lane_map.hpp"
 #include "srq/risk/risk_assessment.hpp"
 #include "srq/risk/route.hpp"

@@ -14,7 +14,7 @@
 #include <fstream>
 #include <sstream>
 
-#include "srq/risk/errors.hpp"
+#include "srq/base/errors.hpp"
 #include "srq/services/bag/bag_recording.hpp"
 #include "srq/services/bag/cdr.hpp"
 #include "srq/services/bag/message_definitions.hpp"
@@ -103,7 +103,7 @@ void roundTrip(const std::string& storage, McapCompression comp, const std::stri
   odom.pose_covariance[7] = 0.5;
   odom.linear_mps = Eigen::Vector3d(3.0, 0.5, 0.0);
   odom.angular_radps = Eigen::Vector3d(0.0, 0.0, 0.1);
-  mapping::PointCloud cloud;
+  srq::PointCloud cloud;
   for (int i = 0; i < 1000; ++i) {
     cloud.xyz.emplace_back(static_cast<float>(i) * 0.5F, -static_cast<float>(i), 1.0F);
     cloud.intensity.push_back(static_cast<float>(i % 7));
@@ -314,8 +314,8 @@ TEST(PointCloud2Decode, Float64FieldsPaddedPointStep) {
   put(m, 0, 1, 16, -0.5);
   const DecodedCloud c = decodePointCloud(m, "f64");
   ASSERT_EQ(c.cloud.size(), 2U);
-  EXPECT_EQ(c.cloud.xyz[0], mapping::Point3f(1.25F, -2.5F, 3.0F));
-  EXPECT_EQ(c.cloud.xyz[1], mapping::Point3f(100.0F, 200.0F, -0.5F));
+  EXPECT_EQ(c.cloud.xyz[0], srq::Point3f(1.25F, -2.5F, 3.0F));
+  EXPECT_EQ(c.cloud.xyz[1], srq::Point3f(100.0F, 200.0F, -0.5F));
   EXPECT_FALSE(c.cloud.hasIntensity());
 }
 
@@ -331,7 +331,7 @@ TEST(PointCloud2Decode, BigEndianFloat32) {
   put(m, 0, 0, 12, std::uint16_t{513});
   const DecodedCloud c = decodePointCloud(m, "be");
   ASSERT_EQ(c.cloud.size(), 1U);
-  EXPECT_EQ(c.cloud.xyz[0], mapping::Point3f(1.5F, -7.0F, 0.25F));
+  EXPECT_EQ(c.cloud.xyz[0], srq::Point3f(1.5F, -7.0F, 0.25F));
   ASSERT_TRUE(c.cloud.hasIntensity());
   EXPECT_EQ(c.cloud.intensity[0], 513.0F);
 }
@@ -357,9 +357,9 @@ TEST(PointCloud2Decode, FieldsInAnotherOrderAndRowPadding) {
   const DecodedCloud c = decodePointCloud(m, "order");
   ASSERT_EQ(c.cloud.size(), 3U);
   EXPECT_EQ(c.dropped_non_finite, 1U);
-  EXPECT_EQ(c.cloud.xyz[0], mapping::Point3f(0.0F, 10.0F, 20.0F));
-  EXPECT_EQ(c.cloud.xyz[1], mapping::Point3f(1.0F, 11.0F, 21.0F));
-  EXPECT_EQ(c.cloud.xyz[2], mapping::Point3f(3.0F, 13.0F, 23.0F));
+  EXPECT_EQ(c.cloud.xyz[0], srq::Point3f(0.0F, 10.0F, 20.0F));
+  EXPECT_EQ(c.cloud.xyz[1], srq::Point3f(1.0F, 11.0F, 21.0F));
+  EXPECT_EQ(c.cloud.xyz[2], srq::Point3f(3.0F, 13.0F, 23.0F));
   EXPECT_EQ(c.cloud.intensity[2], 33.0F);
 }
 
@@ -415,8 +415,8 @@ TEST(RecordingBag, SampleRecordingReadsBackFrameForFrame) {
       EXPECT_NEAR(b.speed_mps, a.speed_mps, 1e-9);
       EXPECT_NEAR(b.accel_mps2, a.accel_mps2, 1e-6);
       EXPECT_NEAR(b.yaw_rad, a.yaw_rad, 1e-12);
-      const mapping::PointCloud ca = a.loadCloud();
-      const mapping::PointCloud cb = b.loadCloud();
+      const srq::PointCloud ca = a.loadCloud();
+      const srq::PointCloud cb = b.loadCloud();
       EXPECT_EQ(cb.xyz, ca.xyz);
       EXPECT_EQ(cb.intensity, ca.intensity);
     }

@@ -7,7 +7,7 @@
 #include <string>
 #include <type_traits>
 
-#include "srq/risk/errors.hpp"
+#include "srq/base/errors.hpp"
 
 namespace srq::services {
 namespace {

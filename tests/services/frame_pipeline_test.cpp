@@ -7,9 +7,9 @@
 #include <filesystem>
 
 #include "services/test_utils.hpp"
+#include "srq/base/errors.hpp"
 #include "srq/mapping/cloud_io.hpp"
 #include "srq/planning/risk_grid_limits.hpp"
-#include "srq/risk/errors.hpp"
 #include "srq/risk/lane_io.hpp"
 #include "srq/risk/risk_map.hpp"
 #include "srq/services/recording.hpp"

@@ -21,8 +21,8 @@
 #include <memory>
 #include <tuple>
 
+#include "srq/base/errors.hpp"
 #include "srq/mapping/cloud_io.hpp"
-#include "srq/risk/errors.hpp"
 #include "srq/risk/lane_io.hpp"
 #include "srq/services/frame_pipeline.hpp"
 #include "srq/services/heatmap.hpp"

@@ -6,7 +6,7 @@
 #include <numbers>
 
 #include "services/test_utils.hpp"
-#include "srq/risk/errors.hpp"
+#include "srq/base/errors.hpp"
 
 namespace srq::services {
 namespace {

@@ -17,7 +17,7 @@
 
 #include "services/run_cli.hpp"
 #include "services/test_utils.hpp"
-#include "srq/risk/errors.hpp"
+#include "srq/base/errors.hpp"
 #include "srq/risk/lane_io.hpp"
 #include "srq/risk/registration.hpp"
 

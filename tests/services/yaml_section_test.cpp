@@ -5,7 +5,7 @@
 #include <string>
 #include <vector>
 
-#include "srq/risk/errors.hpp"
+#include "srq/base/errors.hpp"
 
 namespace srq::config {
 namespace {

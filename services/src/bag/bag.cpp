@@ -10,7 +10,7 @@
 #include <iostream>
 #include <sstream>
 
-#include "srq/risk/errors.hpp"
+#include "srq/base/errors.hpp"
 #include "srq/services/files.hpp"
 
 namespace srq::bag {

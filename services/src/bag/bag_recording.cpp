@@ -9,7 +9,8 @@
 #include <map>
 #include <memory>
 
-#include "srq/risk/errors.hpp"
+#include "srq/base/errors.hpp"
+#include "srq/base/point_cloud.hpp"
 #include "srq/services/bag/bag.hpp"
 #include "srq/services/bag/cdr.hpp"
 #include "srq/services/bag/message_definitions.hpp"
@@ -52,11 +53,6 @@ struct CloudMessage {
   std::shared_ptr<const std::vector<std::uint8_t>> data;
   std::string what;
 };
-
-double yawOf(const Eigen::Isometry3d& pose) {
-  const Eigen::Vector3d fwd = pose.linear() * Eigen::Vector3d::UnitX();
-  return std::atan2(fwd.y(), fwd.x());
-}
 
 /// Linear interpolation of the poses' speeds at t, clamped at the ends.
 double speedAt(const std::vector<StampedPose>& p, double t) {

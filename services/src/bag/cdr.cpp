@@ -4,7 +4,7 @@
 #include <cstring>
 #include <limits>
 
-#include "srq/risk/errors.hpp"
+#include "srq/base/errors.hpp"
 
 namespace srq::bag {
 namespace {

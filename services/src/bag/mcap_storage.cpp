@@ -9,7 +9,7 @@
 #include <fstream>
 #include <map>
 
-#include "srq/risk/errors.hpp"
+#include "srq/base/errors.hpp"
 #include "srq/services/bag/storage.hpp"
 #include "srq/services/files.hpp"
 

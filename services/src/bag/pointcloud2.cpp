@@ -4,7 +4,7 @@
 #include <cstring>
 #include <optional>
 
-#include "srq/risk/errors.hpp"
+#include "srq/base/errors.hpp"
 
 namespace srq::bag {
 namespace {
@@ -152,9 +152,9 @@ DecodedCloud decodePointCloud(const PointCloud2& m, const std::string& what) {
     const std::uint8_t* row = m.data.data() + static_cast<std::size_t>(r) * m.row_step;
     for (std::uint32_t c = 0; c < m.width; ++c) {
       const std::uint8_t* p = row + static_cast<std::size_t>(c) * m.point_step;
-      const mapping::Point3f xyz(static_cast<float>(readElement(p + fx.offset, fx.type, be)),
-                                 static_cast<float>(readElement(p + fy.offset, fy.type, be)),
-                                 static_cast<float>(readElement(p + fz.offset, fz.type, be)));
+      const srq::Point3f xyz(static_cast<float>(readElement(p + fx.offset, fx.type, be)),
+                             static_cast<float>(readElement(p + fy.offset, fy.type, be)),
+                             static_cast<float>(readElement(p + fz.offset, fz.type, be)));
       if (!xyz.allFinite()) {
         ++out.dropped_non_finite;
         continue;
@@ -169,7 +169,7 @@ DecodedCloud decodePointCloud(const PointCloud2& m, const std::string& what) {
   return out;
 }
 
-PointCloud2 encodePointCloud(const mapping::PointCloud& cloud, const RosHeader& header) {
+PointCloud2 encodePointCloud(const srq::PointCloud& cloud, const RosHeader& header) {
   PointCloud2 m;
   m.header = header;
   const bool with_i = cloud.hasIntensity();

@@ -5,7 +5,7 @@
 #include <filesystem>
 #include <limits>
 
-#include "srq/risk/errors.hpp"
+#include "srq/base/errors.hpp"
 #include "srq/services/bag/storage.hpp"
 #include "srq/services/files.hpp"
 

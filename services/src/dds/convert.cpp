@@ -7,7 +7,7 @@
 #include <limits>
 #include <optional>
 
-#include "srq/risk/errors.hpp"
+#include "srq/base/errors.hpp"
 
 namespace srq::dds {
 namespace {
@@ -273,7 +273,7 @@ OccupancyGridMessage toRiskCostmap(const FloatGrid& risk, const VisibilityGrid& 
   return m;
 }
 
-PointCloud2Message toPointCloud2(const mapping::PointCloud& cloud, const HeaderValue& header) {
+PointCloud2Message toPointCloud2(const srq::PointCloud& cloud, const HeaderValue& header) {
   PointCloud2Message m;
   m.header = header;
   const bool with_i = cloud.hasIntensity();
@@ -362,8 +362,8 @@ StampedCloud fromPointCloud2(const msg::PointCloud2& m) {
     const std::uint8_t* row = m.data._buffer + static_cast<std::size_t>(r) * m.row_step;
     for (std::uint32_t c = 0; c < m.width; ++c) {
       const std::uint8_t* p = row + static_cast<std::size_t>(c) * m.point_step;
-      const mapping::Point3f xyz(readFloat(p + fx.offset), readFloat(p + fy.offset),
-                                 readFloat(p + fz.offset));
+      const srq::Point3f xyz(readFloat(p + fx.offset), readFloat(p + fy.offset),
+                             readFloat(p + fz.offset));
       if (!xyz.allFinite()) {
         ++out.dropped_non_finite;  // NaN padding of organised clouds is normal, not an error
         continue;

@@ -3,7 +3,7 @@
 #include <cmath>
 #include <limits>
 
-#include "srq/risk/errors.hpp"
+#include "srq/base/errors.hpp"
 #include "srq/services/dds/convert.hpp"
 
 namespace srq::dds {

@@ -6,7 +6,7 @@
 #include <cmath>
 #include <sstream>
 
-#include "srq/risk/errors.hpp"
+#include "srq/base/errors.hpp"
 
 namespace srq::dds {
 

@@ -8,6 +8,8 @@
 #include <mutex>
 #include <thread>
 
+#include "srq/base/clock.hpp"
+#include "srq/base/point_cloud.hpp"
 #include "srq/risk/risk_map.hpp"
 #include "srq/services/dds/convert_planning.hpp"
 #include "srq/services/dds/ego_history.hpp"
@@ -25,15 +27,6 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 constexpr const char* kNode = "srq_perception";
-
-double wallNow() {
-  return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
-}
-
-double yawOf(const Eigen::Isometry3d& pose) {
-  const Eigen::Vector3d fwd = pose.linear() * Eigen::Vector3d::UnitX();
-  return std::atan2(fwd.y(), fwd.x());
-}
 
 }  // namespace
 

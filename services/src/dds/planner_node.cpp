@@ -8,8 +8,9 @@
 #include <deque>
 #include <optional>
 
+#include "srq/base/clock.hpp"
+#include "srq/base/errors.hpp"
 #include "srq/planning/risk_grid_limits.hpp"
-#include "srq/risk/errors.hpp"
 #include "srq/services/dds/convert_planning.hpp"
 #include "srq/services/dds/ego_history.hpp"
 #include "srq/services/dds/ego_input.hpp"
@@ -26,10 +27,6 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 constexpr const char* kNode = "srq_planner";
-
-double wallNow() {
-  return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
-}
 
 /// The frame of the lane map, which the risk map must be given in.
 constexpr const char* kMapFrame = "map";

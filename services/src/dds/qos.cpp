@@ -1,6 +1,6 @@
 #include "srq/services/dds/qos.hpp"
 
-#include "srq/risk/errors.hpp"
+#include "srq/base/errors.hpp"
 
 namespace srq::dds {
 

@@ -5,7 +5,7 @@
 #include <numbers>
 #include <stdexcept>
 
-#include "srq/risk/errors.hpp"
+#include "srq/base/errors.hpp"
 
 namespace srq::dds {
 namespace {
@@ -139,8 +139,8 @@ std::vector<ReplayStep> replaySchedule(std::size_t total, const std::vector<Sens
   return steps;
 }
 
-mapping::PointCloud sparseCloud(const mapping::PointCloud& cloud, std::size_t n) {
-  mapping::PointCloud out;
+srq::PointCloud sparseCloud(const srq::PointCloud& cloud, std::size_t n) {
+  srq::PointCloud out;
   const std::size_t m = std::min(n, cloud.size());
   out.xyz.assign(cloud.xyz.begin(), cloud.xyz.begin() + static_cast<std::ptrdiff_t>(m));
   if (cloud.hasIntensity()) {
@@ -150,9 +150,9 @@ mapping::PointCloud sparseCloud(const mapping::PointCloud& cloud, std::size_t n)
   return out;
 }
 
-mapping::PointCloud halfAzimuthCloud(const mapping::PointCloud& cloud,
-                                     const Eigen::Vector3d& sensor_origin) {
-  mapping::PointCloud out;
+srq::PointCloud halfAzimuthCloud(const srq::PointCloud& cloud,
+                                 const Eigen::Vector3d& sensor_origin) {
+  srq::PointCloud out;
   out.reserve(cloud.size());
   for (std::size_t i = 0; i < cloud.size(); ++i) {
     const Eigen::Vector3d p = cloud.xyz[i].cast<double>();

@@ -6,7 +6,7 @@
 #include <cstdio>
 #include <optional>
 
-#include "srq/risk/errors.hpp"
+#include "srq/base/errors.hpp"
 #include "srq/services/dds/signals.hpp"
 
 namespace srq::dds {

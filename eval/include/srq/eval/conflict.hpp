@@ -5,7 +5,7 @@
 #include <optional>
 #include <vector>
 
-#include "srq/risk/polyline.hpp"
+#include "srq/base/polyline.hpp"
 #include "srq/risk/route.hpp"
 
 namespace srq::eval {

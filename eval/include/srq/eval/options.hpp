@@ -5,7 +5,7 @@
 #include <optional>
 #include <string>
 
-#include "srq/risk/errors.hpp"
+#include "srq/base/errors.hpp"
 
 namespace srq::eval {
 

@@ -9,9 +9,9 @@
 #include <memory>
 #include <vector>
 
+#include "srq/base/grid.hpp"
 #include "srq/eval/options.hpp"
 #include "srq/eval/shapes.hpp"
-#include "srq/risk/grid.hpp"
 
 namespace srq::mapping {
 struct MappingOptions;

@@ -7,7 +7,7 @@
 #include <string>
 #include <string_view>
 
-#include "srq/mapping/point_cloud.hpp"
+#include "srq/base/point_cloud.hpp"
 
 namespace srq::mapping {
 

@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-#include "srq/risk/grid.hpp"
+#include "srq/base/grid.hpp"
 
 namespace srq::mapping {
 

@@ -8,12 +8,12 @@
 #include <optional>
 #include <string>
 
+#include "srq/base/errors.hpp"
+#include "srq/base/grid.hpp"
+#include "srq/base/point_cloud.hpp"
 #include "srq/mapping/occupancy_map.hpp"
-#include "srq/mapping/point_cloud.hpp"
 #include "srq/mapping/preprocess.hpp"
 #include "srq/mapping/visibility_raster.hpp"
-#include "srq/risk/errors.hpp"
-#include "srq/risk/grid.hpp"
 
 namespace srq::mapping {
 

@@ -34,9 +34,9 @@
 #include <string>
 #include <vector>
 
-#include "srq/mapping/point_cloud.hpp"
-#include "srq/risk/errors.hpp"
-#include "srq/risk/grid.hpp"
+#include "srq/base/errors.hpp"
+#include "srq/base/grid.hpp"
+#include "srq/base/point_cloud.hpp"
 
 namespace srq::mapping {
 

@@ -11,14 +11,14 @@
 #include <string>
 #include <vector>
 
+#include "srq/base/errors.hpp"
+#include "srq/base/grid.hpp"
+#include "srq/base/types.hpp"
 #include "srq/planning/speed_limits.hpp"
 #include "srq/planning/speed_optimizer.hpp"
-#include "srq/risk/errors.hpp"
-#include "srq/risk/grid.hpp"
 #include "srq/risk/risk_result.hpp"
 #include "srq/risk/route.hpp"
 #include "srq/risk/route_sampling.hpp"
-#include "srq/risk/types.hpp"
 
 namespace srq::planning {
 

@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-#include "srq/risk/errors.hpp"
+#include "srq/base/errors.hpp"
 #include "srq/risk/route.hpp"
 
 namespace srq::planning {

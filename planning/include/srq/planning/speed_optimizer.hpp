@@ -22,9 +22,9 @@
 #include <string>
 #include <vector>
 
+#include "srq/base/errors.hpp"
 #include "srq/planning/discomfort.hpp"
 #include "srq/planning/speed_limits.hpp"
-#include "srq/risk/errors.hpp"
 
 namespace srq::planning {
 

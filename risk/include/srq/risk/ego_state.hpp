@@ -1,7 +1,7 @@
 #pragma once
 // The ego vehicle's state as the risk stage sees it.
 
-#include "srq/risk/types.hpp"
+#include "srq/base/types.hpp"
 
 namespace srq::risk {
 

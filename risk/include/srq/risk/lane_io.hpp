@@ -41,7 +41,7 @@
 #include <string_view>
 #include <vector>
 
-#include "srq/risk/errors.hpp"
+#include "srq/base/errors.hpp"
 #include "srq/risk/lane_map.hpp"
 
 namespace srq {

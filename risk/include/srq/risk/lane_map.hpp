@@ -6,8 +6,8 @@
 #include <unordered_map>
 #include <vector>
 
-#include "srq/risk/polyline.hpp"
-#include "srq/risk/types.hpp"
+#include "srq/base/polyline.hpp"
+#include "srq/base/types.hpp"
 
 namespace srq {
 

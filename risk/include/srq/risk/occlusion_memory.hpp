@@ -22,8 +22,8 @@
 #include <string_view>
 #include <vector>
 
+#include "srq/base/grid.hpp"
 #include "srq/risk/ego_state.hpp"
-#include "srq/risk/grid.hpp"
 #include "srq/risk/lane_map.hpp"
 #include "srq/risk/risk_options.hpp"
 #include "srq/risk/route.hpp"

@@ -11,9 +11,9 @@
 #include <string>
 #include <string_view>
 
+#include "srq/base/errors.hpp"
+#include "srq/base/grid.hpp"
 #include "srq/risk/ego_state.hpp"
-#include "srq/risk/errors.hpp"
-#include "srq/risk/grid.hpp"
 #include "srq/risk/lane_map.hpp"
 #include "srq/risk/route.hpp"
 

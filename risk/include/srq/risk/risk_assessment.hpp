@@ -1,8 +1,8 @@
 #pragma once
 // One call from frame inputs to the risk result (paper IV-A..IV-D), for every method.
 
+#include "srq/base/grid.hpp"
 #include "srq/risk/ego_state.hpp"
-#include "srq/risk/grid.hpp"
 #include "srq/risk/lane_map.hpp"
 #include "srq/risk/nodes.hpp"
 #include "srq/risk/phantom_zones.hpp"

@@ -11,7 +11,7 @@
 // a PVS appears around its conflict point(s) weighted by w(d) of the lateral offset between the
 // route and the phantom's lane, and a pedestrian line at its target point.
 
-#include "srq/risk/grid.hpp"
+#include "srq/base/grid.hpp"
 #include "srq/risk/lane_map.hpp"
 #include "srq/risk/risk_result.hpp"
 #include "srq/risk/route.hpp"

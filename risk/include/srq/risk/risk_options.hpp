@@ -7,7 +7,7 @@
 #include <string>
 #include <string_view>
 
-#include "srq/risk/errors.hpp"
+#include "srq/base/errors.hpp"
 
 namespace srq::risk {
 

@@ -5,8 +5,8 @@
 
 #include <memory>
 
+#include "srq/base/grid.hpp"
 #include "srq/risk/ego_state.hpp"
-#include "srq/risk/grid.hpp"
 #include "srq/risk/lane_map.hpp"
 #include "srq/risk/risk_options.hpp"
 #include "srq/risk/route.hpp"

@@ -16,8 +16,8 @@
 #include <string>
 #include <vector>
 
+#include "srq/base/types.hpp"
 #include "srq/risk/lane_map.hpp"
-#include "srq/risk/types.hpp"
 
 namespace srq {
 

@@ -8,9 +8,9 @@
 #include <string>
 #include <vector>
 
-#include "srq/risk/errors.hpp"
-#include "srq/risk/grid.hpp"
-#include "srq/risk/polyline.hpp"
+#include "srq/base/errors.hpp"
+#include "srq/base/grid.hpp"
+#include "srq/base/polyline.hpp"
 #include "srq/risk/risk_result.hpp"
 
 namespace srq::risk {

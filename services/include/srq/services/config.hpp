@@ -6,10 +6,10 @@
 #include <optional>
 #include <string>
 
+#include "srq/base/errors.hpp"
 #include "srq/mapping/mapping_pipeline.hpp"
 #include "srq/planning/speed_limits.hpp"
 #include "srq/planning/speed_optimizer.hpp"
-#include "srq/risk/errors.hpp"
 #include "srq/risk/registration.hpp"
 #include "srq/risk/risk_options.hpp"
 

@@ -21,7 +21,7 @@
 #include <optional>
 #include <string>
 
-#include "srq/risk/errors.hpp"
+#include "srq/base/errors.hpp"
 #include "srq/risk/lane_map.hpp"
 #include "srq/services/config.hpp"
 #include "srq/services/recording.hpp"

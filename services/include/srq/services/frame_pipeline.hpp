@@ -22,13 +22,13 @@
 #include <memory>
 #include <string>
 
+#include "srq/base/grid.hpp"
+#include "srq/base/point_cloud.hpp"
 #include "srq/mapping/mapping_pipeline.hpp"
-#include "srq/mapping/point_cloud.hpp"
 #include "srq/planning/risk_grid_limits.hpp"
 #include "srq/planning/speed_limits.hpp"
 #include "srq/planning/speed_optimizer.hpp"
 #include "srq/risk/ego_state.hpp"
-#include "srq/risk/grid.hpp"
 #include "srq/risk/lane_map.hpp"
 #include "srq/risk/occlusion_memory.hpp"
 #include "srq/risk/registration.hpp"
@@ -42,11 +42,11 @@ namespace srq::services {
 
 /// Inputs of one frame.
 struct FrameInput {
-  mapping::PointCloud cloud;                                     ///< in its own frame
-  mapping::Pose3d cloud_pose_map = mapping::Pose3d::Identity();  ///< T_map_cloud
-  Position3d sensor_origin_cloud = Position3d::Zero();           ///< [m] lidar origin, cloud frame
-  risk::EgoState ego;                                            ///< map frame
-  double stamp_s = 0.0;                                          ///< [s]
+  srq::PointCloud cloud;                                 ///< in its own frame
+  srq::Pose3d cloud_pose_map = srq::Pose3d::Identity();  ///< T_map_cloud
+  Position3d sensor_origin_cloud = Position3d::Zero();   ///< [m] lidar origin, cloud frame
+  risk::EgoState ego;                                    ///< map frame
+  double stamp_s = 0.0;                                  ///< [s]
 };
 
 /// Wall-clock time of each stage [ms].

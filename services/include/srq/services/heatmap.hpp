@@ -11,8 +11,8 @@
 #include <utility>
 #include <vector>
 
-#include "srq/risk/errors.hpp"
-#include "srq/risk/grid.hpp"
+#include "srq/base/errors.hpp"
+#include "srq/base/grid.hpp"
 #include "srq/risk/lane_map.hpp"
 #include "srq/risk/risk_assessment.hpp"
 #include "srq/risk/route.hpp"

@@ -18,7 +18,7 @@
 #include <string>
 #include <vector>
 
-#include "srq/risk/types.hpp"
+#include "srq/base/types.hpp"
 
 namespace srq::services {
 

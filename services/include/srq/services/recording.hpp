@@ -57,10 +57,10 @@
 #include <string>
 #include <vector>
 
-#include "srq/mapping/point_cloud.hpp"
+#include "srq/base/point_cloud.hpp"
+#include "srq/base/types.hpp"
 #include "srq/risk/ego_state.hpp"
 #include "srq/risk/route_match.hpp"
-#include "srq/risk/types.hpp"
 
 namespace srq::config {
 class Section;
@@ -80,11 +80,11 @@ struct RecordingFrame {
   double yaw_rad = 0.0;  ///< [rad] ego heading in the map frame
   /// When set, produces the frame's cloud instead of reading cloud_file (a ROS 2 bag's decoded
   /// PointCloud2 message); may throw srq::Error naming the message.
-  std::function<mapping::PointCloud()> load_cloud;
+  std::function<srq::PointCloud()> load_cloud;
 
   /// The frame's points in the cloud frame: load_cloud() if set, else cloud_file read as `format`.
   /// @throws srq::Error naming the file or message.
-  mapping::PointCloud loadCloud() const;
+  srq::PointCloud loadCloud() const;
 };
 
 /// Where the lane map comes from.

@@ -10,7 +10,7 @@
 #include <string>
 #include <vector>
 
-#include "srq/risk/errors.hpp"
+#include "srq/base/errors.hpp"
 
 namespace srq::config {
 

@@ -29,7 +29,7 @@
 #include <string>
 #include <vector>
 
-#include "srq/risk/types.hpp"
+#include "srq/base/types.hpp"
 #include "srq/services/recording.hpp"
 
 namespace srq::bag {

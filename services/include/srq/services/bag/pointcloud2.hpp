@@ -1,5 +1,5 @@
 #pragma once
-// sensor_msgs/PointCloud2 <-> mapping::PointCloud. Fields are found by name and read at their
+// sensor_msgs/PointCloud2 <-> srq::PointCloud. Fields are found by name and read at their
 // declared offset with their declared datatype and the message's byte order, row by row with
 // row_step (organised clouds, padding at the end of a row), so any producer's layout reads:
 // x, y, z as FLOAT32 or FLOAT64; intensity (optional) as any numeric datatype.
@@ -7,7 +7,7 @@
 #include <cstdint>
 #include <string>
 
-#include "srq/mapping/point_cloud.hpp"
+#include "srq/base/point_cloud.hpp"
 #include "srq/services/bag/ros_messages.hpp"
 
 namespace srq::bag {
@@ -28,7 +28,7 @@ inline constexpr std::uint8_t kFloat64 = 8;
 std::size_t datatypeSize(std::uint8_t type);
 
 struct DecodedCloud {
-  mapping::PointCloud cloud;
+  srq::PointCloud cloud;
   std::size_t dropped_non_finite = 0;  ///< points with a NaN/Inf coordinate (organised padding)
 };
 
@@ -39,6 +39,6 @@ DecodedCloud decodePointCloud(const PointCloud2& m, const std::string& what);
 
 /// A cloud as PointCloud2: one row, little endian FLOAT32 x, y, z (+ intensity when the cloud
 /// has it), the layout of the DDS services' rt/points.
-PointCloud2 encodePointCloud(const mapping::PointCloud& cloud, const RosHeader& header);
+PointCloud2 encodePointCloud(const srq::PointCloud& cloud, const RosHeader& header);
 
 }  // namespace srq::bag

@@ -8,7 +8,7 @@
 #include <optional>
 #include <string>
 
-#include "srq/risk/errors.hpp"
+#include "srq/base/errors.hpp"
 
 namespace srq::dds {
 

@@ -16,9 +16,9 @@
 #include <string>
 #include <vector>
 
-#include "srq/mapping/point_cloud.hpp"
+#include "srq/base/grid.hpp"
+#include "srq/base/point_cloud.hpp"
 #include "srq/risk/ego_state.hpp"
-#include "srq/risk/grid.hpp"
 #include "srq/risk/route_sampling.hpp"
 #include "srq/services/dds/messages.hpp"
 
@@ -55,7 +55,7 @@ struct StampedEgoState {
 /// A point cloud as it crosses DDS: points in the cloud's own frame.
 struct StampedCloud {
   HeaderValue header;
-  mapping::PointCloud cloud;
+  srq::PointCloud cloud;
   std::size_t dropped_non_finite = 0;  ///< points with a NaN/Inf coordinate, dropped
 };
 
@@ -127,7 +127,7 @@ OccupancyGridMessage toRiskCostmap(const FloatGrid& risk, const VisibilityGrid& 
 
 /// A cloud as PointCloud2: one row, float32 fields x, y, z (+ intensity if the cloud has it),
 /// host byte order, dense.
-PointCloud2Message toPointCloud2(const mapping::PointCloud& cloud, const HeaderValue& header);
+PointCloud2Message toPointCloud2(const srq::PointCloud& cloud, const HeaderValue& header);
 
 /// The ego state message (frame "map" unless header.frame_id says otherwise).
 EgoStateMessage toEgoStateMessage(const StampedEgoState& ego, const std::string& frame_id);

@@ -10,7 +10,7 @@
 #include <optional>
 #include <string>
 
-#include "srq/risk/errors.hpp"
+#include "srq/base/errors.hpp"
 #include "srq/services/dds/messages.hpp"
 
 namespace srq::dds {

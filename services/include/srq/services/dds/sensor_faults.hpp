@@ -21,7 +21,7 @@
 #include <string_view>
 #include <vector>
 
-#include "srq/mapping/point_cloud.hpp"
+#include "srq/base/point_cloud.hpp"
 
 namespace srq::dds {
 
@@ -59,12 +59,11 @@ std::vector<ReplayStep> replaySchedule(std::size_t total, const std::vector<Sens
 inline constexpr std::size_t kSparseCloudPoints = 10;
 
 /// The first n points of the cloud (intensities kept when present).
-mapping::PointCloud sparseCloud(const mapping::PointCloud& cloud,
-                                std::size_t n = kSparseCloudPoints);
+srq::PointCloud sparseCloud(const srq::PointCloud& cloud, std::size_t n = kSparseCloudPoints);
 
 /// The cloud without the points whose azimuth about sensor_origin (atan2(y - oy, x - ox), in the
 /// cloud's frame) is in [0, pi): the right half (y < oy) stays.
-mapping::PointCloud halfAzimuthCloud(const mapping::PointCloud& cloud,
-                                     const Eigen::Vector3d& sensor_origin);
+srq::PointCloud halfAzimuthCloud(const srq::PointCloud& cloud,
+                                 const Eigen::Vector3d& sensor_origin);
 
 }  // namespace srq::dds

@@ -9,7 +9,7 @@
 #include <chrono>
 #include <cstdint>
 
-#include "srq/risk/errors.hpp"
+#include "srq/base/errors.hpp"
 #include "srq/services/dds/input_monitor.hpp"
 
 namespace srq::dds {

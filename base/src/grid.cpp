@@ -1,4 +1,4 @@
-#include "srq/risk/grid.hpp"
+#include "srq/base/grid.hpp"
 
 #include <algorithm>
 

@@ -3,7 +3,7 @@
 
 #include <vector>
 
-#include "srq/risk/types.hpp"
+#include "srq/base/types.hpp"
 
 namespace srq {
 

@@ -1,11 +1,11 @@
-#include "srq/risk/polyline.hpp"
+#include "srq/base/polyline.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <limits>
 #include <string>
 
-#include "srq/risk/errors.hpp"
+#include "srq/base/errors.hpp"
 
 namespace srq {
 namespace {

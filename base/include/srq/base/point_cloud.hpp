@@ -1,15 +1,15 @@
 #pragma once
-// The point-cloud value type of srq::mapping and the 3D pose type. PCL never appears in
-// mapping's public headers; clouds cross module boundaries as this
-// struct.
+// The point-cloud value type and the 3D pose type. PCL never appears in a public header of srq;
+// clouds cross module boundaries (mapping, the DDS conversions, bags) as this struct.
 
 #include <Eigen/Geometry>
+#include <cmath>
 #include <cstddef>
 #include <vector>
 
-#include "srq/risk/types.hpp"
+#include "srq/base/types.hpp"
 
-namespace srq::mapping {
+namespace srq {
 
 /// A 3D point [m] in whatever frame the owning code documents (cloud frame or map frame).
 using Point3f = Eigen::Vector3f;
@@ -32,8 +32,7 @@ struct PointCloud {
 };
 
 /// Pose from translation [m] and roll/pitch/yaw [rad]: R = Rz(yaw) * Ry(pitch) * Rx(roll)
-/// (ROS/URDF fixed-axis convention). Inline, like the rest of this header, so that users of the
-/// value type (DDS conversions) need not link srq_mapping.
+/// (ROS/URDF fixed-axis convention).
 inline Pose3d poseFromXyzRpy(double x_m, double y_m, double z_m, double roll_rad, double pitch_rad,
                              double yaw_rad) {
   Pose3d pose = Pose3d::Identity();
@@ -43,6 +42,13 @@ inline Pose3d poseFromXyzRpy(double x_m, double y_m, double z_m, double roll_rad
                       .toRotationMatrix();
   pose.translation() = Eigen::Vector3d(x_m, y_m, z_m);
   return pose;
+}
+
+/// Heading [rad] of a pose: the angle of its x axis projected on the map plane (the yaw of
+/// poseFromXyzRpy for |pitch| < 90 deg).
+inline double yawOf(const Pose3d& pose) {
+  const Eigen::Vector3d forward = pose.linear() * Eigen::Vector3d::UnitX();
+  return std::atan2(forward.y(), forward.x());
 }
 
 /// Every point mapped through `pose` (intensities copied).
@@ -58,4 +64,4 @@ inline PointCloud transformCloud(const PointCloud& cloud, const Pose3d& pose) {
   return out;
 }
 
-}  // namespace srq::mapping
+}  // namespace srq

@@ -7,7 +7,7 @@
 #include <optional>
 #include <vector>
 
-#include "srq/risk/types.hpp"
+#include "srq/base/types.hpp"
 
 namespace srq {
 
