@@ -18,6 +18,7 @@ srq_library(srq_mapping
     src/visibility_raster.cpp
     src/mapping_pipeline.cpp
     src/grid_io.cpp
+    src/opencv_logging.cpp
     src/codecs.cpp
     src/png_write.cpp
     src/tiff_write.cpp
@@ -36,6 +37,7 @@ add_library(srq_codecs MODULE plugin/srq_codecs.cpp)
 target_link_libraries(srq_codecs PRIVATE pcl_common pcl_io opencv_core opencv_imgcodecs
                                          opencv_videoio)
 target_include_directories(srq_codecs SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+target_include_directories(srq_codecs PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/include)
 set_target_properties(srq_codecs PROPERTIES CXX_VISIBILITY_PRESET hidden PREFIX "lib")
 srq_target_defaults(srq_codecs)
 target_compile_definitions(srq_mapping PRIVATE

@@ -30,7 +30,7 @@ srq_library(srq_recording
 )
 # SrqConfig: every module's Options in one value; loadConfig() reads srq.yaml through the module
 # readers (offline helper).
-target_sources(srq_config PRIVATE src/config.cpp src/plan_input.cpp)
+target_sources(srq_config PRIVATE src/config.cpp src/plan_input.cpp src/scene.cpp)
 target_link_libraries(srq_config PUBLIC srq_planning)
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src/config_risk.cpp
    AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src/config_planning.cpp)

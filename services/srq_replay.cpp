@@ -91,11 +91,7 @@ ReplayClouds readClouds(const srq::services::Recording& rec) {
   ReplayClouds c;
   c.frame_id = rec.clouds_in_ego_frame ? "base_link" : "lidar";
   for (const srq::services::RecordingFrame& f : rec.frames) {
-    const auto format = srq::mapping::cloudFormatFromName(f.format);
-    if (!format) {
-      throw srq::InputError(f.cloud_file + ": unknown cloud format '" + f.format + "'");
-    }
-    c.raw.push_back(srq::mapping::readCloud(f.cloud_file, *format));
+    c.raw.push_back(f.loadCloud());
     c.messages.push_back(srq::dds::toPointCloud2(c.raw.back(), {0.0, c.frame_id}));
   }
   return c;

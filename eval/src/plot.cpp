@@ -5,32 +5,19 @@
 #include <cstdlib>
 #include <limits>
 #include <opencv2/core.hpp>
-#include <opencv2/core/utils/logger.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "srq/base/errors.hpp"
 #include "srq/eval/report.hpp"
 #include "srq/mapping/codecs.hpp"
+#include "srq/mapping/opencv_logging.hpp"
 #include "srq/services/palette.hpp"
 
 namespace srq::eval {
 namespace {
 
-/// OpenCV logs warnings and notes (an unreadable or unwritable file, its parallel backend, ...)
-/// straight to stderr as "[ WARN:0@...]" lines; srq reports those failures itself, as errors
-/// naming the file, so only OpenCV's errors stay on, unless the user asks for more with
-/// OPENCV_LOG_LEVEL. Process-wide, set once: at start-up (below) and again before OpenCV calls.
-bool quietOpenCvLogging() {
-  static const bool kSet = [] {
-    if (std::getenv("OPENCV_LOG_LEVEL") == nullptr) {
-      cv::utils::logging::setLogLevel(cv::utils::logging::LOG_LEVEL_ERROR);
-    }
-    return true;
-  }();
-  return kSet;
-}
-[[maybe_unused]] const bool kOpenCvQuietAtStart = quietOpenCvLogging();
+[[maybe_unused]] const bool kOpenCvQuietAtStart = mapping::quietOpenCvLogging();
 
 cv::Scalar colour(int bgr) { return cv::Scalar(bgr >> 16 & 0xff, bgr >> 8 & 0xff, bgr & 0xff); }
 cv::Scalar colour(services::Rgb c) { return cv::Scalar(c.b, c.g, c.r); }
@@ -129,7 +116,7 @@ void writeLinePlot(const std::string& file, const std::string& title, const std:
   cv::putText(img, y_label, {8, T - 8}, cv::FONT_HERSHEY_SIMPLEX, 0.5, black, 1, cv::LINE_AA);
   bool ok = false;
   try {
-    quietOpenCvLogging();
+    mapping::quietOpenCvLogging();
     ok = mapping::codecs::imwrite(file, img);
   } catch (const cv::Exception& e) {
     throw IoError(file + ": cannot write PNG (" + e.what() + ")");

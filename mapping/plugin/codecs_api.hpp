@@ -6,12 +6,7 @@
 #include <string>
 #include <vector>
 
-namespace cv {
-class Mat;
-}
-namespace pcl {
-struct PCLPointCloud2;
-}
+#include "srq/mapping/codecs.hpp"  // the forward declarations of cv::Mat and pcl::PCLPointCloud2
 
 namespace srq::mapping::codecs {
 

@@ -11,30 +11,17 @@
 #include <fstream>
 #include <iomanip>
 #include <opencv2/core.hpp>
-#include <opencv2/core/utils/logger.hpp>
 #include <opencv2/imgcodecs.hpp>  // the IMREAD_* flags only (codecs.hpp reads)
 #include <opencv2/imgproc.hpp>
 #include <sstream>
 
 #include "srq/base/errors.hpp"
 #include "srq/mapping/codecs.hpp"
+#include "srq/mapping/opencv_logging.hpp"
 
 namespace srq::mapping {
 namespace {
 
-/// OpenCV logs warnings and notes (an unreadable or unwritable file, its parallel backend, ...)
-/// straight to stderr as "[ WARN:0@...]" lines; srq reports those failures itself, as errors
-/// naming the file, so only OpenCV's errors stay on, unless the user asks for more with
-/// OPENCV_LOG_LEVEL. Process-wide, set once: at start-up (below) and again before OpenCV calls.
-bool quietOpenCvLogging() {
-  static const bool kSet = [] {
-    if (std::getenv("OPENCV_LOG_LEVEL") == nullptr) {
-      cv::utils::logging::setLogLevel(cv::utils::logging::LOG_LEVEL_ERROR);
-    }
-    return true;
-  }();
-  return kSet;
-}
 [[maybe_unused]] const bool kOpenCvQuietAtStart = quietOpenCvLogging();
 
 namespace fs = std::filesystem;

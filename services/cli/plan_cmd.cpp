@@ -211,17 +211,7 @@ PlanStart planStart(const PlanArgs& a, const std::optional<services::PlanInput>&
 
 /// The route of the plan input: it gives the curvature and lane speed limits.
 Route routeOfPlanInput(const services::PlanInput& input, const std::string& input_file) {
-  const auto format = parseLaneMapFormat(input.lane_map_format);
-  if (!format) {
-    throw ConfigError(input_file + ": lane_map.format: '" + input.lane_map_format +
-                      "' is not one of yaml, lanelet2, av2");
-  }
-  Lanelet2Options l2;
-  if (input.origin_lat_deg && input.origin_lon_deg) {
-    l2.origin_lat_deg = *input.origin_lat_deg;
-    l2.origin_lon_deg = *input.origin_lon_deg;
-  }
-  const LaneMap lanes = loadLaneMap(input.lane_map_path, *format, l2);
+  const LaneMap lanes = services::loadSceneLaneMap(input.lane_map);
   try {
     return Route::build(lanes, input.route);
   } catch (const RouteError& e) {

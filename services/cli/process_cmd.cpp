@@ -45,17 +45,14 @@
 #include <array>
 #include <atomic>
 #include <chrono>
-#include <condition_variable>
 #include <csignal>
 #include <cstdint>
 #include <cstdio>
-#include <deque>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <limits>
 #include <memory>
-#include <mutex>
 #include <optional>
 #include <sstream>
 #include <string>
@@ -70,6 +67,7 @@
 #include "srq/risk/lane_io.hpp"
 #include "srq/services/bag/bag_recording.hpp"
 #include "srq/services/bag/process_bag_output.hpp"
+#include "srq/services/bounded_queue.hpp"
 #include "srq/services/cli_registry.hpp"
 #include "srq/services/config.hpp"
 #include "srq/services/frame_pipeline.hpp"
@@ -397,54 +395,6 @@ Stage1Item readAndMap(const Recording& rec, std::size_t k, FramePipeline& pipeli
   return item;
 }
 
-/// A bounded single-producer single-consumer queue (the --workers 2 hand-over).
-class BoundedQueue {
- public:
-  explicit BoundedQueue(std::size_t capacity) : capacity_(capacity) {}
-  /// Blocks while full; false if the queue was closed by the consumer.
-  bool push(Stage1Item item) {
-    std::unique_lock lock(mutex_);
-    not_full_.wait(lock, [&] { return items_.size() < capacity_ || closed_; });
-    if (closed_) {
-      return false;
-    }
-    items_.push_back(std::move(item));
-    not_empty_.notify_one();
-    return true;
-  }
-  /// Blocks while empty; nullopt when the producer is done and the queue drained.
-  std::optional<Stage1Item> pop() {
-    std::unique_lock lock(mutex_);
-    not_empty_.wait(lock, [&] { return !items_.empty() || done_; });
-    if (items_.empty()) {
-      return std::nullopt;
-    }
-    Stage1Item item = std::move(items_.front());
-    items_.pop_front();
-    not_full_.notify_one();
-    return item;
-  }
-  void producerDone() {
-    std::lock_guard lock(mutex_);
-    done_ = true;
-    not_empty_.notify_all();
-  }
-  void close() {
-    std::lock_guard lock(mutex_);
-    closed_ = true;
-    not_full_.notify_all();
-  }
-
- private:
-  std::size_t capacity_;
-  std::deque<Stage1Item> items_;
-  bool done_ = false;
-  bool closed_ = false;
-  std::mutex mutex_;
-  std::condition_variable not_full_;
-  std::condition_variable not_empty_;
-};
-
 struct ProcessArgs {
   std::string recording;
   std::string out_dir;
@@ -625,24 +575,10 @@ double videoRateHz(const Recording& rec) {
   return std::clamp(rate, 1.0, 100.0);
 }
 
-void runProcess(const ProcessArgs& a) {
-  if (a.workers != 1 && a.workers != 2) {
-    throw InvalidArgument("--workers: must be 1 or 2, not " + std::to_string(a.workers));
-  }
-  const auto method = risk::parseRiskMethod(a.method);
-  if (!method) {
-    throw InvalidArgument("--method: '" + a.method + "' is not one of srq, particles, set-based");
-  }
-  const services::SrqConfig cfg =
-      a.config.empty() ? services::defaultConfig() : services::loadConfig(a.config);
+/// The recording and its lane map, the route resolved when it is `auto` (and said on stderr).
+std::pair<Recording, LaneMap> loadScene(const ProcessArgs& a) {
   Recording rec = loadInput(a);
-  const auto lm_format = parseLaneMapFormat(rec.lane_map.format);
-  Lanelet2Options l2;
-  if (rec.lane_map.origin_lat_deg) {
-    l2.origin_lat_deg = *rec.lane_map.origin_lat_deg;
-    l2.origin_lon_deg = *rec.lane_map.origin_lon_deg;
-  }
-  LaneMap lanes = loadLaneMap(rec.lane_map.file, *lm_format, l2);
+  LaneMap lanes = services::loadSceneLaneMap(rec.lane_map);
   if (rec.route_auto) {
     const RouteMatch m = services::resolveAutoRoute(rec, lanes);
     std::string ids;
@@ -655,124 +591,146 @@ void runProcess(const ProcessArgs& a) {
         static_cast<long long>(rec.route[m.last_driven]),
         m.ahead_note.empty() ? "" : "; ahead: ", m.ahead_note.c_str());
   }
-  FramePipeline pipeline(cfg, std::move(lanes), rec.route, *method);
+  return {std::move(rec), std::move(lanes)};
+}
 
-  const fs::path out(a.out_dir);
-  prepareOutputDir(out, a.overwrite);
+/// Everything a run writes besides the frame folders: OUT itself, frames.csv, and the optional
+/// bag and video.
+struct ProcessOutputs {
+  fs::path out;
   std::unique_ptr<bag::ProcessBagOutput> bag_out;
-  if (!a.bag_out.empty()) {
-    bag_out = std::make_unique<bag::ProcessBagOutput>(a.bag_out, a.bag_out_storage, rec);
-  }
   std::unique_ptr<services::HeatmapVideo> video;
-  std::string video_href;  // as index.html links it: relative to OUT
-  if (!a.video.empty()) {
-    video = std::make_unique<services::HeatmapVideo>(a.video, videoRateHz(rec));
-    video_href = fs::absolute(a.video).lexically_relative(fs::absolute(out)).string();
-  }
-  std::ofstream csv(out / "frames.csv", std::ios::binary | std::ios::trunc);
-  if (!csv) {
-    throw IoError((out / "frames.csv").string() + ": cannot write");
-  }
-  csv << kCsvHeader << "\n" << std::flush;
+  std::string video_href;  ///< as index.html links the video: relative to OUT
+  std::ofstream csv;
 
-  const std::size_t n = rec.frames.size();
-  std::vector<FrameRecord> records;
-  const bool tty = !a.quiet && services::Progress::isTerminal(STDERR_FILENO);
-  services::Progress progress(n, std::cerr, tty);
-  StopSignalGuard stop_signals;
-  std::size_t failed = 0;
-  std::size_t misregistered = 0;
-  const auto t_start = Clock::now();
+  ProcessOutputs(const ProcessArgs& a, const Recording& rec) : out(a.out_dir) {
+    prepareOutputDir(out, a.overwrite);
+    if (!a.bag_out.empty()) {
+      bag_out = std::make_unique<bag::ProcessBagOutput>(a.bag_out, a.bag_out_storage, rec);
+    }
+    if (!a.video.empty()) {
+      video = std::make_unique<services::HeatmapVideo>(a.video, videoRateHz(rec));
+      video_href = fs::absolute(a.video).lexically_relative(fs::absolute(out)).string();
+    }
+    csv.open(out / "frames.csv", std::ios::binary | std::ios::trunc);
+    if (!csv) {
+      throw IoError((out / "frames.csv").string() + ": cannot write");
+    }
+    csv << kCsvHeader << "\n" << std::flush;
+  }
+};
 
-  auto finishFrame = [&](FrameRecord r) {
+/// The frames done so far: their records, the counters, the progress line; every finished frame
+/// goes to frames.csv and index.html at once, so an interrupted run leaves consistent outputs.
+class FrameLog {
+ public:
+  FrameLog(const ProcessArgs& a, const Recording& rec, ProcessOutputs& outputs)
+      : a_(a),
+        rec_(rec),
+        outputs_(outputs),
+        n_(rec.frames.size()),
+        progress_(n_, std::cerr, !a.quiet && services::Progress::isTerminal(STDERR_FILENO)) {}
+
+  void finish(FrameRecord r) {
     char line[256];
     if (r.ok) {
       std::snprintf(line, sizeof line,
                     "frame %zu/%zu stamp %.3f s: %zu points, %zu nodes, %zu PVS, limit %.2f m/s "
                     "(%.0f ms)",
-                    r.index + 1, n, r.stamp_s, r.points, r.nodes, r.pvs, r.speed_limit_mps,
+                    r.index + 1, n_, r.stamp_s, r.points, r.nodes, r.pvs, r.speed_limit_mps,
                     r.read_ms + r.times.total() + r.render_ms + r.write_ms);
       if (r.status == "misregistered") {
-        ++misregistered;
+        ++misregistered_;
         std::snprintf(line, sizeof line,
                       "frame %zu/%zu stamp %.3f s: MISREGISTERED, not assessed, limit 0 (stop): ",
-                      r.index + 1, n, r.stamp_s);
-        progress.message(std::string("srq process: ") + line + r.error);
+                      r.index + 1, n_, r.stamp_s);
+        progress_.message(std::string("srq process: ") + line + r.error);
       }
     } else {
-      ++failed;
+      ++failed_;
       std::snprintf(line, sizeof line, "frame %zu/%zu stamp %.3f s: FAILED, skipped: ", r.index + 1,
-                    n, r.stamp_s);
-      progress.message(std::string("srq process: ") + line + r.error);
+                    n_, r.stamp_s);
+      progress_.message(std::string("srq process: ") + line + r.error);
     }
-    csv << csvRow(r) << "\n" << std::flush;
-    records.push_back(std::move(r));
-    writeAtomically(out / "index.html", indexHtml(rec, records, n, false, video_href));
-    if (!a.quiet) {
-      progress.update(records.size(), line);
+    outputs_.csv << csvRow(r) << "\n" << std::flush;
+    records_.push_back(std::move(r));
+    writeAtomically(outputs_.out / "index.html",
+                    indexHtml(rec_, records_, n_, false, outputs_.video_href));
+    if (!a_.quiet) {
+      progress_.update(records_.size(), line);
     }
-  };
+  }
 
-  if (a.workers == 1) {
-    for (std::size_t k = 0; k < n && !g_stop.load(); ++k) {
-      finishFrame(assessAndWrite(rec, pipeline, out, readAndMap(rec, k, pipeline), bag_out.get(),
-                                 video.get()));
-    }
-  } else {
-    // Two-stage pipeline: mapping (sequential, it fuses) on a worker thread, risk + rendering of
-    // frame k here while frame k+1 is mapped. Capacity 1: at most one mapped frame waits, so
-    // memory stays bounded and Ctrl-C stops at most one frame later than with one worker.
-    BoundedQueue queue(1);
-    std::exception_ptr mapper_error;
-    std::thread mapper([&] {
-      try {
-        for (std::size_t k = 0; k < n && !g_stop.load(); ++k) {
-          if (!queue.push(readAndMap(rec, k, pipeline))) {
-            break;
-          }
-        }
-      } catch (...) {
-        mapper_error = std::current_exception();
-      }
-      queue.producerDone();
-    });
+  void close() { progress_.finish(); }
+  const std::vector<FrameRecord>& records() const { return records_; }
+  std::size_t failed() const { return failed_; }
+  std::size_t misregistered() const { return misregistered_; }
+
+ private:
+  const ProcessArgs& a_;
+  const Recording& rec_;
+  ProcessOutputs& outputs_;
+  std::size_t n_;
+  services::Progress progress_;
+  std::vector<FrameRecord> records_;
+  std::size_t failed_ = 0;
+  std::size_t misregistered_ = 0;
+};
+
+/// Two-stage pipeline: mapping (sequential, it fuses) on a worker thread, risk + rendering of
+/// frame k here while frame k+1 is mapped. Capacity 1: at most one mapped frame waits, so memory
+/// stays bounded and Ctrl-C stops at most one frame later than with one worker.
+void runTwoStage(const Recording& rec, FramePipeline& pipeline, ProcessOutputs& outputs,
+                 FrameLog& log) {
+  const std::size_t n = rec.frames.size();
+  services::BoundedQueue<Stage1Item> queue(1);
+  std::exception_ptr mapper_error;
+  std::thread mapper([&] {
     try {
-      while (auto item = queue.pop()) {
-        finishFrame(
-            assessAndWrite(rec, pipeline, out, std::move(*item), bag_out.get(), video.get()));
-        if (g_stop.load()) {
+      for (std::size_t k = 0; k < n && !g_stop.load(); ++k) {
+        if (!queue.push(readAndMap(rec, k, pipeline))) {
           break;
         }
       }
     } catch (...) {
-      queue.close();
-      mapper.join();
-      throw;
+      mapper_error = std::current_exception();
     }
+    queue.producerDone();
+  });
+  try {
+    while (auto item = queue.pop()) {
+      log.finish(assessAndWrite(rec, pipeline, outputs.out, std::move(*item), outputs.bag_out.get(),
+                                outputs.video.get()));
+      if (g_stop.load()) {
+        break;
+      }
+    }
+  } catch (...) {
     queue.close();
     mapper.join();
-    if (mapper_error) {
-      std::rethrow_exception(mapper_error);
-    }
+    throw;
   }
-  progress.finish();
+  queue.close();
+  mapper.join();
+  if (mapper_error) {
+    std::rethrow_exception(mapper_error);
+  }
+}
 
-  if (video) {
-    video->close();
-  }
-  if (bag_out) {
-    bag_out->close();
-  }
-  pipeline.writeFusedMap((out / "fused_map.bt").string());
-  writeAtomically(out / "index.html", indexHtml(rec, records, n, true, video_href));
-  const double wall_s = std::chrono::duration<double>(Clock::now() - t_start).count();
+/// The summary lines on stdout, then the exit status: 128 + signal when interrupted, 4 when a
+/// frame was misregistered, 1 when one failed.
+void reportRun(const ProcessArgs& a, const FrameLog& log, std::size_t n, const fs::path& out,
+               double wall_s) {
+  const std::size_t failed = log.failed();
+  const std::size_t misregistered = log.misregistered();
+  const std::size_t done = log.records().size();
   const bool interrupted = g_stop.load();
   std::printf(
       "srq process: %zu of %zu frames processed, %zu failed, %zu misregistered, %.2f s wall "
       "(%.2f frames/s, %d worker%s)%s\n",
-      records.size() - failed, n, failed, misregistered, wall_s,
-      wall_s > 0 ? static_cast<double>(records.size()) / wall_s : 0.0, a.workers,
-      a.workers == 1 ? "" : "s", interrupted ? ", interrupted" : "");
+      done - failed, n, failed, misregistered, wall_s,
+      wall_s > 0 ? static_cast<double>(done) / wall_s : 0.0, a.workers, a.workers == 1 ? "" : "s",
+      interrupted ? ", interrupted" : "");
   std::printf("srq process: outputs in %s (index.html, frames.csv, fused_map.bt, frame_*/)\n",
               out.string().c_str());
   std::fflush(stdout);
@@ -789,6 +747,47 @@ void runProcess(const ProcessArgs& a) {
   if (failed > 0) {
     throw ExitStatus{1};
   }
+}
+
+void runProcess(const ProcessArgs& a) {
+  if (a.workers != 1 && a.workers != 2) {
+    throw InvalidArgument("--workers: must be 1 or 2, not " + std::to_string(a.workers));
+  }
+  const auto method = risk::parseRiskMethod(a.method);
+  if (!method) {
+    throw InvalidArgument("--method: '" + a.method + "' is not one of srq, particles, set-based");
+  }
+  const services::SrqConfig cfg =
+      a.config.empty() ? services::defaultConfig() : services::loadConfig(a.config);
+  auto [rec, lanes] = loadScene(a);
+  FramePipeline pipeline(cfg, std::move(lanes), rec.route, *method);
+  ProcessOutputs outputs(a, rec);
+
+  const std::size_t n = rec.frames.size();
+  FrameLog log(a, rec, outputs);
+  StopSignalGuard stop_signals;
+  const auto t_start = Clock::now();
+  if (a.workers == 1) {
+    for (std::size_t k = 0; k < n && !g_stop.load(); ++k) {
+      log.finish(assessAndWrite(rec, pipeline, outputs.out, readAndMap(rec, k, pipeline),
+                                outputs.bag_out.get(), outputs.video.get()));
+    }
+  } else {
+    runTwoStage(rec, pipeline, outputs, log);
+  }
+  log.close();
+
+  if (outputs.video) {
+    outputs.video->close();
+  }
+  if (outputs.bag_out) {
+    outputs.bag_out->close();
+  }
+  pipeline.writeFusedMap((outputs.out / "fused_map.bt").string());
+  writeAtomically(outputs.out / "index.html",
+                  indexHtml(rec, log.records(), n, true, outputs.video_href));
+  const double wall_s = std::chrono::duration<double>(Clock::now() - t_start).count();
+  reportRun(a, log, n, outputs.out, wall_s);
 }
 
 void addProcessCommand(CLI::App& app) {

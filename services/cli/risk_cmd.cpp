@@ -9,11 +9,11 @@
 //   description: "free text"        # optional
 //   config: ../services/config/srq.yaml   # optional base config; its risk: and mapping:
 //                                         # sections are read first (the rest is ignored)
-//   lane_map:
-//     path: lanes.yaml              # required
+//   lane_map:                       # the one lane_map schema (services/scene.hpp)
+//     file: lanes.yaml              # required (`path`: deprecated)
 //     format: yaml                  # optional: yaml | lanelet2 | av2 (default: from extension)
-//     origin_lat_deg: 49.0          # optional, lanelet2 only: projection origin [deg]
-//     origin_lon_deg: 8.4           # optional, lanelet2 only
+//     origin: {lat: 49.0, lon: 8.4} # lanelet2: projection origin [deg] (origin_lat_deg and
+//                                   # origin_lon_deg: deprecated)
 //   route: [1, 3]                   # required: lane ids, each a successor of the one before
 //   ego:
 //     position_m: [x, y]            # required [m] map frame
@@ -69,6 +69,7 @@
 #include "srq/services/files.hpp"
 #include "srq/services/heatmap.hpp"
 #include "srq/services/plan_input.hpp"
+#include "srq/services/scene.hpp"
 #include "srq/services/yaml_section.hpp"
 
 namespace srq::cli {
@@ -87,11 +88,9 @@ struct RiskArgs {
 struct Scenario {
   std::string file;
   std::string description;
-  std::string map_path;
-  LaneMapFormat map_format = LaneMapFormat::kYaml;
-  std::optional<Lanelet2Options> lanelet2;  ///< set when the scenario gives an origin
-  std::string config_file;                  ///< base config ("" = built-in defaults)
-  services::SrqConfig config;               ///< base config with the scenario's overrides
+  services::LaneMapSource lane_map;
+  std::string config_file;     ///< base config ("" = built-in defaults)
+  services::SrqConfig config;  ///< base config with the scenario's overrides
   LaneMap map;
   Route route;
   std::vector<LaneId> route_ids;
@@ -148,39 +147,12 @@ srq::Pose3d readPose(config::Section& pose) {
   return T;
 }
 
-/// lane_map: the file, its format (given or from the extension) and the Lanelet2 origin; loads
-/// the map.
+/// lane_map: the scene's lane map source (services/scene.hpp); loads the map.
 void readLaneMapBlock(config::Section& root, const fs::path& base, Scenario& sc) {
   config::Section lm = root.child("lane_map");
-  sc.map_path = services::resolvePath(base, lm.require<std::string>("path"));
-  if (lm.has("format")) {
-    const std::string f = lm.require<std::string>("format");
-    const auto parsed = parseLaneMapFormat(f);
-    if (!parsed) {
-      lm.fail("format", "'" + f + "' is not one of yaml, lanelet2, av2");
-    }
-    sc.map_format = *parsed;
-  } else {
-    const auto guessed = guessLaneMapFormat(sc.map_path);
-    if (!guessed) {
-      lm.fail("path", "cannot tell the format from the extension; add lane_map.format");
-    }
-    sc.map_format = *guessed;
-  }
-  Lanelet2Options l2;
-  lm.get("origin_lat_deg", l2.origin_lat_deg);
-  lm.get("origin_lon_deg", l2.origin_lon_deg);
-  const bool has_origin = lm.has("origin_lat_deg") || lm.has("origin_lon_deg");
-  lm.finish();
-  std::string why;
-  if (!l2.IsValid(&why)) {
-    lm.fail("origin_lat_deg", why);
-  }
-  if (has_origin) {
-    sc.lanelet2 = l2;
-  }
+  sc.lane_map = services::readLaneMapSection(lm, base.string());
   const auto t0 = Clock::now();
-  sc.map = loadLaneMap(sc.map_path, sc.map_format, l2, Av2Options{});
+  sc.map = services::loadSceneLaneMap(sc.lane_map);
   sc.load_map_ms = msSince(t0);
 }
 
@@ -364,12 +336,7 @@ services::PlanInput planInput(const Scenario& sc, risk::RiskMethod method,
   in.reason = reg.reason;
   in.method = std::string(risk::toString(method));
   in.config = sc.config_file;
-  in.lane_map_path = fs::absolute(sc.map_path).lexically_normal().string();
-  in.lane_map_format = std::string(laneMapFormatName(sc.map_format));
-  if (sc.lanelet2) {
-    in.origin_lat_deg = sc.lanelet2->origin_lat_deg;
-    in.origin_lon_deg = sc.lanelet2->origin_lon_deg;
-  }
+  in.lane_map = sc.lane_map;
   in.route = sc.route_ids;
   in.ego_route_s_m = reg.ego_route_s_m;
   in.ego_speed_mps = sc.ego.speed_mps;
@@ -518,8 +485,8 @@ void printSummary(const Scenario& sc, risk::RiskMethod method, const risk::Regis
       "off, %.0f %% of nearby lane samples observed)\n",
       std::abs(reg.ego_route_d_m), reg.heading_error_rad * 180.0 / std::numbers::pi,
       100.0 * reg.observed_lane_fraction);
-  std::printf("lane map:     %s (%s), %zu lanes\n", sc.map_path.c_str(),
-              std::string(laneMapFormatName(sc.map_format)).c_str(), sc.map.size());
+  std::printf("lane map:     %s (%s), %zu lanes\n", sc.lane_map.file.c_str(),
+              std::string(laneMapFormatName(sc.lane_map.format)).c_str(), sc.map.size());
   std::printf("route:        %zu lanes, %.1f m; ego at route s %.2f m, %.2f m/s\n",
               sc.route_ids.size(), sc.route.length_m(), r.ego_route_s_m, sc.ego.speed_mps);
   std::printf(

@@ -18,41 +18,15 @@ Recording readInlineScene(config::Section& sec, const fs::path& base) {
   rec.name = "scene";
   {
     config::Section lm = sec.child("lane_map");
-    rec.lane_map.file = lm.requireFile(base, "file");
-    rec.lane_map.format = lm.require<std::string>("format");
-    if (!parseLaneMapFormat(rec.lane_map.format)) {
-      lm.fail("format", "must be yaml, lanelet2 or av2, not '" + rec.lane_map.format + "'");
-    }
-    if (lm.has("origin")) {
-      config::Section origin = lm.child("origin");
-      rec.lane_map.origin_lat_deg = origin.require<double>("lat");
-      rec.lane_map.origin_lon_deg = origin.require<double>("lon");
-      origin.finish();
-    } else if (rec.lane_map.format == "lanelet2") {
-      lm.fail("origin", "is required for format lanelet2 ({lat: .., lon: ..} [deg])");
-    }
-    lm.finish();
+    rec.lane_map = readLaneMapSection(lm, base.string());
   }
   rec.route = sec.require<std::vector<LaneId>>("route");
   if (rec.route.empty()) {
     sec.fail("route", "must name at least one lane id");
   }
   {
-    config::Section s = sec.child("sensor");
-    double x = 0, y = 0, z = 0, roll = 0, pitch = 0, yaw = 0;
-    s.get("x", x);
-    s.get("y", y);
-    s.get("z", z);
-    s.get("roll", roll);
-    s.get("pitch", pitch);
-    s.get("yaw", yaw);
-    for (const double v : {x, y, z, roll, pitch, yaw}) {
-      if (!std::isfinite(v)) {
-        s.fail("x/y/z/roll/pitch/yaw", "must be finite");
-      }
-    }
-    s.finish();
-    rec.sensor_pose_ego = srq::poseFromXyzRpy(x, y, z, roll, pitch, yaw);
+    config::Section sensor = sec.child("sensor");
+    rec.sensor_pose_ego = readSensorSection(sensor, base.string());
   }
   std::string frame = "sensor";
   sec.get("cloud_frame", frame);
@@ -162,7 +136,7 @@ ServiceConfig loadServiceConfig(const std::string& path) {
       cfg.scene = loadRecording(manifest);
       if (cfg.scene->route_auto) {
         // The services need the route before the first frame: match the recording's drive now.
-        (void)resolveAutoRoute(*cfg.scene, loadSceneLaneMap(*cfg.scene));
+        (void)resolveAutoRoute(*cfg.scene, loadSceneLaneMap(cfg.scene->lane_map));
       }
       cfg.scene->frames.clear();  // only the scene is used; the frames belong to srq-replay
     } else {
@@ -174,18 +148,11 @@ ServiceConfig loadServiceConfig(const std::string& path) {
   return cfg;
 }
 
-LaneMap loadSceneLaneMap(const Recording& scene) {
-  const auto format = parseLaneMapFormat(scene.lane_map.format);
-  if (!format) {
-    throw ConfigError(scene.manifest_file + ": lane_map.format: '" + scene.lane_map.format +
-                      "' is not yaml, lanelet2 or av2");
+const Recording& ServiceConfig::requireScene(const std::string& for_what) const {
+  if (!scene) {
+    throw ConfigError(file + ": scene: is required " + for_what);
   }
-  Lanelet2Options l2;
-  if (scene.lane_map.origin_lat_deg && scene.lane_map.origin_lon_deg) {
-    l2.origin_lat_deg = *scene.lane_map.origin_lat_deg;
-    l2.origin_lon_deg = *scene.lane_map.origin_lon_deg;
-  }
-  return loadLaneMap(scene.lane_map.file, *format, l2);
+  return *scene;
 }
 
 }  // namespace srq::services

@@ -7,31 +7,18 @@
 #include <cstdlib>
 #include <memory>
 #include <opencv2/core.hpp>
-#include <opencv2/core/utils/logger.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "srq/base/errors.hpp"
 #include "srq/mapping/codecs.hpp"
+#include "srq/mapping/opencv_logging.hpp"
 #include "srq/mapping/png_write.hpp"
 #include "srq/mapping/tiff_write.hpp"
 
 namespace srq::services {
 namespace {
 
-/// OpenCV logs warnings and notes (an unreadable or unwritable file, its parallel backend, ...)
-/// straight to stderr as "[ WARN:0@...]" lines; srq reports those failures itself, as errors
-/// naming the file, so only OpenCV's errors stay on, unless the user asks for more with
-/// OPENCV_LOG_LEVEL. Process-wide, set once: at start-up (below) and again before OpenCV calls.
-bool quietOpenCvLogging() {
-  static const bool kSet = [] {
-    if (std::getenv("OPENCV_LOG_LEVEL") == nullptr) {
-      cv::utils::logging::setLogLevel(cv::utils::logging::LOG_LEVEL_ERROR);
-    }
-    return true;
-  }();
-  return kSet;
-}
-[[maybe_unused]] const bool kOpenCvQuietAtStart = quietOpenCvLogging();
+[[maybe_unused]] const bool kOpenCvQuietAtStart = mapping::quietOpenCvLogging();
 
 cv::Scalar bgr(Rgb c) {
   return {static_cast<double>(c.b), static_cast<double>(c.g), static_cast<double>(c.r)};

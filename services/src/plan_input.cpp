@@ -1,6 +1,7 @@
 #include "srq/services/plan_input.hpp"
 
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <iomanip>
 
@@ -8,22 +9,6 @@
 #include "srq/services/yaml_section.hpp"
 
 namespace srq::services {
-namespace {
-
-/// A YAML double-quoted scalar.
-std::string quoted(const std::string& s) {
-  std::string out = "\"";
-  for (char c : s) {
-    if (c == '"' || c == '\\') {
-      out += '\\';
-    }
-    out += c;
-  }
-  return out + "\"";
-}
-
-}  // namespace
-
 void writePlanInput(const PlanInput& in, const std::string& path) {
   std::ofstream f(path);
   if (!f) {
@@ -34,14 +19,11 @@ void writePlanInput(const PlanInput& in, const std::string& path) {
        "# from beside route_risk.csv). Written by srq risk; paths are absolute.\n";
   f << "version: 1\n";
   f << "status: " << in.status << "\n";
-  f << "reason: " << quoted(in.reason) << "\n";
+  f << "reason: " << config::yamlQuoted(in.reason) << "\n";
   f << "method: " << in.method << "\n";
-  f << "config: " << quoted(in.config) << "\n";
-  f << "lane_map: {path: " << quoted(in.lane_map_path) << ", format: " << in.lane_map_format;
-  if (in.origin_lat_deg && in.origin_lon_deg) {
-    f << ", origin_lat_deg: " << *in.origin_lat_deg << ", origin_lon_deg: " << *in.origin_lon_deg;
-  }
-  f << "}\nroute: [";
+  f << "config: " << config::yamlQuoted(in.config) << "\n";
+  f << "lane_map: " << laneMapSectionYaml(in.lane_map) << "\n";
+  f << "route: [";
   for (std::size_t k = 0; k < in.route.size(); ++k) {
     f << (k > 0 ? ", " : "") << in.route[k];
   }
@@ -73,13 +55,7 @@ PlanInput readPlanInput(const std::string& path) {
   root.get("config", in.config);
   {
     config::Section lm = root.child("lane_map");
-    in.lane_map_path = lm.require<std::string>("path");
-    lm.get("format", in.lane_map_format);
-    if (lm.has("origin_lat_deg")) {
-      in.origin_lat_deg = lm.require<double>("origin_lat_deg");
-      in.origin_lon_deg = lm.require<double>("origin_lon_deg");
-    }
-    lm.finish();
+    in.lane_map = readLaneMapSection(lm, std::filesystem::path(path).parent_path().string());
   }
   const auto ids = root.require<std::vector<long long>>("route");
   in.route.assign(ids.begin(), ids.end());

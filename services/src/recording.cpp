@@ -176,30 +176,32 @@ Eigen::Isometry3d poseOfRow(const CsvTable& t, std::size_t row) {
 
 /// Inline pose in a manifest section: x, y, z and either qw..qz or roll, pitch, yaw.
 Eigen::Isometry3d poseOfSection(config::Section& sec) {
-  Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
   double x = 0, y = 0, z = 0;
   sec.get("x", x);
   sec.get("y", y);
   sec.get("z", z);
-  pose.translation() = Eigen::Vector3d(x, y, z);
+  if (!std::isfinite(x) || !std::isfinite(y) || !std::isfinite(z)) {
+    sec.fail("x/y/z", "must be finite");
+  }
   if (sec.has("qw") || sec.has("qx") || sec.has("qy") || sec.has("qz")) {
     Eigen::Quaterniond q(sec.require<double>("qw"), sec.require<double>("qx"),
                          sec.require<double>("qy"), sec.require<double>("qz"));
-    if (q.norm() < 1e-6) {
-      sec.fail("qw", "zero quaternion");
+    if (!q.coeffs().allFinite() || q.norm() < 1e-6) {
+      sec.fail("qw", "not a rotation (zero or non-finite quaternion)");
     }
+    Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
     pose.linear() = q.normalized().toRotationMatrix();
-  } else {
-    double roll = 0, pitch = 0, yaw = 0;
-    sec.get("roll", roll);
-    sec.get("pitch", pitch);
-    sec.get("yaw", yaw);
-    pose.linear() = (Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()) *
-                     Eigen::AngleAxisd(pitch, Eigen::Vector3d::UnitY()) *
-                     Eigen::AngleAxisd(roll, Eigen::Vector3d::UnitX()))
-                        .toRotationMatrix();
+    pose.translation() = Eigen::Vector3d(x, y, z);
+    return pose;
   }
-  return pose;
+  double roll = 0, pitch = 0, yaw = 0;
+  sec.get("roll", roll);
+  sec.get("pitch", pitch);
+  sec.get("yaw", yaw);
+  if (!std::isfinite(roll) || !std::isfinite(pitch) || !std::isfinite(yaw)) {
+    sec.fail("roll/pitch/yaw", "must be finite");
+  }
+  return srq::poseFromXyzRpy(x, y, z, roll, pitch, yaw);
 }
 
 /// Index i of the pose segment [i, i+1] containing t (clamped to the ends).
@@ -278,7 +280,7 @@ srq::PointCloud RecordingFrame::loadCloud() const {
   if (load_cloud) {
     return load_cloud();
   }
-  return mapping::readCloud(cloud_file, *mapping::cloudFormatFromName(format));
+  return mapping::readCloud(cloud_file, format);
 }
 
 Eigen::Isometry3d Recording::cloudPoseMap(const RecordingFrame& f) const {
@@ -315,26 +317,6 @@ void readEgoFootprint(config::Section& ego, Recording& rec) {
     ego.fail("center_x_m", "must be finite");
   }
   ego.finish();
-}
-
-LaneMapSource readLaneMapSection(config::Section& lm, const std::string& base_dir) {
-  const fs::path base(base_dir);
-  LaneMapSource src;
-  src.file = lm.requireFile(base, "file");
-  src.format = lm.require<std::string>("format");
-  if (src.format != "yaml" && src.format != "lanelet2" && src.format != "av2") {
-    lm.fail("format", "must be yaml, lanelet2 or av2, not '" + src.format + "'");
-  }
-  if (lm.has("origin")) {
-    config::Section origin = lm.child("origin");
-    src.origin_lat_deg = origin.require<double>("lat");
-    src.origin_lon_deg = origin.require<double>("lon");
-    origin.finish();
-  } else if (src.format == "lanelet2") {
-    lm.fail("origin", "is required for format lanelet2 ({lat: .., lon: ..} [deg])");
-  }
-  lm.finish();
-  return src;
 }
 
 Eigen::Isometry3d readSensorSection(config::Section& sensor, const std::string& base_dir) {
@@ -484,15 +466,21 @@ SpeedTrack readSpeedsSection(config::Section& root, const fs::path& base,
   return track;
 }
 
-void checkCloudFormat(config::Section& s, const std::string& key, const std::string& f) {
-  if (f != "kitti" && f != "kitti5" && f != "pcd") {
-    s.fail(key, "must be kitti, kitti5 or pcd, not '" + f + "'");
+mapping::CloudFormat readCloudFormat(config::Section& s, mapping::CloudFormat fallback) {
+  if (!s.has("format")) {
+    return fallback;
   }
+  const auto name = s.require<std::string>("format");
+  const auto format = mapping::cloudFormatFromName(name);
+  if (!format) {
+    s.fail("format", "must be kitti, kitti5 or pcd, not '" + name + "'");
+  }
+  return *format;
 }
 
 /// One entry of clouds.files: its file, format and stamp, posed from the pose track.
 RecordingFrame readCloudEntry(config::Section& fsec, const fs::path& base,
-                              const std::string& default_format, const Recording& rec,
+                              mapping::CloudFormat default_format, const Recording& rec,
                               const PoseTrack& poses) {
   RecordingFrame f;
   f.index = rec.frames.size();
@@ -500,9 +488,7 @@ RecordingFrame readCloudEntry(config::Section& fsec, const fs::path& base,
   if (!isRegularFile(f.cloud_file)) {
     fsec.fail("file", "no such file: " + f.cloud_file);
   }
-  f.format = default_format;
-  fsec.get("format", f.format);
-  checkCloudFormat(fsec, "format", f.format);
+  f.format = readCloudFormat(fsec, default_format);
   if (fsec.has("stamp_ns")) {
     f.stamp_s = static_cast<double>(fsec.require<std::int64_t>("stamp_ns")) * 1e-9;
   } else if (fsec.has("stamp_s")) {
@@ -525,15 +511,13 @@ RecordingFrame readCloudEntry(config::Section& fsec, const fs::path& base,
 void readCloudsSection(config::Section& root, const fs::path& base, const PoseTrack& poses,
                        Recording& rec) {
   config::Section clouds = root.child("clouds");
-  std::string default_format = "kitti";
-  clouds.get("format", default_format);
+  const mapping::CloudFormat default_format = readCloudFormat(clouds, mapping::CloudFormat::kKitti);
   std::string cloud_frame = "sensor";
   clouds.get("frame", cloud_frame);
   if (cloud_frame != "sensor" && cloud_frame != "ego") {
     clouds.fail("frame", "must be sensor or ego, not '" + cloud_frame + "'");
   }
   rec.clouds_in_ego_frame = cloud_frame == "ego";
-  checkCloudFormat(clouds, "format", default_format);
   auto files = clouds.children("files");
   if (files.empty()) {
     clouds.fail("files", "must list at least one cloud");

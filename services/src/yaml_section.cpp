@@ -1,5 +1,6 @@
 #include "srq/services/yaml_section.hpp"
 
+#include <iostream>
 #include <utility>
 
 #include "srq/services/files.hpp"
@@ -100,8 +101,30 @@ void Section::finish() const {
   }
 }
 
+void Section::deprecated(const std::string& key, const std::string& instead) const {
+  std::cerr << file_ << ": " << keyPath(key) << " is deprecated; " << instead << "\n";
+}
+
 void Section::fail(const std::string& key, const std::string& what) const {
   throw ConfigError(file_ + ": " + keyPath(key) + ": " + what);
+}
+
+std::string yamlQuoted(std::string_view text) {
+  std::string out = "\"";
+  for (const char c : text) {
+    if (c == '"' || c == '\\') {
+      out += '\\';
+      out += c;
+    } else if (static_cast<unsigned char>(c) < 0x20) {
+      constexpr std::string_view kHex = "0123456789abcdef";
+      out += "\\x";
+      out += kHex[(static_cast<unsigned char>(c) >> 4) & 0xF];
+      out += kHex[static_cast<unsigned char>(c) & 0xF];
+    } else {
+      out += c;
+    }
+  }
+  return out + "\"";
 }
 
 }  // namespace srq::config

@@ -52,7 +52,7 @@ TEST(DdsServiceConfig, RecordingSceneAndDdsSection) {
   EXPECT_EQ(cfg.scene->route.size(), 5U);
   EXPECT_TRUE(cfg.scene->clouds_in_ego_frame);
   EXPECT_DOUBLE_EQ(cfg.scene->ego_center_x_m, 1.42);
-  EXPECT_FALSE(loadSceneLaneMap(*cfg.scene).lanes().empty());
+  EXPECT_FALSE(loadSceneLaneMap(cfg.scene->lane_map).lanes().empty());
 }
 
 TEST(DdsServiceConfig, InlineScene) {

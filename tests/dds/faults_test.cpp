@@ -50,13 +50,12 @@ std::vector<double> slotStamps(const services::Recording& rec, std::size_t total
 std::vector<services::FrameOutput> offline(const services::ServiceConfig& cfg,
                                            const std::vector<SentFrame>& frames) {
   const services::Recording rec = services::loadRecording(test::kAv2Recording);
-  services::FramePipeline pipeline(cfg.srq, services::loadSceneLaneMap(*cfg.scene),
+  services::FramePipeline pipeline(cfg.srq, services::loadSceneLaneMap(cfg.scene->lane_map),
                                    cfg.scene->route);
   std::vector<services::FrameOutput> out;
   for (const SentFrame& s : frames) {
     const services::RecordingFrame& f = rec.frames[s.recording_frame];
-    srq::PointCloud cloud =
-        mapping::readCloud(f.cloud_file, *mapping::cloudFormatFromName(f.format));
+    srq::PointCloud cloud = f.loadCloud();
     if (s.edit == CloudEdit::kSparse) {
       cloud = sparseCloud(cloud);
     } else if (s.edit == CloudEdit::kHalfAzimuth) {

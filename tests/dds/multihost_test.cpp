@@ -312,11 +312,11 @@ double replayStamp(const services::Recording& rec, std::size_t k) {
 std::map<std::int64_t, planning::SpeedProfile> offlineProfiles(const services::ServiceConfig& cfg,
                                                                std::size_t frames) {
   const services::Recording rec = services::loadRecording(kRecording);
-  services::FramePipeline pipeline(cfg.srq, services::loadSceneLaneMap(*cfg.scene),
+  services::FramePipeline pipeline(cfg.srq, services::loadSceneLaneMap(cfg.scene->lane_map),
                                    cfg.scene->route);
   std::vector<srq::PointCloud> clouds;
   for (const services::RecordingFrame& f : rec.frames) {
-    clouds.push_back(mapping::readCloud(f.cloud_file, *mapping::cloudFormatFromName(f.format)));
+    clouds.push_back(f.loadCloud());
   }
   std::map<std::int64_t, planning::SpeedProfile> out;
   for (std::size_t k = 0; k < frames; ++k) {

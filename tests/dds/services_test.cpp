@@ -67,12 +67,11 @@ class DdsServices : public ::testing::Test {
 /// receive them (cloud and ego state through their DDS conversions).
 std::vector<services::FrameOutput> offlineOutputs(const services::ServiceConfig& cfg) {
   const services::Recording rec = services::loadRecording(test::kAv2Recording);
-  services::FramePipeline pipeline(cfg.srq, services::loadSceneLaneMap(*cfg.scene),
+  services::FramePipeline pipeline(cfg.srq, services::loadSceneLaneMap(cfg.scene->lane_map),
                                    cfg.scene->route);
   std::vector<services::FrameOutput> out;
   for (const services::RecordingFrame& f : rec.frames) {
-    const srq::PointCloud cloud =
-        mapping::readCloud(f.cloud_file, *mapping::cloudFormatFromName(f.format));
+    const srq::PointCloud cloud = f.loadCloud();
     out.push_back(test::processAsReceived(pipeline, *cfg.scene, cloud, f, f.stamp_s));
   }
   return out;
@@ -117,7 +116,7 @@ TEST_F(DdsServices, ReplayPerceptionPlannerMatchTheOfflinePipeline) {
   const services::ServiceConfig cfg = services::loadServiceConfig(config_);
   const std::vector<services::FrameOutput> expected = offlineOutputs(cfg);
   ASSERT_EQ(expected.size(), 2U);
-  const LaneMap lanes = services::loadSceneLaneMap(*cfg.scene);
+  const LaneMap lanes = services::loadSceneLaneMap(cfg.scene->lane_map);
   const Route route = Route::build(lanes, cfg.scene->route);
   const int w = static_cast<int>(
       std::lround(cfg.srq.mapping.visibility.size_x_m / cfg.srq.mapping.visibility.resolution_m));
@@ -408,7 +407,7 @@ TEST_F(DdsServices, PlannerSlowsBeforeARiskBlobAsTheLawPredicts) {
   const services::ServiceConfig cfg = services::loadServiceConfig(config_);
   const services::Recording rec = services::loadRecording(test::kAv2Recording);
   const services::RecordingFrame& f = rec.frames.front();
-  const LaneMap lanes = services::loadSceneLaneMap(*cfg.scene);
+  const LaneMap lanes = services::loadSceneLaneMap(cfg.scene->lane_map);
   const Route route = Route::build(lanes, cfg.scene->route);
   StampedEgoState e;
   e.stamp_s = 100.0;
@@ -489,8 +488,7 @@ TEST_F(DdsServices, PlannerSlowsBeforeARiskBlobAsTheLawPredicts) {
 TEST_F(DdsServices, MalformedInputsAreRejectedCountedAndTheNextGoodFrameIsServed) {
   const services::Recording rec = services::loadRecording(test::kAv2Recording);
   const services::RecordingFrame& f = rec.frames.front();
-  const srq::PointCloud cloud =
-      mapping::readCloud(f.cloud_file, *mapping::cloudFormatFromName(f.format));
+  const srq::PointCloud cloud = f.loadCloud();
 
   test::OutputCollector out(domain_, partition_);
   Participant p(domain_);
@@ -577,8 +575,7 @@ TEST_F(DdsServices, MalformedInputsAreRejectedCountedAndTheNextGoodFrameIsServed
 TEST_F(DdsServices, BestEffortSensorWritersDriveThePerceptionService) {
   const services::Recording rec = services::loadRecording(test::kAv2Recording);
   const services::RecordingFrame& f = rec.frames.front();
-  const srq::PointCloud cloud =
-      mapping::readCloud(f.cloud_file, *mapping::cloudFormatFromName(f.format));
+  const srq::PointCloud cloud = f.loadCloud();
 
   // The service's own default: sensors read best effort, as a ROS 2 sensor-data writer needs.
   config_ =
@@ -629,8 +626,7 @@ TEST_F(DdsServices, OdometryEgoInputDrivesPerceptionAndMalformedOdometryIsReject
                                      "  ego_input: odometry\n  sensor_reliability: best_effort\n");
   const services::Recording rec = services::loadRecording(test::kAv2Recording);
   const services::RecordingFrame& f = rec.frames.front();
-  const srq::PointCloud cloud =
-      mapping::readCloud(f.cloud_file, *mapping::cloudFormatFromName(f.format));
+  const srq::PointCloud cloud = f.loadCloud();
 
   test::OutputCollector out(domain_, partition_);
   Participant p(domain_);
@@ -726,8 +722,7 @@ TEST_F(DdsServices, RouteAtRunTimeReplacesTheOldOneAndInvalidRoutesAreRejected) 
   const services::Recording rec = services::loadRecording(test::kAv2Recording);
   ASSERT_EQ(rec.route, full);
   const services::RecordingFrame& f = rec.frames.front();
-  const srq::PointCloud cloud =
-      mapping::readCloud(f.cloud_file, *mapping::cloudFormatFromName(f.format));
+  const srq::PointCloud cloud = f.loadCloud();
 
   test::OutputCollector out(domain_, partition_);
   Participant p(domain_);

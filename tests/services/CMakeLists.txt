@@ -8,6 +8,13 @@ srq_test(srq_recording_test SOURCES recording_test.cpp progress_test.cpp DEPS sr
 srq_test(srq_services_config_tests SOURCES yaml_section_test.cpp DEPS srq_config
          LABELS services)
 
+# The thread hand-over of srq process and the perception service.
+srq_test(srq_bounded_queue_test SOURCES bounded_queue_test.cpp DEPS srq_config Threads::Threads
+         LABELS services)
+
+# The one lane_map schema (services/scene.hpp) and the plan input that carries it.
+srq_test(srq_scene_test SOURCES scene_test.cpp DEPS srq_config LABELS services)
+
 # FramePipeline on the bundled sample recording (offline helper).
 srq_test(srq_frame_pipeline_test SOURCES frame_pipeline_test.cpp DEPS srq_pipeline srq_recording
          LABELS services)

@@ -302,9 +302,9 @@ void put(PointCloud2& m, std::uint32_t row, std::uint32_t col, std::uint32_t off
 }
 
 TEST(PointCloud2Decode, Float64FieldsPaddedPointStep) {
-  auto m = cloudMessage({{"x", 0, datatype::kFloat64, 1},
-                         {"y", 8, datatype::kFloat64, 1},
-                         {"z", 16, datatype::kFloat64, 1}},
+  auto m = cloudMessage({{"x", 0, point_field::kFloat64, 1},
+                         {"y", 8, point_field::kFloat64, 1},
+                         {"z", 16, point_field::kFloat64, 1}},
                         32, 2, 1, 64, false);
   put(m, 0, 0, 0, 1.25);
   put(m, 0, 0, 8, -2.5);
@@ -320,10 +320,10 @@ TEST(PointCloud2Decode, Float64FieldsPaddedPointStep) {
 }
 
 TEST(PointCloud2Decode, BigEndianFloat32) {
-  auto m = cloudMessage({{"x", 0, datatype::kFloat32, 1},
-                         {"y", 4, datatype::kFloat32, 1},
-                         {"z", 8, datatype::kFloat32, 1},
-                         {"intensity", 12, datatype::kUint16, 1}},
+  auto m = cloudMessage({{"x", 0, point_field::kFloat32, 1},
+                         {"y", 4, point_field::kFloat32, 1},
+                         {"z", 8, point_field::kFloat32, 1},
+                         {"intensity", 12, point_field::kUint16, 1}},
                         14, 1, 1, 14, true);
   put(m, 0, 0, 0, 1.5F);
   put(m, 0, 0, 4, -7.0F);
@@ -339,10 +339,10 @@ TEST(PointCloud2Decode, BigEndianFloat32) {
 TEST(PointCloud2Decode, FieldsInAnotherOrderAndRowPadding) {
   // z, intensity, y, x; two rows of two points with 8 bytes of padding after each row; one
   // NaN point (organised-cloud padding) dropped and counted.
-  auto m = cloudMessage({{"z", 0, datatype::kFloat32, 1},
-                         {"intensity", 4, datatype::kFloat32, 1},
-                         {"y", 8, datatype::kFloat32, 1},
-                         {"x", 12, datatype::kFloat32, 1}},
+  auto m = cloudMessage({{"z", 0, point_field::kFloat32, 1},
+                         {"intensity", 4, point_field::kFloat32, 1},
+                         {"y", 8, point_field::kFloat32, 1},
+                         {"x", 12, point_field::kFloat32, 1}},
                         16, 2, 2, 40, false);
   float v = 0.0F;
   for (std::uint32_t r = 0; r < 2; ++r) {
@@ -364,12 +364,12 @@ TEST(PointCloud2Decode, FieldsInAnotherOrderAndRowPadding) {
 }
 
 TEST(PointCloud2Decode, BadLayoutsNameTheField) {
-  auto m = cloudMessage({{"x", 0, datatype::kFloat32, 1}, {"y", 4, datatype::kFloat32, 1}}, 8, 1, 1,
-                        8, false);
+  auto m = cloudMessage({{"x", 0, point_field::kFloat32, 1}, {"y", 4, point_field::kFloat32, 1}}, 8,
+                        1, 1, 8, false);
   EXPECT_THROW((void)decodePointCloud(m, "noz"), ValidationError);
-  auto big = cloudMessage({{"x", 0, datatype::kFloat32, 1},
-                           {"y", 4, datatype::kFloat32, 1},
-                           {"z", 8, datatype::kFloat64, 1}},
+  auto big = cloudMessage({{"x", 0, point_field::kFloat32, 1},
+                           {"y", 4, point_field::kFloat32, 1},
+                           {"z", 8, point_field::kFloat64, 1}},
                           12, 1, 1, 12, false);
   try {
     (void)decodePointCloud(big, "cam");
@@ -377,14 +377,14 @@ TEST(PointCloud2Decode, BadLayoutsNameTheField) {
   } catch (const ValidationError& e) {
     EXPECT_NE(std::string(e.what()).find("(z).offset"), std::string::npos) << e.what();
   }
-  auto i16 = cloudMessage({{"x", 0, datatype::kInt16, 1},
-                           {"y", 4, datatype::kFloat32, 1},
-                           {"z", 8, datatype::kFloat32, 1}},
+  auto i16 = cloudMessage({{"x", 0, point_field::kInt16, 1},
+                           {"y", 4, point_field::kFloat32, 1},
+                           {"z", 8, point_field::kFloat32, 1}},
                           12, 1, 1, 12, false);
   EXPECT_THROW((void)decodePointCloud(i16, "int16 x"), ValidationError);
-  auto short_data = cloudMessage({{"x", 0, datatype::kFloat32, 1},
-                                  {"y", 4, datatype::kFloat32, 1},
-                                  {"z", 8, datatype::kFloat32, 1}},
+  auto short_data = cloudMessage({{"x", 0, point_field::kFloat32, 1},
+                                  {"y", 4, point_field::kFloat32, 1},
+                                  {"z", 8, point_field::kFloat32, 1}},
                                  12, 2, 1, 24, false);
   short_data.data.resize(20);
   EXPECT_THROW((void)decodePointCloud(short_data, "short"), ValidationError);

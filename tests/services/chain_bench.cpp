@@ -35,12 +35,11 @@ struct SampleFrame {
 
   SampleFrame() {
     const Recording rec = loadRecording(SRQ_DATA_DIR "/samples/av2_7fab2350");
-    pipeline = std::make_unique<FramePipeline>(
-        defaultConfig(), loadLaneMap(rec.lane_map.file, *parseLaneMapFormat(rec.lane_map.format)),
-        rec.route);
+    pipeline = std::make_unique<FramePipeline>(defaultConfig(),
+                                               services::loadSceneLaneMap(rec.lane_map), rec.route);
     for (const RecordingFrame& f : rec.frames) {
       FrameInput in;
-      in.cloud = mapping::readCloud(f.cloud_file, *mapping::cloudFormatFromName(f.format));
+      in.cloud = f.loadCloud();
       in.cloud_pose_map = rec.cloudPoseMap(f);
       in.sensor_origin_cloud = rec.sensorOriginCloud();
       in.ego = rec.egoState(f);

@@ -22,7 +22,7 @@ const std::string kSample = SRQ_DATA_DIR "/samples/av2_7fab2350";
 FrameInput inputOf(const Recording& rec, std::size_t k) {
   const RecordingFrame& f = rec.frames[k];
   FrameInput in;
-  in.cloud = mapping::readCloud(f.cloud_file, *mapping::cloudFormatFromName(f.format));
+  in.cloud = f.loadCloud();
   in.cloud_pose_map = rec.cloudPoseMap(f);
   in.sensor_origin_cloud = rec.sensorOriginCloud();
   in.ego = rec.egoState(f);
@@ -30,9 +30,7 @@ FrameInput inputOf(const Recording& rec, std::size_t k) {
   return in;
 }
 
-LaneMap sampleLanes(const Recording& rec) {
-  return loadLaneMap(rec.lane_map.file, *parseLaneMapFormat(rec.lane_map.format));
-}
+LaneMap sampleLanes(const Recording& rec) { return services::loadSceneLaneMap(rec.lane_map); }
 
 /// Both sweeps of the bundled sample through one pipeline (fusing), computed once.
 class SamplePipeline : public ::testing::Test {

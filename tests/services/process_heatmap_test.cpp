@@ -58,12 +58,11 @@ const Sample& sample() {
   static const Sample s = [] {
     const Recording rec = loadRecording(SRQ_DATA_DIR "/samples/av2_7fab2350");
     Sample r;
-    r.pipeline = std::make_unique<FramePipeline>(
-        defaultConfig(), loadLaneMap(rec.lane_map.file, *parseLaneMapFormat(rec.lane_map.format)),
-        rec.route);
+    r.pipeline =
+        std::make_unique<FramePipeline>(defaultConfig(), loadSceneLaneMap(rec.lane_map), rec.route);
     const RecordingFrame& f = rec.frames.front();
     FrameInput in;
-    in.cloud = mapping::readCloud(f.cloud_file, *mapping::cloudFormatFromName(f.format));
+    in.cloud = f.loadCloud();
     in.cloud_pose_map = rec.cloudPoseMap(f);
     in.sensor_origin_cloud = rec.sensorOriginCloud();
     in.ego = rec.egoState(f);

@@ -65,10 +65,11 @@ TEST_F(RecordingFixture, ResolvesFramesPosesSpeedsAndSensor) {
   EXPECT_EQ(rec.name, "unit");
   ASSERT_EQ(rec.frames.size(), 3u);
   EXPECT_EQ(rec.frames[0].cloud_file, dir.file("a.bin"));
-  EXPECT_EQ(rec.frames[2].format, "pcd");
+  EXPECT_EQ(rec.frames[0].format, mapping::CloudFormat::kKitti);
+  EXPECT_EQ(rec.frames[2].format, mapping::CloudFormat::kPcd);
   EXPECT_DOUBLE_EQ(rec.frames[2].stamp_s, 10.4);
   EXPECT_EQ(rec.route, (std::vector<LaneId>{1, 2}));
-  EXPECT_EQ(rec.lane_map.format, "yaml");
+  EXPECT_EQ(rec.lane_map.format, LaneMapFormat::kYaml);
   EXPECT_EQ(rec.lane_map.file, dir.file("lanes.yaml"));
   // Frame 1 lies halfway between pose rows 0 and 1: x = 0.5, yaw = 45 deg (slerp).
   EXPECT_NEAR(rec.frames[1].ego_pose_map.translation().x(), 0.5, 1e-12);
@@ -192,6 +193,14 @@ TEST_F(RecordingFixture, ErrorsNameTheFileAndKey) {
   // Which of qx, qy, qz is named first depends on evaluation order; each is required.
   EXPECT_NE(loadError().find(": is required"), std::string::npos) << loadError();
   EXPECT_NE(loadError().find("recording.yaml: sensor.q"), std::string::npos) << loadError();
+
+  // A NaN mounting would put every ray's origin nowhere: rejected by name.
+  writeManifest("", "[1, 2]", "{x: 1, yaw: .nan}");
+  EXPECT_NE(loadError().find("recording.yaml: sensor.roll/pitch/yaw: must be finite"),
+            std::string::npos)
+      << loadError();
+  writeManifest("", "[1, 2]", "{x: .inf}");
+  EXPECT_NE(loadError().find("sensor.x/y/z: must be finite"), std::string::npos) << loadError();
 
   writeManifest();
   writeText(dir.file("poses.csv"), "stamp_s,x,y,z,roll,pitch,yaw\n10.0,0,0,zero,0,0,0\n");

@@ -83,15 +83,16 @@ double segmentSpeed(const std::vector<StampedPose>& p, double t) {
   return d.head<2>().norm() / (p[i + 1].stamp_s - p[i].stamp_s);
 }
 
-std::string laneMapFormatFor(const std::string& file) {
-  const std::string ext = fs::path(file).extension().string();
-  if (ext == ".json") {
-    return "av2";
+/// --lane-map-format, or the format of the file's extension (yaml for anything unknown).
+LaneMapFormat laneMapFormatFor(const std::string& file, const std::string& option) {
+  if (option.empty()) {
+    return guessLaneMapFormat(file).value_or(LaneMapFormat::kYaml);
   }
-  if (ext == ".osm") {
-    return "lanelet2";
+  const auto format = parseLaneMapFormat(option);
+  if (!format) {
+    throw InvalidArgument("--lane-map-format: must be yaml, lanelet2 or av2, not '" + option + "'");
   }
-  return "yaml";
+  return *format;
 }
 
 }  // namespace
@@ -184,8 +185,7 @@ class BagLoader {
         throw IoError(o_.lane_map_file + ": --lane-map: no such file");
       }
       rec_.lane_map.file = o_.lane_map_file;
-      rec_.lane_map.format =
-          o_.lane_map_format.empty() ? laneMapFormatFor(o_.lane_map_file) : o_.lane_map_format;
+      rec_.lane_map.format = laneMapFormatFor(o_.lane_map_file, o_.lane_map_format);
       rec_.lane_map.origin_lat_deg = o_.origin_lat_deg;
       rec_.lane_map.origin_lon_deg = o_.origin_lon_deg;
       have_lane_map_ = true;
@@ -369,7 +369,6 @@ class BagLoader {
       RecordingFrame f;
       f.index = i;
       f.cloud_file = c.what;
-      f.format = "bag";
       f.stamp_s = static_cast<double>(c.stamp_ns) * 1e-9;
       if (!rec_.frames.empty() && f.stamp_s <= rec_.frames.back().stamp_s) {
         throw InputError(c.what + ": cloud stamp repeats the previous cloud's");
@@ -468,16 +467,9 @@ std::size_t writeRecordingBag(const Recording& rec, const std::string& folder,
   y << YAML::Key << "cloud_topic" << YAML::Value << "/points";
   y << YAML::Key << "pose_topic" << YAML::Value << "/odom";
   y << YAML::Key << "clouds_frame" << YAML::Value << (rec.clouds_in_ego_frame ? "ego" : "sensor");
-  y << YAML::Key << "lane_map" << YAML::Value << YAML::BeginMap;
-  y << YAML::Key << "file" << YAML::Value
-    << fs::absolute(rec.lane_map.file).lexically_normal().string();
-  y << YAML::Key << "format" << YAML::Value << rec.lane_map.format;
-  if (rec.lane_map.origin_lat_deg) {
-    y << YAML::Key << "origin" << YAML::Value << YAML::Flow << YAML::BeginMap << YAML::Key << "lat"
-      << YAML::Value << *rec.lane_map.origin_lat_deg << YAML::Key << "lon" << YAML::Value
-      << *rec.lane_map.origin_lon_deg << YAML::EndMap;
-  }
-  y << YAML::EndMap;
+  // The one lane_map schema (scene.hpp), as the readers read it back.
+  y << YAML::Key << "lane_map" << YAML::Value
+    << YAML::Load(services::laneMapSectionYaml(rec.lane_map));
   if (rec.route_auto && rec.route.empty()) {
     y << YAML::Key << "route" << YAML::Value << "auto";
   } else {

@@ -17,7 +17,7 @@ struct Slot {
 /// One element of `type` at p in the given byte order, as double.
 double readElement(const std::uint8_t* p, std::uint8_t type, bool big_endian) {
   std::uint8_t b[8];
-  const std::size_t n = datatypeSize(type);
+  const std::size_t n = point_field::sizeOf(type);
   std::memcpy(b, p, n);
   if (big_endian != (std::endian::native == std::endian::big)) {
     for (std::size_t i = 0; i < n / 2; ++i) {
@@ -25,34 +25,34 @@ double readElement(const std::uint8_t* p, std::uint8_t type, bool big_endian) {
     }
   }
   switch (type) {
-    case datatype::kInt8: {
+    case point_field::kInt8: {
       std::int8_t v = 0;
       std::memcpy(&v, b, 1);
       return v;
     }
-    case datatype::kUint8:
+    case point_field::kUint8:
       return b[0];
-    case datatype::kInt16: {
+    case point_field::kInt16: {
       std::int16_t v = 0;
       std::memcpy(&v, b, 2);
       return v;
     }
-    case datatype::kUint16: {
+    case point_field::kUint16: {
       std::uint16_t v = 0;
       std::memcpy(&v, b, 2);
       return v;
     }
-    case datatype::kInt32: {
+    case point_field::kInt32: {
       std::int32_t v = 0;
       std::memcpy(&v, b, 4);
       return v;
     }
-    case datatype::kUint32: {
+    case point_field::kUint32: {
       std::uint32_t v = 0;
       std::memcpy(&v, b, 4);
       return v;
     }
-    case datatype::kFloat32: {
+    case point_field::kFloat32: {
       float v = 0;
       std::memcpy(&v, b, 4);
       return v;
@@ -74,12 +74,12 @@ std::optional<Slot> findField(const PointCloud2& m, const std::string& what, con
     }
     const std::string where =
         what + ": PointCloud2.fields[" + std::to_string(i) + "] (" + name + ")";
-    const std::size_t size = datatypeSize(f.datatype);
+    const std::size_t size = point_field::sizeOf(f.datatype);
     if (size == 0) {
       throw ValidationError(where + ".datatype: " + std::to_string(f.datatype) +
                             " is not a PointField datatype (1..8)");
     }
-    if (coordinate && f.datatype != datatype::kFloat32 && f.datatype != datatype::kFloat64) {
+    if (coordinate && f.datatype != point_field::kFloat32 && f.datatype != point_field::kFloat64) {
       throw ValidationError(where + ".datatype: " + std::to_string(f.datatype) +
                             ", expected 7 (FLOAT32) or 8 (FLOAT64)");
     }
@@ -100,25 +100,6 @@ std::optional<Slot> findField(const PointCloud2& m, const std::string& what, con
 }
 
 }  // namespace
-
-std::size_t datatypeSize(std::uint8_t type) {
-  switch (type) {
-    case datatype::kInt8:
-    case datatype::kUint8:
-      return 1;
-    case datatype::kInt16:
-    case datatype::kUint16:
-      return 2;
-    case datatype::kInt32:
-    case datatype::kUint32:
-    case datatype::kFloat32:
-      return 4;
-    case datatype::kFloat64:
-      return 8;
-    default:
-      return 0;
-  }
-}
 
 DecodedCloud decodePointCloud(const PointCloud2& m, const std::string& what) {
   if (m.point_step == 0 && static_cast<std::uint64_t>(m.width) * m.height > 0) {
@@ -172,29 +153,7 @@ DecodedCloud decodePointCloud(const PointCloud2& m, const std::string& what) {
 PointCloud2 encodePointCloud(const srq::PointCloud& cloud, const RosHeader& header) {
   PointCloud2 m;
   m.header = header;
-  const bool with_i = cloud.hasIntensity();
-  m.fields = {{"x", 0, datatype::kFloat32, 1},
-              {"y", 4, datatype::kFloat32, 1},
-              {"z", 8, datatype::kFloat32, 1}};
-  if (with_i) {
-    m.fields.push_back({"intensity", 12, datatype::kFloat32, 1});
-  }
-  m.point_step = with_i ? 16 : 12;
-  m.height = 1;
-  m.width = static_cast<std::uint32_t>(cloud.size());
-  m.row_step = m.point_step * m.width;
-  m.is_bigendian = std::endian::native == std::endian::big;
-  m.data.resize(static_cast<std::size_t>(m.row_step));
-  std::uint8_t* p = m.data.data();
-  for (std::size_t i = 0; i < cloud.size(); ++i, p += m.point_step) {
-    std::memcpy(p, cloud.xyz[i].data(), 12);
-    if (with_i) {
-      std::memcpy(p + 12, &cloud.intensity[i], 4);
-    }
-    if (!cloud.xyz[i].allFinite()) {
-      m.is_dense = false;
-    }
-  }
+  point_field::encodeXyzi(cloud, m);
   return m;
 }
 

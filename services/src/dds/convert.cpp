@@ -276,30 +276,7 @@ OccupancyGridMessage toRiskCostmap(const FloatGrid& risk, const VisibilityGrid& 
 PointCloud2Message toPointCloud2(const srq::PointCloud& cloud, const HeaderValue& header) {
   PointCloud2Message m;
   m.header = header;
-  const bool with_i = cloud.hasIntensity();
-  m.fields = {{"x", 0, point_field::kFloat32, 1},
-              {"y", 4, point_field::kFloat32, 1},
-              {"z", 8, point_field::kFloat32, 1}};
-  if (with_i) {
-    m.fields.push_back({"intensity", 12, point_field::kFloat32, 1});
-  }
-  m.point_step = with_i ? 16 : 12;
-  m.height = 1;
-  m.width = static_cast<std::uint32_t>(cloud.size());
-  m.row_step = m.point_step * m.width;
-  m.is_bigendian = kHostBigEndian;
-  m.is_dense = true;
-  m.data.resize(static_cast<std::size_t>(m.row_step));
-  std::uint8_t* out = m.data.data();
-  for (std::size_t i = 0; i < cloud.size(); ++i, out += m.point_step) {
-    std::memcpy(out, cloud.xyz[i].data(), 12);
-    if (with_i) {
-      std::memcpy(out + 12, &cloud.intensity[i], 4);
-    }
-    if (!cloud.xyz[i].allFinite()) {
-      m.is_dense = false;
-    }
-  }
+  point_field::encodeXyzi(cloud, m);
   return m;
 }
 

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <sstream>
 
+#include "srq/base/clock.hpp"
 #include "srq/base/errors.hpp"
 
 namespace srq::dds {
@@ -109,12 +110,22 @@ bool checkStall(const char* node, InputMonitor& monitor) {
   return true;
 }
 
-void fillInputStatus(ServiceStatusMessage& status, const InputMonitor& monitor) {
+ServiceStatusMessage serviceStatus(const char* node, const BoundaryGuard& guard,
+                                   const InputMonitor& monitor) {
+  ServiceStatusMessage status;
+  status.header = {wallNow(), ""};
+  status.node = node;
+  status.received = guard.received();
+  status.rejected = guard.rejected();
+  status.published = guard.published();
+  status.failed = guard.failed();
+  status.last_rejection = guard.lastRejection();
   status.input_gaps = monitor.gaps();
   status.stalls = monitor.stalls();
   status.stale = monitor.stale();
   status.input_age_s = monitor.ageS(InputMonitor::Clock::now());
   status.last_fault = monitor.lastFault();
+  return status;
 }
 
 }  // namespace srq::dds

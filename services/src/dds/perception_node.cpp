@@ -4,13 +4,11 @@
 
 #include <chrono>
 #include <cmath>
-#include <condition_variable>
-#include <mutex>
 #include <thread>
 
-#include "srq/base/clock.hpp"
 #include "srq/base/point_cloud.hpp"
 #include "srq/risk/risk_map.hpp"
+#include "srq/services/bounded_queue.hpp"
 #include "srq/services/dds/convert_planning.hpp"
 #include "srq/services/dds/ego_history.hpp"
 #include "srq/services/dds/ego_input.hpp"
@@ -47,24 +45,12 @@ services::FrameInput makeFrameInput(const services::Recording& scene, StampedClo
   return in;
 }
 
-namespace {
-
-services::Recording requireScene(const services::ServiceConfig& cfg) {
-  if (!cfg.scene) {
-    throw ConfigError(cfg.file +
-                      ": scene: is required for the perception service (a recording "
-                      "manifest or lane_map/route/sensor)");
-  }
-  return *cfg.scene;
-}
-
-}  // namespace
-
 struct PerceptionNode::Impl {
   explicit Impl(const services::ServiceConfig& c)
       : cfg(c),
-        scene(requireScene(c)),
-        pipeline(c.srq, services::loadSceneLaneMap(scene), scene.route),
+        scene(c.requireScene(
+            "for the perception service (a recording manifest or lane_map/route/sensor)")),
+        pipeline(c.srq, services::loadSceneLaneMap(scene.lane_map), scene.route),
         participant(c.dds.domain_id),
         t_points(participant, topics::kPoints),
         t_risk(participant, topics::kRisk),
@@ -133,8 +119,8 @@ struct PerceptionNode::Impl {
   /// @throws ValidationError naming the lane when the ids are no route of the lane map; the old
   /// route stays.
   void replaceRoute(const std::vector<LaneId>& ids) {
-    std::unique_lock lock(mu);
-    queue_cv.wait(lock, [&] { return outputs.empty() && !painting; });
+    // The route is set on this (the producer's) thread: nothing is pushed meanwhile.
+    outputs.waitIdle();
     try {
       pipeline.setRoute(ids);
     } catch (const RouteError& e) {
@@ -233,10 +219,7 @@ struct PerceptionNode::Impl {
           std::chrono::duration<double, std::milli>(Clock::now() - t0).count(), t.mapping_ms,
           t.risk_ms, t.limits_ms);
       // The megabyte outputs go out from the publisher thread while the next cloud is mapped.
-      std::unique_lock lock(mu);
-      queue_cv.wait(lock, [&] { return outputs.size() < kMaxQueuedOutputs; });
-      outputs.push_back(std::move(out));
-      queue_cv.notify_all();
+      outputs.push(std::move(out));
     } catch (const std::exception& e) {
       guard.countFailure();
       spdlog::error("{}: frame {:.6f} failed: {}", kNode, header.stamp_s, e.what());
@@ -247,25 +230,9 @@ struct PerceptionNode::Impl {
   /// Publisher thread: risk image, visibility grid, costmap, grid map and heatmap of each frame,
   /// in order.
   void publisherLoop() {
-    for (;;) {
-      services::FrameOutput out;
-      {
-        std::unique_lock lock(mu);
-        queue_cv.wait(lock, [&] { return closing || !outputs.empty(); });
-        if (outputs.empty()) {
-          return;  // closing and drained
-        }
-        out = std::move(outputs.front());
-        outputs.pop_front();
-        painting = true;
-        queue_cv.notify_all();
-      }
-      publishMaps(out);
-      {
-        std::lock_guard lock(mu);
-        painting = false;
-      }
-      queue_cv.notify_all();
+    while (auto out = outputs.pop()) {
+      publishMaps(*out);
+      outputs.taskDone();
     }
   }
 
@@ -276,16 +243,9 @@ struct PerceptionNode::Impl {
     try {
       const auto t0 = Clock::now();
       pipeline.paintRiskMap(out);  // const, thread-safe with map() on the service thread
-      ImageMessage risk = toRiskImage(out.risk_map, header);
-      w_risk.write(risk.view());
-      OccupancyGridMessage vis = toOccupancyGrid(out.visibility, header);
-      w_visibility.write(vis.view());
-      // The outputs a viewer or planner can place on the map (docs/grid_map.md).
-      OccupancyGridMessage cost =
-          toRiskCostmap(out.risk_map, out.visibility, cfg.dds.costmap_full_scale_risk, header);
-      w_costmap.write(cost.view());
       if (cfg.dds.publish_grid_map) {
-        // What the map cannot carry goes first on its own topic with the same stamp: whether
+        // First, as a planner on the risk map waits for it (the viewers' images can wait). What
+        // the map cannot carry goes first on its own topic with the same stamp: whether
         // the frame was assessed, and the stop point (docs/grid_map.md).
         RiskMapStopMessage stop;
         stop.header = header;
@@ -309,6 +269,14 @@ struct PerceptionNode::Impl {
                       &out.risk_layers.pedestrian, tracked);
         w_grid.write(grid.view());
       }
+      ImageMessage risk = toRiskImage(out.risk_map, header);
+      w_risk.write(risk.view());
+      OccupancyGridMessage vis = toOccupancyGrid(out.visibility, header);
+      w_visibility.write(vis.view());
+      // The outputs a viewer or planner can place on the map (docs/grid_map.md).
+      OccupancyGridMessage cost =
+          toRiskCostmap(out.risk_map, out.visibility, cfg.dds.costmap_full_scale_risk, header);
+      w_costmap.write(cost.view());
       if (cfg.dds.publish_heatmap) {
         services::HeatmapOverlay overlay;
         for (const planning::RiskCluster& c : out.limits.clusters) {
@@ -336,29 +304,18 @@ struct PerceptionNode::Impl {
   }
 
   void stopPublisher() {
-    {
-      std::lock_guard lock(mu);
-      closing = true;
-    }
-    queue_cv.notify_all();
+    outputs.producerDone();
     if (publisher.joinable()) {
       publisher.join();
     }
   }
 
   void publishStatus() {
-    ServiceStatusMessage s;
-    s.header = {wallNow(), ""};
-    s.node = kNode;
-    s.received = guard.received();
-    s.rejected = guard.rejected();
-    s.published = guard.published();
-    s.failed = guard.failed() + publish_failures.load();
-    s.last_rejection = guard.lastRejection();
+    ServiceStatusMessage s = serviceStatus(kNode, guard, monitor);
+    s.failed += publish_failures.load();
     s.misregistered = misregistered;
     s.last_misregistration = last_misregistration;
     s.degenerate = degenerate;
-    fillInputStatus(s, monitor);
     w_status.write(s.view());
     last_status = Clock::now();
     status_dirty = false;
@@ -405,11 +362,7 @@ struct PerceptionNode::Impl {
   std::deque<Pending> pending;
   Clock::time_point last_status{};
   bool status_dirty = true;
-  std::mutex mu;
-  std::condition_variable queue_cv;
-  std::deque<services::FrameOutput> outputs;  // guarded by mu
-  bool closing = false;                       // guarded by mu
-  bool painting = false;  // guarded by mu: the publisher thread is in publishMaps()
+  services::BoundedQueue<services::FrameOutput> outputs{kMaxQueuedOutputs};
   std::atomic<std::uint64_t> publish_failures{0};
   std::uint64_t misregistered = 0;   // service thread only
   std::uint64_t degenerate = 0;      // service thread only

@@ -8,7 +8,6 @@
 #include <deque>
 #include <optional>
 
-#include "srq/base/clock.hpp"
 #include "srq/base/errors.hpp"
 #include "srq/planning/risk_grid_limits.hpp"
 #include "srq/services/dds/convert_planning.hpp"
@@ -34,15 +33,6 @@ constexpr const char* kMapFrame = "map";
 constexpr std::size_t kMaxStops = 64;
 
 bool riskMapInput(const services::ServiceConfig& c) { return c.dds.planner_input == "risk_map"; }
-
-services::Recording requireScene(const services::ServiceConfig& c) {
-  if (!c.scene) {
-    throw ConfigError(c.file +
-                      ": scene: is required for the planner with dds.planner_input: risk_map (the "
-                      "lane map and route it samples the risk map along)");
-  }
-  return *c.scene;
-}
 
 }  // namespace
 
@@ -75,8 +65,10 @@ struct PlannerNode::Impl {
                 InputMonitorOptions{.stall_s = c.dds.max_lag_s}) {
     if (riskMapInput(c)) {
       // The risk map in, the limits out on rt/speed_limits (for viewers, as perception would).
-      scene = requireScene(c);
-      lanes = services::loadSceneLaneMap(*scene);
+      scene = c.requireScene(
+          "for the planner with dds.planner_input: risk_map (the lane map and route it samples "
+          "the risk map along)");
+      lanes = services::loadSceneLaneMap(scene->lane_map);
       route = Route::build(*lanes, scene->route);
       chain.sampling.step_m = c.srq.risk.route_step_m;
       chain.sampling.corridor_half_width_m = c.dds.risk_map_corridor_half_width_m;
@@ -313,15 +305,7 @@ struct PlannerNode::Impl {
   }
 
   void publishStatus() {
-    ServiceStatusMessage s;
-    s.header = {wallNow(), ""};
-    s.node = kNode;
-    s.received = guard.received();
-    s.rejected = guard.rejected();
-    s.published = guard.published();
-    s.failed = guard.failed();
-    s.last_rejection = guard.lastRejection();
-    fillInputStatus(s, monitor);
+    ServiceStatusMessage s = serviceStatus(kNode, guard, monitor);
     w_status.write(s.view());
     last_status = Clock::now();
     status_dirty = false;

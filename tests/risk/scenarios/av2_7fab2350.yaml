@@ -4,7 +4,7 @@ version: 1
 description: "AV2 7fab2350, sweep 315966265259836000, route through the intersection ahead"
 config: ../../../services/config/srq.yaml
 lane_map:
-  path: ../../../data/av2_7fab2350/log_map_archive_7fab2350-7eaf-3b7e-a39d-6937a4c1bede____PIT_city_47896.json
+  file: ../../../data/av2_7fab2350/log_map_archive_7fab2350-7eaf-3b7e-a39d-6937a4c1bede____PIT_city_47896.json
   format: av2
 route: [38114426, 38114349, 38114428, 38114332, 38109824]
 ego:

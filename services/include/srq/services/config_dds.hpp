@@ -101,6 +101,9 @@ struct ServiceConfig {
   /// `scene:`: lane map, route, sensor mounting, cloud frame and ego footprint, as a Recording
   /// without frames (recording.hpp). Absent when the file has no scene (a planner on limits).
   std::optional<Recording> scene;
+
+  /// The scene. @throws ConfigError "<file>: scene: is required <for_what>" without one.
+  const Recording& requireScene(const std::string& for_what) const;
 };
 
 /// Reads `dds:` into out; calls sec.finish() and out.IsValid().
@@ -111,9 +114,5 @@ void readDdsServiceOptions(config::Section& sec, DdsServiceOptions& out);
 /// @throws ParseError / ConfigError naming the file and key (unknown keys included); the errors
 ///         of loadConfig() and loadRecording() for the files it points at.
 ServiceConfig loadServiceConfig(const std::string& path);
-
-/// The scene's lane map (yaml, lanelet2 or av2 as the scene says).
-/// @throws the lane loaders' errors naming the file.
-LaneMap loadSceneLaneMap(const Recording& scene);
 
 }  // namespace srq::services

@@ -9,7 +9,7 @@
 //   reason: ""                      # why misregistered
 //   method: srq                     # srq | particles | set-based (selects methods: thresholds)
 //   config: /abs/srq.yaml           # base config of the scenario ("" = built-in defaults)
-//   lane_map: {path: /abs/map.json, format: av2, origin_lat_deg: 49.0, origin_lon_deg: 8.4}
+//   lane_map: {file: /abs/map.osm, format: lanelet2, origin: {lat: 49.0, lon: 8.4}}   # scene.hpp
 //   route: [1, 2, 3]
 //   ego: {route_s_m: 23.4, speed_mps: 5.0, accel_mps2: 0.0}
 //   stop_route_s_m: 41.2            # absent without a static PVS
@@ -19,6 +19,7 @@
 #include <vector>
 
 #include "srq/base/types.hpp"
+#include "srq/services/scene.hpp"
 
 namespace srq::services {
 
@@ -26,11 +27,8 @@ struct PlanInput {
   std::string status = "ok";  ///< "ok" or "misregistered"
   std::string reason;         ///< RegistrationCheck::reason when misregistered
   std::string method = "srq";
-  std::string config;  ///< absolute path of the base srq config, "" for the built-in defaults
-  std::string lane_map_path;             ///< absolute
-  std::string lane_map_format = "yaml";  ///< yaml | lanelet2 | av2
-  std::optional<double> origin_lat_deg;  ///< [deg] lanelet2 only
-  std::optional<double> origin_lon_deg;  ///< [deg] lanelet2 only
+  std::string config;      ///< absolute path of the base srq config, "" for the built-in defaults
+  LaneMapSource lane_map;  ///< written with an absolute path
   std::vector<LaneId> route;
   double ego_route_s_m = 0.0;            ///< [m]
   double ego_speed_mps = 0.0;            ///< [m/s]

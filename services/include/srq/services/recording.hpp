@@ -59,8 +59,10 @@
 
 #include "srq/base/point_cloud.hpp"
 #include "srq/base/types.hpp"
+#include "srq/mapping/cloud_io.hpp"
 #include "srq/risk/ego_state.hpp"
 #include "srq/risk/route_match.hpp"
+#include "srq/services/scene.hpp"
 
 namespace srq::config {
 class Section;
@@ -70,10 +72,10 @@ namespace srq::services {
 
 /// One frame of a recording, with everything resolved.
 struct RecordingFrame {
-  std::size_t index = 0;         ///< position in the recording, from 0
-  std::string cloud_file;        ///< resolved path
-  std::string format = "kitti";  ///< kitti | kitti5 | pcd
-  double stamp_s = 0.0;          ///< [s]
+  std::size_t index = 0;   ///< position in the recording, from 0
+  std::string cloud_file;  ///< resolved path
+  mapping::CloudFormat format = mapping::CloudFormat::kKitti;      ///< unused with load_cloud
+  double stamp_s = 0.0;                                            ///< [s]
   Eigen::Isometry3d ego_pose_map = Eigen::Isometry3d::Identity();  ///< T_map_ego at stamp_s
   double speed_mps = 0.0;                                          ///< [m/s] ego speed at stamp_s
   double accel_mps2 = 0.0;                                         ///< [m/s^2] ego acceleration
@@ -85,14 +87,6 @@ struct RecordingFrame {
   /// The frame's points in the cloud frame: load_cloud() if set, else cloud_file read as `format`.
   /// @throws srq::Error naming the file or message.
   srq::PointCloud loadCloud() const;
-};
-
-/// Where the lane map comes from.
-struct LaneMapSource {
-  std::string file;                      ///< resolved path
-  std::string format = "yaml";           ///< yaml | lanelet2 | av2
-  std::optional<double> origin_lat_deg;  ///< lanelet2 projection origin [deg]
-  std::optional<double> origin_lon_deg;  ///< [deg]
 };
 
 /// A loaded recording manifest.
@@ -140,10 +134,6 @@ RouteMatch resolveAutoRoute(Recording& rec, const LaneMap& map,
 /// for absent keys; shared by recording manifests and the DDS services' inline scenes.
 /// @throws ConfigError naming the key when a length/width is not > 0 or the centre not finite.
 void readEgoFootprint(config::Section& ego, Recording& rec);
-
-/// Reads a `lane_map:` section (file relative to base_dir, format, lanelet2 origin); shared by
-/// recording manifests and bag manifests. @throws ConfigError naming the key.
-LaneMapSource readLaneMapSection(config::Section& lane_map, const std::string& base_dir);
 
 /// Reads a `sensor:` section (a calibration CSV row or an inline pose) as T_ego_sensor.
 /// @throws ConfigError / ParseError naming the key or file.

@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <set>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "srq/base/errors.hpp"
@@ -57,6 +58,9 @@ class Section {
   void finish() const;
   /// @throws ConfigError "<file>: <path>.<key>: <what>".
   [[noreturn]] void fail(const std::string& key, const std::string& what) const;
+  /// Notes on stderr that `key` of this section is deprecated: "<file>: <path>.<key> is
+  /// deprecated; <instead>". The value is still read by the caller.
+  void deprecated(const std::string& key, const std::string& instead) const;
   /// The options read from this section must pass their Validate(): else fail() on the field it
   /// names (a key of this section, or a dotted path below it).
   template <typename Options>
@@ -87,5 +91,9 @@ class Section {
   std::string file_;
   std::set<std::string> used_;
 };
+
+/// `text` as a YAML double-quoted scalar (quotes, backslashes and control characters escaped),
+/// for the files srq writes by hand and reads back through Section.
+std::string yamlQuoted(std::string_view text);
 
 }  // namespace srq::config

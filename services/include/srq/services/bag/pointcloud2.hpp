@@ -9,23 +9,9 @@
 
 #include "srq/base/point_cloud.hpp"
 #include "srq/services/bag/ros_messages.hpp"
+#include "srq/services/point_field.hpp"
 
 namespace srq::bag {
-
-/// sensor_msgs/PointField datatype constants.
-namespace datatype {
-inline constexpr std::uint8_t kInt8 = 1;
-inline constexpr std::uint8_t kUint8 = 2;
-inline constexpr std::uint8_t kInt16 = 3;
-inline constexpr std::uint8_t kUint16 = 4;
-inline constexpr std::uint8_t kInt32 = 5;
-inline constexpr std::uint8_t kUint32 = 6;
-inline constexpr std::uint8_t kFloat32 = 7;
-inline constexpr std::uint8_t kFloat64 = 8;
-}  // namespace datatype
-
-/// Bytes of one element of `type`, 0 for an unknown datatype.
-std::size_t datatypeSize(std::uint8_t type);
 
 struct DecodedCloud {
   srq::PointCloud cloud;

@@ -21,20 +21,9 @@
 #include "srq/risk/ego_state.hpp"
 #include "srq/risk/route_sampling.hpp"
 #include "srq/services/dds/messages.hpp"
+#include "srq/services/point_field.hpp"
 
 namespace srq::dds {
-
-/// sensor_msgs/PointField datatype constants (ROS 2 PointField.msg).
-namespace point_field {
-inline constexpr std::uint8_t kInt8 = 1;
-inline constexpr std::uint8_t kUint8 = 2;
-inline constexpr std::uint8_t kInt16 = 3;
-inline constexpr std::uint8_t kUint16 = 4;
-inline constexpr std::uint8_t kInt32 = 5;
-inline constexpr std::uint8_t kUint32 = 6;
-inline constexpr std::uint8_t kFloat32 = 7;
-inline constexpr std::uint8_t kFloat64 = 8;
-}  // namespace point_field
 
 /// nav_msgs/OccupancyGrid cell values srq writes.
 inline constexpr std::int8_t kGridOccluded = -1;

@@ -11,6 +11,7 @@
 #include <string>
 
 #include "srq/base/errors.hpp"
+#include "srq/services/dds/boundary.hpp"
 #include "srq/services/dds/messages.hpp"
 
 namespace srq::dds {
@@ -80,7 +81,10 @@ class InputMonitor {
 void noteInput(const char* node, InputMonitor& monitor, double stamp_s);
 /// checkStall() now; a new stall is logged (warn). @returns true when one began.
 bool checkStall(const char* node, InputMonitor& monitor);
-/// Copies gaps, stalls, stale, input age and the last fault into a status message.
-void fillInputStatus(ServiceStatusMessage& status, const InputMonitor& monitor);
+/// The status a service publishes, stamped now (wall clock): its boundary counters (received,
+/// rejected, published, failed, the last rejection) and its input monitor's gaps, stalls,
+/// staleness, input age and last fault. The service adds what only it knows.
+ServiceStatusMessage serviceStatus(const char* node, const BoundaryGuard& guard,
+                                   const InputMonitor& monitor);
 
 }  // namespace srq::dds
