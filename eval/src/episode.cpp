@@ -103,308 +103,471 @@ PreparedScenario prepareScenario(Scenario scenario) {
   return p;
 }
 
+namespace {
+
+// A plan that keeps following `plan` from `shift_s` after its frame time on (its knots from
+// there, re-timed to the new frame).
+FramePlan shiftedPlan(const FramePlan& plan, double shift_s, double risk_ms) {
+  FramePlan kept;
+  for (std::size_t k = 0; k < plan.t_s.size(); ++k) {
+    if (plan.t_s[k] >= shift_s) {
+      kept.t_s.push_back(plan.t_s[k] - shift_s);
+      kept.v_mps.push_back(plan.v_mps[k]);
+      kept.a_mps2.push_back(plan.a_mps2[k]);
+    }
+  }
+  kept.risk_ms = risk_ms;
+  return kept;
+}
+
+/// The reactive layer's requests of one step, merged: the strongest brake or hold wins, and a
+/// brake for one agent wins over clearing for another.
+struct ReactionMerge {
+  bool reacting = false;
+  double a_brake_mps2 = std::numeric_limits<double>::infinity();  // +inf: no brake or hold
+
+  void add(const Reaction& rc) {
+    if (!rc.active) {
+      return;
+    }
+    reacting = true;
+    if (!rc.go) {
+      a_brake_mps2 = std::min(a_brake_mps2, rc.a_mps2);
+    }
+  }
+};
+
+/// Acceleration command and jerk limit of one step.
+struct EgoCommand {
+  double a_mps2 = 0.0;
+  double jerk_mps3 = 0.0;
+};
+
+/// One closed-loop run (runEpisode) as named steps over its state: a frame (sense, plan or
+/// replay, detect a settled world), the release of occluded agents, the ego's step under the
+/// plan and the reactive layer, the agents' step and the end checks.
+class Episode {
+ public:
+  Episode(const PreparedScenario& prepared, const EvalOptions& options, const FramePlanner& planner,
+          const RunDraws& draws, Sensor& sensor, const EpisodeOptions& episode);
+
+  /// Steps until collision, goal or the time limit; the run's result.
+  RunResult run();
+
+ private:
+  // Freeze (paper V-B): stood still while an occlusion limit holds the ego, for >= 5 s.
+  static constexpr double kStoppedMps = 0.1;
+  static constexpr double kFreezeS = 5.0;
+
+  /// Ego footprint at arc length `s` of the route.
+  OrientedBox egoBox(double s) const;
+  /// Occluded agent `k` at its current arc length.
+  OrientedBox agentBox(std::size_t k) const;
+  /// Arc length of scripted vehicle `k` at time `t` (held at its path's end).
+  double vehicleU(std::size_t k, double t) const;
+  /// Scripted vehicle `k` at time `t`.
+  OrientedBox vehicleBox(std::size_t k, double t) const;
+
+  /// A planning frame at `step`; true when the rest of the run repeats it (the run is scored to
+  /// its end and stops).
+  bool frame(int step, double t);
+  /// The world at time `t`: occluders and scripted vehicles as statics, active agents as agents
+  /// (their indices in `active_ids`).
+  WorldShapes frameShapes(double t, std::vector<std::size_t>& active_ids) const;
+  /// Replays the agent-free run's frame while the run is indistinguishable from it; false (and
+  /// no replay from here on) otherwise.
+  bool replayFrame(const WorldShapes& shapes, const Position3d& sensor_m);
+  /// Senses, notes first detections and asks the method for a fresh plan.
+  void planFrame(const WorldShapes& shapes, const std::vector<std::size_t>& active_ids,
+                 const Position3d& sensor_m, const Position2d& ego_xy, double yaw, double t);
+  /// Takes a fresh plan, or keeps following the previous one when the fresh one is unusable.
+  void adoptPlan(FramePlan fresh, double t);
+  /// True when the world no longer changes: no agent on the move, scripted traffic stopped.
+  bool worldStatic(double t) const;
+  /// Detects the fixed point (a frozen ego in a static world stays frozen); true: the rest of
+  /// the run has been scored.
+  bool settled(int step, double t);
+  /// Scores the steps from `step` to the time limit as repeats of a stopped frame.
+  void scoreRest(int step);
+  /// Releases occluded agents when the ego passes their trigger (paper V timing).
+  void releaseAgents(double t);
+  /// The method's plan, then the shared reactive layer.
+  EgoCommand command(double t) const;
+  /// Advances the ego by one step and scores it.
+  void advanceEgo(double t);
+  /// Advances the active occluded agents by one step.
+  void moveAgents();
+  /// Collision and goal checks after the step from `t`.
+  void checkEnd(double t);
+  /// Fills the run's totals after its last step.
+  RunResult finish(int step);
+
+  const PreparedScenario& prepared_;
+  const Scenario& sc_;
+  const EvalOptions& options_;
+  const SimOptions& so_;
+  const EgoLimits& lim_;
+  const FramePlanner& planner_;
+  const RunDraws& draws_;
+  Sensor& sensor_;
+  const EpisodeOptions& episode_;
+  const double dt_;
+  const int steps_per_frame_;
+  const int max_steps_;
+  const Polyline& route_path_;
+
+  RunResult res_;
+  EgoKinematics ego_;
+  std::vector<AgentState> agents_;
+  FramePlan plan_;
+  double plan_t0_ = 0.0;
+  bool have_plan_ = false;
+  bool replaying_;
+  double risk_ms_sum_ = 0.0;
+  int frames_ = 0;
+  int computed_ = 0;
+  std::vector<double> accel_trace_;  // realised acceleration of every step (discomfort score)
+  // Fixed point detection (a frozen ego in a static world stays frozen).
+  EgoKinematics prev_frame_ego_{-1.0, -1.0, -1.0};
+  bool prev_frame_static_ = false;
+  bool ended_ = false;
+  double held_s_ = 0.0;
+};
+
+Episode::Episode(const PreparedScenario& prepared, const EvalOptions& options,
+                 const FramePlanner& planner, const RunDraws& draws, Sensor& sensor,
+                 const EpisodeOptions& episode)
+    : prepared_(prepared),
+      sc_(prepared.scenario),
+      options_(options),
+      so_(options.sim),
+      lim_(options.ego),
+      planner_(planner),
+      draws_(draws),
+      sensor_(sensor),
+      episode_(episode),
+      dt_(so_.step_s),
+      steps_per_frame_(std::max(1, static_cast<int>(std::lround(so_.replan_period_s / dt_)))),
+      max_steps_(static_cast<int>(std::ceil(sc_.time_limit_s / dt_))),
+      route_path_(sc_.route.path()),
+      ego_{sc_.ego.start_s_m, sc_.ego.start_speed_mps, 0.0},
+      agents_(sc_.agents.size()),
+      replaying_(episode.replay != nullptr) {
+  res_.scenario = sc_.name;
+  if (!draws_.speed_mps.empty()) {
+    res_.agent_speed_mps = draws_.speed_mps.front();
+    res_.meet_offset_s = draws_.meet_offset_s.front();
+  }
+  res_.min_speed_mps = ego_.v_mps;
+  accel_trace_.reserve(static_cast<std::size_t>(max_steps_));
+}
+
+OrientedBox Episode::egoBox(double s) const {
+  return boxOnPath(route_path_, s, sc_.ego.length_m, sc_.ego.width_m, 2.0);
+}
+
+OrientedBox Episode::agentBox(std::size_t k) const {
+  const OccludedAgentSpec& a = sc_.agents[k];
+  return boxOnPath(a.path, agents_[k].u_m, a.length_m, a.width_m, a.height_m);
+}
+
+double Episode::vehicleU(std::size_t k, double t) const {
+  const ScriptedVehicle& v = sc_.vehicles[k];
+  return std::min(v.start_u_m + v.speed_mps * t, v.path.length_m());
+}
+
+OrientedBox Episode::vehicleBox(std::size_t k, double t) const {
+  const ScriptedVehicle& v = sc_.vehicles[k];
+  return boxOnPath(v.path, vehicleU(k, t), v.length_m, v.width_m, v.height_m);
+}
+
+RunResult Episode::run() {
+  int step = 0;
+  for (; step < max_steps_ && !ended_; ++step) {
+    const double t = step * dt_;
+    if (step % steps_per_frame_ == 0 && frame(step, t)) {
+      step = max_steps_;
+      break;
+    }
+    releaseAgents(t);
+    advanceEgo(t);
+    moveAgents();
+    checkEnd(t);
+  }
+  return finish(step);
+}
+
+bool Episode::frame(int step, double t) {
+  ++frames_;
+  const Position2d ego_xy = route_path_.pointAt(ego_.s_m);
+  const double yaw = route_path_.headingAt(ego_.s_m);
+  const Position3d sensor_m(ego_xy.x() + sc_.ego.sensor_forward_m * std::cos(yaw),
+                            ego_xy.y() + sc_.ego.sensor_forward_m * std::sin(yaw),
+                            sc_.ego.sensor_height_m);
+  std::vector<std::size_t> active_ids;
+  const WorldShapes shapes = frameShapes(t, active_ids);
+  if (!replayFrame(shapes, sensor_m)) {
+    planFrame(shapes, active_ids, sensor_m, ego_xy, yaw, t);
+  }
+  plan_t0_ = t;
+  have_plan_ = true;
+  risk_ms_sum_ += plan_.risk_ms;
+  if (episode_.record != nullptr) {
+    episode_.record->frames.push_back({ego_, plan_});
+  }
+  return settled(step, t);
+}
+
+WorldShapes Episode::frameShapes(double t, std::vector<std::size_t>& active_ids) const {
+  WorldShapes shapes;
+  for (const Occluder& o : sc_.occluders) {
+    shapes.statics.push_back(o.prism);
+  }
+  for (std::size_t k = 0; k < sc_.vehicles.size(); ++k) {
+    shapes.statics.push_back(toPrism(vehicleBox(k, t)));
+  }
+  for (std::size_t k = 0; k < agents_.size(); ++k) {
+    if (agents_[k].active) {
+      shapes.agents.push_back(toPrism(agentBox(k)));
+      active_ids.push_back(k);
+    }
+  }
+  return shapes;
+}
+
+bool Episode::replayFrame(const WorldShapes& shapes, const Position3d& sensor_m) {
+  if (!replaying_) {
+    return false;
+  }
+  const auto fi = static_cast<std::size_t>(frames_ - 1);
+  bool any_seen = false;
+  for (const ConvexPrism& a : shapes.agents) {
+    any_seen = any_seen ||
+               agentInLineOfSight(a, shapes.statics, sensor_m.head<2>(), options_.sensing.range_m,
+                                  options_.sensing.min_block_height_m);
+  }
+  if (!any_seen && fi < episode_.replay->frames.size() && episode_.replay->frames[fi].ego == ego_) {
+    plan_ = episode_.replay->frames[fi].plan;
+    return true;
+  }
+  replaying_ = false;
+  return false;
+}
+
+void Episode::planFrame(const WorldShapes& shapes, const std::vector<std::size_t>& active_ids,
+                        const Position3d& sensor_m, const Position2d& ego_xy, double yaw,
+                        double t) {
+  SensingResult sensed = sensor_.sense(shapes, sensor_m, ego_xy, yaw);
+  for (std::size_t i = 0; i < active_ids.size(); ++i) {
+    AgentState& as = agents_[active_ids[i]];
+    if (sensed.agent_detected[i] && as.detect_t_s < 0.0) {
+      as.detect_t_s = t;
+      if (res_.first_detect_s < 0.0) {
+        res_.first_detect_s = t;
+      }
+    }
+  }
+  FrameContext ctx;
+  ctx.t_s = t;
+  ctx.ego = ego_;
+  ctx.ego_xy_m = ego_xy;
+  ctx.ego_yaw_rad = yaw;
+  ctx.grid = &sensed.grid;
+  ctx.grid_vehicle = sensed.grid_vehicle.cells.empty() ? nullptr : &sensed.grid_vehicle;
+  adoptPlan(planner_(ctx), t);
+}
+
+void Episode::adoptPlan(FramePlan fresh, double t) {
+  ++computed_;
+  if (fresh.usable || !have_plan_) {
+    plan_ = std::move(fresh);
+    return;
+  }
+  ++res_.plan_failures;
+  // Keep following the previous plan from where it is now.
+  plan_ = shiftedPlan(plan_, t - plan_t0_, fresh.risk_ms);
+}
+
+bool Episode::worldStatic(double t) const {
+  bool world_static = true;
+  for (const AgentState& as : agents_) {
+    world_static = world_static && !as.active;
+  }
+  for (std::size_t k = 0; k < sc_.vehicles.size(); ++k) {
+    world_static = world_static && (sc_.vehicles[k].speed_mps == 0.0 ||
+                                    vehicleU(k, t) >= sc_.vehicles[k].path.length_m());
+  }
+  return world_static;
+}
+
+bool Episode::settled(int step, double t) {
+  // A stopped ego in a world that no longer changes (no agents on the move, scripted traffic
+  // stopped) gets the same input and so the same plan every frame: if it stayed put over the
+  // last frame it stays put until the time limit.
+  const bool world_static = worldStatic(t);
+  if (world_static && prev_frame_static_ && ego_.v_mps == 0.0 && ego_.a_mps2 == 0.0 &&
+      ego_ == prev_frame_ego_ && episode_.record == nullptr) {
+    scoreRest(step);
+    return true;
+  }
+  prev_frame_static_ = world_static;
+  prev_frame_ego_ = ego_;
+  return false;
+}
+
+void Episode::scoreRest(int step) {
+  // The rest of the run repeats this frame: stopped under the same plan.
+  const double rest_s = (max_steps_ - step) * dt_;
+  if (plan_.occlusion_binding && held_s_ + rest_s >= kFreezeS) {
+    res_.frozen = true;
+  }
+  if (plan_.cluster_limited) {
+    res_.limited_s += rest_s;
+    res_.graded_s += plan_.cluster_graded ? rest_s : 0.0;
+  }
+  accel_trace_.resize(static_cast<std::size_t>(max_steps_), 0.0);  // a = 0 from here on
+}
+
+void Episode::releaseAgents(double t) {
+  if (!draws_.agents_enabled) {
+    return;
+  }
+  for (std::size_t k = 0; k < agents_.size(); ++k) {
+    if (!agents_[k].released && ego_.s_m >= sc_.agents[k].trigger_ego_s_m) {
+      const ConflictZone& z = *prepared_.agent_zones[k];
+      agents_[k].released = true;
+      agents_[k].active = true;
+      agents_[k].v_mps = draws_.speed_mps[k];
+      agents_[k].v_target_mps = draws_.speed_mps[k];
+      // "Would meet the ego": the time the ego's current plan needs to the zone's middle.
+      const double t_ego = timeToCover(plan_.t_s, plan_.v_mps, t - plan_t0_, z.sMid_m() - ego_.s_m,
+                                       so_.min_timing_speed_mps);
+      agents_[k].u_m = releaseArcLength(z, t_ego, draws_.speed_mps[k], draws_.meet_offset_s[k]);
+      if (res_.release_time_s < 0.0) {
+        res_.release_time_s = t;
+      }
+    }
+  }
+}
+
+EgoCommand Episode::command(double t) const {
+  double v_plan = 0.0;
+  double a_plan = 0.0;
+  samplePlan(plan_, t - plan_t0_ + dt_, v_plan, a_plan);
+  EgoCommand cmd{a_plan + lim_.speed_gain_per_s * (v_plan - ego_.v_mps), lim_.tracking_jerk_mps3};
+  ReactionMerge merge;
+  for (std::size_t k = 0; k < agents_.size(); ++k) {
+    const AgentState& as = agents_[k];
+    if (!as.active || as.detect_t_s < 0.0 || t < as.detect_t_s + options_.reactive.delay_s) {
+      continue;
+    }
+    merge.add(reactiveCommand(*prepared_.agent_zones[k], as.u_m, as.v_mps, ego_, options_.reactive,
+                              lim_, dt_));
+  }
+  for (std::size_t k = 0; k < sc_.vehicles.size(); ++k) {
+    if (!prepared_.vehicle_zones[k] || sc_.vehicles[k].speed_mps <= 0.0) {
+      continue;
+    }
+    merge.add(reactiveCommand(*prepared_.vehicle_zones[k], vehicleU(k, t),
+                              sc_.vehicles[k].speed_mps, ego_, options_.reactive, lim_, dt_));
+  }
+  if (merge.reacting) {
+    cmd.a_mps2 = std::isfinite(merge.a_brake_mps2) ? std::min(cmd.a_mps2, merge.a_brake_mps2)
+                                                   : lim_.max_accel_mps2;
+    cmd.jerk_mps3 = lim_.emergency_jerk_mps3;
+  }
+  return cmd;
+}
+
+void Episode::advanceEgo(double t) {
+  const EgoCommand cmd = command(t);
+  ego_ =
+      stepEgo(ego_, cmd.a_mps2, cmd.jerk_mps3, lim_.emergency_decel_mps2, lim_.max_accel_mps2, dt_);
+  accel_trace_.push_back(ego_.a_mps2);
+  if (ego_.v_mps < kStoppedMps && plan_.occlusion_binding) {
+    held_s_ += dt_;
+    res_.frozen = res_.frozen || held_s_ >= kFreezeS - 1e-9;
+  } else {
+    held_s_ = 0.0;
+  }
+  if (plan_.cluster_limited) {
+    res_.limited_s += dt_;
+    res_.graded_s += plan_.cluster_graded ? dt_ : 0.0;
+  }
+  res_.max_decel_mps2 = std::max(res_.max_decel_mps2, -ego_.a_mps2);
+  res_.min_speed_mps = std::min(res_.min_speed_mps, ego_.v_mps);
+  if (episode_.keep_trace) {
+    res_.trace_s_m.push_back(ego_.s_m);
+    res_.trace_v_mps.push_back(ego_.v_mps);
+    res_.trace_a_mps2.push_back(ego_.a_mps2);
+  }
+}
+
+void Episode::moveAgents() {
+  // Agents: constant speed along their path; they only avoid running into the ego from
+  // behind (same direction of travel), never yield at a crossing.
+  const Position2d ego_xy = route_path_.pointAt(ego_.s_m);
+  const double ego_yaw = route_path_.headingAt(ego_.s_m);
+  for (std::size_t k = 0; k < agents_.size(); ++k) {
+    AgentState& as = agents_[k];
+    if (!as.active) {
+      continue;
+    }
+    const Polyline& path = sc_.agents[k].path;
+    const FrenetPoint fp = path.project(ego_xy);
+    const double gap = fp.s_m - as.u_m - 0.5 * (sc_.agents[k].length_m + sc_.ego.length_m);
+    // Within 60 deg: also an ego finishing a turn into the agent's lane (a merge).
+    const bool same_dir = std::cos(ego_yaw - path.headingAt(fp.s_m)) > 0.5;
+    if (same_dir && std::abs(fp.d_m) < 2.0 && gap > -1.0 && gap < 2.0 + 1.5 * as.v_mps) {
+      as.v_mps = std::max(std::min(ego_.v_mps, as.v_mps), as.v_mps - 6.0 * dt_);
+    } else if (as.v_mps < as.v_target_mps) {
+      as.v_mps = std::min(as.v_target_mps, as.v_mps + 2.0 * dt_);
+    }
+    as.u_m += as.v_mps * dt_;
+    if (as.u_m >= path.length_m()) {
+      as.active = false;
+    }
+  }
+}
+
+void Episode::checkEnd(double t) {
+  // Collisions (ego box against agents and scripted vehicles).
+  const OrientedBox eb = egoBox(ego_.s_m);
+  for (std::size_t k = 0; k < agents_.size() && !res_.collided; ++k) {
+    if (agents_[k].active && boxesOverlap(eb, agentBox(k))) {
+      res_.collided = true;
+    }
+  }
+  for (std::size_t k = 0; k < sc_.vehicles.size() && !res_.collided; ++k) {
+    if (boxesOverlap(eb, vehicleBox(k, t + dt_))) {
+      res_.collided = true;
+    }
+  }
+  if (res_.collided) {
+    ended_ = true;
+  } else if (ego_.s_m >= sc_.ego.goal_s_m) {
+    res_.through = true;
+    res_.through_time_s = t + dt_;
+    ended_ = true;
+  }
+}
+
+RunResult Episode::finish(int step) {
+  res_.duration_s = std::min(step, max_steps_) * dt_;
+  res_.timed_out = !res_.collided && !res_.through;
+  res_.frames = frames_;
+  res_.computed_frames = computed_;
+  res_.risk_time_ms = frames_ > 0 ? risk_ms_sum_ / frames_ : 0.0;
+  res_.discomfort = discomfortPiecewiseConstant(accel_trace_, dt_, 4.0);
+  return std::move(res_);
+}
+
+}  // namespace
+
 RunResult runEpisode(const PreparedScenario& prepared, const EvalOptions& options,
                      const FramePlanner& planner, const RunDraws& draws, Sensor& sensor,
                      const EpisodeOptions& episode) {
-  const Scenario& sc = prepared.scenario;
-  const SimOptions& so = options.sim;
-  const EgoLimits& lim = options.ego;
-  const double dt = so.step_s;
-  const int steps_per_frame = std::max(1, static_cast<int>(std::lround(so.replan_period_s / dt)));
-  const int max_steps = static_cast<int>(std::ceil(sc.time_limit_s / dt));
-  const Polyline& route_path = sc.route.path();
-
-  RunResult res;
-  res.scenario = sc.name;
-  if (!draws.speed_mps.empty()) {
-    res.agent_speed_mps = draws.speed_mps.front();
-    res.meet_offset_s = draws.meet_offset_s.front();
-  }
-
-  EgoKinematics ego{sc.ego.start_s_m, sc.ego.start_speed_mps, 0.0};
-  res.min_speed_mps = ego.v_mps;
-  std::vector<AgentState> agents(sc.agents.size());
-  std::vector<double> vehicle_detect_t(sc.vehicles.size(), -1.0);
-  FramePlan plan;
-  double plan_t0 = 0.0;
-  bool have_plan = false;
-  bool replaying = episode.replay != nullptr;
-  double risk_ms_sum = 0.0;
-  int frames = 0;
-  int computed = 0;
-  std::vector<double> accel_trace;  // realised acceleration of every step (discomfort score)
-  accel_trace.reserve(static_cast<std::size_t>(max_steps));
-  // Fixed point detection (a frozen ego in a static world stays frozen).
-  EgoKinematics prev_frame_ego{-1.0, -1.0, -1.0};
-  bool prev_frame_static = false;
-  bool ended = false;
-  // Freeze (paper V-B): stood still while an occlusion limit holds the ego, for >= 5 s.
-  constexpr double kStoppedMps = 0.1;
-  constexpr double kFreezeS = 5.0;
-  double held_s = 0.0;
-
-  auto egoBox = [&](double s) {
-    return boxOnPath(route_path, s, sc.ego.length_m, sc.ego.width_m, 2.0);
-  };
-  auto agentBox = [&](std::size_t k) {
-    const OccludedAgentSpec& a = sc.agents[k];
-    return boxOnPath(a.path, agents[k].u_m, a.length_m, a.width_m, a.height_m);
-  };
-  auto vehicleU = [&](std::size_t k, double t) {
-    const ScriptedVehicle& v = sc.vehicles[k];
-    return std::min(v.start_u_m + v.speed_mps * t, v.path.length_m());
-  };
-  auto vehicleBox = [&](std::size_t k, double t) {
-    const ScriptedVehicle& v = sc.vehicles[k];
-    return boxOnPath(v.path, vehicleU(k, t), v.length_m, v.width_m, v.height_m);
-  };
-
-  int step = 0;
-  for (; step < max_steps && !ended; ++step) {
-    const double t = step * dt;
-    if (step % steps_per_frame == 0) {
-      ++frames;
-      const Position2d ego_xy = route_path.pointAt(ego.s_m);
-      const double yaw = route_path.headingAt(ego.s_m);
-      const Position3d sensor_m(ego_xy.x() + sc.ego.sensor_forward_m * std::cos(yaw),
-                                ego_xy.y() + sc.ego.sensor_forward_m * std::sin(yaw),
-                                sc.ego.sensor_height_m);
-      WorldShapes shapes;
-      for (const Occluder& o : sc.occluders) {
-        shapes.statics.push_back(o.prism);
-      }
-      for (std::size_t k = 0; k < sc.vehicles.size(); ++k) {
-        shapes.statics.push_back(toPrism(vehicleBox(k, t)));
-      }
-      std::vector<std::size_t> active_ids;
-      for (std::size_t k = 0; k < agents.size(); ++k) {
-        if (agents[k].active) {
-          shapes.agents.push_back(toPrism(agentBox(k)));
-          active_ids.push_back(k);
-        }
-      }
-      // Replay while the run is indistinguishable from the agent-free run.
-      bool replayed = false;
-      if (replaying) {
-        const auto fi = static_cast<std::size_t>(frames - 1);
-        bool any_seen = false;
-        for (const ConvexPrism& a : shapes.agents) {
-          any_seen = any_seen || agentInLineOfSight(a, shapes.statics, sensor_m.head<2>(),
-                                                    options.sensing.range_m,
-                                                    options.sensing.min_block_height_m);
-        }
-        if (!any_seen && fi < episode.replay->frames.size() &&
-            episode.replay->frames[fi].ego == ego) {
-          plan = episode.replay->frames[fi].plan;
-          replayed = true;
-        } else {
-          replaying = false;
-        }
-      }
-      if (!replayed) {
-        SensingResult sensed = sensor.sense(shapes, sensor_m, ego_xy, yaw);
-        for (std::size_t i = 0; i < active_ids.size(); ++i) {
-          AgentState& as = agents[active_ids[i]];
-          if (sensed.agent_detected[i] && as.detect_t_s < 0.0) {
-            as.detect_t_s = t;
-            if (res.first_detect_s < 0.0) {
-              res.first_detect_s = t;
-            }
-          }
-        }
-        FrameContext ctx;
-        ctx.t_s = t;
-        ctx.ego = ego;
-        ctx.ego_xy_m = ego_xy;
-        ctx.ego_yaw_rad = yaw;
-        ctx.grid = &sensed.grid;
-        ctx.grid_vehicle = sensed.grid_vehicle.cells.empty() ? nullptr : &sensed.grid_vehicle;
-        FramePlan fresh = planner(ctx);
-        ++computed;
-        if (fresh.usable || !have_plan) {
-          plan = std::move(fresh);
-        } else {
-          ++res.plan_failures;
-          plan.risk_ms = fresh.risk_ms;
-          // Keep following the previous plan from where it is now.
-          const double shift = t - plan_t0;
-          FramePlan kept;
-          for (std::size_t k = 0; k < plan.t_s.size(); ++k) {
-            if (plan.t_s[k] >= shift) {
-              kept.t_s.push_back(plan.t_s[k] - shift);
-              kept.v_mps.push_back(plan.v_mps[k]);
-              kept.a_mps2.push_back(plan.a_mps2[k]);
-            }
-          }
-          kept.risk_ms = fresh.risk_ms;
-          plan = std::move(kept);
-        }
-      }
-      plan_t0 = t;
-      have_plan = true;
-      risk_ms_sum += plan.risk_ms;
-      if (episode.record != nullptr) {
-        episode.record->frames.push_back({ego, plan});
-      }
-      // A stopped ego in a world that no longer changes (no agents on the move, scripted traffic
-      // stopped) gets the same input and so the same plan every frame: if it stayed put over the
-      // last frame it stays put until the time limit.
-      bool world_static = true;
-      for (const AgentState& as : agents) {
-        world_static = world_static && !as.active;
-      }
-      for (std::size_t k = 0; k < sc.vehicles.size(); ++k) {
-        world_static = world_static && (sc.vehicles[k].speed_mps == 0.0 ||
-                                        vehicleU(k, t) >= sc.vehicles[k].path.length_m());
-      }
-      if (world_static && prev_frame_static && ego.v_mps == 0.0 && ego.a_mps2 == 0.0 &&
-          ego == prev_frame_ego && episode.record == nullptr) {
-        // The rest of the run repeats this frame: stopped under the same plan.
-        const double rest_s = (max_steps - step) * dt;
-        if (plan.occlusion_binding && held_s + rest_s >= kFreezeS) {
-          res.frozen = true;
-        }
-        if (plan.cluster_limited) {
-          res.limited_s += rest_s;
-          res.graded_s += plan.cluster_graded ? rest_s : 0.0;
-        }
-        accel_trace.resize(static_cast<std::size_t>(max_steps), 0.0);  // a = 0 from here on
-        step = max_steps;
-        break;
-      }
-      prev_frame_static = world_static;
-      prev_frame_ego = ego;
-    }
-
-    // Release occluded agents when the ego passes their trigger (paper V timing).
-    if (draws.agents_enabled) {
-      for (std::size_t k = 0; k < agents.size(); ++k) {
-        if (!agents[k].released && ego.s_m >= sc.agents[k].trigger_ego_s_m) {
-          const ConflictZone& z = *prepared.agent_zones[k];
-          agents[k].released = true;
-          agents[k].active = true;
-          agents[k].v_mps = draws.speed_mps[k];
-          agents[k].v_target_mps = draws.speed_mps[k];
-          // "Would meet the ego": the time the ego's current plan needs to the zone's middle.
-          const double t_ego = timeToCover(plan.t_s, plan.v_mps, t - plan_t0, z.sMid_m() - ego.s_m,
-                                           so.min_timing_speed_mps);
-          agents[k].u_m = releaseArcLength(z, t_ego, draws.speed_mps[k], draws.meet_offset_s[k]);
-          if (res.release_time_s < 0.0) {
-            res.release_time_s = t;
-          }
-        }
-      }
-    }
-
-    // Method's plan, then the shared reactive layer.
-    double v_plan = 0.0;
-    double a_plan = 0.0;
-    samplePlan(plan, t - plan_t0 + dt, v_plan, a_plan);
-    double a_cmd = a_plan + lim.speed_gain_per_s * (v_plan - ego.v_mps);
-    double jerk = lim.tracking_jerk_mps3;
-    bool reacting = false;
-    // Strongest brake or hold asked for (+inf: none); a brake for one agent wins over clearing.
-    double a_brake = std::numeric_limits<double>::infinity();
-    auto apply = [&](const Reaction& rc) {
-      if (!rc.active) {
-        return;
-      }
-      reacting = true;
-      if (!rc.go) {
-        a_brake = std::min(a_brake, rc.a_mps2);
-      }
-    };
-    for (std::size_t k = 0; k < agents.size(); ++k) {
-      const AgentState& as = agents[k];
-      if (!as.active || as.detect_t_s < 0.0 || t < as.detect_t_s + options.reactive.delay_s) {
-        continue;
-      }
-      apply(reactiveCommand(*prepared.agent_zones[k], as.u_m, as.v_mps, ego, options.reactive, lim,
-                            dt));
-    }
-    for (std::size_t k = 0; k < sc.vehicles.size(); ++k) {
-      if (!prepared.vehicle_zones[k] || sc.vehicles[k].speed_mps <= 0.0) {
-        continue;
-      }
-      apply(reactiveCommand(*prepared.vehicle_zones[k], vehicleU(k, t), sc.vehicles[k].speed_mps,
-                            ego, options.reactive, lim, dt));
-    }
-    if (reacting) {
-      a_cmd = std::isfinite(a_brake) ? std::min(a_cmd, a_brake) : lim.max_accel_mps2;
-      jerk = lim.emergency_jerk_mps3;
-    }
-    ego = stepEgo(ego, a_cmd, jerk, lim.emergency_decel_mps2, lim.max_accel_mps2, dt);
-    accel_trace.push_back(ego.a_mps2);
-    if (ego.v_mps < kStoppedMps && plan.occlusion_binding) {
-      held_s += dt;
-      res.frozen = res.frozen || held_s >= kFreezeS - 1e-9;
-    } else {
-      held_s = 0.0;
-    }
-    if (plan.cluster_limited) {
-      res.limited_s += dt;
-      res.graded_s += plan.cluster_graded ? dt : 0.0;
-    }
-    res.max_decel_mps2 = std::max(res.max_decel_mps2, -ego.a_mps2);
-    res.min_speed_mps = std::min(res.min_speed_mps, ego.v_mps);
-    if (episode.keep_trace) {
-      res.trace_s_m.push_back(ego.s_m);
-      res.trace_v_mps.push_back(ego.v_mps);
-      res.trace_a_mps2.push_back(ego.a_mps2);
-    }
-
-    // Agents: constant speed along their path; they only avoid running into the ego from
-    // behind (same direction of travel), never yield at a crossing.
-    const Position2d ego_xy = route_path.pointAt(ego.s_m);
-    const double ego_yaw = route_path.headingAt(ego.s_m);
-    for (std::size_t k = 0; k < agents.size(); ++k) {
-      AgentState& as = agents[k];
-      if (!as.active) {
-        continue;
-      }
-      const Polyline& path = sc.agents[k].path;
-      const FrenetPoint fp = path.project(ego_xy);
-      const double gap = fp.s_m - as.u_m - 0.5 * (sc.agents[k].length_m + sc.ego.length_m);
-      // Within 60 deg: also an ego finishing a turn into the agent's lane (a merge).
-      const bool same_dir = std::cos(ego_yaw - path.headingAt(fp.s_m)) > 0.5;
-      if (same_dir && std::abs(fp.d_m) < 2.0 && gap > -1.0 && gap < 2.0 + 1.5 * as.v_mps) {
-        as.v_mps = std::max(std::min(ego.v_mps, as.v_mps), as.v_mps - 6.0 * dt);
-      } else if (as.v_mps < as.v_target_mps) {
-        as.v_mps = std::min(as.v_target_mps, as.v_mps + 2.0 * dt);
-      }
-      as.u_m += as.v_mps * dt;
-      if (as.u_m >= path.length_m()) {
-        as.active = false;
-      }
-    }
-
-    // Collisions (ego box against agents and scripted vehicles).
-    const OrientedBox eb = egoBox(ego.s_m);
-    for (std::size_t k = 0; k < agents.size() && !res.collided; ++k) {
-      if (agents[k].active && boxesOverlap(eb, agentBox(k))) {
-        res.collided = true;
-      }
-    }
-    for (std::size_t k = 0; k < sc.vehicles.size() && !res.collided; ++k) {
-      if (boxesOverlap(eb, vehicleBox(k, t + dt))) {
-        res.collided = true;
-      }
-    }
-    if (res.collided) {
-      ended = true;
-    } else if (ego.s_m >= sc.ego.goal_s_m) {
-      res.through = true;
-      res.through_time_s = t + dt;
-      ended = true;
-    }
-  }
-  res.duration_s = std::min(step, max_steps) * dt;
-  res.timed_out = !res.collided && !res.through;
-  res.frames = frames;
-  res.computed_frames = computed;
-  res.risk_time_ms = frames > 0 ? risk_ms_sum / frames : 0.0;
-  res.discomfort = discomfortPiecewiseConstant(accel_trace, dt, 4.0);
-  return res;
+  return Episode(prepared, options, planner, draws, sensor, episode).run();
 }
 
 }  // namespace srq::eval

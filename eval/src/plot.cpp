@@ -46,67 +46,84 @@ double niceStep(double range) {
   }
   return 10.0 * mag;
 }
-}  // namespace
 
-void writeLinePlot(const std::string& file, const std::string& title, const std::string& x_label,
-                   const std::string& y_label, const std::vector<PlotCurve>& curves,
-                   const std::vector<double>& guides_y) {
-  const int W = 900, H = 560, L = 80, R = 170, T = 50, B = 60;
-  cv::Mat img(H, W, CV_8UC3, colour(services::palette::kBackground));
+/// The plot's canvas [px] and the data range it shows, with the data-to-pixel maps.
+struct PlotFrame {
+  static constexpr int W = 900, H = 560, L = 80, R = 170, T = 50, B = 60;
   double x0 = std::numeric_limits<double>::infinity(), x1 = -x0, y0 = x0, y1 = -x0;
+
+  double px(double x) const { return L + (x - x0) / (x1 - x0) * (W - L - R); }
+  double py(double y) const { return H - B - (y - y0) / (y1 - y0) * (H - T - B); }
+};
+
+/// The range of the curves and guides; an empty x range becomes [0, 1], an empty y range
+/// +-1 around its value, and y gets 5 % margin.
+PlotFrame plotFrame(const std::vector<PlotCurve>& curves, const std::vector<double>& guides_y) {
+  PlotFrame f;
   for (const PlotCurve& c : curves) {
     for (std::size_t i = 0; i < c.x.size(); ++i) {
-      x0 = std::min(x0, c.x[i]);
-      x1 = std::max(x1, c.x[i]);
-      y0 = std::min(y0, c.y[i]);
-      y1 = std::max(y1, c.y[i]);
+      f.x0 = std::min(f.x0, c.x[i]);
+      f.x1 = std::max(f.x1, c.x[i]);
+      f.y0 = std::min(f.y0, c.y[i]);
+      f.y1 = std::max(f.y1, c.y[i]);
     }
   }
   for (double g : guides_y) {
-    y0 = std::min(y0, g);
-    y1 = std::max(y1, g);
+    f.y0 = std::min(f.y0, g);
+    f.y1 = std::max(f.y1, g);
   }
-  if (!(x0 < x1)) {
-    x0 = 0.0;
-    x1 = 1.0;
+  if (!(f.x0 < f.x1)) {
+    f.x0 = 0.0;
+    f.x1 = 1.0;
   }
-  if (!(y0 < y1)) {
-    y0 -= 1.0;
-    y1 += 1.0;
+  if (!(f.y0 < f.y1)) {
+    f.y0 -= 1.0;
+    f.y1 += 1.0;
   }
-  const double pad = 0.05 * (y1 - y0);
-  y0 -= pad;
-  y1 += pad;
-  auto px = [&](double x) { return L + (x - x0) / (x1 - x0) * (W - L - R); };
-  auto py = [&](double y) { return H - B - (y - y0) / (y1 - y0) * (H - T - B); };
+  const double pad = 0.05 * (f.y1 - f.y0);
+  f.y0 -= pad;
+  f.y1 += pad;
+  return f;
+}
+
+/// Grid lines with their tick labels, the axes' box and the horizontal guides.
+void drawAxes(cv::Mat& img, const PlotFrame& f, const std::vector<double>& guides_y) {
+  constexpr int L = PlotFrame::L, R = PlotFrame::R, T = PlotFrame::T, B = PlotFrame::B;
+  constexpr int W = PlotFrame::W, H = PlotFrame::H;
   namespace palette = services::palette;  // the colours of every srq picture
   const cv::Scalar black = colour(palette::kText), grey = colour(palette::kGrid);
   // Grid and ticks.
-  const double xs = niceStep(x1 - x0), ys = niceStep(y1 - y0);
+  const double xs = niceStep(f.x1 - f.x0), ys = niceStep(f.y1 - f.y0);
   char buf[32];
-  for (double x = std::ceil(x0 / xs) * xs; x <= x1 + 1e-9; x += xs) {
-    cv::line(img, {static_cast<int>(px(x)), T}, {static_cast<int>(px(x)), H - B}, grey, 1);
+  for (double x = std::ceil(f.x0 / xs) * xs; x <= f.x1 + 1e-9; x += xs) {
+    cv::line(img, {static_cast<int>(f.px(x)), T}, {static_cast<int>(f.px(x)), H - B}, grey, 1);
     std::snprintf(buf, sizeof(buf), "%g", x);
-    cv::putText(img, buf, {static_cast<int>(px(x)) - 12, H - B + 20}, cv::FONT_HERSHEY_SIMPLEX,
+    cv::putText(img, buf, {static_cast<int>(f.px(x)) - 12, H - B + 20}, cv::FONT_HERSHEY_SIMPLEX,
                 0.45, black, 1, cv::LINE_AA);
   }
-  for (double y = std::ceil(y0 / ys) * ys; y <= y1 + 1e-9; y += ys) {
-    cv::line(img, {L, static_cast<int>(py(y))}, {W - R, static_cast<int>(py(y))}, grey, 1);
+  for (double y = std::ceil(f.y0 / ys) * ys; y <= f.y1 + 1e-9; y += ys) {
+    cv::line(img, {L, static_cast<int>(f.py(y))}, {W - R, static_cast<int>(f.py(y))}, grey, 1);
     std::snprintf(buf, sizeof(buf), "%g", std::abs(y) < 1e-12 ? 0.0 : y);
-    cv::putText(img, buf, {L - 45, static_cast<int>(py(y)) + 5}, cv::FONT_HERSHEY_SIMPLEX, 0.45,
+    cv::putText(img, buf, {L - 45, static_cast<int>(f.py(y)) + 5}, cv::FONT_HERSHEY_SIMPLEX, 0.45,
                 black, 1, cv::LINE_AA);
   }
   cv::rectangle(img, {L, T}, {W - R, H - B}, black, 1);
   for (double g : guides_y) {
-    cv::line(img, {L, static_cast<int>(py(g))}, {W - R, static_cast<int>(py(g))},
+    cv::line(img, {L, static_cast<int>(f.py(g))}, {W - R, static_cast<int>(f.py(g))},
              colour(palette::kGuide), 2, cv::LINE_AA);
   }
+}
+
+/// Every curve (line and/or markers) with its legend entry right of the axes.
+void drawCurves(cv::Mat& img, const PlotFrame& f, const std::vector<PlotCurve>& curves) {
+  constexpr int R = PlotFrame::R, T = PlotFrame::T, W = PlotFrame::W;
+  const cv::Scalar black = colour(services::palette::kText);
   int legend_y = T + 10;
   for (const PlotCurve& c : curves) {
     std::vector<cv::Point> pts;
     for (std::size_t i = 0; i < c.x.size(); ++i) {
-      pts.emplace_back(static_cast<int>(std::lround(px(c.x[i]))),
-                       static_cast<int>(std::lround(py(c.y[i]))));
+      pts.emplace_back(static_cast<int>(std::lround(f.px(c.x[i]))),
+                       static_cast<int>(std::lround(f.py(c.y[i]))));
     }
     if (c.line && pts.size() >= 2) {
       cv::polylines(img, pts, false, colour(c.bgr), 2, cv::LINE_AA);
@@ -121,12 +138,11 @@ void writeLinePlot(const std::string& file, const std::string& title, const std:
                 cv::LINE_AA);
     legend_y += 22;
   }
-  // Title on its own line at the top; the y-axis label on the line below it, above the axis: the
-  // two never share a row, whatever their lengths.
-  cv::putText(img, title, {L, 24}, cv::FONT_HERSHEY_SIMPLEX, 0.6, black, 1, cv::LINE_AA);
-  cv::putText(img, x_label, {(W - R + L) / 2 - 40, H - 15}, cv::FONT_HERSHEY_SIMPLEX, 0.5, black, 1,
-              cv::LINE_AA);
-  cv::putText(img, y_label, {8, T - 8}, cv::FONT_HERSHEY_SIMPLEX, 0.5, black, 1, cv::LINE_AA);
+}
+
+/// Writes `img` as PNG.
+/// @throws IoError when the file cannot be written
+void writePng(const std::string& file, const cv::Mat& img) {
   bool ok = false;
   try {
     quietOpenCvLogging();
@@ -137,6 +153,26 @@ void writeLinePlot(const std::string& file, const std::string& title, const std:
   if (!ok) {
     throw IoError(file + ": cannot write PNG");
   }
+}
+}  // namespace
+
+void writeLinePlot(const std::string& file, const std::string& title, const std::string& x_label,
+                   const std::string& y_label, const std::vector<PlotCurve>& curves,
+                   const std::vector<double>& guides_y) {
+  constexpr int W = PlotFrame::W, H = PlotFrame::H, L = PlotFrame::L, R = PlotFrame::R;
+  constexpr int T = PlotFrame::T;
+  cv::Mat img(H, W, CV_8UC3, colour(services::palette::kBackground));
+  const PlotFrame f = plotFrame(curves, guides_y);
+  drawAxes(img, f, guides_y);
+  drawCurves(img, f, curves);
+  const cv::Scalar black = colour(services::palette::kText);
+  // Title on its own line at the top; the y-axis label on the line below it, above the axis: the
+  // two never share a row, whatever their lengths.
+  cv::putText(img, title, {L, 24}, cv::FONT_HERSHEY_SIMPLEX, 0.6, black, 1, cv::LINE_AA);
+  cv::putText(img, x_label, {(W - R + L) / 2 - 40, H - 15}, cv::FONT_HERSHEY_SIMPLEX, 0.5, black, 1,
+              cv::LINE_AA);
+  cv::putText(img, y_label, {8, T - 8}, cv::FONT_HERSHEY_SIMPLEX, 0.5, black, 1, cv::LINE_AA);
+  writePng(file, img);
 }
 
 }  // namespace srq::eval

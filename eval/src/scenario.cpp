@@ -158,25 +158,9 @@ ConvexPrism readShape(config::Section& sec) {
   }
   return prism;
 }
-}  // namespace
 
-Scenario parseScenario(config::Section& root) {
-  Scenario sc;
-  sc.source = root.file();
-  sc.name = root.require<std::string>("name");
-  root.get("description", sc.description);
-  root.get("paper_scenario", sc.paper_scenario);
-  root.get("time_limit_s", sc.time_limit_s);
-  if (!(sc.time_limit_s > 0.0)) {
-    root.fail("time_limit_s", "must be > 0");
-  }
-  std::vector<Lane> lanes;
-  for (config::Section& l : root.children("lanes")) {
-    lanes.push_back(readLane(l));
-  }
-  sc.lanes = LaneMap(std::move(lanes), root.file());
-
-  config::Section ego = root.child("ego");
+// The ego section: its route on the scenario's lanes, start and goal, size and sensor mount.
+void readEgo(config::Section& ego, Scenario& sc) {
   sc.ego.route_lanes = ego.require<std::vector<LaneId>>("route");
   ego.get("start_s_m", sc.ego.start_s_m);
   if (ego.has("start_speed_kph")) {
@@ -198,65 +182,101 @@ Scenario parseScenario(config::Section& root) {
                              std::to_string(sc.route.length_m()) + " m)");
   }
   ego.finish();
+}
+
+// One entry of occluders.
+Occluder readOccluder(config::Section& o) {
+  Occluder occ;
+  occ.name = o.require<std::string>("name");
+  occ.prism = readShape(o);
+  o.finish();
+  return occ;
+}
+
+// One entry of vehicles: scripted traffic at constant speed along its path.
+ScriptedVehicle readVehicle(config::Section& v, const LaneMap& lanes) {
+  ScriptedVehicle sv;
+  sv.name = v.require<std::string>("name");
+  sv.path = readPath(v, lanes, nullptr);
+  v.get("start_u_m", sv.start_u_m);
+  v.get("speed_mps", sv.speed_mps);
+  v.get("length_m", sv.length_m);
+  v.get("width_m", sv.width_m);
+  v.get("height_m", sv.height_m);
+  v.finish();
+  return sv;
+}
+
+// One entry of occluded_agents, with the paper's speed ranges as defaults.
+OccludedAgentSpec readAgent(config::Section& a, const LaneMap& lanes) {
+  OccludedAgentSpec spec;
+  spec.name = a.require<std::string>("name");
+  const auto type = a.require<std::string>("type");
+  if (type == "vehicle") {
+    spec.type = AgentType::kVehicle;
+  } else if (type == "pedestrian") {
+    spec.type = AgentType::kPedestrian;
+    spec.length_m = 0.5;
+    spec.width_m = 0.5;
+    spec.height_m = 1.7;
+  } else {
+    a.fail("type", "must be vehicle or pedestrian, not '" + type + "'");
+  }
+  double road_speed_mps = 0.0;
+  spec.path = readPath(a, lanes, &road_speed_mps);
+  if (spec.type == AgentType::kVehicle) {
+    if (road_speed_mps <= 0.0 && !a.has("speed_range_mps")) {
+      a.fail("speed_range_mps", "is required for a vehicle given by path (no road speed)");
+    }
+    // Paper V: uniform in [v_road, 1.5 v_road].
+    spec.speed_min_mps = road_speed_mps;
+    spec.speed_max_mps = 1.5 * road_speed_mps;
+  } else {
+    // Paper V: uniform in [4, 6] km/h.
+    spec.speed_min_mps = 4.0 * kKphToMps;
+    spec.speed_max_mps = 6.0 * kKphToMps;
+  }
+  readRange(a, "speed_range_mps", spec.speed_min_mps, spec.speed_max_mps);
+  readRange(a, "meet_offset_s", spec.meet_offset_min_s, spec.meet_offset_max_s);
+  spec.trigger_ego_s_m = a.require<double>("trigger_ego_s_m");
+  a.get("length_m", spec.length_m);
+  a.get("width_m", spec.width_m);
+  a.get("height_m", spec.height_m);
+  if (!(spec.speed_min_mps > 0.0)) {
+    a.fail("speed_range_mps", "speeds must be > 0");
+  }
+  a.finish();
+  return spec;
+}
+}  // namespace
+
+Scenario parseScenario(config::Section& root) {
+  Scenario sc;
+  sc.source = root.file();
+  sc.name = root.require<std::string>("name");
+  root.get("description", sc.description);
+  root.get("paper_scenario", sc.paper_scenario);
+  root.get("time_limit_s", sc.time_limit_s);
+  if (!(sc.time_limit_s > 0.0)) {
+    root.fail("time_limit_s", "must be > 0");
+  }
+  std::vector<Lane> lanes;
+  for (config::Section& l : root.children("lanes")) {
+    lanes.push_back(readLane(l));
+  }
+  sc.lanes = LaneMap(std::move(lanes), root.file());
+
+  config::Section ego = root.child("ego");
+  readEgo(ego, sc);
 
   for (config::Section& o : root.children("occluders")) {
-    Occluder occ;
-    occ.name = o.require<std::string>("name");
-    occ.prism = readShape(o);
-    o.finish();
-    sc.occluders.push_back(std::move(occ));
+    sc.occluders.push_back(readOccluder(o));
   }
   for (config::Section& v : root.children("vehicles")) {
-    ScriptedVehicle sv;
-    sv.name = v.require<std::string>("name");
-    sv.path = readPath(v, sc.lanes, nullptr);
-    v.get("start_u_m", sv.start_u_m);
-    v.get("speed_mps", sv.speed_mps);
-    v.get("length_m", sv.length_m);
-    v.get("width_m", sv.width_m);
-    v.get("height_m", sv.height_m);
-    v.finish();
-    sc.vehicles.push_back(std::move(sv));
+    sc.vehicles.push_back(readVehicle(v, sc.lanes));
   }
   for (config::Section& a : root.children("occluded_agents")) {
-    OccludedAgentSpec spec;
-    spec.name = a.require<std::string>("name");
-    const auto type = a.require<std::string>("type");
-    if (type == "vehicle") {
-      spec.type = AgentType::kVehicle;
-    } else if (type == "pedestrian") {
-      spec.type = AgentType::kPedestrian;
-      spec.length_m = 0.5;
-      spec.width_m = 0.5;
-      spec.height_m = 1.7;
-    } else {
-      a.fail("type", "must be vehicle or pedestrian, not '" + type + "'");
-    }
-    double road_speed_mps = 0.0;
-    spec.path = readPath(a, sc.lanes, &road_speed_mps);
-    if (spec.type == AgentType::kVehicle) {
-      if (road_speed_mps <= 0.0 && !a.has("speed_range_mps")) {
-        a.fail("speed_range_mps", "is required for a vehicle given by path (no road speed)");
-      }
-      // Paper V: uniform in [v_road, 1.5 v_road].
-      spec.speed_min_mps = road_speed_mps;
-      spec.speed_max_mps = 1.5 * road_speed_mps;
-    } else {
-      // Paper V: uniform in [4, 6] km/h.
-      spec.speed_min_mps = 4.0 * kKphToMps;
-      spec.speed_max_mps = 6.0 * kKphToMps;
-    }
-    readRange(a, "speed_range_mps", spec.speed_min_mps, spec.speed_max_mps);
-    readRange(a, "meet_offset_s", spec.meet_offset_min_s, spec.meet_offset_max_s);
-    spec.trigger_ego_s_m = a.require<double>("trigger_ego_s_m");
-    a.get("length_m", spec.length_m);
-    a.get("width_m", spec.width_m);
-    a.get("height_m", spec.height_m);
-    if (!(spec.speed_min_mps > 0.0)) {
-      a.fail("speed_range_mps", "speeds must be > 0");
-    }
-    a.finish();
-    sc.agents.push_back(std::move(spec));
+    sc.agents.push_back(readAgent(a, sc.lanes));
   }
   root.finish();
   return sc;

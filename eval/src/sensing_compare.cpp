@@ -1,5 +1,6 @@
 #include "srq/eval/sensing_compare.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -36,6 +37,105 @@ GridAgreement compareGrids(const VisibilityGrid& a, const VisibilityGrid& b,
   return g;
 }
 
+namespace {
+
+/// Sums over the compared frames of one scenario's agent-free trajectory.
+struct AgreementSums {
+  double agree = 0.0, iou = 0.0, vis_f = 0.0, vis_l = 0.0;
+  int n = 0;
+};
+
+/// The world of scenario `sc` at time `t`: `shapes` (its occluders) plus the scripted vehicles.
+WorldShapes worldAt(const Scenario& sc, const WorldShapes& shapes, double t) {
+  WorldShapes w = shapes;
+  for (const ScriptedVehicle& v : sc.vehicles) {
+    OrientedBox b;
+    const double u = std::min(v.start_u_m + v.speed_mps * t, v.path.length_m());
+    b.center_m = v.path.pointAt(u);
+    b.yaw_rad = v.path.headingAt(u);
+    b.length_m = v.length_m;
+    b.width_m = v.width_m;
+    b.height_m = v.height_m;
+    w.statics.push_back(toPrism(b));
+  }
+  return w;
+}
+
+/// Fast against lidar visibility along the agent-free trajectory `af` of scenario `sc`.
+AgreementSums agreementAlong(const Scenario& sc, const RunResult& af, const EvalConfig& fast,
+                             const EvalConfig& lidar, const EvalConfig& config) {
+  Sensor sf(fast.eval.sensing, fast.mapping);
+  Sensor sl(lidar.eval.sensing, lidar.mapping);
+  WorldShapes shapes;
+  for (const Occluder& o : sc.occluders) {
+    shapes.statics.push_back(o.prism);
+  }
+  const int spf =
+      static_cast<int>(std::lround(config.eval.sim.replan_period_s / config.eval.sim.step_s));
+  AgreementSums sums;
+  for (std::size_t k = 0, frame = 0; k < af.trace_s_m.size();
+       k += static_cast<std::size_t>(spf), ++frame) {
+    const double su = af.trace_s_m[k];
+    const double t = static_cast<double>(k + 1) * config.eval.sim.step_s;
+    const WorldShapes w = worldAt(sc, shapes, t);
+    const Position2d xy = sc.route.path().pointAt(su);
+    const double yaw = sc.route.path().headingAt(su);
+    const Position3d sensor(xy.x() + sc.ego.sensor_forward_m * std::cos(yaw),
+                            xy.y() + sc.ego.sensor_forward_m * std::sin(yaw),
+                            sc.ego.sensor_height_m);
+    // The lidar pipeline fuses frames: feed every frame, compare every 10th.
+    const SensingResult gl = sl.sense(w, sensor, xy, yaw);
+    if (frame % 10 != 0) {
+      continue;
+    }
+    const SensingResult gf = sf.sense(w, sensor, xy, yaw);
+    const GridAgreement g =
+        compareGrids(gf.grid, gl.grid, sensor.head<2>(), config.eval.sensing.range_m);
+    sums.agree += g.agreement;
+    sums.iou += g.visible_iou;
+    sums.vis_f += static_cast<double>(g.visible_a);
+    sums.vis_l += static_cast<double>(g.visible_b);
+    ++sums.n;
+  }
+  return sums;
+}
+
+/// The run-metrics table: each (scenario, method) in both modes, and how many runs end alike.
+void writeRunMetrics(std::ofstream& f, const std::vector<PreparedScenario>& scenarios,
+                     const BatchSpec& s, const BatchResult& rf, const BatchResult& rl, int runs) {
+  char buf[512];
+  f << "\n## Run metrics, same draws in both modes (" << runs << " runs each)\n\n"
+    << "| Scenario | Method | collisions fast | collisions lidar | traversal fast [s] | "
+       "traversal lidar [s] | discomfort fast | discomfort lidar | same outcome |\n"
+       "|---|---|---|---|---|---|---|---|---|\n";
+  std::vector<std::string> names;
+  for (Method m : s.methods) {
+    names.emplace_back(toString(m));
+  }
+  const auto sf = summarizeAll(scenarios, names, rf.runs);
+  const auto sl = summarizeAll(scenarios, names, rl.runs);
+  for (std::size_t i = 0; i < sf.size() && i < sl.size(); ++i) {
+    int same = 0, total = 0;
+    for (std::size_t k = 0; k < rf.runs.size(); ++k) {
+      if (rf.runs[k].scenario == sf[i].scenario && rf.runs[k].method == sf[i].method) {
+        ++total;
+        same +=
+            (rf.runs[k].collided == rl.runs[k].collided && rf.runs[k].frozen == rl.runs[k].frozen)
+                ? 1
+                : 0;
+      }
+    }
+    std::snprintf(buf, sizeof(buf),
+                  "| %s | %s | %.0f | %.0f | %.2f | %.2f | %.4f | %.4f | %d/%d |\n",
+                  sf[i].scenario.c_str(), sf[i].method.c_str(), sf[i].collision_rate * sf[i].runs,
+                  sl[i].collision_rate * sl[i].runs, sf[i].traversal_time_s, sl[i].traversal_time_s,
+                  sf[i].discomfort, sl[i].discomfort, same, total);
+    f << buf;
+  }
+}
+
+}  // namespace
+
 void writeSensingComparison(const std::string& file, const std::vector<PreparedScenario>& scenarios,
                             const BatchSpec& spec, const EvalConfig& config, int runs) {
   std::ofstream f(file);
@@ -66,88 +166,14 @@ void writeSensingComparison(const std::string& file, const std::vector<PreparedS
   const std::size_t n_m = s.methods.size();
   for (std::size_t si = 0; si < scenarios.size(); ++si) {
     const Scenario& sc = scenarios[si].scenario;
-    const RunResult& af = rf.agent_free[si * n_m];
-    Sensor sf(fast.eval.sensing, fast.mapping);
-    Sensor sl(lidar.eval.sensing, lidar.mapping);
-    WorldShapes shapes;
-    for (const Occluder& o : sc.occluders) {
-      shapes.statics.push_back(o.prism);
-    }
-    const int spf =
-        static_cast<int>(std::lround(config.eval.sim.replan_period_s / config.eval.sim.step_s));
-    double agree = 0.0, iou = 0.0, vis_f = 0.0, vis_l = 0.0;
-    int n = 0;
-    for (std::size_t k = 0, frame = 0; k < af.trace_s_m.size();
-         k += static_cast<std::size_t>(spf), ++frame) {
-      const double su = af.trace_s_m[k];
-      const double t = static_cast<double>(k + 1) * config.eval.sim.step_s;
-      WorldShapes w = shapes;
-      for (const ScriptedVehicle& v : sc.vehicles) {
-        OrientedBox b;
-        const double u = std::min(v.start_u_m + v.speed_mps * t, v.path.length_m());
-        b.center_m = v.path.pointAt(u);
-        b.yaw_rad = v.path.headingAt(u);
-        b.length_m = v.length_m;
-        b.width_m = v.width_m;
-        b.height_m = v.height_m;
-        w.statics.push_back(toPrism(b));
-      }
-      const Position2d xy = sc.route.path().pointAt(su);
-      const double yaw = sc.route.path().headingAt(su);
-      const Position3d sensor(xy.x() + sc.ego.sensor_forward_m * std::cos(yaw),
-                              xy.y() + sc.ego.sensor_forward_m * std::sin(yaw),
-                              sc.ego.sensor_height_m);
-      // The lidar pipeline fuses frames: feed every frame, compare every 10th.
-      const SensingResult gl = sl.sense(w, sensor, xy, yaw);
-      if (frame % 10 != 0) {
-        continue;
-      }
-      const SensingResult gf = sf.sense(w, sensor, xy, yaw);
-      const GridAgreement g =
-          compareGrids(gf.grid, gl.grid, sensor.head<2>(), config.eval.sensing.range_m);
-      agree += g.agreement;
-      iou += g.visible_iou;
-      vis_f += static_cast<double>(g.visible_a);
-      vis_l += static_cast<double>(g.visible_b);
-      ++n;
-    }
-    if (n > 0) {
+    const AgreementSums a = agreementAlong(sc, rf.agent_free[si * n_m], fast, lidar, config);
+    if (a.n > 0) {
       std::snprintf(buf, sizeof(buf), "| %s | %d | %.3f | %.3f | %.0f | %.0f |\n", sc.name.c_str(),
-                    n, agree / n, iou / n, vis_f / n, vis_l / n);
+                    a.n, a.agree / a.n, a.iou / a.n, a.vis_f / a.n, a.vis_l / a.n);
       f << buf;
     }
   }
-  f << "\n## Run metrics, same draws in both modes (" << runs << " runs each)\n\n"
-    << "| Scenario | Method | collisions fast | collisions lidar | traversal fast [s] | "
-       "traversal lidar [s] | discomfort fast | discomfort lidar | same outcome |\n"
-       "|---|---|---|---|---|---|---|---|---|\n";
-  const auto names = [&] {
-    std::vector<std::string> v;
-    for (Method m : s.methods) {
-      v.emplace_back(toString(m));
-    }
-    return v;
-  }();
-  const auto sf = summarizeAll(scenarios, names, rf.runs);
-  const auto sl = summarizeAll(scenarios, names, rl.runs);
-  for (std::size_t i = 0; i < sf.size() && i < sl.size(); ++i) {
-    int same = 0, total = 0;
-    for (std::size_t k = 0; k < rf.runs.size(); ++k) {
-      if (rf.runs[k].scenario == sf[i].scenario && rf.runs[k].method == sf[i].method) {
-        ++total;
-        same +=
-            (rf.runs[k].collided == rl.runs[k].collided && rf.runs[k].frozen == rl.runs[k].frozen)
-                ? 1
-                : 0;
-      }
-    }
-    std::snprintf(buf, sizeof(buf),
-                  "| %s | %s | %.0f | %.0f | %.2f | %.2f | %.4f | %.4f | %d/%d |\n",
-                  sf[i].scenario.c_str(), sf[i].method.c_str(), sf[i].collision_rate * sf[i].runs,
-                  sl[i].collision_rate * sl[i].runs, sf[i].traversal_time_s, sl[i].traversal_time_s,
-                  sf[i].discomfort, sl[i].discomfort, same, total);
-    f << buf;
-  }
+  writeRunMetrics(f, scenarios, s, rf, rl, runs);
 }
 
 void writeScenarioPlots(const std::string& out_dir, const std::vector<PreparedScenario>& scenarios,
