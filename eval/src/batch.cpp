@@ -75,10 +75,10 @@ class Batch {
         n_m_(spec.methods.size()),
         n_runs_(static_cast<std::size_t>(std::max(0, spec.runs))),
         replay_(spec.use_replay && config.eval.sensing.mode == SensingMode::kFast),
+        total_(scenarios.size() * n_m_ * (1 + n_runs_)),
         caches_(scenarios.size() * n_m_) {
     out_.agent_free.resize(scenarios.size() * n_m_);
     out_.runs.resize(scenarios.size() * n_m_ * n_runs_);
-    total_ = out_.agent_free.size() + out_.runs.size();
   }
 
   /// Phase 1: agent-free runs (they also fill the replay caches); phase 2: the runs.
@@ -105,9 +105,9 @@ class Batch {
   const std::size_t n_m_;
   const std::size_t n_runs_;
   const bool replay_;
+  const std::size_t total_;  ///< jobs: agent-free runs and runs
   BatchResult out_;
   std::vector<ReplayCache> caches_;
-  std::size_t total_ = 0;
   std::atomic<std::size_t> done_{0};
   std::mutex progress_mutex_;
   std::exception_ptr error_;

@@ -47,9 +47,16 @@ double niceStep(double range) {
   return 10.0 * mag;
 }
 
-/// The plot's canvas [px] and the data range it shows, with the data-to-pixel maps.
+// The canvas [px]: width, height, and the margins of the axes' box (left, right, top, bottom).
+constexpr int W = 900;
+constexpr int H = 560;
+constexpr int L = 80;
+constexpr int R = 170;
+constexpr int T = 50;
+constexpr int B = 60;
+
+/// The data range the plot shows, with the data-to-pixel maps.
 struct PlotFrame {
-  static constexpr int W = 900, H = 560, L = 80, R = 170, T = 50, B = 60;
   double x0 = std::numeric_limits<double>::infinity(), x1 = -x0, y0 = x0, y1 = -x0;
 
   double px(double x) const { return L + (x - x0) / (x1 - x0) * (W - L - R); }
@@ -88,8 +95,6 @@ PlotFrame plotFrame(const std::vector<PlotCurve>& curves, const std::vector<doub
 
 /// Grid lines with their tick labels, the axes' box and the horizontal guides.
 void drawAxes(cv::Mat& img, const PlotFrame& f, const std::vector<double>& guides_y) {
-  constexpr int L = PlotFrame::L, R = PlotFrame::R, T = PlotFrame::T, B = PlotFrame::B;
-  constexpr int W = PlotFrame::W, H = PlotFrame::H;
   namespace palette = services::palette;  // the colours of every srq picture
   const cv::Scalar black = colour(palette::kText), grey = colour(palette::kGrid);
   // Grid and ticks.
@@ -116,7 +121,6 @@ void drawAxes(cv::Mat& img, const PlotFrame& f, const std::vector<double>& guide
 
 /// Every curve (line and/or markers) with its legend entry right of the axes.
 void drawCurves(cv::Mat& img, const PlotFrame& f, const std::vector<PlotCurve>& curves) {
-  constexpr int R = PlotFrame::R, T = PlotFrame::T, W = PlotFrame::W;
   const cv::Scalar black = colour(services::palette::kText);
   int legend_y = T + 10;
   for (const PlotCurve& c : curves) {
@@ -159,8 +163,6 @@ void writePng(const std::string& file, const cv::Mat& img) {
 void writeLinePlot(const std::string& file, const std::string& title, const std::string& x_label,
                    const std::string& y_label, const std::vector<PlotCurve>& curves,
                    const std::vector<double>& guides_y) {
-  constexpr int W = PlotFrame::W, H = PlotFrame::H, L = PlotFrame::L, R = PlotFrame::R;
-  constexpr int T = PlotFrame::T;
   cv::Mat img(H, W, CV_8UC3, colour(services::palette::kBackground));
   const PlotFrame f = plotFrame(curves, guides_y);
   drawAxes(img, f, guides_y);
