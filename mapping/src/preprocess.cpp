@@ -56,12 +56,10 @@ PointCloud voxelGrid(const PointCloud& in, double leaf_m) {
   return out;
 }
 
-// Ground elevation grid (see the file comment).
-FloatGrid estimateGround(const PointCloud& cloud, const Position3d& sensor,
-                         const PreprocessOptions& o) {
-  const double extent = 2.0 * o.max_range_m + 2.0 * o.ground_cell_m;
-  const GridGeometry g =
-      GridGeometry::centeredOn(sensor.head<2>(), extent, extent, o.ground_cell_m);
+// The steps of estimateGround, in the order it runs them.
+
+/// The lowest return of each cell of g (kNoPoint where there is none).
+std::vector<float> lowestReturns(const PointCloud& cloud, const GridGeometry& g) {
   std::vector<float> min_z(g.cellCount(), kNoPoint);
   for (const auto& p : cloud.xyz) {
     const auto c = g.cellOf(Position2d(p.x(), p.y()));
@@ -70,7 +68,13 @@ FloatGrid estimateGround(const PointCloud& cloud, const Position3d& sensor,
       m = std::min(m, p.z());
     }
   }
-  // Seed: a low quantile of the cells near the sensor that lie clearly below it.
+  return min_z;
+}
+
+/// The ground height the fill starts from: a low quantile of the cells near the sensor that lie
+/// clearly below it.
+float groundSeed(const std::vector<float>& min_z, const GridGeometry& g, const Position3d& sensor,
+                 const PreprocessOptions& o) {
   std::vector<float> seeds;
   const double seed_r2 = o.ground_seed_radius_m * o.ground_seed_radius_m;
   for (int y = 0; y < g.height; ++y) {
@@ -90,9 +94,13 @@ FloatGrid estimateGround(const PointCloud& cloud, const Position3d& sensor,
     std::nth_element(seeds.begin(), q, seeds.end());
     seed = *q;
   }
-  // Visit cells by distance from the sensor cell. The grid is centred on the sensor, so the
-  // order only depends on the grid size: cached per thread.
-  const CellIndex sc = g.cellOfUnchecked(sensor.head<2>());
+  return seed;
+}
+
+/// The cells of g as (squared distance, linear index) from the sensor cell sc, nearest first.
+const std::vector<std::pair<int, int>>& distanceOrder(const GridGeometry& g, const CellIndex& sc) {
+  // The grid is centred on the sensor, so the order only depends on the grid size: cached per
+  // thread.
   thread_local std::vector<std::pair<int, int>> order;  // (squared distance, linear index)
   thread_local int order_key[3] = {-1, -1, -1};
   if (order_key[0] != g.width || order_key[1] != g.height ||
@@ -111,11 +119,19 @@ FloatGrid estimateGround(const PointCloud& cloud, const Position3d& sensor,
     order_key[1] = g.height;
     order_key[2] = sc.y() * g.width + sc.x();
   }
-  FloatGrid ground = FloatGrid::zeros(g);
+  return order;
+}
+
+/// The slope-bounded fill (see the file comment): each cell in `order` takes its lowest return
+/// if within the bound of its assigned neighbours' mean, else that mean. gap_m: per cell, the
+/// distance [m] over which its estimate has not been confirmed by a return (0: observed).
+void growGround(const GridGeometry& g, const std::vector<std::pair<int, int>>& order,
+                const std::vector<float>& min_z, float seed, const PreprocessOptions& o,
+                FloatGrid& ground, std::vector<float>& gap_m) {
   std::vector<std::uint8_t> assigned(g.cellCount(), 0);
   // [m] distance over which the estimate has not been confirmed by a return: a cell reached after
   // a gap in the returns (ring spacing grows with range) may differ by slope * (gap + cell).
-  std::vector<float> gap_m(g.cellCount(), 0.0F);
+  gap_m.assign(g.cellCount(), 0.0F);
   const auto slope = static_cast<float>(o.ground_max_slope);
   const auto cell = static_cast<float>(o.ground_cell_m);
   const auto tol = static_cast<float>(o.ground_step_tolerance_m);
@@ -151,6 +167,11 @@ FloatGrid estimateGround(const PointCloud& cloud, const Position3d& sensor,
     }
     assigned[i] = 1;
   }
+}
+
+/// Replaces each inherited value of ground (gap_m > 0) by the mean of the observed cells within
+/// 2 cells.
+void smoothInherited(const GridGeometry& g, const std::vector<float>& gap_m, FloatGrid& ground) {
   // Cells between two lidar rings inherited the inner ring's height; on a slope that is a
   // staircase. Replace each inherited value by the mean of the observed cells within 2 cells
   // (both rings), which halves the step.
@@ -178,6 +199,23 @@ FloatGrid estimateGround(const PointCloud& cloud, const Position3d& sensor,
     }
   }
   ground = std::move(smoothed);
+}
+
+// Ground elevation grid (see the file comment).
+FloatGrid estimateGround(const PointCloud& cloud, const Position3d& sensor,
+                         const PreprocessOptions& o) {
+  const double extent = 2.0 * o.max_range_m + 2.0 * o.ground_cell_m;
+  const GridGeometry g =
+      GridGeometry::centeredOn(sensor.head<2>(), extent, extent, o.ground_cell_m);
+  const std::vector<float> min_z = lowestReturns(cloud, g);
+  const float seed = groundSeed(min_z, g, sensor, o);
+  // Visit cells by distance from the sensor cell.
+  const CellIndex sc = g.cellOfUnchecked(sensor.head<2>());
+  const std::vector<std::pair<int, int>>& order = distanceOrder(g, sc);
+  FloatGrid ground = FloatGrid::zeros(g);
+  std::vector<float> gap_m;
+  growGround(g, order, min_z, seed, o, ground, gap_m);
+  smoothInherited(g, gap_m, ground);
   return ground;
 }
 

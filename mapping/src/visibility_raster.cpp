@@ -109,111 +109,112 @@ std::vector<CellIndex> traverseCells(const GridGeometry& g, const Position2d& fr
   return out;
 }
 
-void cleanFootprint(const GridGeometry& g, std::vector<std::uint8_t>& fp,
-                    const VisibilityOptions& o) {
-  if (fp.size() != g.cellCount()) {
-    throw InvalidArgument("cleanFootprint: footprint has " + std::to_string(fp.size()) +
-                          " cells, geometry " + std::to_string(g.cellCount()));
+namespace {
+
+// The steps of cleanFootprint: closing, then speckle removal.
+
+/// d[i] = d[i] OR (dilate) / AND (erode) s[i] for n cells, eight at a time in a 64-bit word.
+void combineCells(std::uint8_t* d, const std::uint8_t* s, int n, bool dilate) {
+  int i = 0;
+  for (; i + 8 <= n; i += 8) {
+    std::uint64_t dw = 0;
+    std::uint64_t sw = 0;
+    std::memcpy(&dw, d + i, 8);
+    std::memcpy(&sw, s + i, 8);
+    dw = dilate ? (dw | sw) : (dw & sw);
+    std::memcpy(d + i, &dw, 8);
   }
+  for (; i < n; ++i) {
+    d[i] = static_cast<std::uint8_t>(dilate ? (d[i] | s[i]) : (d[i] & s[i]));
+  }
+}
+
+/// One (2r+1) window pass along the rows of a pw x ph buffer, src into dst.
+void windowPassRows(const std::vector<std::uint8_t>& src, std::vector<std::uint8_t>& dst, int pw,
+                    int ph, int r, bool dilate) {
+  const int inner = pw - 2 * r;  // cells whose window lies inside the row
+  for (int y = 0; y < ph; ++y) {
+    const std::uint8_t* row = &src[static_cast<std::size_t>(y) * pw];
+    std::uint8_t* drow = &dst[static_cast<std::size_t>(y) * pw];
+    if (inner > 0) {
+      std::copy_n(row, inner, drow + r);
+      for (int d = 1; d <= 2 * r; ++d) {
+        combineCells(drow + r, row + d, inner, dilate);
+      }
+    }
+    // The clipped windows at both ends (all of the row if it is shorter than a window).
+    for (int x = 0; x < pw; x = (x == r - 1 && inner > 0) ? pw - r : x + 1) {
+      std::uint8_t v = 0;
+      if (dilate) {
+        for (int i = std::max(0, x - r); i <= std::min(pw - 1, x + r); ++i) {
+          v = static_cast<std::uint8_t>(v | row[i]);
+        }
+      }
+      drow[x] = v;
+    }
+  }
+}
+
+/// One (2r+1) window pass along the columns of a pw x ph buffer, src into dst.
+void windowPassColumns(const std::vector<std::uint8_t>& src, std::vector<std::uint8_t>& dst, int pw,
+                       int ph, int r, bool dilate) {
+  const int full = 2 * r + 1;
+  for (int y = 0; y < ph; ++y) {
+    std::uint8_t* drow = &dst[static_cast<std::size_t>(y) * pw];
+    const int lo = std::max(0, y - r);
+    const int hi = std::min(ph - 1, y + r);
+    if (!dilate && hi - lo + 1 < full) {
+      std::fill_n(drow, pw, 0);
+      continue;
+    }
+    std::copy_n(&src[static_cast<std::size_t>(lo) * pw], pw, drow);
+    for (int yy = lo + 1; yy <= hi; ++yy) {
+      combineCells(drow, &src[static_cast<std::size_t>(yy) * pw], pw, dilate);
+    }
+  }
+}
+
+/// Morphological closing of fp with a (2r+1)^2 square (r > 0).
+void closeFootprint(const GridGeometry& g, std::vector<std::uint8_t>& fp, int r) {
   const int w = g.width;
   const int h = g.height;
-  const int r = o.closing_radius_cells;
-  if (r > 0) {
-    // Closing = dilation then erosion with a (2r+1)^2 square, each separable into row and column
-    // passes, on a copy padded by 2r empty cells: the erosion of a cell near the border then sees
-    // the true dilation outside the grid, so closing neither eats obstacles at the border nor
-    // grows them there.
-    const int pad = 2 * r;
-    const int pw = w + 2 * pad;
-    const int ph = h + 2 * pad;
-    // thread_local scratch: fresh 250k-cell buffers per frame would cost page faults.
-    thread_local std::vector<std::uint8_t> a;
-    thread_local std::vector<std::uint8_t> b;
-    a.assign(static_cast<std::size_t>(pw) * ph, 0);
-    b.assign(a.size(), 0);
-    for (int y = 0; y < h; ++y) {
-      for (int x = 0; x < w; ++x) {
-        a[static_cast<std::size_t>(y + pad) * pw + (x + pad)] =
-            fp[static_cast<std::size_t>(y) * w + x] != 0U ? 1 : 0;
-      }
-    }
-    // 1D passes of a (2r+1) window on 0/1 cells: dilation = OR of the window, erosion = AND of
-    // it, where a window clipped by the buffer edge is never all set (erosion gives 0 there).
-    // Written as ORs/ANDs of whole shifted rows, eight cells (bytes) per 64-bit operation.
-    const int full = 2 * r + 1;
-    auto pass = [&](const std::vector<std::uint8_t>& src, std::vector<std::uint8_t>& dst,
-                    bool along_x, bool dilate) {
-      // d[i] = d[i] OR / AND s[i] for n cells, eight at a time in a 64-bit word.
-      auto combine = [dilate](std::uint8_t* d, const std::uint8_t* s, int n) {
-        int i = 0;
-        for (; i + 8 <= n; i += 8) {
-          std::uint64_t dw = 0;
-          std::uint64_t sw = 0;
-          std::memcpy(&dw, d + i, 8);
-          std::memcpy(&sw, s + i, 8);
-          dw = dilate ? (dw | sw) : (dw & sw);
-          std::memcpy(d + i, &dw, 8);
-        }
-        for (; i < n; ++i) {
-          d[i] = static_cast<std::uint8_t>(dilate ? (d[i] | s[i]) : (d[i] & s[i]));
-        }
-      };
-      if (along_x) {
-        const int inner = pw - 2 * r;  // cells whose window lies inside the row
-        for (int y = 0; y < ph; ++y) {
-          const std::uint8_t* row = &src[static_cast<std::size_t>(y) * pw];
-          std::uint8_t* drow = &dst[static_cast<std::size_t>(y) * pw];
-          if (inner > 0) {
-            std::copy_n(row, inner, drow + r);
-            for (int d = 1; d <= 2 * r; ++d) {
-              combine(drow + r, row + d, inner);
-            }
-          }
-          // The clipped windows at both ends (all of the row if it is shorter than a window).
-          for (int x = 0; x < pw; x = (x == r - 1 && inner > 0) ? pw - r : x + 1) {
-            std::uint8_t v = 0;
-            if (dilate) {
-              for (int i = std::max(0, x - r); i <= std::min(pw - 1, x + r); ++i) {
-                v = static_cast<std::uint8_t>(v | row[i]);
-              }
-            }
-            drow[x] = v;
-          }
-        }
-        return;
-      }
-      for (int y = 0; y < ph; ++y) {
-        std::uint8_t* drow = &dst[static_cast<std::size_t>(y) * pw];
-        const int lo = std::max(0, y - r);
-        const int hi = std::min(ph - 1, y + r);
-        if (!dilate && hi - lo + 1 < full) {
-          std::fill_n(drow, pw, 0);
-          continue;
-        }
-        std::copy_n(&src[static_cast<std::size_t>(lo) * pw], pw, drow);
-        for (int yy = lo + 1; yy <= hi; ++yy) {
-          combine(drow, &src[static_cast<std::size_t>(yy) * pw], pw);
-        }
-      }
-    };
-    pass(a, b, true, true);
-    pass(b, a, false, true);
-    pass(a, b, true, false);
-    pass(b, a, false, false);
-    for (int y = 0; y < h; ++y) {
-      for (int x = 0; x < w; ++x) {
-        fp[static_cast<std::size_t>(y) * w + x] =
-            a[static_cast<std::size_t>(y + pad) * pw + (x + pad)];
-      }
+  // Closing = dilation then erosion with a (2r+1)^2 square, each separable into row and column
+  // passes, on a copy padded by 2r empty cells: the erosion of a cell near the border then sees
+  // the true dilation outside the grid, so closing neither eats obstacles at the border nor
+  // grows them there.
+  const int pad = 2 * r;
+  const int pw = w + 2 * pad;
+  const int ph = h + 2 * pad;
+  // thread_local scratch: fresh 250k-cell buffers per frame would cost page faults.
+  thread_local std::vector<std::uint8_t> a;
+  thread_local std::vector<std::uint8_t> b;
+  a.assign(static_cast<std::size_t>(pw) * ph, 0);
+  b.assign(a.size(), 0);
+  for (int y = 0; y < h; ++y) {
+    for (int x = 0; x < w; ++x) {
+      a[static_cast<std::size_t>(y + pad) * pw + (x + pad)] =
+          fp[static_cast<std::size_t>(y) * w + x] != 0U ? 1 : 0;
     }
   }
-  const double cell_area = g.resolution_m * g.resolution_m;
-  const auto min_cells =
-      static_cast<std::size_t>(std::ceil(o.min_occluder_area_m2 / cell_area - 1e-9));
-  if (min_cells <= 1) {
-    return;
+  // 1D passes of a (2r+1) window on 0/1 cells: dilation = OR of the window, erosion = AND of
+  // it, where a window clipped by the buffer edge is never all set (erosion gives 0 there).
+  // Written as ORs/ANDs of whole shifted rows, eight cells (bytes) per 64-bit operation.
+  windowPassRows(a, b, pw, ph, r, true);
+  windowPassColumns(b, a, pw, ph, r, true);
+  windowPassRows(a, b, pw, ph, r, false);
+  windowPassColumns(b, a, pw, ph, r, false);
+  for (int y = 0; y < h; ++y) {
+    for (int x = 0; x < w; ++x) {
+      fp[static_cast<std::size_t>(y) * w + x] =
+          a[static_cast<std::size_t>(y + pad) * pw + (x + pad)];
+    }
   }
-  // 8-connected components; small ones are speckle.
+}
+
+/// Clears the 8-connected components of fp with fewer than min_cells cells: they are speckle.
+void removeSpeckle(const GridGeometry& g, std::vector<std::uint8_t>& fp, std::size_t min_cells) {
+  const int w = g.width;
+  const int h = g.height;
   thread_local std::vector<std::uint8_t> seen;
   thread_local std::vector<std::size_t> stack;
   thread_local std::vector<std::size_t> comp;
@@ -252,6 +253,28 @@ void cleanFootprint(const GridGeometry& g, std::vector<std::uint8_t>& fp,
       }
     }
   }
+}
+
+}  // namespace
+
+void cleanFootprint(const GridGeometry& g, std::vector<std::uint8_t>& fp,
+                    const VisibilityOptions& o) {
+  if (fp.size() != g.cellCount()) {
+    throw InvalidArgument("cleanFootprint: footprint has " + std::to_string(fp.size()) +
+                          " cells, geometry " + std::to_string(g.cellCount()));
+  }
+  const int r = o.closing_radius_cells;
+  if (r > 0) {
+    closeFootprint(g, fp, r);
+  }
+  const double cell_area = g.resolution_m * g.resolution_m;
+  const auto min_cells =
+      static_cast<std::size_t>(std::ceil(o.min_occluder_area_m2 / cell_area - 1e-9));
+  if (min_cells <= 1) {
+    return;
+  }
+  // 8-connected components; small ones are speckle.
+  removeSpeckle(g, fp, min_cells);
 }
 
 VisibilityGrid computeVisibility(const GridGeometry& g, const std::vector<std::uint8_t>& fp,
@@ -339,14 +362,13 @@ struct GroundLookup {
   }
 };
 
-}  // namespace
+// The steps of evidenceRasters: beams into marks on a polar grid, marks into flags, flags back
+// to the cells.
 
-std::vector<VisibilityGrid> evidenceRasters(const GridGeometry& g, const PointCloud& returns,
-                                            const Position3d& sensor,
-                                            const FloatGrid& ground_elevation,
-                                            double fallback_ground_z_m,
-                                            const std::vector<double>& heights_m,
-                                            const VisibilityOptions& o) {
+/// Throws InvalidArgument on invalid options or heights, or a sensor outside the grid.
+/// @returns the sensor's cell.
+CellIndex checkEvidenceInputs(const GridGeometry& g, const Position3d& sensor,
+                              const std::vector<double>& heights_m, const VisibilityOptions& o) {
   std::string why;
   if (!o.IsValid(&why)) {
     throw InvalidArgument(why);
@@ -360,29 +382,52 @@ std::vector<VisibilityGrid> evidenceRasters(const GridGeometry& g, const PointCl
       throw InvalidArgument("evidenceVisibility: target heights must be > 0");
     }
   }
-  const std::size_t n_h = heights_m.size();
-  if (n_h > 8) {
+  if (heights_m.size() > 8) {
     throw InvalidArgument("evidenceVisibility: at most 8 target heights");
   }
-  const double res = g.resolution_m;
-  const double inv_res = 1.0 / res;
-  // Polar grid: azimuth bins one cell wide at max range, radial bins one cell deep.
-  const int n_az =
-      std::max(8, static_cast<int>(std::ceil(2.0 * std::numbers::pi * o.max_range_m / res)));
-  const int n_r = static_cast<int>(std::ceil(o.max_range_m / res)) + 1;
-  const double az_scale = n_az / (2.0 * std::numbers::pi);
-  const auto plane = static_cast<std::size_t>(n_az) * static_cast<std::size_t>(n_r + 1);
-  // Difference arrays along the radius (thread_local: a fresh buffer per scan costs page faults).
-  thread_local std::vector<std::int32_t> marks;
-  marks.assign(plane * n_h, 0);
-  std::vector<VisibilityGrid> out;
-  out.reserve(n_h);
-  for (std::size_t k = 0; k < n_h; ++k) {
-    out.push_back(VisibilityGrid::filled(g, CellState::kOccluded));
-  }
-  const GroundLookup ground{ground_elevation, fallback_ground_z_m};
+  return *sensor_cell;
+}
+
+/// The polar grid around the sensor: n_az azimuth bins, n_r radial bins; plane = bins per
+/// target height in the difference arrays (one radial bin more, for the end marks).
+struct PolarGrid {
+  double res = 0.0;
+  double inv_res = 0.0;
+  double max_r2 = 0.0;  ///< [m^2] squared max range
+  int n_az = 0;
+  int n_r = 0;
+  double az_scale = 0.0;  ///< azimuth bins per radian
+  std::size_t plane = 0;
+};
+
+/// Azimuth bins one cell wide at max range, radial bins one cell deep.
+PolarGrid polarGrid(const GridGeometry& g, const VisibilityOptions& o) {
+  PolarGrid p;
+  p.res = g.resolution_m;
+  p.inv_res = 1.0 / p.res;
+  p.n_az = std::max(8, static_cast<int>(std::ceil(2.0 * std::numbers::pi * o.max_range_m / p.res)));
+  p.n_r = static_cast<int>(std::ceil(o.max_range_m / p.res)) + 1;
+  p.az_scale = p.n_az / (2.0 * std::numbers::pi);
+  p.plane = static_cast<std::size_t>(p.n_az) * static_cast<std::size_t>(p.n_r + 1);
+  p.max_r2 = o.max_range_m * o.max_range_m;
+  return p;
+}
+
+/// Per return and target height: the return's cell is VISIBLE in out[k] if the beam ended below
+/// the target's top, and the radial bins of its azimuth where the beam was below the target's
+/// top get a +1 / -1 pair in marks (difference arrays along the radius).
+void markBeams(const GridGeometry& g, const PolarGrid& polar, const PointCloud& returns,
+               const Position3d& sensor, const GroundLookup& ground,
+               const std::vector<double>& heights_m, const VisibilityOptions& o,
+               std::vector<std::int32_t>& marks, std::vector<VisibilityGrid>& out) {
+  const std::size_t n_h = heights_m.size();
+  const double inv_res = polar.inv_res;
+  const int n_az = polar.n_az;
+  const int n_r = polar.n_r;
+  const double az_scale = polar.az_scale;
+  const std::size_t plane = polar.plane;
+  const double max_r2 = polar.max_r2;
   const double g_s = ground.at(sensor.x(), sensor.y());  // [m] ground under the sensor
-  const double max_r2 = o.max_range_m * o.max_range_m;
   for (const Point3f& p : returns.xyz) {
     const double dx = p.x() - sensor.x();
     const double dy = p.y() - sensor.y();
@@ -440,9 +485,15 @@ std::vector<VisibilityGrid> evidenceRasters(const GridGeometry& g, const PointCl
       --m[static_cast<std::size_t>(b1 + 1) * n_az + static_cast<std::size_t>(az)];
     }
   }
-  // Prefix sums along the radius, into one byte per polar bin with bit k for height k.
+}
+
+/// Prefix sums of marks along the radius, into one byte per polar bin with bit k for height k.
+void polarFlags(const PolarGrid& polar, std::size_t n_h, const std::vector<std::int32_t>& marks,
+                std::vector<std::uint8_t>& flags) {
+  const int n_az = polar.n_az;
+  const int n_r = polar.n_r;
+  const std::size_t plane = polar.plane;
   thread_local std::vector<std::int32_t> sums;
-  thread_local std::vector<std::uint8_t> flags;
   flags.assign(static_cast<std::size_t>(n_r) * static_cast<std::size_t>(n_az), 0);
   for (std::size_t k = 0; k < n_h; ++k) {
     sums.assign(static_cast<std::size_t>(n_az), 0);
@@ -460,7 +511,19 @@ std::vector<VisibilityGrid> evidenceRasters(const GridGeometry& g, const PointCl
       }
     }
   }
-  // Back to the cells: the polar bin of each cell centre, or its two azimuth neighbours.
+}
+
+/// Back to the cells: a cell is VISIBLE in out[k] if bit k is set in the polar bin of its
+/// centre, or in both of that bin's azimuth neighbours.
+void readBack(const GridGeometry& g, const PolarGrid& polar, const Position3d& sensor,
+              const std::vector<std::uint8_t>& flags, std::vector<VisibilityGrid>& out) {
+  const std::size_t n_h = out.size();
+  const double res = polar.res;
+  const double inv_res = polar.inv_res;
+  const int n_az = polar.n_az;
+  const int n_r = polar.n_r;
+  const double az_scale = polar.az_scale;
+  const double max_r2 = polar.max_r2;
   const double su = sensor.x() - g.origin_m.x();
   const double sv = sensor.y() - g.origin_m.y();
   for (int y = 0; y < g.height; ++y) {
@@ -491,7 +554,34 @@ std::vector<VisibilityGrid> evidenceRasters(const GridGeometry& g, const PointCl
       }
     }
   }
-  const std::size_t sensor_idx = g.linearIndex(*sensor_cell);
+}
+
+}  // namespace
+
+std::vector<VisibilityGrid> evidenceRasters(const GridGeometry& g, const PointCloud& returns,
+                                            const Position3d& sensor,
+                                            const FloatGrid& ground_elevation,
+                                            double fallback_ground_z_m,
+                                            const std::vector<double>& heights_m,
+                                            const VisibilityOptions& o) {
+  const CellIndex sensor_cell = checkEvidenceInputs(g, sensor, heights_m, o);
+  const std::size_t n_h = heights_m.size();
+  // Polar grid: azimuth bins one cell wide at max range, radial bins one cell deep.
+  const PolarGrid polar = polarGrid(g, o);
+  // Difference arrays along the radius (thread_local: a fresh buffer per scan costs page faults).
+  thread_local std::vector<std::int32_t> marks;
+  marks.assign(polar.plane * n_h, 0);
+  std::vector<VisibilityGrid> out;
+  out.reserve(n_h);
+  for (std::size_t k = 0; k < n_h; ++k) {
+    out.push_back(VisibilityGrid::filled(g, CellState::kOccluded));
+  }
+  const GroundLookup ground{ground_elevation, fallback_ground_z_m};
+  markBeams(g, polar, returns, sensor, ground, heights_m, o, marks, out);
+  thread_local std::vector<std::uint8_t> flags;
+  polarFlags(polar, n_h, marks, flags);
+  readBack(g, polar, sensor, flags, out);
+  const std::size_t sensor_idx = g.linearIndex(sensor_cell);
   for (VisibilityGrid& v : out) {
     v.cells[sensor_idx] = CellState::kVisible;  // the ray origin; overlayFootprint may block it
   }

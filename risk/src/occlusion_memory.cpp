@@ -462,12 +462,13 @@ const TrackedLane* findTrackedLane(const OcclusionMemory& memory, LaneId id) {
   return it != memory.lanes.end() && it->id == id ? &*it : nullptr;
 }
 
-OcclusionMemoryUpdate updateOcclusionMemory(const OcclusionMemory& previous, const LaneMap& map,
-                                            const Route& route, const VisibilityGrid& vehicle,
-                                            const VisibilityGrid& pedestrian, const EgoState& ego,
-                                            double stamp_s, bool scan_degenerate,
-                                            const RiskOptions& risk,
-                                            const OcclusionMemoryOptions& options) {
+namespace {
+
+// The steps of updateOcclusionMemory, in the order it runs them.
+
+/// Throws InvalidArgument on invalid options or rasters that do not fit their geometry or differ.
+void checkInputs(const VisibilityGrid& vehicle, const VisibilityGrid& pedestrian,
+                 const RiskOptions& risk, const OcclusionMemoryOptions& options) {
   std::string why;
   if (!options.IsValid(&why)) {
     throw InvalidArgument("occlusion memory options: " + why);
@@ -483,22 +484,16 @@ OcclusionMemoryUpdate updateOcclusionMemory(const OcclusionMemory& previous, con
       pedestrian.geometry.origin_m != g.origin_m) {
     throw InvalidArgument("occlusion memory: vehicle and pedestrian rasters differ in geometry");
   }
+}
 
-  OcclusionMemoryUpdate out;
-  const std::uint64_t key = laneMapKey(map);
-  out.reset = whyReset(previous, key, route, vehicle, ego, stamp_s, scan_degenerate, options);
-  const bool carry = out.reset == MemoryReset::kNone;
-  const double dt = carry ? stamp_s - previous.stamp_s : 0.0;
-  OcclusionMemory& m = out.memory;
-  m.valid = true;
-  m.stamp_s = stamp_s;
-  m.ego_position_m = ego.position_m;
-  m.map_key = key;
-  m.route = route.laneIds();
-  m.grid = g;
-  m.frames = carry ? previous.frames + 1 : 0;
+/// The lanes tracked this frame (sorted by id, each with its cell spans) and their index by id.
+struct TrackedWork {
+  std::vector<LaneWork> work;
+  std::unordered_map<LaneId, std::size_t> index;
+};
 
-  // ----- Phantom vehicles: intervals of lane s, grown v_max dt downstream, cut by VISIBLE -----
+/// Every lane within the ego's distance to the raster's farthest corner (plus one cell).
+TrackedWork trackedWork(const LaneMap& map, const GridGeometry& g, const EgoState& ego) {
   double radius = 0.0;
   for (int cx : {0, 1}) {
     for (int cy : {0, 1}) {
@@ -509,21 +504,28 @@ OcclusionMemoryUpdate updateOcclusionMemory(const OcclusionMemory& previous, con
   }
   std::vector<LaneId> ids = map.lanesNear(ego.position_m, radius + g.resolution_m);
   std::sort(ids.begin(), ids.end());
-  std::vector<LaneWork> work(ids.size());
-  std::unordered_map<LaneId, std::size_t> index;
-  index.reserve(ids.size());
+  TrackedWork t;
+  t.work.resize(ids.size());
+  t.index.reserve(ids.size());
   for (std::size_t i = 0; i < ids.size(); ++i) {
-    work[i].lane = &map.at(ids[i]);
-    index.emplace(ids[i], i);
-    laneSpans(*work[i].lane, g, work[i].spans);
+    t.work[i].lane = &map.at(ids[i]);
+    t.index.emplace(ids[i], i);
+    laneSpans(*t.work[i].lane, g, t.work[i].spans);
   }
-  const OcclusionMemory empty;
-  const OcclusionMemory& prev = carry ? previous : empty;
+  return t;
+}
+
+/// Grows the phantom vehicles of `prev` by v_max dt downstream into each tracked lane's `next`,
+/// with entries at lane starts without predecessors and spill from untracked predecessors.
+void growVehicles(const LaneMap& map, const OcclusionMemory& prev, const RiskOptions& risk,
+                  double dt, TrackedWork& t) {
+  std::vector<LaneWork>& work = t.work;
+  const std::unordered_map<LaneId, std::size_t>& index = t.index;
   VehicleStep step(work, index, risk.vehicle_v_max_mps * dt);
   auto prevOf = [&](const Lane& lane,
                     std::vector<LaneInterval>& tmp) -> const std::vector<LaneInterval>& {
-    if (const TrackedLane* t = findTrackedLane(prev, lane.id)) {
-      return t->possible;
+    if (const TrackedLane* tl = findTrackedLane(prev, lane.id)) {
+      return tl->possible;
     }
     tmp.assign(1, {0.0, lane.centerline.length_m()});  // never tracked: all possible
     return tmp;
@@ -554,8 +556,13 @@ OcclusionMemoryUpdate updateOcclusionMemory(const OcclusionMemory& previous, con
     const Lane& lane = map.at(p);
     step.grow(lane, prevOf(lane, tmp), nullptr);  // only its spill into tracked successors
   }
+}
+
+/// The new tracked lanes: each lane's grown intervals minus its VISIBLE stretches.
+void cutByVisible(std::vector<LaneWork>& work, const VisibilityGrid& vehicle,
+                  std::vector<TrackedLane>& lanes) {
   std::vector<LaneInterval> visible;
-  m.lanes.reserve(work.size());
+  lanes.reserve(work.size());
   for (LaneWork& w : work) {
     normalize(w.next);
     visible.clear();
@@ -568,43 +575,62 @@ OcclusionMemoryUpdate updateOcclusionMemory(const OcclusionMemory& previous, con
         }
       }
     }
-    m.lanes.push_back({w.lane->id, subtract(w.next, visible)});
+    lanes.push_back({w.lane->id, subtract(w.next, visible)});
   }
+}
 
-  // ----- Phantom pedestrians: distance lower bound on the route band -----
-  const PedestrianRegion band = pedestrianRegion(route, g, ego, risk, options);
-  const GridGeometry& region = band.geometry;
-  m.pedestrian_region = region;
-  const int rw = region.width;
-  const int rh = region.height;
-  const std::size_t rn = region.cellCount();
-  const auto uw = static_cast<std::size_t>(rw);
-  auto rowLo = [&](int y) { return band.x_lo[static_cast<std::size_t>(y)]; };
-  auto rowHi = [&](int y) { return band.x_hi[static_cast<std::size_t>(y)]; };
-  const int x0 =
-      static_cast<int>(std::lround((region.origin_m.x() - g.origin_m.x()) / g.resolution_m));
-  const int y0 =
-      static_cast<int>(std::lround((region.origin_m.y() - g.origin_m.y()) / g.resolution_m));
+/// The pedestrian band on the raster: its region and rows, its size (rw x rh, rn cells, row
+/// stride uw) and its offset (x0, y0) [cells] in the frame's raster.
+struct BandCells {
+  PedestrianRegion band;
+  int rw = 0;
+  int rh = 0;
+  std::size_t rn = 0;
+  std::size_t uw = 0;
+  int x0 = 0;
+  int y0 = 0;
+  int rowLo(int y) const { return band.x_lo[static_cast<std::size_t>(y)]; }
+  int rowHi(int y) const { return band.x_hi[static_cast<std::size_t>(y)]; }
+};
+
+/// This frame's pedestrian band (pedestrianRegion) with its size and offset on raster `g`.
+BandCells bandCells(const Route& route, const GridGeometry& g, const EgoState& ego,
+                    const RiskOptions& risk, const OcclusionMemoryOptions& options) {
+  BandCells b;
+  b.band = pedestrianRegion(route, g, ego, risk, options);
+  const GridGeometry& region = b.band.geometry;
+  b.rw = region.width;
+  b.rh = region.height;
+  b.rn = region.cellCount();
+  b.uw = static_cast<std::size_t>(b.rw);
+  b.x0 = static_cast<int>(std::lround((region.origin_m.x() - g.origin_m.x()) / g.resolution_m));
+  b.y0 = static_cast<int>(std::lround((region.origin_m.y() - g.origin_m.y()) / g.resolution_m));
+  return b;
+}
+
+/// D' (grown bound) and S (cells a hidden pedestrian can be in now: D' = 0 and not VISIBLE) on
+/// the band; outside the band (and the box) everything is possible: in_s = 1, D' = 0.
+void grownBound(const BandCells& b, const OcclusionMemory& previous, bool carry,
+                const VisibilityGrid& pedestrian, float r_grow, std::vector<float>& dprime,
+                std::vector<std::uint8_t>& in_s) {
+  const GridGeometry& g = pedestrian.geometry;
+  const GridGeometry& region = b.band.geometry;
   long ox = 0;
   long oy = 0;
   const bool have_prev =
       carry && previous.pedestrian_region.cellCount() > 0 &&
       latticeOffset(previous.pedestrian_region.origin_m, region.origin_m, g.resolution_m, &ox, &oy);
   const GridGeometry& pg = previous.pedestrian_region;
-  // Growth by v_ped dt: dist(x, P (+) r) >= dist(x, P) - r.
-  const auto r_grow = static_cast<float>(risk.pedestrian_v_max_mps * dt);
-  // D' (grown bound) and S (cells a hidden pedestrian can be in now: D' = 0 and not VISIBLE) on
-  // the band; outside the band (and the box) everything is possible: in_s = 1, D' = 0.
-  std::vector<float> dprime(rn, 0.0F);
-  std::vector<std::uint8_t> in_s(rn, 1);
-  for (int y = 0; y < rh; ++y) {
-    const std::size_t r0 = static_cast<std::size_t>(y) * uw;
+  dprime.assign(b.rn, 0.0F);
+  in_s.assign(b.rn, 1);
+  for (int y = 0; y < b.rh; ++y) {
+    const std::size_t r0 = static_cast<std::size_t>(y) * b.uw;
     const long py = y + oy;
     const bool prev_row = have_prev && py >= 0 && py < pg.height;
     const CellState* raw = pedestrian.cells.data() +
-                           static_cast<std::size_t>(y + y0) * static_cast<std::size_t>(g.width) +
-                           static_cast<std::size_t>(x0);
-    for (int x = rowLo(y); x < rowHi(y); ++x) {
+                           static_cast<std::size_t>(y + b.y0) * static_cast<std::size_t>(g.width) +
+                           static_cast<std::size_t>(b.x0);
+    for (int x = b.rowLo(y); x < b.rowHi(y); ++x) {
       const std::size_t i = r0 + static_cast<std::size_t>(x);
       float d = 0.0F;
       const long px = x + ox;
@@ -618,52 +644,78 @@ OcclusionMemoryUpdate updateOcclusionMemory(const OcclusionMemory& previous, con
       in_s[i] = d == 0.0F && raw[x] != CellState::kVisible ? 1 : 0;
     }
   }
+}
+
+/// The chamfer seeds: 0 on S1, far elsewhere in the band (0 outside it).
+void seedDistances(const BandCells& b, const std::vector<std::uint8_t>& in_s,
+                   std::vector<float>& dist) {
   // S1: S dilated by one cell (3 x 3; the box's edge counts as next to the all-possible outside).
   // The Euclidean distance between cell centres and S1 is the gap between a cell and S's cells, a
   // lower bound of the distance from any point of the cell to the phantom set. Separable: along
   // rows, then along columns.
-  std::vector<std::uint8_t> row_or(rn, 1);
+  const int rw = b.rw;
+  const int rh = b.rh;
+  const std::size_t uw = b.uw;
+  std::vector<std::uint8_t> row_or(b.rn, 1);
   for (int y = 0; y < rh; ++y) {
     const std::size_t r0 = static_cast<std::size_t>(y) * uw;
-    for (int x = rowLo(y); x < rowHi(y); ++x) {
+    for (int x = b.rowLo(y); x < b.rowHi(y); ++x) {
       const std::size_t i = r0 + static_cast<std::size_t>(x);
       row_or[i] = static_cast<std::uint8_t>(x == 0 || x + 1 == rw || in_s[i - 1] != 0 ||
                                             in_s[i] != 0 || in_s[i + 1] != 0);
     }
   }
   constexpr float kFar = 1e30F;
-  std::vector<float> dist(rn, 0.0F);
+  dist.assign(b.rn, 0.0F);
   for (int y = 0; y < rh; ++y) {
     const std::size_t r0 = static_cast<std::size_t>(y) * uw;
     const bool edge_row = y == 0 || y == rh - 1;
-    for (int x = rowLo(y); x < rowHi(y); ++x) {
+    for (int x = b.rowLo(y); x < b.rowHi(y); ++x) {
       const std::size_t i = r0 + static_cast<std::size_t>(x);
       const bool near = edge_row || row_or[i] != 0 || row_or[i - uw] != 0 || row_or[i + uw] != 0;
       dist[i] = near ? 0.0F : kFar;
     }
   }
-  chamfer(dist, band.x_lo, band.x_hi, rw, rh);
-  m.pedestrian_clear_m.assign(rn, 0.0F);
+}
+
+/// Phantom pedestrians: the distance lower bound on the route band, into m (pedestrian_region,
+/// pedestrian_clear_m). @returns the band, for clearing the raster.
+BandCells updatePedestrians(const OcclusionMemory& previous, bool carry, double dt,
+                            const Route& route, const VisibilityGrid& pedestrian,
+                            const EgoState& ego, const RiskOptions& risk,
+                            const OcclusionMemoryOptions& options, OcclusionMemory& m) {
+  const GridGeometry& g = pedestrian.geometry;
+  BandCells b = bandCells(route, g, ego, risk, options);
+  m.pedestrian_region = b.band.geometry;
+  // Growth by v_ped dt: dist(x, P (+) r) >= dist(x, P) - r.
+  const auto r_grow = static_cast<float>(risk.pedestrian_v_max_mps * dt);
+  std::vector<float> dprime;
+  std::vector<std::uint8_t> in_s;
+  grownBound(b, previous, carry, pedestrian, r_grow, dprime, in_s);
+  std::vector<float> dist;
+  seedDistances(b, in_s, dist);
+  chamfer(dist, b.band.x_lo, b.band.x_hi, b.rw, b.rh);
+  m.pedestrian_clear_m.assign(b.rn, 0.0F);
   const auto to_m = static_cast<float>(g.resolution_m / kChamferRatio);
-  for (int y = 0; y < rh; ++y) {
-    const std::size_t r0 = static_cast<std::size_t>(y) * uw;
-    for (int x = rowLo(y); x < rowHi(y); ++x) {
+  for (int y = 0; y < b.rh; ++y) {
+    const std::size_t r0 = static_cast<std::size_t>(y) * b.uw;
+    for (int x = b.rowLo(y); x < b.rowHi(y); ++x) {
       const std::size_t i = r0 + static_cast<std::size_t>(x);
       m.pedestrian_clear_m[i] = in_s[i] != 0 ? 0.0F : std::max(dprime[i], dist[i] * to_m);
     }
   }
+  return b;
+}
 
-  // ----- The rasters the risk stage reads -----
-  out.vehicle = vehicle;
-  out.pedestrian = pedestrian;
-  if (!carry) {
-    return out;  // the memoryless rasters, bit for bit
-  }
-  // Vehicle raster: an OCCLUDED cell crossed by tracked lanes none of whose pieces in it can hold
-  // a phantom is set VISIBLE. flags bit 0: a lane piece lies in the cell; bit 1: a possible one.
-  std::vector<std::uint8_t> flags(g.cellCount(), 0);
+/// Vehicle raster: an OCCLUDED cell crossed by tracked lanes none of whose pieces in it can hold
+/// a phantom is set VISIBLE. @returns the number of cells set.
+std::size_t clearVehicleCells(const std::vector<LaneWork>& work,
+                              const std::vector<TrackedLane>& lanes, VisibilityGrid& vehicle) {
+  std::size_t cleared = 0;
+  // flags bit 0: a lane piece lies in the cell; bit 1: a possible one.
+  std::vector<std::uint8_t> flags(vehicle.geometry.cellCount(), 0);
   for (std::size_t k = 0; k < work.size(); ++k) {
-    const std::vector<LaneInterval>& pos = m.lanes[k].possible;
+    const std::vector<LaneInterval>& pos = lanes[k].possible;
     std::size_t j = 0;
     for (const Span& sp : work[k].spans) {
       if (sp.cell < 0) {
@@ -682,25 +734,81 @@ OcclusionMemoryUpdate updateOcclusionMemory(const OcclusionMemory& previous, con
         continue;
       }
       const auto i = static_cast<std::size_t>(sp.cell);
-      if (flags[i] == 1U && out.vehicle.cells[i] == CellState::kOccluded) {
-        out.vehicle.cells[i] = CellState::kVisible;
-        ++out.vehicle_cells_cleared;
+      if (flags[i] == 1U && vehicle.cells[i] == CellState::kOccluded) {
+        vehicle.cells[i] = CellState::kVisible;
+        ++cleared;
       }
       flags[i] |= 4U;  // counted once
     }
   }
-  for (int y = 0; y < rh; ++y) {
-    for (int x = rowLo(y); x < rowHi(y); ++x) {
-      const std::size_t i =
-          static_cast<std::size_t>(y) * static_cast<std::size_t>(rw) + static_cast<std::size_t>(x);
-      const std::size_t gi = static_cast<std::size_t>(y + y0) * static_cast<std::size_t>(g.width) +
-                             static_cast<std::size_t>(x + x0);
-      if (m.pedestrian_clear_m[i] > 0.0F && out.pedestrian.cells[gi] == CellState::kOccluded) {
-        out.pedestrian.cells[gi] = CellState::kVisible;
-        ++out.pedestrian_cells_cleared;
+  return cleared;
+}
+
+/// Pedestrian raster: an OCCLUDED band cell with a clearance > 0 is set VISIBLE. @returns the
+/// number of cells set.
+std::size_t clearPedestrianCells(const BandCells& b, const std::vector<float>& clear_m,
+                                 VisibilityGrid& pedestrian) {
+  const GridGeometry& g = pedestrian.geometry;
+  std::size_t cleared = 0;
+  for (int y = 0; y < b.rh; ++y) {
+    for (int x = b.rowLo(y); x < b.rowHi(y); ++x) {
+      const std::size_t i = static_cast<std::size_t>(y) * static_cast<std::size_t>(b.rw) +
+                            static_cast<std::size_t>(x);
+      const std::size_t gi =
+          static_cast<std::size_t>(y + b.y0) * static_cast<std::size_t>(g.width) +
+          static_cast<std::size_t>(x + b.x0);
+      if (clear_m[i] > 0.0F && pedestrian.cells[gi] == CellState::kOccluded) {
+        pedestrian.cells[gi] = CellState::kVisible;
+        ++cleared;
       }
     }
   }
+  return cleared;
+}
+
+}  // namespace
+
+OcclusionMemoryUpdate updateOcclusionMemory(const OcclusionMemory& previous, const LaneMap& map,
+                                            const Route& route, const VisibilityGrid& vehicle,
+                                            const VisibilityGrid& pedestrian, const EgoState& ego,
+                                            double stamp_s, bool scan_degenerate,
+                                            const RiskOptions& risk,
+                                            const OcclusionMemoryOptions& options) {
+  checkInputs(vehicle, pedestrian, risk, options);
+  const GridGeometry& g = vehicle.geometry;
+
+  OcclusionMemoryUpdate out;
+  const std::uint64_t key = laneMapKey(map);
+  out.reset = whyReset(previous, key, route, vehicle, ego, stamp_s, scan_degenerate, options);
+  const bool carry = out.reset == MemoryReset::kNone;
+  const double dt = carry ? stamp_s - previous.stamp_s : 0.0;
+  OcclusionMemory& m = out.memory;
+  m.valid = true;
+  m.stamp_s = stamp_s;
+  m.ego_position_m = ego.position_m;
+  m.map_key = key;
+  m.route = route.laneIds();
+  m.grid = g;
+  m.frames = carry ? previous.frames + 1 : 0;
+
+  // ----- Phantom vehicles: intervals of lane s, grown v_max dt downstream, cut by VISIBLE -----
+  TrackedWork tracked = trackedWork(map, g, ego);
+  const OcclusionMemory empty;
+  growVehicles(map, carry ? previous : empty, risk, dt, tracked);
+  cutByVisible(tracked.work, vehicle, m.lanes);
+
+  // ----- Phantom pedestrians: distance lower bound on the route band -----
+  const BandCells band =
+      updatePedestrians(previous, carry, dt, route, pedestrian, ego, risk, options, m);
+
+  // ----- The rasters the risk stage reads -----
+  out.vehicle = vehicle;
+  out.pedestrian = pedestrian;
+  if (!carry) {
+    return out;  // the memoryless rasters, bit for bit
+  }
+  out.vehicle_cells_cleared = clearVehicleCells(tracked.work, m.lanes, out.vehicle);
+  out.pedestrian_cells_cleared = clearPedestrianCells(band, m.pedestrian_clear_m, out.pedestrian);
   return out;
 }
 

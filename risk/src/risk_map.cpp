@@ -185,6 +185,125 @@ RouteRiskProfile computeRouteProfile(const RiskResult& result, const LaneMap& ma
 
 namespace {
 
+// The steps of paint(): one lane piece, one pedestrian line.
+
+/// The raster being painted and the sample spacing h [m] along and across a set.
+struct PaintFrame {
+  const GridGeometry& geometry;
+  double h;
+  double res;
+  double inv_res;
+  double ox;
+  double oy;
+};
+
+/// Paints the field r(s, d) = o(s) w(d) of one lane piece into `layer` at the cell centres its
+/// samples visit; `lut` is scratch for the lateral factor's table.
+void paintPiece(const DynamicPvs& pvs, const PieceGeom& g, const PaintFrame& frame,
+                std::vector<double>& lut, MaxLayer& layer) {
+  const GridGeometry& geometry = frame.geometry;
+  const double h = frame.h;
+  const double res = frame.res;
+  const double inv_res = frame.inv_res;
+  const double ox = frame.ox;
+  const double oy = frame.oy;
+  // One cell beyond the cutoff so that cells whose centre is inside get visited.
+  const int n_d = static_cast<int>(std::ceil(g.cutoff_m / h)) + 1;
+  // Lateral factor tabulated on |d| (linear interpolation; the table step is 1/50 of sigma,
+  // relative error < 1e-4).
+  const double lut_step = g.sigma_m / 50.0;
+  const int n_lut = static_cast<int>(std::ceil((g.cutoff_m + 2.0 * h) / lut_step)) + 2;
+  lut.resize(static_cast<std::size_t>(n_lut));
+  for (int q = 0; q < n_lut; ++q) {
+    lut[static_cast<std::size_t>(q)] = lateralFactor(pvs, g, q * lut_step);
+  }
+  const bool step_lateral = pvs.model == PvsModel::kSetBased;
+  auto lateral = [&](double d) {
+    const double a = std::abs(d);
+    if (a > g.cutoff_m) {
+      return 0.0;
+    }
+    if (step_lateral) {
+      return 1.0;
+    }
+    const double q = a / lut_step;
+    const auto q0 = static_cast<std::size_t>(q);
+    const double f = q - static_cast<double>(q0);
+    return (1.0 - f) * lut[q0] + f * lut[q0 + 1];
+  };
+  const double len = g.piece.lane_s1_m - g.piece.lane_s0_m;
+  const int n_s = std::max(1, static_cast<int>(std::ceil(len / h)));
+  for (int i = 0; i <= n_s; ++i) {
+    const double s = g.piece.lane_s0_m + len * i / n_s;
+    // Skip stretches without support (cheap test at the sample, one cell of slack).
+    if (pvs.longitudinalRisk(g.piece.pvsS(s)) <= 0.0 &&
+        pvs.longitudinalRisk(g.piece.pvsS(s + 2.0 * h)) <= 0.0 &&
+        pvs.longitudinalRisk(g.piece.pvsS(s - 2.0 * h)) <= 0.0) {
+      continue;
+    }
+    const Position2d c = g.lane->centerline.pointAt(s);
+    const Vector2d t = g.lane->centerline.tangentAt(s);
+    const Vector2d nrm(-t.y(), t.x());
+    // Sample position in cell units relative to the grid origin.
+    const double cx = (c.x() - ox) * inv_res;
+    const double cy = (c.y() - oy) * inv_res;
+    const double step_x = h * inv_res * nrm.x();
+    const double step_y = h * inv_res * nrm.y();
+    for (int j = -n_d; j <= n_d; ++j) {
+      const double fx = cx + j * step_x;
+      const double fy = cy + j * step_y;
+      if (fx < 0.0 || fy < 0.0 || fx >= geometry.width || fy >= geometry.height) {
+        continue;
+      }
+      const int ix = static_cast<int>(fx);
+      const int iy = static_cast<int>(fy);
+      // The field at the cell centre, in this sample's local Frenet frame: the map holds
+      // r(s, d) at cell centres, the same field the route profile samples.
+      const double off_x = (ix + 0.5 - cx) * res;
+      const double off_y = (iy + 0.5 - cy) * res;
+      const double lat = lateral(off_x * nrm.x() + off_y * nrm.y());
+      if (lat <= 0.0) {
+        continue;
+      }
+      const double s_c =
+          std::clamp(s + off_x * t.x() + off_y * t.y(), g.piece.lane_s0_m, g.piece.lane_s1_m);
+      const double v = pvs.longitudinalRisk(g.piece.pvsS(s_c)) * lat;
+      if (v > 0.0) {
+        layer.put(static_cast<std::size_t>(iy) * static_cast<std::size_t>(geometry.width) +
+                      static_cast<std::size_t>(ix),
+                  static_cast<float>(v));
+      }
+    }
+  }
+}
+
+/// Paints one pedestrian line's risk into `layer` at the cells its samples visit (samples h
+/// apart along the line and across it, half the line spacing to either side).
+void paintLine(const PedestrianZone& z, const PedestrianLine& line, const GridGeometry& geometry,
+               double h, MaxLayer& layer) {
+  const Vector2d across(-line.toward_route.y(), line.toward_route.x());
+  const double u0 = line.runs.front().u_start_m;
+  const int n_u = std::max(1, static_cast<int>(std::ceil((line.reach_m - u0) / h)));
+  const int n_t = std::max(1, static_cast<int>(std::floor(0.5 * z.line_spacing_m / h)));
+  for (int i = 0; i <= n_u; ++i) {
+    const double u = u0 + (line.reach_m - u0) * i / n_u;
+    const Position2d c = line.pointAt(u);
+    for (int j = -n_t; j < n_t; ++j) {
+      const auto cell = geometry.cellOf(c + ((j + 0.5) * h) * across);
+      if (!cell) {
+        continue;
+      }
+      // Line coordinate of the cell centre (clamped to the line's end at the route).
+      const double u_c =
+          std::min(line.reach_m, u + (geometry.cellCenter(*cell) - c).dot(line.toward_route));
+      const double r = z.lineRisk(line, u_c);
+      if (r > 0.0) {
+        layer.put(geometry.linearIndex(*cell), static_cast<float>(r));
+      }
+    }
+  }
+}
+
 // The painting of paintRiskMap(), restricted to the phantom vehicles and/or the pedestrians.
 FloatGrid paint(const RiskResult& result, const LaneMap& map, const GridGeometry& geometry,
                 const RiskOptions& options, bool vehicles, bool pedestrians) {
@@ -193,81 +312,13 @@ FloatGrid paint(const RiskResult& result, const LaneMap& map, const GridGeometry
   const double h = 0.7 * geometry.resolution_m;
   const double res = geometry.resolution_m;
   const double inv_res = 1.0 / res;
-  const double ox = geometry.origin_m.x();
-  const double oy = geometry.origin_m.y();
+  const PaintFrame frame{geometry, h, res, inv_res, geometry.origin_m.x(), geometry.origin_m.y()};
   MaxLayer layer(geometry.cellCount());
   std::vector<double> lut;
   const std::vector<DynamicPvs> none;
   for (const DynamicPvs& pvs : vehicles ? result.dynamic_pvs : none) {
     for (const PieceGeom& g : pieceGeoms(pvs, map, options)) {
-      // One cell beyond the cutoff so that cells whose centre is inside get visited.
-      const int n_d = static_cast<int>(std::ceil(g.cutoff_m / h)) + 1;
-      // Lateral factor tabulated on |d| (linear interpolation; the table step is 1/50 of sigma,
-      // relative error < 1e-4).
-      const double lut_step = g.sigma_m / 50.0;
-      const int n_lut = static_cast<int>(std::ceil((g.cutoff_m + 2.0 * h) / lut_step)) + 2;
-      lut.resize(static_cast<std::size_t>(n_lut));
-      for (int q = 0; q < n_lut; ++q) {
-        lut[static_cast<std::size_t>(q)] = lateralFactor(pvs, g, q * lut_step);
-      }
-      const bool step_lateral = pvs.model == PvsModel::kSetBased;
-      auto lateral = [&](double d) {
-        const double a = std::abs(d);
-        if (a > g.cutoff_m) {
-          return 0.0;
-        }
-        if (step_lateral) {
-          return 1.0;
-        }
-        const double q = a / lut_step;
-        const auto q0 = static_cast<std::size_t>(q);
-        const double f = q - static_cast<double>(q0);
-        return (1.0 - f) * lut[q0] + f * lut[q0 + 1];
-      };
-      const double len = g.piece.lane_s1_m - g.piece.lane_s0_m;
-      const int n_s = std::max(1, static_cast<int>(std::ceil(len / h)));
-      for (int i = 0; i <= n_s; ++i) {
-        const double s = g.piece.lane_s0_m + len * i / n_s;
-        // Skip stretches without support (cheap test at the sample, one cell of slack).
-        if (pvs.longitudinalRisk(g.piece.pvsS(s)) <= 0.0 &&
-            pvs.longitudinalRisk(g.piece.pvsS(s + 2.0 * h)) <= 0.0 &&
-            pvs.longitudinalRisk(g.piece.pvsS(s - 2.0 * h)) <= 0.0) {
-          continue;
-        }
-        const Position2d c = g.lane->centerline.pointAt(s);
-        const Vector2d t = g.lane->centerline.tangentAt(s);
-        const Vector2d nrm(-t.y(), t.x());
-        // Sample position in cell units relative to the grid origin.
-        const double cx = (c.x() - ox) * inv_res;
-        const double cy = (c.y() - oy) * inv_res;
-        const double step_x = h * inv_res * nrm.x();
-        const double step_y = h * inv_res * nrm.y();
-        for (int j = -n_d; j <= n_d; ++j) {
-          const double fx = cx + j * step_x;
-          const double fy = cy + j * step_y;
-          if (fx < 0.0 || fy < 0.0 || fx >= geometry.width || fy >= geometry.height) {
-            continue;
-          }
-          const int ix = static_cast<int>(fx);
-          const int iy = static_cast<int>(fy);
-          // The field at the cell centre, in this sample's local Frenet frame: the map holds
-          // r(s, d) at cell centres, the same field the route profile samples.
-          const double off_x = (ix + 0.5 - cx) * res;
-          const double off_y = (iy + 0.5 - cy) * res;
-          const double lat = lateral(off_x * nrm.x() + off_y * nrm.y());
-          if (lat <= 0.0) {
-            continue;
-          }
-          const double s_c =
-              std::clamp(s + off_x * t.x() + off_y * t.y(), g.piece.lane_s0_m, g.piece.lane_s1_m);
-          const double v = pvs.longitudinalRisk(g.piece.pvsS(s_c)) * lat;
-          if (v > 0.0) {
-            layer.put(static_cast<std::size_t>(iy) * static_cast<std::size_t>(geometry.width) +
-                          static_cast<std::size_t>(ix),
-                      static_cast<float>(v));
-          }
-        }
-      }
+      paintPiece(pvs, g, frame, lut, layer);
     }
     layer.flushInto(out.values);
   }
@@ -278,27 +329,7 @@ FloatGrid paint(const RiskResult& result, const LaneMap& map, const GridGeometry
       if (!pedestrians || line.side != side || line.runs.empty()) {
         continue;
       }
-      const Vector2d across(-line.toward_route.y(), line.toward_route.x());
-      const double u0 = line.runs.front().u_start_m;
-      const int n_u = std::max(1, static_cast<int>(std::ceil((line.reach_m - u0) / h)));
-      const int n_t = std::max(1, static_cast<int>(std::floor(0.5 * z.line_spacing_m / h)));
-      for (int i = 0; i <= n_u; ++i) {
-        const double u = u0 + (line.reach_m - u0) * i / n_u;
-        const Position2d c = line.pointAt(u);
-        for (int j = -n_t; j < n_t; ++j) {
-          const auto cell = geometry.cellOf(c + ((j + 0.5) * h) * across);
-          if (!cell) {
-            continue;
-          }
-          // Line coordinate of the cell centre (clamped to the line's end at the route).
-          const double u_c =
-              std::min(line.reach_m, u + (geometry.cellCenter(*cell) - c).dot(line.toward_route));
-          const double r = z.lineRisk(line, u_c);
-          if (r > 0.0) {
-            layer.put(geometry.linearIndex(*cell), static_cast<float>(r));
-          }
-        }
-      }
+      paintLine(z, line, geometry, h, layer);
     }
     layer.flushInto(out.values);
   }

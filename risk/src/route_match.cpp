@@ -142,52 +142,63 @@ void checkOptions(const RouteMatchOptions& o) {
   }
 }
 
-}  // namespace
+// The steps of matchRoute, in the order it runs them.
 
-RouteMatch matchRoute(const LaneMap& map, const std::vector<RoutePose>& poses,
-                      const RouteMatchOptions& options) {
-  checkOptions(options);
-  if (poses.empty()) {
-    throw RouteError("route auto: no ego poses to follow");
+/// The candidates of pose k, nearest first. @throws RouteError when the pose is not finite or
+/// lies on no lane.
+std::vector<Candidate> poseCandidates(const LaneMap& map, std::size_t k, const RoutePose& p,
+                                      const RouteMatchOptions& options) {
+  if (!std::isfinite(p.position_m.x()) || !std::isfinite(p.position_m.y()) ||
+      !std::isfinite(p.yaw_rad)) {
+    throw RouteError("route auto: " + poseName(k, p) + ": pose is not finite");
   }
-  const std::size_t n = poses.size();
-
-  // 1. Candidates of every pose.
-  std::vector<std::vector<Candidate>> cand(n);
-  for (std::size_t k = 0; k < n; ++k) {
-    const RoutePose& p = poses[k];
-    if (!std::isfinite(p.position_m.x()) || !std::isfinite(p.position_m.y()) ||
-        !std::isfinite(p.yaw_rad)) {
-      throw RouteError("route auto: " + poseName(k, p) + ": pose is not finite");
-    }
-    std::string nearest_reason;
-    for (const LaneId id : map.lanesNear(p.position_m, options.search_radius_m)) {
-      std::string reason;
-      if (auto c = fit(map.at(id), p, options, &reason)) {
-        cand[k].push_back(*c);
-      } else if (nearest_reason.empty()) {
-        nearest_reason = reason;
-      }
-    }
-    if (cand[k].empty()) {
-      std::array<char, 96> at{};
-      std::snprintf(at.data(), at.size(), " at (%.2f, %.2f) m, heading %.0f deg", p.position_m.x(),
-                    p.position_m.y(), degrees(p.yaw_rad));
-      throw RouteError("route auto: " + poseName(k, p) + at.data() + " lies on no lane (" +
-                       (nearest_reason.empty()
-                            ? "no lane within " + std::to_string(options.search_radius_m) + " m"
-                            : "nearest " + nearest_reason) +
-                       "): the drive leaves the lane map; give the route by hand");
+  std::vector<Candidate> cand;
+  std::string nearest_reason;
+  for (const LaneId id : map.lanesNear(p.position_m, options.search_radius_m)) {
+    std::string reason;
+    if (auto c = fit(map.at(id), p, options, &reason)) {
+      cand.push_back(*c);
+    } else if (nearest_reason.empty()) {
+      nearest_reason = reason;
     }
   }
+  if (cand.empty()) {
+    std::array<char, 96> at{};
+    std::snprintf(at.data(), at.size(), " at (%.2f, %.2f) m, heading %.0f deg", p.position_m.x(),
+                  p.position_m.y(), degrees(p.yaw_rad));
+    throw RouteError("route auto: " + poseName(k, p) + at.data() + " lies on no lane (" +
+                     (nearest_reason.empty()
+                          ? "no lane within " + std::to_string(options.search_radius_m) + " m"
+                          : "nearest " + nearest_reason) +
+                     "): the drive leaves the lane map; give the route by hand");
+  }
+  return cand;
+}
 
-  // 2. Transitions: same lane, or a successor chain; bridges[k][i][j] from pose k cand i to k+1
-  // cand j (nullopt: not joined).
-  struct Link {
-    std::vector<LaneId> between;
-    bool ambiguous = false;
-  };
-  std::vector<std::vector<std::vector<std::optional<Link>>>> links(n > 0 ? n - 1 : 0);
+/// A transition from a candidate of one pose to one of the next: the lanes strictly between.
+struct Link {
+  std::vector<LaneId> between;
+  bool ambiguous = false;
+};
+
+/// The lane of every pose chosen jointly: candidates per pose, links between those of
+/// consecutive poses (links[k][i][j] from pose k cand i to k+1 cand j; nullopt: not joined),
+/// the best cost from the first pose to each candidate (fwd, with its predecessor in back) and
+/// from each candidate to the last pose (bwd).
+struct Trellis {
+  std::vector<std::vector<Candidate>> cand;
+  std::vector<std::vector<std::vector<std::optional<Link>>>> links;
+  std::vector<std::vector<double>> fwd;
+  std::vector<std::vector<std::size_t>> back;
+  std::vector<std::vector<double>> bwd;
+};
+
+/// Transitions: same lane, or a successor chain of at most max_bridge_lanes lanes.
+void linkCandidates(const LaneMap& map, const RouteMatchOptions& options, Trellis& t) {
+  const std::size_t n = t.cand.size();
+  const auto& cand = t.cand;
+  auto& links = t.links;
+  links.resize(n > 0 ? n - 1 : 0);
   for (std::size_t k = 0; k + 1 < n; ++k) {
     links[k].assign(cand[k].size(), std::vector<std::optional<Link>>(cand[k + 1].size()));
     for (std::size_t i = 0; i < cand[k].size(); ++i) {
@@ -205,10 +216,38 @@ RouteMatch matchRoute(const LaneMap& map, const std::vector<RoutePose>& poses,
       }
     }
   }
+}
 
-  // 3. Forward and backward best costs (the lane of every pose chosen jointly).
-  std::vector<std::vector<double>> fwd(n);
-  std::vector<std::vector<std::size_t>> back(n);
+/// @throws RouteError: no candidate of pose k is joined to a reachable one of pose k - 1.
+[[noreturn]] void throwUnjoined(const std::vector<RoutePose>& poses, std::size_t k,
+                                const RouteMatchOptions& options, const Trellis& t) {
+  std::vector<LaneId> from;
+  std::vector<LaneId> to;
+  for (std::size_t i = 0; i < t.cand[k - 1].size(); ++i) {
+    if (t.fwd[k - 1][i] < kInf) {
+      from.push_back(t.cand[k - 1][i].lane->id);
+    }
+  }
+  for (const Candidate& c : t.cand[k]) {
+    to.push_back(c.lane->id);
+  }
+  throw RouteError("route auto: " + poseName(k - 1, poses[k - 1]) + " -> " + poseName(k, poses[k]) +
+                   ": no successor chain of at most " + std::to_string(options.max_bridge_lanes) +
+                   " lanes joins lane(s) " + idList(from) + " to lane(s) " + idList(to) +
+                   " (a lane change, a gap in the poses or in the map's successor links); "
+                   "give the route by hand");
+}
+
+/// Forward best costs and back pointers. @throws RouteError when a pose cannot be reached.
+void forwardCosts(const std::vector<RoutePose>& poses, const RouteMatchOptions& options,
+                  Trellis& t) {
+  const std::size_t n = t.cand.size();
+  const auto& cand = t.cand;
+  const auto& links = t.links;
+  auto& fwd = t.fwd;
+  auto& back = t.back;
+  fwd.resize(n);
+  back.resize(n);
   fwd[0].resize(cand[0].size());
   back[0].assign(cand[0].size(), 0);
   for (std::size_t i = 0; i < cand[0].size(); ++i) {
@@ -228,25 +267,18 @@ RouteMatch matchRoute(const LaneMap& map, const std::vector<RoutePose>& poses,
       any = any || fwd[k][j] < kInf;
     }
     if (!any) {
-      std::vector<LaneId> from;
-      std::vector<LaneId> to;
-      for (std::size_t i = 0; i < cand[k - 1].size(); ++i) {
-        if (fwd[k - 1][i] < kInf) {
-          from.push_back(cand[k - 1][i].lane->id);
-        }
-      }
-      for (const Candidate& c : cand[k]) {
-        to.push_back(c.lane->id);
-      }
-      throw RouteError("route auto: " + poseName(k - 1, poses[k - 1]) + " -> " +
-                       poseName(k, poses[k]) + ": no successor chain of at most " +
-                       std::to_string(options.max_bridge_lanes) + " lanes joins lane(s) " +
-                       idList(from) + " to lane(s) " + idList(to) +
-                       " (a lane change, a gap in the poses or in the map's successor links); "
-                       "give the route by hand");
+      throwUnjoined(poses, k, options, t);
     }
   }
-  std::vector<std::vector<double>> bwd(n);
+}
+
+/// Backward best costs: from each candidate to the last pose.
+void backwardCosts(Trellis& t) {
+  const std::size_t n = t.cand.size();
+  const auto& cand = t.cand;
+  const auto& links = t.links;
+  auto& bwd = t.bwd;
+  bwd.resize(n);
   bwd[n - 1].assign(cand[n - 1].size(), 0.0);
   for (std::size_t k = n - 1; k-- > 0;) {
     bwd[k].assign(cand[k].size(), kInf);
@@ -258,31 +290,41 @@ RouteMatch matchRoute(const LaneMap& map, const std::vector<RoutePose>& poses,
       }
     }
   }
+}
 
-  // 4. The best drive, first lane wins a tie (candidates are nearest first, then by id).
+/// The best drive's candidate per pose, first lane wins a tie (candidates are nearest first,
+/// then by id).
+std::vector<std::size_t> bestDrive(const Trellis& t) {
+  const std::size_t n = t.cand.size();
   std::size_t best = 0;
-  for (std::size_t j = 1; j < cand[n - 1].size(); ++j) {
-    if (fwd[n - 1][j] < fwd[n - 1][best]) {
+  for (std::size_t j = 1; j < t.cand[n - 1].size(); ++j) {
+    if (t.fwd[n - 1][j] < t.fwd[n - 1][best]) {
       best = j;
     }
   }
-  const double best_cost = fwd[n - 1][best];
   std::vector<std::size_t> chosen(n);
   chosen[n - 1] = best;
   for (std::size_t k = n - 1; k > 0; --k) {
-    chosen[k - 1] = back[k][chosen[k]];
+    chosen[k - 1] = t.back[k][chosen[k]];
   }
+  return chosen;
+}
 
+/// The route through the chosen lanes with the bridges between them. @throws RouteError when
+/// a chosen bridge is ambiguous.
+RouteMatch chainLanes(const std::vector<RoutePose>& poses, const Trellis& t,
+                      const std::vector<std::size_t>& chosen) {
+  const std::size_t n = t.cand.size();
   RouteMatch m;
   m.pose_lane_ids.resize(n);
   for (std::size_t k = 0; k < n; ++k) {
-    const LaneId id = cand[k][chosen[k]].lane->id;
+    const LaneId id = t.cand[k][chosen[k]].lane->id;
     m.pose_lane_ids[k] = id;
     if (k == 0) {
       m.lane_ids.push_back(id);
       continue;
     }
-    const Link& link = *links[k - 1][chosen[k - 1]][chosen[k]];
+    const Link& link = *t.links[k - 1][chosen[k - 1]][chosen[k]];
     if (link.ambiguous) {
       throw RouteError("route auto: " + poseName(k - 1, poses[k - 1]) + " -> " +
                        poseName(k, poses[k]) +
@@ -298,66 +340,108 @@ RouteMatch matchRoute(const LaneMap& map, const std::vector<RoutePose>& poses,
   }
   m.first_driven = 0;
   m.last_driven = m.lane_ids.size() - 1;
+  return m;
+}
 
-  // 5. Extension behind the first pose and ahead of the last along unique links.
-  std::unordered_set<LaneId> on_route(m.lane_ids.begin(), m.lane_ids.end());
-  {
-    double covered_m = cand[0][chosen[0]].s_m;
-    std::vector<LaneId> behind;
-    const Lane* lane = cand[0][chosen[0]].lane;
-    while (covered_m < options.extend_behind_m && lane->predecessors.size() == 1 &&
-           !on_route.contains(lane->predecessors.front())) {
-      lane = &map.at(lane->predecessors.front());
-      behind.push_back(lane->id);
-      on_route.insert(lane->id);
-      covered_m += lane->centerline.length_m();
-    }
-    m.lane_ids.insert(m.lane_ids.begin(), behind.rbegin(), behind.rend());
-    m.first_driven = behind.size();
-    m.last_driven += behind.size();
+/// Extends m behind the first pose (candidate `first`) along unique predecessor links.
+void extendBehind(const LaneMap& map, const Candidate& first, const RouteMatchOptions& options,
+                  std::unordered_set<LaneId>& on_route, RouteMatch& m) {
+  double covered_m = first.s_m;
+  std::vector<LaneId> behind;
+  const Lane* lane = first.lane;
+  while (covered_m < options.extend_behind_m && lane->predecessors.size() == 1 &&
+         !on_route.contains(lane->predecessors.front())) {
+    lane = &map.at(lane->predecessors.front());
+    behind.push_back(lane->id);
+    on_route.insert(lane->id);
+    covered_m += lane->centerline.length_m();
   }
-  {
-    const Candidate& last = cand[n - 1][chosen[n - 1]];
-    double covered_m = last.lane->centerline.length_m() - last.s_m;
-    const Lane* lane = last.lane;
-    while (covered_m < options.extend_ahead_m) {
-      if (lane->successors.empty()) {
-        m.ahead_note = "lane " + std::to_string(lane->id) + " has no successor (end of the map)";
-        break;
-      }
-      if (lane->successors.size() > 1) {
-        m.ahead_note = "lane " + std::to_string(lane->id) + " branches (successors " +
-                       idList(lane->successors) + "): the drive does not say which follows";
-        break;
-      }
-      if (on_route.contains(lane->successors.front())) {
-        m.ahead_note = "lane " + std::to_string(lane->id) + " leads back onto the route (a loop)";
-        break;
-      }
-      lane = &map.at(lane->successors.front());
-      m.lane_ids.push_back(lane->id);
-      on_route.insert(lane->id);
-      covered_m += lane->centerline.length_m();
-    }
-  }
+  m.lane_ids.insert(m.lane_ids.begin(), behind.rbegin(), behind.rend());
+  m.first_driven = behind.size();
+  m.last_driven += behind.size();
+}
 
-  // 6. Ambiguity: a lane off the route whose best drive through some pose is as good as the
-  // route's. (Lanes on the route tie harmlessly: a pose at the join of two of its lanes.)
-  for (std::size_t k = 0; k < n; ++k) {
-    for (std::size_t i = 0; i < cand[k].size(); ++i) {
-      const double total = fwd[k][i] + bwd[k][i];
-      if (!on_route.contains(cand[k][i].lane->id) &&
+/// Extends m ahead of the last pose (candidate `last`) along unique successor links; says in
+/// ahead_note why it stopped short.
+void extendAhead(const LaneMap& map, const Candidate& last, const RouteMatchOptions& options,
+                 std::unordered_set<LaneId>& on_route, RouteMatch& m) {
+  double covered_m = last.lane->centerline.length_m() - last.s_m;
+  const Lane* lane = last.lane;
+  while (covered_m < options.extend_ahead_m) {
+    if (lane->successors.empty()) {
+      m.ahead_note = "lane " + std::to_string(lane->id) + " has no successor (end of the map)";
+      break;
+    }
+    if (lane->successors.size() > 1) {
+      m.ahead_note = "lane " + std::to_string(lane->id) + " branches (successors " +
+                     idList(lane->successors) + "): the drive does not say which follows";
+      break;
+    }
+    if (on_route.contains(lane->successors.front())) {
+      m.ahead_note = "lane " + std::to_string(lane->id) + " leads back onto the route (a loop)";
+      break;
+    }
+    lane = &map.at(lane->successors.front());
+    m.lane_ids.push_back(lane->id);
+    on_route.insert(lane->id);
+    covered_m += lane->centerline.length_m();
+  }
+}
+
+/// Ambiguity: a lane off the route whose best drive through some pose is as good as the
+/// route's. (Lanes on the route tie harmlessly: a pose at the join of two of its lanes.)
+/// @throws RouteError naming the pose and both lanes.
+void checkAmbiguity(const std::vector<RoutePose>& poses, const RouteMatchOptions& options,
+                    const Trellis& t, const std::unordered_set<LaneId>& on_route, double best_cost,
+                    const RouteMatch& m) {
+  for (std::size_t k = 0; k < t.cand.size(); ++k) {
+    for (std::size_t i = 0; i < t.cand[k].size(); ++i) {
+      const double total = t.fwd[k][i] + t.bwd[k][i];
+      if (!on_route.contains(t.cand[k][i].lane->id) &&
           total <= best_cost + options.ambiguity_margin_m) {
         std::array<char, 96> costs{};
         std::snprintf(costs.data(), costs.size(), " (cost %.3f vs %.3f m)", best_cost, total);
         throw RouteError("route auto: " + poseName(k, poses[k]) + ": lanes " +
                          std::to_string(m.pose_lane_ids[k]) + " and " +
-                         std::to_string(cand[k][i].lane->id) + " fit the drive equally well" +
+                         std::to_string(t.cand[k][i].lane->id) + " fit the drive equally well" +
                          costs.data() +
                          "; the poses do not tell which was driven; give the route by hand");
       }
     }
   }
+}
+
+}  // namespace
+
+RouteMatch matchRoute(const LaneMap& map, const std::vector<RoutePose>& poses,
+                      const RouteMatchOptions& options) {
+  checkOptions(options);
+  if (poses.empty()) {
+    throw RouteError("route auto: no ego poses to follow");
+  }
+  const std::size_t n = poses.size();
+
+  // 1. Candidates of every pose.
+  Trellis t;
+  t.cand.resize(n);
+  for (std::size_t k = 0; k < n; ++k) {
+    t.cand[k] = poseCandidates(map, k, poses[k], options);
+  }
+  // 2. Transitions.
+  linkCandidates(map, options, t);
+  // 3. Forward and backward best costs (the lane of every pose chosen jointly).
+  forwardCosts(poses, options, t);
+  backwardCosts(t);
+  // 4. The best drive.
+  const std::vector<std::size_t> chosen = bestDrive(t);
+  const double best_cost = t.fwd[n - 1][chosen[n - 1]];
+  RouteMatch m = chainLanes(poses, t, chosen);
+  // 5. Extension behind the first pose and ahead of the last along unique links.
+  std::unordered_set<LaneId> on_route(m.lane_ids.begin(), m.lane_ids.end());
+  extendBehind(map, t.cand[0][chosen[0]], options, on_route, m);
+  extendAhead(map, t.cand[n - 1][chosen[n - 1]], options, on_route, m);
+  // 6. Ambiguity against the route.
+  checkAmbiguity(poses, options, t, on_route, best_cost, m);
   return m;
 }
 
