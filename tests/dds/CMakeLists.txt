@@ -49,7 +49,10 @@ if(TARGET dds_soak)
 endif()
 
 # The README's DDS commands as a shell script (services, replay, srq-monitor).
-srq_test(dds_readme_test SOURCES readme_dds_test.cpp DEPS srq_dds_service LABELS dds TIMEOUT 300)
+# SERIAL: the pasted README flow reads best-effort clouds (as from a real lidar); a test running
+# beside it on 2 cores can delay the receive thread until a megabyte cloud is lost.
+srq_test(dds_readme_test SOURCES readme_dds_test.cpp DEPS srq_dds_service LABELS dds TIMEOUT 300
+         SERIAL)
 target_compile_definitions(dds_readme_test PRIVATE
   SRQ_MONITOR_BIN="$<TARGET_FILE:srq-monitor>"
   SRQ_REPLAY_BIN="$<TARGET_FILE:srq-replay>")
