@@ -8,9 +8,11 @@ srq_test(dds_config_test SOURCES config_dds_test.cpp DEPS srq_dds_service LABELS
 srq_test(dds_input_monitor_test SOURCES input_monitor_test.cpp DEPS srq_dds LABELS dds)
 srq_test(dds_sensor_faults_test SOURCES sensor_faults_test.cpp DEPS srq_dds_service LABELS dds)
 
-# Real processes on loopback DDS: the tests start the service executables themselves.
+# Real processes on loopback DDS: the tests start the service executables themselves. SERIAL: a
+# test beside them on 2 cores (sanitized mapping takes ~2 s a frame) can delay a service until a
+# megabyte cloud is lost in transport.
 srq_test(dds_services_test SOURCES services_test.cpp DEPS srq_dds_service srq_mapping LABELS dds
-         TIMEOUT 300)
+         TIMEOUT 300 SERIAL)
 target_compile_definitions(dds_services_test PRIVATE
   SRQ_PERCEPTION_BIN="$<TARGET_FILE:srq-perception-service>"
   SRQ_PLANNER_BIN="$<TARGET_FILE:srq-planner-service>"
