@@ -876,8 +876,7 @@ TEST_F(DdsServices, PlannerResumesWithTheNextLimitsAfterARestart) {
   // gets no past ego state: the ego state 2.0 is repeated, as a localisation stream would send
   // the next one, until the profile comes (the repeats are rejected as duplicates). Waiting for
   // that profile, not for a matched reader (the killed planner's reader stays matched until its
-  // lease ends), makes 3.0 a live sample: its ego state arrives before its limits, as in
-  // operation.
+  // lease ends), makes 3.0 a live sample.
   ASSERT_TRUE(out.spinUntil(
       [&] {
         StampedEgoState ego;
@@ -889,7 +888,18 @@ TEST_F(DdsServices, PlannerResumesWithTheNextLimitsAfterARestart) {
       },
       kServiceTimeout))
       << restarted->log();
-  publish(3.0, 15.0, 6.0);
+  // Topics are not ordered among themselves: the limits 3.0 overtake their ego state (sent
+  // 100 ms later here). The planner waits for it rather than plan from the older 7 m/s state.
+  {
+    SpeedLimitsMessage lm = toSpeedLimits(limits, 15.0, {3.0, "map"});
+    w_limits.write(lm.view());
+    std::this_thread::sleep_for(100ms);
+    StampedEgoState ego;
+    ego.stamp_s = 3.0;
+    ego.speed_mps = 6.0;
+    EgoStateMessage em = toEgoStateMessage(ego, "map");
+    w_ego.write(em.view());
+  }
   ASSERT_TRUE(out.spinUntil([&] { return byStamp(out.profiles, 3.0) != nullptr; }, kServiceTimeout))
       << restarted->log();
   const planning::SpeedProfile& after = byStamp(out.profiles, 3.0)->profile;

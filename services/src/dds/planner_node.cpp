@@ -179,7 +179,7 @@ struct PlannerNode::Impl {
       QueuedMap& q = maps.front();
       const bool waited_out =
           Clock::now() - q.arrived > std::chrono::duration<double>(cfg.dds.ego_wait_s);
-      const StampedEgoState* ego = q.stamp_s ? egoFor(*q.stamp_s) : egos.newest();
+      const StampedEgoState* ego = q.stamp_s ? egoFor(*q.stamp_s, waited_out) : egos.newest();
       if (ego == nullptr) {
         if (!waited_out) {
           return;
@@ -246,12 +246,18 @@ struct PlannerNode::Impl {
     plan(l, ego);
   }
 
-  const StampedEgoState* egoFor(double stamp) const {
+  /// The ego state to plan a message stamped `stamp` from: the nearest within ego_match_s. Topics
+  /// are not ordered among themselves, so the limits (or map) can overtake their ego state: while
+  /// none matches, no newer one has come and the message has waited less than ego_wait_s, this
+  /// is nullptr (wait). After that, the newest state (nullptr only if none was ever received).
+  const StampedEgoState* egoFor(double stamp, bool waited_out) const {
     const StampedEgoState* best = egos.nearest(stamp);
     if (best != nullptr && std::abs(best->stamp_s - stamp) <= cfg.dds.ego_match_s) {
       return best;
     }
-    return egos.newest();  // no match: the newest state
+    const StampedEgoState* newest = egos.newest();
+    const bool ego_passed = newest != nullptr && newest->stamp_s > stamp + cfg.dds.ego_match_s;
+    return ego_passed || waited_out ? newest : nullptr;
   }
 
   /// Plans the queued limits in order; a head without any ego state waits (bounded).
@@ -259,10 +265,11 @@ struct PlannerNode::Impl {
     planReadyMaps();
     while (!queue.empty()) {
       const double stamp = queue.front().limits.header.stamp_s;
-      const StampedEgoState* ego = egoFor(stamp);
+      const bool waited_out =
+          Clock::now() - queue.front().arrived > std::chrono::duration<double>(cfg.dds.ego_wait_s);
+      const StampedEgoState* ego = egoFor(stamp, waited_out);
       if (ego == nullptr) {
-        if (Clock::now() - queue.front().arrived <=
-            std::chrono::duration<double>(cfg.dds.ego_wait_s)) {
+        if (!waited_out) {
           return;
         }
         guard.reject(topics::kSpeedLimits, "header.stamp: no ego state received to plan from (" +

@@ -6,8 +6,10 @@
 // dropped; a restarted planner first re-plans the TRANSIENT_LOCAL history, then resumes with the
 // next limits; planning takes a few ms, so that backlog clears at once). The start
 // state is s = limits.ego_s_m and the speed and acceleration of the ego state nearest the limits'
-// stamp (within ego_match_s; else the newest ego state), clamped as FramePipeline does, so the
-// profile equals FrameOutput::profile for the same frame.
+// stamp (within ego_match_s), clamped as FramePipeline does, so the profile equals
+// FrameOutput::profile for the same frame. Topics are not ordered among themselves: limits that
+// overtake their ego state wait for it (up to ego_wait_s of wall time, or until a newer ego state
+// shows none will match), then plan from the newest ego state.
 //
 // With dds.planner_input: risk_map the planner reads rt/occlusion_risk/grid and
 // rt/occlusion_risk/stop (same stamp) instead, samples the map along the scene's route (or the
