@@ -42,6 +42,7 @@ struct ReplayOptions {
   double wait_timeout_s = 30.0;
   int depth = 10;
   double settle_s = 0.5;
+  double linger_s = 1.0;
   std::vector<std::string> fault_texts;
 };
 
@@ -70,6 +71,12 @@ void addOptions(CLI::App& app, ReplayOptions& o) {
                  "[s] pause between the readers' match and the first frame: a BEST_EFFORT reader "
                  "drops the samples of a writer it has not discovered yet, and the two sides "
                  "finish discovery at different times")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
+  app.add_option("--linger", o.linger_s,
+                 "[s] keep the writers alive this long after the last frame (and its "
+                 "acknowledgements): a BEST_EFFORT reader acknowledges nothing, and a writer "
+                 "deleted right after its last write can take that frame's fragments with it")
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber);
   app.add_option("--fault", o.fault_texts,
@@ -240,6 +247,11 @@ int replay(const ReplayOptions& o) {
   // RELIABLE: let the readers acknowledge the tail before the writers go away.
   w_points.waitForAcks(std::chrono::seconds(10));
   w_ego.waitForAcks(std::chrono::seconds(10));
+  const auto linger_end = Clock::now() + std::chrono::duration_cast<Clock::duration>(
+                                             std::chrono::duration<double>(o.linger_s));
+  while (!stop.load() && Clock::now() < linger_end) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
   std::printf("srq-replay: published %zu frames of %s (%zu clouds) at %.2f Hz%s\n", published,
               rec.name.c_str(), n, o.rate_hz, stop.load() ? " (interrupted)" : "");
   return 0;

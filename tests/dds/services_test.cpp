@@ -945,7 +945,7 @@ TEST_F(DdsServices, MisregisteredSceneIsCountedAndPublishesTheStopLimit) {
     std::ofstream f(config_);
     f << "srq_config: " << test::kSrqYaml << "\n"
       << "dds:\n  domain_id: " << domain_ << "\n  partition: " << partition_ << "\n"
-      << "  ego_wait_s: 5.0\n  status_period_s: 0.5\n"
+      << "  ego_wait_s: 5.0\n  status_period_s: 0.5\n  sensor_reliability: reliable\n"
       << "scene:\n  recording: " << scene << "\n";
   }
   test::OutputCollector out(domain_, partition_);
