@@ -2,6 +2,13 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <functional>
+#include <limits>
+#include <optional>
+#include <queue>
+#include <utility>
+#include <vector>
 
 #include "nodes_impl.hpp"
 #include "scene_impl.hpp"
@@ -170,6 +177,119 @@ std::optional<StaticPvs> staticPvsFrom(const std::vector<IntersectingNode>& node
   return out;
 }
 
+namespace {
+
+/// Walking distance to the route over the pedestrian raster (paper eq. PPZ: the backward
+/// reachable set of the route within v_ped T_pred), on a window around the route stretch the
+/// approach lines cover. OCCUPIED cells cannot be walked; OCCLUDED and VISIBLE ones can (an
+/// unobserved cell cannot be shown blocked). A diagonal step needs both cells beside it free, so
+/// a facade the raster draws as a staircase of occupied cells is a wall, not a sieve.
+class PedestrianReach {
+ public:
+  PedestrianReach(const RiskScene::Impl& m, double s_begin_m, double s_end_m, double reach_m)
+      : grid_(*m.pedestrian_grid), reach_cells_(reach_m / grid_.geometry.resolution_m) {
+    const GridGeometry& gg = grid_.geometry;
+    const Route& route = *m.route;
+    const double ds = 0.5 * gg.resolution_m;
+    std::vector<std::pair<int, int>> seeds;
+    int x0 = gg.width, y0 = gg.height, x1 = -1, y1 = -1;
+    for (double s = std::max(0.0, s_begin_m); s <= std::min(route.length_m(), s_end_m) + 1e-9;
+         s += ds) {
+      const Position2d p = route.path().pointAt(std::min(s, route.length_m()));
+      const int cx = static_cast<int>(std::floor((p.x() - gg.origin_m.x()) / gg.resolution_m));
+      const int cy = static_cast<int>(std::floor((p.y() - gg.origin_m.y()) / gg.resolution_m));
+      seeds.emplace_back(cx, cy);
+      x0 = std::min(x0, cx);
+      y0 = std::min(y0, cy);
+      x1 = std::max(x1, cx);
+      y1 = std::max(y1, cy);
+    }
+    const int pad = static_cast<int>(std::ceil(reach_cells_)) + 2;
+    wx0_ = std::max(0, x0 - pad);
+    wy0_ = std::max(0, y0 - pad);
+    ww_ = std::min(gg.width, x1 + pad + 1) - wx0_;
+    wh_ = std::min(gg.height, y1 + pad + 1) - wy0_;
+    if (ww_ <= 0 || wh_ <= 0) {
+      ww_ = wh_ = 0;
+      return;
+    }
+    dist_.assign(static_cast<std::size_t>(ww_) * static_cast<std::size_t>(wh_), kFar);
+    using Item = std::pair<float, std::uint32_t>;
+    std::priority_queue<Item, std::vector<Item>, std::greater<>> open;
+    for (const auto& [cx, cy] : seeds) {
+      if (inWindow(cx, cy)) {
+        const std::uint32_t k = local(cx, cy);
+        if (dist_[k] != 0.0F) {
+          dist_[k] = 0.0F;
+          open.emplace(0.0F, k);
+        }
+      }
+    }
+    constexpr float kDiag = 1.41421356F;
+    while (!open.empty()) {
+      const auto [d, k] = open.top();
+      open.pop();
+      if (d > dist_[k]) {
+        continue;
+      }
+      const int lx = static_cast<int>(k % static_cast<std::uint32_t>(ww_));
+      const int ly = static_cast<int>(k / static_cast<std::uint32_t>(ww_));
+      for (int dy = -1; dy <= 1; ++dy) {
+        for (int dx = -1; dx <= 1; ++dx) {
+          if ((dx == 0 && dy == 0) || !walkable(lx + dx, ly + dy)) {
+            continue;
+          }
+          const bool diagonal = dx != 0 && dy != 0;
+          if (diagonal && (!walkable(lx + dx, ly) || !walkable(lx, ly + dy))) {
+            continue;
+          }
+          const float nd = d + (diagonal ? kDiag : 1.0F);
+          const std::uint32_t n = static_cast<std::uint32_t>((ly + dy) * ww_ + lx + dx);
+          if (nd < dist_[n] && nd <= static_cast<float>(reach_cells_) + 1.0F) {
+            dist_[n] = nd;
+            open.emplace(nd, n);
+          }
+        }
+      }
+    }
+  }
+
+  /// True when a pedestrian in raster cell (cx, cy) can reach the route within reach_m. Cells
+  /// outside the window or the raster were never observed: reachable.
+  bool reachable(int cx, int cy) const {
+    if (!inWindow(cx, cy)) {
+      return true;
+    }
+    return dist_[local(cx, cy)] <= static_cast<float>(reach_cells_) + 0.5F;
+  }
+
+ private:
+  static constexpr float kFar = std::numeric_limits<float>::infinity();
+  bool inWindow(int cx, int cy) const {
+    return cx >= wx0_ && cy >= wy0_ && cx < wx0_ + ww_ && cy < wy0_ + wh_;
+  }
+  std::uint32_t local(int cx, int cy) const {
+    return static_cast<std::uint32_t>((cy - wy0_) * ww_ + (cx - wx0_));
+  }
+  /// Window-local cell (lx, ly) is inside the window and not OCCUPIED.
+  bool walkable(int lx, int ly) const {
+    if (lx < 0 || ly < 0 || lx >= ww_ || ly >= wh_) {
+      return false;
+    }
+    const std::size_t g =
+        static_cast<std::size_t>(ly + wy0_) * static_cast<std::size_t>(grid_.geometry.width) +
+        static_cast<std::size_t>(lx + wx0_);
+    return grid_.cells[g] != CellState::kOccupied;
+  }
+
+  const VisibilityGrid& grid_;
+  double reach_cells_;
+  int wx0_ = 0, wy0_ = 0, ww_ = 0, wh_ = 0;
+  std::vector<float> dist_;
+};
+
+}  // namespace
+
 PedestrianZone pedestrianZone(RiskScene::Impl& m, bool set_based) {
   const RiskOptions& opt = *m.options;
   PedestrianZone z;
@@ -187,6 +307,11 @@ PedestrianZone pedestrianZone(RiskScene::Impl& m, bool set_based) {
   const double du = 0.5 * m.pedestrian_grid->geometry.resolution_m;
   const int n_u = std::max(1, static_cast<int>(std::ceil(z.reach_m / du)));
   const double s_end = std::min(route.length_m(), m.ego_s_m + m.filter_distance_m);
+  std::optional<PedestrianReach> reach;
+  if (opt.pedestrian_geodesic_reach) {
+    // The lines end on the route in [ego s, s_end]; a walk may reach the route a little outside.
+    reach.emplace(m, m.ego_s_m - z.reach_m, s_end + z.reach_m, z.reach_m);
+  }
   // Lines on the route-step grid (the same s as the route profile samples).
   for (long k = static_cast<long>(std::ceil(m.ego_s_m / step - 1e-9));
        static_cast<double>(k) * step <= s_end + 1e-9; ++k) {
@@ -221,6 +346,9 @@ PedestrianZone pedestrianZone(RiskScene::Impl& m, bool set_based) {
           occ = m.pedestrian_grid
                     ->cells[static_cast<std::size_t>(fy) * static_cast<std::size_t>(gg.width) +
                             static_cast<std::size_t>(fx)] == CellState::kOccluded;
+        }
+        if (occ && reach && !reach->reachable(static_cast<int>(fx), static_cast<int>(fy))) {
+          occ = false;  // walled in: no walk to the route within v_ped T_pred
         }
         if (occ && !in_run) {
           in_run = true;

@@ -20,6 +20,7 @@ void readRiskOptions(Section& sec, risk::RiskOptions& out) {
   sec.get("filter_time_s", out.filter_time_s);
   sec.get("filter_min_distance_m", out.filter_min_distance_m);
   sec.get("pedestrians_enabled", out.pedestrians_enabled);
+  sec.get("pedestrian_geodesic_reach", out.pedestrian_geodesic_reach);
   sec.get("route_step_m", out.route_step_m);
   sec.get("particle_count", out.particle_count);
   sec.get("particle_seed", out.particle_seed);

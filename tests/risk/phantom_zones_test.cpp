@@ -195,6 +195,7 @@ TEST(DynamicPvs, NoneForASideLaneFlowingAway) {
 // Street parking with a gap (diagram in test_utils.hpp).
 TEST(PedestrianZone, BehindParkedCarsAheadOfTheEgoUpToTheFilterDistance) {
   test::Scene sc = test::streetParkingScene();
+  sc.options.pedestrian_geodesic_reach = false;  // straight approach lines, walls or not
   const RiskScene scene(sc.map, sc.route, sc.grid, sc.ego, sc.options);
   const PedestrianZone z = phantomPedestrianZone(scene);
   const double reach = 6.0 / 3.6 * 3.0;
@@ -245,6 +246,95 @@ TEST(PedestrianZone, BehindParkedCarsAheadOfTheEgoUpToTheFilterDistance) {
   EXPECT_NEAR(z.lineRisk(*behind_a, reach), 0.279, 0.02);
   // Before the ego (x < 0) nothing is hidden, and no line starts behind the ego.
   EXPECT_EQ(lineAt(8.0), nullptr);
+}
+
+// With the geodesic reach (the default) a phantom must walk around the parked cars (y in
+// [-3.75, -2]) to the route (y = 0) within v_ped T = 5 m. Behind the middle of car A (x in [5, 10])
+// the walk past its end is at least 2 m + 3.75 m; 0.5 m from its end it is about 0.56 + 3.75 m.
+TEST(PedestrianZone, GeodesicReachWalksAroundTheParkedCars) {
+  test::Scene sc = test::streetParkingScene();
+  const RiskScene geodesic_scene(sc.map, sc.route, sc.grid, sc.ego, sc.options);
+  const PedestrianZone geo = phantomPedestrianZone(geodesic_scene);
+  sc.options.pedestrian_geodesic_reach = false;
+  const RiskScene straight_scene(sc.map, sc.route, sc.grid, sc.ego, sc.options);
+  const PedestrianZone straight = phantomPedestrianZone(straight_scene);
+  auto lineAt = [](const PedestrianZone& z, double route_s) -> const PedestrianLine* {
+    for (const auto& l : z.lines) {
+      if (std::abs(l.route_s_m - route_s) < 1e-6) {
+        return &l;
+      }
+    }
+    return nullptr;
+  };
+  auto hidden = [](const PedestrianLine* l) {
+    double sum = 0.0;
+    for (const PedestrianRun& r : l != nullptr ? l->runs : std::vector<PedestrianRun>{}) {
+      sum += r.u_end_m - r.u_start_m;
+    }
+    return sum;
+  };
+  const double reach = 6.0 / 3.6 * 3.0;
+  // Behind the middle of car A (x = 7.5, 8): walled in.
+  ASSERT_NE(lineAt(straight, 18.0), nullptr);
+  EXPECT_EQ(lineAt(geo, 17.5), nullptr);
+  EXPECT_EQ(lineAt(geo, 18.0), nullptr);
+  // 0.5 m from its end (x = 9.5): hidden from the car's far side (3.75 m) out to the reach, as
+  // straight; the farthest cells (walk 0.5 + ... > 5 m) drop off.
+  const PedestrianLine* near_end = lineAt(geo, 19.5);
+  ASSERT_NE(near_end, nullptr);
+  ASSERT_EQ(near_end->runs.size(), 1U);
+  EXPECT_NEAR(reach - near_end->runs[0].u_end_m, 3.75, 0.15);
+  EXPECT_GT(hidden(near_end), 0.5);
+  EXPECT_LE(hidden(near_end), hidden(lineAt(straight, 19.5)) + 1e-9);
+  // In the 12 m gap between cars A and B (x = 21) nothing walls the sidewalk in: the same runs.
+  const PedestrianLine* gap = lineAt(geo, 31.0);
+  ASSERT_NE(gap, nullptr);
+  EXPECT_NEAR(hidden(gap), hidden(lineAt(straight, 31.0)), 1e-9);
+  // The walk only removes phantom space: every geodesic line is a straight one, with no more.
+  for (const PedestrianLine& l : geo.lines) {
+    const PedestrianLine* st = lineAt(straight, l.route_s_m);
+    ASSERT_NE(st, nullptr) << "route s " << l.route_s_m;
+    EXPECT_LE(hidden(&l), hidden(st) + 1e-9) << "route s " << l.route_s_m;
+  }
+  EXPECT_LT(geo.lines.size(), straight.lines.size());
+}
+
+// A pedestrian-sized pocket enclosed by occupied cells (a courtyard behind a closed wall) next to
+// the route: occluded, within the straight reach, but no walk leads out of it.
+TEST(PedestrianZone, AWalledInPocketIsNoPhantomSpace) {
+  test::Scene sc = test::streetParkingScene();
+  VisibilityGrid& g = sc.grid;
+  const GridGeometry& gg = g.geometry;
+  // Clear the cars (a seen sidewalk), then a one-cell wall ring around x in [14, 16], y in
+  // [-4.6, -2.4] with an occluded inside.
+  for (CellState& c : g.cells) {
+    c = CellState::kVisible;
+  }
+  const CellIndex lo = *gg.cellOf(Position2d(14.0, -4.6));
+  const CellIndex hi = *gg.cellOf(Position2d(16.0, -2.4));
+  for (int cy = lo.y(); cy <= hi.y(); ++cy) {
+    for (int cx = lo.x(); cx <= hi.x(); ++cx) {
+      const bool ring = cx == lo.x() || cx == hi.x() || cy == lo.y() || cy == hi.y();
+      g.cells[static_cast<std::size_t>(cy * gg.width + cx)] =
+          ring ? CellState::kOccupied : CellState::kOccluded;
+    }
+  }
+  const RiskScene geodesic_scene(sc.map, sc.route, sc.grid, sc.ego, sc.options);
+  EXPECT_TRUE(phantomPedestrianZone(geodesic_scene).lines.empty());
+  sc.options.pedestrian_geodesic_reach = false;
+  const RiskScene straight_scene(sc.map, sc.route, sc.grid, sc.ego, sc.options);
+  const PedestrianZone straight = phantomPedestrianZone(straight_scene);
+  ASSERT_FALSE(straight.lines.empty());  // 2.6-4.4 m from the route: inside the 5 m reach
+  for (const PedestrianLine& l : straight.lines) {
+    EXPECT_GT(l.route_s_m, 24.0 - 1e-9);
+    EXPECT_LT(l.route_s_m, 26.0 + 1e-9);
+  }
+  // A one-cell door in the wall toward the route opens it again.
+  g.cells[static_cast<std::size_t>(hi.y() * gg.width + (lo.x() + hi.x()) / 2)] =
+      CellState::kVisible;
+  sc.options.pedestrian_geodesic_reach = true;
+  const RiskScene opened(sc.map, sc.route, sc.grid, sc.ego, sc.options);
+  EXPECT_FALSE(phantomPedestrianZone(opened).lines.empty());
 }
 
 TEST(PedestrianZone, DisabledByOption) {

@@ -106,6 +106,7 @@ TEST(AssessRisk, LeadVehicleStopsBeforeTheHiddenLane) {
 
 TEST(AssessRisk, StreetParkingPedestrianRiskBehindTheCars) {
   test::Scene sc = test::streetParkingScene();
+  sc.options.pedestrian_geodesic_reach = false;  // the straight law, by hand below
   const RiskResult r = assessRisk(sc.map, sc.route, sc.grid, sc.ego, sc.options);
   EXPECT_TRUE(r.dynamic_pvs.empty());
   const RouteRiskProfile& prof = r.route_profile;

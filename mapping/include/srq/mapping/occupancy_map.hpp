@@ -26,7 +26,7 @@ enum class FreeSpaceMode {
 };
 
 struct OctoMapOptions {
-  /// [m] OcTree leaf size (issue default 0.2 m).
+  /// [m] OcTree leaf size (0.2 m: a pedestrian is two to three leaves wide).
   double resolution_m = 0.2;
   /// [m] rays longer than this are truncated (endpoint not marked occupied), as insertPointCloud.
   double max_range_m = 50.0;

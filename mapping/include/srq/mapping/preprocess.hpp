@@ -18,7 +18,7 @@ struct PreprocessOptions {
   /// [m] points closer than this (3D distance to the sensor origin) are dropped; 0 = off.
   double min_range_m = 0.0;
   /// [m] points farther than this (3D distance to the sensor origin) are dropped; matches the
-  /// OctoMap insertion range (issue: 50 m).
+  /// OctoMap insertion range (50 m: the visibility raster reaches as far each way).
   double max_range_m = 50.0;
 
   /// Ego body box, axis-aligned in the cloud frame and RELATIVE TO THE SENSOR ORIGIN [m]: points

@@ -41,12 +41,13 @@
 namespace srq::mapping {
 
 struct VisibilityOptions {
-  /// [m] raster extent along map x / y, centred on the sensor (issue: 100 m x 100 m).
+  /// [m] raster extent along map x / y, centred on the sensor (100 m x 100 m: the 50 m sensor range
+  /// each way).
   double size_x_m = 100.0;
   double size_y_m = 100.0;
-  /// [m/cell] raster resolution (issue: 0.2 m, = OctoMap resolution).
+  /// [m/cell] raster resolution (0.2 m, = the OctoMap resolution).
   double resolution_m = 0.2;
-  /// [m] obstacle height band above the local ground (issue: 0.3-2.5 m): lower voxels are curbs
+  /// [m] obstacle height band above the local ground (0.3-2.5 m): lower voxels are curbs
   /// and ground noise, higher ones overhangs (trees, signs) a car sees under.
   double height_min_m = 0.3;
   double height_max_m = 2.5;
