@@ -62,7 +62,7 @@ risk:
   filter_time_s: 5.0           # [s] drop PVS / pedestrians whose conflict lies beyond this time at the ego speed (paper IV-D filter)
   filter_min_distance_m: 25.0  # [m] lower bound of that filter distance (a stopped ego still sees nearby risk)
   pedestrians_enabled: true    # [bool] assess phantom pedestrians (paper IV-B-3)
-  pedestrian_geodesic_reach: true  # [bool] a phantom pedestrian must walk to the route around OCCUPIED cells within v_ped T_pred (true; false: straight lines through walls)
+  pedestrian_geodesic_reach: false  # [bool] true: a phantom pedestrian must walk to the route around OCCUPIED cells within v_ped T_pred; false: straight approach lines, walls or not (false)
   route_step_m: 0.5            # [m] step of the route risk profile and of the pedestrian approach lines
   particle_count: 40000        # [-] particle baseline: N_k (paper V-D: N_k <= 4e4)
   particle_seed: 1             # [-] particle baseline: random seed (deterministic results)

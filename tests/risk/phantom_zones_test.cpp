@@ -195,7 +195,7 @@ TEST(DynamicPvs, NoneForASideLaneFlowingAway) {
 // Street parking with a gap (diagram in test_utils.hpp).
 TEST(PedestrianZone, BehindParkedCarsAheadOfTheEgoUpToTheFilterDistance) {
   test::Scene sc = test::streetParkingScene();
-  sc.options.pedestrian_geodesic_reach = false;  // straight approach lines, walls or not
+  sc.options.pedestrian_geodesic_reach = false;  // the default: straight lines, walls or not
   const RiskScene scene(sc.map, sc.route, sc.grid, sc.ego, sc.options);
   const PedestrianZone z = phantomPedestrianZone(scene);
   const double reach = 6.0 / 3.6 * 3.0;
@@ -248,11 +248,12 @@ TEST(PedestrianZone, BehindParkedCarsAheadOfTheEgoUpToTheFilterDistance) {
   EXPECT_EQ(lineAt(8.0), nullptr);
 }
 
-// With the geodesic reach (the default) a phantom must walk around the parked cars (y in
+// With the geodesic reach a phantom must walk around the parked cars (y in
 // [-3.75, -2]) to the route (y = 0) within v_ped T = 5 m. Behind the middle of car A (x in [5, 10])
 // the walk past its end is at least 2 m + 3.75 m; 0.5 m from its end it is about 0.56 + 3.75 m.
 TEST(PedestrianZone, GeodesicReachWalksAroundTheParkedCars) {
   test::Scene sc = test::streetParkingScene();
+  sc.options.pedestrian_geodesic_reach = true;
   const RiskScene geodesic_scene(sc.map, sc.route, sc.grid, sc.ego, sc.options);
   const PedestrianZone geo = phantomPedestrianZone(geodesic_scene);
   sc.options.pedestrian_geodesic_reach = false;
@@ -303,6 +304,7 @@ TEST(PedestrianZone, GeodesicReachWalksAroundTheParkedCars) {
 // the route: occluded, within the straight reach, but no walk leads out of it.
 TEST(PedestrianZone, AWalledInPocketIsNoPhantomSpace) {
   test::Scene sc = test::streetParkingScene();
+  sc.options.pedestrian_geodesic_reach = true;
   VisibilityGrid& g = sc.grid;
   const GridGeometry& gg = g.geometry;
   // Clear the cars (a seen sidewalk), then a one-cell wall ring around x in [14, 16], y in

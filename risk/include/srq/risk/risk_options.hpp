@@ -113,12 +113,14 @@ struct RiskOptions {
 
   /// Assess phantom pedestrians (paper IV-B-3, IV-D-3).
   bool pedestrians_enabled = true;
-  /// A phantom pedestrian counts only where it can walk to the route within v_ped T_pred through
-  /// cells that are not OCCUPIED (the backward reachable set of the route on the raster, paper
-  /// eq. PPZ), so the unseen inside of a building or van behind the facade the lidar saw is no
-  /// phantom space unless a way around it is short enough. False: every OCCLUDED cell on a
-  /// straight approach line within v_ped T_pred of the route counts, walls or not.
-  bool pedestrian_geodesic_reach = true;
+  /// True: a phantom pedestrian counts only where it can walk to the route within v_ped T_pred
+  /// through cells that are not OCCUPIED (the route's backward reachable set on the raster), so
+  /// the unseen inside of a building or van behind the facade a lidar saw is no phantom space
+  /// unless a way around is short enough. False (default, the paper's eq. PPZ as drawn): every
+  /// OCCLUDED cell on a straight approach line within v_ped T_pred counts, walls or not. Not the
+  /// default because, at the frozen pedestrian thresholds, footprint sensing in the street-parking
+  /// scenario then drives past the vans fast enough to collide (eval/README.md).
+  bool pedestrian_geodesic_reach = false;
   /// [m] step of the route risk profile and of the pedestrian approach lines (one per step).
   double route_step_m = 0.5;
 
