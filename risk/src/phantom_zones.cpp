@@ -192,10 +192,15 @@ class PedestrianReach {
     const Route& route = *m.route;
     const double ds = 0.5 * gg.resolution_m;
     std::vector<std::pair<int, int>> seeds;
-    int x0 = gg.width, y0 = gg.height, x1 = -1, y1 = -1;
-    for (double s = std::max(0.0, s_begin_m); s <= std::min(route.length_m(), s_end_m) + 1e-9;
-         s += ds) {
-      const Position2d p = route.path().pointAt(std::min(s, route.length_m()));
+    int x0 = gg.width;
+    int y0 = gg.height;
+    int x1 = -1;
+    int y1 = -1;
+    const double s0 = std::max(0.0, s_begin_m);
+    const double s1 = std::min(route.length_m(), s_end_m);
+    const long n_seeds = s1 >= s0 ? std::lround(std::ceil((s1 - s0) / ds)) : -1;
+    for (long i = 0; i <= n_seeds; ++i) {
+      const Position2d p = route.path().pointAt(std::min(s0 + static_cast<double>(i) * ds, s1));
       const int cx = static_cast<int>(std::floor((p.x() - gg.origin_m.x()) / gg.resolution_m));
       const int cy = static_cast<int>(std::floor((p.y() - gg.origin_m.y()) / gg.resolution_m));
       seeds.emplace_back(cx, cy);
@@ -244,7 +249,7 @@ class PedestrianReach {
             continue;
           }
           const float nd = d + (diagonal ? kDiag : 1.0F);
-          const std::uint32_t n = static_cast<std::uint32_t>((ly + dy) * ww_ + lx + dx);
+          const auto n = static_cast<std::uint32_t>((ly + dy) * ww_ + lx + dx);
           if (nd < dist_[n] && nd <= static_cast<float>(reach_cells_) + 1.0F) {
             dist_[n] = nd;
             open.emplace(nd, n);
