@@ -655,8 +655,11 @@ TEST_F(DdsServices, OdometryEgoInputDrivesPerceptionAndMalformedOdometryIsReject
     m.vx_mps = f.speed_mps;
     return m;
   };
-  // Best effort: a frame whose sample was lost is replaced by the next one.
+  // Best effort: a frame whose sample was lost is replaced by the next one. The next frame goes
+  // out only after 5 s without an output, so a slow (sanitized) service builds no backlog that
+  // the stamps of the second phase, 1 s ahead, would make stale.
   double stamp = 300.0;
+  std::uint64_t frames_written = 0;
   auto serveGoodFrame = [&] {
     const std::size_t before = out.limits.size();
     return out.spinUntil(
@@ -669,12 +672,19 @@ TEST_F(DdsServices, OdometryEgoInputDrivesPerceptionAndMalformedOdometryIsReject
           w_odom.write(om.view());
           PointCloud2Message cm = toPointCloud2(cloud, {stamp, "base_link"});
           w_points.write(cm.view());
-          out.spinOnce(500ms);
-          return false;
+          ++frames_written;
+          return out.spinUntil([&] { return out.limits.size() > before; }, 5s);
         },
         kServiceTimeout);
   };
   ASSERT_TRUE(serveGoodFrame()) << perception->log();
+  // Every sample written so far taken (or lost) before the malformed ones follow.
+  out.spinUntil(
+      [&] {
+        const auto* st = out.lastStatus("srq_perception");
+        return st != nullptr && st->received >= 2 * frames_written;
+      },
+      10s);
   ASSERT_TRUE(out.spinUntil([&] { return out.lastStatus("srq_perception") != nullptr; }, 10s));
   const std::uint64_t rejected_before = out.lastStatus("srq_perception")->rejected;
   const std::uint64_t published_before = out.limits.size();
