@@ -186,8 +186,9 @@ std::size_t publish(const srq::services::Recording& rec, ReplayClouds& clouds,
     const std::size_t k = st.frame;
     const std::size_t i = k % n;
     const srq::services::RecordingFrame& f = rec.frames[i];
+    const std::size_t loop = k / n;  // how many times the recording has played before
     const double stamp =
-        o.restamp ? srq::wallNow() : f.stamp_s + loop_shift_s * static_cast<double>(k / n);
+        o.restamp ? srq::wallNow() : f.stamp_s + loop_shift_s * static_cast<double>(loop);
     srq::dds::StampedEgoState ego;
     ego.stamp_s = stamp;
     ego.pose_map = f.ego_pose_map;
