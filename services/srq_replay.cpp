@@ -248,13 +248,15 @@ int replay(const ReplayOptions& o) {
   // RELIABLE: let the readers acknowledge the tail before the writers go away.
   w_points.waitForAcks(std::chrono::seconds(10));
   w_ego.waitForAcks(std::chrono::seconds(10));
+  // The summary before the linger: a script that reads it need not wait for the linger.
+  std::printf("srq-replay: published %zu frames of %s (%zu clouds) at %.2f Hz%s\n", published,
+              rec.name.c_str(), n, o.rate_hz, stop.load() ? " (interrupted)" : "");
+  std::fflush(stdout);
   const auto linger_end = Clock::now() + std::chrono::duration_cast<Clock::duration>(
                                              std::chrono::duration<double>(o.linger_s));
   while (!stop.load() && Clock::now() < linger_end) {
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
   }
-  std::printf("srq-replay: published %zu frames of %s (%zu clouds) at %.2f Hz%s\n", published,
-              rec.name.c_str(), n, o.rate_hz, stop.load() ? " (interrupted)" : "");
   return 0;
 }
 
