@@ -201,8 +201,9 @@ class PedestrianReach {
     const long n_seeds = s1 >= s0 ? std::lround(std::ceil((s1 - s0) / ds)) : -1;
     for (long i = 0; i <= n_seeds; ++i) {
       const Position2d p = route.path().pointAt(std::min(s0 + static_cast<double>(i) * ds, s1));
-      const int cx = static_cast<int>(std::floor((p.x() - gg.origin_m.x()) / gg.resolution_m));
-      const int cy = static_cast<int>(std::floor((p.y() - gg.origin_m.y()) / gg.resolution_m));
+      const CellIndex c = gg.cellOfUnchecked(p);
+      const int cx = c.x();
+      const int cy = c.y();
       seeds.emplace_back(cx, cy);
       x0 = std::min(x0, cx);
       y0 = std::min(y0, cy);

@@ -137,14 +137,12 @@ struct PerceptionNode::Impl {
     while (!pending.empty()) {
       Pending& p = pending.front();
       const double stamp = p.cloud.header.stamp_s;
-      const StampedEgoState* ego = egos.nearest(stamp);
-      const bool matched = ego != nullptr && std::abs(ego->stamp_s - stamp) <= cfg.dds.ego_match_s;
-      if (!matched) {
-        const StampedEgoState* newest = egos.newest();
-        const bool ego_passed = newest != nullptr && newest->stamp_s > stamp + cfg.dds.ego_match_s;
+      const StampedEgoState* matched = egos.matching(stamp, cfg.dds.ego_match_s);
+      if (matched == nullptr) {
+        const StampedEgoState* ego = egos.nearest(stamp);
         const bool timed_out =
             Clock::now() - p.arrived > std::chrono::duration<double>(cfg.dds.ego_wait_s);
-        if (!ego_passed && !timed_out) {
+        if (!egos.passed(stamp, cfg.dds.ego_match_s) && !timed_out) {
           return;  // the ego state may still come
         }
         guard.reject(
@@ -157,7 +155,7 @@ struct PerceptionNode::Impl {
         status_dirty = true;
         continue;
       }
-      const StampedEgoState e = *ego;
+      const StampedEgoState e = *matched;
       StampedCloud cloud = std::move(p.cloud);
       pending.pop_front();
       processFrame(std::move(cloud), e);

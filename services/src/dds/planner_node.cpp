@@ -177,8 +177,7 @@ struct PlannerNode::Impl {
   void planReadyMaps() {
     while (!maps.empty()) {
       QueuedMap& q = maps.front();
-      const bool waited_out =
-          Clock::now() - q.arrived > std::chrono::duration<double>(cfg.dds.ego_wait_s);
+      const bool waited_out = waitedOut(q.arrived);
       const StampedEgoState* ego = q.stamp_s ? egoFor(*q.stamp_s, waited_out) : egos.newest();
       if (ego == nullptr) {
         if (!waited_out) {
@@ -251,13 +250,15 @@ struct PlannerNode::Impl {
   /// none matches, no newer one has come and the message has waited less than ego_wait_s, this
   /// is nullptr (wait). After that, the newest state (nullptr only if none was ever received).
   const StampedEgoState* egoFor(double stamp, bool waited_out) const {
-    const StampedEgoState* best = egos.nearest(stamp);
-    if (best != nullptr && std::abs(best->stamp_s - stamp) <= cfg.dds.ego_match_s) {
-      return best;
+    if (const StampedEgoState* e = egos.matching(stamp, cfg.dds.ego_match_s)) {
+      return e;
     }
-    const StampedEgoState* newest = egos.newest();
-    const bool ego_passed = newest != nullptr && newest->stamp_s > stamp + cfg.dds.ego_match_s;
-    return ego_passed || waited_out ? newest : nullptr;
+    return egos.passed(stamp, cfg.dds.ego_match_s) || waited_out ? egos.newest() : nullptr;
+  }
+
+  /// True when a message that arrived at `arrived` has waited ego_wait_s for its ego state.
+  bool waitedOut(Clock::time_point arrived) const {
+    return Clock::now() - arrived > std::chrono::duration<double>(cfg.dds.ego_wait_s);
   }
 
   /// Plans the queued limits in order; a head without any ego state waits (bounded).
@@ -265,8 +266,7 @@ struct PlannerNode::Impl {
     planReadyMaps();
     while (!queue.empty()) {
       const double stamp = queue.front().limits.header.stamp_s;
-      const bool waited_out =
-          Clock::now() - queue.front().arrived > std::chrono::duration<double>(cfg.dds.ego_wait_s);
+      const bool waited_out = waitedOut(queue.front().arrived);
       const StampedEgoState* ego = egoFor(stamp, waited_out);
       if (ego == nullptr) {
         if (!waited_out) {

@@ -36,6 +36,18 @@ class EgoHistory {
     return best;
   }
 
+  /// The nearest state if it lies within match_s of stamp_s; nullptr otherwise.
+  const StampedEgoState* matching(double stamp_s, double match_s) const {
+    const StampedEgoState* best = nearest(stamp_s);
+    return best != nullptr && std::abs(best->stamp_s - stamp_s) <= match_s ? best : nullptr;
+  }
+
+  /// True once a state newer than stamp_s + match_s has come: ego states arrive in stamp order, so
+  /// no state matching stamp_s will follow.
+  bool passed(double stamp_s, double match_s) const {
+    return !states_.empty() && states_.back().stamp_s > stamp_s + match_s;
+  }
+
   /// The last state received; nullptr if none.
   const StampedEgoState* newest() const { return states_.empty() ? nullptr : &states_.back(); }
 
