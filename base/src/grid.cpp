@@ -1,6 +1,7 @@
 #include "srq/base/grid.hpp"
 
 #include <algorithm>
+#include <cstddef>
 
 namespace srq {
 
@@ -24,6 +25,29 @@ std::size_t VisibilityGrid::count(CellState s) const {
 
 FloatGrid FloatGrid::zeros(const GridGeometry& geometry) {
   return FloatGrid{geometry, std::vector<float>(geometry.cellCount(), 0.0F)};
+}
+
+GridGeometry CellWindow::geometryIn(const GridGeometry& g) const {
+  GridGeometry w;
+  w.resolution_m = g.resolution_m;
+  w.width = width();
+  w.height = height();
+  w.origin_m = g.origin_m + g.resolution_m * Position2d(lo.x(), lo.y());
+  return w;
+}
+
+FloatGrid cropGrid(const FloatGrid& grid, CellWindow window) {
+  const GridGeometry& g = grid.geometry;
+  window.lo = window.lo.max(CellIndex(0, 0));
+  window.hi = window.hi.min(CellIndex(g.width - 1, g.height - 1));
+  FloatGrid out{window.geometryIn(g), {}};
+  out.values.reserve(out.geometry.cellCount());
+  for (int y = window.lo.y(); y <= window.hi.y() && !window.empty(); ++y) {
+    const auto row =
+        grid.values.begin() + static_cast<std::ptrdiff_t>(g.linearIndex({window.lo.x(), y}));
+    out.values.insert(out.values.end(), row, row + window.width());
+  }
+  return out;
 }
 
 }  // namespace srq

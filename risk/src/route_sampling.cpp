@@ -91,6 +91,50 @@ void checkLayer(const RiskGridLayers& grid, const std::vector<float>& v, const c
   }
 }
 
+// The route samples s_k = k step (as computeRouteProfile lays them out) and at each the
+// corridor's points c_k + d n_k, d = 0, then every half cell out to +-w, and +-w itself: what
+// sampleRouteRisk() reads and routeSamplingWindow() bounds.
+class Corridor {
+ public:
+  Corridor(const Polyline& path, const RouteSamplingOptions& options, double resolution_m)
+      : path_(path),
+        step_m_(options.step_m),
+        samples_(static_cast<std::size_t>(std::floor(path.length_m() / options.step_m + 1e-9)) +
+                 1) {
+    offsets_.push_back(0.0);
+    const double w = options.corridor_half_width_m;
+    if (w > 0.0) {
+      const double h = 0.5 * resolution_m;
+      const auto n = static_cast<int>(std::ceil(w / h));
+      for (int j = 1; j <= n; ++j) {
+        const double d = std::min(w, j * h);
+        offsets_.push_back(d);
+        offsets_.push_back(-d);
+      }
+    }
+  }
+
+  std::size_t samples() const { return samples_; }
+  double s(std::size_t k) const { return static_cast<double>(k) * step_m_; }
+  const std::vector<double>& offsets() const { return offsets_; }
+  /// Sample k's corridor points, in offsets() order.
+  void points(std::size_t k, std::vector<Position2d>& out) const {
+    const Position2d c = path_.pointAt(s(k));
+    const Vector2d t = path_.tangentAt(s(k));
+    const Vector2d nrm(-t.y(), t.x());
+    out.clear();
+    for (const double d : offsets_) {
+      out.emplace_back(c + d * nrm);
+    }
+  }
+
+ private:
+  const Polyline& path_;
+  double step_m_;
+  std::size_t samples_;
+  std::vector<double> offsets_;
+};
+
 }  // namespace
 
 const char* toString(GridInterpolation i) {
@@ -145,23 +189,10 @@ RouteRiskProfile sampleRouteRisk(const RiskGridLayers& grid, const Polyline& pat
   }
   const LayerReader rv(grid.geometry, veh, options.interpolation);
   const LayerReader rp(grid.geometry, ped, options.interpolation);
-
-  // Lateral offsets of the corridor: 0, then every half cell out to +-w, and +-w itself.
-  std::vector<double> offsets{0.0};
-  const double w = options.corridor_half_width_m;
-  if (w > 0.0) {
-    const double h = 0.5 * grid.geometry.resolution_m;
-    const auto n = static_cast<int>(std::ceil(w / h));
-    for (int j = 1; j <= n; ++j) {
-      const double d = std::min(w, j * h);
-      offsets.push_back(d);
-      offsets.push_back(-d);
-    }
-  }
+  const Corridor corridor(path, options, grid.geometry.resolution_m);
 
   RouteRiskProfile prof;
-  const double step = options.step_m;
-  const auto n = static_cast<std::size_t>(std::floor(path.length_m() / step + 1e-9)) + 1;
+  const std::size_t n = corridor.samples();
   prof.s_m.resize(n);
   prof.vehicle_risk.assign(n, 0.0);
   prof.pedestrian_risk.assign(n, 0.0);
@@ -169,16 +200,15 @@ RouteRiskProfile sampleRouteRisk(const RiskGridLayers& grid, const Polyline& pat
   if (covered != nullptr) {
     covered->assign(n, true);
   }
+  std::vector<Position2d> points;
   for (std::size_t k = 0; k < n; ++k) {
-    const double s = static_cast<double>(k) * step;
+    const double s = corridor.s(k);
     prof.s_m[k] = s;
-    const Position2d c = path.pointAt(s);
-    const Vector2d t = path.tangentAt(s);
-    const Vector2d nrm(-t.y(), t.x());
+    corridor.points(k, points);
     double v = 0.0;
     double p = 0.0;
-    for (double d : offsets) {
-      const Position2d q = c + d * nrm;
+    for (std::size_t j = 0; j < points.size(); ++j) {
+      const Position2d& q = points[j];
       const auto a = rv.at(q);
       const auto b = rp.at(q);
       if ((!a || !b) && covered != nullptr) {
@@ -191,7 +221,7 @@ RouteRiskProfile sampleRouteRisk(const RiskGridLayers& grid, const Polyline& pat
         throw ValidationError(
             format("risk grid: route s %.2f m (offset %.2f m) at (%.2f, %.2f) is outside the grid "
                    "[%.2f, %.2f] x [%.2f, %.2f]",
-                   s, d, q.x(), q.y(), grid.geometry.origin_m.x(),
+                   s, corridor.offsets()[j], q.x(), q.y(), grid.geometry.origin_m.x(),
                    grid.geometry.origin_m.x() + grid.geometry.width * grid.geometry.resolution_m,
                    grid.geometry.origin_m.y(),
                    grid.geometry.origin_m.y() + grid.geometry.height * grid.geometry.resolution_m));
@@ -204,6 +234,44 @@ RouteRiskProfile sampleRouteRisk(const RiskGridLayers& grid, const Polyline& pat
     prof.risk[k] = v + p;
   }
   return prof;
+}
+
+CellWindow routeSamplingWindow(const GridGeometry& grid, const Polyline& path,
+                               const RouteSamplingOptions& options, double margin_m) {
+  std::string why;
+  if (!options.IsValid(&why)) {
+    throw InvalidArgument("routeSamplingWindow: " + why);
+  }
+  if (path.empty()) {
+    throw InvalidArgument("routeSamplingWindow: empty route path");
+  }
+  if (!(std::isfinite(margin_m) && margin_m >= 0.0)) {
+    throw InvalidArgument("routeSamplingWindow: margin_m must be a finite value >= 0");
+  }
+  const Corridor corridor(path, options, grid.resolution_m);
+  // One cell more than the margin: bilinear reads the centres around a point, which lie at
+  // most one cell from the cell containing it.
+  const int pad = 1 + static_cast<int>(std::ceil(margin_m / grid.resolution_m));
+  CellIndex lo(std::numeric_limits<int>::max(), std::numeric_limits<int>::max());
+  CellIndex hi(std::numeric_limits<int>::min(), std::numeric_limits<int>::min());
+  std::vector<Position2d> points;
+  for (std::size_t k = 0; k < corridor.samples(); ++k) {
+    corridor.points(k, points);
+    for (const Position2d& q : points) {
+      const CellIndex c = grid.cellOfUnchecked(q);
+      if (grid.contains(c)) {
+        lo = lo.min(c);
+        hi = hi.max(c);
+      }
+    }
+  }
+  CellWindow w;
+  if (lo.x() > hi.x()) {
+    return w;  // the corridor never enters the grid
+  }
+  w.lo = (lo - pad).max(CellIndex(0, 0));
+  w.hi = (hi + pad).min(CellIndex(grid.width - 1, grid.height - 1));
+  return w;
 }
 
 }  // namespace srq::risk

@@ -23,8 +23,11 @@ dds:
     child_frame_id: base_link    # [-] required child_frame_id, the rear-axle vehicle frame (base_link)
   costmap_full_scale_risk: 10.0  # [risk] risk drawn as cost 100 on rt/occlusion_risk/costmap (10.0)
   publish_speed_limits: true     # [bool] perception: publish rt/speed_limits; false with a planner on the risk map (true)
-  planner_input: limits          # [-] planner: limits (rt/speed_limits) | risk_map (rt/occlusion_risk/grid + /stop, sampled along the scene's route; docs/route_sampling.md) (limits)
-  risk_map_corridor_half_width_m: 0.1  # [m] planner, risk_map: half-width of the corridor the map is sampled over (0.1)
+  planner_input: limits          # [-] planner: limits (rt/speed_limits) | risk_map (risk_map_topic + rt/occlusion_risk/stop, sampled along the scene's route; docs/route_sampling.md) (limits)
+  risk_map_corridor_half_width_m: 0.1  # [m] planner, risk_map: half-width of the corridor the map is sampled over; perception crops the route grid to it (0.1)
+  publish_route_grid: true       # [bool] perception: publish rt/occlusion_risk/route_grid, the class risk layers over the route corridor, every frame (true)
+  route_grid_margin_m: 1.0       # [m] perception: the route grid reaches this far beyond the corridor (1.0)
+  risk_map_topic: rt/occlusion_risk/route_grid  # [-] planner, risk_map: GridMap topic it plans from; rt/occlusion_risk/grid for the whole map (rt/occlusion_risk/route_grid)
 
 scene:                           # perception, and the planner with planner_input: risk_map
   # Lane map, route, sensor mounting, cloud frame and ego footprint from a recording manifest

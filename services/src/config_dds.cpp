@@ -82,6 +82,12 @@ std::optional<FieldError> DdsServiceOptions::Validate() const {
   if (!(std::isfinite(risk_map_corridor_half_width_m) && risk_map_corridor_half_width_m >= 0.0)) {
     return FieldError{"risk_map_corridor_half_width_m", "must be a finite value >= 0"};
   }
+  if (!(std::isfinite(route_grid_margin_m) && route_grid_margin_m >= 0.0)) {
+    return FieldError{"route_grid_margin_m", "must be a finite value >= 0"};
+  }
+  if (risk_map_topic.empty()) {
+    return FieldError{"risk_map_topic", "must not be empty"};
+  }
   return std::nullopt;
 }
 
@@ -114,6 +120,9 @@ void readDdsServiceOptions(config::Section& sec, DdsServiceOptions& out) {
   sec.get("publish_speed_limits", out.publish_speed_limits);
   sec.get("planner_input", out.planner_input);
   sec.get("risk_map_corridor_half_width_m", out.risk_map_corridor_half_width_m);
+  sec.get("publish_route_grid", out.publish_route_grid);
+  sec.get("route_grid_margin_m", out.route_grid_margin_m);
+  sec.get("risk_map_topic", out.risk_map_topic);
   sec.finish();
   sec.requireValid(out);
 }

@@ -505,6 +505,31 @@ TEST(DdsGridMap, FromGridMapRoundTripsTheRiskLayers) {
   EXPECT_THROW((void)toGridMap(s.vis, s.risk, {7.0, "map"}, &veh, nullptr), InvalidArgument);
 }
 
+// The route grid: the class layers of the window only, placed by the window, read back by
+// fromGridMap as the cropped raster.
+TEST(DdsGridMap, RouteGridCarriesTheWindowOfTheClassLayers) {
+  SmallRasters s;  // 3 x 2 cells of 0.5 m from (10, 20)
+  FloatGrid veh = s.risk;
+  FloatGrid ped = FloatGrid::zeros(s.risk.geometry);
+  ped.values = {1.0F, 2.0F, 3.0F, 4.0F, 5.0F, 6.0F};
+  GridMapMessage m = toRouteGridMap(veh, ped, {CellIndex(1, 0), CellIndex(2, 1)}, {7.0, "map"});
+  EXPECT_EQ(m.layers, (std::vector<std::string>{"vehicle_risk", "pedestrian_risk"}));
+  EXPECT_EQ(m.size_x, 2u);
+  EXPECT_EQ(m.size_y, 2u);
+  EXPECT_DOUBLE_EQ(m.center_x_m, 11.0);  // cells x 1..2: [10.5, 11.5]
+  EXPECT_DOUBLE_EQ(m.center_y_m, 20.5);
+  const StampedRiskGrid g = fromGridMap(m.view());
+  EXPECT_NEAR(g.layers.geometry.origin_m.x(), 10.5, 1e-12);
+  EXPECT_NEAR(g.layers.geometry.origin_m.y(), 20.0, 1e-12);
+  EXPECT_EQ(g.layers.vehicle_risk, (std::vector<float>{0.0F, 0.0F, 0.01F, 40.0F}));
+  EXPECT_EQ(g.layers.pedestrian_risk, (std::vector<float>{2.0F, 3.0F, 5.0F, 6.0F}));
+  EXPECT_TRUE(g.layers.risk.empty());
+  EXPECT_THROW((void)toRouteGridMap(veh, ped, {}, {7.0, "map"}), InvalidArgument);
+  FloatGrid other = FloatGrid::zeros(GridGeometry{{0.0, 0.0}, 0.5, 3, 2});
+  EXPECT_THROW((void)toRouteGridMap(veh, other, {CellIndex(0, 0), CellIndex(1, 1)}, {7.0, "map"}),
+               InvalidArgument);
+}
+
 TEST(DdsGridMap, FromGridMapRejectsWhatItCannotRead) {
   SmallRasters s;
   auto expectField = [&](const std::function<void(msg::GridMap&)>& spoil, const char* field) {

@@ -270,7 +270,10 @@ TEST_F(DdsServices, PlannerOnTheRiskMapMatchesTheOfflinePipeline) {
 // road speed; good maps before and after give the road and curvature limit; a frame the
 // producer did not assess gives a stop.
 TEST_F(DdsServices, PlannerRejectsMalformedRiskMapsAndPlansTheConservativeLimit) {
-  config_ = test::writeServiceConfig(dir_, domain_, partition_, "  planner_input: risk_map\n");
+  // A producer of its own publishes whole maps: the planner reads them on the topic it is given.
+  config_ = test::writeServiceConfig(dir_, domain_, partition_,
+                                     "  planner_input: risk_map\n"
+                                     "  risk_map_topic: rt/occlusion_risk/grid\n");
   const services::ServiceConfig cfg = services::loadServiceConfig(config_);
   const services::Recording rec = services::loadRecording(test::kAv2Recording);
   const services::RecordingFrame& f = rec.frames.front();
@@ -403,7 +406,10 @@ TEST_F(DdsServices, PlannerRejectsMalformedRiskMapsAndPlansTheConservativeLimit)
 // law gives v_c = 8.33 + (2.78 - 8.33) (500 - 50) / (5000 - 50) = 7.8255 m/s in force from the
 // lead-in p_c - (1 s v_c + 2 m) to the blob's last sample, and the plan keeps under it there.
 TEST_F(DdsServices, PlannerSlowsBeforeARiskBlobAsTheLawPredicts) {
-  config_ = test::writeServiceConfig(dir_, domain_, partition_, "  planner_input: risk_map\n");
+  // A producer of its own publishes whole maps: the planner reads them on the topic it is given.
+  config_ = test::writeServiceConfig(dir_, domain_, partition_,
+                                     "  planner_input: risk_map\n"
+                                     "  risk_map_topic: rt/occlusion_risk/grid\n");
   const services::ServiceConfig cfg = services::loadServiceConfig(config_);
   const services::Recording rec = services::loadRecording(test::kAv2Recording);
   const services::RecordingFrame& f = rec.frames.front();

@@ -182,6 +182,98 @@ TEST(RouteSampling, InvalidOptionsAndEmptyPathsAreRejected) {
   EXPECT_THROW((void)sampleRouteRisk(bad, straightPath(), {}), InvalidArgument);
 }
 
+// The window of the straight path: samples at x = 0.25 .. 9.25 on y = 2.5 lie in cells x 0..9 of
+// row 2; one cell more for bilinear gives rows 1..3, clipped to columns 0..9. A corridor of
+// 0.6 m reaches y 1.9 .. 3.1 (rows 1..3, then 0..4 with the pad); a 2 m margin two rows more.
+TEST(RouteSamplingWindow, BoundsTheCellsTheSamplingReads) {
+  const GridGeometry g = tenByTen();
+  const CellWindow w = routeSamplingWindow(g, straightPath(), {});
+  EXPECT_EQ(w.lo.x(), 0);
+  EXPECT_EQ(w.hi.x(), 9);
+  EXPECT_EQ(w.lo.y(), 1);
+  EXPECT_EQ(w.hi.y(), 3);
+  RouteSamplingOptions wide;
+  wide.corridor_half_width_m = 0.6;
+  const CellWindow c = routeSamplingWindow(g, straightPath(), wide);
+  EXPECT_EQ(c.lo.y(), 0);
+  EXPECT_EQ(c.hi.y(), 4);
+  const CellWindow m = routeSamplingWindow(g, straightPath(), {}, 2.0);
+  EXPECT_EQ(m.lo.y(), 0);  // 2 - 1 - 2, clipped
+  EXPECT_EQ(m.hi.y(), 5);
+  // A path that misses the grid: the empty window.
+  EXPECT_TRUE(routeSamplingWindow(g, Polyline({{20.0, 20.0}, {30.0, 20.0}}), {}).empty());
+  EXPECT_THROW((void)routeSamplingWindow(g, straightPath(), {}, -1.0), InvalidArgument);
+  EXPECT_THROW((void)routeSamplingWindow(g, Polyline(), {}), InvalidArgument);
+}
+
+// Layers cropped to the window sample to the whole raster's profile, bit for bit, for both
+// interpolations (nearest exactly, bilinear to rounding) and a diagonal corridor; and a path
+// leaving the raster is uncovered at the same samples. (A point within rounding of a cell edge can
+// fall on either side once the raster is re-placed, here as through any GridMap's centre and
+// length: the paths keep off the edges, so the values, random per cell, must agree exactly.)
+TEST(RouteSamplingWindow, CroppedLayersSampleToTheWholeRastersProfile) {
+  const GridGeometry g{{-3.0, 4.0}, 0.2, 120, 90};
+  RiskGridLayers whole;
+  whole.geometry = g;
+  whole.vehicle_risk.resize(g.cellCount());
+  whole.pedestrian_risk.resize(g.cellCount());
+  for (std::size_t i = 0; i < g.cellCount(); ++i) {
+    whole.vehicle_risk[i] = static_cast<float>((i * 7919) % 101);
+    whole.pedestrian_risk[i] = static_cast<float>((i * 104729) % 37);
+  }
+  for (const GridInterpolation interp :
+       {GridInterpolation::kNearest, GridInterpolation::kBilinear}) {
+    RouteSamplingOptions o;
+    o.interpolation = interp;
+    o.corridor_half_width_m = 0.3;
+    for (const Polyline& path : {Polyline({{-2.013, 5.037}, {10.071, 14.029}, {14.043, 12.017}}),
+                                 Polyline({{0.011, 8.093}, {30.0, 8.093}})}) {  // leaves at x 21
+      const CellWindow w = routeSamplingWindow(g, path, o);
+      ASSERT_FALSE(w.empty());
+      EXPECT_LT(static_cast<std::size_t>(w.width() * w.height()), g.cellCount() / 2);
+      RiskGridLayers crop;
+      crop.vehicle_risk = cropGrid(FloatGrid{g, whole.vehicle_risk}, w).values;
+      const FloatGrid p = cropGrid(FloatGrid{g, whole.pedestrian_risk}, w);
+      crop.geometry = p.geometry;
+      crop.pedestrian_risk = p.values;
+      std::vector<bool> cov_whole;
+      std::vector<bool> cov_crop;
+      const RouteRiskProfile a = sampleRouteRisk(whole, path, o, &cov_whole);
+      const RouteRiskProfile b = sampleRouteRisk(crop, path, o, &cov_crop);
+      EXPECT_EQ(cov_whole, cov_crop) << toString(interp);
+      if (interp == GridInterpolation::kNearest) {
+        EXPECT_EQ(a.vehicle_risk, b.vehicle_risk);
+        EXPECT_EQ(a.pedestrian_risk, b.pedestrian_risk);
+        continue;
+      }
+      // Bilinear weights come from the offset to the origin: equal to rounding.
+      ASSERT_EQ(a.size(), b.size());
+      for (std::size_t k = 0; k < a.size(); ++k) {
+        EXPECT_NEAR(a.vehicle_risk[k], b.vehicle_risk[k], 1e-9 * (1.0 + a.vehicle_risk[k]));
+        EXPECT_NEAR(a.pedestrian_risk[k], b.pedestrian_risk[k],
+                    1e-9 * (1.0 + a.pedestrian_risk[k]));
+      }
+    }
+  }
+}
+
+TEST(CropGrid, CopiesTheWindowsRowsAndPlacesItsOrigin) {
+  FloatGrid f = FloatGrid::zeros(GridGeometry{{1.0, 2.0}, 0.5, 4, 3});
+  for (std::size_t i = 0; i < f.values.size(); ++i) {
+    f.values[i] = static_cast<float>(i);  // cell (x, y) holds 4 y + x
+  }
+  const FloatGrid c = cropGrid(f, {CellIndex(1, 1), CellIndex(2, 2)});
+  EXPECT_EQ(c.geometry.width, 2);
+  EXPECT_EQ(c.geometry.height, 2);
+  EXPECT_DOUBLE_EQ(c.geometry.origin_m.x(), 1.5);
+  EXPECT_DOUBLE_EQ(c.geometry.origin_m.y(), 2.5);
+  EXPECT_EQ(c.values, (std::vector<float>{5.0F, 6.0F, 9.0F, 10.0F}));
+  // Clipped to the grid; an empty window gives an empty grid.
+  const FloatGrid e = cropGrid(f, {CellIndex(3, -5), CellIndex(9, 0)});
+  EXPECT_EQ(e.values, (std::vector<float>{3.0F}));
+  EXPECT_TRUE(cropGrid(f, {CellIndex(2, 2), CellIndex(1, 1)}).values.empty());
+}
+
 TEST(ValidateRiskGrid, NamesTheLayerAndCellOfABadValue) {
   RiskGridLayers g = classLayers();
   EXPECT_NO_THROW(validateRiskGrid(g));

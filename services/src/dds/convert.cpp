@@ -187,7 +187,38 @@ void requireSameRaster(const VisibilityGrid& visibility, const VisibilityGrid& t
                       tracked.cells.size(), "tracked", what);
 }
 
+// A GridMap's header and geometry for raster `g` (no layers yet).
+GridMapMessage gridMapOn(const GridGeometry& g, const HeaderValue& header) {
+  GridMapMessage m;
+  m.header = header;
+  m.resolution_m = g.resolution_m;
+  m.size_x = static_cast<std::uint32_t>(g.width);
+  m.size_y = static_cast<std::uint32_t>(g.height);
+  m.length_x_m = g.resolution_m * g.width;
+  m.length_y_m = g.resolution_m * g.height;
+  m.center_x_m = g.origin_m.x() + 0.5 * m.length_x_m;
+  m.center_y_m = g.origin_m.y() + 0.5 * m.length_y_m;
+  return m;
+}
+
 }  // namespace
+
+GridMapMessage toRouteGridMap(const FloatGrid& vehicle_risk, const FloatGrid& pedestrian_risk,
+                              const CellWindow& window, const HeaderValue& header) {
+  requireSameGeometry(vehicle_risk.geometry, vehicle_risk.values.size(), pedestrian_risk.geometry,
+                      pedestrian_risk.values.size(), "pedestrian_risk", "toRouteGridMap");
+  if (window.empty()) {
+    throw InvalidArgument("toRouteGridMap: empty window (the route misses the raster)");
+  }
+  const FloatGrid v = cropGrid(vehicle_risk, window);
+  const FloatGrid p = cropGrid(pedestrian_risk, window);
+  GridMapMessage m = gridMapOn(v.geometry, header);
+  m.layers = {grid_layers::kVehicleRisk, grid_layers::kPedestrianRisk};
+  // The layout of toGridMap(): column-major data[k] is cell N - 1 - k.
+  m.data = {std::vector<float>(v.values.rbegin(), v.values.rend()),
+            std::vector<float>(p.values.rbegin(), p.values.rend())};
+  return m;
+}
 
 GridMapMessage toGridMap(const VisibilityGrid& visibility, const FloatGrid& risk,
                          const HeaderValue& header, const FloatGrid* vehicle_risk,
@@ -210,15 +241,7 @@ GridMapMessage toGridMap(const VisibilityGrid& visibility, const FloatGrid& risk
     requireSameRaster(visibility, *pedestrian_risk, "toGridMap");
   }
   const GridGeometry& g = visibility.geometry;
-  GridMapMessage m;
-  m.header = header;
-  m.resolution_m = g.resolution_m;
-  m.size_x = static_cast<std::uint32_t>(g.width);
-  m.size_y = static_cast<std::uint32_t>(g.height);
-  m.length_x_m = g.resolution_m * g.width;
-  m.length_y_m = g.resolution_m * g.height;
-  m.center_x_m = g.origin_m.x() + 0.5 * m.length_x_m;
-  m.center_y_m = g.origin_m.y() + 0.5 * m.length_y_m;
+  GridMapMessage m = gridMapOn(g, header);
   m.layers = {grid_layers::kVisibility, grid_layers::kOccupied, grid_layers::kRisk};
   if (classes) {
     m.layers.emplace_back(grid_layers::kVehicleRisk);

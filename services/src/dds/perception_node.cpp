@@ -8,6 +8,7 @@
 
 #include "srq/base/point_cloud.hpp"
 #include "srq/risk/risk_map.hpp"
+#include "srq/risk/route_sampling.hpp"
 #include "srq/services/bounded_queue.hpp"
 #include "srq/services/dds/convert_planning.hpp"
 #include "srq/services/dds/ego_history.hpp"
@@ -57,6 +58,7 @@ struct PerceptionNode::Impl {
         t_heatmap(participant, topics::kHeatmap),
         t_visibility(participant, topics::kVisibility),
         t_grid(participant, topics::kGridMap),
+        t_route_grid(participant, topics::kRouteGrid),
         t_stop(participant, topics::kRiskMapStop),
         t_costmap(participant, topics::kCostmap),
         t_limits(participant, topics::kSpeedLimits),
@@ -69,6 +71,7 @@ struct PerceptionNode::Impl {
         w_heatmap(participant, t_heatmap, qos(topics::kHeatmap)),
         w_visibility(participant, t_visibility, qos(topics::kVisibility)),
         w_grid(participant, t_grid, qos(topics::kGridMap)),
+        w_route_grid(participant, t_route_grid, qos(topics::kRouteGrid)),
         w_stop(participant, t_stop, qos(topics::kRiskMapStop)),
         w_costmap(participant, t_costmap, qos(topics::kCostmap)),
         w_limits(participant, t_limits, qos(topics::kSpeedLimits)),
@@ -241,7 +244,7 @@ struct PerceptionNode::Impl {
     try {
       const auto t0 = Clock::now();
       pipeline.paintRiskMap(out);  // const, thread-safe with map() on the service thread
-      if (cfg.dds.publish_grid_map) {
+      if (cfg.dds.publish_grid_map || cfg.dds.publish_route_grid) {
         // First, as a planner on the risk map waits for it (the viewers' images can wait). What
         // the map cannot carry goes first on its own topic with the same stamp: whether
         // the frame was assessed, and the stop point (docs/grid_map.md).
@@ -255,6 +258,11 @@ struct PerceptionNode::Impl {
           stop.y_m = p.y();
         }
         w_stop.write(stop.view());
+      }
+      if (cfg.dds.publish_route_grid) {
+        publishRouteGrid(out, header);
+      }
+      if (cfg.dds.publish_grid_map) {
         // The classes apart, for a planner that clusters per class (docs/route_sampling.md):
         // the layers the pipeline's own limits were sampled from.
         // With the occlusion memory on, where phantoms can still be (docs/grid_map.md).
@@ -301,6 +309,24 @@ struct PerceptionNode::Impl {
     }
   }
 
+  /// The planner's input: the class layers over the cells a planner on the route reads, a
+  /// tenth of the whole map (docs/grid_map.md). A route that misses the raster gets the whole
+  /// raster, which the planner rejects (the route leaves it) for the conservative limit.
+  void publishRouteGrid(const services::FrameOutput& out, const HeaderValue& header) {
+    const GridGeometry& g = out.risk_layers.vehicle.geometry;
+    risk::RouteSamplingOptions sampling;
+    sampling.step_m = cfg.srq.risk.route_step_m;
+    sampling.corridor_half_width_m = cfg.dds.risk_map_corridor_half_width_m;
+    CellWindow window = risk::routeSamplingWindow(g, pipeline.route().path(), sampling,
+                                                  cfg.dds.route_grid_margin_m);
+    if (window.empty()) {
+      window = {CellIndex(0, 0), CellIndex(g.width - 1, g.height - 1)};
+    }
+    GridMapMessage m =
+        toRouteGridMap(out.risk_layers.vehicle, out.risk_layers.pedestrian, window, header);
+    w_route_grid.write(m.view());
+  }
+
   void stopPublisher() {
     outputs.producerDone();
     if (publisher.joinable()) {
@@ -336,6 +362,7 @@ struct PerceptionNode::Impl {
   Topic<msg::Image> t_heatmap;
   Topic<msg::OccupancyGrid> t_visibility;
   Topic<msg::GridMap> t_grid;
+  Topic<msg::GridMap> t_route_grid;
   Topic<msg::RiskMapStop> t_stop;
   Topic<msg::OccupancyGrid> t_costmap;
   Topic<msg::SpeedLimits> t_limits;
@@ -348,6 +375,7 @@ struct PerceptionNode::Impl {
   Writer<msg::Image> w_heatmap;
   Writer<msg::OccupancyGrid> w_visibility;
   Writer<msg::GridMap> w_grid;
+  Writer<msg::GridMap> w_route_grid;
   Writer<msg::RiskMapStop> w_stop;
   Writer<msg::OccupancyGrid> w_costmap;
   Writer<msg::SpeedLimits> w_limits;

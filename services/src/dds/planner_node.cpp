@@ -61,7 +61,7 @@ struct PlannerNode::Impl {
         waitset(participant),
         guard(kNode),
         gate(StampGateOptions{c.dds.max_lag_s}),
-        monitor(riskMapInput(c) ? topics::kGridMap : topics::kSpeedLimits,
+        monitor(riskMapInput(c) ? c.dds.risk_map_topic : topics::kSpeedLimits,
                 InputMonitorOptions{.stall_s = c.dds.max_lag_s}) {
     if (riskMapInput(c)) {
       // The risk map in, the limits out on rt/speed_limits (for viewers, as perception would).
@@ -74,10 +74,12 @@ struct PlannerNode::Impl {
       chain.sampling.corridor_half_width_m = c.dds.risk_map_corridor_half_width_m;
       chain.limits = c.srq.speed_limits;
       chain.planner = c.srq.planner;
-      t_grid = std::make_unique<Topic<msg::GridMap>>(participant, topics::kGridMap);
+      // The cropped class layers by default (rt/occlusion_risk/route_grid), or a whole map.
+      t_grid = std::make_unique<Topic<msg::GridMap>>(participant, c.dds.risk_map_topic);
       t_stop = std::make_unique<Topic<msg::RiskMapStop>>(participant, topics::kRiskMapStop);
       t_route = std::make_unique<Topic<msg::Route>>(participant, topics::kRoute);
-      r_grid = std::make_unique<Reader<msg::GridMap>>(participant, *t_grid, qos(topics::kGridMap));
+      r_grid = std::make_unique<Reader<msg::GridMap>>(participant, *t_grid,
+                                                      qos(c.dds.risk_map_topic.c_str()));
       r_stop = std::make_unique<Reader<msg::RiskMapStop>>(participant, *t_stop,
                                                           qos(topics::kRiskMapStop));
       r_route = std::make_unique<Reader<msg::Route>>(participant, *t_route, qos(topics::kRoute));
@@ -150,13 +152,13 @@ struct PlannerNode::Impl {
       } catch (const ValidationError&) {
         q.stamp_s = std::nullopt;  // planned at the newest ego state's stamp
       }
-      guard.accept(topics::kGridMap, [&] {
+      guard.accept(cfg.dds.risk_map_topic, [&] {
         StampedRiskGrid g = fromGridMap(m);
         if (g.frame_id != kMapFrame) {
           throw ValidationError("GridMap.header.frame_id: '" + g.frame_id +
                                 "' is not the lane map's frame '" + kMapFrame + "'");
         }
-        gate.admit(topics::kGridMap, g.stamp_s);  // stale beyond max_lag_s, out of order
+        gate.admit(cfg.dds.risk_map_topic, g.stamp_s);  // stale beyond max_lag_s, out of order
         noteInput(kNode, monitor, g.stamp_s);
         q.grid = std::move(g);
       });
@@ -183,7 +185,7 @@ struct PlannerNode::Impl {
         if (!waited_out) {
           return;
         }
-        guard.reject(topics::kGridMap, "header.stamp: no ego state received to plan from");
+        guard.reject(cfg.dds.risk_map_topic, "header.stamp: no ego state received to plan from");
         maps.pop_front();
         status_dirty = true;
         continue;
@@ -226,7 +228,7 @@ struct PlannerNode::Impl {
     frame.ego = {ego_s, e.speed_mps, e.accel_mps2};
     planning::RiskMapLimits r = planning::riskMapLimits(frame, *route, chain);
     if (!r.rejection.empty()) {
-      guard.reject(topics::kGridMap, r.rejection + " (planning the conservative limit)");
+      guard.reject(cfg.dds.risk_map_topic, r.rejection + " (planning the conservative limit)");
     }
     const char* basis = r.basis == planning::LimitsBasis::kRiskMap ? "risk map"
                         : r.basis == planning::LimitsBasis::kStop  ? "stop (frame not assessed)"
@@ -364,7 +366,7 @@ PlannerNode::~PlannerNode() = default;
 std::uint64_t PlannerNode::run(const std::atomic<bool>& stop) {
   Impl& s = *impl_;
   spdlog::info("{}: serving {} on domain {}{}", kNode,
-               s.r_grid ? topics::kGridMap : topics::kSpeedLimits, s.participant.domainId(),
+               s.r_grid ? s.cfg.dds.risk_map_topic : topics::kSpeedLimits, s.participant.domainId(),
                s.cfg.dds.partition.empty() ? "" : ", partition " + s.cfg.dds.partition);
   s.publishStatus();
   serveUntilStopped(kNode, s, stop, [&s] { s.planReady(); });

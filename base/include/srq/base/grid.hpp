@@ -86,4 +86,21 @@ struct FloatGrid {
   float& at(const CellIndex& c) { return values[geometry.linearIndex(c)]; }
 };
 
+/// An inclusive rectangle of cells [lo, hi] of a raster: the part of it a consumer reads.
+struct CellWindow {
+  CellIndex lo{0, 0};
+  CellIndex hi{-1, -1};  ///< inclusive; hi < lo in x or y: the empty window
+
+  bool empty() const { return hi.x() < lo.x() || hi.y() < lo.y(); }
+  int width() const { return empty() ? 0 : hi.x() - lo.x() + 1; }
+  int height() const { return empty() ? 0 : hi.y() - lo.y() + 1; }
+  /// The window of `g` as a grid of its own: the same resolution, origin at cell lo's corner,
+  /// so cell (i, j) of the window is cell lo + (i, j) of `g`.
+  GridGeometry geometryIn(const GridGeometry& g) const;
+};
+
+/// The cells of `grid` inside `window` (clipped to the grid), row-major on
+/// window.geometryIn(grid.geometry) of the clipped window; empty values for an empty window.
+FloatGrid cropGrid(const FloatGrid& grid, CellWindow window);
+
 }  // namespace srq

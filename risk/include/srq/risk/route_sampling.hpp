@@ -87,4 +87,14 @@ RouteRiskProfile sampleRouteRisk(const RiskGridLayers& grid, const Polyline& pat
                                  const RouteSamplingOptions& options,
                                  std::vector<bool>* covered = nullptr);
 
+/// The cells of a raster of geometry `grid` that sampleRouteRisk() reads along `path` with
+/// `options` (each corridor point's cell and the centres bilinear reads around it), widened by
+/// `margin_m` (for a consumer with a wider corridor) and clipped to the grid. Layers cropped to
+/// it (cropGrid) sample to the same profile as the whole raster, and leave the route uncovered
+/// exactly where the whole raster does: what a producer sends a planner on this route
+/// (rt/occlusion_risk/route_grid, docs/grid_map.md). Empty if the corridor misses the grid.
+/// @throws InvalidArgument if the options are invalid, the path is empty or margin_m < 0.
+CellWindow routeSamplingWindow(const GridGeometry& grid, const Polyline& path,
+                               const RouteSamplingOptions& options, double margin_m = 0.0);
+
 }  // namespace srq::risk

@@ -84,8 +84,20 @@ struct DdsServiceOptions {
   /// docs/route_sampling.md). risk_map needs a scene (lane map and route).
   std::string planner_input = "limits";
   /// [m] planner, risk_map: half-width of the ego's corridor the map is sampled over
-  /// (risk::RouteSamplingOptions::corridor_half_width_m; 0.1 m, half a 0.2 m cell).
+  /// (risk::RouteSamplingOptions::corridor_half_width_m; 0.1 m, half a 0.2 m cell). The
+  /// perception service crops rt/occlusion_risk/route_grid to the same corridor.
   double risk_map_corridor_half_width_m = 0.1;
+  /// [bool] perception: publish rt/occlusion_risk/route_grid every frame: the vehicle_risk and
+  /// pedestrian_risk layers cropped to the cells a planner on the route reads
+  /// (risk::routeSamplingWindow; ~0.5 MB instead of the whole map's ~6 MB on the bundled sample).
+  bool publish_route_grid = true;
+  /// [m] perception: the route grid reaches this far beyond the corridor
+  /// (risk_map_corridor_half_width_m), for a planner that samples a wider one (1.0).
+  double route_grid_margin_m = 1.0;
+  /// [-] planner, risk_map: the GridMap topic it plans from: rt/occlusion_risk/route_grid
+  /// (default, the cropped class layers) or any topic carrying a whole map, e.g.
+  /// rt/occlusion_risk/grid or another producer's.
+  std::string risk_map_topic = "rt/occlusion_risk/route_grid";
 
   /// The first field out of its documented range, or nullopt.
   std::optional<FieldError> Validate() const;

@@ -106,6 +106,15 @@ GridMapMessage toGridMap(const VisibilityGrid& visibility, const FloatGrid& risk
                          const FloatGrid* pedestrian_risk = nullptr,
                          const TrackedRasters& tracked = {});
 
+/// The two class risk layers cropped to `window` (risk::routeSamplingWindow: the cells a planner
+/// on the route reads) as a grid_map_msgs/GridMap with layers vehicle_risk and pedestrian_risk,
+/// laid out as toGridMap() lays out the whole raster (centre and lengths of the window; data[k]
+/// is window cell N - 1 - k). A tenth of the whole map's bytes on the bundled sample: the
+/// planner's input on rt/occlusion_risk/route_grid (docs/grid_map.md).
+/// @throws InvalidArgument if the geometries or sizes differ or the window is empty.
+GridMapMessage toRouteGridMap(const FloatGrid& vehicle_risk, const FloatGrid& pedestrian_risk,
+                              const CellWindow& window, const HeaderValue& header);
+
 /// The risk as a nav_msgs/OccupancyGrid costmap on the raster's geometry (as toOccupancyGrid):
 /// cost = ceil(100 risk / full_scale_risk) capped at 100 where risk > 0 (a non-finite risk is
 /// 100), so any risk costs at least 1; where risk is 0: -1 (unknown) in occluded cells, 0 in

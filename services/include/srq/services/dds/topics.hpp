@@ -16,13 +16,15 @@ inline constexpr const char* kEgoState = "rt/ego_state";              ///< srq E
 inline constexpr const char* kRisk = "rt/occlusion_risk";             ///< Image 32FC1 out
 inline constexpr const char* kHeatmap = "rt/occlusion_risk/heatmap";  ///< Image rgb8 out
 inline constexpr const char* kGridMap = "rt/occlusion_risk/grid";     ///< GridMap out
+/// GridMap out: the class risk layers over the route corridor (the planner's input)
+inline constexpr const char* kRouteGrid = "rt/occlusion_risk/route_grid";
 inline constexpr const char* kRiskMapStop = "rt/occlusion_risk/stop";  ///< srq RiskMapStop
-inline constexpr const char* kCostmap = "rt/occlusion_risk/costmap";  ///< OccupancyGrid out
-inline constexpr const char* kVisibility = "rt/visibility";           ///< OccupancyGrid out
-inline constexpr const char* kSpeedLimits = "rt/speed_limits";        ///< srq SpeedLimits
-inline constexpr const char* kSpeedProfile = "rt/speed_profile";      ///< srq SpeedProfile out
-inline constexpr const char* kStatus = "rt/srq/status";               ///< srq ServiceStatus out
-inline constexpr const char* kRoute = "rt/srq/route";                 ///< srq Route in
+inline constexpr const char* kCostmap = "rt/occlusion_risk/costmap";   ///< OccupancyGrid out
+inline constexpr const char* kVisibility = "rt/visibility";            ///< OccupancyGrid out
+inline constexpr const char* kSpeedLimits = "rt/speed_limits";         ///< srq SpeedLimits
+inline constexpr const char* kSpeedProfile = "rt/speed_profile";       ///< srq SpeedProfile out
+inline constexpr const char* kStatus = "rt/srq/status";                ///< srq ServiceStatus out
+inline constexpr const char* kRoute = "rt/srq/route";                  ///< srq Route in
 
 /// The reader QoS of the sensor inputs (rt/points, the ego state or odometry): Qos::sensorData
 /// (BEST_EFFORT, VOLATILE, KEEP_LAST `depth`), with `partition` when not empty. A lidar driver
