@@ -6,6 +6,8 @@
 
 #include <ceres/sized_cost_function.h>
 
+#include "jacobian.hpp"
+
 namespace srq::planning::cost {
 
 /// r = weight * (x_i - bound) on component `index` of a parameter block of size kBlockSize.
@@ -25,11 +27,9 @@ class ActiveBoundResidual final : public ceres::SizedCostFunction<1, kBlockSize>
   bool Evaluate(double const* const* parameters, double* residuals,
                 double** jacobians) const override {
     residuals[0] = w_ * (parameters[0][index_] - bound_);
-    if (jacobians != nullptr && jacobians[0] != nullptr) {
-      for (int i = 0; i < kBlockSize; ++i) {
-        jacobians[0][i] = 0.0;
-      }
-      jacobians[0][index_] = w_;
+    double* J = zeroedJacobian(jacobians, kBlockSize);
+    if (J != nullptr) {
+      J[index_] = w_;
     }
     return true;
   }

@@ -5,6 +5,7 @@
 
 #include <cmath>
 
+#include "jacobian.hpp"
 #include "knot_state.hpp"
 
 namespace srq::planning::cost {
@@ -21,11 +22,9 @@ class ReferenceSpeedCost final : public ceres::SizedCostFunction<1, kKnotSize> {
   bool Evaluate(double const* const* parameters, double* residuals,
                 double** jacobians) const override {
     residuals[0] = sqrt_weight_ * (parameters[0][kV] - v_ref_mps_);
-    if (jacobians != nullptr && jacobians[0] != nullptr) {
-      for (int i = 0; i < kKnotSize; ++i) {
-        jacobians[0][i] = 0.0;
-      }
-      jacobians[0][kV] = sqrt_weight_;
+    double* J = zeroedJacobian(jacobians, kKnotSize);
+    if (J != nullptr) {
+      J[kV] = sqrt_weight_;
     }
     return true;
   }

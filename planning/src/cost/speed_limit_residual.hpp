@@ -7,6 +7,7 @@
 
 #include <ceres/sized_cost_function.h>
 
+#include "jacobian.hpp"
 #include "knot_state.hpp"
 
 namespace srq::planning::cost {
@@ -26,12 +27,10 @@ class SpeedLimitResidual final : public ceres::SizedCostFunction<1, kKnotSize> {
                 double** jacobians) const override {
     const double* x = parameters[0];
     residuals[0] = w_ * (x[kV] - slope_ * x[kS] - offset_);
-    if (jacobians != nullptr && jacobians[0] != nullptr) {
-      for (int i = 0; i < kKnotSize; ++i) {
-        jacobians[0][i] = 0.0;
-      }
-      jacobians[0][kS] = -w_ * slope_;
-      jacobians[0][kV] = w_;
+    double* J = zeroedJacobian(jacobians, kKnotSize);
+    if (J != nullptr) {
+      J[kS] = -w_ * slope_;
+      J[kV] = w_;
     }
     return true;
   }
