@@ -1,4 +1,5 @@
-// Shared by the two baselines: the occluded lane runs they start from.
+// Shared by the two baselines: the occluded lane runs they start from; and by every method: the
+// result's common fields.
 #include <algorithm>
 
 #include "zones_impl.hpp"
@@ -38,6 +39,15 @@ std::vector<OccludedStretch> occludedStretches(RiskScene::Impl& m) {
     }
   }
   return out;
+}
+
+RiskResult newResult(const RiskScene::Impl& m, RiskMethod method) {
+  RiskResult r;
+  r.method = method;
+  r.ego_route_s_m = m.ego_s_m;
+  r.ego_reach_m = m.ego_reach_m;
+  r.filter_distance_m = m.filter_distance_m;
+  return r;
 }
 
 }  // namespace srq::risk::detail

@@ -165,6 +165,12 @@ NodeSearch searchNodes(const RiskScene& scene) {
   return out;
 }
 
+void addNodes(const RiskScene& scene, RiskResult& r) {
+  NodeSearch ns = searchNodes(scene);
+  r.nodes = std::move(ns.nodes);
+  r.excluded_node_count = ns.excluded;
+}
+
 }  // namespace detail
 
 std::vector<IntersectingNode> findNodes(const RiskScene& scene) {

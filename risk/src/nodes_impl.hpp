@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "srq/risk/nodes.hpp"
+#include "srq/risk/risk_result.hpp"
 
 namespace srq::risk::detail {
 
@@ -15,5 +16,7 @@ struct NodeSearch {
 };
 
 NodeSearch searchNodes(const RiskScene& scene);
+/// searchNodes() into `r`: its nodes and the count the clearance rule dropped.
+void addNodes(const RiskScene& scene, RiskResult& r);
 
 }  // namespace srq::risk::detail

@@ -22,11 +22,7 @@ struct PathLane {
 RiskResult assessParticles(const RiskScene& scene) {
   RiskScene::Impl& m = scene.impl();
   const RiskOptions& opt = *m.options;
-  RiskResult r;
-  r.method = RiskMethod::kParticles;
-  r.ego_route_s_m = m.ego_s_m;
-  r.ego_reach_m = m.ego_reach_m;
-  r.filter_distance_m = m.filter_distance_m;
+  RiskResult r = detail::newResult(m, RiskMethod::kParticles);
   const double reach = m.vehicle_reach_m;
   const double v_max = opt.vehicle_v_max_mps;
   const double bin = opt.node_step_m;

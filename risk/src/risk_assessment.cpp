@@ -15,14 +15,8 @@ RiskResult assessRisk(const RiskScene& scene, RiskMethod method) {
     return assessSetBased(scene);
   }
   RiskScene::Impl& m = scene.impl();
-  RiskResult r;
-  r.method = RiskMethod::kSrq;
-  r.ego_route_s_m = m.ego_s_m;
-  r.ego_reach_m = m.ego_reach_m;
-  r.filter_distance_m = m.filter_distance_m;
-  detail::NodeSearch ns = detail::searchNodes(scene);  // paper IV-A
-  r.nodes = std::move(ns.nodes);
-  r.excluded_node_count = ns.excluded;
+  RiskResult r = detail::newResult(m, RiskMethod::kSrq);
+  detail::addNodes(scene, r);                          // paper IV-A
   PhantomZones z = inferPhantomZones(scene, r.nodes);  // paper IV-B
   r.dynamic_pvs = std::move(z.dynamic_pvs);
   r.filtered_pvs_count = z.filtered_pvs_count;

@@ -149,18 +149,26 @@ double vehicleRiskAt(const RiskResult& result, const LaneMap& map, const RiskOpt
   return r;
 }
 
-RouteRiskProfile computeRouteProfile(const RiskResult& result, const LaneMap& map,
-                                     const Route& route, const RiskOptions& options) {
+RouteRiskProfile RouteRiskProfile::zeros(double length_m, double step_m) {
+  const auto n = static_cast<std::size_t>(std::floor(length_m / step_m + 1e-9)) + 1;
   RouteRiskProfile prof;
-  const double step = options.route_step_m;
-  const auto n = static_cast<std::size_t>(std::floor(route.length_m() / step + 1e-9)) + 1;
   prof.s_m.resize(n);
+  for (std::size_t k = 0; k < n; ++k) {
+    prof.s_m[k] = static_cast<double>(k) * step_m;
+  }
   prof.risk.assign(n, 0.0);
   prof.vehicle_risk.assign(n, 0.0);
   prof.pedestrian_risk.assign(n, 0.0);
+  return prof;
+}
+
+RouteRiskProfile computeRouteProfile(const RiskResult& result, const LaneMap& map,
+                                     const Route& route, const RiskOptions& options) {
+  const double step = options.route_step_m;
+  RouteRiskProfile prof = RouteRiskProfile::zeros(route.length_m(), step);
+  const std::size_t n = prof.size();
   std::vector<Position2d> pts(n);
   for (std::size_t k = 0; k < n; ++k) {
-    prof.s_m[k] = static_cast<double>(k) * step;
     pts[k] = route.path().pointAt(prof.s_m[k]);
   }
   for (const DynamicPvs& pvs : result.dynamic_pvs) {

@@ -159,19 +159,13 @@ RouteRiskProfile sampleRouteRisk(const RiskGridLayers& grid, const Polyline& pat
     }
   }
 
-  RouteRiskProfile prof;
-  const double step = options.step_m;
-  const auto n = static_cast<std::size_t>(std::floor(path.length_m() / step + 1e-9)) + 1;
-  prof.s_m.resize(n);
-  prof.vehicle_risk.assign(n, 0.0);
-  prof.pedestrian_risk.assign(n, 0.0);
-  prof.risk.assign(n, 0.0);
+  RouteRiskProfile prof = RouteRiskProfile::zeros(path.length_m(), options.step_m);
+  const std::size_t n = prof.size();
   if (covered != nullptr) {
     covered->assign(n, true);
   }
   for (std::size_t k = 0; k < n; ++k) {
-    const double s = static_cast<double>(k) * step;
-    prof.s_m[k] = s;
+    const double s = prof.s_m[k];
     const Position2d c = path.pointAt(s);
     const Vector2d t = path.tangentAt(s);
     const Vector2d nrm(-t.y(), t.x());

@@ -10,15 +10,9 @@ namespace srq::risk {
 
 RiskResult assessSetBased(const RiskScene& scene) {
   RiskScene::Impl& m = scene.impl();
-  RiskResult r;
-  r.method = RiskMethod::kSetBased;
-  r.ego_route_s_m = m.ego_s_m;
-  r.ego_reach_m = m.ego_reach_m;
-  r.filter_distance_m = m.filter_distance_m;
+  RiskResult r = detail::newResult(m, RiskMethod::kSetBased);
   // Koschi & Althoff's static edges: the first relevant static node is the stop point.
-  detail::NodeSearch ns = detail::searchNodes(scene);
-  r.nodes = std::move(ns.nodes);
-  r.excluded_node_count = ns.excluded;
+  detail::addNodes(scene, r);
   r.static_pvs = detail::staticPvsFrom(r.nodes);
   const double reach = m.vehicle_reach_m;
   for (const detail::OccludedStretch& st : detail::occludedStretches(m)) {

@@ -6,6 +6,7 @@
 
 #include "scene_impl.hpp"
 #include "srq/risk/phantom_zones.hpp"
+#include "srq/risk/risk_result.hpp"
 
 namespace srq::risk::detail {
 
@@ -30,5 +31,9 @@ struct OccludedStretch {
 /// Occluded runs of every lane near the ego (the baselines' candidate sets; no node
 /// classification). Runs shorter than a tenth of a sample step are dropped.
 std::vector<OccludedStretch> occludedStretches(RiskScene::Impl& m);
+
+/// An empty result of `method` with what every method reports alike from the scene (the ego's
+/// route s and reach, the filter distance), so the methods' results agree on those fields.
+RiskResult newResult(const RiskScene::Impl& m, RiskMethod method);
 
 }  // namespace srq::risk::detail

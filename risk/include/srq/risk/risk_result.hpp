@@ -20,6 +20,10 @@ struct RouteRiskProfile {
   std::vector<double> vehicle_risk;     ///< share of phantom vehicles
   std::vector<double> pedestrian_risk;  ///< share of phantom pedestrians
   std::size_t size() const { return s_m.size(); }
+  /// Samples every `step_m` [m] from s = 0 along a route of `length_m` [m] (a sample within
+  /// 1e-9 steps of the end counts), every risk 0: the one sampling computeRouteProfile() and
+  /// sampleRouteRisk() fill, so that their profiles line up sample for sample.
+  static RouteRiskProfile zeros(double length_m, double step_m);
 };
 
 /// Everything assessRisk() produces for one frame.
