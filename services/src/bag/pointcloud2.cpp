@@ -151,10 +151,7 @@ DecodedCloud decodePointCloud(const PointCloud2& m, const std::string& what) {
 }
 
 PointCloud2 encodePointCloud(const srq::PointCloud& cloud, const RosHeader& header) {
-  PointCloud2 m;
-  m.header = header;
-  point_field::encodeXyzi(cloud, m);
-  return m;
+  return point_field::xyziMessage<PointCloud2>(cloud, header);
 }
 
 }  // namespace srq::bag

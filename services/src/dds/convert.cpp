@@ -18,6 +18,19 @@ constexpr bool kHostBigEndian = std::endian::native == std::endian::big;
   throw ValidationError(field + ": " + what);
 }
 
+/// The size check of a message's data that is an a x b block (rows x row bytes, width x
+/// height): one wording for every such message, "has <n> <unit>, expected <a_name> <a> x
+/// <b_name> <b> = <a b>".
+void requireBlockLength(const std::string& field, std::uint64_t length, const char* unit,
+                        const char* a_name, std::uint64_t a, const char* b_name, std::uint64_t b) {
+  const std::uint64_t expected = a * b;
+  if (length != expected) {
+    invalid(field, "has " + std::to_string(length) + " " + unit + ", expected " + a_name + " " +
+                       std::to_string(a) + " x " + b_name + " " + std::to_string(b) + " = " +
+                       std::to_string(expected));
+  }
+}
+
 std::string str(const char* s) { return s ? std::string(s) : std::string(); }
 
 bool finite3(double a, double b, double c) {
@@ -274,10 +287,7 @@ OccupancyGridMessage toRiskCostmap(const FloatGrid& risk, const VisibilityGrid& 
 }
 
 PointCloud2Message toPointCloud2(const srq::PointCloud& cloud, const HeaderValue& header) {
-  PointCloud2Message m;
-  m.header = header;
-  point_field::encodeXyzi(cloud, m);
-  return m;
+  return point_field::xyziMessage<PointCloud2Message>(cloud, header);
 }
 
 EgoStateMessage toEgoStateMessage(const StampedEgoState& ego, const std::string& frame_id) {
@@ -315,13 +325,8 @@ StampedCloud fromPointCloud2(const msg::PointCloud2& m) {
                                         std::to_string(m.width) + " x point_step " +
                                         std::to_string(m.point_step));
   }
-  const std::uint64_t expected = static_cast<std::uint64_t>(m.height) * m.row_step;
-  if (m.data._length != expected) {
-    invalid("PointCloud2.data", "has " + std::to_string(m.data._length) +
-                                    " bytes, expected height " + std::to_string(m.height) +
-                                    " x row_step " + std::to_string(m.row_step) + " = " +
-                                    std::to_string(expected));
-  }
+  requireBlockLength("PointCloud2.data", m.data._length, "bytes", "height", m.height, "row_step",
+                     m.row_step);
   const FieldSlot fx = *findFloatField(m, "x", true);
   const FieldSlot fy = *findFloatField(m, "y", true);
   const FieldSlot fz = *findFloatField(m, "z", true);
@@ -540,12 +545,7 @@ void validateImage(const msg::Image& m) {
                               std::to_string(m.width) + " x " + std::to_string(pixel_bytes) +
                               " bytes (" + enc + ")");
   }
-  const std::uint64_t expected = static_cast<std::uint64_t>(m.height) * m.step;
-  if (m.data._length != expected) {
-    invalid("Image.data", "has " + std::to_string(m.data._length) + " bytes, expected height " +
-                              std::to_string(m.height) + " x step " + std::to_string(m.step) +
-                              " = " + std::to_string(expected));
-  }
+  requireBlockLength("Image.data", m.data._length, "bytes", "height", m.height, "step", m.step);
 }
 
 FloatGrid fromRiskImage(const msg::Image& m, const GridGeometry& geometry) {
@@ -600,13 +600,8 @@ GridGeometry geometryOf(const msg::OccupancyGrid& m) {
       info.height > static_cast<std::uint32_t>(std::numeric_limits<int>::max())) {
     invalid("OccupancyGrid.info.width/height", "too large");
   }
-  const std::uint64_t cells = static_cast<std::uint64_t>(info.width) * info.height;
-  if (m.data._length != cells) {
-    invalid("OccupancyGrid.data", "has " + std::to_string(m.data._length) +
-                                      " cells, expected width " + std::to_string(info.width) +
-                                      " x height " + std::to_string(info.height) + " = " +
-                                      std::to_string(cells));
-  }
+  requireBlockLength("OccupancyGrid.data", m.data._length, "cells", "width", info.width, "height",
+                     info.height);
   GridGeometry g;
   g.origin_m = Position2d(o.x, o.y);
   g.resolution_m = static_cast<double>(info.resolution);

@@ -70,4 +70,14 @@ void encodeXyzi(const PointCloud& cloud, PointCloud2Like& m) {
   }
 }
 
+/// A new message of `cloud` (encodeXyzi()) stamped with `header`: the one encoder of the bag's
+/// PointCloud2 and the DDS service's.
+template <typename PointCloud2Like, typename Header>
+PointCloud2Like xyziMessage(const PointCloud& cloud, const Header& header) {
+  PointCloud2Like m;
+  m.header = header;
+  encodeXyzi(cloud, m);
+  return m;
+}
+
 }  // namespace srq::point_field
