@@ -25,6 +25,21 @@ void fillHeader(msg::Header& h, HeaderValue& v) {
   h.frame_id = cstr(v.frame_id);
 }
 
+// The pose of a grid's corner or centre: grids lie axis-aligned in the map plane (z = 0).
+msg::Pose planarPose(double x_m, double y_m) {
+  return {msg::Point{x_m, y_m, 0.0}, msg::Quaternion{0.0, 0.0, 0.0, 1.0}};
+}
+
+// A sequence<string> over `strings`; `ptrs` holds the char* the sequence points to.
+template <typename Seq>
+void pointStrings(Seq& seq, std::vector<char*>& ptrs, std::vector<std::string>& strings) {
+  ptrs.clear();
+  for (std::string& s : strings) {
+    ptrs.push_back(cstr(s));
+  }
+  pointSeq(seq, ptrs);
+}
+
 }  // namespace
 
 msg::Time toTime(double stamp_s) {
@@ -66,8 +81,7 @@ const msg::OccupancyGrid& OccupancyGridMessage::view() {
   msg_.info.resolution = resolution_m;
   msg_.info.width = width;
   msg_.info.height = height;
-  msg_.info.origin.position = msg::Point{origin_x_m, origin_y_m, 0.0};
-  msg_.info.origin.orientation = msg::Quaternion{0.0, 0.0, 0.0, 1.0};
+  msg_.info.origin = planarPose(origin_x_m, origin_y_m);
   pointSeq(msg_.data, data);
   return msg_;
 }
@@ -118,18 +132,9 @@ const msg::GridMap& GridMapMessage::view() {
   msg_.info.resolution = resolution_m;
   msg_.info.length_x = length_x_m;
   msg_.info.length_y = length_y_m;
-  msg_.info.pose.position = msg::Point{center_x_m, center_y_m, 0.0};
-  msg_.info.pose.orientation = msg::Quaternion{0.0, 0.0, 0.0, 1.0};
-  c_layers_.clear();
-  for (std::string& l : layers) {
-    c_layers_.push_back(cstr(l));
-  }
-  c_basic_.clear();
-  for (std::string& l : basic_layers) {
-    c_basic_.push_back(cstr(l));
-  }
-  pointSeq(msg_.layers, c_layers_);
-  pointSeq(msg_.basic_layers, c_basic_);
+  msg_.info.pose = planarPose(center_x_m, center_y_m);
+  pointStrings(msg_.layers, c_layers_, layers);
+  pointStrings(msg_.basic_layers, c_basic_, basic_layers);
   c_dims_.resize(data.size());
   c_data_.resize(data.size());
   for (std::size_t l = 0; l < data.size(); ++l) {
