@@ -53,26 +53,18 @@ struct PerceptionNode::Impl {
         pipeline(c.srq, services::loadSceneLaneMap(scene.lane_map), scene.route),
         participant(c.dds.domain_id),
         t_points(participant, topics::kPoints),
-        t_risk(participant, topics::kRisk),
-        t_heatmap(participant, topics::kHeatmap),
-        t_visibility(participant, topics::kVisibility),
-        t_grid(participant, topics::kGridMap),
-        t_stop(participant, topics::kRiskMapStop),
-        t_costmap(participant, topics::kCostmap),
-        t_limits(participant, topics::kSpeedLimits),
-        t_status(participant, topics::kStatus),
         t_route(participant, topics::kRoute),
         r_points(participant, t_points, sensorQos()),
         ego_in(participant, c.dds),
         r_route(participant, t_route, qos(topics::kRoute)),
-        w_risk(participant, t_risk, qos(topics::kRisk)),
-        w_heatmap(participant, t_heatmap, qos(topics::kHeatmap)),
-        w_visibility(participant, t_visibility, qos(topics::kVisibility)),
-        w_grid(participant, t_grid, qos(topics::kGridMap)),
-        w_stop(participant, t_stop, qos(topics::kRiskMapStop)),
-        w_costmap(participant, t_costmap, qos(topics::kCostmap)),
-        w_limits(participant, t_limits, qos(topics::kSpeedLimits)),
-        w_status(participant, t_status, qos(topics::kStatus)),
+        w_risk(participant, topics::kRisk, qos(topics::kRisk)),
+        w_heatmap(participant, topics::kHeatmap, qos(topics::kHeatmap)),
+        w_visibility(participant, topics::kVisibility, qos(topics::kVisibility)),
+        w_grid(participant, topics::kGridMap, qos(topics::kGridMap)),
+        w_stop(participant, topics::kRiskMapStop, qos(topics::kRiskMapStop)),
+        w_costmap(participant, topics::kCostmap, qos(topics::kCostmap)),
+        w_limits(participant, topics::kSpeedLimits, qos(topics::kSpeedLimits)),
+        w_status(participant, topics::kStatus, qos(topics::kStatus)),
         waitset(participant),
         guard(kNode),
         gate(StampGateOptions{c.dds.max_lag_s}),
@@ -332,26 +324,18 @@ struct PerceptionNode::Impl {
   services::HeatmapOptions heatmap_options;
   Participant participant;
   Topic<msg::PointCloud2> t_points;
-  Topic<msg::Image> t_risk;
-  Topic<msg::Image> t_heatmap;
-  Topic<msg::OccupancyGrid> t_visibility;
-  Topic<msg::GridMap> t_grid;
-  Topic<msg::RiskMapStop> t_stop;
-  Topic<msg::OccupancyGrid> t_costmap;
-  Topic<msg::SpeedLimits> t_limits;
-  Topic<msg::ServiceStatus> t_status;
   Topic<msg::Route> t_route;
   Reader<msg::PointCloud2> r_points;
   EgoInput ego_in;
   Reader<msg::Route> r_route;
-  Writer<msg::Image> w_risk;
-  Writer<msg::Image> w_heatmap;
-  Writer<msg::OccupancyGrid> w_visibility;
-  Writer<msg::GridMap> w_grid;
-  Writer<msg::RiskMapStop> w_stop;
-  Writer<msg::OccupancyGrid> w_costmap;
-  Writer<msg::SpeedLimits> w_limits;
-  Writer<msg::ServiceStatus> w_status;
+  Publication<msg::Image> w_risk;
+  Publication<msg::Image> w_heatmap;
+  Publication<msg::OccupancyGrid> w_visibility;
+  Publication<msg::GridMap> w_grid;
+  Publication<msg::RiskMapStop> w_stop;
+  Publication<msg::OccupancyGrid> w_costmap;
+  Publication<msg::SpeedLimits> w_limits;
+  Publication<msg::ServiceStatus> w_status;
   WaitSet waitset;
   BoundaryGuard guard;
   StampGate gate;

@@ -50,4 +50,22 @@ class Writer {
   Entity writer_;
 };
 
+/// A topic a service only writes, with its one writer: the pair a service's every output needs,
+/// made from the topic's name so that a writer cannot be put on the wrong topic and the topic
+/// lives exactly as long as its writer.
+template <typename T>
+class Publication {
+ public:
+  /// @throws IoError naming the topic.
+  Publication(const Participant& participant, const std::string& name, const Qos& qos)
+      : topic_(participant, name), writer_(participant, topic_, qos) {}
+
+  /// @throws IoError naming the topic (see Writer::write).
+  void write(const T& sample) { writer_.write(sample); }
+
+ private:
+  Topic<T> topic_;
+  Writer<T> writer_;
+};
+
 }  // namespace srq::dds
