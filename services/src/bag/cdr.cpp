@@ -129,6 +129,11 @@ std::vector<std::uint8_t> CdrReader::byteSequence() {
   pos_ += n;
   return out;
 }
+void CdrReader::f64Array(std::span<double> out) {
+  for (double& x : out) {
+    x = f64();
+  }
+}
 
 void CdrReader::skip(std::size_t n) {
   need(n);
@@ -196,6 +201,11 @@ void CdrWriter::sequenceLength(std::size_t n) {
 void CdrWriter::byteSequence(std::span<const std::uint8_t> bytes) {
   sequenceLength(bytes.size());
   raw(bytes.data(), bytes.size());
+}
+void CdrWriter::f64Array(std::span<const double> v) {
+  for (const double x : v) {
+    f64(x);
+  }
 }
 
 }  // namespace srq::bag

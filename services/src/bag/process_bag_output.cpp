@@ -41,10 +41,7 @@ std::vector<std::uint8_t> encode(const dds::OccupancyGridMessage& m) {
   Eigen::Isometry3d origin = Eigen::Isometry3d::Identity();
   origin.translation() = Eigen::Vector3d(m.origin_x_m, m.origin_y_m, 0.0);
   writePose(w, origin);
-  w.sequenceLength(m.data.size());
-  for (const std::int8_t v : m.data) {
-    w.i8(v);
-  }
+  w.sequence(m.data, [&w](std::int8_t v) { w.i8(v); });
   return w.take();
 }
 
@@ -54,32 +51,24 @@ std::vector<std::uint8_t> encode(const dds::SpeedLimitsMessage& m) {
   w.f64(m.ego_s_m);
   w.f64(m.stop_decel_mps2);
   w.f64(m.stop_margin_m);
-  w.sequenceLength(m.limits.size());
-  for (const auto& l : m.limits) {
+  w.sequence(m.limits, [&w](const dds::SpeedLimitValue& l) {
     w.f64(l.s_start_m);
     w.f64(l.s_end_m);
     w.f64(l.v_max_mps);
     w.string(l.reason);
     w.f64(l.risk);
-  }
+  });
   return w.take();
-}
-
-void doubles(CdrWriter& w, const std::vector<double>& v) {
-  w.sequenceLength(v.size());
-  for (const double x : v) {
-    w.f64(x);
-  }
 }
 
 std::vector<std::uint8_t> encode(const dds::SpeedProfileMessage& m) {
   CdrWriter w;
   writeHeader(w, header(m.header));
-  doubles(w, m.t_s);
-  doubles(w, m.s_m);
-  doubles(w, m.v_mps);
-  doubles(w, m.a_mps2);
-  doubles(w, m.j_mps3);
+  w.f64Sequence(m.t_s);
+  w.f64Sequence(m.s_m);
+  w.f64Sequence(m.v_mps);
+  w.f64Sequence(m.a_mps2);
+  w.f64Sequence(m.j_mps3);
   w.string(m.termination);
   w.i32(m.iterations);
   w.f64(m.final_cost);

@@ -99,13 +99,12 @@ std::vector<std::uint8_t> encode(const PointCloud2& m) {
   writeHeader(w, m.header);
   w.u32(m.height);
   w.u32(m.width);
-  w.sequenceLength(m.fields.size());
-  for (const PointField& f : m.fields) {
+  w.sequence(m.fields, [&w](const PointField& f) {
     w.string(f.name);
     w.u32(f.offset);
     w.u8(f.datatype);
     w.u32(f.count);
-  }
+  });
   w.boolean(m.is_bigendian);
   w.u32(m.point_step);
   w.u32(m.row_step);
@@ -120,18 +119,10 @@ Odometry decodeOdometry(std::span<const std::uint8_t> cdr, const std::string& wh
   m.header = readHeader(r);
   m.child_frame_id = r.string();
   m.pose = readPose(r);
-  for (double& c : m.pose_covariance) {
-    c = r.f64();
-  }
-  for (int i = 0; i < 3; ++i) {
-    m.linear_mps[i] = r.f64();
-  }
-  for (int i = 0; i < 3; ++i) {
-    m.angular_radps[i] = r.f64();
-  }
-  for (double& c : m.twist_covariance) {
-    c = r.f64();
-  }
+  r.f64Array(m.pose_covariance);
+  r.f64Array({m.linear_mps.data(), 3});
+  r.f64Array({m.angular_radps.data(), 3});
+  r.f64Array(m.twist_covariance);
   return m;
 }
 
@@ -140,18 +131,10 @@ std::vector<std::uint8_t> encode(const Odometry& m) {
   writeHeader(w, m.header);
   w.string(m.child_frame_id);
   writePose(w, m.pose);
-  for (const double c : m.pose_covariance) {
-    w.f64(c);
-  }
-  for (int i = 0; i < 3; ++i) {
-    w.f64(m.linear_mps[i]);
-  }
-  for (int i = 0; i < 3; ++i) {
-    w.f64(m.angular_radps[i]);
-  }
-  for (const double c : m.twist_covariance) {
-    w.f64(c);
-  }
+  w.f64Array(m.pose_covariance);
+  w.f64Array({m.linear_mps.data(), 3});
+  w.f64Array({m.angular_radps.data(), 3});
+  w.f64Array(m.twist_covariance);
   return w.take();
 }
 
@@ -171,12 +154,11 @@ std::vector<TransformStamped> decodeTfMessage(std::span<const std::uint8_t> cdr,
 
 std::vector<std::uint8_t> encodeTfMessage(const std::vector<TransformStamped>& transforms) {
   CdrWriter w;
-  w.sequenceLength(transforms.size());
-  for (const TransformStamped& t : transforms) {
+  w.sequence(transforms, [&w](const TransformStamped& t) {
     writeHeader(w, t.header);
     w.string(t.child_frame_id);
     writePose(w, t.transform);
-  }
+  });
   return w.take();
 }
 

@@ -11,6 +11,7 @@
 // read past the end.
 
 #include <cstdint>
+#include <iterator>
 #include <span>
 #include <string>
 #include <vector>
@@ -46,6 +47,8 @@ class CdrReader {
   std::uint32_t sequenceLength(std::size_t min_element_bytes);
   /// sequence<uint8> / sequence<int8> as raw bytes.
   std::vector<std::uint8_t> byteSequence();
+  /// A fixed array float64[out.size()] into `out`.
+  void f64Array(std::span<double> out);
   /// Skips `n` raw bytes (no alignment).
   void skip(std::size_t n);
 
@@ -82,6 +85,21 @@ class CdrWriter {
   /// A sequence length (uint32). @throws InvalidArgument above 2^32 - 1 elements.
   void sequenceLength(std::size_t n);
   void byteSequence(std::span<const std::uint8_t> bytes);
+  /// A fixed array float64[N]: the elements, no length.
+  void f64Array(std::span<const double> v);
+  /// sequence<float64>.
+  void f64Sequence(std::span<const double> v) {
+    sequenceLength(v.size());
+    f64Array(v);
+  }
+  /// A sequence of structs: the length, then `write_element(e)` for each element in order.
+  template <typename Range, typename WriteElement>
+  void sequence(const Range& elements, WriteElement write_element) {
+    sequenceLength(std::size(elements));
+    for (const auto& e : elements) {
+      write_element(e);
+    }
+  }
 
   const std::vector<std::uint8_t>& bytes() const { return out_; }
   std::vector<std::uint8_t> take() { return std::move(out_); }
