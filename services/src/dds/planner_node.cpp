@@ -53,11 +53,9 @@ struct PlannerNode::Impl {
       : cfg(c),
         participant(c.dds.domain_id),
         t_limits(participant, topics::kSpeedLimits),
-        t_profile(participant, topics::kSpeedProfile),
-        t_status(participant, topics::kStatus),
         ego_in(participant, c.dds),
-        w_profile(participant, t_profile, qos(topics::kSpeedProfile)),
-        w_status(participant, t_status, qos(topics::kStatus)),
+        w_profile(participant, topics::kSpeedProfile, qos(topics::kSpeedProfile)),
+        w_status(participant, topics::kStatus, qos(topics::kStatus)),
         waitset(participant),
         guard(kNode),
         gate(StampGateOptions{c.dds.max_lag_s}),
@@ -321,12 +319,10 @@ struct PlannerNode::Impl {
   services::ServiceConfig cfg;
   Participant participant;
   Topic<msg::SpeedLimits> t_limits;
-  Topic<msg::SpeedProfile> t_profile;
-  Topic<msg::ServiceStatus> t_status;
   std::unique_ptr<Reader<msg::SpeedLimits>> r_limits;  // planner_input: limits
   EgoInput ego_in;
-  Writer<msg::SpeedProfile> w_profile;
-  Writer<msg::ServiceStatus> w_status;
+  Publication<msg::SpeedProfile> w_profile;
+  Publication<msg::ServiceStatus> w_status;
   WaitSet waitset;
   BoundaryGuard guard;
   StampGate gate;
