@@ -191,19 +191,14 @@ RouteRiskProfile sampleRouteRisk(const RiskGridLayers& grid, const Polyline& pat
   const LayerReader rp(grid.geometry, ped, options.interpolation);
   const Corridor corridor(path, options, grid.geometry.resolution_m);
 
-  RouteRiskProfile prof;
-  const std::size_t n = corridor.samples();
-  prof.s_m.resize(n);
-  prof.vehicle_risk.assign(n, 0.0);
-  prof.pedestrian_risk.assign(n, 0.0);
-  prof.risk.assign(n, 0.0);
+  RouteRiskProfile prof = RouteRiskProfile::zeros(path.length_m(), options.step_m);
+  const std::size_t n = prof.size();
   if (covered != nullptr) {
     covered->assign(n, true);
   }
   std::vector<Position2d> points;
   for (std::size_t k = 0; k < n; ++k) {
-    const double s = corridor.s(k);
-    prof.s_m[k] = s;
+    const double s = prof.s_m[k];
     corridor.points(k, points);
     double v = 0.0;
     double p = 0.0;
