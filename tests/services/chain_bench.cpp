@@ -3,12 +3,14 @@
 //  BM_DirectLimits        the old chain: the assessed route profile -> computeSpeedLimits
 //  BM_RiskMapLimits       the one chain's limits step as the planner service runs it on a
 //                         received map: validation of every cell, sampling along the route,
-//                         clustering, limits (planning::riskMapLimits)
+//                         clustering, limits (planning::riskMapLimits) on the whole raster
+//  BM_RiskMapLimitsRouteGrid  the same on the perception service's rt/occlusion_risk/route_grid
+//                         (the class layers cropped to risk::routeSamplingWindow, 1 m margin)
 //  BM_SampleRouteRisk     the sampling alone
 //  BM_ValidateRiskGrid    the validation alone (every value finite and >= 0)
 //  BM_PaintRiskLayers     the producer's side: the two class layers painted (FramePipeline)
 //  BM_PlanFromLimits      the Ceres plan on those limits, for scale
-// Report medians of repetitions; the added cost is BM_RiskMapLimits - BM_DirectLimits.
+// Report medians of repetitions; the added cost is BM_RiskMapLimits(RouteGrid) - BM_DirectLimits.
 
 #include <benchmark/benchmark.h>
 
@@ -58,7 +60,19 @@ struct SampleFrame {
     chain.sampling.step_m = cfg.risk.route_step_m;
     chain.limits = cfg.speed_limits;
     chain.planner = cfg.planner;
+    // The perception service's rt/occlusion_risk/route_grid: the layers over the cells the
+    // sampling reads, with the service's default 1 m margin.
+    const CellWindow w =
+        risk::routeSamplingWindow(grid.geometry, pipeline->route().path(), chain.sampling, 1.0);
+    const FloatGrid v = cropGrid(FloatGrid{grid.geometry, grid.vehicle_risk}, w);
+    route_grid.geometry = v.geometry;
+    route_grid.vehicle_risk = v.values;
+    route_grid.pedestrian_risk = cropGrid(FloatGrid{grid.geometry, grid.pedestrian_risk}, w).values;
+    route_frame = frame;
+    route_frame.grid = &route_grid;
   }
+  risk::RiskGridLayers route_grid;  // the route grid
+  planning::RiskMapFrame route_frame;
 };
 
 const SampleFrame& sample() {
@@ -89,6 +103,17 @@ void BM_RiskMapLimits(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_RiskMapLimits)->Unit(benchmark::kMillisecond);
+
+void BM_RiskMapLimitsRouteGrid(benchmark::State& state) {
+  const SampleFrame& s = sample();
+  for (auto _ : state) {
+    auto l = planning::riskMapLimits(s.route_frame, s.pipeline->route(), s.chain);
+    benchmark::DoNotOptimize(l.limits.v_limit_mps.data());
+  }
+  state.counters["cells"] = static_cast<double>(s.route_grid.geometry.cellCount());
+  state.counters["whole_cells"] = static_cast<double>(s.grid.geometry.cellCount());
+}
+BENCHMARK(BM_RiskMapLimitsRouteGrid)->Unit(benchmark::kMillisecond);
 
 void BM_SampleRouteRisk(benchmark::State& state) {
   const SampleFrame& s = sample();

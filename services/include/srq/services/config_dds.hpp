@@ -80,7 +80,7 @@ struct DdsServiceOptions {
   /// the risk map (`planner_input: risk_map`); the planner then publishes them there itself.
   bool publish_speed_limits = true;
   /// [-] planner: what it plans from: "limits" (rt/speed_limits from perception) or "risk_map"
-  /// (rt/occlusion_risk/grid with rt/occlusion_risk/stop, sampled along the scene's route;
+  /// (the GridMap on risk_map_topic with rt/occlusion_risk/stop, sampled along the scene's route;
   /// docs/route_sampling.md). risk_map needs a scene (lane map and route).
   std::string planner_input = "limits";
   /// [m] planner, risk_map: half-width of the ego's corridor the map is sampled over
@@ -89,7 +89,7 @@ struct DdsServiceOptions {
   double risk_map_corridor_half_width_m = 0.1;
   /// [bool] perception: publish rt/occlusion_risk/route_grid every frame: the vehicle_risk and
   /// pedestrian_risk layers cropped to the cells a planner on the route reads
-  /// (risk::routeSamplingWindow; ~0.5 MB instead of the whole map's ~6 MB on the bundled sample).
+  /// (risk::routeSamplingWindow; 0.43 MB instead of the whole map's 5 MB on the bundled sample).
   bool publish_route_grid = true;
   /// [m] perception: the route grid reaches this far beyond the corridor
   /// (risk_map_corridor_half_width_m), for a planner that samples a wider one (1.0).

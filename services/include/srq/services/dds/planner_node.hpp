@@ -11,8 +11,9 @@
 // overtake their ego state wait for it (up to ego_wait_s of wall time, or until a newer ego state
 // shows none will match), then plan from the newest ego state.
 //
-// With dds.planner_input: risk_map the planner reads rt/occlusion_risk/grid and
-// rt/occlusion_risk/stop (same stamp) instead, samples the map along the scene's route (or the
+// With dds.planner_input: risk_map the planner reads a GridMap on dds.risk_map_topic (default
+// rt/occlusion_risk/route_grid, the class layers over the route corridor; rt/occlusion_risk/grid
+// or another producer's whole map work alike) and rt/occlusion_risk/stop (same stamp) instead, samples the map along the scene's route (or the
 // one received on rt/srq/route) with planning::limitsFromRiskGrid, publishes those limits on
 // rt/speed_limits and plans as above (ego s = the ego state projected onto the route as
 // FramePipeline does). A map it cannot use (frame id not `map`, stale or out-of-order stamp, bad
