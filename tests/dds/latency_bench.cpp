@@ -38,24 +38,27 @@ int main(int argc, char** argv) {
   int domain = 7;
   bool heatmap = true;
   std::string planner_input = "limits";
+  std::string risk_map_topic = "rt/occlusion_risk/route_grid";
   std::string service_log = "warn";
   app.add_option("--duration", duration_s, "[s] replay duration");
   app.add_option("--rate", rate_hz, "[Hz] replay rate");
   app.add_option("--warmup", warmup_s, "[s] excluded from the statistics; RSS baseline time");
   app.add_option("--domain-id", domain, "DDS domain id");
   app.add_option("--heatmap", heatmap, "publish the rgb8 heatmap too (true/false)");
-  app.add_option(
-      "--planner-input", planner_input,
-      "the planner's input: limits (rt/speed_limits) or risk_map (rt/occlusion_risk/grid)");
+  app.add_option("--planner-input", planner_input,
+                 "the planner's input: limits (rt/speed_limits) or risk_map (the GridMap on "
+                 "--risk-map-topic)");
+  app.add_option("--risk-map-topic", risk_map_topic,
+                 "with risk_map: rt/occlusion_risk/route_grid (default) or rt/occlusion_risk/grid");
   app.add_option("--service-log-level", service_log, "services' spdlog level (debug: per frame)");
   CLI11_PARSE(app, argc, argv);
 
   srq::dds::test::useLoopbackConfig();
   const std::string dir = srq::dds::test::makeTestDir("latency_bench");
   const std::string partition = srq::dds::test::uniquePartition("bench");
-  const std::string config =
-      srq::dds::test::writeServiceConfig(dir, static_cast<std::uint32_t>(domain), partition,
-                                         "  planner_input: " + planner_input + "\n");
+  const std::string config = srq::dds::test::writeServiceConfig(
+      dir, static_cast<std::uint32_t>(domain), partition,
+      "  planner_input: " + planner_input + "\n  risk_map_topic: " + risk_map_topic + "\n");
   if (!heatmap) {
     // writeServiceConfig ends inside `scene:`; rewrite with the heatmap off.
     std::ifstream in(config);

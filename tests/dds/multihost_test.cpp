@@ -13,7 +13,8 @@
 //
 // Needs root with `ip netns`, veth and bridge; otherwise GTEST_SKIP says why. Without tc netem
 // in the kernel the lossy case injects the loss in Cyclone (no delay) and says so. Frames per
-// case: SRQ_MULTIHOST_FRAMES (default 100 at 10 Hz; the full run is 600). Nothing leaves the
+// case: SRQ_MULTIHOST_FRAMES (default 100 at 10 Hz; the full run is 600); link MTU:
+// SRQ_MULTIHOST_MTU (default 9000, jumbo frames; 1500 for plain Ethernet). Nothing leaves the
 // namespaces and the bridge; they are removed even when a case fails.
 
 #include <gtest/gtest.h>
@@ -64,15 +65,19 @@ bool run(const std::string& cmd) {
 /// The namespaces, veths and bridge of one test process; the destructor removes them.
 class Network {
  public:
-  Network() : tag_(std::to_string(::getpid() % 100000)), subnet_(::getpid() % 250) {
+  /// @param mtu [bytes] of every veth and the bridge
+  explicit Network(int mtu)
+      : tag_(std::to_string(::getpid() % 100000)), subnet_(::getpid() % 250), mtu_(mtu) {
     removeStale();
     bridge_ = "srqbr" + tag_;
-    ok_ = run("ip link add " + bridge_ + " type bridge") && run("ip link set " + bridge_ + " up");
+    const std::string mtu_arg = " mtu " + std::to_string(mtu);
+    ok_ = run("ip link add " + bridge_ + mtu_arg + " type bridge") &&
+          run("ip link set " + bridge_ + " up");
     for (int i = 0; i < 3 && ok_; ++i) {
       const std::string ns = nsName(i);
       const std::string dev = "srqv" + tag_ + "n" + std::to_string(i);
       ok_ = run("ip netns add " + ns) &&
-            run("ip link add " + dev + " type veth peer name " + dev + "b") &&
+            run("ip link add " + dev + mtu_arg + " type veth peer name " + dev + "b" + mtu_arg) &&
             run("ip link set " + dev + "b master " + bridge_) &&
             run("ip link set " + dev + "b up") && run("ip link set " + dev + " netns " + ns) &&
             run("ip -n " + ns + " addr add " + address(i) + "/24 dev " + dev) &&
@@ -82,7 +87,9 @@ class Network {
       devices_.push_back(dev);
     }
     root_dev_ = "srqv" + tag_ + "r";
-    ok_ = ok_ && run("ip link add " + root_dev_ + " type veth peer name " + root_dev_ + "b") &&
+    ok_ = ok_ &&
+          run("ip link add " + root_dev_ + mtu_arg + " type veth peer name " + root_dev_ + "b" +
+              mtu_arg) &&
           run("ip link set " + root_dev_ + "b master " + bridge_) &&
           run("ip link set " + root_dev_ + "b up") &&
           run("ip addr add " + address(3) + "/24 dev " + root_dev_) &&
@@ -101,6 +108,7 @@ class Network {
   Network& operator=(Network&&) = delete;
 
   bool ok() const { return ok_; }
+  int mtu() const { return mtu_; }
   /// 10.77.X.1..3 for the namespaces 0..2, 10.77.X.254 for this process (i = 3).
   std::string address(int i) const {
     return "10.77." + std::to_string(subnet_) + "." + (i < 3 ? std::to_string(i + 1) : "254");
@@ -155,6 +163,7 @@ class Network {
 
   std::string tag_;
   int subnet_;
+  int mtu_;
   bool ok_ = false;
   std::string bridge_, root_dev_;
   std::vector<std::string> namespaces_, devices_;
@@ -203,9 +212,11 @@ std::string writeCycloneConfig(const std::string& path, const std::string& addre
       << "<CycloneDDS xmlns=\"https://cdds.io/config\"><Domain id=\"any\">\n"
       << "  <General><Interfaces><NetworkInterface address=\"" << address << "\"/></Interfaces>\n"
       << "    <AllowMulticast>false</AllowMulticast>\n"
-      // veth MTU 1500: datagrams that need no IP fragmentation (a lost IP fragment loses the
-      // whole datagram).
-      << "    <MaxMessageSize>1456B</MaxMessageSize><FragmentSize>1344B</FragmentSize>\n"
+      // Datagrams that fit the links' MTU, so none needs IP fragmentation (a lost IP fragment
+      // loses the whole datagram): the IP and UDP headers (28 B) and RTPS' own (up to ~112 B
+      // around a fragment) come off (MTU 1500: 1456 B messages of 1344 B fragments).
+      << "    <MaxMessageSize>" << net.mtu() - 44 << "B</MaxMessageSize><FragmentSize>"
+      << net.mtu() - 156 << "B</FragmentSize>\n"
       << "  </General>\n"
       << "  <Discovery><ParticipantIndex>auto</ParticipantIndex>"
       << "<MaxAutoParticipantIndex>20</MaxAutoParticipantIndex><Peers>";
@@ -345,7 +356,10 @@ class Multihost : public ::testing::Test {
     }
     const char* env = std::getenv("SRQ_MULTIHOST_FRAMES");
     frames_ = env != nullptr ? static_cast<std::size_t>(std::stoul(env)) : 100;
-    net_ = std::make_unique<Network>();
+    // Jumbo frames by default, as a lidar network between computers is set up (a 1.6 MB cloud
+    // in ~190 datagrams instead of ~1200); SRQ_MULTIHOST_MTU=1500 for plain Ethernet.
+    const char* mtu = std::getenv("SRQ_MULTIHOST_MTU");
+    net_ = std::make_unique<Network>(mtu != nullptr ? std::stoi(mtu) : 9000);
     ASSERT_TRUE(net_->ok()) << "could not create the namespaces, veths and bridge";
     dir_ = (std::filesystem::temp_directory_path() /
             ("srq_dds_multihost_" + std::to_string(::getpid())))
