@@ -5,6 +5,7 @@
 srq_library(srq_base
   SOURCES
     src/grid.cpp
+    src/heap.cpp
     src/polyline.cpp
   PUBLIC_DEPS Eigen3::Eigen
 )

@@ -13,6 +13,7 @@
 #include <sstream>
 
 #include "srq/base/errors.hpp"
+#include "srq/base/heap.hpp"
 #include "srq/eval/batch.hpp"
 #include "srq/eval/eval_config.hpp"
 #include "srq/eval/report.hpp"
@@ -474,6 +475,7 @@ void runEval(const CliOptions& o) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  srq::keepFreedHeapMemory();  // frame buffers reuse their pages (srq/base/heap.hpp)
   CLI::App app{"srq-eval: closed-loop evaluation against the paper's Table 1 and Table 2"};
   CliOptions options;
   addOptions(app, options);

@@ -18,6 +18,7 @@
 #include <string>
 
 #include "srq/base/errors.hpp"
+#include "srq/base/heap.hpp"
 #include "srq/services/dds/convert.hpp"
 #include "srq/services/dds/convert_planning.hpp"
 #include "srq/services/dds/reader.hpp"
@@ -258,6 +259,7 @@ class Monitor {
 }  // namespace
 
 int main(int argc, char** argv) {
+  srq::keepFreedHeapMemory();  // frame buffers reuse their pages (srq/base/heap.hpp)
   CLI::App app{
       "srq-monitor: prints one line per message of the srq services' outputs (rt/speed_limits, "
       "rt/speed_profile, rt/occlusion_risk/heatmap, rt/srq/status) and optionally saves the "

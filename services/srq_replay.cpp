@@ -18,6 +18,7 @@
 
 #include "srq/base/clock.hpp"
 #include "srq/base/errors.hpp"
+#include "srq/base/heap.hpp"
 #include "srq/mapping/cloud_io.hpp"
 #include "srq/services/dds/convert.hpp"
 #include "srq/services/dds/sensor_faults.hpp"
@@ -263,6 +264,7 @@ int replay(const ReplayOptions& o) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  srq::keepFreedHeapMemory();  // frame buffers reuse their pages (srq/base/heap.hpp)
   CLI::App app{
       "srq-replay: publishes a recording's clouds (rt/points) and ego states (rt/ego_state) over "
       "DDS. Stamps are the recording's (shifted by whole recording spans when looping) unless "

@@ -5,6 +5,7 @@
 #include <iostream>
 
 #include "srq/base/errors.hpp"
+#include "srq/base/heap.hpp"
 #include "srq/services/cli_registry.hpp"
 
 namespace srq::cli {
@@ -21,6 +22,7 @@ CommandRegistrar::CommandRegistrar(int order, std::string name, CommandFactory f
 }  // namespace srq::cli
 
 int main(int argc, char** argv) {
+  srq::keepFreedHeapMemory();  // frame buffers reuse their pages (srq/base/heap.hpp)
   CLI::App app{
       "srq: occlusion-aware risk assessment with simplified reachability quantification "
       "(Park et al., RA-L 2023)"};

@@ -779,18 +779,20 @@ RgbImage renderVisibility(const VisibilityGrid& visibility, int pixels_per_cell)
   cv::Mat img(std::max(map_h, 3 * kLegendRowPx + 2 * kPanelPad), map_w + panel_w, CV_8UC3,
               bgr(palette::kBackground));
   cv::Mat occluded(img.rows, img.cols, CV_8UC1, cv::Scalar(0));
-  for (int y = 0; y < g.height; ++y) {
-    const int row = g.height - 1 - y;
-    for (int x = 0; x < g.width; ++x) {
-      const CellState s = visibility.at(CellIndex(x, y));
-      const Rgb c = s == CellState::kOccupied  ? palette::kOccupied
-                    : s == CellState::kVisible ? palette::kVisible
-                                               : palette::kOccluded;
-      const cv::Rect r(x * k, row * k, k, k);
-      img(r).setTo(bgr(c));
-      if (s != CellState::kOccupied && s != CellState::kVisible) {
-        occluded(r).setTo(255);
-      }
+  // Pixel by pixel through row pointers: a ROI setTo per cell (250k cells, two each) cost ~40 ms,
+  // most of a whole `srq visibility` run.
+  const cv::Vec3b occupied = bgrVec(palette::kOccupied);
+  const cv::Vec3b visible = bgrVec(palette::kVisible);
+  const cv::Vec3b unseen = bgrVec(palette::kOccluded);
+  for (int py = 0; py < map_h; ++py) {
+    const int y = g.height - 1 - py / k;  // image rows run from the largest y down
+    auto* out = img.ptr<cv::Vec3b>(py);
+    std::uint8_t* mask = occluded.ptr<std::uint8_t>(py);
+    for (int px = 0; px < map_w; ++px) {
+      const CellState s = visibility.at(CellIndex(px / k, y));
+      const bool hidden = s != CellState::kOccupied && s != CellState::kVisible;
+      out[px] = s == CellState::kOccupied ? occupied : s == CellState::kVisible ? visible : unseen;
+      mask[px] = hidden ? 255 : 0;
     }
   }
   hatch(img, cv::Rect(0, 0, map_w, map_h), occluded);

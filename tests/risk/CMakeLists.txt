@@ -1,5 +1,5 @@
 srq_test(srq_risk_geometry_tests
-  SOURCES polyline_test.cpp route_test.cpp route_match_test.cpp
+  SOURCES polyline_test.cpp route_test.cpp route_match_test.cpp heap_test.cpp
   DEPS srq_risk
   LABELS risk)
 

@@ -7,12 +7,14 @@
 #include <optional>
 
 #include "srq/base/errors.hpp"
+#include "srq/base/heap.hpp"
 #include "srq/services/dds/signals.hpp"
 
 namespace srq::dds {
 
 int runServiceMain(int argc, char** argv, const std::string& name, const std::string& description,
                    const ServiceRunner& run) {
+  keepFreedHeapMemory();  // frame buffers reuse their pages (srq/base/heap.hpp)
   CLI::App app{name + ": " + description};
   std::string config;
   std::optional<int> domain_id;
