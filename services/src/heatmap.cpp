@@ -75,9 +75,9 @@ void drawPolyline(cv::Mat& img, const Canvas& cv_, const Polyline& line, double 
 }
 
 std::string fmt(const char* f, double v) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, f, v);
-  return buf;
+  std::array<char, 64> buf{};
+  std::snprintf(buf.data(), buf.size(), f, v);
+  return {buf.data()};
 }
 
 /// A risk value for a tick or a caption: no trailing zeros, at most 3 significant digits below
@@ -787,7 +787,7 @@ RgbImage renderVisibility(const VisibilityGrid& visibility, int pixels_per_cell)
   for (int py = 0; py < map_h; ++py) {
     const int y = g.height - 1 - py / k;  // image rows run from the largest y down
     auto* out = img.ptr<cv::Vec3b>(py);
-    std::uint8_t* mask = occluded.ptr<std::uint8_t>(py);
+    auto* mask = occluded.ptr<std::uint8_t>(py);
     for (int px = 0; px < map_w; ++px) {
       const CellState s = visibility.at(CellIndex(px / k, y));
       const bool hidden = s != CellState::kOccupied && s != CellState::kVisible;

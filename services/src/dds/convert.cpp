@@ -31,7 +31,7 @@ void requireBlockLength(const std::string& field, std::uint64_t length, const ch
   }
 }
 
-std::string str(const char* s) { return s ? std::string(s) : std::string(); }
+std::string str(const char* s) { return s != nullptr ? std::string(s) : std::string(); }
 
 bool finite3(double a, double b, double c) {
   return std::isfinite(a) && std::isfinite(b) && std::isfinite(c);
@@ -388,7 +388,7 @@ namespace {
 Eigen::Isometry3d poseFrom(const msg::Pose& pose, const std::string& what) {
   const msg::Point& p = pose.position;
   if (!finite3(p.x, p.y, p.z)) {
-    const char* axis = !std::isfinite(p.x) ? "x" : (!std::isfinite(p.y) ? "y" : "z");
+    const std::string axis = !std::isfinite(p.x) ? "x" : (!std::isfinite(p.y) ? "y" : "z");
     invalid(what + ".position." + axis, "is not finite");
   }
   const msg::Quaternion& q = pose.orientation;
