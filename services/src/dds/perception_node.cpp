@@ -187,6 +187,7 @@ struct PerceptionNode::Impl {
         SpeedLimitsMessage limits = toSpeedLimits(out.limits, out.ego_route_s_m, header);
         w_limits.write(limits.view());
       }
+      publishPlannerInputs(out, header);
       guard.countPublished();
       if (out.scan_degenerate) {
         // Blocked or failing lidar: the rasters are OCCLUDED but for the sensor's cell.
@@ -229,30 +230,12 @@ struct PerceptionNode::Impl {
   }
 
   /// Paints the frame's RiskMap (left out of the service thread's assess()) and publishes it with
-  /// the visibility grid and heatmap.
+  /// the whole grid map, the visibility grid, costmap and heatmap.
   void publishMaps(services::FrameOutput& out) {
     const HeaderValue header{out.stamp_s, "map"};
     try {
       const auto t0 = Clock::now();
       pipeline.paintRiskMap(out);  // const, thread-safe with map() on the service thread
-      if (cfg.dds.publish_grid_map || cfg.dds.publish_route_grid) {
-        // First, as a planner on the risk map waits for it (the viewers' images can wait). What
-        // the map cannot carry goes first on its own topic with the same stamp: whether
-        // the frame was assessed, and the stop point (docs/grid_map.md).
-        RiskMapStopMessage stop;
-        stop.header = header;
-        stop.assessed = !out.misregistered();
-        if (out.risk.static_pvs) {
-          const Position2d p = pipeline.route().path().pointAt(out.risk.static_pvs->stop_route_s_m);
-          stop.has_stop = true;
-          stop.x_m = p.x();
-          stop.y_m = p.y();
-        }
-        w_stop.write(stop.view());
-      }
-      if (cfg.dds.publish_route_grid) {
-        publishRouteGrid(out, header);
-      }
       if (cfg.dds.publish_grid_map) {
         // The classes apart, for a planner that clusters per class (docs/route_sampling.md):
         // the layers the pipeline's own limits were sampled from.
@@ -297,6 +280,36 @@ struct PerceptionNode::Impl {
       ++publish_failures;
       spdlog::error("{}: frame {:.6f}: publishing the maps failed: {}", kNode, header.stamp_s,
                     e.what());
+    }
+  }
+
+  /// What a planner on the risk map reads, from the service thread right after the limits (the
+  /// class layers the limits were sampled from exist by then; the viewers' outputs follow from
+  /// the publisher thread): the stop message, then the route grid. A failure is logged and
+  /// counted; the frame's other outputs still go out.
+  void publishPlannerInputs(const services::FrameOutput& out, const HeaderValue& header) {
+    try {
+      if (cfg.dds.publish_grid_map || cfg.dds.publish_route_grid) {
+        // What the maps cannot carry, on its own topic with their stamp: whether the frame was
+        // assessed, and the stop point (docs/grid_map.md).
+        RiskMapStopMessage stop;
+        stop.header = header;
+        stop.assessed = !out.misregistered();
+        if (out.risk.static_pvs) {
+          const Position2d p = pipeline.route().path().pointAt(out.risk.static_pvs->stop_route_s_m);
+          stop.has_stop = true;
+          stop.x_m = p.x();
+          stop.y_m = p.y();
+        }
+        w_stop.write(stop.view());
+      }
+      if (cfg.dds.publish_route_grid) {
+        publishRouteGrid(out, header);
+      }
+    } catch (const std::exception& e) {
+      ++publish_failures;
+      spdlog::error("{}: frame {:.6f}: publishing the stop and route grid failed: {}", kNode,
+                    header.stamp_s, e.what());
     }
   }
 
