@@ -41,8 +41,11 @@ FloatGrid cropGrid(const FloatGrid& grid, CellWindow window) {
   window.lo = window.lo.max(CellIndex(0, 0));
   window.hi = window.hi.min(CellIndex(g.width - 1, g.height - 1));
   FloatGrid out{window.geometryIn(g), {}};
+  if (window.empty()) {
+    return out;
+  }
   out.values.reserve(out.geometry.cellCount());
-  for (int y = window.lo.y(); y <= window.hi.y() && !window.empty(); ++y) {
+  for (int y = window.lo.y(); y <= window.hi.y(); ++y) {
     const auto row =
         grid.values.begin() + static_cast<std::ptrdiff_t>(g.linearIndex({window.lo.x(), y}));
     out.values.insert(out.values.end(), row, row + window.width());

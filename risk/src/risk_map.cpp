@@ -149,8 +149,12 @@ double vehicleRiskAt(const RiskResult& result, const LaneMap& map, const RiskOpt
   return r;
 }
 
+std::size_t RouteRiskProfile::sampleCount(double length_m, double step_m) {
+  return static_cast<std::size_t>(std::floor(length_m / step_m + 1e-9)) + 1;
+}
+
 RouteRiskProfile RouteRiskProfile::zeros(double length_m, double step_m) {
-  const auto n = static_cast<std::size_t>(std::floor(length_m / step_m + 1e-9)) + 1;
+  const std::size_t n = sampleCount(length_m, step_m);
   RouteRiskProfile prof;
   prof.s_m.resize(n);
   for (std::size_t k = 0; k < n; ++k) {

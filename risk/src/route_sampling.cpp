@@ -99,8 +99,7 @@ class Corridor {
   Corridor(const Polyline& path, const RouteSamplingOptions& options, double resolution_m)
       : path_(path),
         step_m_(options.step_m),
-        samples_(static_cast<std::size_t>(std::floor(path.length_m() / options.step_m + 1e-9)) +
-                 1) {
+        samples_(RouteRiskProfile::sampleCount(path.length_m(), options.step_m)) {
     offsets_.push_back(0.0);
     const double w = options.corridor_half_width_m;
     if (w > 0.0) {

@@ -25,6 +25,15 @@ cv::Scalar bgr(Rgb c) {
 }
 cv::Vec3b bgrVec(Rgb c) { return {c.b, c.g, c.r}; }
 
+/// Occluded in the pictures: every cell neither occupied nor visible (unknown is not free).
+bool hiddenCell(CellState s) { return s != CellState::kOccupied && s != CellState::kVisible; }
+/// A cell's colour in every picture (the hatching of hidden cells is drawn over it).
+Rgb stateColour(CellState s) {
+  return s == CellState::kOccupied  ? palette::kOccupied
+         : s == CellState::kVisible ? palette::kVisible
+                                    : palette::kOccluded;
+}
+
 constexpr int kFont = cv::FONT_HERSHEY_SIMPLEX;
 constexpr double kSmall = 0.4;    // labels, legend, ticks
 constexpr double kTitle = 0.5;    // title line (shrunk to fit)
@@ -565,11 +574,8 @@ void drawRaster(cv::Mat& img, const VisibilityGrid& visibility, const FloatGrid&
     for (int x = 0; x < g.width; ++x) {
       const CellIndex c(x, y);
       const CellState s = visibility.at(c);
-      const Rgb col = s == CellState::kOccupied  ? palette::kOccupied
-                      : s == CellState::kVisible ? palette::kVisible
-                                                 : palette::kOccluded;
-      cv::Vec3b px = bgrVec(col);
-      occluded.at<uchar>(row, x) = s == CellState::kOccupied || s == CellState::kVisible ? 0 : 255;
+      cv::Vec3b px = bgrVec(stateColour(s));
+      occluded.at<uchar>(row, x) = hiddenCell(s) ? 255 : 0;
       if (s != CellState::kOccupied) {
         tint.apply(px, risk.at(c));
       }
@@ -781,18 +787,14 @@ RgbImage renderVisibility(const VisibilityGrid& visibility, int pixels_per_cell)
   cv::Mat occluded(img.rows, img.cols, CV_8UC1, cv::Scalar(0));
   // Pixel by pixel through row pointers: a ROI setTo per cell (250k cells, two each) cost ~40 ms,
   // most of a whole `srq visibility` run.
-  const cv::Vec3b occupied = bgrVec(palette::kOccupied);
-  const cv::Vec3b visible = bgrVec(palette::kVisible);
-  const cv::Vec3b unseen = bgrVec(palette::kOccluded);
   for (int py = 0; py < map_h; ++py) {
     const int y = g.height - 1 - py / k;  // image rows run from the largest y down
     auto* out = img.ptr<cv::Vec3b>(py);
     auto* mask = occluded.ptr<std::uint8_t>(py);
     for (int px = 0; px < map_w; ++px) {
       const CellState s = visibility.at(CellIndex(px / k, y));
-      const bool hidden = s != CellState::kOccupied && s != CellState::kVisible;
-      out[px] = s == CellState::kOccupied ? occupied : s == CellState::kVisible ? visible : unseen;
-      mask[px] = hidden ? 255 : 0;
+      out[px] = bgrVec(stateColour(s));
+      mask[px] = hiddenCell(s) ? 255 : 0;
     }
   }
   hatch(img, cv::Rect(0, 0, map_w, map_h), occluded);

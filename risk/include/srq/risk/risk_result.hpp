@@ -24,6 +24,8 @@ struct RouteRiskProfile {
   /// 1e-9 steps of the end counts), every risk 0: the one sampling computeRouteProfile() and
   /// sampleRouteRisk() fill, so that their profiles line up sample for sample.
   static RouteRiskProfile zeros(double length_m, double step_m);
+  /// The number of samples zeros() lays out: floor(length_m / step_m + 1e-9) + 1.
+  static std::size_t sampleCount(double length_m, double step_m);
 };
 
 /// Everything assessRisk() produces for one frame.
