@@ -195,6 +195,11 @@ class Episode {
   EgoCommand command(double t) const;
   /// Advances the ego by one step and scores it.
   void advanceEgo(double t);
+  /// The stop line still to be served: the route s where the ego centre must stop.
+  std::optional<double> stopLineHold() const;
+  /// Counts the ego's stand at the stop line after a step; served once it stood stop_dwell_s
+  /// with its front within kStopLineReachM of the line (or once its front passed the line).
+  void serveStopLine();
   /// Advances the active occluded agents by one step.
   void moveAgents();
   /// Collision and goal checks after the step from `t`.
@@ -232,6 +237,8 @@ class Episode {
   bool prev_frame_static_ = false;
   bool ended_ = false;
   double held_s_ = 0.0;
+  bool stop_line_served_ = false;
+  double stop_line_stood_s_ = 0.0;
 };
 
 Episode::Episode(const PreparedScenario& prepared, const EvalOptions& options,
@@ -374,6 +381,7 @@ void Episode::planFrame(const WorldShapes& shapes, const std::vector<std::size_t
   ctx.ego_yaw_rad = yaw;
   ctx.grid = &sensed.grid;
   ctx.grid_vehicle = sensed.grid_vehicle.cells.empty() ? nullptr : &sensed.grid_vehicle;
+  ctx.stop_s_m = stopLineHold();
   adoptPlan(planner_(ctx), t);
 }
 
@@ -405,7 +413,8 @@ bool Episode::settled(int step, double t) {
   // stopped) gets the same input and so the same plan every frame: if it stayed put over the
   // last frame it stays put until the time limit.
   const bool world_static = worldStatic(t);
-  if (world_static && prev_frame_static_ && ego_.v_mps == 0.0 && ego_.a_mps2 == 0.0 &&
+  if (world_static && prev_frame_static_ && !stopLineHold() && ego_.v_mps == 0.0 &&
+      ego_.a_mps2 == 0.0 &&
       ego_ == prev_frame_ego_ && episode_.record == nullptr) {
     scoreRest(step);
     return true;
@@ -484,6 +493,7 @@ void Episode::advanceEgo(double t) {
   ego_ =
       stepEgo(ego_, cmd.a_mps2, cmd.jerk_mps3, lim_.emergency_decel_mps2, lim_.max_accel_mps2, dt_);
   accel_trace_.push_back(ego_.a_mps2);
+  serveStopLine();
   if (ego_.v_mps < kStoppedMps && plan_.occlusion_binding) {
     held_s_ += dt_;
     res_.frozen = res_.frozen || held_s_ >= kFreezeS - 1e-9;
@@ -501,6 +511,28 @@ void Episode::advanceEgo(double t) {
     res_.trace_v_mps.push_back(ego_.v_mps);
     res_.trace_a_mps2.push_back(ego_.a_mps2);
   }
+}
+
+std::optional<double> Episode::stopLineHold() const {
+  if (!sc_.ego.stop_line_s_m || stop_line_served_) {
+    return std::nullopt;
+  }
+  // The front aims half the reach before the line: a stop a few centimetres long still counts.
+  return *sc_.ego.stop_line_s_m - 0.5 * sc_.ego.length_m - 0.5 * kStopLineReachM;
+}
+
+void Episode::serveStopLine() {
+  if (!sc_.ego.stop_line_s_m || stop_line_served_) {
+    return;
+  }
+  const double front_m = ego_.s_m + 0.5 * sc_.ego.length_m;
+  const double line_m = *sc_.ego.stop_line_s_m;
+  if (ego_.v_mps < kStoppedMps && front_m >= line_m - kStopLineReachM) {
+    stop_line_stood_s_ += dt_;
+  } else {
+    stop_line_stood_s_ = 0.0;
+  }
+  stop_line_served_ = stop_line_stood_s_ >= sc_.ego.stop_dwell_s - 1e-9 || front_m > line_m;
 }
 
 void Episode::moveAgents() {

@@ -64,9 +64,14 @@ FrameDebug planFrameDebug(Method method, const Scenario& sc, const MethodOptions
   // The planner's ego: the simulator's route s (exact; the pipeline projects its pose) and the
   // measured v, a as the chain's plan step takes them (startFromMeasured, the configured v_ref).
   const planning::EgoOnRoute ego_on_route{ctx.ego.s_m, ctx.ego.v_mps, ctx.ego.a_mps2};
+  // A stop line to serve is a stop point like the static phantom's: the limits hold the ego
+  // centre stop_margin_m before a stop point, so the rule's centre position goes in that far on.
+  const std::optional<double> rule_stop_s_m =
+      ctx.stop_s_m ? std::optional<double>(*ctx.stop_s_m + o.limits.stop_margin_m) : std::nullopt;
   if (method == Method::kBaseline1) {
     // No risk producer: the road and curvature limits alone, planned by the same plan step.
-    out.limits = planning::computeSpeedLimits({}, {}, {}, std::nullopt, &sc.route, o.limits);
+    out.limits = planning::computeSpeedLimits({}, {}, {}, rule_stop_s_m, &sc.route, o.limits);
+    out.rule_stop = rule_stop_s_m.has_value();
     out.profile = planning::planFromLimits(out.limits, ego_on_route, o.planner);
     return out;
   }
@@ -104,9 +109,14 @@ FrameDebug planFrameDebug(Method method, const Scenario& sc, const MethodOptions
   grid.pedestrian_risk = std::move(painted.pedestrian.values);
   planning::RiskMapFrame frame;
   frame.grid = &grid;
-  if (rr.static_pvs) {
-    frame.stop_m = sc.route.path().pointAt(rr.static_pvs->stop_route_s_m);
+  std::optional<double> stop_s_m = rule_stop_s_m;
+  if (rr.static_pvs && (!stop_s_m || rr.static_pvs->stop_route_s_m < *stop_s_m)) {
+    stop_s_m = rr.static_pvs->stop_route_s_m;
   }
+  if (stop_s_m) {
+    frame.stop_m = sc.route.path().pointAt(*stop_s_m);
+  }
+  out.rule_stop = rule_stop_s_m && stop_s_m == rule_stop_s_m;
   frame.beyond_map = &rr.route_profile;
   frame.ego = ego_on_route;
   planning::RiskMapChainOptions chain;
@@ -125,7 +135,7 @@ FrameDebug planFrameDebug(Method method, const Scenario& sc, const MethodOptions
 
 void markOcclusionLimits(const planning::SpeedLimitProfile& limits, double ego_s_m,
                          double ego_speed_mps, const planning::SpeedLimitOptions& options,
-                         FramePlan& plan) {
+                         FramePlan& plan, bool stop_is_occlusion) {
   // "Just ahead": 5 m (more than the stop margin, so a stop point ahead of a standing ego
   // counts) plus one second of travel (the cluster lead-in's time: a limit the ego is already
   // slowing down for).
@@ -145,7 +155,7 @@ void markOcclusionLimits(const planning::SpeedLimitProfile& limits, double ego_s
       law_at_ego = &options.law(c.risk_class);
     }
   }
-  if (limits.stop_s_m) {
+  if (limits.stop_s_m && stop_is_occlusion) {
     occ = std::min(occ, planning::stopPointLimit(s1, *limits.stop_s_m, limits.stop_decel_mps2,
                                                  limits.stop_margin_m));
   }
@@ -175,7 +185,8 @@ FramePlanner makePlanner(Method method, const Scenario& scenario, const MethodOp
     plan.a_mps2 = std::move(d.profile.a_mps2);
     plan.usable = d.profile.summary.usable;
     plan.risk_ms = d.risk_ms;
-    markOcclusionLimits(d.limits, ctx.ego.s_m, ctx.ego.v_mps, options.limits, plan);
+    markOcclusionLimits(d.limits, ctx.ego.s_m, ctx.ego.v_mps, options.limits, plan,
+                        !d.rule_stop);
     return plan;
   };
 }

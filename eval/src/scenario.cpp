@@ -172,6 +172,10 @@ void readEgo(config::Section& ego, Scenario& sc) {
   ego.get("width_m", sc.ego.width_m);
   ego.get("sensor_height_m", sc.ego.sensor_height_m);
   ego.get("sensor_forward_m", sc.ego.sensor_forward_m);
+  if (ego.has("stop_line_s_m")) {
+    sc.ego.stop_line_s_m = ego.require<double>("stop_line_s_m");
+  }
+  ego.get("stop_dwell_s", sc.ego.stop_dwell_s);
   try {
     sc.route = Route::build(sc.lanes, sc.ego.route_lanes);
   } catch (const RouteError& e) {
@@ -180,6 +184,15 @@ void readEgo(config::Section& ego, Scenario& sc) {
   if (!(sc.ego.goal_s_m > sc.ego.start_s_m) || sc.ego.goal_s_m > sc.route.length_m()) {
     ego.fail("goal_s_m", "must lie after start_s_m and on the route (length " +
                              std::to_string(sc.route.length_m()) + " m)");
+  }
+  // The ego's front starts before the stop line and the goal lies beyond it.
+  if (sc.ego.stop_line_s_m &&
+      !(*sc.ego.stop_line_s_m > sc.ego.start_s_m + 0.5 * sc.ego.length_m &&
+        *sc.ego.stop_line_s_m < sc.ego.goal_s_m)) {
+    ego.fail("stop_line_s_m", "must lie between the ego's front at the start and goal_s_m");
+  }
+  if (!(sc.ego.stop_dwell_s >= 0.0 && sc.ego.stop_dwell_s <= 60.0)) {
+    ego.fail("stop_dwell_s", "must be in [0, 60] s");
   }
   ego.finish();
 }

@@ -9,6 +9,7 @@ srq_test(srq_eval_sim_test
 # Closed-loop direction test: fewer runs under the sanitizers (5-10x slower).
 srq_test(srq_eval_test
   SOURCES eval_direction_test.cpp occlusion_marks_test.cpp lidar_blind_ring_test.cpp
+          stop_line_test.cpp
   DEPS srq_eval
   LABELS eval
 )

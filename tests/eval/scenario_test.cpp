@@ -95,14 +95,28 @@ TEST(ScenarioTest, ArcsWithUnboundedPointCountsOrNonFiniteCentresAreRejected) {
                     "finite and > 0");
 }
 
-TEST(ScenarioTest, TheFiveScenarioFilesLoad) {
+// The paper's five (s1-s5) and s6, the stop-line creep, which the paper does not have.
+TEST(ScenarioTest, TheSixScenarioFilesLoad) {
   const auto files = listScenarioFiles(std::string(SRQ_SOURCE_DIR) + "/eval/scenarios");
-  ASSERT_EQ(files.size(), 5u);
-  for (int k = 0; k < 5; ++k) {
+  ASSERT_EQ(files.size(), 6u);
+  for (int k = 0; k < 6; ++k) {
     const Scenario sc = loadScenario(files[static_cast<std::size_t>(k)]);
-    EXPECT_EQ(sc.paper_scenario, k + 1) << files[static_cast<std::size_t>(k)];
+    EXPECT_EQ(sc.paper_scenario, k < 5 ? k + 1 : 0) << files[static_cast<std::size_t>(k)];
     EXPECT_FALSE(sc.agents.empty());
+    EXPECT_EQ(sc.ego.stop_line_s_m.has_value(), k == 5) << files[static_cast<std::size_t>(k)];
   }
+}
+
+TEST(ScenarioTest, StopLineMustLieBetweenTheEgosFrontAndTheGoal) {
+  const std::string head = "name: line\nego: {route: [1], start_s_m: 10, goal_s_m: 80, ";
+  const std::string lanes = "}\nlanes:\n  - id: 1\n    points: [[0, 0], [100, 0]]\n";
+  // The ego (4.8 m) starts with its front at 12.4 m.
+  EXPECT_DOUBLE_EQ(*parse(head + "stop_line_s_m: 40, stop_dwell_s: 2" + lanes).ego.stop_line_s_m,
+                   40.0);
+  EXPECT_FALSE(parse(head.substr(0, head.size() - 2) + lanes).ego.stop_line_s_m.has_value());
+  expectConfigError(head + "stop_line_s_m: 12" + lanes, "ego.stop_line_s_m");
+  expectConfigError(head + "stop_line_s_m: 80" + lanes, "ego.stop_line_s_m");
+  expectConfigError(head + "stop_line_s_m: 40, stop_dwell_s: -1" + lanes, "ego.stop_dwell_s");
 }
 
 }  // namespace

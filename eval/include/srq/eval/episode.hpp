@@ -25,6 +25,10 @@ struct FrameContext {
   /// Lidar sensing: the vehicle raster (the dynamic PVS read it, `grid` is the pedestrian
   /// raster); nullptr = `grid` serves both (fast sensing).
   const VisibilityGrid* grid_vehicle = nullptr;
+  /// [m] route s at which the ego centre must stop: a stop line it has not yet served
+  /// (Scenario::ego.stop_line_s_m, less half the ego length and half kStopLineReachM). A rule of the road, not an
+  /// occlusion limit; every method plans it as a stop point. nullopt: none in force.
+  std::optional<double> stop_s_m;
 };
 
 /// A method's output for a frame: a speed profile relative to the frame time.

@@ -50,10 +50,11 @@ FramePlanner makePlanner(Method method, const Scenario& scenario, const MethodOp
 
 /// Sets plan.occlusion_binding / cluster_limited / cluster_graded from a frame's limits just
 /// ahead of the ego: over [s, s + 5 m + 1 s x v] (see FramePlan); the lowest cluster limit there
-/// decides cluster_graded.
+/// decides cluster_graded. `stop_is_occlusion` false: the limits' stop point is a rule of the
+/// road (a stop line), not the static phantom's, and does not count as an occlusion limit.
 void markOcclusionLimits(const planning::SpeedLimitProfile& limits, double ego_s_m,
                          double ego_speed_mps, const planning::SpeedLimitOptions& options,
-                         FramePlan& plan);
+                         FramePlan& plan, bool stop_is_occlusion = true);
 
 /// The limits and plan of one frame with their inputs, for plots and debugging. The route
 /// profile is the one the limits were clustered from: sampled from the frame's painted risk map
@@ -66,6 +67,7 @@ struct FrameDebug {
   planning::SpeedLimitProfile limits;
   planning::SpeedProfile profile;
   double risk_ms = 0.0;  ///< the occlusion memory's update included (proposed-memory)
+  bool rule_stop = false;  ///< the limits' stop point is the stop line's (FrameContext::stop_s_m)
 };
 /// `memory`: the occlusion memory's state, updated in place (proposed-memory); nullptr runs the
 /// frame memoryless.

@@ -53,6 +53,9 @@ struct OccludedAgentSpec {
   double height_m = 1.5;           ///< [m]
 };
 
+/// [m] the ego has stopped at a stop line when its front is at most this far before the line.
+inline constexpr double kStopLineReachM = 1.0;
+
 struct EgoSpec {
   std::vector<LaneId> route_lanes;
   double start_s_m = 0.0;         ///< [m] route s of the ego centre at t = 0
@@ -62,6 +65,10 @@ struct EgoSpec {
   double width_m = 1.9;           ///< [m]
   double sensor_height_m = 1.9;   ///< [m] lidar above ground
   double sensor_forward_m = 1.0;  ///< [m] lidar ahead of the box centre
+  /// [m] route s of a stop line (a stop sign's): the ego's front must come to a stop at most
+  /// kStopLineReachM before it, for stop_dwell_s, before it may go on. nullopt: none.
+  std::optional<double> stop_line_s_m;
+  double stop_dwell_s = 1.0;  ///< [s] how long the ego must stand at the stop line
 };
 
 struct Scenario {
