@@ -24,12 +24,8 @@
 #include <sstream>
 
 #include "braking_profile.hpp"
-#include "cost/acceleration_cost.hpp"
-#include "cost/active_bound_residual.hpp"
-#include "cost/jerk_cost.hpp"
 #include "cost/kinematic_residual.hpp"
-#include "cost/reference_speed_cost.hpp"
-#include "cost/speed_limit_residual.hpp"
+#include "cost/linear_residual.hpp"
 #include "srq/base/errors.hpp"
 
 namespace srq::planning {
@@ -276,9 +272,8 @@ class Subproblem {
     for (std::size_t k = 0; k < n; ++k) {
       problem_.AddResidualBlock(cost::KinematicResidual::Create(o.dt_s, o.kinematic_weight),
                                 nullptr, x_[k].data(), x_[k + 1].data());
-      problem_.AddResidualBlock(cost::JerkCost::Create(o.w_jerk), nullptr, x_[k + 1].data());
-      problem_.AddResidualBlock(cost::AccelerationCost::Create(o.w_accel), nullptr,
-                                x_[k + 1].data());
+      problem_.AddResidualBlock(cost::jerkCost(o.w_jerk), nullptr, x_[k + 1].data());
+      problem_.AddResidualBlock(cost::accelerationCost(o.w_accel), nullptr, x_[k + 1].data());
     }
     ref_.assign(n + 1, Block{});
     limit_.assign(n + 1, Block{});
@@ -307,13 +302,12 @@ class Subproblem {
     const std::size_t n = jerk_.size();
     const double w_c = o_.constraint_weight;
     const double w_s = o_.state_constraint_weight;
-    using KnotBound = cost::ActiveBoundResidual<cost::kKnotSize>;
     load();
     for (std::size_t k = 0; k < n; ++k) {
       const Active st = active.j[k];
       const double b = st == Active::kUpper ? bounds.j_hi : bounds.j_lo;
       sync(j_[k], st != Active::kFree, b, 0.0, [&] {
-        return problem_.AddResidualBlock(KnotBound::Create(cost::kJ, b, w_c), nullptr,
+        return problem_.AddResidualBlock(cost::activeBoundResidual(cost::kJ, b, w_c), nullptr,
                                          x_[k + 1].data());
       });
     }
@@ -322,25 +316,25 @@ class Subproblem {
       const SpeedEnvelope::Piece& lim = bounds.limit[k];
       const double v_ref_k = referenceAt(v_ref, lim.value);
       sync(ref_[k], true, v_ref_k, 0.0, [&] {
-        return problem_.AddResidualBlock(cost::ReferenceSpeedCost::Create(o_.w_ref_speed, v_ref_k),
-                                         nullptr, x);
+        return problem_.AddResidualBlock(cost::referenceSpeedCost(o_.w_ref_speed, v_ref_k), nullptr,
+                                         x);
       });
       const double offset = lim.offset - bounds.shift_limit[k];
       sync(limit_[k], active.limit[k] != Active::kFree, offset, lim.slope, [&] {
-        return problem_.AddResidualBlock(cost::SpeedLimitResidual::Create(lim.slope, offset, w_s),
-                                         nullptr, x);
+        return problem_.AddResidualBlock(cost::speedLimitResidual(lim.slope, offset, w_s), nullptr,
+                                         x);
       });
       const bool v_on = active.limit[k] == Active::kFree && active.v_nonneg[k] != Active::kFree;
       sync(v_nonneg_[k], v_on, bounds.shift_v[k], 0.0, [&] {
-        return problem_.AddResidualBlock(KnotBound::Create(cost::kV, bounds.shift_v[k], w_s),
-                                         nullptr, x);
+        return problem_.AddResidualBlock(
+            cost::activeBoundResidual(cost::kV, bounds.shift_v[k], w_s), nullptr, x);
       });
       const Active sa = active.a[k];
       const double ba = sa == Active::kUpper ? bounds.a_hi[k] - bounds.shift_a_hi[k]
                                              : bounds.a_lo[k] + bounds.shift_a_lo[k];
       const double side = sa == Active::kUpper ? 1.0 : -1.0;
       sync(a_[k], sa != Active::kFree, ba, side, [&] {
-        return problem_.AddResidualBlock(KnotBound::Create(cost::kA, ba, w_s), nullptr, x);
+        return problem_.AddResidualBlock(cost::activeBoundResidual(cost::kA, ba, w_s), nullptr, x);
       });
     }
     ceres::Solver::Summary summary;

@@ -8,13 +8,9 @@
 #include <memory>
 #include <vector>
 
-#include "cost/acceleration_cost.hpp"
-#include "cost/active_bound_residual.hpp"
-#include "cost/jerk_cost.hpp"
 #include "cost/kinematic_residual.hpp"
 #include "cost/knot_state.hpp"
-#include "cost/reference_speed_cost.hpp"
-#include "cost/speed_limit_residual.hpp"
+#include "cost/linear_residual.hpp"
 
 namespace srq::planning::cost {
 namespace {
@@ -62,21 +58,21 @@ TEST(GradientChecker, RejectsAWrongJacobian) {
 using Knot = std::array<double, kKnotSize>;
 
 TEST(AccelerationCost, ValueAndGradient) {
-  std::unique_ptr<ceres::CostFunction> cost(AccelerationCost::Create(4.0));
+  std::unique_ptr<ceres::CostFunction> cost(accelerationCost(4.0));
   Knot x{12.0, 7.0, -1.5, 0.3};
   EXPECT_DOUBLE_EQ(evaluate1(*cost, {x.data()}), 2.0 * -1.5);
   expectGradientsMatch(*cost, {x.data()});
 }
 
 TEST(JerkCost, ValueAndGradient) {
-  std::unique_ptr<ceres::CostFunction> cost(JerkCost::Create(9.0));
+  std::unique_ptr<ceres::CostFunction> cost(jerkCost(9.0));
   Knot x{1.0, 2.0, 3.0, 0.7};
   EXPECT_DOUBLE_EQ(evaluate1(*cost, {x.data()}), 3.0 * 0.7);
   expectGradientsMatch(*cost, {x.data()});
 }
 
 TEST(ReferenceSpeedCost, ValueAndGradient) {
-  std::unique_ptr<ceres::CostFunction> cost(ReferenceSpeedCost::Create(0.25, 10.0));
+  std::unique_ptr<ceres::CostFunction> cost(referenceSpeedCost(0.25, 10.0));
   Knot x{3.0, 8.0, 0.4, -0.2};
   EXPECT_DOUBLE_EQ(evaluate1(*cost, {x.data()}), 0.5 * (8.0 - 10.0));
   expectGradientsMatch(*cost, {x.data()});
@@ -84,19 +80,18 @@ TEST(ReferenceSpeedCost, ValueAndGradient) {
 
 TEST(SpeedLimitResidual, ValueAndGradient) {
   // v <= 20 - 0.5 s at s = 30: bound 5; v = 6 -> r = w * 1.
-  std::unique_ptr<ceres::CostFunction> cost(SpeedLimitResidual::Create(-0.5, 20.0, 7.0));
+  std::unique_ptr<ceres::CostFunction> cost(speedLimitResidual(-0.5, 20.0, 7.0));
   Knot x{30.0, 6.0, -1.0, 0.5};
   EXPECT_DOUBLE_EQ(evaluate1(*cost, {x.data()}), 7.0);
   expectGradientsMatch(*cost, {x.data()});
 }
 
 TEST(ActiveBoundResidual, ValueAndGradient) {
-  std::unique_ptr<ceres::CostFunction> accel(
-      ActiveBoundResidual<kKnotSize>::Create(kA, -4.5, 10.0));
+  std::unique_ptr<ceres::CostFunction> accel(activeBoundResidual(kA, -4.5, 10.0));
   Knot x{1.0, 2.0, -4.0, 1.0};
   EXPECT_DOUBLE_EQ(evaluate1(*accel, {x.data()}), 10.0 * 0.5);
   expectGradientsMatch(*accel, {x.data()});
-  std::unique_ptr<ceres::CostFunction> jerk(ActiveBoundResidual<kKnotSize>::Create(kJ, 2.0, 3.0));
+  std::unique_ptr<ceres::CostFunction> jerk(activeBoundResidual(kJ, 2.0, 3.0));
   EXPECT_DOUBLE_EQ(evaluate1(*jerk, {x.data()}), -3.0);
   expectGradientsMatch(*jerk, {x.data()});
 }
