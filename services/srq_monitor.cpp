@@ -18,10 +18,10 @@
 #include <string>
 
 #include "srq/base/errors.hpp"
-#include "srq/base/heap.hpp"
 #include "srq/services/dds/convert.hpp"
 #include "srq/services/dds/convert_planning.hpp"
 #include "srq/services/dds/reader.hpp"
+#include "srq/services/dds/service_main.hpp"
 #include "srq/services/dds/signals.hpp"
 #include "srq/services/dds/topics.hpp"
 #include "srq/services/dds/waitset.hpp"
@@ -55,11 +55,10 @@ std::string stampText(double stamp_s) { return fixed(stamp_s, 6); }
 
 class Monitor {
  public:
-  explicit Monitor(const MonitorArgs& a)
+  /// @param domain a.domain_id checked (dds::domainOption)
+  Monitor(const MonitorArgs& a, std::optional<std::uint32_t> domain)
       : args_(a),
-        participant_(a.domain_id
-                         ? std::optional<std::uint32_t>(static_cast<std::uint32_t>(*a.domain_id))
-                         : std::nullopt),
+        participant_(domain),
         t_limits_(participant_, topics::kSpeedLimits),
         t_profile_(participant_, topics::kSpeedProfile),
         t_heatmap_(participant_, topics::kHeatmap),
@@ -259,42 +258,37 @@ class Monitor {
 }  // namespace
 
 int main(int argc, char** argv) {
-  srq::keepFreedHeapMemory();  // frame buffers reuse their pages (srq/base/heap.hpp)
-  CLI::App app{
-      "srq-monitor: prints one line per message of the srq services' outputs (rt/speed_limits, "
-      "rt/speed_profile, rt/occlusion_risk/heatmap, rt/srq/status) and optionally saves the "
-      "heatmaps as PNG. Exit status 0 when --frames profiles arrived, 1 on --timeout first."};
   MonitorArgs a;
-  app.add_option("--domain-id", a.domain_id, "DDS domain id (default: Cyclone's default)");
-  app.add_option("--partition", a.partition, "DDS partition (default: none)");
-  app.add_option("--frames", a.frames,
-                 "exit after this many speed profiles (distinct stamps; 0: run until --timeout "
-                 "or Ctrl-C)")
-      ->check(CLI::NonNegativeNumber);
-  app.add_option("--timeout", a.timeout_s, "[s] give up after this long (0: never)")
-      ->check(CLI::NonNegativeNumber);
-  app.add_option("--save-heatmaps", a.heatmap_dir,
-                 "directory (created) for every heatmap as heatmap_<stamp>.png");
-  app.add_option("--depth", a.depth, "KEEP_LAST history depth (as the services')")
-      ->check(CLI::PositiveNumber)
-      ->capture_default_str();
-  CLI11_PARSE(app, argc, argv);
-  try {
-    if (a.domain_id && (*a.domain_id < 0 || *a.domain_id > 232)) {
-      throw srq::ConfigError("--domain-id: must be in 0..232");
-    }
-    if (!a.heatmap_dir.empty()) {
-      std::error_code ec;
-      std::filesystem::create_directories(a.heatmap_dir, ec);
-      if (ec) {
-        throw srq::IoError(a.heatmap_dir + ": cannot create directory (" + ec.message() + ")");
-      }
-    }
-    const auto& stop = dds::installStopSignals();
-    Monitor monitor(a);
-    return monitor.run(stop);
-  } catch (const srq::Error& e) {
-    std::fprintf(stderr, "srq-monitor: error: %s\n", e.what());
-    return 2;
-  }
+  auto add_options = [&a](CLI::App& app) {
+    dds::addDomainOptions(app, a.domain_id, a.partition);
+    app.add_option("--frames", a.frames,
+                   "exit after this many speed profiles (distinct stamps; 0: run until --timeout "
+                   "or Ctrl-C)")
+        ->check(CLI::NonNegativeNumber);
+    app.add_option("--timeout", a.timeout_s, "[s] give up after this long (0: never)")
+        ->check(CLI::NonNegativeNumber);
+    app.add_option("--save-heatmaps", a.heatmap_dir,
+                   "directory (created) for every heatmap as heatmap_<stamp>.png");
+    app.add_option("--depth", a.depth, "KEEP_LAST history depth (as the services')")
+        ->check(CLI::PositiveNumber)
+        ->capture_default_str();
+  };
+  return dds::runToolMain(
+      argc, argv, "srq-monitor",
+      "prints one line per message of the srq services' outputs (rt/speed_limits, "
+      "rt/speed_profile, rt/occlusion_risk/heatmap, rt/srq/status) and optionally saves the "
+      "heatmaps as PNG. Exit status 0 when --frames profiles arrived, 1 on --timeout first.",
+      add_options, [&a] {
+        const std::optional<std::uint32_t> domain = dds::domainOption(a.domain_id);
+        if (!a.heatmap_dir.empty()) {
+          std::error_code ec;
+          std::filesystem::create_directories(a.heatmap_dir, ec);
+          if (ec) {
+            throw srq::IoError(a.heatmap_dir + ": cannot create directory (" + ec.message() + ")");
+          }
+        }
+        const auto& stop = dds::installStopSignals();
+        Monitor monitor(a, domain);
+        return monitor.run(stop);
+      });
 }

@@ -18,10 +18,10 @@
 
 #include "srq/base/clock.hpp"
 #include "srq/base/errors.hpp"
-#include "srq/base/heap.hpp"
 #include "srq/mapping/cloud_io.hpp"
 #include "srq/services/dds/convert.hpp"
 #include "srq/services/dds/sensor_faults.hpp"
+#include "srq/services/dds/service_main.hpp"
 #include "srq/services/dds/signals.hpp"
 #include "srq/services/dds/topics.hpp"
 #include "srq/services/dds/writer.hpp"
@@ -57,8 +57,7 @@ void addOptions(CLI::App& app, ReplayOptions& o) {
                  "[s] loop the recording for this long instead of --loops (0 = off)");
   app.add_flag("--restamp", o.restamp,
                "stamp every frame with the wall clock at publication (latency measurements)");
-  app.add_option("--domain-id", o.domain_id, "DDS domain id (default: Cyclone's default)");
-  app.add_option("--partition", o.partition, "DDS partition (default: none)");
+  srq::dds::addDomainOptions(app, o.domain_id, o.partition);
   app.add_option("--wait-readers", o.wait_readers,
                  "wait until this many readers are matched on rt/points and on rt/ego_state "
                  "before publishing (0: publish at once)")
@@ -221,12 +220,7 @@ int replay(const ReplayOptions& o) {
     faults.push_back(srq::dds::parseSensorFault(t));
   }
   ReplayClouds clouds = readClouds(rec);
-  if (o.domain_id && (*o.domain_id < 0 || *o.domain_id > 232)) {
-    throw srq::ConfigError("--domain-id: must be in 0..232");
-  }
-  srq::dds::Participant participant(
-      o.domain_id ? std::optional<std::uint32_t>(static_cast<std::uint32_t>(*o.domain_id))
-                  : std::nullopt);
+  srq::dds::Participant participant(srq::dds::domainOption(o.domain_id));
   namespace topics = srq::dds::topics;
   srq::dds::Topic<srq::dds::msg::PointCloud2> t_points(participant, topics::kPoints);
   srq::dds::Topic<srq::dds::msg::EgoState> t_ego(participant, topics::kEgoState);
@@ -264,18 +258,10 @@ int replay(const ReplayOptions& o) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  srq::keepFreedHeapMemory();  // frame buffers reuse their pages (srq/base/heap.hpp)
-  CLI::App app{
-      "srq-replay: publishes a recording's clouds (rt/points) and ego states (rt/ego_state) over "
-      "DDS. Stamps are the recording's (shifted by whole recording spans when looping) unless "
-      "--restamp."};
   ReplayOptions options;
-  addOptions(app, options);
-  CLI11_PARSE(app, argc, argv);
-  try {
-    return replay(options);
-  } catch (const srq::Error& e) {
-    std::fprintf(stderr, "srq-replay: error: %s\n", e.what());
-    return 2;
-  }
+  return srq::dds::runToolMain(
+      argc, argv, "srq-replay",
+      "publishes a recording's clouds (rt/points) and ego states (rt/ego_state) over DDS. Stamps "
+      "are the recording's (shifted by whole recording spans when looping) unless --restamp.",
+      [&](CLI::App& app) { addOptions(app, options); }, [&] { return replay(options); });
 }
