@@ -9,8 +9,14 @@
 namespace srq::eval {
 namespace {
 
+/// Reads the section `key` of `root` into `opts` with read(section, opts), then rejects unknown
+/// keys and out-of-range values ("<file>: <field> <message>").
 template <typename T>
-void validate(const config::Section& sec, const T& opts) {
+void readSection(config::Section& root, const char* key, T& opts,
+                 void (*read)(config::Section&, T&)) {
+  config::Section sec = root.child(key);
+  read(sec, opts);
+  sec.finish();
   std::string why;
   if (!opts.IsValid(&why)) {
     throw ConfigError(sec.file() + ": " + why);
@@ -21,8 +27,6 @@ void readSim(config::Section& s, SimOptions& o) {
   s.get("step_s", o.step_s);
   s.get("replan_period_s", o.replan_period_s);
   s.get("min_timing_speed_mps", o.min_timing_speed_mps);
-  s.finish();
-  validate(s, o);
 }
 
 void readEgo(config::Section& s, EgoLimits& o) {
@@ -31,16 +35,12 @@ void readEgo(config::Section& s, EgoLimits& o) {
   s.get("tracking_jerk_mps3", o.tracking_jerk_mps3);
   s.get("emergency_jerk_mps3", o.emergency_jerk_mps3);
   s.get("speed_gain_per_s", o.speed_gain_per_s);
-  s.finish();
-  validate(s, o);
 }
 
 void readReactive(config::Section& s, ReactiveOptions& o) {
   s.get("delay_s", o.delay_s);
   s.get("time_margin_s", o.time_margin_s);
   s.get("stop_margin_m", o.stop_margin_m);
-  s.finish();
-  validate(s, o);
 }
 
 void readSensing(config::Section& s, SensingOptions& o) {
@@ -66,8 +66,6 @@ void readSensing(config::Section& s, SensingOptions& o) {
   l.get("max_range_m", o.lidar.max_range_m);
   l.get("min_hits_to_detect", o.lidar.min_hits_to_detect);
   l.finish();
-  s.finish();
-  validate(s, o);
 }
 
 void readMethodSections(config::Section& sec, MethodOptions& m) {
@@ -86,22 +84,10 @@ void readMethodSections(config::Section& sec, MethodOptions& m) {
 EvalConfig readEvalConfig(config::Section& root) {
   EvalConfig cfg;
   cfg.source = root.file();
-  {
-    config::Section s = root.child("sim");
-    readSim(s, cfg.eval.sim);
-  }
-  {
-    config::Section s = root.child("ego");
-    readEgo(s, cfg.eval.ego);
-  }
-  {
-    config::Section s = root.child("reactive");
-    readReactive(s, cfg.eval.reactive);
-  }
-  {
-    config::Section s = root.child("sensing");
-    readSensing(s, cfg.eval.sensing);
-  }
+  readSection(root, "sim", cfg.eval.sim, readSim);
+  readSection(root, "ego", cfg.eval.ego, readEgo);
+  readSection(root, "reactive", cfg.eval.reactive, readReactive);
+  readSection(root, "sensing", cfg.eval.sensing, readSensing);
   {
     config::Section s = root.child("mapping");
     config::readMappingOptions(s, cfg.mapping);

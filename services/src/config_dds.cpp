@@ -123,8 +123,7 @@ void readDdsServiceOptions(config::Section& sec, DdsServiceOptions& out) {
   sec.get("publish_route_grid", out.publish_route_grid);
   sec.get("route_grid_margin_m", out.route_grid_margin_m);
   sec.get("risk_map_topic", out.risk_map_topic);
-  sec.finish();
-  sec.requireValid(out);
+  sec.finishValid(out);
 }
 
 ServiceConfig loadServiceConfig(const std::string& path) {

@@ -41,8 +41,7 @@ SrqConfig readAll(config::Section& root) {
     readMethodLimits(set_based, cfg.set_based);
     sec.finish();
   }
-  root.finish();
-  root.requireValid(cfg);  // rules across sections, e.g. every method's laws
+  root.finishValid(cfg);  // rules across sections, e.g. every method's laws
   return cfg;
 }
 

@@ -21,13 +21,6 @@ void getVector3(Section& sec, const std::string& key, Eigen::Vector3d& v) {
   v = Eigen::Vector3d(xyz[0], xyz[1], xyz[2]);
 }
 
-template <typename T>
-void check(const Section& parent, const std::string& key, const T& opts) {
-  if (const auto e = opts.Validate()) {
-    parent.fail(key + "." + e->field, e->message);
-  }
-}
-
 }  // namespace
 
 void readMappingOptions(Section& sec, mapping::MappingOptions& out) {
@@ -49,8 +42,7 @@ void readMappingOptions(Section& sec, mapping::MappingOptions& out) {
     s.get("ground_seed_radius_m", o.ground_seed_radius_m);
     s.get("ground_seed_min_depth_m", o.ground_seed_min_depth_m);
     s.get("azimuth_bins", o.azimuth_bins);
-    s.finish();
-    check(sec, "preprocess", o);
+    s.finishValid(o);
   }
   {
     Section s = sec.child("octomap");
@@ -76,8 +68,7 @@ void readMappingOptions(Section& sec, mapping::MappingOptions& out) {
     s.get("range_image_azimuth_bin_rad", o.range_image_azimuth_bin_rad);
     s.get("range_image_elevation_bin_rad", o.range_image_elevation_bin_rad);
     s.get("range_image_margin_m", o.range_image_margin_m);
-    s.finish();
-    check(sec, "octomap", o);
+    s.finishValid(o);
   }
   {
     Section s = sec.child("visibility");
@@ -94,11 +85,9 @@ void readMappingOptions(Section& sec, mapping::MappingOptions& out) {
     s.get("degenerate_min_azimuth_coverage", o.degenerate_min_azimuth_coverage);
     s.get("min_occluder_area_m2", o.min_occluder_area_m2);
     s.get("closing_radius_cells", o.closing_radius_cells);
-    s.finish();
-    check(sec, "visibility", o);
+    s.finishValid(o);
   }
-  sec.finish();
-  sec.requireValid(out);  // the rules across its subsections
+  sec.finishValid(out);  // the rules across its subsections
 }
 
 }  // namespace srq::config

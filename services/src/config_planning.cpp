@@ -11,8 +11,7 @@ void readLaw(Section& sec, planning::OcclusionLaw& law) {
   sec.get("c_th_max", law.c_th_max);
   sec.get("v_occ_max_mps", law.v_occ_max_mps);
   sec.get("v_occ_min_mps", law.v_occ_min_mps);
-  sec.finish();
-  sec.requireValid(law);
+  sec.finishValid(law);
 }
 
 void readSpeedLimitOptions(Section& sec, planning::SpeedLimitOptions& o) {
@@ -35,8 +34,7 @@ void readSpeedLimitOptions(Section& sec, planning::SpeedLimitOptions& o) {
   sec.get("default_road_limit_mps", o.default_road_limit_mps);
   sec.get("sample_step_m", o.sample_step_m);
   sec.get("extend_beyond_m", o.extend_beyond_m);
-  sec.finish();
-  sec.requireValid(o);
+  sec.finishValid(o);
 }
 
 void readPlannerOptions(Section& sec, planning::PlannerOptions& o) {
@@ -60,8 +58,7 @@ void readPlannerOptions(Section& sec, planning::PlannerOptions& o) {
   sec.get("state_constraint_weight", o.state_constraint_weight);
   sec.get("bound_margin", o.bound_margin);
   sec.get("kinematic_tolerance", o.kinematic_tolerance);
-  sec.finish();
-  sec.requireValid(o);
+  sec.finishValid(o);
 }
 
 }  // namespace

@@ -32,11 +32,9 @@ void readRiskOptions(Section& sec, risk::RiskOptions& out) {
     mem.get("max_ego_speed_mps", out.memory.max_ego_speed_mps);
     mem.get("pose_jump_tolerance_m", out.memory.pose_jump_tolerance_m);
     mem.get("pedestrian_margin_m", out.memory.pedestrian_margin_m);
-    mem.finish();
-    mem.requireValid(out.memory);
+    mem.finishValid(out.memory);
   }
-  sec.finish();
-  sec.requireValid(out);
+  sec.finishValid(out);
 }
 
 void readRegistrationOptions(Section& sec, risk::RegistrationOptions& out) {
@@ -48,8 +46,7 @@ void readRegistrationOptions(Section& sec, risk::RegistrationOptions& out) {
   sec.get("overlap_radius_m", out.overlap_radius_m);
   sec.get("overlap_step_m", out.overlap_step_m);
   sec.get("min_observed_lane_fraction", out.min_observed_lane_fraction);
-  sec.finish();
-  sec.requireValid(out);
+  sec.finishValid(out);
 }
 
 }  // namespace srq::config

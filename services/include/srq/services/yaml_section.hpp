@@ -61,10 +61,12 @@ class Section {
   /// Notes on stderr that `key` of this section is deprecated: "<file>: <path>.<key> is
   /// deprecated; <instead>". The value is still read by the caller.
   void deprecated(const std::string& key, const std::string& instead) const;
-  /// The options read from this section must pass their Validate(): else fail() on the field it
-  /// names (a key of this section, or a dotted path below it).
+  /// The end of reading `options` from this section: finish(), then the options must pass their
+  /// Validate(): else fail() on the field it names (a key of this section, or a dotted path below
+  /// it).
   template <typename Options>
-  void requireValid(const Options& options) const {
+  void finishValid(const Options& options) const {
+    finish();
     if (const auto e = options.Validate()) {
       fail(e->field, e->message);
     }
