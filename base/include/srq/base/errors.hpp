@@ -79,6 +79,18 @@ inline bool reportValidity(const std::optional<FieldError>& error, std::string* 
   return !error;
 }
 
+/// Base of an Options struct that declares `std::optional<FieldError> Validate() const`: gives it
+/// the Ceres-style IsValid() (CRTP). Options built from brace lists (positional or designated)
+/// define IsValid() themselves with reportValidity(), since a base would be the list's first
+/// element.
+template <typename Options>
+struct Validatable {
+  /// Ceres-style: false and *why = "field message" if Validate() finds an error.
+  bool IsValid(std::string* why) const {
+    return reportValidity(static_cast<const Options&>(*this).Validate(), why);
+  }
+};
+
 /// A nested options struct's error with "prefix." before its field.
 inline std::optional<FieldError> nestedError(std::string_view prefix,
                                              std::optional<FieldError> error) {

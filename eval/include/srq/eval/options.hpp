@@ -10,20 +10,18 @@
 namespace srq::eval {
 
 /// Time stepping.
-struct SimOptions {
+struct SimOptions : Validatable<SimOptions> {
   double step_s = 0.02;               ///< [s] physics step (ego, agents, collision checks)
   double replan_period_s = 0.1;       ///< [s] sensing + risk + planning period (10 Hz)
   double min_timing_speed_mps = 1.0;  ///< [m/s] ego speed floor when timing an agent's release
 
   /// The first field out of its documented range, or nullopt.
   std::optional<FieldError> Validate() const;
-  /// Ceres-style: false and *why = "field message" if Validate() finds an error.
-  bool IsValid(std::string* why) const { return reportValidity(Validate(), why); }
 };
 
 /// Ego actuation limits. The planner has its own (tighter) comfort limits; these bound what the
 /// vehicle can do at all.
-struct EgoLimits {
+struct EgoLimits : Validatable<EgoLimits> {
   double max_accel_mps2 = 2.5;        ///< [m/s^2] largest forward acceleration
   double emergency_decel_mps2 = 8.0;  ///< [m/s^2] full braking on dry asphalt (~0.8 g)
   double tracking_jerk_mps3 = 6.0;    ///< [m/s^3] jerk bound while following the plan
@@ -32,26 +30,22 @@ struct EgoLimits {
 
   /// The first field out of its documented range, or nullopt.
   std::optional<FieldError> Validate() const;
-  /// Ceres-style: false and *why = "field message" if Validate() finds an error.
-  bool IsValid(std::string* why) const { return reportValidity(Validate(), why); }
 };
 
 /// Reactive layer shared by every method: brake for a visible, conflicting real agent.
-struct ReactiveOptions {
+struct ReactiveOptions : Validatable<ReactiveOptions> {
   double delay_s = 0.3;        ///< [s] perception + actuation delay after first detection
   double time_margin_s = 1.0;  ///< [s] ego must clear the conflict this long before the agent
   double stop_margin_m = 1.0;  ///< [m] stop this far before the conflict zone
 
   /// The first field out of its documented range, or nullopt.
   std::optional<FieldError> Validate() const;
-  /// Ceres-style: false and *why = "field message" if Validate() finds an error.
-  bool IsValid(std::string* why) const { return reportValidity(Validate(), why); }
 };
 
 enum class SensingMode { kFast, kLidar };
 
 /// Simulated lidar (rays against the world's shapes and the ground).
-struct LidarOptions {
+struct LidarOptions : Validatable<LidarOptions> {
   int channels = 32;                 ///< [-] vertical beams
   double min_elevation_deg = -25.0;  ///< [deg] lowest beam
   double max_elevation_deg = 10.0;   ///< [deg] highest beam
@@ -61,11 +55,9 @@ struct LidarOptions {
 
   /// The first field out of its documented range, or nullopt.
   std::optional<FieldError> Validate() const;
-  /// Ceres-style: false and *why = "field message" if Validate() finds an error.
-  bool IsValid(std::string* why) const { return reportValidity(Validate(), why); }
 };
 
-struct SensingOptions {
+struct SensingOptions : Validatable<SensingOptions> {
   SensingMode mode = SensingMode::kFast;
   double grid_size_m = 100.0;       ///< [m] side of the square raster centred on the ego
   double resolution_m = 0.4;        ///< [m/cell] raster resolution (fast mode)
@@ -75,11 +67,9 @@ struct SensingOptions {
 
   /// The first field out of its documented range, or nullopt.
   std::optional<FieldError> Validate() const;
-  /// Ceres-style: false and *why = "field message" if Validate() finds an error.
-  bool IsValid(std::string* why) const { return reportValidity(Validate(), why); }
 };
 
-struct EvalOptions {
+struct EvalOptions : Validatable<EvalOptions> {
   SimOptions sim;
   EgoLimits ego;
   ReactiveOptions reactive;
@@ -87,8 +77,6 @@ struct EvalOptions {
 
   /// The first field out of its documented range, or nullopt.
   std::optional<FieldError> Validate() const;
-  /// Ceres-style: false and *why = "field message" if Validate() finds an error.
-  bool IsValid(std::string* why) const { return reportValidity(Validate(), why); }
 };
 
 }  // namespace srq::eval

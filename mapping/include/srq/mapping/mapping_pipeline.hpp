@@ -17,7 +17,7 @@
 
 namespace srq::mapping {
 
-struct MappingOptions {
+struct MappingOptions : Validatable<MappingOptions> {
   PreprocessOptions preprocess;
   OctoMapOptions octomap;
   VisibilityOptions visibility;
@@ -30,8 +30,6 @@ struct MappingOptions {
   /// Each part valid, and the parts consistent (e.g. raster height band inside the ranges): the
   /// first field out of its documented range, or nullopt.
   std::optional<FieldError> Validate() const;
-  /// Ceres-style: false and *why = "field message" if Validate() finds an error.
-  bool IsValid(std::string* why) const { return reportValidity(Validate(), why); }
 };
 
 /// Wall-clock time of each stage of processFrame() [ms]. Reading the file is NOT included (the

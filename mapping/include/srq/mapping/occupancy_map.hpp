@@ -25,7 +25,7 @@ enum class FreeSpaceMode {
   kRangeImage,
 };
 
-struct OctoMapOptions {
+struct OctoMapOptions : Validatable<OctoMapOptions> {
   /// [m] OcTree leaf size (0.2 m: a pedestrian is two to three leaves wide).
   double resolution_m = 0.2;
   /// [m] rays longer than this are truncated (endpoint not marked occupied), as insertPointCloud.
@@ -48,8 +48,6 @@ struct OctoMapOptions {
 
   /// The first field out of its documented range, or nullopt.
   std::optional<FieldError> Validate() const;
-  /// Ceres-style: false and *why = "field message" if Validate() finds an error.
-  bool IsValid(std::string* why) const { return reportValidity(Validate(), why); }
 };
 
 /// What one insertion did.

@@ -14,7 +14,7 @@
 
 namespace srq::mapping {
 
-struct PreprocessOptions {
+struct PreprocessOptions : Validatable<PreprocessOptions> {
   /// [m] points closer than this (3D distance to the sensor origin) are dropped; 0 = off.
   double min_range_m = 0.0;
   /// [m] points farther than this (3D distance to the sensor origin) are dropped; matches the
@@ -57,8 +57,6 @@ struct PreprocessOptions {
 
   /// The first field out of its documented range, or nullopt.
   std::optional<FieldError> Validate() const;
-  /// Ceres-style: false and *why = "field message" if Validate() finds an error.
-  bool IsValid(std::string* why) const { return reportValidity(Validate(), why); }
 };
 
 struct PreprocessStats {

@@ -40,7 +40,7 @@
 
 namespace srq::mapping {
 
-struct VisibilityOptions {
+struct VisibilityOptions : Validatable<VisibilityOptions> {
   /// [m] raster extent along map x / y, centred on the sensor (100 m x 100 m: the 50 m sensor range
   /// each way).
   double size_x_m = 100.0;
@@ -76,8 +76,6 @@ struct VisibilityOptions {
 
   /// The first field out of its documented range, or nullopt.
   std::optional<FieldError> Validate() const;
-  /// Ceres-style: false and *why = "field message" if Validate() finds an error.
-  bool IsValid(std::string* why) const { return reportValidity(Validate(), why); }
 };
 
 /// Footprint cleaning (noise handling): morphological closing with a (2r+1)^2 square, then removal

@@ -51,7 +51,7 @@ SpeedLimitProfile conservativeLimits(const Route& route, double ego_s_m,
                                      const SpeedLimitOptions& options);
 
 /// Parameters of the chain "risk map -> limits -> plan" (planRiskMapFrame()).
-struct RiskMapChainOptions {
+struct RiskMapChainOptions : Validatable<RiskMapChainOptions> {
   /// How the map is read along the route. Its step_m must be the producer's risk.route_step_m
   /// (0.5 m) where a frame supplies `beyond_map`.
   risk::RouteSamplingOptions sampling;
@@ -61,8 +61,6 @@ struct RiskMapChainOptions {
 
   /// The first violated condition, its field nested ("sampling.step_m"); nullopt if valid.
   std::optional<FieldError> Validate() const;
-  /// Ceres-style: false and *why = "field message" if Validate() finds an error.
-  bool IsValid(std::string* why) const { return reportValidity(Validate(), why); }
 };
 
 /// The ego as the chain plans from it.

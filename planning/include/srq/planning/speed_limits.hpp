@@ -33,7 +33,6 @@ struct OcclusionLaw {
   /// 10 km/h, tuning).
   double v_occ_min_mps = 2.78;
 
-  /// @param why receives the first violated condition, starting with the field name.
   /// The first field out of its documented range, or nullopt.
   std::optional<FieldError> Validate() const;
   /// Ceres-style: false and *why = "field message" if Validate() finds an error.
@@ -62,7 +61,7 @@ std::optional<LimitPlacement> parseLimitPlacement(const std::string& name);
 /// step) times 0.5 m, i.e. the same behaviour at the default route_step_m (SRQ vehicle: a
 /// phantom lane crossing the route gives r_c of roughly 50 [m^3/s] for a 5 m occluded stretch
 /// and 5000 for a 30 m one at v_max 12.5 m/s, T_pred 3 s; docs/risk_units.md).
-struct SpeedLimitOptions {
+struct SpeedLimitOptions : Validatable<SpeedLimitOptions> {
   /// [m] two risk points farther apart than this along s belong to different clusters (paper
   /// IV-E: "these points should be clustered"; 2 m = 4 route samples of 0.5 m, tuning value).
   double cluster_gap_m = 2.0;
@@ -104,11 +103,8 @@ struct SpeedLimitOptions {
   /// [m] without a route: sampled length beyond the last risk point / stop point.
   double extend_beyond_m = 150.0;
 
-  /// @param why receives the first violated condition (may be nullptr).
   /// The first field out of its documented range, or nullopt.
   std::optional<FieldError> Validate() const;
-  /// Ceres-style: false and *why = "field message" if Validate() finds an error.
-  bool IsValid(std::string* why) const { return reportValidity(Validate(), why); }
 };
 
 /// One cluster of route points with occlusion risk (paper IV-E, eq. weighted average).

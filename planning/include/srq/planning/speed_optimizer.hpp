@@ -32,7 +32,7 @@ namespace srq::planning {
 ///   w_accel a_k^2 + w_jerk j_k^2 + w_ref_speed (v_k - min(v_ref, limit_k))^2.
 /// w_accel >= 2 sqrt(w_ref_speed * w_jerk) makes the speed response to a step in v_ref
 /// (over)damped, so the plan approaches v_ref without overshoot (LQR of a double integrator).
-struct PlannerOptions {
+struct PlannerOptions : Validatable<PlannerOptions> {
   double dt_s = 0.1;         ///< [s] knot spacing (Apollo's PJSO uses 0.1 s too)
   double horizon_s = 8.0;    ///< [s] planning horizon; round(horizon_s / dt_s) intervals
   double w_accel = 2.5;      ///< [1/(m/s^2)^2] weight of acceleration (ride comfort)
@@ -77,8 +77,6 @@ struct PlannerOptions {
   int numIntervals() const;
   /// The first field out of its documented range, or nullopt.
   std::optional<FieldError> Validate() const;
-  /// Ceres-style: false and *why = "field message" if Validate() finds an error.
-  bool IsValid(std::string* why) const { return reportValidity(Validate(), why); }
 };
 
 /// The ego's longitudinal state along the route at t = 0.

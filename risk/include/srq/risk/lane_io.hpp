@@ -78,7 +78,7 @@ struct LaneMapLoadReport {
 /// uses the UTM zone's central meridian and scale 0.9996: those coordinates differ from ours by the
 /// meridian convergence (about 0.45 deg at 8.4 E in zone 32) and a 0.04 % scale. Nodes carrying
 /// both `local_x` and `local_y` tags [m] use those directly (as Autoware maps do).
-struct Lanelet2Options {
+struct Lanelet2Options : Validatable<Lanelet2Options> {
   double origin_lat_deg = 49.0;  ///< [deg] projection origin latitude (Lanelet2 examples: 49.0)
   double origin_lon_deg = 8.4;   ///< [deg] projection origin longitude (Lanelet2 examples: 8.4)
   /// [m] arc-length step used to resample both bounds before averaging them into the centerline;
@@ -95,12 +95,10 @@ struct Lanelet2Options {
 
   /// The first field out of its documented range, or nullopt.
   std::optional<FieldError> Validate() const;
-  /// Ceres-style: false and *why = "field message" if Validate() finds an error.
-  bool IsValid(std::string* why) const { return reportValidity(Validate(), why); }
 };
 
 /// Options of the Argoverse 2 map JSON loader.
-struct Av2Options {
+struct Av2Options : Validatable<Av2Options> {
   /// [m] arc-length step used to resample both lane boundaries before averaging them.
   double resample_step_m = 0.5;
   /// [m/s] speed limit given to every lane: AV2 maps carry none (11.18 m/s = 25 mph, the
@@ -115,8 +113,6 @@ struct Av2Options {
 
   /// The first field out of its documented range, or nullopt.
   std::optional<FieldError> Validate() const;
-  /// Ceres-style: false and *why = "field message" if Validate() finds an error.
-  bool IsValid(std::string* why) const { return reportValidity(Validate(), why); }
 };
 
 /// Projects WGS84 lat/lon [deg] to the local metric frame described at Lanelet2Options [m].

@@ -25,7 +25,7 @@ namespace srq::risk {
 /// is a stop (0 m/s along the whole route), never the road speed and not v_occ_min either,
 /// because v_occ_min is the paper's limit for a scene whose risk was assessed (IV-E), and nothing
 /// is known about a misregistered one.
-struct RegistrationOptions {
+struct RegistrationOptions : Validatable<RegistrationOptions> {
   /// [m] the ego's distance from the route path may exceed half the lane width by this much. 2 m:
   /// the vehicle centre stays within this while changing into a 3.5 m neighbour lane.
   double lateral_tolerance_m = 2.0;
@@ -51,11 +51,8 @@ struct RegistrationOptions {
   /// the ego.
   double min_observed_lane_fraction = 0.05;
 
-  /// True when every field is finite and in range; otherwise false and *why names the field.
   /// The first field out of its documented range, or nullopt.
   std::optional<FieldError> Validate() const;
-  /// Ceres-style: false and *why = "field message" if Validate() finds an error.
-  bool IsValid(std::string* why) const { return reportValidity(Validate(), why); }
 };
 
 /// What checkRegistration() found wrong first (in the order of the checks).

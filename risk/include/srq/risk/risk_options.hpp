@@ -26,7 +26,7 @@ std::optional<RiskMethod> parseRiskMethod(std::string_view text);
 
 /// Options of the occlusion memory (risk/occlusion_memory.hpp, docs/occlusion_memory.md;
 /// `risk.memory:` in the srq YAML config).
-struct OcclusionMemoryOptions {
+struct OcclusionMemoryOptions : Validatable<OcclusionMemoryOptions> {
   /// Track phantom space across frames. Default false: every frame is assessed on its own, the
   /// paper's memoryless method (the eval's `proposed`); `proposed-memory` turns it on.
   bool enabled = false;
@@ -47,15 +47,12 @@ struct OcclusionMemoryOptions {
   /// pedestrian needs 3 s to cross it, as long as T_pred.
   double pedestrian_margin_m = 5.0;
 
-  /// True when every field is finite and in range; otherwise false and *why names the field.
   /// The first field out of its documented range, or nullopt.
   std::optional<FieldError> Validate() const;
-  /// Ceres-style: false and *why = "field message" if Validate() finds an error.
-  bool IsValid(std::string* why) const { return reportValidity(Validate(), why); }
 };
 
 /// Options of the risk stage. Defaults are documented in place.
-struct RiskOptions {
+struct RiskOptions : Validatable<RiskOptions> {
   /// [s] prediction horizon T_pred: a phantom appearing later than this can still be avoided. Not
   /// fixed by the paper; 3 s covers perception + planning latency plus a braking reaction.
   double t_pred_s = 3.0;
@@ -136,11 +133,8 @@ struct RiskOptions {
   /// Speed at which the filter distance is evaluated [m].
   double filterDistance_m(double ego_speed_mps) const;
 
-  /// True when every field is finite and in range; otherwise false and *why names the field.
   /// The first field out of its documented range, or nullopt.
   std::optional<FieldError> Validate() const;
-  /// Ceres-style: false and *why = "field message" if Validate() finds an error.
-  bool IsValid(std::string* why) const { return reportValidity(Validate(), why); }
 };
 
 }  // namespace srq::risk

@@ -41,7 +41,7 @@ enum class GridInterpolation {
 const char* toString(GridInterpolation i);
 
 /// Parameters of sampleRouteRisk().
-struct RouteSamplingOptions {
+struct RouteSamplingOptions : Validatable<RouteSamplingOptions> {
   /// [m] spacing of the route samples from s = 0 (the assessed profile's risk.route_step_m, so
   /// clusters and r_c = sum r_k ds_k come out on the same grid; 0.5 m).
   double step_m = 0.5;
@@ -57,11 +57,8 @@ struct RouteSamplingOptions {
   /// away at a set's edge (docs/route_sampling.md).
   GridInterpolation interpolation = GridInterpolation::kNearest;
 
-  /// @param why receives the first violated condition, starting with the field name.
   /// The first field out of its documented range, or nullopt.
   std::optional<FieldError> Validate() const;
-  /// Ceres-style: false and *why = "field message" if Validate() finds an error.
-  bool IsValid(std::string* why) const { return reportValidity(Validate(), why); }
 };
 
 /// Checks a raster before it is sampled: geometry (width, height > 0, finite origin, resolution

@@ -35,7 +35,7 @@ inline constexpr MethodLimits kParticlesLimits{{50.0, 5000.0, 8.33, 2.78},
 inline constexpr MethodLimits kSetBasedLimits{{0.0, 0.5, 2.78, 2.78}, {0.0, 0.5, 2.78, 2.78}};
 
 /// Top-level sections of srq.yaml, mirrored one to one.
-struct SrqConfig {
+struct SrqConfig : Validatable<SrqConfig> {
   mapping::MappingOptions mapping;            ///< `mapping:` (preprocess, octomap, visibility)
   risk::RiskOptions risk;                     ///< `risk:`
   planning::SpeedLimitOptions speed_limits;   ///< `planning.speed_limits:`
@@ -46,11 +46,9 @@ struct SrqConfig {
   /// Where the values came from ("<defaults>" or the file path), for logs and summaries.
   std::string source = "<defaults>";
 
-  /// Every part valid; *why names the section and field of the first failure.
-  /// The first field out of its documented range, or nullopt.
+  /// Every part valid: else the first field out of its documented range, named with its section
+  /// ("risk.t_pred_s").
   std::optional<FieldError> Validate() const;
-  /// Ceres-style: false and *why = "field message" if Validate() finds an error.
-  bool IsValid(std::string* why) const { return reportValidity(Validate(), why); }
 
   /// The configuration one risk method runs with: speed_limits' vehicle and pedestrian laws
   /// replaced by the method's MethodLimits (srq: unchanged).

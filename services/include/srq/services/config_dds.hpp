@@ -41,7 +41,7 @@ struct OdometryInputOptions {
 };
 
 /// DDS settings shared by the services (`dds:`).
-struct DdsServiceOptions {
+struct DdsServiceOptions : Validatable<DdsServiceOptions> {
   /// [-] DDS domain id (0..232). Absent: Cyclone's default domain (0 unless CYCLONEDDS_URI says
   /// otherwise). Tests give every run its own.
   std::optional<std::uint32_t> domain_id;
@@ -101,8 +101,6 @@ struct DdsServiceOptions {
 
   /// The first field out of its documented range, or nullopt.
   std::optional<FieldError> Validate() const;
-  /// Ceres-style: false and *why = "field message" if Validate() finds an error.
-  bool IsValid(std::string* why) const { return reportValidity(Validate(), why); }
 };
 
 /// A loaded service configuration.

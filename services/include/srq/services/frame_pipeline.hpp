@@ -106,7 +106,7 @@ struct MappedFrame {
 /// chain; a caller that needs the limits early (the DDS perception service publishes
 /// rt/speed_limits first) turns stages off and runs them later with FramePipeline::paintRiskMap()
 /// / planSpeedProfile(), or never (that service does not publish the plan).
-struct AssessOptions {
+struct AssessOptions : Validatable<AssessOptions> {
   /// risk::paintRiskMap -> FrameOutput::risk_map and counts.risk_cells (~0.1-0.7 ms at 500 x 500
   /// cells, risk benchmark). Default true: every output complete, as `srq process` writes it.
   bool paint_risk_map = true;
@@ -117,7 +117,6 @@ struct AssessOptions {
   /// Never an error: every combination is meaningful.
   // NOLINTNEXTLINE(readability-convert-member-functions-to-static): same shape as every Options
   std::optional<FieldError> Validate() const { return std::nullopt; }
-  bool IsValid(std::string* why) const { return reportValidity(Validate(), why); }
 };
 
 /// Everything one frame produces. After assess() with stages turned off, the fields those stages

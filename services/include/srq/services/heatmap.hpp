@@ -21,7 +21,7 @@
 namespace srq::services {
 
 /// Look of the heatmap.
-struct HeatmapOptions {
+struct HeatmapOptions : Validatable<HeatmapOptions> {
   int pixels_per_cell = 2;  ///< [px/cell] upscaling of the raster (500 cells -> 1000 px)
   /// [risk units] value mapped to the top of the colour bar; <= 0: the largest risk in the map,
   /// rounded up to a tick.
@@ -43,8 +43,6 @@ struct HeatmapOptions {
 
   /// The first field out of its documented range, or nullopt.
   std::optional<FieldError> Validate() const;
-  /// Ceres-style: false and *why = "field message" if Validate() finds an error.
-  bool IsValid(std::string* why) const { return reportValidity(Validate(), why); }
 };
 
 /// Optional extras drawn on top.
