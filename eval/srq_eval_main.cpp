@@ -118,7 +118,8 @@ struct SweepPoint {
   double c_th_min = 0.0, c_th_max = 0.0, v_occ_min = 0.0;
 };
 
-/// Mean over scenarios of a method's summary rows (each scenario weighs the same).
+/// Mean over scenarios of a method's summary rows (each scenario weighs the same, the graded
+/// share too: the mean of the scenarios' shares).
 SummaryRow meanOverScenarios(const std::vector<SummaryRow>& rows, const std::string& method) {
   SummaryRow m;
   m.scenario = "all";
@@ -135,6 +136,7 @@ SummaryRow meanOverScenarios(const std::vector<SummaryRow>& rows, const std::str
     m.freeze_rate += r.freeze_rate;
     m.timeout_rate += r.timeout_rate;
     m.discomfort += r.discomfort;
+    m.graded_share += r.graded_share;
   }
   if (n > 0) {
     m.collision_rate /= n;
@@ -142,6 +144,7 @@ SummaryRow meanOverScenarios(const std::vector<SummaryRow>& rows, const std::str
     m.freeze_rate /= n;
     m.timeout_rate /= n;
     m.discomfort /= n;
+    m.graded_share /= n;
   }
   return m;
 }
