@@ -43,16 +43,8 @@ planning:
     dt_s: 0.2                 # [s] PJSO knot spacing (0.2 s: 40 intervals over 8 s, 3x cheaper than 0.1 s; re-planned every 0.1 s anyway)
 
 methods:
-  proposed:
-    # r_c = sum r ds (docs/risk_units.md): the former per-sample 10 / 150 times 0.5 m, v_occ_min
-    # 1.5 m/s, for both classes (the Table 1 calibration). Vehicle clusters (1e3-5e4 m^3/s in
-    # s1-s4) saturate at v_occ_min with it. The threshold sweep's best point at 10 runs (vehicle
-    # 1000 / 30000, v_occ_min 1 m/s) collided in 30 % / 27 % of 30 runs of s1 / s2, more than
-    # baseline 1, so it is not adopted (eval/README.md "Threshold sweep").
-    planning:
-      speed_limits:
-        vehicle: {c_th_min: 5.0, c_th_max: 75.0, v_occ_min_mps: 1.5}     # [m^3/s], [m/s]
-        pedestrian: {c_th_min: 5.0, c_th_max: 75.0, v_occ_min_mps: 1.5}  # [m^4/s], [m/s]
+  proposed: {}                # the shipped calibration (services/config/srq.yaml): vehicle 50 / 1000 m^3/s,
+                              # pedestrian 5 / 75 m^4/s, 8.33 / 2 m/s, chosen on the threshold sweep (eval/README.md)
   baseline1: {}               # no risk: road + curvature limits only
   baseline2: {}               # particle risk has the SRQ scale (it estimates the same g(s)): same limits
   baseline3:

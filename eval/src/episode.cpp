@@ -414,8 +414,7 @@ bool Episode::settled(int step, double t) {
   // last frame it stays put until the time limit.
   const bool world_static = worldStatic(t);
   if (world_static && prev_frame_static_ && !stopLineHold() && ego_.v_mps == 0.0 &&
-      ego_.a_mps2 == 0.0 &&
-      ego_ == prev_frame_ego_ && episode_.record == nullptr) {
+      ego_.a_mps2 == 0.0 && ego_ == prev_frame_ego_ && episode_.record == nullptr) {
     scoreRest(step);
     return true;
   }

@@ -185,8 +185,7 @@ FramePlanner makePlanner(Method method, const Scenario& scenario, const MethodOp
     plan.a_mps2 = std::move(d.profile.a_mps2);
     plan.usable = d.profile.summary.usable;
     plan.risk_ms = d.risk_ms;
-    markOcclusionLimits(d.limits, ctx.ego.s_m, ctx.ego.v_mps, options.limits, plan,
-                        !d.rule_stop);
+    markOcclusionLimits(d.limits, ctx.ego.s_m, ctx.ego.v_mps, options.limits, plan, !d.rule_stop);
     return plan;
   };
 }

@@ -186,9 +186,8 @@ void readEgo(config::Section& ego, Scenario& sc) {
                              std::to_string(sc.route.length_m()) + " m)");
   }
   // The ego's front starts before the stop line and the goal lies beyond it.
-  if (sc.ego.stop_line_s_m &&
-      !(*sc.ego.stop_line_s_m > sc.ego.start_s_m + 0.5 * sc.ego.length_m &&
-        *sc.ego.stop_line_s_m < sc.ego.goal_s_m)) {
+  if (sc.ego.stop_line_s_m && !(*sc.ego.stop_line_s_m > sc.ego.start_s_m + 0.5 * sc.ego.length_m &&
+                                *sc.ego.stop_line_s_m < sc.ego.goal_s_m)) {
     ego.fail("stop_line_s_m", "must lie between the ego's front at the start and goal_s_m");
   }
   if (!(sc.ego.stop_dwell_s >= 0.0 && sc.ego.stop_dwell_s <= 60.0)) {

@@ -83,17 +83,19 @@ planning:
     min_point_risk: 1.0e-9         # [risk] a route point has occlusion risk when its risk exceeds this (float noise filter)
     placement: cluster             # where a cluster limit holds: cluster (lead-in before p_c to the cluster's last point) or p_c (lead-in to p_c, the paper)
     # Paper eq. speed limit per class; r_c = sum r ds, vehicles [m^3/s], pedestrians [m^4/s]
-    # (docs/risk_units.md). The former per-sample values (100 / 10000 at 0.5 m) times 0.5 m.
+    # (docs/risk_units.md). Chosen on the closed-loop threshold sweep (eval/README.md "Threshold
+    # sweep"): the fastest of its 24 points without a collision in 50 runs of each scenario;
+    # eval/config/eval.yaml uses the same.
     vehicle:
       c_th_min: 50.0               # [m^3/s] no occlusion limit below this cluster risk r_c (tuning)
-      c_th_max: 5000.0             # [m^3/s] the limit is v_occ_min above this r_c (tuning)
+      c_th_max: 1000.0             # [m^3/s] the limit is v_occ_min above this r_c (cross-road clusters reach 1e3-5e4)
       v_occ_max_mps: 8.33          # [m/s] v_occ_max, the limit at r_c = c_th_min (30 km/h; tuning)
-      v_occ_min_mps: 2.78          # [m/s] v_occ_min, the limit for r_c >= c_th_max; > 0 avoids freezing (10 km/h; paper IV-E)
+      v_occ_min_mps: 2.0           # [m/s] v_occ_min, the limit for r_c >= c_th_max; > 0 avoids freezing (7.2 km/h; paper IV-E)
     pedestrian:
-      c_th_min: 50.0               # [m^4/s] no occlusion limit below this cluster risk r_c (tuning)
-      c_th_max: 5000.0             # [m^4/s] the limit is v_occ_min above this r_c (tuning)
+      c_th_min: 5.0                # [m^4/s] no occlusion limit below this cluster risk r_c (tuning)
+      c_th_max: 75.0               # [m^4/s] the limit is v_occ_min above this r_c (clusters behind parked cars: ~10-35)
       v_occ_max_mps: 8.33          # [m/s] the limit at r_c = c_th_min (30 km/h)
-      v_occ_min_mps: 2.78          # [m/s] the limit for r_c >= c_th_max (10 km/h)
+      v_occ_min_mps: 2.0           # [m/s] the limit for r_c >= c_th_max (7.2 km/h)
     cluster_lead_time_s: 1.0       # [s] a cluster limit is in force from lead_time * v_c + lead_min before p_c (ego at or under it on arrival)
     cluster_lead_min_m: 2.0        # [m] constant part of that lead distance
     stop_decel_mps2: 2.0           # [m/s^2] comfortable deceleration of the stop-point limit sqrt(2 a (s_stop - margin - s))
@@ -143,10 +145,10 @@ methods:
   # method's route risk has its own unit: `srq` uses planning.speed_limits above; the baselines
   # (srq risk/process --method) use these in place of its vehicle: and pedestrian: laws.
   particles:                         # particle risk estimates SRQ's g(s) on the same samples: the SRQ scale
-    vehicle: {c_th_min: 50.0, c_th_max: 5000.0, v_occ_max_mps: 8.33, v_occ_min_mps: 2.78}
-    pedestrian: {c_th_min: 50.0, c_th_max: 5000.0, v_occ_max_mps: 8.33, v_occ_min_mps: 2.78}
+    vehicle: {c_th_min: 50.0, c_th_max: 1000.0, v_occ_max_mps: 8.33, v_occ_min_mps: 2.0}
+    pedestrian: {c_th_min: 5.0, c_th_max: 75.0, v_occ_max_mps: 8.33, v_occ_min_mps: 2.0}
   set-based:                         # risk 0/1 per route sample: r_c is the route length [m] of an occluded reachable set
     # c_th_min 0: every cluster limits (over-approximating form of the law), at v_occ_min =
-    # v_occ_max = SRQ's floor (10 km/h), so the baseline is never faster than SRQ.
-    vehicle: {c_th_min: 0.0, c_th_max: 0.5, v_occ_max_mps: 2.78, v_occ_min_mps: 2.78}
-    pedestrian: {c_th_min: 0.0, c_th_max: 0.5, v_occ_max_mps: 2.78, v_occ_min_mps: 2.78}
+    # v_occ_max = SRQ's floor (7.2 km/h), so the baseline is never faster than SRQ.
+    vehicle: {c_th_min: 0.0, c_th_max: 0.5, v_occ_max_mps: 2.0, v_occ_min_mps: 2.0}
+    pedestrian: {c_th_min: 0.0, c_th_max: 0.5, v_occ_max_mps: 2.0, v_occ_min_mps: 2.0}

@@ -266,7 +266,7 @@ TEST_F(DdsServices, PlannerOnTheRiskMapMatchesTheOfflinePipeline) {
 
 // Hand-made maps from this process to a planner on the risk map: each malformed map (wrong frame,
 // NaN, negative, route outside it, stale) is rejected with one line naming what is wrong,
-// counted, and answered with the conservative limit (the lowest v_occ_min, 2.78 m/s), not the
+// counted, and answered with the conservative limit (the lowest v_occ_min, 2 m/s), not the
 // road speed; good maps before and after give the road and curvature limit; a frame the
 // producer did not assess gives a stop.
 TEST_F(DdsServices, PlannerRejectsMalformedRiskMapsAndPlansTheConservativeLimit) {
@@ -403,7 +403,7 @@ TEST_F(DdsServices, PlannerRejectsMalformedRiskMapsAndPlansTheConservativeLimit)
 // A hand-made map from this process with one vehicle-risk blob of 100 m^2/s on the route, over
 // the ten route samples s_k .. s_k+9 ahead of the ego (0.5 m apart, cells whose centre projects
 // within half a sample of them, up to 2 m either side): r_c = 10 x 100 x 0.5 m = 500 m^3/s, so the
-// law gives v_c = 8.33 + (2.78 - 8.33) (500 - 50) / (5000 - 50) = 7.8255 m/s in force from the
+// law gives v_c = 8.33 + (2.0 - 8.33) (500 - 50) / (1000 - 50) = 5.3316 m/s in force from the
 // lead-in p_c - (1 s v_c + 2 m) to the blob's last sample, and the plan keeps under it there.
 TEST_F(DdsServices, PlannerSlowsBeforeARiskBlobAsTheLawPredicts) {
   // A producer of its own publishes whole maps: the planner reads them on the topic it is given.
@@ -471,7 +471,7 @@ TEST_F(DdsServices, PlannerSlowsBeforeARiskBlobAsTheLawPredicts) {
   const StampedLimits& l = out.limits.front();
   ASSERT_EQ(l.limits.clusters.size(), 1U) << planner->log();
   const planning::RiskCluster& c = l.limits.clusters.front();
-  const double v_c = 8.33 + (2.78 - 8.33) * (500.0 - 50.0) / (5000.0 - 50.0);
+  const double v_c = 8.33 + (2.0 - 8.33) * (500.0 - 50.0) / (1000.0 - 50.0);
   const double p_c = 0.5 * (s_first + s_last);
   EXPECT_NEAR(c.total_risk, 500.0, 1e-3);
   EXPECT_NEAR(c.v_limit_mps, v_c, 1e-6);

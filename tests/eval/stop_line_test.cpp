@@ -14,9 +14,9 @@ namespace srq::eval {
 namespace {
 
 struct Stand {
-  double longest_s = 0.0;       ///< longest stand with the front within reach of the line
-  bool passed_before = false;   ///< the front passed the line before such a stand was complete
-  bool ever_stopped = false;    ///< any stand (< 0.1 m/s) before the goal
+  double longest_s = 0.0;      ///< longest stand with the front within reach of the line
+  bool passed_before = false;  ///< the front passed the line before such a stand was complete
+  bool ever_stopped = false;   ///< any stand (< 0.1 m/s) before the goal
 };
 
 Stand standAtLine(const RunResult& r, const Scenario& sc, double dt_s) {

@@ -40,7 +40,7 @@ TEST(ReadPlanningOptions, ReadsBothChildren) {
   EXPECT_DOUBLE_EQ(l.vehicle.c_th_min, 2.5);
   EXPECT_DOUBLE_EQ(l.vehicle.v_occ_min_mps, 1.5);
   EXPECT_DOUBLE_EQ(l.pedestrian.c_th_max, 400.0);
-  EXPECT_DOUBLE_EQ(l.pedestrian.c_th_min, planning::OcclusionLaw{}.c_th_min);
+  EXPECT_DOUBLE_EQ(l.pedestrian.c_th_min, planning::SpeedLimitOptions{}.pedestrian.c_th_min);
   EXPECT_DOUBLE_EQ(p.horizon_s, 6.0);
   EXPECT_DOUBLE_EQ(p.j_max_mps3, 1.5);
   EXPECT_EQ(p.max_outer_iterations, 12);

@@ -99,7 +99,10 @@ void expectStepIndependent(const risk::test::Av2Scene& av2, const SpeedLimitOpti
     ASSERT_NE(it, b.limits.clusters.end());
     EXPECT_EQ(it->risk_class, c.risk_class);
     EXPECT_NEAR(it->weighted_s_m, c.weighted_s_m, 0.5);
-    EXPECT_NEAR(it->total_risk, c.total_risk, 0.02 * c.total_risk);
+    // Pedestrian r_c as the pedestrian integral above: the approach lines sample the 0.2 m
+    // raster, so a cluster's sum moves by a few per cent with the step (vehicles within 2 %).
+    const double tol = c.risk_class == RiskClass::kPedestrian ? 0.05 : 0.02;
+    EXPECT_NEAR(it->total_risk, c.total_risk, tol * c.total_risk);
     EXPECT_NEAR(it->v_limit_mps, c.v_limit_mps, 0.1);
   }
   EXPECT_GT(limiting_a, 0U) << "some cluster must limit the speed for the test to mean something";

@@ -36,6 +36,9 @@ inline SpeedLimitOptions sceneLimitOptions() {
   SpeedLimitOptions o;
   o.vehicle.c_th_min = 0.5;
   o.vehicle.c_th_max = 50.0;
+  // The scenes' hand-computed limits use this law whatever the shipped calibration is.
+  o.vehicle.v_occ_max_mps = 8.33;
+  o.vehicle.v_occ_min_mps = 2.78;
   return o;
 }
 

@@ -189,7 +189,7 @@ TEST(Config, ForMethodSwapsInTheMethodsThresholds) {
   EXPECT_EQ(sb.speed_limits.pedestrian.c_th_max, kSetBasedLimits.pedestrian.c_th_max);
   EXPECT_EQ(sb.speed_limits.stop_margin_m, 3.0);
   const SrqConfig srq = cfg.forMethod(risk::RiskMethod::kSrq);
-  EXPECT_EQ(srq.speed_limits.vehicle.c_th_max, 5000.0);
+  EXPECT_EQ(srq.speed_limits.vehicle.c_th_max, planning::SpeedLimitOptions{}.vehicle.c_th_max);
   EXPECT_EQ(cfg.forMethod(risk::RiskMethod::kParticles).speed_limits.vehicle.c_th_min,
             kParticlesLimits.vehicle.c_th_min);
   EXPECT_EQ(configError("methods: {particle: {vehicle: {c_th_min: 1.0}}}\n"),

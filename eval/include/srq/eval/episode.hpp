@@ -26,8 +26,9 @@ struct FrameContext {
   /// raster); nullptr = `grid` serves both (fast sensing).
   const VisibilityGrid* grid_vehicle = nullptr;
   /// [m] route s at which the ego centre must stop: a stop line it has not yet served
-  /// (Scenario::ego.stop_line_s_m, less half the ego length and half kStopLineReachM). A rule of the road, not an
-  /// occlusion limit; every method plans it as a stop point. nullopt: none in force.
+  /// (Scenario::ego.stop_line_s_m, less half the ego length and half kStopLineReachM). A rule of
+  /// the road, not an occlusion limit; every method plans it as a stop point. nullopt: none in
+  /// force.
   std::optional<double> stop_s_m;
 };
 

@@ -66,7 +66,7 @@ struct FrameDebug {
   std::vector<double> pedestrian_risk;  ///< phantom pedestrian route risk density [m^3/s]
   planning::SpeedLimitProfile limits;
   planning::SpeedProfile profile;
-  double risk_ms = 0.0;  ///< the occlusion memory's update included (proposed-memory)
+  double risk_ms = 0.0;    ///< the occlusion memory's update included (proposed-memory)
   bool rule_stop = false;  ///< the limits' stop point is the stop line's (FrameContext::stop_s_m)
 };
 /// `memory`: the occlusion memory's state, updated in place (proposed-memory); nullptr runs the

@@ -22,16 +22,21 @@ const char* toString(RiskClass c);
 /// The speed-limit law of one risk class (paper IV-E eq. speed limit). c_th_* are in the unit of
 /// the class's cluster risk r_c = sum_k r_k ds_k (docs/risk_units.md): SRQ vehicles [m^3/s],
 /// SRQ pedestrians [m^4/s], set-based [m] (metres of route inside a reachable set).
+///
+/// The defaults are the phantom vehicle law; SpeedLimitOptions::pedestrian has its own. Both were
+/// chosen on the closed-loop threshold sweep of eval/README.md ("Threshold sweep"): the
+/// fastest point of its 24 without a collision in 50 runs of each scenario.
 struct OcclusionLaw {
   /// [r_c] c_th_min: below this cluster risk there is no occlusion limit.
   double c_th_min = 50.0;
-  /// [r_c] c_th_max: above this cluster risk the limit is v_occ_min.
-  double c_th_max = 5000.0;
+  /// [r_c] c_th_max: above this cluster risk the limit is v_occ_min (vehicle clusters near an
+  /// occluded cross road reach 1e3-5e4 m^3/s, so the law grades over the lower part of them).
+  double c_th_max = 1000.0;
   /// [m/s] v_occ_max: the limit at r_c = c_th_min (30 km/h, urban caution speed; tuning).
   double v_occ_max_mps = 8.33;
   /// [m/s] v_occ_min: the limit for r_c >= c_th_max; > 0 keeps the ego from freezing (paper IV-E;
-  /// 10 km/h, tuning).
-  double v_occ_min_mps = 2.78;
+  /// 7.2 km/h: the sweep's 1 m/s was slower and no safer).
+  double v_occ_min_mps = 2.0;
 
   /// The first field out of its documented range, or nullopt.
   std::optional<FieldError> Validate() const;
@@ -69,8 +74,9 @@ struct SpeedLimitOptions : Validatable<SpeedLimitOptions> {
   double min_point_risk = 1e-9;
   /// The law for phantom vehicle clusters (`vehicle:` in YAML).
   OcclusionLaw vehicle;
-  /// The law for phantom pedestrian clusters (`pedestrian:` in YAML).
-  OcclusionLaw pedestrian;
+  /// The law for phantom pedestrian clusters (`pedestrian:` in YAML): c_th 5 / 75 m^4/s
+  /// (pedestrian clusters behind parked cars reach ~10-35 with footprints), 8.33 / 2 m/s.
+  OcclusionLaw pedestrian{5.0, 75.0, 8.33, 2.0};
   /// Where a cluster's limit holds (`placement: cluster | p_c`). Default kCluster: with p_c the
   /// ego speeds up after the risk-weighted centre while the rest of the occluded stretch (up to
   /// half of a long cluster) is still ahead; see docs/risk_units.md for the measured difference.
