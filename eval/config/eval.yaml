@@ -54,7 +54,15 @@ methods:
         vehicle: {c_th_min: 5.0, c_th_max: 75.0, v_occ_min_mps: 1.5}     # [m^3/s], [m/s]
         pedestrian: {c_th_min: 5.0, c_th_max: 75.0, v_occ_min_mps: 1.5}  # [m^4/s], [m/s]
   baseline1: {}               # no risk: road + curvature limits only
-  baseline2: {}               # particle risk has the SRQ scale (it estimates the same g(s)): same limits
+  baseline2:
+    # The particle filter's risk has the SRQ scale (its g_hat estimates the measure of (x, v)
+    # reaching s, SRQ's g, on the beliefs' surviving part), so it gets the proposed method's
+    # thresholds, spelled out: an empty block inherits the shared planning: section above (the
+    # library defaults 50 / 5000, v_occ_min 2.78 m/s), not proposed's.
+    planning:
+      speed_limits:
+        vehicle: {c_th_min: 5.0, c_th_max: 75.0, v_occ_min_mps: 1.5}     # [m^3/s], [m/s]
+        pedestrian: {c_th_min: 5.0, c_th_max: 75.0, v_occ_min_mps: 1.5}  # [m^4/s], [m/s]
   baseline3:
     # Set-based risk is 0/1 per route sample, so any occluded reachable set gives a cluster with
     # r_c >= 1. Paper IV-E: c_th_min = 0 and v_occ_min = v_occ_max makes the speed-limit law an

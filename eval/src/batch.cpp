@@ -48,9 +48,11 @@ FrameRow frameRowOf(Method m, const Scenario& sc, const FrameContext& ctx, const
 FramePlanner recordingPlanner(Method m, const PreparedScenario& ps, const EvalConfig& config,
                               std::vector<FrameRow>& rows) {
   auto memory = std::make_shared<risk::OcclusionMemory>();
-  return [&rows, m, &ps, &config, memory](const FrameContext& ctx) {
+  auto particles = std::make_shared<risk::ParticleFilterState>();
+  return [&rows, m, &ps, &config, memory, particles](const FrameContext& ctx) {
     const FrameDebug d = planFrameDebug(m, ps.scenario, config.method(m), ctx,
-                                        m == Method::kProposedMemory ? memory.get() : nullptr);
+                                        m == Method::kProposedMemory ? memory.get() : nullptr,
+                                        m == Method::kBaseline2 ? particles.get() : nullptr);
     rows.push_back(frameRowOf(m, ps.scenario, ctx, d));
     FramePlan plan;
     plan.t_s = d.profile.t_s;
@@ -192,9 +194,9 @@ void Batch::runJob(std::size_t j) {
   Sensor sensor(config_.eval.sensing, config_.mapping);
   const RunDraws draws = drawRun(ps.scenario, spec_.seed, run);
   EpisodeOptions eo;
-  // A planner with state across frames (proposed-memory's occlusion memory) must see every
-  // frame itself, so its runs are never replayed.
-  eo.replay = replay_ && m != Method::kProposedMemory ? &caches_[sm] : nullptr;
+  // A planner with state across frames (proposed-memory's occlusion memory, baseline2's
+  // particle filter) must see every frame itself, so its runs are never replayed.
+  eo.replay = replay_ && !hasFrameState(m) ? &caches_[sm] : nullptr;
   eo.keep_trace = spec_.trace_first_run && run == 0;
   RunResult r = runEpisode(ps, config_.eval, planner, draws, sensor, eo);
   r.method = std::string(toString(m));

@@ -47,6 +47,10 @@ std::vector<Method> knownMethods() {
   return m;
 }
 
+bool hasFrameState(Method method) {
+  return method == Method::kProposedMemory || method == Method::kBaseline2;
+}
+
 risk::EgoState riskEgoState(const Scenario& scenario, const FrameContext& ctx) {
   risk::EgoState ego;
   ego.position_m = ctx.ego_xy_m;
@@ -59,7 +63,8 @@ risk::EgoState riskEgoState(const Scenario& scenario, const FrameContext& ctx) {
 }
 
 FrameDebug planFrameDebug(Method method, const Scenario& sc, const MethodOptions& o,
-                          const FrameContext& ctx, risk::OcclusionMemory* memory) {
+                          const FrameContext& ctx, risk::OcclusionMemory* memory,
+                          risk::ParticleFilterState* particles) {
   FrameDebug out;
   // The planner's ego: the simulator's route s (exact; the pipeline projects its pose) and the
   // measured v, a as the chain's plan step takes them (startFromMeasured, the configured v_ref).
@@ -91,6 +96,13 @@ FrameDebug planFrameDebug(Method method, const Scenario& sc, const MethodOptions
         *memory, sc.lanes, sc.route, veh, *ctx.grid, ego, ctx.t_s, false, o.risk, o.risk.memory);
     *memory = std::move(u.memory);
     rr = risk::assessRisk(sc.lanes, sc.route, u.vehicle, ego, o.risk, rm, &u.pedestrian);
+  } else if (particles != nullptr && method == Method::kBaseline2) {
+    // Yu et al. 2019's filter: the particles carried from the previous frame of this run.
+    const risk::RiskScene scene(sc.lanes, sc.route, veh, ego, o.risk,
+                                ctx.grid_vehicle != nullptr ? ctx.grid : nullptr);
+    risk::ParticleFilterUpdate u = risk::updateParticleFilter(*particles, scene, ctx.t_s);
+    *particles = std::move(u.state);
+    rr = std::move(u.result);
   } else {
     rr = ctx.grid_vehicle != nullptr
              ? risk::assessRisk(sc.lanes, sc.route, veh, ego, o.risk, rm, ctx.grid)
@@ -174,11 +186,13 @@ FramePlanner makePlanner(Method method, const Scenario& scenario, const MethodOp
     throw InvalidArgument(std::string("method ") + std::string(toString(method)) + ": " + why);
   }
   // proposed-memory: the occlusion memory lives with the planner (one per run, like the
-  // pipeline's state per input stream).
+  // pipeline's state per input stream); baseline2: its particle filter, likewise.
   auto memory = std::make_shared<risk::OcclusionMemory>();
-  return [method, &scenario, options, memory](const FrameContext& ctx) {
+  auto particles = std::make_shared<risk::ParticleFilterState>();
+  return [method, &scenario, options, memory, particles](const FrameContext& ctx) {
     FrameDebug d = planFrameDebug(method, scenario, options, ctx,
-                                  method == Method::kProposedMemory ? memory.get() : nullptr);
+                                  method == Method::kProposedMemory ? memory.get() : nullptr,
+                                  method == Method::kBaseline2 ? particles.get() : nullptr);
     FramePlan plan;
     plan.t_s = std::move(d.profile.t_s);
     plan.v_mps = std::move(d.profile.v_mps);

@@ -26,6 +26,12 @@ if(SRQ_SANITIZE)
   # The property test runs fewer random sequences under the sanitizers' ~10-50x cost.
   target_compile_definitions(srq_occlusion_memory_tests PRIVATE SRQ_SANITIZED=1)
 endif()
+# Baseline 2's particle filter across frames: reset = the memoryless draw bit for bit, no
+# particle in light, refill from upstream at v_max, SRQ's g in a stationary scene, reset rules.
+srq_test(srq_particle_filter_tests
+  SOURCES particle_filter_test.cpp
+  DEPS srq_risk
+  LABELS risk)
 srq_benchmark(srq_risk_bench
   SOURCES risk_bench.cpp
   DEPS srq_risk srq_mapping)

@@ -2,7 +2,8 @@
 // The four driving methods of the paper's evaluation (V-A), as frame planners for the simulator:
 //  proposed  : SRQ risk -> speed limits (IV-E) -> PJSO
 //  baseline1 : PJSO with road and curvature limits only (no occlusion awareness)
-//  baseline2 : particle risk (Yu et al. 2019) -> the same speed limits -> PJSO
+//  baseline2 : particle filter risk (Yu et al. 2019; particles carried across frames,
+//              risk/particles.hpp) -> the same speed limits -> PJSO
 //  baseline3 : set-based risk (Koschi & Althoff 2020) -> the same speed limits -> PJSO
 //  proposed-memory : proposed with the occlusion memory across frames (risk.memory on,
 //                    docs/occlusion_memory.md); its options start from proposed's
@@ -18,6 +19,7 @@
 #include "srq/planning/speed_optimizer.hpp"
 #include "srq/risk/ego_state.hpp"
 #include "srq/risk/occlusion_memory.hpp"
+#include "srq/risk/particles.hpp"
 #include "srq/risk/risk_options.hpp"
 
 namespace srq::eval {
@@ -32,6 +34,10 @@ std::optional<Method> parseMethod(std::string_view text);
 std::vector<Method> allMethods();
 /// The paper's four and proposed-memory.
 std::vector<Method> knownMethods();
+
+/// Whether the method's planner carries state from frame to frame (proposed-memory's occlusion
+/// memory, baseline2's particle filter): its runs must see every frame (no replay).
+bool hasFrameState(Method method);
 
 /// Risk and planning parameters of one method.
 struct MethodOptions {
@@ -66,12 +72,16 @@ struct FrameDebug {
   std::vector<double> pedestrian_risk;  ///< phantom pedestrian route risk density [m^3/s]
   planning::SpeedLimitProfile limits;
   planning::SpeedProfile profile;
-  double risk_ms = 0.0;  ///< the occlusion memory's update included (proposed-memory)
+  /// The occlusion memory's update (proposed-memory) or the particle filter's (baseline2)
+  /// included.
+  double risk_ms = 0.0;
   bool rule_stop = false;  ///< the limits' stop point is the stop line's (FrameContext::stop_s_m)
 };
 /// `memory`: the occlusion memory's state, updated in place (proposed-memory); nullptr runs the
-/// frame memoryless.
+/// frame memoryless. `particles`: baseline2's particle filter state, updated in place on the
+/// frame's stamp ctx.t_s; nullptr runs baseline2 memoryless (risk::assessParticles).
 FrameDebug planFrameDebug(Method method, const Scenario& scenario, const MethodOptions& options,
-                          const FrameContext& ctx, risk::OcclusionMemory* memory = nullptr);
+                          const FrameContext& ctx, risk::OcclusionMemory* memory = nullptr,
+                          risk::ParticleFilterState* particles = nullptr);
 
 }  // namespace srq::eval
