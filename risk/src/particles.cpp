@@ -166,10 +166,6 @@ RiskResult assessFresh(RiskScene::Impl& m, const std::vector<detail::OccludedStr
 
 bool finite(double x) { return std::isfinite(x); }
 
-bool byLaneS(const Particle& a, const Particle& b) {
-  return a.lane_id != b.lane_id ? a.lane_id < b.lane_id : a.s_m < b.s_m;
-}
-
 const CoveredLane* findCovered(const std::vector<CoveredLane>& covered, LaneId id) {
   const auto it = std::lower_bound(covered.begin(), covered.end(), id,
                                    [](const CoveredLane& c, LaneId i) { return c.id < i; });
@@ -187,6 +183,38 @@ bool contains(const CoveredLane* c, double s_m) {
   }
   return false;
 }
+
+// The lane and the coverage of the last lane id asked for: particles come grouped by lane, so
+// this saves a hash and a binary search per particle.
+class LaneLookup {
+ public:
+  LaneLookup(const LaneMap& map, const std::vector<CoveredLane>& covered)
+      : map_(map), covered_(covered) {}
+  const Lane* lane(LaneId id) {
+    refresh(id);
+    return lane_;
+  }
+  const CoveredLane* covered(LaneId id) {
+    refresh(id);
+    return cov_;
+  }
+
+ private:
+  void refresh(LaneId id) {
+    if (!valid_ || id != id_) {
+      id_ = id;
+      lane_ = map_.find(id);
+      cov_ = findCovered(covered_, id);
+      valid_ = true;
+    }
+  }
+  const LaneMap& map_;
+  const std::vector<CoveredLane>& covered_;
+  bool valid_ = false;
+  LaneId id_ = 0;
+  const Lane* lane_ = nullptr;
+  const CoveredLane* cov_ = nullptr;
+};
 
 // The tracked window: every near lane's samples within the search radius of the ego (the hull
 // the baselines' occluded stretches come from), as one interval of lane s per lane.
@@ -237,10 +265,10 @@ std::size_t drawCount(double x, Rng& rng, Unit& unit) {
 
 // Moves a particle `dist` along its lane graph (random successor at lane ends). False when it
 // leaves the map (a lane without successors ends) or passes more than kMaxDepth lane ends.
-bool advance(const LaneMap& map, Particle& p, double dist, Rng& rng, Unit& unit) {
+bool advance(LaneLookup& lanes, Particle& p, double dist, Rng& rng, Unit& unit) {
   p.s_m += dist;
   for (int depth = 0; depth <= kMaxDepth; ++depth) {
-    const Lane* lane = map.find(p.lane_id);
+    const Lane* lane = lanes.lane(p.lane_id);
     if (lane == nullptr) {
       return false;
     }
@@ -307,7 +335,7 @@ MemoryReset whyReset(const ParticleFilterState& prev, std::uint64_t map_key, con
   return MemoryReset::kNone;
 }
 
-// Systematic resampling to n particles of equal weight (total weight kept), in (lane, s) order.
+// Systematic resampling to n particles of equal weight (total weight kept), in input order.
 std::vector<Particle> resample(const std::vector<Particle>& in, std::size_t n, Rng& rng,
                                Unit& unit) {
   double total = 0.0;
@@ -381,7 +409,6 @@ ParticleFilterUpdate updateParticleFilter(const ParticleFilterState& previous,
       out.removed_visible += lit ? 1 : 0;
       return lit;
     });
-    std::sort(st.particles.begin(), st.particles.end(), byLaneS);
     st.covered = std::move(window);
     return out;
   }
@@ -397,9 +424,10 @@ ParticleFilterUpdate updateParticleFilter(const ParticleFilterState& previous,
   //    coverage enters the prior's domain, which already counts it.
   std::vector<Particle> next;
   next.reserve(previous.particles.size() + previous.particles.size() / 8);
+  LaneLookup prev_lanes(map, prev_cov);
   for (Particle p : previous.particles) {
-    if (advance(map, p, p.v_mps * dt, rng, unit) &&
-        contains(findCovered(prev_cov, p.lane_id), p.s_m)) {
+    if (advance(prev_lanes, p, p.v_mps * dt, rng, unit) &&
+        contains(prev_lanes.covered(p.lane_id), p.s_m)) {
       next.push_back(p);
     }
   }
@@ -445,18 +473,18 @@ ParticleFilterUpdate updateParticleFilter(const ParticleFilterState& previous,
   //    it is dropped (weight 0); one outside this frame's window falls back to the prior.
   std::vector<Particle> kept;
   kept.reserve(next.size());
+  LaneLookup new_lanes(map, window);
   for (const Particle& p : next) {
-    if (!contains(findCovered(window, p.lane_id), p.s_m)) {
+    if (!contains(new_lanes.covered(p.lane_id), p.s_m)) {
       continue;
     }
-    const Lane& lane = map.at(p.lane_id);
+    const Lane& lane = *new_lanes.lane(p.lane_id);  // in the window, so in the map
     if (m.stateAt(lane.centerline.pointAt(p.s_m)) == CellState::kVisible) {
       ++out.removed_visible;
       continue;
     }
     kept.push_back(p);
   }
-  std::sort(kept.begin(), kept.end(), byLaneS);
   // 5. Bound: above particle_count the set is resampled (systematic) to particle_count particles
   //    of equal weight, keeping the total weight.
   const auto cap = static_cast<std::size_t>(opt.particle_count);
@@ -467,19 +495,33 @@ ParticleFilterUpdate updateParticleFilter(const ParticleFilterState& previous,
   st.particles = std::move(kept);
   st.covered = std::move(window);
 
-  // 6. Risk from the surviving particles, per occluded stretch, as assessParticles does it.
+  // 6. Risk from the surviving particles, per occluded stretch, as assessParticles does it. The
+  //    stretches come in (lane id, s) order, so each particle finds its own by binary search (no
+  //    sort of the particles).
   RiskResult r = detail::newResult(m, RiskMethod::kParticles);
+  std::vector<StretchBins> bins;
+  std::vector<const Lane*> lane0;
+  bins.reserve(stretches.size());
+  lane0.reserve(stretches.size());
   for (const detail::OccludedStretch& s : stretches) {
-    StretchBins bins(s, m.vehicle_reach_m, opt.node_step_m);
-    const Lane& lane0 = map.at(s.lane_id);
-    const auto lo = std::lower_bound(st.particles.begin(), st.particles.end(),
-                                     Particle{s.lane_id, s.s0_m, 0.0, 0.0}, byLaneS);
-    for (auto it = lo; it != st.particles.end() && it->lane_id == s.lane_id && it->s_m <= s.s1_m;
-         ++it) {
-      bins.pass(map, lane0, it->s_m, it->v_mps, it->weight, m.t_pred_s, rng, unit);
+    bins.emplace_back(s, m.vehicle_reach_m, opt.node_step_m);
+    lane0.push_back(&map.at(s.lane_id));
+  }
+  for (const Particle& p : st.particles) {
+    const auto it =
+        std::lower_bound(stretches.begin(), stretches.end(), p,
+                         [](const detail::OccludedStretch& s, const Particle& q) {
+                           return s.lane_id != q.lane_id ? s.lane_id < q.lane_id : s.s1_m < q.s_m;
+                         });
+    if (it == stretches.end() || it->lane_id != p.lane_id || p.s_m < it->s0_m) {
+      continue;  // not in an occluded stretch (an OCCUPIED cell, or a sliver between samples)
     }
-    if (bins.count() > 0) {
-      emitSet(m, s, bins, r);
+    const auto i = static_cast<std::size_t>(it - stretches.begin());
+    bins[i].pass(map, *lane0[i], p.s_m, p.v_mps, p.weight, m.t_pred_s, rng, unit);
+  }
+  for (std::size_t i = 0; i < stretches.size(); ++i) {
+    if (bins[i].count() > 0) {
+      emitSet(m, stretches[i], bins[i], r);
     }
   }
   r.route_profile = computeRouteProfile(r, map, *m.route, opt);

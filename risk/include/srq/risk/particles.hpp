@@ -58,7 +58,8 @@ struct ParticleFilterState {
   Position2d ego_position_m{0.0, 0.0};  ///< [m] ego position at that frame
   std::uint64_t map_key = 0;            ///< laneMapKey() of the lane map
   std::vector<LaneId> route;            ///< the route's lane ids
-  std::vector<Particle> particles;      ///< sorted by (lane id, s)
+  /// The belief, grouped by lane as drawn and moved (not sorted).
+  std::vector<Particle> particles;
   /// Where the belief is carried by the particles, by lane id (ascending): the tracked window of
   /// the frame, i.e. the lane stretches within the search radius of the ego (RiskOptions::
   /// search_radius_m), which the update has seen VISIBLE, seeded with particles, or found
