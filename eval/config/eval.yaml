@@ -46,7 +46,11 @@ methods:
   proposed: {}                # the shipped calibration (services/config/srq.yaml): vehicle 50 / 1000 m^3/s,
                               # pedestrian 5 / 75 m^4/s, 8.33 / 2 m/s, chosen on the threshold sweep (eval/README.md)
   baseline1: {}               # no risk: road + curvature limits only
-  baseline2: {}               # particle risk has the SRQ scale (it estimates the same g(s)): same limits
+  # The particle filter's risk has the SRQ scale (its g_hat estimates the measure of (x, v)
+  # reaching s, SRQ's g, on the beliefs' surviving part), so it takes the proposed method's
+  # thresholds: both blocks are empty and inherit the shared planning: section, the shipped
+  # calibration.
+  baseline2: {}
   baseline3:
     # Set-based risk is 0/1 per route sample, so any occluded reachable set gives a cluster with
     # r_c >= 1. Paper IV-E: c_th_min = 0 and v_occ_min = v_occ_max makes the speed-limit law an
