@@ -6,6 +6,7 @@
 #include <limits>
 #include <unordered_map>
 
+#include "reset_rules_impl.hpp"
 #include "srq/base/errors.hpp"
 
 namespace srq::risk {
@@ -330,26 +331,9 @@ bool latticeOffset(const Position2d& a, const Position2d& b, double res, long* d
 MemoryReset whyReset(const OcclusionMemory& prev, std::uint64_t map_key, const Route& route,
                      const VisibilityGrid& grid, const EgoState& ego, double stamp_s,
                      bool scan_degenerate, const OcclusionMemoryOptions& o) {
-  if (!prev.valid) {
-    return MemoryReset::kFirstFrame;
-  }
-  if (!finite(stamp_s) || !(stamp_s > prev.stamp_s)) {
-    return MemoryReset::kStampNotIncreasing;
-  }
-  const double dt = stamp_s - prev.stamp_s;
-  if (dt > o.max_gap_s) {
-    return MemoryReset::kStampGap;
-  }
-  if (!(ego.position_m - prev.ego_position_m).allFinite() ||
-      (ego.position_m - prev.ego_position_m).norm() >
-          o.max_ego_speed_mps * dt + o.pose_jump_tolerance_m) {
-    return MemoryReset::kPoseJump;
-  }
-  if (map_key != prev.map_key) {
-    return MemoryReset::kMapChanged;
-  }
-  if (route.laneIds() != prev.route) {
-    return MemoryReset::kRouteChanged;
+  if (const MemoryReset r = detail::sequenceReset(prev, map_key, route, ego, stamp_s, o);
+      r != MemoryReset::kNone) {
+    return r;
   }
   if (scan_degenerate) {
     return MemoryReset::kDegenerateScan;

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <random>
 
+#include "reset_rules_impl.hpp"
 #include "srq/risk/risk_map.hpp"
 #include "zones_impl.hpp"
 
@@ -164,8 +165,6 @@ RiskResult assessFresh(RiskScene::Impl& m, const std::vector<detail::OccludedStr
 
 // ----- Filter helpers -----
 
-bool finite(double x) { return std::isfinite(x); }
-
 const CoveredLane* findCovered(const std::vector<CoveredLane>& covered, LaneId id) {
   const auto it = std::lower_bound(covered.begin(), covered.end(), id,
                                    [](const CoveredLane& c, LaneId i) { return c.id < i; });
@@ -311,28 +310,8 @@ std::uint64_t splitmix64(std::uint64_t x) {
 
 MemoryReset whyReset(const ParticleFilterState& prev, std::uint64_t map_key, const Route& route,
                      const EgoState& ego, double stamp_s, const OcclusionMemoryOptions& o) {
-  if (!prev.valid) {
-    return MemoryReset::kFirstFrame;
-  }
-  if (!finite(stamp_s) || !(stamp_s > prev.stamp_s)) {
-    return MemoryReset::kStampNotIncreasing;
-  }
-  const double dt = stamp_s - prev.stamp_s;
-  if (dt > o.max_gap_s) {
-    return MemoryReset::kStampGap;
-  }
-  if (!(ego.position_m - prev.ego_position_m).allFinite() ||
-      (ego.position_m - prev.ego_position_m).norm() >
-          o.max_ego_speed_mps * dt + o.pose_jump_tolerance_m) {
-    return MemoryReset::kPoseJump;
-  }
-  if (map_key != prev.map_key) {
-    return MemoryReset::kMapChanged;
-  }
-  if (route.laneIds() != prev.route) {
-    return MemoryReset::kRouteChanged;
-  }
-  return MemoryReset::kNone;
+  // The occlusion memory's rules; a raster change does not reset: particles live on lanes.
+  return detail::sequenceReset(prev, map_key, route, ego, stamp_s, o);
 }
 
 // Systematic resampling to n particles of equal weight (total weight kept), in input order.

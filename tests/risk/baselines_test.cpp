@@ -12,29 +12,8 @@
 namespace srq::risk {
 namespace {
 
-// One side lane whose whole hidden stretch can reach the route, so the particle stretch and the
-// SRQ PVS coincide:
-//
-//   y=20  ##### | 2 |   lane 2 (20,20)->(20,0), successor 3; hidden for y >= 3.5
-//         ##### | v |   building x in [5,17], y in [3,30]
-//   y=0   E=====1=======+=====3=====>   route 1 -> 3
-//
-// SRQ: PVS [0, 16.5] (16.5 <= 37.5 - 1.75). Particles: the same stretch, N_k particles.
-test::Scene singlePvsScene() {
-  std::vector<Lane> lanes;
-  lanes.push_back(test::makeLane(1, {{-10, 0}, {20, 0}}, {3}));
-  lanes.push_back(test::makeLane(3, {{20, 0}, {60, 0}}));
-  lanes.push_back(test::makeLane(2, {{20, 20}, {20, 0}}, {3}));
-  test::Scene s{LaneMap(std::move(lanes)), Route(), VisibilityGrid(), test::egoAt(0, 0, 5.0),
-                RiskOptions()};
-  s.route = Route::build(s.map, {1, 3});
-  s.grid = test::rayCastGrid(test::gridOver(-15, -15, 65, 35), Position2d(0, 0), {{5, 3, 17, 30}});
-  s.options.pedestrians_enabled = false;
-  return s;
-}
-
 TEST(Particles, ApproachTheSrqShapeForASinglePvs) {
-  test::Scene sc = singlePvsScene();
+  test::Scene sc = test::singlePvsScene();
   const RiskScene scene(sc.map, sc.route, sc.grid, sc.ego, sc.options);
   const RiskResult srq = assessRisk(scene, RiskMethod::kSrq);
   const RiskResult par = assessParticles(scene);
@@ -64,7 +43,7 @@ TEST(Particles, ApproachTheSrqShapeForASinglePvs) {
 }
 
 TEST(Particles, DeterministicForASeed) {
-  test::Scene sc = singlePvsScene();
+  test::Scene sc = test::singlePvsScene();
   sc.options.particle_count = 2000;
   const RiskScene scene(sc.map, sc.route, sc.grid, sc.ego, sc.options);
   const RiskResult a = assessParticles(scene);

@@ -14,21 +14,6 @@
 namespace srq::risk {
 namespace {
 
-// The side lane of baselines_test.cpp: lane 2 (20,20)->(20,0) hidden for y >= 3.5 behind a
-// building, feeding the route 1 -> 3; one occluded stretch [0, 16.5] that SRQ keeps whole.
-test::Scene sideLaneScene() {
-  std::vector<Lane> lanes;
-  lanes.push_back(test::makeLane(1, {{-10, 0}, {20, 0}}, {3}));
-  lanes.push_back(test::makeLane(3, {{20, 0}, {60, 0}}));
-  lanes.push_back(test::makeLane(2, {{20, 20}, {20, 0}}, {3}));
-  test::Scene s{LaneMap(std::move(lanes)), Route(), VisibilityGrid(), test::egoAt(0, 0, 5.0),
-                RiskOptions()};
-  s.route = Route::build(s.map, {1, 3});
-  s.grid = test::rayCastGrid(test::gridOver(-15, -15, 65, 35), Position2d(0, 0), {{5, 3, 17, 30}});
-  s.options.pedestrians_enabled = false;
-  return s;
-}
-
 void expectSameResult(const RiskResult& a, const RiskResult& b) {
   ASSERT_EQ(a.dynamic_pvs.size(), b.dynamic_pvs.size());
   for (std::size_t i = 0; i < a.dynamic_pvs.size(); ++i) {
@@ -57,7 +42,7 @@ RiskResult memoryless(const test::Scene& sc) {
 }
 
 TEST(ParticleFilter, FirstFrameEqualsTheMemorylessDraw) {
-  for (test::Scene sc : {sideLaneScene(), test::tJunctionScene()}) {
+  for (test::Scene sc : {test::singlePvsScene(), test::tJunctionScene()}) {
     sc.options.pedestrians_enabled = false;
     const ParticleFilterUpdate u = step(ParticleFilterState{}, sc, 0.0);
     EXPECT_EQ(u.reset, MemoryReset::kFirstFrame);
@@ -77,7 +62,7 @@ TEST(ParticleFilter, FirstFrameEqualsTheMemorylessDraw) {
 }
 
 TEST(ParticleFilter, CarriedFrameDiffersAndResetsFallBack) {
-  test::Scene sc = sideLaneScene();
+  test::Scene sc = test::singlePvsScene();
   const ParticleFilterUpdate u0 = step(ParticleFilterState{}, sc, 1.0);
   const ParticleFilterUpdate u1 = step(u0.state, sc, 1.1);
   EXPECT_EQ(u1.reset, MemoryReset::kNone);
@@ -218,7 +203,7 @@ TEST(ParticleFilter, ASeenStretchRefillsOnlyFromUpstream) {
 // first draw that moves faster than 4 m/s has left the stretch and been replaced by inflow at
 // the lane's start): g_hat stays within Monte Carlo tolerance of SRQ's g on the whole stretch.
 TEST(ParticleFilter, StationarySceneKeepsSrqG) {
-  test::Scene sc = sideLaneScene();
+  test::Scene sc = test::singlePvsScene();
   ParticleFilterState state;
   for (int k = 0; k <= 40; ++k) {
     const ParticleFilterUpdate u = step(state, sc, 0.1 * k);

@@ -229,4 +229,24 @@ inline Scene scaledCrossingScene(double scale) {
   return s;
 }
 
+// One side lane whose whole hidden stretch can reach the route, so the particle stretch and the
+// SRQ PVS coincide:
+//
+//   y=20  ##### | 2 |   lane 2 (20,20)->(20,0), successor 3; hidden for y >= 3.5
+//         ##### | v |   building x in [5,17], y in [3,30]
+//   y=0   E=====1=======+=====3=====>   route 1 -> 3
+//
+// SRQ: PVS [0, 16.5] (16.5 <= 37.5 - 1.75). Particles: the same stretch, N_k particles.
+inline Scene singlePvsScene() {
+  std::vector<Lane> lanes;
+  lanes.push_back(makeLane(1, {{-10, 0}, {20, 0}}, {3}));
+  lanes.push_back(makeLane(3, {{20, 0}, {60, 0}}));
+  lanes.push_back(makeLane(2, {{20, 20}, {20, 0}}, {3}));
+  Scene s{LaneMap(std::move(lanes)), Route(), VisibilityGrid(), egoAt(0, 0, 5.0), RiskOptions()};
+  s.route = Route::build(s.map, {1, 3});
+  s.grid = rayCastGrid(gridOver(-15, -15, 65, 35), Position2d(0, 0), {{5, 3, 17, 30}});
+  s.options.pedestrians_enabled = false;
+  return s;
+}
+
 }  // namespace srq::risk::test
