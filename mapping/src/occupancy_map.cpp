@@ -11,7 +11,8 @@
 // that drove away) when frames are fused. We therefore update free space only where it matters,
 // on voxels the map holds as occupied: each is projected into a range image of the current scan
 // (all returns, ground included) and gets a miss if the scan saw through it (a return in its
-// direction farther than the voxel by range_image_margin_m). Cost is O(points + occupied voxels)
+// direction farther than the voxel by range_image_margin_m); a direction without a return is no
+// evidence and clears nothing. Cost is O(points + occupied voxels)
 // instead of O(ray length x rays), ~10x less. Hits are integrated per distinct end voxel (sorted
 // packed keys, lazy updates, one updateInnerOccupancy), which keeps log-odds fusion unchanged
 // for obstacles. Trade-off: space that was never occupied stays unknown in the tree (and in the
@@ -194,7 +195,13 @@ InsertStats OccupancyMap::insert(const PointCloud& cloud, const Position3d& orig
       if (dist <= 0.0F || dist * dist > max_r2) {
         continue;
       }
-      if (image.rangeAt(d, dist) > dist + margin + 0.5F * static_cast<float>(it.getSize()) &&
+      // A bin without a return holds no evidence: no beam of this scan went that way (the
+      // sensor's azimuth and elevation steps are coarser than the bins, or nothing returned), so
+      // the voxel keeps what earlier scans saw. Clearing it there would erase, every frame, the
+      // facades a lidar hits at grazing angles between its beams.
+      const float seen_m = image.rangeAt(d, dist);
+      if (std::isfinite(seen_m) &&
+          seen_m > dist + margin + 0.5F * static_cast<float>(it.getSize()) &&
           !std::binary_search(hits.begin(), hits.end(), packKey(it.getKey()))) {
         misses.push_back(it.getKey());
       }

@@ -79,6 +79,29 @@ TEST_P(Fusion, AMovedObstacleIsClearedAfterThreeMisses) {
 INSTANTIATE_TEST_SUITE_P(BothModes, Fusion,
                          ::testing::Values(FreeSpaceMode::kRangeImage, FreeSpaceMode::kRayCast));
 
+// Absence of a return is no evidence of free space: scans that return only from another
+// direction (a wall to the side) leave the first wall as it was, in both modes; only a return
+// behind a voxel clears it (the test above).
+TEST_P(Fusion, AnObstacleNoBeamLooksAtStays) {
+  OctoMapOptions o;
+  o.free_space = GetParam();
+  OccupancyMap map(o);
+  map.insert(wall(10.0F), kSensor);
+  ASSERT_TRUE(map.isOccupied({10.1, 0.1, 0.7}));
+  PointCloud side;
+  for (float x = -2.0F; x <= 2.0F; x += 0.05F) {
+    for (float z = 0.0F; z <= 1.5F; z += 0.05F) {
+      side.xyz.emplace_back(x, 10.05F, z);
+    }
+  }
+  for (int i = 0; i < 4; ++i) {
+    map.insert(side, kSensor);
+  }
+  EXPECT_TRUE(map.isOccupied({10.1, 0.1, 0.7}));
+  EXPECT_TRUE(map.isOccupied({10.1, -1.9, 0.1}));
+  EXPECT_TRUE(map.isOccupied({0.1, 10.1, 0.7}));
+}
+
 TEST(OccupancyMap, FreeOnlyReturnsClearButNeverHit) {
   OccupancyMap map;
   map.insert(wall(10.0F), kSensor);
