@@ -43,8 +43,8 @@ planning:
     dt_s: 0.2                 # [s] PJSO knot spacing (0.2 s: 40 intervals over 8 s, 3x cheaper than 0.1 s; re-planned every 0.1 s anyway)
 
 methods:
-  proposed: {}                # the shipped calibration (services/config/srq.yaml): vehicle 50 / 1000 m^3/s,
-                              # pedestrian 5 / 75 m^4/s, 8.33 / 2 m/s, chosen on the threshold sweep (eval/README.md)
+  proposed: {}                # the shipped calibration (services/config/srq.yaml): vehicle 50 / 1000 m^3/s (the
+                              # threshold sweep), pedestrian 1 / 20 m^4/s with the geodesic reach, 8.33 / 2 m/s (eval/README.md)
   baseline1: {}               # no risk: road + curvature limits only
   # The particle filter's risk has the SRQ scale (its g_hat estimates the measure of (x, v)
   # reaching s, SRQ's g, on the beliefs' surviving part), so it takes the proposed method's

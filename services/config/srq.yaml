@@ -62,7 +62,7 @@ risk:
   filter_time_s: 5.0           # [s] drop PVS / pedestrians whose conflict lies beyond this time at the ego speed (paper IV-D filter)
   filter_min_distance_m: 25.0  # [m] lower bound of that filter distance (a stopped ego still sees nearby risk)
   pedestrians_enabled: true    # [bool] assess phantom pedestrians (paper IV-B-3)
-  pedestrian_geodesic_reach: false  # [bool] true: a phantom pedestrian must walk to the route around OCCUPIED cells within v_ped T_pred; false: straight approach lines, walls or not (false)
+  pedestrian_geodesic_reach: true   # [bool] true: a phantom pedestrian must walk to the route around OCCUPIED cells within v_ped T_pred; false: straight approach lines, walls or not, as the paper draws them (true)
   route_step_m: 0.5            # [m] step of the route risk profile and of the pedestrian approach lines
   particle_count: 40000        # [-] particle baseline: N_k (paper V-D: N_k <= 4e4)
   particle_seed: 1             # [-] particle baseline: random seed (deterministic results)
@@ -92,8 +92,8 @@ planning:
       v_occ_max_mps: 8.33          # [m/s] v_occ_max, the limit at r_c = c_th_min (30 km/h; tuning)
       v_occ_min_mps: 2.0           # [m/s] v_occ_min, the limit for r_c >= c_th_max; > 0 avoids freezing (7.2 km/h; paper IV-E)
     pedestrian:
-      c_th_min: 5.0                # [m^4/s] no occlusion limit below this cluster risk r_c (tuning)
-      c_th_max: 75.0               # [m^4/s] the limit is v_occ_min above this r_c (clusters behind parked cars: ~10-35)
+      c_th_min: 1.0                # [m^4/s] no occlusion limit below this cluster risk r_c (tuning)
+      c_th_max: 20.0               # [m^4/s] the limit is v_occ_min above this r_c (geodesic reach: clusters at a gap between parked cars ~5-8)
       v_occ_max_mps: 8.33          # [m/s] the limit at r_c = c_th_min (30 km/h)
       v_occ_min_mps: 2.0           # [m/s] the limit for r_c >= c_th_max (7.2 km/h)
     cluster_lead_time_s: 1.0       # [s] a cluster limit is in force from lead_time * v_c + lead_min before p_c (ego at or under it on arrival)
@@ -146,7 +146,7 @@ methods:
   # (srq risk/process --method) use these in place of its vehicle: and pedestrian: laws.
   particles:                         # particle risk estimates SRQ's g(s) on the same samples: the SRQ scale
     vehicle: {c_th_min: 50.0, c_th_max: 1000.0, v_occ_max_mps: 8.33, v_occ_min_mps: 2.0}
-    pedestrian: {c_th_min: 5.0, c_th_max: 75.0, v_occ_max_mps: 8.33, v_occ_min_mps: 2.0}
+    pedestrian: {c_th_min: 1.0, c_th_max: 20.0, v_occ_max_mps: 8.33, v_occ_min_mps: 2.0}
   set-based:                         # risk 0/1 per route sample: r_c is the route length [m] of an occluded reachable set
     # c_th_min 0: every cluster limits (over-approximating form of the law), at v_occ_min =
     # v_occ_max = SRQ's floor (7.2 km/h), so the baseline is never faster than SRQ.

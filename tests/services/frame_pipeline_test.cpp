@@ -497,32 +497,45 @@ TEST_F(SamplePipeline, LimitsAreSampledFromThePaintedRiskMap) {
     EXPECT_LT(max_dv, 10.0);
     EXPECT_LT(max_dp, 2.0);
 
-    // The direct chain (assessed profile -> limits -> plan) the pipeline ran before: within the
-    // sampling's tolerance of the pipeline's.
+    // The pipeline's limits are the ones the map's profile gives under the configured law.
     std::optional<double> stop_s;
     if (o.risk.static_pvs) {
       stop_s = o.risk.static_pvs->stop_route_s_m;
     }
-    const planning::SpeedLimitProfile direct =
-        planning::computeSpeedLimits(ref.s_m, ref.vehicle_risk, ref.pedestrian_risk, stop_s,
+    const planning::SpeedLimitProfile from_map =
+        planning::computeSpeedLimits(got.s_m, got.vehicle_risk, got.pedestrian_risk, stop_s,
                                      &pipeline_->route(), cfg.speed_limits);
-    ASSERT_EQ(direct.s_m, o.limits.s_m);
+    EXPECT_EQ(from_map.v_limit_mps, o.limits.v_limit_mps);
+    ASSERT_TRUE(o.limits.stop_s_m.has_value() == from_map.stop_s_m.has_value());
+    // The sampling's effect through a law and the plan, against the direct chain (assessed
+    // profile -> limits -> plan). On a law of the test's own whose graded range holds the
+    // sample's vehicle clusters (r_c ~1600-2100 m^3/s; the shipped law saturates them at
+    // v_occ_min, where any sampling error vanishes, and its low pedestrian c_th_min sits
+    // within the sampling's 3 % of a small cluster, where one flips).
+    planning::SpeedLimitOptions law = cfg.speed_limits;
+    law.vehicle = planning::OcclusionLaw{50.0, 5000.0, 8.33, 2.78};
+    law.pedestrian = planning::OcclusionLaw{50.0, 5000.0, 8.33, 2.78};
+    const planning::SpeedLimitProfile mapped = planning::computeSpeedLimits(
+        got.s_m, got.vehicle_risk, got.pedestrian_risk, stop_s, &pipeline_->route(), law);
+    const planning::SpeedLimitProfile direct = planning::computeSpeedLimits(
+        ref.s_m, ref.vehicle_risk, ref.pedestrian_risk, stop_s, &pipeline_->route(), law);
+    ASSERT_EQ(direct.s_m, mapped.s_m);
     double max_dl = 0.0;
-    for (std::size_t k = 0; k < o.limits.s_m.size(); ++k) {
-      max_dl = std::max(max_dl, std::abs(direct.v_limit_mps[k] - o.limits.v_limit_mps[k]));
+    for (std::size_t k = 0; k < mapped.s_m.size(); ++k) {
+      max_dl = std::max(max_dl, std::abs(direct.v_limit_mps[k] - mapped.v_limit_mps[k]));
     }
-    const planning::SpeedProfile plan = planning::planFromLimits(
-        direct, {o.ego_route_s_m, o.ego.speed_mps, o.ego.accel_mps2}, cfg.planner);
-    ASSERT_EQ(plan.v_mps.size(), o.profile.v_mps.size());
+    const planning::EgoOnRoute ego{o.ego_route_s_m, o.ego.speed_mps, o.ego.accel_mps2};
+    const planning::SpeedProfile plan = planning::planFromLimits(direct, ego, cfg.planner);
+    const planning::SpeedProfile plan_mapped = planning::planFromLimits(mapped, ego, cfg.planner);
+    ASSERT_EQ(plan.v_mps.size(), plan_mapped.v_mps.size());
     double max_dplan = 0.0;
     for (std::size_t k = 0; k < plan.v_mps.size(); ++k) {
-      max_dplan = std::max(max_dplan, std::abs(plan.v_mps[k] - o.profile.v_mps[k]));
+      max_dplan = std::max(max_dplan, std::abs(plan.v_mps[k] - plan_mapped.v_mps[k]));
     }
     // Measured: limits 0.045 m/s, plan 0.025 m/s at most.
-    EXPECT_EQ(direct.clusters.size(), o.limits.clusters.size());
-    ASSERT_TRUE(o.limits.stop_s_m.has_value() == direct.stop_s_m.has_value());
+    EXPECT_EQ(direct.clusters.size(), mapped.clusters.size());
     if (direct.stop_s_m) {
-      EXPECT_NEAR(*o.limits.stop_s_m, *direct.stop_s_m, 1e-9);
+      EXPECT_NEAR(*mapped.stop_s_m, *direct.stop_s_m, 1e-9);
     }
     EXPECT_LE(max_dl, 0.1);
     EXPECT_LE(max_dplan, 0.05);

@@ -74,9 +74,9 @@ struct SpeedLimitOptions : Validatable<SpeedLimitOptions> {
   double min_point_risk = 1e-9;
   /// The law for phantom vehicle clusters (`vehicle:` in YAML).
   OcclusionLaw vehicle;
-  /// The law for phantom pedestrian clusters (`pedestrian:` in YAML): c_th 5 / 75 m^4/s
-  /// (pedestrian clusters behind parked cars reach ~10-35 with footprints), 8.33 / 2 m/s.
-  OcclusionLaw pedestrian{5.0, 75.0, 8.33, 2.0};
+  /// The law for phantom pedestrian clusters (`pedestrian:` in YAML): c_th 1 / 20 m^4/s (with
+  /// the geodesic pedestrian reach a cluster at a gap between parked cars is ~5-8), 8.33 / 2 m/s.
+  OcclusionLaw pedestrian{1.0, 20.0, 8.33, 2.0};
   /// Where a cluster's limit holds (`placement: cluster | p_c`). Default kCluster: with p_c the
   /// ego speeds up after the risk-weighted centre while the rest of the occluded stretch (up to
   /// half of a long cluster) is still ahead; see docs/risk_units.md for the measured difference.

@@ -113,11 +113,13 @@ struct RiskOptions : Validatable<RiskOptions> {
   /// True: a phantom pedestrian counts only where it can walk to the route within v_ped T_pred
   /// through cells that are not OCCUPIED (the route's backward reachable set on the raster), so
   /// the unseen inside of a building or van behind the facade a lidar saw is no phantom space
-  /// unless a way around is short enough. False (default, the paper's eq. PPZ as drawn): every
-  /// OCCLUDED cell on a straight approach line within v_ped T_pred counts, walls or not. Not the
-  /// default because, at the frozen pedestrian thresholds, footprint sensing in the street-parking
-  /// scenario then drives past the vans fast enough to collide (eval/README.md).
-  bool pedestrian_geodesic_reach = false;
+  /// unless a way around is short enough. False (the paper's eq. PPZ as drawn): every OCCLUDED
+  /// cell on a straight approach line within v_ped T_pred counts, walls or not. Default true:
+  /// with lidar sensing the straight lines count the unseen insides of the facades the lidar saw
+  /// (2x the footprint time in the street-parking scenario); with the pedestrian law's c_th
+  /// 1 / 20 m^4/s the two sensing modes then behave alike within 1.23x and footprints stay
+  /// collision-free (eval/README.md "One pedestrian model for both sensing modes").
+  bool pedestrian_geodesic_reach = true;
   /// [m] step of the route risk profile and of the pedestrian approach lines (one per step).
   double route_step_m = 0.5;
 

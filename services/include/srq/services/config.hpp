@@ -26,7 +26,7 @@ struct MethodLimits {
 
 /// Defaults of `methods.particles`: the particle baseline estimates the same reachability share
 /// g(s) on the same route samples as SRQ, so its risk has the SRQ scale and SRQ's thresholds.
-inline constexpr MethodLimits kParticlesLimits{{50.0, 1000.0, 8.33, 2.0}, {5.0, 75.0, 8.33, 2.0}};
+inline constexpr MethodLimits kParticlesLimits{{50.0, 1000.0, 8.33, 2.0}, {1.0, 20.0, 8.33, 2.0}};
 /// Defaults of `methods.set-based`: set-based risk is 0/1 per route sample, so r_c is the route
 /// length [m] an occluded reachable set covers and any such set is a hazard. The
 /// over-approximating form of the law (paper IV-E: c_th_min = 0, v_occ_max = v_occ_min) limits
