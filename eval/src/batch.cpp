@@ -47,12 +47,9 @@ FrameRow frameRowOf(Method m, const Scenario& sc, const FrameContext& ctx, const
 /// `rows` (its plans carry no occlusion marks: markOcclusionLimits is not applied).
 FramePlanner recordingPlanner(Method m, const PreparedScenario& ps, const EvalConfig& config,
                               std::vector<FrameRow>& rows) {
-  auto memory = std::make_shared<risk::OcclusionMemory>();
-  auto particles = std::make_shared<risk::ParticleFilterState>();
-  return [&rows, m, &ps, &config, memory, particles](const FrameContext& ctx) {
-    const FrameDebug d = planFrameDebug(m, ps.scenario, config.method(m), ctx,
-                                        m == Method::kProposedMemory ? memory.get() : nullptr,
-                                        m == Method::kBaseline2 ? particles.get() : nullptr);
+  auto state = std::make_shared<FrameState>();
+  return [&rows, m, &ps, &config, state](const FrameContext& ctx) {
+    const FrameDebug d = planFrameDebug(m, ps.scenario, config.method(m), ctx, state.get());
     rows.push_back(frameRowOf(m, ps.scenario, ctx, d));
     FramePlan plan;
     plan.t_s = d.profile.t_s;

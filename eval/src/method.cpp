@@ -63,9 +63,12 @@ risk::EgoState riskEgoState(const Scenario& scenario, const FrameContext& ctx) {
 }
 
 FrameDebug planFrameDebug(Method method, const Scenario& sc, const MethodOptions& o,
-                          const FrameContext& ctx, risk::OcclusionMemory* memory,
-                          risk::ParticleFilterState* particles) {
+                          const FrameContext& ctx, FrameState* state) {
   FrameDebug out;
+  risk::OcclusionMemory* memory =
+      state != nullptr && method == Method::kProposedMemory ? &state->memory : nullptr;
+  risk::ParticleFilterState* particles =
+      state != nullptr && method == Method::kBaseline2 ? &state->particles : nullptr;
   // The planner's ego: the simulator's route s (exact; the pipeline projects its pose) and the
   // measured v, a as the chain's plan step takes them (startFromMeasured, the configured v_ref).
   const planning::EgoOnRoute ego_on_route{ctx.ego.s_m, ctx.ego.v_mps, ctx.ego.a_mps2};
@@ -96,7 +99,7 @@ FrameDebug planFrameDebug(Method method, const Scenario& sc, const MethodOptions
         *memory, sc.lanes, sc.route, veh, *ctx.grid, ego, ctx.t_s, false, o.risk, o.risk.memory);
     *memory = std::move(u.memory);
     rr = risk::assessRisk(sc.lanes, sc.route, u.vehicle, ego, o.risk, rm, &u.pedestrian);
-  } else if (particles != nullptr && method == Method::kBaseline2) {
+  } else if (particles != nullptr) {
     // Yu et al. 2019's filter: the particles carried from the previous frame of this run.
     const risk::RiskScene scene(sc.lanes, sc.route, veh, ego, o.risk,
                                 ctx.grid_vehicle != nullptr ? ctx.grid : nullptr);
@@ -187,12 +190,9 @@ FramePlanner makePlanner(Method method, const Scenario& scenario, const MethodOp
   }
   // proposed-memory: the occlusion memory lives with the planner (one per run, like the
   // pipeline's state per input stream); baseline2: its particle filter, likewise.
-  auto memory = std::make_shared<risk::OcclusionMemory>();
-  auto particles = std::make_shared<risk::ParticleFilterState>();
-  return [method, &scenario, options, memory, particles](const FrameContext& ctx) {
-    FrameDebug d = planFrameDebug(method, scenario, options, ctx,
-                                  method == Method::kProposedMemory ? memory.get() : nullptr,
-                                  method == Method::kBaseline2 ? particles.get() : nullptr);
+  auto state = std::make_shared<FrameState>();
+  return [method, &scenario, options, state](const FrameContext& ctx) {
+    FrameDebug d = planFrameDebug(method, scenario, options, ctx, state.get());
     FramePlan plan;
     plan.t_s = std::move(d.profile.t_s);
     plan.v_mps = std::move(d.profile.v_mps);

@@ -77,11 +77,15 @@ struct FrameDebug {
   double risk_ms = 0.0;
   bool rule_stop = false;  ///< the limits' stop point is the stop line's (FrameContext::stop_s_m)
 };
-/// `memory`: the occlusion memory's state, updated in place (proposed-memory); nullptr runs the
-/// frame memoryless. `particles`: baseline2's particle filter state, updated in place on the
-/// frame's stamp ctx.t_s; nullptr runs baseline2 memoryless (risk::assessParticles).
+/// What a run's planner carries from frame to frame; each method uses its own part
+/// (hasFrameState): proposed-memory the occlusion memory, baseline2 the particle filter.
+struct FrameState {
+  risk::OcclusionMemory memory;
+  risk::ParticleFilterState particles;
+};
+/// `state`: the run's state, the method's part updated in place on the frame's stamp ctx.t_s;
+/// nullptr runs the frame memoryless (baseline2: risk::assessParticles).
 FrameDebug planFrameDebug(Method method, const Scenario& scenario, const MethodOptions& options,
-                          const FrameContext& ctx, risk::OcclusionMemory* memory = nullptr,
-                          risk::ParticleFilterState* particles = nullptr);
+                          const FrameContext& ctx, FrameState* state = nullptr);
 
 }  // namespace srq::eval
