@@ -346,72 +346,55 @@ RiskResult assessParticles(const RiskScene& scene) {
   return assessFresh(m, detail::occludedStretches(m), nullptr);
 }
 
-ParticleFilterUpdate updateParticleFilter(const ParticleFilterState& previous,
-                                          const RiskScene& scene, double stamp_s) {
-  RiskScene::Impl& m = scene.impl();
+namespace {
+
+// A restart from this frame alone: the memoryless draw, kept as the belief.
+void restartFilter(RiskScene::Impl& m, const std::vector<detail::OccludedStretch>& stretches,
+                   std::vector<CoveredLane> window, ParticleFilterUpdate& out) {
   const RiskOptions& opt = *m.options;
-  const LaneMap& map = *m.map;
-  const double v_max = opt.vehicle_v_max_mps;
-
-  ParticleFilterUpdate out;
-  const std::uint64_t key = laneMapKey(map);
-  out.reset = whyReset(previous, key, *m.route, m.ego, stamp_s, opt.memory);
-  const bool carry = out.reset == MemoryReset::kNone;
   ParticleFilterState& st = out.state;
-  st.valid = true;
-  st.stamp_s = stamp_s;
-  st.ego_position_m = m.ego.position_m;
-  st.map_key = key;
-  st.route = m.route->laneIds();
-  st.frames = carry ? previous.frames + 1 : 0;
-
-  const std::vector<detail::OccludedStretch> stretches = detail::occludedStretches(m);
-  std::vector<CoveredLane> window = trackedWindow(m);
-
-  if (!carry) {
-    // Restart from this frame alone: the memoryless draw, kept as the belief.
-    out.result = assessFresh(m, stretches, &st.particles);
-    double total_len = 0.0;
-    for (const auto& s : stretches) {
-      total_len += s.s1_m - s.s0_m;
-    }
-    // New particles carry the density of this draw; a frame with little occluded lane still
-    // spawns at the density of a search radius' worth, so inflow stays a few hundred particles.
-    st.spawn_weight =
-        v_max * std::max(total_len, opt.search_radius_m) / static_cast<double>(opt.particle_count);
-    out.spawned = st.particles.size();
-    // The stretch ends are refined to a tenth of a cell, so a draw can fall just inside a VISIBLE
-    // cell: it counts in this frame's result (as in assessParticles) but is not kept.
-    std::erase_if(st.particles, [&](const Particle& p) {
-      const bool lit =
-          m.stateAt(map.at(p.lane_id).centerline.pointAt(p.s_m)) == CellState::kVisible;
-      out.removed_visible += lit ? 1 : 0;
-      return lit;
-    });
-    st.covered = std::move(window);
-    return out;
+  out.result = assessFresh(m, stretches, &st.particles);
+  double total_len = 0.0;
+  for (const auto& s : stretches) {
+    total_len += s.s1_m - s.s0_m;
   }
+  // New particles carry the density of this draw; a frame with little occluded lane still
+  // spawns at the density of a search radius' worth, so inflow stays a few hundred particles.
+  st.spawn_weight = opt.vehicle_v_max_mps * std::max(total_len, opt.search_radius_m) /
+                    static_cast<double>(opt.particle_count);
+  out.spawned = st.particles.size();
+  // The stretch ends are refined to a tenth of a cell, so a draw can fall just inside a VISIBLE
+  // cell: it counts in this frame's result (as in assessParticles) but is not kept.
+  std::erase_if(st.particles, [&](const Particle& p) {
+    const bool lit =
+        m.stateAt(m.map->at(p.lane_id).centerline.pointAt(p.s_m)) == CellState::kVisible;
+    out.removed_visible += lit ? 1 : 0;
+    return lit;
+  });
+  st.covered = std::move(window);
+}
 
-  const double dt = stamp_s - previous.stamp_s;
-  st.spawn_weight = previous.spawn_weight;
-  const double w = st.spawn_weight;
-  Rng rng(splitmix64(opt.particle_seed ^ splitmix64(st.frames)));
-  Unit unit(0.0, 1.0);
-  const std::vector<CoveredLane>& prev_cov = previous.covered;
-
-  // 1. Motion: every particle moves v dt along its lane graph. One that leaves the previous
-  //    coverage enters the prior's domain, which already counts it.
+// 1. Motion: every particle moves v dt along its lane graph. One that leaves the previous
+//    coverage enters the prior's domain, which already counts it.
+std::vector<Particle> moveParticles(const LaneMap& map, const ParticleFilterState& previous,
+                                    double dt, Rng& rng, Unit& unit) {
   std::vector<Particle> next;
   next.reserve(previous.particles.size() + previous.particles.size() / 8);
-  LaneLookup prev_lanes(map, prev_cov);
+  LaneLookup prev_lanes(map, previous.covered);
   for (Particle p : previous.particles) {
     if (advance(prev_lanes, p, p.v_mps * dt, rng, unit) &&
         contains(prev_lanes.covered(p.lane_id), p.s_m)) {
       next.push_back(p);
     }
   }
-  // 2. Inflow: at each upstream edge of the coverage, what the uniform prior upstream sends in
-  //    over dt (x uniform in [lo - v_max dt, lo), v uniform; kept if it lands in [lo, hi]).
+  return next;
+}
+
+// 2. Inflow: at each upstream edge of the coverage, what the uniform prior upstream sends in
+//    over dt (x uniform in [lo - v_max dt, lo), v uniform; kept if it lands in [lo, hi]).
+void addInflow(const LaneMap& map, const std::vector<CoveredLane>& prev_cov, double v_max,
+               double dt, double w, Rng& rng, Unit& unit, std::vector<Particle>& next,
+               ParticleFilterUpdate& out) {
   for (const CoveredLane& c : prev_cov) {
     const Lane* lane = map.find(c.id);
     if (lane == nullptr) {
@@ -434,8 +417,13 @@ ParticleFilterUpdate updateParticleFilter(const ParticleFilterState& previous,
       }
     }
   }
-  // 3. New coverage: occluded lane never covered since the reset (or since it left the window)
-  //    holds the prior; seed it uniformly in (s, v) at the spawn density.
+}
+
+// 3. New coverage: occluded lane never covered since the reset (or since it left the window)
+//    holds the prior; seed it uniformly in (s, v) at the spawn density.
+void seedNewCoverage(const std::vector<detail::OccludedStretch>& stretches,
+                     const std::vector<CoveredLane>& prev_cov, double v_max, double w, Rng& rng,
+                     Unit& unit, std::vector<Particle>& next, ParticleFilterUpdate& out) {
   for (const detail::OccludedStretch& s : stretches) {
     for (const LaneInterval& piece : subtract(s.s0_m, s.s1_m, findCovered(prev_cov, s.lane_id))) {
       const double len = piece.hi_m - piece.lo_m;
@@ -448,11 +436,15 @@ ParticleFilterUpdate updateParticleFilter(const ParticleFilterState& previous,
       }
     }
   }
-  // 4. Measurement (Yu et al. 2019): a particle whose cell is VISIBLE would have been seen, so
-  //    it is dropped (weight 0); one outside this frame's window falls back to the prior.
+}
+
+// 4. Measurement (Yu et al. 2019): a particle whose cell is VISIBLE would have been seen, so
+//    it is dropped (weight 0); one outside this frame's window falls back to the prior.
+std::vector<Particle> measure(RiskScene::Impl& m, const std::vector<CoveredLane>& window,
+                              const std::vector<Particle>& next, ParticleFilterUpdate& out) {
   std::vector<Particle> kept;
   kept.reserve(next.size());
-  LaneLookup new_lanes(map, window);
+  LaneLookup new_lanes(*m.map, window);
   for (const Particle& p : next) {
     if (!contains(new_lanes.covered(p.lane_id), p.s_m)) {
       continue;
@@ -464,29 +456,25 @@ ParticleFilterUpdate updateParticleFilter(const ParticleFilterState& previous,
     }
     kept.push_back(p);
   }
-  // 5. Bound: above particle_count the set is resampled (systematic) to particle_count particles
-  //    of equal weight, keeping the total weight.
-  const auto cap = static_cast<std::size_t>(opt.particle_count);
-  if (kept.size() > cap) {
-    kept = resample(kept, cap, rng, unit);
-    out.resampled = true;
-  }
-  st.particles = std::move(kept);
-  st.covered = std::move(window);
+  return kept;
+}
 
-  // 6. Risk from the surviving particles, per occluded stretch, as assessParticles does it. The
-  //    stretches come in (lane id, s) order, so each particle finds its own by binary search (no
-  //    sort of the particles).
+// 6. Risk from the surviving particles, per occluded stretch, as assessParticles does it. The
+//    stretches come in (lane id, s) order, so each particle finds its own by binary search (no
+//    sort of the particles).
+RiskResult estimateRisk(RiskScene::Impl& m, const std::vector<detail::OccludedStretch>& stretches,
+                        const std::vector<Particle>& particles, Rng& rng, Unit& unit) {
+  const LaneMap& map = *m.map;
   RiskResult r = detail::newResult(m, RiskMethod::kParticles);
   std::vector<StretchBins> bins;
   std::vector<const Lane*> lane0;
   bins.reserve(stretches.size());
   lane0.reserve(stretches.size());
   for (const detail::OccludedStretch& s : stretches) {
-    bins.emplace_back(s, m.vehicle_reach_m, opt.node_step_m);
+    bins.emplace_back(s, m.vehicle_reach_m, m.options->node_step_m);
     lane0.push_back(&map.at(s.lane_id));
   }
-  for (const Particle& p : st.particles) {
+  for (const Particle& p : particles) {
     const auto it =
         std::lower_bound(stretches.begin(), stretches.end(), p,
                          [](const detail::OccludedStretch& s, const Particle& q) {
@@ -503,8 +491,56 @@ ParticleFilterUpdate updateParticleFilter(const ParticleFilterState& previous,
       emitSet(m, stretches[i], bins[i], r);
     }
   }
-  r.route_profile = computeRouteProfile(r, map, *m.route, opt);
-  out.result = std::move(r);
+  r.route_profile = computeRouteProfile(r, map, *m.route, *m.options);
+  return r;
+}
+
+}  // namespace
+
+ParticleFilterUpdate updateParticleFilter(const ParticleFilterState& previous,
+                                          const RiskScene& scene, double stamp_s) {
+  RiskScene::Impl& m = scene.impl();
+  const RiskOptions& opt = *m.options;
+  const LaneMap& map = *m.map;
+  const double v_max = opt.vehicle_v_max_mps;
+
+  ParticleFilterUpdate out;
+  const std::uint64_t key = laneMapKey(map);
+  out.reset = whyReset(previous, key, *m.route, m.ego, stamp_s, opt.memory);
+  const bool carry = out.reset == MemoryReset::kNone;
+  ParticleFilterState& st = out.state;
+  st.valid = true;
+  st.stamp_s = stamp_s;
+  st.ego_position_m = m.ego.position_m;
+  st.map_key = key;
+  st.route = m.route->laneIds();
+  st.frames = carry ? previous.frames + 1 : 0;
+
+  const std::vector<detail::OccludedStretch> stretches = detail::occludedStretches(m);
+  std::vector<CoveredLane> window = trackedWindow(m);
+  if (!carry) {
+    restartFilter(m, stretches, std::move(window), out);
+    return out;
+  }
+
+  const double dt = stamp_s - previous.stamp_s;
+  st.spawn_weight = previous.spawn_weight;
+  Rng rng(splitmix64(opt.particle_seed ^ splitmix64(st.frames)));
+  Unit unit(0.0, 1.0);
+  std::vector<Particle> next = moveParticles(map, previous, dt, rng, unit);
+  addInflow(map, previous.covered, v_max, dt, st.spawn_weight, rng, unit, next, out);
+  seedNewCoverage(stretches, previous.covered, v_max, st.spawn_weight, rng, unit, next, out);
+  std::vector<Particle> kept = measure(m, window, next, out);
+  // 5. Bound: above particle_count the set is resampled (systematic) to particle_count particles
+  //    of equal weight, keeping the total weight.
+  const auto cap = static_cast<std::size_t>(opt.particle_count);
+  if (kept.size() > cap) {
+    kept = resample(kept, cap, rng, unit);
+    out.resampled = true;
+  }
+  st.particles = std::move(kept);
+  st.covered = std::move(window);
+  out.result = estimateRisk(m, stretches, st.particles, rng, unit);
   return out;
 }
 
