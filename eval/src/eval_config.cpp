@@ -24,23 +24,16 @@ void readSection(config::Section& root, const char* key, T& opts,
 }
 
 void readSim(config::Section& s, SimOptions& o) {
-  s.get("step_s", o.step_s);
-  s.get("replan_period_s", o.replan_period_s);
-  s.get("min_timing_speed_mps", o.min_timing_speed_mps);
+  SRQ_SECTION_GET(s, o, step_s, replan_period_s, min_timing_speed_mps);
 }
 
 void readEgo(config::Section& s, EgoLimits& o) {
-  s.get("max_accel_mps2", o.max_accel_mps2);
-  s.get("emergency_decel_mps2", o.emergency_decel_mps2);
-  s.get("tracking_jerk_mps3", o.tracking_jerk_mps3);
-  s.get("emergency_jerk_mps3", o.emergency_jerk_mps3);
-  s.get("speed_gain_per_s", o.speed_gain_per_s);
+  SRQ_SECTION_GET(s, o, max_accel_mps2, emergency_decel_mps2, tracking_jerk_mps3,
+                  emergency_jerk_mps3, speed_gain_per_s);
 }
 
 void readReactive(config::Section& s, ReactiveOptions& o) {
-  s.get("delay_s", o.delay_s);
-  s.get("time_margin_s", o.time_margin_s);
-  s.get("stop_margin_m", o.stop_margin_m);
+  SRQ_SECTION_GET(s, o, delay_s, time_margin_s, stop_margin_m);
 }
 
 void readSensing(config::Section& s, SensingOptions& o) {
@@ -54,17 +47,10 @@ void readSensing(config::Section& s, SensingOptions& o) {
       s.fail("mode", "must be fast or lidar");
     }
   }
-  s.get("grid_size_m", o.grid_size_m);
-  s.get("resolution_m", o.resolution_m);
-  s.get("range_m", o.range_m);
-  s.get("min_block_height_m", o.min_block_height_m);
+  SRQ_SECTION_GET(s, o, grid_size_m, resolution_m, range_m, min_block_height_m);
   config::Section l = s.child("lidar");
-  l.get("channels", o.lidar.channels);
-  l.get("min_elevation_deg", o.lidar.min_elevation_deg);
-  l.get("max_elevation_deg", o.lidar.max_elevation_deg);
-  l.get("azimuth_step_deg", o.lidar.azimuth_step_deg);
-  l.get("max_range_m", o.lidar.max_range_m);
-  l.get("min_hits_to_detect", o.lidar.min_hits_to_detect);
+  SRQ_SECTION_GET(l, o.lidar, channels, min_elevation_deg, max_elevation_deg, azimuth_step_deg,
+                  max_range_m, min_hits_to_detect);
   l.finish();
 }
 

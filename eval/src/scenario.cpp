@@ -168,10 +168,7 @@ void readEgo(config::Section& ego, Scenario& sc) {
   }
   ego.get("start_speed_mps", sc.ego.start_speed_mps);
   sc.ego.goal_s_m = ego.require<double>("goal_s_m");
-  ego.get("length_m", sc.ego.length_m);
-  ego.get("width_m", sc.ego.width_m);
-  ego.get("sensor_height_m", sc.ego.sensor_height_m);
-  ego.get("sensor_forward_m", sc.ego.sensor_forward_m);
+  SRQ_SECTION_GET(ego, sc.ego, length_m, width_m, sensor_height_m, sensor_forward_m);
   if (ego.has("stop_line_s_m")) {
     sc.ego.stop_line_s_m = ego.require<double>("stop_line_s_m");
   }
@@ -210,11 +207,7 @@ ScriptedVehicle readVehicle(config::Section& v, const LaneMap& lanes) {
   ScriptedVehicle sv;
   sv.name = v.require<std::string>("name");
   sv.path = readPath(v, lanes, nullptr);
-  v.get("start_u_m", sv.start_u_m);
-  v.get("speed_mps", sv.speed_mps);
-  v.get("length_m", sv.length_m);
-  v.get("width_m", sv.width_m);
-  v.get("height_m", sv.height_m);
+  SRQ_SECTION_GET(v, sv, start_u_m, speed_mps, length_m, width_m, height_m);
   v.finish();
   return sv;
 }
@@ -251,9 +244,7 @@ OccludedAgentSpec readAgent(config::Section& a, const LaneMap& lanes) {
   readRange(a, "speed_range_mps", spec.speed_min_mps, spec.speed_max_mps);
   readRange(a, "meet_offset_s", spec.meet_offset_min_s, spec.meet_offset_max_s);
   spec.trigger_ego_s_m = a.require<double>("trigger_ego_s_m");
-  a.get("length_m", spec.length_m);
-  a.get("width_m", spec.width_m);
-  a.get("height_m", spec.height_m);
+  SRQ_SECTION_GET(a, spec, length_m, width_m, height_m);
   if (!(spec.speed_min_mps > 0.0)) {
     a.fail("speed_range_mps", "speeds must be > 0");
   }
@@ -266,9 +257,7 @@ Scenario parseScenario(config::Section& root) {
   Scenario sc;
   sc.source = root.file();
   sc.name = root.require<std::string>("name");
-  root.get("description", sc.description);
-  root.get("paper_scenario", sc.paper_scenario);
-  root.get("time_limit_s", sc.time_limit_s);
+  SRQ_SECTION_GET(root, sc, description, paper_scenario, time_limit_s);
   if (!(sc.time_limit_s > 0.0)) {
     root.fail("time_limit_s", "must be > 0");
   }

@@ -767,13 +767,9 @@ OcclusionMemoryUpdate updateOcclusionMemory(const OcclusionMemory& previous, con
   const bool carry = out.reset == MemoryReset::kNone;
   const double dt = carry ? stamp_s - previous.stamp_s : 0.0;
   OcclusionMemory& m = out.memory;
-  m.valid = true;
-  m.stamp_s = stamp_s;
-  m.ego_position_m = ego.position_m;
-  m.map_key = key;
-  m.route = route.laneIds();
+  static_cast<FrameSequenceState&>(m) =
+      detail::nextSequenceState(previous, carry, key, route, ego, stamp_s);
   m.grid = g;
-  m.frames = carry ? previous.frames + 1 : 0;
 
   // ----- Phantom vehicles: intervals of lane s, grown v_max dt downstream, cut by VISIBLE -----
   TrackedWork tracked = trackedWork(map, g, ego);

@@ -509,12 +509,8 @@ ParticleFilterUpdate updateParticleFilter(const ParticleFilterState& previous,
   out.reset = whyReset(previous, key, *m.route, m.ego, stamp_s, opt.memory);
   const bool carry = out.reset == MemoryReset::kNone;
   ParticleFilterState& st = out.state;
-  st.valid = true;
-  st.stamp_s = stamp_s;
-  st.ego_position_m = m.ego.position_m;
-  st.map_key = key;
-  st.route = m.route->laneIds();
-  st.frames = carry ? previous.frames + 1 : 0;
+  static_cast<FrameSequenceState&>(st) =
+      detail::nextSequenceState(previous, carry, key, *m.route, m.ego, stamp_s);
 
   const std::vector<detail::OccludedStretch> stretches = detail::occludedStretches(m);
   std::vector<CoveredLane> window = trackedWindow(m);

@@ -15,10 +15,10 @@ namespace srq::risk::detail {
 /// Why `prev` cannot be carried on to the frame (ego, stamp_s) on the map `map_key` and `route`,
 /// in order: no state, the stamp not after the state's (or not finite), a gap over max_gap_s, the
 /// ego moved more than max_ego_speed_mps * dt + pose_jump_tolerance_m, another map, another
-/// route; kNone when it can. `State` has valid, stamp_s, ego_position_m, map_key and route.
-template <class State>
-MemoryReset sequenceReset(const State& prev, std::uint64_t map_key, const Route& route,
-                          const EgoState& ego, double stamp_s, const OcclusionMemoryOptions& o) {
+/// route; kNone when it can.
+inline MemoryReset sequenceReset(const FrameSequenceState& prev, std::uint64_t map_key,
+                                 const Route& route, const EgoState& ego, double stamp_s,
+                                 const OcclusionMemoryOptions& o) {
   if (!prev.valid) {
     return MemoryReset::kFirstFrame;
   }
@@ -41,6 +41,21 @@ MemoryReset sequenceReset(const State& prev, std::uint64_t map_key, const Route&
     return MemoryReset::kRouteChanged;
   }
   return MemoryReset::kNone;
+}
+
+/// The record of the frame (ego, stamp_s, map_key, route) for the state that describes it;
+/// `carried`: the state goes on from `prev` (sequenceReset gave kNone), so one more frame counts.
+inline FrameSequenceState nextSequenceState(const FrameSequenceState& prev, bool carried,
+                                            std::uint64_t map_key, const Route& route,
+                                            const EgoState& ego, double stamp_s) {
+  FrameSequenceState next;
+  next.valid = true;
+  next.stamp_s = stamp_s;
+  next.ego_position_m = ego.position_m;
+  next.map_key = map_key;
+  next.route = route.laneIds();
+  next.frames = carried ? prev.frames + 1 : 0;
+  return next;
 }
 
 }  // namespace srq::risk::detail

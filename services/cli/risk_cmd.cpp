@@ -173,11 +173,7 @@ void readEgoBlock(config::Section& root, Scenario& sc) {
   config::Section eg = root.child("ego");
   const auto p = fixedVector(eg, "position_m", 2, true);
   sc.ego.position_m = Position2d(p[0], p[1]);
-  eg.get("yaw_rad", sc.ego.yaw_rad);
-  eg.get("speed_mps", sc.ego.speed_mps);
-  eg.get("accel_mps2", sc.ego.accel_mps2);
-  eg.get("length_m", sc.ego.length_m);
-  eg.get("width_m", sc.ego.width_m);
+  SRQ_SECTION_GET(eg, sc.ego, yaw_rad, speed_mps, accel_mps2, length_m, width_m);
   eg.finish();
   if (!(sc.ego.speed_mps >= 0.0) || !std::isfinite(sc.ego.speed_mps)) {
     eg.fail("speed_mps", "must be finite and >= 0");

@@ -99,30 +99,16 @@ void readDdsServiceOptions(config::Section& sec, DdsServiceOptions& out) {
     }
     out.domain_id = static_cast<std::uint32_t>(id);
   }
-  sec.get("partition", out.partition);
-  sec.get("max_lag_s", out.max_lag_s);
-  sec.get("ego_match_s", out.ego_match_s);
-  sec.get("ego_wait_s", out.ego_wait_s);
-  sec.get("status_period_s", out.status_period_s);
-  sec.get("publish_heatmap", out.publish_heatmap);
-  sec.get("publish_grid_map", out.publish_grid_map);
-  sec.get("history_depth", out.history_depth);
-  sec.get("sensor_reliability", out.sensor_reliability);
-  sec.get("ego_input", out.ego_input);
+  SRQ_SECTION_GET(sec, out, partition, max_lag_s, ego_match_s, ego_wait_s, status_period_s,
+                  publish_heatmap, publish_grid_map, history_depth, sensor_reliability, ego_input);
   if (sec.has("odometry")) {
     config::Section odom = sec.child("odometry");
-    odom.get("topic", out.odometry.topic);
-    odom.get("frame_id", out.odometry.frame_id);
-    odom.get("child_frame_id", out.odometry.child_frame_id);
+    SRQ_SECTION_GET(odom, out.odometry, topic, frame_id, child_frame_id);
     odom.finish();
   }
-  sec.get("costmap_full_scale_risk", out.costmap_full_scale_risk);
-  sec.get("publish_speed_limits", out.publish_speed_limits);
-  sec.get("planner_input", out.planner_input);
-  sec.get("risk_map_corridor_half_width_m", out.risk_map_corridor_half_width_m);
-  sec.get("publish_route_grid", out.publish_route_grid);
-  sec.get("route_grid_margin_m", out.route_grid_margin_m);
-  sec.get("risk_map_topic", out.risk_map_topic);
+  SRQ_SECTION_GET(sec, out, costmap_full_scale_risk, publish_speed_limits, planner_input,
+                  risk_map_corridor_half_width_m, publish_route_grid, route_grid_margin_m,
+                  risk_map_topic);
   sec.finishValid(out);
 }
 

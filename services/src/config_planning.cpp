@@ -7,10 +7,7 @@ namespace srq::config {
 namespace {
 
 void readLaw(Section& sec, planning::OcclusionLaw& law) {
-  sec.get("c_th_min", law.c_th_min);
-  sec.get("c_th_max", law.c_th_max);
-  sec.get("v_occ_max_mps", law.v_occ_max_mps);
-  sec.get("v_occ_min_mps", law.v_occ_min_mps);
+  SRQ_SECTION_GET(sec, law, c_th_min, c_th_max, v_occ_max_mps, v_occ_min_mps);
   sec.finishValid(law);
 }
 
@@ -26,38 +23,17 @@ void readSpeedLimitOptions(Section& sec, planning::SpeedLimitOptions& o) {
     }
     o.placement = *p;
   }
-  sec.get("cluster_lead_time_s", o.cluster_lead_time_s);
-  sec.get("cluster_lead_min_m", o.cluster_lead_min_m);
-  sec.get("stop_decel_mps2", o.stop_decel_mps2);
-  sec.get("stop_margin_m", o.stop_margin_m);
-  sec.get("a_lat_max_mps2", o.a_lat_max_mps2);
-  sec.get("default_road_limit_mps", o.default_road_limit_mps);
-  sec.get("sample_step_m", o.sample_step_m);
-  sec.get("extend_beyond_m", o.extend_beyond_m);
+  SRQ_SECTION_GET(sec, o, cluster_lead_time_s, cluster_lead_min_m, stop_decel_mps2, stop_margin_m,
+                  a_lat_max_mps2, default_road_limit_mps, sample_step_m, extend_beyond_m);
   sec.finishValid(o);
 }
 
 void readPlannerOptions(Section& sec, planning::PlannerOptions& o) {
-  sec.get("dt_s", o.dt_s);
-  sec.get("horizon_s", o.horizon_s);
-  sec.get("w_accel", o.w_accel);
-  sec.get("w_jerk", o.w_jerk);
-  sec.get("w_ref_speed", o.w_ref_speed);
-  sec.get("a_min_mps2", o.a_min_mps2);
-  sec.get("a_max_mps2", o.a_max_mps2);
-  sec.get("j_min_mps3", o.j_min_mps3);
-  sec.get("j_max_mps3", o.j_max_mps3);
-  sec.get("v_ref_mps", o.v_ref_mps);
-  sec.get("limit_decel_mps2", o.limit_decel_mps2);
-  sec.get("limit_tolerance_mps", o.limit_tolerance_mps);
-  sec.get("max_outer_iterations", o.max_outer_iterations);
-  sec.get("plain_outer_iterations", o.plain_outer_iterations);
-  sec.get("max_solver_iterations", o.max_solver_iterations);
-  sec.get("kinematic_weight", o.kinematic_weight);
-  sec.get("constraint_weight", o.constraint_weight);
-  sec.get("state_constraint_weight", o.state_constraint_weight);
-  sec.get("bound_margin", o.bound_margin);
-  sec.get("kinematic_tolerance", o.kinematic_tolerance);
+  SRQ_SECTION_GET(sec, o, dt_s, horizon_s, w_accel, w_jerk, w_ref_speed, a_min_mps2, a_max_mps2,
+                  j_min_mps3, j_max_mps3, v_ref_mps, limit_decel_mps2, limit_tolerance_mps,
+                  max_outer_iterations, plain_outer_iterations, max_solver_iterations,
+                  kinematic_weight, constraint_weight, state_constraint_weight, bound_margin,
+                  kinematic_tolerance);
   sec.finishValid(o);
 }
 

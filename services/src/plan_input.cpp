@@ -50,9 +50,7 @@ PlanInput readPlanInput(const std::string& path) {
   if (in.status != "ok" && in.status != "misregistered") {
     root.fail("status", "'" + in.status + "' is not one of ok, misregistered");
   }
-  root.get("reason", in.reason);
-  root.get("method", in.method);
-  root.get("config", in.config);
+  SRQ_SECTION_GET(root, in, reason, method, config);
   {
     config::Section lm = root.child("lane_map");
     in.lane_map = readLaneMapSection(lm, std::filesystem::path(path).parent_path().string());

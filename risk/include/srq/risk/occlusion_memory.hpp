@@ -64,15 +64,23 @@ struct TrackedLane {
   std::vector<LaneInterval> possible;
 };
 
-/// The memory's state: a plain value, copied between frames. Default: no state (the next update
-/// is a first frame).
-struct OcclusionMemory {
+/// What a state carried across frames (the occlusion memory, the particle filter) records of
+/// the frame it describes, so that the next update can tell whether it follows that frame (the
+/// reset rules of docs/occlusion_memory.md). Default: no state (the next update is a first
+/// frame).
+struct FrameSequenceState {
   bool valid = false;
   double stamp_s = 0.0;                 ///< [s] stamp of the frame it describes
   Position2d ego_position_m{0.0, 0.0};  ///< [m] ego position at that frame
   std::uint64_t map_key = 0;            ///< laneMapKey() of the lane map
   std::vector<LaneId> route;            ///< the route's lane ids
-  GridGeometry grid;                    ///< geometry of that frame's rasters
+  std::size_t frames = 0;               ///< frames carried over since the last reset
+};
+
+/// The memory's state: a plain value, copied between frames. Default: no state (the next update
+/// is a first frame).
+struct OcclusionMemory : FrameSequenceState {
+  GridGeometry grid;  ///< geometry of that frame's rasters
   /// Phantom vehicles: lanes that meet the raster window, by id. A lane not listed is all
   /// possible.
   std::vector<TrackedLane> lanes;
@@ -81,7 +89,6 @@ struct OcclusionMemory {
   /// be. 0 = a phantom can be in the cell; cells outside the region are all possible.
   GridGeometry pedestrian_region;
   std::vector<float> pedestrian_clear_m;
-  std::size_t frames = 0;  ///< frames carried over since the last reset
 };
 
 /// One frame's update: the new state and the rasters the risk stage reads.

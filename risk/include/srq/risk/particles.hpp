@@ -52,12 +52,7 @@ struct CoveredLane {
 
 /// The particle filter's state: a plain value, copied between frames. Default: no state (the next
 /// update is a first frame).
-struct ParticleFilterState {
-  bool valid = false;
-  double stamp_s = 0.0;                 ///< [s] stamp of the frame it describes
-  Position2d ego_position_m{0.0, 0.0};  ///< [m] ego position at that frame
-  std::uint64_t map_key = 0;            ///< laneMapKey() of the lane map
-  std::vector<LaneId> route;            ///< the route's lane ids
+struct ParticleFilterState : FrameSequenceState {
   /// The belief, grouped by lane as drawn and moved (not sorted).
   std::vector<Particle> particles;
   /// Where the belief is carried by the particles, by lane id (ascending): the tracked window of
@@ -69,7 +64,6 @@ struct ParticleFilterState {
   /// [m * m/s] weight of a freshly spawned particle: the reset frame's occluded length times
   /// v_max over particle_count, so new particles carry the prior density of the reset.
   double spawn_weight = 0.0;
-  std::size_t frames = 0;  ///< frames carried over since the last reset
 };
 
 /// One frame's update: the new state and the frame's risk.

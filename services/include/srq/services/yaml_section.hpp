@@ -94,6 +94,32 @@ class Section {
   std::set<std::string> used_;
 };
 
+// SRQ_SECTION_GET(section, options, a, b, c) reads each key of `section` named like a member of
+// `options` into that member when present: section.get("a", options.a); section.get("b",
+// options.b); ... The YAML key is the member's name by construction, so a configuration key
+// cannot drift from its field, and a reader lists every field once (the technique of
+// nlohmann-json's NLOHMANN_DEFINE_TYPE macros). Keys that are not a member's name, or that need
+// parsing, are read with Section::get/require.
+// NOLINTBEGIN(cppcoreguidelines-macro-usage): a field's name as a string is only a macro away.
+#define SRQ_SECTION_GET(section, options, ...)                            \
+  do {                                                                    \
+    SRQ_DETAIL_EXPAND(SRQ_DETAIL_GET_EACH(section, options, __VA_ARGS__)) \
+  } while (false)
+// Rescans the list 4 * 4 * 4 = 64 times: enough for 64 fields in one call.
+#define SRQ_DETAIL_EXPAND(...) \
+  SRQ_DETAIL_EXPAND16(SRQ_DETAIL_EXPAND16(SRQ_DETAIL_EXPAND16(SRQ_DETAIL_EXPAND16(__VA_ARGS__))))
+#define SRQ_DETAIL_EXPAND16(...) \
+  SRQ_DETAIL_EXPAND4(SRQ_DETAIL_EXPAND4(SRQ_DETAIL_EXPAND4(SRQ_DETAIL_EXPAND4(__VA_ARGS__))))
+#define SRQ_DETAIL_EXPAND4(...) \
+  SRQ_DETAIL_EXPAND1(SRQ_DETAIL_EXPAND1(SRQ_DETAIL_EXPAND1(SRQ_DETAIL_EXPAND1(__VA_ARGS__))))
+#define SRQ_DETAIL_EXPAND1(...) __VA_ARGS__
+#define SRQ_DETAIL_GET_EACH(section, options, field, ...) \
+  (section).get(#field, (options).field);                 \
+  __VA_OPT__(SRQ_DETAIL_GET_AGAIN SRQ_DETAIL_PARENS(section, options, __VA_ARGS__))
+#define SRQ_DETAIL_PARENS ()
+#define SRQ_DETAIL_GET_AGAIN() SRQ_DETAIL_GET_EACH
+// NOLINTEND(cppcoreguidelines-macro-usage)
+
 /// `text` as a YAML double-quoted scalar (quotes, backslashes and control characters escaped),
 /// for the files srq writes by hand and reads back through Section.
 std::string yamlQuoted(std::string_view text);
