@@ -38,9 +38,9 @@ Position2d readPoint(config::Section& sec, const std::string& key) {
 // Arc lane geometry: points on a circle from start_deg to end_deg (either direction).
 std::vector<Position2d> readArc(config::Section& arc) {
   const Position2d c = readPoint(arc, "center");
-  const double r = arc.require<double>("radius_m");
-  const double a0 = arc.require<double>("start_deg");
-  const double a1 = arc.require<double>("end_deg");
+  const auto r = arc.require<double>("radius_m");
+  const auto a0 = arc.require<double>("start_deg");
+  const auto a1 = arc.require<double>("end_deg");
   double step = 5.0;
   arc.get("step_deg", step);
   arc.finish();

@@ -175,12 +175,8 @@ bool contains(const CoveredLane* c, double s_m) {
   if (c == nullptr) {
     return false;
   }
-  for (const LaneInterval& iv : c->intervals) {
-    if (s_m >= iv.lo_m && s_m <= iv.hi_m) {
-      return true;
-    }
-  }
-  return false;
+  return std::ranges::any_of(
+      c->intervals, [s_m](const LaneInterval& iv) { return s_m >= iv.lo_m && s_m <= iv.hi_m; });
 }
 
 // The lane and the coverage of the last lane id asked for: particles come grouped by lane, so
@@ -292,13 +288,10 @@ bool inflowAt(const LaneMap& map, const Lane& lane, double lo_m,
   if (lo_m > 0.0 || lane.predecessors.empty()) {
     return true;
   }
-  for (LaneId pid : lane.predecessors) {
+  return std::ranges::any_of(lane.predecessors, [&](LaneId pid) {
     const Lane* pred = map.find(pid);
-    if (pred == nullptr || !contains(findCovered(covered, pid), pred->centerline.length_m())) {
-      return true;
-    }
-  }
-  return false;
+    return pred == nullptr || !contains(findCovered(covered, pid), pred->centerline.length_m());
+  });
 }
 
 std::uint64_t splitmix64(std::uint64_t x) {
