@@ -447,6 +447,7 @@ class Multihost : public ::testing::Test {
                 name + "_replay.log");
     bool restarted = false;
     std::size_t at_mid_stream = 0;
+    double mid_stream_stamp_s = 0.0;  // newest stamp out of the pipeline when mid_stream ran
     const auto deadline =
         Clock::now() + std::chrono::seconds(120) +
         std::chrono::seconds(static_cast<int>(static_cast<double>(frames_) / kRateHz) * 3);
@@ -454,6 +455,10 @@ class Multihost : public ::testing::Test {
       out.spinOnce();
       if (mid_stream && !restarted && out.profiles.size() >= frames_ / 3) {
         at_mid_stream = out.profiles.size();
+        mid_stream_stamp_s = out.profiles.back().stamp_s;
+        if (!out.limit_stamps.empty()) {
+          mid_stream_stamp_s = std::max(mid_stream_stamp_s, out.limit_stamps.back());
+        }
         mid_stream(perception, config);
         restarted = true;
       }
@@ -491,13 +496,43 @@ class Multihost : public ::testing::Test {
     for (const double st : out.limit_stamps) {
       limit_keys.insert(Collector::key(st));
     }
+    // Exception: kill -9 of the perception service takes its last samples with it for some
+    // readers and not for others, so a limits message it wrote just before it died can reach the
+    // planner (a profile) and not the test's reader, or the other way round. Only frames the
+    // killed process could still have held qualify: stamped at most kKilledWindowS after the
+    // newest stamp out of the pipeline when it was killed (its queue is a few frames deep; the
+    // restarted service needs longer than that to start and sees only later frames).
+    constexpr double kKilledWindowS = 0.5;
+    const auto killedFrame = [&](double stamp_s) {
+      return mid_stream && stamp_s <= mid_stream_stamp_s + kKilledWindowS;
+    };
+    std::set<std::int64_t> profile_keys;
+    std::size_t profiles_without_limits = 0;
     for (const Collector::Profile& p : out.profiles) {
-      EXPECT_TRUE(limit_keys.count(Collector::key(p.stamp_s))) << "profile " << p.stamp_s;
+      profile_keys.insert(Collector::key(p.stamp_s));
+      if (limit_keys.count(Collector::key(p.stamp_s)) == 0) {
+        EXPECT_TRUE(killedFrame(p.stamp_s)) << "profile " << p.stamp_s;
+        ++profiles_without_limits;
+      }
+    }
+    std::size_t killed_limits_without_profile = 0;
+    for (const double st : out.limit_stamps) {
+      killed_limits_without_profile +=
+          killedFrame(st) && profile_keys.count(Collector::key(st)) == 0 ? 1 : 0;
     }
     const Collector::Status& planner_status = out.status["srq_planner"];
     r.limits = out.limit_stamps.size();
     r.stale = planner_status.rejected;
-    EXPECT_EQ(out.profiles.size() + planner_status.rejected, out.limit_stamps.size());
+    const std::size_t planned_or_rejected =
+        out.profiles.size() - profiles_without_limits + planner_status.rejected;
+    if (mid_stream) {
+      // A limits message of the killed process that only the test's reader got has neither a
+      // profile nor a rejection.
+      EXPECT_LE(planned_or_rejected, out.limit_stamps.size());
+      EXPECT_GE(planned_or_rejected + killed_limits_without_profile, out.limit_stamps.size());
+    } else {
+      EXPECT_EQ(planned_or_rejected, out.limit_stamps.size());
+    }
     if (!mid_stream) {
       EXPECT_EQ(out.limit_stamps.size(), out.status["srq_perception"].published);
     }
