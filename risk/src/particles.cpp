@@ -301,12 +301,6 @@ std::uint64_t splitmix64(std::uint64_t x) {
   return x ^ (x >> 31U);
 }
 
-MemoryReset whyReset(const ParticleFilterState& prev, std::uint64_t map_key, const Route& route,
-                     const EgoState& ego, double stamp_s, const OcclusionMemoryOptions& o) {
-  // The occlusion memory's rules; a raster change does not reset: particles live on lanes.
-  return detail::sequenceReset(prev, map_key, route, ego, stamp_s, o);
-}
-
 // Systematic resampling to n particles of equal weight (total weight kept), in input order.
 std::vector<Particle> resample(const std::vector<Particle>& in, std::size_t n, Rng& rng,
                                Unit& unit) {
@@ -499,7 +493,9 @@ ParticleFilterUpdate updateParticleFilter(const ParticleFilterState& previous,
 
   ParticleFilterUpdate out;
   const std::uint64_t key = laneMapKey(map);
-  out.reset = whyReset(previous, key, *m.route, m.ego, stamp_s, opt.memory);
+  // The occlusion memory's sequence rules; a raster change does not reset: particles live on
+  // lanes.
+  out.reset = detail::sequenceReset(previous, key, *m.route, m.ego, stamp_s, opt.memory);
   const bool carry = out.reset == MemoryReset::kNone;
   ParticleFilterState& st = out.state;
   static_cast<FrameSequenceState&>(st) =
