@@ -3,10 +3,8 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
-#include <functional>
 #include <limits>
 #include <optional>
-#include <queue>
 #include <utility>
 #include <vector>
 
@@ -184,6 +182,11 @@ namespace {
 /// approach lines cover. OCCUPIED cells cannot be walked; OCCLUDED and VISIBLE ones can (an
 /// unobserved cell cannot be shown blocked). A diagonal step needs both cells beside it free, so
 /// a facade the raster draws as a staircase of occupied cells is a wall, not a sieve.
+///
+/// Dijkstra with a bucket queue (Dial): every step costs at least one cell, so a bucket one cell
+/// wide never holds two labels that could improve each other, and every label in the bucket being
+/// drained is final. The distances are the heap version's; only the queue is cheaper. The window
+/// carries a one-cell unwalkable border so neighbour lookups need no bounds tests.
 class PedestrianReach {
  public:
   PedestrianReach(const RiskScene::Impl& m, double s_begin_m, double s_end_m, double reach_m)
@@ -219,45 +222,8 @@ class PedestrianReach {
       ww_ = wh_ = 0;
       return;
     }
-    dist_.assign(static_cast<std::size_t>(ww_) * static_cast<std::size_t>(wh_), kFar);
-    using Item = std::pair<float, std::uint32_t>;
-    std::priority_queue<Item, std::vector<Item>, std::greater<>> open;
-    for (const auto& [cx, cy] : seeds) {
-      if (inWindow(cx, cy)) {
-        const std::uint32_t k = local(cx, cy);
-        if (dist_[k] != 0.0F) {
-          dist_[k] = 0.0F;
-          open.emplace(0.0F, k);
-        }
-      }
-    }
-    constexpr float kDiag = 1.41421356F;
-    while (!open.empty()) {
-      const auto [d, k] = open.top();
-      open.pop();
-      if (d > dist_[k]) {
-        continue;
-      }
-      const int lx = static_cast<int>(k % static_cast<std::uint32_t>(ww_));
-      const int ly = static_cast<int>(k / static_cast<std::uint32_t>(ww_));
-      for (int dy = -1; dy <= 1; ++dy) {
-        for (int dx = -1; dx <= 1; ++dx) {
-          if ((dx == 0 && dy == 0) || !walkable(lx + dx, ly + dy)) {
-            continue;
-          }
-          const bool diagonal = dx != 0 && dy != 0;
-          if (diagonal && (!walkable(lx + dx, ly) || !walkable(lx, ly + dy))) {
-            continue;
-          }
-          const float nd = d + (diagonal ? kDiag : 1.0F);
-          const auto n = static_cast<std::uint32_t>((ly + dy) * ww_ + lx + dx);
-          if (nd < dist_[n] && nd <= static_cast<float>(reach_cells_) + 1.0F) {
-            dist_[n] = nd;
-            open.emplace(nd, n);
-          }
-        }
-      }
-    }
+    buildWalkable();
+    search(seeds);
   }
 
   /// True when a pedestrian in raster cell (cx, cy) can reach the route within reach_m. Cells
@@ -266,31 +232,92 @@ class PedestrianReach {
     if (!inWindow(cx, cy)) {
       return true;
     }
-    return dist_[local(cx, cy)] <= static_cast<float>(reach_cells_) + 0.5F;
+    return dist_[padded(cx - wx0_, cy - wy0_)] <= static_cast<float>(reach_cells_) + 0.5F;
   }
 
  private:
   static constexpr float kFar = std::numeric_limits<float>::infinity();
+
   bool inWindow(int cx, int cy) const {
     return cx >= wx0_ && cy >= wy0_ && cx < wx0_ + ww_ && cy < wy0_ + wh_;
   }
-  std::uint32_t local(int cx, int cy) const {
-    return static_cast<std::uint32_t>((cy - wy0_) * ww_ + (cx - wx0_));
+  /// Index in the padded window of window-local cell (lx, ly), lx in [-1, ww_].
+  std::uint32_t padded(int lx, int ly) const {
+    return static_cast<std::uint32_t>((ly + 1) * pw_ + lx + 1);
   }
-  /// Window-local cell (lx, ly) is inside the window and not OCCUPIED.
-  bool walkable(int lx, int ly) const {
-    if (lx < 0 || ly < 0 || lx >= ww_ || ly >= wh_) {
-      return false;
+
+  /// walk_[k]: padded cell k is inside the window and not OCCUPIED.
+  void buildWalkable() {
+    pw_ = ww_ + 2;
+    const int ph = wh_ + 2;
+    const std::size_t n = static_cast<std::size_t>(pw_) * static_cast<std::size_t>(ph);
+    walk_.assign(n, 0);
+    dist_.assign(n, kFar);
+    const auto gw = static_cast<std::size_t>(grid_.geometry.width);
+    for (int ly = 0; ly < wh_; ++ly) {
+      const CellState* row = grid_.cells.data() + static_cast<std::size_t>(ly + wy0_) * gw +
+                             static_cast<std::size_t>(wx0_);
+      std::uint8_t* out = walk_.data() + padded(0, ly);
+      for (int lx = 0; lx < ww_; ++lx) {
+        out[lx] = row[lx] != CellState::kOccupied ? 1 : 0;
+      }
     }
-    const std::size_t g =
-        static_cast<std::size_t>(ly + wy0_) * static_cast<std::size_t>(grid_.geometry.width) +
-        static_cast<std::size_t>(lx + wx0_);
-    return grid_.cells[g] != CellState::kOccupied;
+  }
+
+  void search(const std::vector<std::pair<int, int>>& seeds) {
+    const auto limit = static_cast<float>(reach_cells_) + 1.0F;
+    // Labels are <= limit, so bucket floor(d) is at most floor(limit).
+    std::vector<std::vector<std::uint32_t>> buckets(static_cast<std::size_t>(limit) + 1);
+    for (const auto& [cx, cy] : seeds) {
+      if (inWindow(cx, cy)) {
+        const std::uint32_t k = padded(cx - wx0_, cy - wy0_);
+        if (dist_[k] != 0.0F) {
+          dist_[k] = 0.0F;
+          buckets[0].push_back(k);
+        }
+      }
+    }
+    const auto pw = static_cast<std::int64_t>(pw_);
+    const std::int64_t straight[4] = {-1, 1, -pw, pw};
+    // Diagonal steps with the two orthogonal cells they pass between.
+    const std::int64_t diagonal[4][3] = {
+        {-pw - 1, -1, -pw}, {-pw + 1, 1, -pw}, {pw - 1, -1, pw}, {pw + 1, 1, pw}};
+    constexpr float kDiag = 1.41421356F;
+    std::vector<std::uint8_t> done(walk_.size(), 0);
+    for (std::size_t b = 0; b < buckets.size(); ++b) {
+      // Relaxations land in buckets > b (every step costs >= 1), so this bucket does not grow.
+      for (const std::uint32_t k : buckets[b]) {
+        if (done[k] != 0) {
+          continue;  // settled through an earlier, shorter label
+        }
+        done[k] = 1;
+        const float d = dist_[k];
+        const auto relax = [&](std::int64_t n, float nd) {
+          if (nd < dist_[n] && nd <= limit) {
+            dist_[n] = nd;
+            buckets[static_cast<std::size_t>(nd)].push_back(static_cast<std::uint32_t>(n));
+          }
+        };
+        const auto ki = static_cast<std::int64_t>(k);
+        for (const std::int64_t o : straight) {
+          if (walk_[ki + o] != 0) {
+            relax(ki + o, d + 1.0F);
+          }
+        }
+        for (const auto& o : diagonal) {
+          if (walk_[ki + o[0]] != 0 && walk_[ki + o[1]] != 0 && walk_[ki + o[2]] != 0) {
+            relax(ki + o[0], d + kDiag);
+          }
+        }
+      }
+      buckets[b] = {};
+    }
   }
 
   const VisibilityGrid& grid_;
   double reach_cells_;
-  int wx0_ = 0, wy0_ = 0, ww_ = 0, wh_ = 0;
+  int wx0_ = 0, wy0_ = 0, ww_ = 0, wh_ = 0, pw_ = 0;
+  std::vector<std::uint8_t> walk_;
   std::vector<float> dist_;
 };
 
