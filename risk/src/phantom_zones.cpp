@@ -1,9 +1,11 @@
 #include "srq/risk/phantom_zones.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <numbers>
 #include <optional>
 #include <utility>
 #include <vector>
@@ -177,20 +179,45 @@ std::optional<StaticPvs> staticPvsFrom(const std::vector<IntersectingNode>& node
 
 namespace {
 
+/// One sample of a pedestrian line: its raster cell (may lie outside the raster: hidden then),
+/// whether that cell is OCCLUDED, and whether an OCCUPIED cell lies between it and the route on
+/// the line (so whether the walk around it must be asked).
+struct LineSample {
+  int cx = 0;
+  int cy = 0;
+  bool hidden = true;
+  bool walled_test = false;
+};
+
 /// Walking distance to the route over the pedestrian raster (paper eq. PPZ: the backward
 /// reachable set of the route within v_ped T_pred), on a window around the route stretch the
 /// approach lines cover. OCCUPIED cells cannot be walked; OCCLUDED and VISIBLE ones can (an
-/// unobserved cell cannot be shown blocked). A diagonal step needs both cells beside it free, so
-/// a facade the raster draws as a staircase of occupied cells is a wall, not a sieve.
+/// unobserved cell cannot be shown blocked). A step may not cut a corner: a diagonal step needs
+/// both cells beside it free and a knight step the two cells it crosses, so a facade the raster
+/// draws as a staircase of occupied cells is a wall, not a sieve.
+///
+/// Steps go to the 16 cells of the 5 x 5 neighbourhood that are not multiples of a nearer one
+/// (lengths 1, sqrt 2, sqrt 5), so the walk between cell centres overstates a straight line by at
+/// most 2.75 % (kWalkRatio, at 13.3 deg to the raster; 8 neighbours would overstate by up to
+/// 8.2 %, which cut walks of 4.6 m from a 5 m reach). A cell counts as walled in only when its
+/// walk exceeds kWalkRatio times the reach plus kToleranceCells: half a cell because the walk
+/// runs between cell centres, not from the pedestrian to the route, and half a cell for the
+/// corners it turns around occupied cells. Lines whose own straight path to the route crosses no
+/// OCCUPIED cell do not ask (see the caller): on open ground nothing is cut, at any angle.
 ///
 /// Dijkstra with a bucket queue (Dial): every step costs at least one cell, so a bucket one cell
 /// wide never holds two labels that could improve each other, and every label in the bucket being
-/// drained is final. The distances are the heap version's; only the queue is cheaper. The window
-/// carries a one-cell unwalkable border so neighbour lookups need no bounds tests.
+/// drained is final. The window carries a two-cell unwalkable border so that neighbour lookups
+/// need no bounds tests.
 class PedestrianReach {
  public:
-  PedestrianReach(const RiskScene::Impl& m, double s_begin_m, double s_end_m, double reach_m)
-      : grid_(*m.pedestrian_grid), reach_cells_(reach_m / grid_.geometry.resolution_m) {
+  /// The walk from the route stretch [s_begin_m, s_end_m] within reach_m, searched until every
+  /// cell of `queries` in the window is settled.
+  PedestrianReach(const RiskScene::Impl& m, double s_begin_m, double s_end_m, double reach_m,
+                  const std::vector<std::pair<int, int>>& queries)
+      : grid_(*m.pedestrian_grid),
+        limit_cells_(static_cast<float>(kWalkRatio * reach_m / grid_.geometry.resolution_m +
+                                        kToleranceCells)) {
     const GridGeometry& gg = grid_.geometry;
     const Route& route = *m.route;
     const double ds = 0.5 * gg.resolution_m;
@@ -213,7 +240,7 @@ class PedestrianReach {
       x1 = std::max(x1, cx);
       y1 = std::max(y1, cy);
     }
-    const int pad = static_cast<int>(std::ceil(reach_cells_)) + 2;
+    const int pad = static_cast<int>(std::ceil(limit_cells_)) + 2;
     wx0_ = std::max(0, x0 - pad);
     wy0_ = std::max(0, y0 - pad);
     ww_ = std::min(gg.width, x1 + pad + 1) - wx0_;
@@ -223,7 +250,7 @@ class PedestrianReach {
       return;
     }
     buildWalkable();
-    search(seeds);
+    search(seeds, queries);
   }
 
   /// True when a pedestrian in raster cell (cx, cy) can reach the route within reach_m. Cells
@@ -232,7 +259,7 @@ class PedestrianReach {
     if (!inWindow(cx, cy)) {
       return true;
     }
-    return dist_[padded(cx - wx0_, cy - wy0_)] <= static_cast<float>(reach_cells_) + 0.5F;
+    return dist_[padded(cx - wx0_, cy - wy0_)] <= limit_cells_;
   }
 
  private:
@@ -241,15 +268,16 @@ class PedestrianReach {
   bool inWindow(int cx, int cy) const {
     return cx >= wx0_ && cy >= wy0_ && cx < wx0_ + ww_ && cy < wy0_ + wh_;
   }
-  /// Index in the padded window of window-local cell (lx, ly), lx in [-1, ww_].
+  static constexpr int kBorder = 2;  ///< [cells] the longest step's reach
+  /// Index in the padded window of window-local cell (lx, ly), lx in [-kBorder, ww_ + kBorder).
   std::uint32_t padded(int lx, int ly) const {
-    return static_cast<std::uint32_t>((ly + 1) * pw_ + lx + 1);
+    return static_cast<std::uint32_t>((ly + kBorder) * pw_ + lx + kBorder);
   }
 
   /// walk_[k]: padded cell k is inside the window and not OCCUPIED.
   void buildWalkable() {
-    pw_ = ww_ + 2;
-    const int ph = wh_ + 2;
+    pw_ = ww_ + 2 * kBorder;
+    const int ph = wh_ + 2 * kBorder;
     const std::size_t n = static_cast<std::size_t>(pw_) * static_cast<std::size_t>(ph);
     walk_.assign(n, 0);
     dist_.assign(n, kFar);
@@ -264,8 +292,9 @@ class PedestrianReach {
     }
   }
 
-  void search(const std::vector<std::pair<int, int>>& seeds) {
-    const auto limit = static_cast<float>(reach_cells_) + 1.0F;
+  void search(const std::vector<std::pair<int, int>>& seeds,
+              const std::vector<std::pair<int, int>>& queries) {
+    const float limit = limit_cells_;
     // Labels are <= limit, so bucket floor(d) is at most floor(limit).
     std::vector<std::vector<std::uint32_t>> buckets(static_cast<std::size_t>(limit) + 1);
     for (const auto& [cx, cy] : seeds) {
@@ -277,18 +306,28 @@ class PedestrianReach {
         }
       }
     }
-    const auto pw = static_cast<std::int64_t>(pw_);
-    const std::int64_t straight[4] = {-1, 1, -pw, pw};
-    // Diagonal steps with the two orthogonal cells they pass between.
-    const std::int64_t diagonal[4][3] = {
-        {-pw - 1, -1, -pw}, {-pw + 1, 1, -pw}, {pw - 1, -1, pw}, {pw + 1, 1, pw}};
-    constexpr float kDiag = 1.41421356F;
+    const std::array<Step, 16> steps = stepTable();
+    // open[k]: the 5 x 5 block around padded cell k is all walkable, so no step from k is
+    // blocked (most cells: it saves the three walkable tests per step).
+    const std::vector<std::uint8_t> open = openBlocks();
+    // done: 0 open, 1 settled; 2 a query not yet settled (remaining counts them).
     std::vector<std::uint8_t> done(walk_.size(), 0);
-    for (std::size_t b = 0; b < buckets.size(); ++b) {
+    std::size_t remaining = 0;
+    for (const auto& [cx, cy] : queries) {
+      if (inWindow(cx, cy)) {
+        std::uint8_t& q = done[padded(cx - wx0_, cy - wy0_)];
+        remaining += q == 0 ? 1 : 0;
+        q = 2;
+      }
+    }
+    for (std::size_t b = 0; b < buckets.size() && remaining > 0; ++b) {
       // Relaxations land in buckets > b (every step costs >= 1), so this bucket does not grow.
       for (const std::uint32_t k : buckets[b]) {
-        if (done[k] != 0) {
+        if (done[k] == 1) {
           continue;  // settled through an earlier, shorter label
+        }
+        if (done[k] == 2 && --remaining == 0) {
+          return;  // every label asked for is final
         }
         done[k] = 1;
         const float d = dist_[k];
@@ -299,14 +338,15 @@ class PedestrianReach {
           }
         };
         const auto ki = static_cast<std::int64_t>(k);
-        for (const std::int64_t o : straight) {
-          if (walk_[ki + o] != 0) {
-            relax(ki + o, d + 1.0F);
+        if (open[k] != 0) {
+          for (const Step& st : steps) {
+            relax(ki + st.to, d + st.length);
           }
+          continue;
         }
-        for (const auto& o : diagonal) {
-          if (walk_[ki + o[0]] != 0 && walk_[ki + o[1]] != 0 && walk_[ki + o[2]] != 0) {
-            relax(ki + o[0], d + kDiag);
+        for (const Step& st : steps) {
+          if (walk_[ki + st.to] != 0 && walk_[ki + st.via[0]] != 0 && walk_[ki + st.via[1]] != 0) {
+            relax(ki + st.to, d + st.length);
           }
         }
       }
@@ -314,8 +354,62 @@ class PedestrianReach {
     }
   }
 
+  // Largest ratio of the 16-neighbour walk to the straight distance: 1.02749, rounded up.
+  static constexpr double kWalkRatio = 1.0275;
+  static constexpr double kToleranceCells = 1.0;
+
+  /// One step: padded-index offsets of its target and of the cells it crosses (the target again
+  /// for straight steps), and its length [cells].
+  struct Step {
+    std::int64_t to = 0;
+    std::array<std::int64_t, 2> via = {0, 0};
+    float length = 1.0F;
+  };
+  std::array<Step, 16> stepTable() const {
+    const auto pw = static_cast<std::int64_t>(pw_);
+    const auto at = [pw](int dx, int dy) { return static_cast<std::int64_t>(dy) * pw + dx; };
+    std::array<Step, 16> steps;
+    std::size_t n = 0;
+    for (int sx : {-1, 1}) {
+      for (int sy : {-1, 1}) {
+        steps[n++] = {at(sx, sy), {at(sx, 0), at(0, sy)}, std::numbers::sqrt2_v<float>};
+        // Knight steps cross the straight and the diagonal cell toward them.
+        steps[n++] = {at(2 * sx, sy), {at(sx, 0), at(sx, sy)}, 2.23606798F};
+        steps[n++] = {at(sx, 2 * sy), {at(0, sy), at(sx, sy)}, 2.23606798F};
+      }
+      steps[n++] = {at(sx, 0), {at(sx, 0), at(sx, 0)}, 1.0F};
+      steps[n++] = {at(0, sx), {at(0, sx), at(0, sx)}, 1.0F};
+    }
+    return steps;
+  }
+
+  /// 1 where the 5 x 5 block centred on a padded cell is all walkable (box sums of walk_ along
+  /// rows, then columns; the border cells, never settled, get 0).
+  std::vector<std::uint8_t> openBlocks() const {
+    const int ph = static_cast<int>(walk_.size()) / pw_;
+    const auto upw = static_cast<std::size_t>(pw_);
+    std::vector<std::uint8_t> rows(walk_.size(), 0);
+    for (int y = 0; y < ph; ++y) {
+      const std::uint8_t* w = walk_.data() + static_cast<std::size_t>(y) * upw;
+      std::uint8_t* r = rows.data() + static_cast<std::size_t>(y) * upw;
+      for (int x = kBorder; x + kBorder < pw_; ++x) {
+        r[x] = static_cast<std::uint8_t>(w[x - 2] + w[x - 1] + w[x] + w[x + 1] + w[x + 2]);
+      }
+    }
+    std::vector<std::uint8_t> open(walk_.size(), 0);
+    for (int y = kBorder; y + kBorder < ph; ++y) {
+      const std::uint8_t* r = rows.data() + static_cast<std::size_t>(y) * upw;
+      std::uint8_t* o = open.data() + static_cast<std::size_t>(y) * upw;
+      for (int x = 0; x < pw_; ++x) {
+        const int sum = r[x - 2 * pw_] + r[x - pw_] + r[x] + r[x + pw_] + r[x + 2 * pw_];
+        o[x] = sum == 25 ? 1 : 0;
+      }
+    }
+    return open;
+  }
+
   const VisibilityGrid& grid_;
-  double reach_cells_;
+  float limit_cells_;  ///< [cells] walks up to this long reach the route in time
   int wx0_ = 0, wy0_ = 0, ww_ = 0, wh_ = 0, pw_ = 0;
   std::vector<std::uint8_t> walk_;
   std::vector<float> dist_;
@@ -336,16 +430,21 @@ PedestrianZone pedestrianZone(RiskScene::Impl& m, bool set_based) {
   }
   const Route& route = *m.route;
   const double step = opt.route_step_m;
+  const GridGeometry& gg = m.pedestrian_grid->geometry;
   // Two samples per cell along the line: run ends within a quarter cell.
-  const double du = 0.5 * m.pedestrian_grid->geometry.resolution_m;
+  const double du = 0.5 * gg.resolution_m;
   const int n_u = std::max(1, static_cast<int>(std::ceil(z.reach_m / du)));
+  const auto per_line = static_cast<std::size_t>(n_u) + 1;
   const double s_end = std::min(route.length_m(), m.ego_s_m + m.filter_distance_m);
-  std::optional<PedestrianReach> reach;
-  if (opt.pedestrian_geodesic_reach) {
-    // The lines end on the route in [ego s, s_end]; a walk may reach the route a little outside.
-    reach.emplace(m, m.ego_s_m - z.reach_m, s_end + z.reach_m, z.reach_m);
-  }
-  // Lines on the route-step grid (the same s as the route profile samples).
+
+  // Pass 1: the lines on the route-step grid (the same s as the route profile samples), and the
+  // raster cell under each sample. Paper eq. PPZ: occluded cells of the BRS of the route,
+  // sampled outward from the path at d = distance from the route (u = reach - d). Outside the
+  // raster counts as occluded: never observed.
+  std::vector<PedestrianLine> lines;
+  std::vector<LineSample> samples;
+  std::vector<std::pair<int, int>> queries;  // occluded samples behind an OCCUPIED cell
+  const double inv_res = 1.0 / gg.resolution_m;
   for (long k = static_cast<long>(std::ceil(m.ego_s_m / step - 1e-9));
        static_cast<double>(k) * step <= s_end + 1e-9; ++k) {
     const double s = static_cast<double>(k) * step;
@@ -353,19 +452,14 @@ PedestrianZone pedestrianZone(RiskScene::Impl& m, bool set_based) {
     const Vector2d t = route.path().tangentAt(s);
     const Vector2d left(-t.y(), t.x());
     for (int side : {1, -1}) {
-      PedestrianLine line;
+      PedestrianLine& line = lines.emplace_back();
       line.route_s_m = s;
       line.side = side;
       line.route_point_m = c;
       line.toward_route = -static_cast<double>(side) * left;
       line.reach_m = z.reach_m;
-      // Paper eq. PPZ: occluded cells of the BRS of the route. Sample outward from the path;
-      // d = distance from the route, u = reach - d.
-      bool in_run = false;
-      double run_d_near = 0.0;
-      // Walk in cell units (outside the raster counts as occluded: never observed).
-      const GridGeometry& gg = m.pedestrian_grid->geometry;
-      const double inv_res = 1.0 / gg.resolution_m;
+      // No OCCUPIED cell yet between the route and this sample: the line itself is the walk.
+      bool line_clear = true;
       const double fx0 = (c.x() - gg.origin_m.x()) * inv_res;
       const double fy0 = (c.y() - gg.origin_m.y()) * inv_res;
       const double dfx = static_cast<double>(side) * left.x() * inv_res;
@@ -374,31 +468,58 @@ PedestrianZone pedestrianZone(RiskScene::Impl& m, bool set_based) {
         const double d = std::min(z.reach_m, i * du);
         const double fx = std::floor(fx0 + d * dfx);
         const double fy = std::floor(fy0 + d * dfy);
-        bool occ = true;
+        LineSample& smp = samples.emplace_back();
+        smp.cx = static_cast<int>(fx);
+        smp.cy = static_cast<int>(fy);
         if (fx >= 0.0 && fy >= 0.0 && fx < gg.width && fy < gg.height) {
-          occ = m.pedestrian_grid
-                    ->cells[static_cast<std::size_t>(fy) * static_cast<std::size_t>(gg.width) +
-                            static_cast<std::size_t>(fx)] == CellState::kOccluded;
-        }
-        if (occ && reach && !reach->reachable(static_cast<int>(fx), static_cast<int>(fy))) {
-          occ = false;  // walled in: no walk to the route within v_ped T_pred
-        }
-        if (occ && !in_run) {
-          in_run = true;
-          run_d_near = std::max(0.0, d - 0.5 * du);
-        } else if (!occ && in_run) {
-          in_run = false;
-          const double d_far = d - 0.5 * du;
-          line.runs.push_back({z.reach_m - d_far, z.reach_m - run_d_near});
+          const CellState cell =
+              m.pedestrian_grid
+                  ->cells[static_cast<std::size_t>(fy) * static_cast<std::size_t>(gg.width) +
+                          static_cast<std::size_t>(fx)];
+          smp.hidden = cell == CellState::kOccluded;
+          line_clear = line_clear && cell != CellState::kOccupied;
+          smp.walled_test = smp.hidden && !line_clear;
+          if (smp.walled_test) {
+            queries.emplace_back(smp.cx, smp.cy);
+          }
         }
       }
-      if (in_run) {
-        line.runs.push_back({0.0, z.reach_m - run_d_near});
+    }
+  }
+
+  // The walk around walls, searched only as far as the queried cells need.
+  std::optional<PedestrianReach> reach;
+  if (opt.pedestrian_geodesic_reach && !queries.empty()) {
+    // The lines end on the route in [ego s, s_end]; a walk may reach the route a little outside.
+    reach.emplace(m, m.ego_s_m - z.reach_m, s_end + z.reach_m, z.reach_m, queries);
+  }
+
+  // Pass 2: the hidden runs of each line.
+  for (std::size_t l = 0; l < lines.size(); ++l) {
+    PedestrianLine& line = lines[l];
+    bool in_run = false;
+    double run_d_near = 0.0;
+    for (int i = 0; i <= n_u; ++i) {
+      const double d = std::min(z.reach_m, i * du);
+      const LineSample& smp = samples[l * per_line + static_cast<std::size_t>(i)];
+      // Walled in: no walk to the route within v_ped T_pred.
+      const bool occ =
+          smp.hidden && !(smp.walled_test && reach && !reach->reachable(smp.cx, smp.cy));
+      if (occ && !in_run) {
+        in_run = true;
+        run_d_near = std::max(0.0, d - 0.5 * du);
+      } else if (!occ && in_run) {
+        in_run = false;
+        const double d_far = d - 0.5 * du;
+        line.runs.push_back({z.reach_m - d_far, z.reach_m - run_d_near});
       }
-      if (!line.runs.empty()) {
-        std::reverse(line.runs.begin(), line.runs.end());  // order by u
-        z.lines.push_back(std::move(line));
-      }
+    }
+    if (in_run) {
+      line.runs.push_back({0.0, z.reach_m - run_d_near});
+    }
+    if (!line.runs.empty()) {
+      std::reverse(line.runs.begin(), line.runs.end());  // order by u
+      z.lines.push_back(std::move(line));
     }
   }
   return z;

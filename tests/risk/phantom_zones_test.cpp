@@ -249,8 +249,11 @@ TEST(PedestrianZone, BehindParkedCarsAheadOfTheEgoUpToTheFilterDistance) {
 }
 
 // With the geodesic reach a phantom must walk around the parked cars (y in
-// [-3.75, -2]) to the route (y = 0) within v_ped T = 5 m. Behind the middle of car A (x in [5, 10])
-// the walk past its end is at least 2 m + 3.75 m; 0.5 m from its end it is about 0.56 + 3.75 m.
+// [-3.75, -2]) to the route (y = 0) within v_ped T = 5 m. The raster walk counts as reaching
+// within 1.0275 * 20 + 1 = 21.55 cells = 5.39 m (its bound for 16-neighbour steps between cell
+// centres). Behind car A (x in [5, 10]) the walk past its nearer end is at least that end's
+// distance + 3.75 m: 5.75 m at x = 7, 7.5, 8 (walled in). 1 m from an end (x = 6, 9) the farthest
+// sample, 5 m out, walks 1.6 m to the car's corner + 3.75 m = 5.35 m: the whole line is kept.
 TEST(PedestrianZone, GeodesicReachWalksAroundTheParkedCars) {
   test::Scene sc = test::streetParkingScene();
   sc.options.pedestrian_geodesic_reach = true;
@@ -275,18 +278,24 @@ TEST(PedestrianZone, GeodesicReachWalksAroundTheParkedCars) {
     return sum;
   };
   const double reach = 6.0 / 3.6 * 3.0;
-  // Behind the middle of car A (x = 7.5, 8): walled in.
-  ASSERT_NE(lineAt(straight, 18.0), nullptr);
-  EXPECT_EQ(lineAt(geo, 17.5), nullptr);
-  EXPECT_EQ(lineAt(geo, 18.0), nullptr);
+  for (const double s : {17.0, 17.5, 18.0}) {
+    ASSERT_NE(lineAt(straight, s), nullptr) << "route s " << s;
+    EXPECT_EQ(lineAt(geo, s), nullptr) << "route s " << s;
+  }
+  for (const double s : {16.0, 19.0}) {
+    const PedestrianLine* l = lineAt(geo, s);
+    ASSERT_NE(l, nullptr) << "route s " << s;
+    ASSERT_EQ(l->runs.size(), 1U) << "route s " << s;
+    EXPECT_NEAR(reach - l->runs[0].u_end_m, 3.75, 0.15) << "route s " << s;
+    EXPECT_NEAR(hidden(l), hidden(lineAt(straight, s)), 1e-9) << "route s " << s;
+  }
   // 0.5 m from its end (x = 9.5): hidden from the car's far side (3.75 m) out to the reach, as
-  // straight; the farthest cells (walk 0.5 + ... > 5 m) drop off.
+  // straight (the farthest sample, 5 m out, walks 1.35 m to the car's corner + 3.75 m).
   const PedestrianLine* near_end = lineAt(geo, 19.5);
   ASSERT_NE(near_end, nullptr);
   ASSERT_EQ(near_end->runs.size(), 1U);
   EXPECT_NEAR(reach - near_end->runs[0].u_end_m, 3.75, 0.15);
-  EXPECT_GT(hidden(near_end), 0.5);
-  EXPECT_LE(hidden(near_end), hidden(lineAt(straight, 19.5)) + 1e-9);
+  EXPECT_NEAR(hidden(near_end), hidden(lineAt(straight, 19.5)), 1e-9);
   // In the 12 m gap between cars A and B (x = 21) nothing walls the sidewalk in: the same runs.
   const PedestrianLine* gap = lineAt(geo, 31.0);
   ASSERT_NE(gap, nullptr);
@@ -337,6 +346,34 @@ TEST(PedestrianZone, AWalledInPocketIsNoPhantomSpace) {
   sc.options.pedestrian_geodesic_reach = true;
   const RiskScene opened(sc.map, sc.route, sc.grid, sc.ego, sc.options);
   EXPECT_FALSE(phantomPedestrianZone(opened).lines.empty());
+}
+
+// Nothing walls a pedestrian in on open ground, whatever the route's angle to the raster: the
+// 8-neighbour walk overstates a straight distance by up to 8.2 % (at 22.5 deg), so the reach test
+// must not drop the far end of a line the straight walk reaches. Route at 22.5 deg, all occluded.
+TEST(PedestrianZone, GeodesicReachKeepsOpenGroundAtAnyAngle) {
+  constexpr double kAngle = 22.5 * 3.14159265358979 / 180.0;
+  std::vector<Lane> lanes;
+  lanes.push_back(test::makeLane(1, {{0, 0}, {60.0 * std::cos(kAngle), 60.0 * std::sin(kAngle)}}));
+  test::Scene sc{LaneMap(std::move(lanes)), Route(), VisibilityGrid(), test::egoAt(0, 0, 8.0),
+                 RiskOptions()};
+  sc.route = Route::build(sc.map, {1});
+  sc.grid = VisibilityGrid::filled(test::gridOver(-20, -20, 70, 50), CellState::kOccluded);
+  sc.options.pedestrian_geodesic_reach = true;
+  const PedestrianZone geo =
+      phantomPedestrianZone(RiskScene(sc.map, sc.route, sc.grid, sc.ego, sc.options));
+  sc.options.pedestrian_geodesic_reach = false;
+  const PedestrianZone straight =
+      phantomPedestrianZone(RiskScene(sc.map, sc.route, sc.grid, sc.ego, sc.options));
+  ASSERT_EQ(geo.lines.size(), straight.lines.size());
+  ASSERT_FALSE(geo.lines.empty());
+  for (std::size_t i = 0; i < geo.lines.size(); ++i) {
+    ASSERT_EQ(geo.lines[i].runs.size(), straight.lines[i].runs.size()) << "line " << i;
+    for (std::size_t k = 0; k < geo.lines[i].runs.size(); ++k) {
+      EXPECT_EQ(geo.lines[i].runs[k].u_start_m, straight.lines[i].runs[k].u_start_m);
+      EXPECT_EQ(geo.lines[i].runs[k].u_end_m, straight.lines[i].runs[k].u_end_m);
+    }
+  }
 }
 
 TEST(PedestrianZone, DisabledByOption) {
