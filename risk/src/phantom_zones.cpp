@@ -179,6 +179,34 @@ std::optional<StaticPvs> staticPvsFrom(const std::vector<IntersectingNode>& node
 
 namespace {
 
+/// Paper IV-B-3 leaves the phantom's size open; a pedestrian needs room to stand. True when some
+/// k x k block of cells containing (cx, cy) is all OCCLUDED or outside the raster (never
+/// observed); (cx, cy) itself is one of them.
+bool pedestrianFits(const VisibilityGrid& g, int cx, int cy, int k) {
+  const GridGeometry& gg = g.geometry;
+  const auto hidden = [&](int x, int y) {
+    if (x < 0 || y < 0 || x >= gg.width || y >= gg.height) {
+      return true;
+    }
+    return g.cells[static_cast<std::size_t>(y) * static_cast<std::size_t>(gg.width) +
+                   static_cast<std::size_t>(x)] == CellState::kOccluded;
+  };
+  for (int oy = cy - k + 1; oy <= cy; ++oy) {
+    for (int ox = cx - k + 1; ox <= cx; ++ox) {
+      bool all = true;
+      for (int y = oy; y < oy + k && all; ++y) {
+        for (int x = ox; x < ox + k && all; ++x) {
+          all = hidden(x, y);
+        }
+      }
+      if (all) {
+        return true;
+      }
+    }
+  }
+  return false;
+}
+
 /// One sample of a pedestrian line: its raster cell (may lie outside the raster: hidden then),
 /// whether that cell is OCCLUDED, and whether an OCCUPIED cell lies between it and the route on
 /// the line (so whether the walk around it must be asked).
@@ -445,6 +473,9 @@ PedestrianZone pedestrianZone(RiskScene::Impl& m, bool set_based) {
   std::vector<LineSample> samples;
   std::vector<std::pair<int, int>> queries;  // occluded samples behind an OCCUPIED cell
   const double inv_res = 1.0 / gg.resolution_m;
+  // Cells a square of the pedestrian footprint always spans (1: every OCCLUDED cell fits).
+  const int fit_cells =
+      std::max(1, static_cast<int>(std::ceil(opt.pedestrian_footprint_m * inv_res - 1e-9)));
   for (long k = static_cast<long>(std::ceil(m.ego_s_m / step - 1e-9));
        static_cast<double>(k) * step <= s_end + 1e-9; ++k) {
     const double s = static_cast<double>(k) * step;
@@ -460,6 +491,10 @@ PedestrianZone pedestrianZone(RiskScene::Impl& m, bool set_based) {
       line.reach_m = z.reach_m;
       // No OCCUPIED cell yet between the route and this sample: the line itself is the walk.
       bool line_clear = true;
+      // The last cell tested for the footprint (consecutive samples share cells).
+      int fit_x = -1;
+      int fit_y = -1;
+      bool fit_last = false;
       const double fx0 = (c.x() - gg.origin_m.x()) * inv_res;
       const double fy0 = (c.y() - gg.origin_m.y()) * inv_res;
       const double dfx = static_cast<double>(side) * left.x() * inv_res;
@@ -478,6 +513,14 @@ PedestrianZone pedestrianZone(RiskScene::Impl& m, bool set_based) {
                           static_cast<std::size_t>(fx)];
           smp.hidden = cell == CellState::kOccluded;
           line_clear = line_clear && cell != CellState::kOccupied;
+          if (smp.hidden && fit_cells > 1) {
+            if (smp.cx != fit_x || smp.cy != fit_y) {
+              fit_x = smp.cx;
+              fit_y = smp.cy;
+              fit_last = pedestrianFits(*m.pedestrian_grid, smp.cx, smp.cy, fit_cells);
+            }
+            smp.hidden = fit_last;  // too narrow a sliver to stand in
+          }
           smp.walled_test = smp.hidden && !line_clear;
           if (smp.walled_test) {
             queries.emplace_back(smp.cx, smp.cy);

@@ -46,6 +46,9 @@ std::optional<FieldError> RiskOptions::Validate() const {
   if (!pos(pedestrian_v_max_mps)) {
     return FieldError{"pedestrian_v_max_mps", "must be > 0"};
   }
+  if (!nonneg(pedestrian_footprint_m) || pedestrian_footprint_m > 2.0) {
+    return FieldError{"pedestrian_footprint_m", "must be in [0, 2]"};
+  }
   if (!pos(node_step_m) || node_step_m > 5.0) {
     return FieldError{"node_step_m", "must be in (0, 5]"};
   }

@@ -376,6 +376,36 @@ TEST(PedestrianZone, GeodesicReachKeepsOpenGroundAtAnyAngle) {
   }
 }
 
+// A phantom pedestrian needs room to stand. On 0.25 m cells a 0.5 m footprint always spans
+// k = 2 cells: a one-cell-wide hidden strip beside the route (x in [14, 20], 2.75-3 m off it)
+// holds none, a 2 x 2-cell pocket (x in [30, 30.5], 2.5-3 m off) does. Without the rule both do.
+TEST(PedestrianZone, ANarrowHiddenSliverHoldsNoPedestrian) {
+  test::Scene sc = test::streetParkingScene();
+  VisibilityGrid& g = sc.grid;
+  for (CellState& c : g.cells) {
+    c = CellState::kVisible;
+  }
+  test::fillBox(g, Box{14.0, -3.0, 20.0, -2.76}, CellState::kOccluded);  // one row of centres
+  test::fillBox(g, Box{30.0, -3.0, 30.5, -2.5}, CellState::kOccluded);   // 2 x 2 centres
+  auto lineRange = [&](double footprint_m) {
+    sc.options.pedestrian_footprint_m = footprint_m;
+    const PedestrianZone z =
+        phantomPedestrianZone(RiskScene(sc.map, sc.route, sc.grid, sc.ego, sc.options));
+    std::vector<double> s;
+    for (const PedestrianLine& l : z.lines) {
+      EXPECT_EQ(l.side, -1);
+      s.push_back(l.route_s_m);
+    }
+    return s;
+  };
+  const std::vector<double> off = lineRange(0.0);
+  // Route s = x + 10; lines every 0.5 m; cells [14, 20) and [30, 30.5) along x.
+  EXPECT_EQ(off, (std::vector<double>{24.0, 24.5, 25.0, 25.5, 26.0, 26.5, 27.0, 27.5, 28.0, 28.5,
+                                      29.0, 29.5, 40.0}));
+  EXPECT_EQ(lineRange(0.25), off);  // k = 1 on 0.25 m cells: every hidden cell fits
+  EXPECT_EQ(lineRange(0.5), (std::vector<double>{40.0}));
+}
+
 TEST(PedestrianZone, DisabledByOption) {
   test::Scene sc = test::streetParkingScene();
   sc.options.pedestrians_enabled = false;

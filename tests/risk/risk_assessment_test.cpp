@@ -5,6 +5,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <map>
 
 #include "risk/av2_scene.hpp"
 #include "risk/test_utils.hpp"
@@ -192,6 +194,7 @@ TEST(RiskOptions, DefaultsAreValidAndEachBadFieldIsNamed) {
       {[](RiskOptions& o) { o.node_clearance_m = -0.1; }, "node_clearance_m"},
       {[](RiskOptions& o) { o.lateral_confidence = 1.0; }, "lateral_confidence"},
       {[](RiskOptions& o) { o.route_step_m = 0.0; }, "route_step_m"},
+      {[](RiskOptions& o) { o.pedestrian_footprint_m = -0.1; }, "pedestrian_footprint_m"},
       {[](RiskOptions& o) { o.particle_count = 0; }, "particle_count"},
   };
   for (const Case& c : cases) {
@@ -241,6 +244,82 @@ TEST(AssessRisk, Av2SceneEveryNodeLiesOnACenterlineAtAVisibilityBoundary) {
   }
   const FloatGrid map = paintRiskMap(r, av2.map, av2.route, av2.grid.geometry, opt);
   EXPECT_EQ(map.values.size(), av2.grid.geometry.cellCount());
+}
+
+// The footprint rule on the real sweep (0.2 m cells: a 0.25 m footprint spans 2 cells): it only
+// removes phantom space, and it does remove some (lidar rasters have one-cell slivers between
+// beams), every removed sample lying on a cell no 2 x 2 all-OCCLUDED block contains.
+TEST(AssessRisk, Av2PedestrianFootprintOnlyRemovesSliversTooNarrowToStandIn) {
+  const test::Av2Scene av2 = test::loadAv2Scene();
+  RiskOptions opt;
+  ASSERT_NEAR(av2.grid.geometry.resolution_m, 0.2, 1e-9);
+  auto zone = [&](double footprint_m) {
+    opt.pedestrian_footprint_m = footprint_m;
+    return phantomPedestrianZone(RiskScene(av2.map, av2.route, av2.grid, av2.ego, opt));
+  };
+  const PedestrianZone fit = zone(0.25);
+  const PedestrianZone any = zone(0.0);
+  auto hiddenOf = [](const PedestrianZone& z) {
+    std::map<std::pair<double, int>, double> h;
+    for (const PedestrianLine& l : z.lines) {
+      for (const PedestrianRun& r : l.runs) {
+        h[{l.route_s_m, l.side}] += r.u_end_m - r.u_start_m;
+      }
+    }
+    return h;
+  };
+  const auto h_fit = hiddenOf(fit);
+  const auto h_any = hiddenOf(any);
+  double total_fit = 0.0;
+  double total_any = 0.0;
+  for (const auto& [key, len] : h_any) {
+    total_any += len;
+  }
+  for (const auto& [key, len] : h_fit) {
+    total_fit += len;
+    ASSERT_TRUE(h_any.count(key) != 0) << "route s " << key.first;
+    EXPECT_LE(len, h_any.at(key) + 1e-9) << "route s " << key.first;
+  }
+  std::printf("AV2 hidden pedestrian line length: %.1f m without the footprint rule, %.1f with\n",
+              total_any, total_fit);
+  EXPECT_LT(total_fit, total_any);
+  EXPECT_GT(total_fit, 0.5 * total_any);
+  // Every sample the rule drops sits on an OCCLUDED cell outside every all-OCCLUDED 2 x 2 block.
+  const GridGeometry& gg = av2.grid.geometry;
+  auto occluded = [&](int x, int y) {
+    return x < 0 || y < 0 || x >= gg.width || y >= gg.height ||
+           av2.grid.at(CellIndex(x, y)) == CellState::kOccluded;
+  };
+  std::size_t dropped = 0;
+  for (const PedestrianLine& l : any.lines) {
+    for (const PedestrianRun& r : l.runs) {
+      for (double u = r.u_start_m + 0.05; u < r.u_end_m - 0.05; u += 0.1) {
+        const Position2d p = l.route_point_m - l.toward_route * (l.reach_m - u);
+        const CellIndex c = gg.cellOfUnchecked(p);
+        bool kept = false;
+        for (const PedestrianLine& lf : fit.lines) {
+          if (lf.route_s_m == l.route_s_m && lf.side == l.side) {
+            for (const PedestrianRun& rf : lf.runs) {
+              kept = kept || (u >= rf.u_start_m && u <= rf.u_end_m);
+            }
+          }
+        }
+        if (kept) {
+          continue;
+        }
+        ++dropped;
+        bool in_block = false;
+        for (int oy = c.y() - 1; oy <= c.y(); ++oy) {
+          for (int ox = c.x() - 1; ox <= c.x(); ++ox) {
+            in_block = in_block || (occluded(ox, oy) && occluded(ox + 1, oy) &&
+                                    occluded(ox, oy + 1) && occluded(ox + 1, oy + 1));
+          }
+        }
+        EXPECT_FALSE(in_block) << "route s " << l.route_s_m << " u " << u;
+      }
+    }
+  }
+  EXPECT_GT(dropped, 0U);
 }
 
 }  // namespace

@@ -10,6 +10,7 @@
 // previous frame 0.1 s earlier (steady state; the first sweep's rasters twice, the update's cost
 // does not depend on how much it clears), alone (0) or followed by the risk stage on its rasters
 // (1); compare with BM_Assess/scene:4/method:0 of the same run (the memoryless risk stage).
+// BM_AssessOnMemoryRasters: the risk stage alone on the memory's rasters of that frame.
 // BM_Paint: painting the RiskMap at 500 x 500 cells. BM_Scaling/<scale>/<method>: occluded area
 // grown with scale (1 = base, 10 = tenfold).
 #include <benchmark/benchmark.h>
@@ -106,6 +107,27 @@ void BM_Memory(benchmark::State& state) {
   state.counters["lanes"] = static_cast<double>(prev.lanes.size());
 }
 BENCHMARK(BM_Memory)->Arg(0)->Arg(1)->ArgName("with_risk")->Unit(benchmark::kMicrosecond);
+
+// The risk stage alone on the rasters the memory hands it (second frame of BM_Memory), for
+// splitting BM_Memory/with_risk:1 into its two stages.
+void BM_AssessOnMemoryRasters(benchmark::State& state) {
+  const Inputs& in = sceneInputs(4);
+  RiskOptions options = in.options;
+  options.memory.enabled = true;
+  const OcclusionMemory prev =
+      updateOcclusionMemory(OcclusionMemory{}, in.map, in.route, in.grid, in.pedestrian_grid,
+                            in.ego, 0.0, false, options, options.memory)
+          .memory;
+  const OcclusionMemoryUpdate u = updateOcclusionMemory(
+      prev, in.map, in.route, in.grid, in.pedestrian_grid, in.ego, 0.1, false, options,
+      options.memory);
+  for (auto _ : state) {
+    RiskResult r = assessRisk(in.map, in.route, u.vehicle, in.ego, in.options, RiskMethod::kSrq,
+                              &u.pedestrian);
+    benchmark::DoNotOptimize(r.route_profile.risk.data());
+  }
+}
+BENCHMARK(BM_AssessOnMemoryRasters)->Unit(benchmark::kMicrosecond);
 
 void BM_Paint(benchmark::State& state) {
   const Inputs& in = sceneInputs(static_cast<int>(state.range(0)));

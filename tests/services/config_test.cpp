@@ -103,6 +103,7 @@ TEST(Config, ShippedFileLoadsAndEqualsTheDefaults) {
   SRQ_SAME(risk.filter_min_distance_m);
   SRQ_SAME(risk.pedestrians_enabled);
   SRQ_SAME(risk.pedestrian_geodesic_reach);
+  SRQ_SAME(risk.pedestrian_footprint_m);
   SRQ_SAME(risk.route_step_m);
   SRQ_SAME(risk.particle_count);
   SRQ_SAME(risk.particle_seed);

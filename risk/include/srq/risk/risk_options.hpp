@@ -120,6 +120,13 @@ struct RiskOptions : Validatable<RiskOptions> {
   /// 1 / 20 m^4/s the two sensing modes then behave alike within 1.23x and footprints stay
   /// collision-free (eval/README.md "One pedestrian model for both sensing modes").
   bool pedestrian_geodesic_reach = true;
+  /// [m] side of the smallest square a phantom pedestrian needs: an OCCLUDED cell counts only if
+  /// it lies in a block of k x k cells that are all OCCLUDED (or outside the raster), k the
+  /// cells such a square always spans, ceil(side / resolution). A narrower hidden sliver (a
+  /// row of cells between beams, the lidar's blind ring beside the body) cannot hide one.
+  /// 0.25 m: the torso depth of a small child, the class the pedestrian raster's 1.0 m target
+  /// height stands for; 0.2 m cells give k = 2, 0.4 m cells k = 1 (no test); 0 turns it off.
+  double pedestrian_footprint_m = 0.25;
   /// [m] step of the route risk profile and of the pedestrian approach lines (one per step).
   double route_step_m = 0.5;
 
