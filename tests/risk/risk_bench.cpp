@@ -83,19 +83,36 @@ BENCHMARK(BM_Assess)
     ->ArgNames({"scene", "method"})
     ->Unit(benchmark::kMicrosecond);
 
+// The AV2 inputs with the memory on, and the memory after the first sweep (the carried state).
+struct MemoryStart {
+  RiskOptions options;
+  OcclusionMemory prev;
+};
+const MemoryStart& memoryStart() {
+  static const MemoryStart start = [] {
+    const Inputs& in = sceneInputs(4);
+    MemoryStart s{in.options, {}};
+    s.options.memory.enabled = true;
+    s.prev = updateOcclusionMemory(OcclusionMemory{}, in.map, in.route, in.grid, in.pedestrian_grid,
+                                   in.ego, 0.0, false, s.options, s.options.memory)
+                 .memory;
+    return s;
+  }();
+  return start;
+}
+
+OcclusionMemoryUpdate secondFrame() {
+  const Inputs& in = sceneInputs(4);
+  const MemoryStart& ms = memoryStart();
+  return updateOcclusionMemory(ms.prev, in.map, in.route, in.grid, in.pedestrian_grid, in.ego, 0.1,
+                               false, ms.options, ms.options.memory);
+}
+
 void BM_Memory(benchmark::State& state) {
   const Inputs& in = sceneInputs(4);
-  RiskOptions options = in.options;
-  options.memory.enabled = true;
-  const OcclusionMemory prev =
-      updateOcclusionMemory(OcclusionMemory{}, in.map, in.route, in.grid, in.pedestrian_grid,
-                            in.ego, 0.0, false, options, options.memory)
-          .memory;
   const bool with_risk = state.range(0) != 0;
   for (auto _ : state) {
-    OcclusionMemoryUpdate u = updateOcclusionMemory(prev, in.map, in.route, in.grid,
-                                                    in.pedestrian_grid, in.ego, 0.1, false,
-                                                    options, options.memory);
+    OcclusionMemoryUpdate u = secondFrame();
     benchmark::DoNotOptimize(u.vehicle.cells.data());
     if (with_risk) {
       RiskResult r = assessRisk(in.map, in.route, u.vehicle, in.ego, in.options, RiskMethod::kSrq,
@@ -103,6 +120,7 @@ void BM_Memory(benchmark::State& state) {
       benchmark::DoNotOptimize(r.route_profile.risk.data());
     }
   }
+  const OcclusionMemory& prev = memoryStart().prev;
   state.counters["region_cells"] = static_cast<double>(prev.pedestrian_region.cellCount());
   state.counters["lanes"] = static_cast<double>(prev.lanes.size());
 }
@@ -112,15 +130,7 @@ BENCHMARK(BM_Memory)->Arg(0)->Arg(1)->ArgName("with_risk")->Unit(benchmark::kMic
 // splitting BM_Memory/with_risk:1 into its two stages.
 void BM_AssessOnMemoryRasters(benchmark::State& state) {
   const Inputs& in = sceneInputs(4);
-  RiskOptions options = in.options;
-  options.memory.enabled = true;
-  const OcclusionMemory prev =
-      updateOcclusionMemory(OcclusionMemory{}, in.map, in.route, in.grid, in.pedestrian_grid,
-                            in.ego, 0.0, false, options, options.memory)
-          .memory;
-  const OcclusionMemoryUpdate u = updateOcclusionMemory(
-      prev, in.map, in.route, in.grid, in.pedestrian_grid, in.ego, 0.1, false, options,
-      options.memory);
+  const OcclusionMemoryUpdate u = secondFrame();
   for (auto _ : state) {
     RiskResult r = assessRisk(in.map, in.route, u.vehicle, in.ego, in.options, RiskMethod::kSrq,
                               &u.pedestrian);
