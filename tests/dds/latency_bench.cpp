@@ -40,6 +40,7 @@ int main(int argc, char** argv) {
   std::string planner_input = "limits";
   std::string risk_map_topic = "rt/occlusion_risk/route_grid";
   std::string service_log = "warn";
+  bool memory = false;
   app.add_option("--duration", duration_s, "[s] replay duration");
   app.add_option("--rate", rate_hz, "[Hz] replay rate");
   app.add_option("--warmup", warmup_s, "[s] excluded from the statistics; RSS baseline time");
@@ -51,6 +52,8 @@ int main(int argc, char** argv) {
   app.add_option("--risk-map-topic", risk_map_topic,
                  "with risk_map: rt/occlusion_risk/route_grid (default) or rt/occlusion_risk/grid");
   app.add_option("--service-log-level", service_log, "services' spdlog level (debug: per frame)");
+  app.add_option("--memory", memory,
+                 "the perception service with the occlusion memory on (risk.memory.enabled)");
   CLI11_PARSE(app, argc, argv);
 
   srq::dds::test::useLoopbackConfig();
@@ -59,6 +62,24 @@ int main(int argc, char** argv) {
   const std::string config = srq::dds::test::writeServiceConfig(
       dir, static_cast<std::uint32_t>(domain), partition,
       "  planner_input: " + planner_input + "\n  risk_map_topic: " + risk_map_topic + "\n");
+  if (memory) {
+    // A copy of the shipped srq.yaml with the memory on, in place of the one the config names.
+    std::ifstream in(srq::dds::test::kSrqYaml);
+    std::string srq((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    const std::string off = "    enabled: false ";
+    const auto at = srq.find(off, srq.find("  memory:\n"));
+    if (at == std::string::npos) {
+      std::fprintf(stderr, "no risk.memory.enabled in %s\n", srq::dds::test::kSrqYaml.c_str());
+      return 1;
+    }
+    srq.replace(at, off.size(), "    enabled: true  ");
+    const std::string srq_copy = dir + "/srq_memory.yaml";
+    std::ofstream(srq_copy) << srq;
+    std::ifstream cin(config);
+    std::string text((std::istreambuf_iterator<char>(cin)), std::istreambuf_iterator<char>());
+    text.replace(text.find(srq::dds::test::kSrqYaml), srq::dds::test::kSrqYaml.size(), srq_copy);
+    std::ofstream(config) << text;
+  }
   if (!heatmap) {
     // writeServiceConfig ends inside `scene:`; rewrite with the heatmap off.
     std::ifstream in(config);
