@@ -34,7 +34,9 @@ void report(const char* what, const std::vector<double>& ms) {
 
 int main(int argc, char** argv) {
   CLI::App app{"dds_latency_bench: cloud -> speed profile latency of the srq DDS services"};
-  double duration_s = 60.0, rate_hz = 10.0, warmup_s = 10.0;
+  double duration_s = 60.0;
+  double rate_hz = 10.0;
+  double warmup_s = 10.0;
   int domain = 7;
   bool heatmap = true;
   std::string planner_input = "limits";
@@ -97,7 +99,11 @@ int main(int argc, char** argv) {
   ChildProcess perception(pargs, dir + "/perception.log");
   ChildProcess planner(largs, dir + "/planner.log");
   if (!out.spinUntil(
-          [&] { return out.lastStatus("srq_perception") && out.lastStatus("srq_planner"); }, 60s)) {
+          [&] {
+            return out.lastStatus("srq_perception") != nullptr &&
+                   out.lastStatus("srq_planner") != nullptr;
+          },
+          60s)) {
     std::fprintf(stderr, "services did not start\n%s%s", perception.log().c_str(),
                  planner.log().c_str());
     return 1;
@@ -108,10 +114,13 @@ int main(int argc, char** argv) {
                        "--wait-readers", "1", "--depth", "50"},
                       dir + "/replay.log");
 
-  std::map<double, double> limits_ms, profile_ms;  // stamp -> latency
-  std::size_t seen_limits = 0, seen_profiles = 0;
+  std::map<double, double> limits_ms;  // stamp -> latency
+  std::map<double, double> profile_ms;
+  std::size_t seen_limits = 0;
+  std::size_t seen_profiles = 0;
   const double t_start = wallNow();
-  long rss_p0 = 0, rss_l0 = 0;
+  long rss_p0 = 0;
+  long rss_l0 = 0;
   bool replay_done = false;
   double last_output = wallNow();
   const auto expected_frames = static_cast<std::size_t>(std::llround(duration_s * rate_hz));
@@ -156,12 +165,17 @@ int main(int argc, char** argv) {
   const std::string replay_log = replay.log();
 
   // Statistics after warm-up (by stamp: publication time).
-  std::vector<double> lim, prof;
+  std::vector<double> lim;
+  std::vector<double> prof;
   for (const auto& [stamp, ms] : limits_ms) {
-    if (stamp - t_start >= warmup_s) lim.push_back(ms);
+    if (stamp - t_start >= warmup_s) {
+      lim.push_back(ms);
+    }
   }
   for (const auto& [stamp, ms] : profile_ms) {
-    if (stamp - t_start >= warmup_s) prof.push_back(ms);
+    if (stamp - t_start >= warmup_s) {
+      prof.push_back(ms);
+    }
   }
   const std::size_t expected = expected_frames;
   std::printf("replay: %s", replay_log.c_str());

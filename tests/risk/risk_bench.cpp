@@ -15,6 +15,7 @@
 // grown with scale (1 = base, 10 = tenfold).
 #include <benchmark/benchmark.h>
 
+#include <array>
 #include <map>
 #include <memory>
 
@@ -35,35 +36,35 @@ struct Inputs {
 };
 
 const Inputs& sceneInputs(int which) {
-  static std::unique_ptr<Inputs> cache[5];
-  if (!cache[which]) {
+  static std::array<std::unique_ptr<Inputs>, 5> cache;
+  if (!cache[static_cast<std::size_t>(which)]) {
     if (which == 4) {
       test::Av2Scene a = test::loadAv2Scene();
       // As FramePipeline runs it: vehicle raster for the vehicle stages, pedestrian raster for
       // the pedestrian zones.
-      cache[which] = std::make_unique<Inputs>(Inputs{std::move(a.map), std::move(a.route),
-                                                     std::move(a.grid_vehicle), a.ego,
-                                                     RiskOptions(), std::move(a.grid)});
+      cache[static_cast<std::size_t>(which)] = std::make_unique<Inputs>(
+          Inputs{std::move(a.map), std::move(a.route), std::move(a.grid_vehicle), a.ego,
+                 RiskOptions(), std::move(a.grid)});
     } else {
       test::Scene s = which == 0   ? test::tJunctionScene()
                       : which == 1 ? test::leadVehicleScene()
                       : which == 2 ? test::streetParkingScene()
                                    : test::sideLaneAwayScene();
-      cache[which] = std::make_unique<Inputs>(
+      cache[static_cast<std::size_t>(which)] = std::make_unique<Inputs>(
           Inputs{std::move(s.map), std::move(s.route), std::move(s.grid), s.ego, s.options, {}});
     }
   }
-  return *cache[which];
+  return *cache[static_cast<std::size_t>(which)];
 }
 
 const Inputs& scalingInputs(int scale) {
-  static std::unique_ptr<Inputs> cache[11];
-  if (!cache[scale]) {
+  static std::array<std::unique_ptr<Inputs>, 11> cache;
+  if (!cache[static_cast<std::size_t>(scale)]) {
     test::Scene s = test::scaledCrossingScene(scale);
-    cache[scale] = std::make_unique<Inputs>(
+    cache[static_cast<std::size_t>(scale)] = std::make_unique<Inputs>(
         Inputs{std::move(s.map), std::move(s.route), std::move(s.grid), s.ego, s.options, {}});
   }
-  return *cache[scale];
+  return *cache[static_cast<std::size_t>(scale)];
 }
 
 void run(benchmark::State& state, const Inputs& in, RiskMethod method) {

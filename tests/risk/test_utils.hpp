@@ -4,6 +4,7 @@
 // and risks can be computed on paper.
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <vector>
 
@@ -25,8 +26,8 @@ struct Box {
     double t0 = 0.0;
     double t1 = 1.0;
     const Vector2d d = b - a;
-    const double lo[2] = {x0, y0};
-    const double hi[2] = {x1, y1};
+    const std::array<double, 2> lo = {x0, y0};
+    const std::array<double, 2> hi = {x1, y1};
     for (int k = 0; k < 2; ++k) {
       if (std::abs(d[k]) < 1e-12) {
         if (a[k] < lo[k] || a[k] > hi[k]) {
