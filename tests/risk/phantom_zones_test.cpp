@@ -326,8 +326,7 @@ TEST(PedestrianZone, AWalledInPocketIsNoPhantomSpace) {
   for (int cy = lo.y(); cy <= hi.y(); ++cy) {
     for (int cx = lo.x(); cx <= hi.x(); ++cx) {
       const bool ring = cx == lo.x() || cx == hi.x() || cy == lo.y() || cy == hi.y();
-      g.cells[static_cast<std::size_t>(cy * gg.width + cx)] =
-          ring ? CellState::kOccupied : CellState::kOccluded;
+      g.at(CellIndex(cx, cy)) = ring ? CellState::kOccupied : CellState::kOccluded;
     }
   }
   const RiskScene geodesic_scene(sc.map, sc.route, sc.grid, sc.ego, sc.options);
@@ -341,8 +340,7 @@ TEST(PedestrianZone, AWalledInPocketIsNoPhantomSpace) {
     EXPECT_LT(l.route_s_m, 26.0 + 1e-9);
   }
   // A one-cell door in the wall toward the route opens it again.
-  g.cells[static_cast<std::size_t>(hi.y() * gg.width + (lo.x() + hi.x()) / 2)] =
-      CellState::kVisible;
+  g.at(CellIndex((lo.x() + hi.x()) / 2, hi.y())) = CellState::kVisible;
   sc.options.pedestrian_geodesic_reach = true;
   const RiskScene opened(sc.map, sc.route, sc.grid, sc.ego, sc.options);
   EXPECT_FALSE(phantomPedestrianZone(opened).lines.empty());

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdio>
 #include <map>
+#include <vector>
 
 #include "risk/av2_scene.hpp"
 #include "risk/test_utils.hpp"
@@ -186,7 +187,7 @@ TEST(RiskOptions, DefaultsAreValidAndEachBadFieldIsNamed) {
     void (*set)(RiskOptions&);
     const char* field;
   };
-  const Case cases[] = {
+  const std::vector<Case> cases = {
       {[](RiskOptions& o) { o.t_pred_s = 0.0; }, "t_pred_s"},
       {[](RiskOptions& o) { o.vehicle_v_max_mps = -1.0; }, "vehicle_v_max_mps"},
       {[](RiskOptions& o) { o.pedestrian_v_max_mps = std::nan(""); }, "pedestrian_v_max_mps"},
@@ -277,7 +278,7 @@ TEST(AssessRisk, Av2PedestrianFootprintOnlyRemovesSliversTooNarrowToStandIn) {
   }
   for (const auto& [key, len] : h_fit) {
     total_fit += len;
-    ASSERT_TRUE(h_any.count(key) != 0) << "route s " << key.first;
+    ASSERT_TRUE(h_any.contains(key)) << "route s " << key.first;
     EXPECT_LE(len, h_any.at(key) + 1e-9) << "route s " << key.first;
   }
   std::printf("AV2 hidden pedestrian line length: %.1f m without the footprint rule, %.1f with\n",
