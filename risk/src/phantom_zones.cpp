@@ -227,11 +227,12 @@ struct LineSample {
 /// Steps go to the 16 cells of the 5 x 5 neighbourhood that are not multiples of a nearer one
 /// (lengths 1, sqrt 2, sqrt 5), so the walk between cell centres overstates a straight line by at
 /// most 2.75 % (kWalkRatio, at 13.3 deg to the raster; 8 neighbours would overstate by up to
-/// 8.2 %, which cut walks of 4.7 m from a 5 m reach). A cell counts as walled in only when its
-/// walk exceeds kWalkRatio times the reach plus kToleranceCells: half a cell because the walk
-/// runs between cell centres, not from the pedestrian to the route, and half a cell for the
-/// corners it turns around occupied cells. Lines whose own straight path to the route crosses no
-/// OCCUPIED cell do not ask (see the caller): on open ground nothing is cut, at any angle.
+/// 8.2 %, which cut diagonal walks of 4.7 m from a 5 m reach on 0.2 m cells). A cell counts as
+/// walled in only when its walk exceeds kWalkRatio times the reach plus kToleranceCells: half a
+/// cell because the walk runs between cell centres, not from the pedestrian to the route, and half
+/// a cell for the corners it turns around occupied cells. Lines whose own straight path to the
+/// route crosses no OCCUPIED cell do not ask (see the caller): on open ground nothing is cut, at
+/// any angle.
 ///
 /// Dijkstra with a bucket queue (Dial): every step costs at least one cell, so a bucket one cell
 /// wide never holds two labels that could improve each other, and every label in the bucket being
