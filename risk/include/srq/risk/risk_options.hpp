@@ -117,8 +117,9 @@ struct RiskOptions : Validatable<RiskOptions> {
   /// cell on a straight approach line within v_ped T_pred counts, walls or not. Default true:
   /// with lidar sensing the straight lines count the unseen insides of the facades the lidar saw
   /// (2x the footprint time in the street-parking scenario); with the pedestrian law's c_th
-  /// 1 / 20 m^4/s the two sensing modes then behave alike within 1.23x and footprints stay
-  /// collision-free (eval/README.md "One pedestrian model for both sensing modes").
+  /// 1 / 20 m^4/s the two sensing modes then behave alike within 1.31x (100 lidar runs against
+  /// 500 with footprints) and both stay collision-free (eval/README.md "Table 1 at the shipped
+  /// calibration").
   bool pedestrian_geodesic_reach = true;
   /// [m] side of the smallest square a phantom pedestrian needs: an OCCLUDED cell counts only if
   /// it lies in a block of k x k cells that are all OCCLUDED (or outside the raster), k the
