@@ -183,13 +183,9 @@ namespace {
 /// k x k block of cells containing (cx, cy) is all OCCLUDED or outside the raster (never
 /// observed); (cx, cy) itself is one of them.
 bool pedestrianFits(const VisibilityGrid& g, int cx, int cy, int k) {
-  const GridGeometry& gg = g.geometry;
   const auto hidden = [&](int x, int y) {
-    if (x < 0 || y < 0 || x >= gg.width || y >= gg.height) {
-      return true;
-    }
-    return g.cells[static_cast<std::size_t>(y) * static_cast<std::size_t>(gg.width) +
-                   static_cast<std::size_t>(x)] == CellState::kOccluded;
+    const CellIndex c(x, y);
+    return !g.geometry.contains(c) || g.at(c) == CellState::kOccluded;
   };
   for (int oy = cy - k + 1; oy <= cy; ++oy) {
     for (int ox = cx - k + 1; ox <= cx; ++ox) {

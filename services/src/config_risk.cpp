@@ -9,8 +9,8 @@ void readRiskOptions(Section& sec, risk::RiskOptions& out) {
                   search_radius_m, node_clearance_m, static_max_heading_deg,
                   static_min_hidden_length_m, ego_max_accel_mps2, corridor_margin_m,
                   lateral_confidence, lateral_cutoff_sigma, filter_time_s, filter_min_distance_m,
-                  pedestrians_enabled, pedestrian_geodesic_reach, pedestrian_footprint_m, route_step_m, particle_count,
-                  particle_seed);
+                  pedestrians_enabled, pedestrian_geodesic_reach, pedestrian_footprint_m,
+                  route_step_m, particle_count, particle_seed);
   {
     // risk.memory: the occlusion memory across frames (docs/occlusion_memory.md).
     Section mem = sec.child("memory");

@@ -15,6 +15,7 @@
 
 #include "dds/measure_utils.hpp"
 #include "dds/service_utils.hpp"
+#include "services/test_utils.hpp"
 
 namespace {
 
@@ -66,29 +67,26 @@ int main(int argc, char** argv) {
       "  planner_input: " + planner_input + "\n  risk_map_topic: " + risk_map_topic + "\n");
   if (memory) {
     // A copy of the shipped srq.yaml with the memory on, in place of the one the config names.
-    std::ifstream in(srq::dds::test::kSrqYaml);
-    std::string srq((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    std::string srq_yaml = srq::test::readText(srq::dds::test::kSrqYaml);
     const std::string off = "    enabled: false ";
-    const auto at = srq.find(off, srq.find("  memory:\n"));
+    const auto at = srq_yaml.find(off, srq_yaml.find("  memory:\n"));
     if (at == std::string::npos) {
       std::fprintf(stderr, "no risk.memory.enabled in %s\n", srq::dds::test::kSrqYaml.c_str());
       return 1;
     }
-    srq.replace(at, off.size(), "    enabled: true  ");
+    srq_yaml.replace(at, off.size(), "    enabled: true  ");
     const std::string srq_copy = dir + "/srq_memory.yaml";
-    std::ofstream(srq_copy) << srq;
-    std::ifstream cin(config);
-    std::string text((std::istreambuf_iterator<char>(cin)), std::istreambuf_iterator<char>());
+    srq::test::writeText(srq_copy, srq_yaml);
+    std::string text = srq::test::readText(config);
     text.replace(text.find(srq::dds::test::kSrqYaml), srq::dds::test::kSrqYaml.size(), srq_copy);
-    std::ofstream(config) << text;
+    srq::test::writeText(config, text);
   }
   if (!heatmap) {
     // writeServiceConfig ends inside `scene:`; rewrite with the heatmap off.
-    std::ifstream in(config);
-    std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    std::string text = srq::test::readText(config);
     const auto at = text.find("dds:\n");
     text.insert(at + 5, "  publish_heatmap: false\n");
-    std::ofstream(config) << text;
+    srq::test::writeText(config, text);
   }
   std::printf("config %s, partition %s\n", config.c_str(), partition.c_str());
 

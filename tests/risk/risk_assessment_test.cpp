@@ -288,8 +288,8 @@ TEST(AssessRisk, Av2PedestrianFootprintOnlyRemovesSliversTooNarrowToStandIn) {
   // Every sample the rule drops sits on an OCCLUDED cell outside every all-OCCLUDED 2 x 2 block.
   const GridGeometry& gg = av2.grid.geometry;
   auto occluded = [&](int x, int y) {
-    return x < 0 || y < 0 || x >= gg.width || y >= gg.height ||
-           av2.grid.at(CellIndex(x, y)) == CellState::kOccluded;
+    const CellIndex c(x, y);
+    return !gg.contains(c) || av2.grid.at(c) == CellState::kOccluded;
   };
   std::size_t dropped = 0;
   for (const PedestrianLine& l : any.lines) {
