@@ -473,7 +473,12 @@ PedestrianZone pedestrianZone(RiskScene::Impl& m, bool set_based) {
   // Cells a square of the pedestrian footprint always spans (1: every OCCLUDED cell fits).
   const int fit_cells =
       std::max(1, static_cast<int>(std::ceil(opt.pedestrian_footprint_m * inv_res - 1e-9)));
-  for (long k = static_cast<long>(std::ceil(m.ego_s_m / step - 1e-9));
+  // The lines start at the ego's front, not at its reference point: a pedestrian who reaches the
+  // route beside the body meets the ego's side, a conflict no speed limit can act on (slowing
+  // down only keeps the body there longer). This is also where the lidar's blind ring lies (no
+  // beam reaches the ground within a few metres of a roof sensor), so its unseen strip beside the
+  // doors is no phantom space; the strip ahead of the bumper still is.
+  for (long k = static_cast<long>(std::ceil(m.ego_front_s_m / step - 1e-9));
        static_cast<double>(k) * step <= s_end + 1e-9; ++k) {
     const double s = static_cast<double>(k) * step;
     const Position2d c = route.path().pointAt(s);

@@ -125,6 +125,10 @@ RiskScene::RiskScene(const LaneMap& map, const Route& route, const VisibilityGri
   if (route.laneIds().empty()) {
     throw InvalidArgument("risk: empty route");
   }
+  if (!std::isfinite(ego.length_m) || ego.length_m < 0.0) {
+    throw InvalidArgument("risk: ego length_m is " + std::to_string(ego.length_m) +
+                          ", must be finite and >= 0");
+  }
   Impl& m = *impl_;
   m.map = &map;
   m.route = &route;
@@ -135,6 +139,7 @@ RiskScene::RiskScene(const LaneMap& map, const Route& route, const VisibilityGri
   m.t_pred_s = options.t_pred_s;
   m.vehicle_reach_m = options.vehicle_v_max_mps * options.t_pred_s;
   m.ego_s_m = std::clamp(route.projectEgo(ego.position_m).s_m, 0.0, route.length_m());
+  m.ego_front_s_m = std::min(route.length_m(), m.ego_s_m + 0.5 * ego.length_m);
   const double v = std::max(0.0, ego.speed_mps);
   // Paper IV-A-2: FRS(x_ego, T_pred) along the route, from the current speed at maximum
   // acceleration.

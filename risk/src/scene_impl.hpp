@@ -77,6 +77,7 @@ struct RiskScene::Impl {
   EgoState ego;
   const RiskOptions* options = nullptr;
   double ego_s_m = 0.0;
+  double ego_front_s_m = 0.0;  // route s of the ego's front: ego_s_m + length / 2
   double ego_reach_m = 0.0;
   double filter_distance_m = 0.0;
   double t_pred_s = 0.0;

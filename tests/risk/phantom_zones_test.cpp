@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "risk/test_utils.hpp"
+#include "srq/base/errors.hpp"
 #include "srq/risk/srq.hpp"
 
 namespace srq::risk {
@@ -402,6 +403,37 @@ TEST(PedestrianZone, ANarrowHiddenSliverHoldsNoPedestrian) {
                                       29.0, 29.5, 40.0}));
   EXPECT_EQ(lineRange(0.25), off);  // k = 1 on 0.25 m cells: every hidden cell fits
   EXPECT_EQ(lineRange(0.5), (std::vector<double>{40.0}));
+}
+
+// The zone starts at the ego's front: a pedestrian who reaches the route beside the body meets
+// its side, which no speed limit prevents. Street-parking scene, ego centre at route s = 10 and
+// 4.6 m long: front at 12.3, so the first line is at 12.5 (0.5 m step). A hidden strip beside
+// the doors (x in [-2, 2], 1-2 m off the route, the lidar's blind ring) gives no line; the same
+// strip moved ahead of the bumper (x in [2.5, 4.5]) gives one at every step over it.
+TEST(PedestrianZone, StartsAtTheEgoFrontNotBesideItsBody) {
+  test::Scene sc = test::streetParkingScene();
+  VisibilityGrid& g = sc.grid;
+  for (CellState& c : g.cells) {
+    c = CellState::kVisible;
+  }
+  auto lineS = [&]() {
+    std::vector<double> s;
+    for (const PedestrianLine& l :
+         phantomPedestrianZone(RiskScene(sc.map, sc.route, sc.grid, sc.ego, sc.options)).lines) {
+      EXPECT_EQ(l.side, -1);
+      s.push_back(l.route_s_m);
+    }
+    return s;
+  };
+  test::fillBox(g, Box{-2.0, -2.0, 2.0, -1.0}, CellState::kOccluded);
+  EXPECT_TRUE(lineS().empty());
+  sc.ego.length_m = 0.0;  // a point ego: the strip from its centre on is phantom space
+  EXPECT_EQ(lineS(), (std::vector<double>{10.0, 10.5, 11.0, 11.5}));
+  sc.ego.length_m = 4.6;
+  test::fillBox(g, Box{2.5, -2.0, 4.5, -1.0}, CellState::kOccluded);
+  EXPECT_EQ(lineS(), (std::vector<double>{12.5, 13.0, 13.5, 14.0}));
+  sc.ego.length_m = std::nan("");
+  EXPECT_THROW(RiskScene(sc.map, sc.route, sc.grid, sc.ego, sc.options), InvalidArgument);
 }
 
 TEST(PedestrianZone, DisabledByOption) {

@@ -11,8 +11,10 @@ struct EgoState {
   double yaw_rad = 0.0;             ///< [rad] heading, 0 = +x, CCW positive
   double speed_mps = 0.0;           ///< [m/s] longitudinal speed (>= 0)
   double accel_mps2 = 0.0;          ///< [m/s^2] longitudinal acceleration (informative)
-  double length_m = 4.6;            ///< [m] footprint length (drawing only; typical sedan)
-  double width_m = 1.9;             ///< [m] footprint width (drawing only)
+  /// [m] footprint length (typical sedan), centred on position_m: the phantom pedestrian zone
+  /// starts at the front (route s of the ego + length / 2), and heatmaps draw the box.
+  double length_m = 4.6;
+  double width_m = 1.9;  ///< [m] footprint width (drawing only)
 };
 
 }  // namespace srq::risk

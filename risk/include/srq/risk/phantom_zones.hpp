@@ -89,7 +89,8 @@ struct PedestrianLine {
 };
 
 /// Phantom pedestrian zone (paper eq. PPZ): occluded cells within v_ped T_pred of the route ahead
-/// of the ego up to the filter distance, sampled as approach lines one route step apart.
+/// of the ego's front (EgoState::length_m / 2 ahead of its route s) up to the filter distance,
+/// sampled as approach lines one route step apart.
 struct PedestrianZone {
   double v_max_mps = 0.0;             ///< [m/s]
   double t_pred_s = 0.0;              ///< [s]
