@@ -757,6 +757,48 @@ class OuterLoop {
   int best_outer_ = 0;
 };
 
+/// Route s at which the full-braking motion has slowed to v (its standstill s if v <= 0),
+/// sampled every 10 ms.
+double brakedToSpeedAt(const detail::PiecewiseJerkMotion& motion, double v_mps) {
+  constexpr double kStepS = 0.01;
+  constexpr double kMaxS = 120.0;  // longer than any stop from a road speed
+  PlannerState x = motion.at(0.0);
+  for (double t = kStepS; x.v_mps > v_mps && x.v_mps > 0.0 && t <= kMaxS; t += kStepS) {
+    x = motion.at(t);
+  }
+  return x.s_m;
+}
+
+/// The limits with every cluster limit that the start can no longer meet held from where full
+/// braking meets it, plus one knot of travel (the plan's jerk switches only at knots); nullopt
+/// if no cluster was out of reach. A cluster limit appears where risk appears, which can be at
+/// or just ahead of the ego (a hidden region that opens up beside it): the vehicle cannot be at
+/// v_c before the brakes get it there, and the limit asks for v_c, not for a standstill.
+std::optional<SpeedLimitProfile> clusterLimitsFromBrakingReach(const SpeedLimitProfile& limits,
+                                                               const PlannerState& start,
+                                                               const PlannerOptions& options) {
+  const detail::PiecewiseJerkMotion motion = detail::maxBraking(start, options);
+  const double margin_m = start.v_mps * options.dt_s;
+  SpeedLimitProfile moved = limits;
+  bool changed = false;
+  for (RiskCluster& c : moved.clusters) {
+    if (!c.hasLimit() || c.apply_end_m < start.s_m || start.v_mps <= c.v_limit_mps) {
+      continue;
+    }
+    const double s_meet = brakedToSpeedAt(motion, c.v_limit_mps) + margin_m;
+    if (s_meet > c.apply_begin_m) {
+      // Beyond the cluster's end the limit still holds at its end: the braking check then fails
+      // and the caller keeps the braking profile.
+      c.apply_begin_m = std::min(s_meet, c.apply_end_m);
+      changed = true;
+    }
+  }
+  if (!changed) {
+    return std::nullopt;
+  }
+  return moved;
+}
+
 }  // namespace
 
 int PlannerOptions::numIntervals() const {
@@ -895,6 +937,20 @@ SpeedProfile planSpeedProfile(const SpeedLimitProfile& limits, const PlannerStat
   validate(start, v_ref_mps, options);
   SpeedProfile braking = brakingProfile(limits, start, options);
   if (braking.summary.status == PlanStatus::kInfeasibleStart) {
+    // Only cluster limits out of reach: plan to them from where full braking meets them rather
+    // than stopping. A stop point or a road limit out of reach keeps the braking profile, and so
+    // does a plan that fails (the recursion moves nothing twice, so it ends).
+    if (const auto moved = clusterLimitsFromBrakingReach(limits, start, options)) {
+      SpeedProfile plan = planSpeedProfile(*moved, start, v_ref_mps, options);
+      if (plan.summary.status == PlanStatus::kOk) {
+        plan.summary.status = PlanStatus::kInfeasibleStart;
+        plan.summary.max_limit_violation_mps = limitViolation(plan, limits, 0);
+        plan.summary.termination =
+            "infeasible start: cluster limits held from where full braking meets them; " +
+            plan.summary.termination;
+        return plan;
+      }
+    }
     braking.summary.termination = "infeasible start: even the braking profile violates a limit";
     return braking;
   }

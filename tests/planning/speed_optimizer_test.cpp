@@ -144,13 +144,48 @@ TEST(PlanSpeedProfile, InfeasibleStartBrakesAtTheBound) {
   EXPECT_DOUBLE_EQ(p.v_mps.back(), 0.0);
 }
 
-TEST(PlanSpeedProfile, TooFastForAClusterRightAheadIsInfeasible) {
+//  v0 = 8 m/s, a cluster 4-20 m ahead far above c_th_max (v_occ_min 2.78 m/s, held from its
+//  first point on): full braking cannot get down to it in time. The plan brakes at the bounds until
+//  it meets the limit and then holds it (the braking profile alone would stop in the road),
+//  and reports the start as infeasible with the violation it could not avoid.
+TEST(PlanSpeedProfile, TooFastForAClusterRightAheadBrakesToItsLimitNotToAStop) {
   const SpeedLimitOptions lo = test::sceneLimitOptions();
-  const auto risk = test::triangularRisk(8.0, 2.0, 100.0);  // far above c_th_max: v_occ_min
+  const auto risk = test::triangularRisk(12.0, 8.0, 100.0);  // far above c_th_max: v_occ_min
   const auto limits = computeSpeedLimits(risk.s_m, risk.risk, std::nullopt, nullptr, lo);
-  const auto p = planSpeedProfile(limits, PlannerState{0.0, 13.0, 0.0}, 13.0, PlannerOptions{});
-  EXPECT_EQ(p.summary.status, PlanStatus::kInfeasibleStart);
-  for (double v : p.v_mps) EXPECT_TRUE(std::isfinite(v));
+  ASSERT_EQ(limits.clusters.size(), 1U);
+  const double v_c = limits.clusters[0].v_limit_mps;
+  ASSERT_NEAR(v_c, 2.78, 1e-9);
+  const PlannerOptions o;
+  const PlannerState start{0.0, 8.0, 0.0};
+  const auto p = planSpeedProfile(limits, start, 13.0, o);
+  EXPECT_EQ(p.summary.status, PlanStatus::kInfeasibleStart) << p.summary.termination;
+  EXPECT_TRUE(p.summary.usable);
+  EXPECT_GT(p.summary.max_limit_violation_mps, o.limit_tolerance_mps);
+  test::expectFiniteWithinBounds(p, o, 1e-6);
+  const auto braking = brakingProfile(limits, start, o);
+  EXPECT_DOUBLE_EQ(braking.v_mps.back(), 0.0);  // what the plan used to be
+  // It never stops. Full braking meets v_c in its easing-off phase, and the jerk bound (2 m/s^3
+  // from -3.8 m/s^2 back to 0) takes the plan below v_c on the way: measured minimum 1.43 m/s.
+  EXPECT_GT(*std::min_element(p.v_mps.begin(), p.v_mps.end()), 0.5 * v_c);
+  // Full braking meets v_c at s_meet; one knot (8 m/s * 0.1 s) on, the limit holds again.
+  double s_meet = 0.0;
+  for (std::size_t k = 1; k < braking.v_mps.size(); ++k) {
+    if (braking.v_mps[k] <= v_c) {
+      s_meet = braking.s_m[k];
+      break;
+    }
+  }
+  ASSERT_GT(s_meet, limits.clusters[0].apply_begin_m);
+  int held = 0;
+  for (std::size_t k = 0; k < p.v_mps.size(); ++k) {
+    if (p.s_m[k] >= s_meet + start.v_mps * o.dt_s && p.s_m[k] <= limits.clusters[0].apply_end_m) {
+      EXPECT_LE(p.v_mps[k], v_c + o.limit_tolerance_mps) << "knot " << k;
+      ++held;
+    }
+  }
+  EXPECT_GT(held, 0);
+  // Braking starts at once: the first interval's jerk is at its bound.
+  EXPECT_NEAR(p.j_mps3[0], o.j_min_mps3, 0.05);
 }
 
 //  lane 1 straight 50 m, lane 2 quarter circle R = 20 m: v <= sqrt(2 / 0.05) on the arc.

@@ -88,8 +88,10 @@ struct PlannerState {
 
 enum class PlanStatus {
   kOk,  ///< optimised plan meeting every limit within limit_tolerance_mps
-  /// the start cannot meet a limit any more (too fast, too close): the profile is the best
-  /// braking profile at the jerk and deceleration bounds
+  /// the start cannot meet a limit any more (too fast, too close). If only cluster limits are
+  /// out of reach, the profile is the optimised plan to them from where full braking meets
+  /// them; otherwise (a stop point, a road limit) the best braking profile at the jerk and
+  /// deceleration bounds. max_limit_violation_mps says by how much the start exceeds them.
   kInfeasibleStart,
   /// the optimiser did not reach a plan meeting the limits; the profile is the braking fallback
   kSolverFailure,
@@ -141,7 +143,10 @@ PlannerState startFromMeasured(double s_m, double v_mps, double a_mps2,
 /// deviation from min(v_ref, limit) subject to a and j bounds, v >= 0 and v_k <= v_limit(s_k) at
 /// every knot (through the braking envelope, see the method note above). s is optimised too: the
 /// limit is re-linearised at each solution's s until the active set and the lines settle. First
-/// checks the braking profile: if even it violates a limit, returns it (kInfeasibleStart).
+/// checks the braking profile: if even it violates a limit, the start is kInfeasibleStart; the
+/// cluster limits it cannot meet are then held from where full braking meets them and the plan
+/// is made to those, or, if a stop point or road limit is out of reach or that plan fails, the
+/// braking profile is returned.
 /// @throws InvalidArgument on invalid options, a non-finite start, v0 < 0 or v_ref < 0.
 SpeedProfile planSpeedProfile(const SpeedLimitProfile& limits, const PlannerState& start,
                               double v_ref_mps, const PlannerOptions& options);
