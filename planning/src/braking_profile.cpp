@@ -88,7 +88,7 @@ PiecewiseJerkMotion maxBraking(const PlannerState& start, const PlannerOptions& 
   std::vector<Segment> segs;
   PlannerState x = start;
   if (x.v_mps <= 0.0) {
-    return PiecewiseJerkMotion(start, {});
+    return {start, {}};
   }
   bool hold = true;
   if (x.a_mps2 > amin) {
@@ -129,7 +129,7 @@ PiecewiseJerkMotion maxBraking(const PlannerState& start, const PlannerOptions& 
     segs.push_back({-x.a_mps2 / J, J});
   }
   // After easing off, v and a are 0 up to rounding: standstill follows.
-  return PiecewiseJerkMotion(start, segs);
+  return {start, segs};
 }
 
 }  // namespace srq::planning::detail

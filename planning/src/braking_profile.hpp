@@ -22,10 +22,10 @@ class PiecewiseJerkMotion {
 
  private:
   struct Knot {
-    double t_s;
+    double t_s = 0.0;
     PlannerState x;
-    double jerk_mps3;
-    double duration_s;
+    double jerk_mps3 = 0.0;
+    double duration_s = 0.0;
   };
   std::vector<Knot> knots_;
   PlannerState rest_;

@@ -697,12 +697,8 @@ class OuterLoop {
         return false;
       }
     }
-    for (double j : jerk_) {
-      if (j < bounds_.j_lo - 1e-6 || j > bounds_.j_hi + 1e-6) {
-        return false;
-      }
-    }
-    return true;
+    return std::ranges::all_of(
+        jerk_, [&](double j) { return j >= bounds_.j_lo - 1e-6 && j <= bounds_.j_hi + 1e-6; });
   }
 
   /// The profile of the current solver state: its jerks (clamped to their bounds) integrated

@@ -5,6 +5,8 @@
 
 #include <ceres/sized_cost_function.h>
 
+#include <array>
+
 #include "knot_state.hpp"
 
 namespace srq::planning::cost {
@@ -36,8 +38,8 @@ class KinematicResidual final : public ceres::SizedCostFunction<3, kKnotSize, kK
     }
     if (jacobians[0] != nullptr) {  // d r / d x0, row-major 3 x 4
       double* J = jacobians[0];
-      const double rows[3][kKnotSize] = {
-          {-w_, -w_ * dt, -w_ * dt2 / 2.0, 0.0}, {0.0, -w_, -w_ * dt, 0.0}, {0.0, 0.0, -w_, 0.0}};
+      const std::array<std::array<double, kKnotSize>, 3> rows = {
+          {{-w_, -w_ * dt, -w_ * dt2 / 2.0, 0.0}, {0.0, -w_, -w_ * dt, 0.0}, {0.0, 0.0, -w_, 0.0}}};
       for (int r = 0; r < 3; ++r) {
         for (int c = 0; c < kKnotSize; ++c) {
           J[r * kKnotSize + c] = rows[r][c];
@@ -46,9 +48,9 @@ class KinematicResidual final : public ceres::SizedCostFunction<3, kKnotSize, kK
     }
     if (jacobians[1] != nullptr) {  // d r / d x1: w I on (s, v, a), -w Gamma on j
       double* J = jacobians[1];
-      const double rows[3][kKnotSize] = {{w_, 0.0, 0.0, -w_ * dt3 / 6.0},
-                                         {0.0, w_, 0.0, -w_ * dt2 / 2.0},
-                                         {0.0, 0.0, w_, -w_ * dt}};
+      const std::array<std::array<double, kKnotSize>, 3> rows = {{{w_, 0.0, 0.0, -w_ * dt3 / 6.0},
+                                                                  {0.0, w_, 0.0, -w_ * dt2 / 2.0},
+                                                                  {0.0, 0.0, w_, -w_ * dt}}};
       for (int r = 0; r < 3; ++r) {
         for (int c = 0; c < kKnotSize; ++c) {
           J[r * kKnotSize + c] = rows[r][c];

@@ -74,8 +74,8 @@ class MappingPipeline {
   /// @throws InvalidArgument naming the bad option if !options.IsValid()
   explicit MappingPipeline(MappingOptions options);
   ~MappingPipeline();
-  MappingPipeline(MappingPipeline&&) noexcept;
-  MappingPipeline& operator=(MappingPipeline&&) noexcept;
+  MappingPipeline(MappingPipeline&& other) noexcept;
+  MappingPipeline& operator=(MappingPipeline&& other) noexcept;
   MappingPipeline(const MappingPipeline&) = delete;
   MappingPipeline& operator=(const MappingPipeline&) = delete;
 

@@ -68,8 +68,8 @@ class OccupancyMap {
   /// @throws InvalidArgument if !options.IsValid()
   explicit OccupancyMap(const OctoMapOptions& options = {});
   ~OccupancyMap();
-  OccupancyMap(OccupancyMap&&) noexcept;
-  OccupancyMap& operator=(OccupancyMap&&) noexcept;
+  OccupancyMap(OccupancyMap&& other) noexcept;
+  OccupancyMap& operator=(OccupancyMap&& other) noexcept;
   OccupancyMap(const OccupancyMap&) = delete;
   OccupancyMap& operator=(const OccupancyMap&) = delete;
 

@@ -26,8 +26,8 @@ class RiskScene {
   RiskScene(const LaneMap& map, const Route& route, const VisibilityGrid& grid, const EgoState& ego,
             const RiskOptions& options, const VisibilityGrid* pedestrian_grid = nullptr);
   ~RiskScene();
-  RiskScene(RiskScene&&) noexcept;
-  RiskScene& operator=(RiskScene&&) noexcept;
+  RiskScene(RiskScene&& other) noexcept;
+  RiskScene& operator=(RiskScene&& other) noexcept;
   RiskScene(const RiskScene&) = delete;
   RiskScene& operator=(const RiskScene&) = delete;
 
