@@ -117,9 +117,14 @@ struct RiskOptions : Validatable<RiskOptions> {
   /// cell on a straight approach line within v_ped T_pred counts, walls or not. Default true:
   /// with lidar sensing the straight lines count the unseen insides of the facades the lidar saw
   /// (2x the footprint time in the street-parking scenario); with the pedestrian law's c_th
-  /// 1 / 20 m^4/s the two sensing modes then behave alike within 1.31x (100 lidar runs against
+  /// 1 / 20 m^4/s the two sensing modes then behave alike within 1.09x (100 lidar runs against
   /// 500 with footprints) and both stay collision-free (eval/README.md "Table 1 at the shipped
   /// calibration").
+  /// How an inside is decided: only OCCUPIED cells wall it in, nothing closes the gaps between
+  /// them. A facade seen at a grazing angle has returns metres apart (0.4 deg steps on a face
+  /// 1.85 m beside the lidar: 1.5 m apart at 20 m ahead, 3.4 m at 30 m), as far apart as the
+  /// gap between two parked vans a child steps out of, and the scan cannot tell the two apart,
+  /// so such an inside stays phantom space until the facade is seen closed from nearer.
   bool pedestrian_geodesic_reach = true;
   /// [m] side of the smallest square a phantom pedestrian needs: an OCCLUDED cell counts only if
   /// it lies in a block of k x k cells that are all OCCLUDED (or outside the raster), k the
