@@ -76,6 +76,11 @@ std::optional<FieldError> VisibilityOptions::Validate() const {
   if (!(pedestrian_height_m > 0.0) || !(vehicle_height_m > 0.0)) {
     return FieldError{"pedestrian_height_m", "and vehicle_height_m must be > 0"};
   }
+  if (!(behind_obstacle_margin_m >= 0.0) ||
+      !(behind_obstacle_margin_m < std::min(pedestrian_height_m, vehicle_height_m))) {
+    return FieldError{"behind_obstacle_margin_m",
+                      "must be >= 0 and below pedestrian_height_m and vehicle_height_m"};
+  }
   if (degenerate_min_points < 0 ||
       !(degenerate_min_azimuth_coverage >= 0.0 && degenerate_min_azimuth_coverage <= 1.0)) {
     return FieldError{"degenerate_min_points",
@@ -346,7 +351,7 @@ namespace {
 // cells are far finer than the target heights, so bilinear interpolation buys nothing here).
 struct GroundLookup {
   const FloatGrid& grid;
-  double fallback_z_m;
+  double fallback_z_m = 0.0;
   double inv_res = grid.geometry.resolution_m > 0.0 ? 1.0 / grid.geometry.resolution_m : 0.0;
   double at(double x, double y) const {
     const GridGeometry& g = grid.geometry;
@@ -413,22 +418,115 @@ PolarGrid polarGrid(const GridGeometry& g, const VisibilityOptions& o) {
   return p;
 }
 
+/// Per return: its azimuth bin and the ground height under it (computed once, read by both
+/// passes over the returns).
+struct ReturnBins {
+  std::vector<std::int32_t> az;
+  std::vector<float> ground_z_m;
+};
+
+/// Fills rb for the returns, and first_obstacle_m: per azimuth bin, the horizontal distance [m] of
+/// the nearest obstacle return (height above its ground in [height_min_m, height_max_m]) in the
+/// bin or either neighbour (a beam's own bin may miss the object its neighbours hit); +inf if
+/// none.
+void binReturns(const PolarGrid& polar, const PointCloud& returns, const Position3d& sensor,
+                const GroundLookup& ground, const VisibilityOptions& o, ReturnBins& rb,
+                std::vector<float>& first_obstacle_m) {
+  const int n_az = polar.n_az;
+  const std::size_t n = returns.xyz.size();
+  rb.az.resize(n);
+  rb.ground_z_m.resize(n);
+  constexpr float kNone = std::numeric_limits<float>::infinity();
+  thread_local std::vector<float> own_bins;
+  own_bins.assign(static_cast<std::size_t>(n_az), kNone);
+  // Plain pointers in the loop: thread_local vectors are re-read through the TLS block on every
+  // access otherwise.
+  float* own = own_bins.data();
+  std::int32_t* az_of = rb.az.data();
+  float* ground_of = rb.ground_z_m.data();
+  for (std::size_t i = 0; i < n; ++i) {
+    const Point3f& p = returns.xyz[i];
+    const double dx = p.x() - sensor.x();
+    const double dy = p.y() - sensor.y();
+    const int a = std::clamp(
+        static_cast<int>(
+            (detail::fastAtan2(static_cast<float>(dy), static_cast<float>(dx)) + std::numbers::pi) *
+            polar.az_scale),
+        0, n_az - 1);
+    const double g_p = ground.at(p.x(), p.y());
+    az_of[i] = a;
+    ground_of[i] = static_cast<float>(g_p);
+    const double h = p.z() - g_p;
+    if (h >= o.height_min_m && h <= o.height_max_m) {
+      float& f = own[a];
+      f = std::min(f, static_cast<float>(std::sqrt(dx * dx + dy * dy)));
+    }
+  }
+  first_obstacle_m.resize(own_bins.size());
+  for (int a = 0; a < n_az; ++a) {
+    const int lo = a == 0 ? n_az - 1 : a - 1;
+    const int hi = a == n_az - 1 ? 0 : a + 1;
+    first_obstacle_m[static_cast<std::size_t>(a)] = std::min({own[lo], own[a], own[hi]});
+  }
+}
+
+/// One beam in one plane of the difference arrays: marks the radial bins of azimuth az where the
+/// beam (height above the ground h_s at the sensor, h_p at the return, r away) is below hb,
+/// within [t_lo, t_hi].
+/// Forced inline: ~10^5 beams per scan call it up to three times each, and a call per interval
+/// cost 15 % of the raster.
+[[gnu::always_inline]] inline void markBelow(const PolarGrid& polar, std::int32_t* m, int az,
+                                             double r, double h_s, double h_p, double hb,
+                                             double t_lo, double t_hi, double max_range_m) {
+  // Height above the ground at horizontal distance t: h_s + (h_p - h_s) t / r (linear).
+  if (h_s >= hb && h_p >= hb) {
+    return;  // the beam never came below hb
+  }
+  double t0 = 0.0;
+  double t1 = r;
+  if (h_s >= hb) {
+    t0 = r * (h_s - hb) / (h_s - h_p);
+  } else if (h_p >= hb) {
+    t1 = r * (hb - h_s) / (h_p - h_s);
+  }
+  t0 = std::max(t0, t_lo);
+  t1 = std::min(t1, t_hi);
+  if (t0 > max_range_m || t1 < t0) {
+    return;  // below hb only beyond the range, or not within [t_lo, t_hi]
+  }
+  // Radial bin b covers [b, b + 1) cells and is read at cell centres: the first bin marked is
+  // the first one wholly below hb (never a cell the beam passed above it).
+  const int n_r = polar.n_r;
+  const int b0 = std::clamp(static_cast<int>(std::ceil(t0 * polar.inv_res - 1e-9)), 0, n_r - 1);
+  const int b1 = std::clamp(static_cast<int>(t1 * polar.inv_res), 0, n_r - 1);
+  if (b1 < b0) {
+    return;
+  }
+  // Radius-major layout (bin (b, a) at b * n_az + a): the read-back walks cells whose polar bins
+  // are neighbours in memory.
+  const auto n_az = static_cast<std::size_t>(polar.n_az);
+  ++m[static_cast<std::size_t>(b0) * n_az + static_cast<std::size_t>(az)];
+  --m[static_cast<std::size_t>(b1 + 1) * n_az + static_cast<std::size_t>(az)];
+}
+
 /// Per return and target height: the return's cell is VISIBLE in out[k] if the beam ended below
 /// the target's top, and the radial bins of its azimuth where the beam was below the target's
-/// top get a +1 / -1 pair in marks (difference arrays along the radius).
+/// top (behind the first obstacle return: below the top minus behind_obstacle_margin_m) get a
+/// +1 / -1 pair in marks (difference arrays along the radius).
 void markBeams(const GridGeometry& g, const PolarGrid& polar, const PointCloud& returns,
                const Position3d& sensor, const GroundLookup& ground,
                const std::vector<double>& heights_m, const VisibilityOptions& o,
+               const ReturnBins& rb, const std::vector<float>& first_obstacle_m,
                std::vector<std::int32_t>& marks, std::vector<VisibilityGrid>& out) {
   const std::size_t n_h = heights_m.size();
-  const double inv_res = polar.inv_res;
-  const int n_az = polar.n_az;
-  const int n_r = polar.n_r;
-  const double az_scale = polar.az_scale;
-  const std::size_t plane = polar.plane;
   const double max_r2 = polar.max_r2;
+  const double margin = o.behind_obstacle_margin_m;
   const double g_s = ground.at(sensor.x(), sensor.y());  // [m] ground under the sensor
-  for (const Point3f& p : returns.xyz) {
+  const std::int32_t* az_of = rb.az.data();
+  const float* ground_of = rb.ground_z_m.data();
+  const float* first_obstacle = first_obstacle_m.data();
+  for (std::size_t i = 0; i < returns.xyz.size(); ++i) {
+    const Point3f& p = returns.xyz[i];
     const double dx = p.x() - sensor.x();
     const double dy = p.y() - sensor.y();
     const double r2 = dx * dx + dy * dy;
@@ -436,7 +534,7 @@ void markBeams(const GridGeometry& g, const PolarGrid& polar, const PointCloud& 
       continue;
     }
     const double r = std::sqrt(r2);
-    const double g_p = ground.at(p.x(), p.y());
+    const double g_p = ground_of[i];
     // The ground between the sensor and the return is unknown where the beam passed over
     // something: take the lower of the two ends as the ground under the whole beam (a lower ground
     // makes the beam higher above it, so less is claimed seen; a ramp up to the return would
@@ -445,14 +543,15 @@ void markBeams(const GridGeometry& g, const PolarGrid& polar, const PointCloud& 
     const double h_s = sensor.z() - g_lo;
     const double h_p = p.z() - g_lo;
     const double h_end = p.z() - g_p;  // the return above its own ground
-    int az = static_cast<int>(
-        (detail::fastAtan2(static_cast<float>(dy), static_cast<float>(dx)) + std::numbers::pi) *
-        az_scale);
-    az = std::clamp(az, 0, n_az - 1);
+    const int az = az_of[i];
     auto cell = g.cellOf(Position2d(p.x(), p.y()));
     if (cell && (g.cellCenter(*cell) - sensor.head<2>()).squaredNorm() > max_r2) {
       cell.reset();  // the range rule holds for cell centres
     }
+    // An obstacle return at least two cells before the end: the beam went past (over, under or
+    // through) an obstacle, not just onto its surface.
+    const double t_obs = first_obstacle[az];
+    const bool past_obstacle = margin > 0.0 && t_obs < r - 2.0 * polar.res;
     for (std::size_t k = 0; k < n_h; ++k) {
       const double hh = heights_m[k];
       // The beam ended below the target's top in this cell (on the ground, or on something a
@@ -460,29 +559,13 @@ void markBeams(const GridGeometry& g, const PolarGrid& polar, const PointCloud& 
       if (h_end < hh && cell) {
         out[k].cells[g.linearIndex(*cell)] = CellState::kVisible;
       }
-      // Height above the ground at horizontal distance t: h_s + (h_p - h_s) t / r (linear).
-      double t0 = 0.0;
-      double t1 = r;
-      if (h_s >= hh && h_p >= hh) {
-        continue;  // the beam never came below the target's top
+      std::int32_t* m = &marks[k * polar.plane];
+      if (past_obstacle) {
+        markBelow(polar, m, az, r, h_s, h_p, hh, 0.0, t_obs, o.max_range_m);
+        markBelow(polar, m, az, r, h_s, h_p, hh - margin, t_obs, r, o.max_range_m);
+      } else {
+        markBelow(polar, m, az, r, h_s, h_p, hh, 0.0, r, o.max_range_m);
       }
-      if (h_s >= hh) {
-        t0 = r * (h_s - hh) / (h_s - h_p);
-      } else if (h_p >= hh) {
-        t1 = r * (hh - h_s) / (h_p - h_s);
-      }
-      // Radial bin b covers [b, b + 1) cells and is read at cell centres: the first bin marked is
-      // the first one wholly below the target's top (never a cell the beam passed above it).
-      if (t0 > o.max_range_m) {
-        continue;  // below the target's top only beyond the range
-      }
-      const int b0 = std::clamp(static_cast<int>(std::ceil(t0 * inv_res - 1e-9)), 0, n_r - 1);
-      const int b1 = std::clamp(static_cast<int>(t1 * inv_res), 0, n_r - 1);
-      // Radius-major layout (bin (b, a) at b * n_az + a): the read-back below walks cells whose
-      // polar bins are neighbours in memory.
-      std::int32_t* m = &marks[k * plane];
-      ++m[static_cast<std::size_t>(b0) * n_az + static_cast<std::size_t>(az)];
-      --m[static_cast<std::size_t>(b1 + 1) * n_az + static_cast<std::size_t>(az)];
     }
   }
 }
@@ -577,7 +660,10 @@ std::vector<VisibilityGrid> evidenceRasters(const GridGeometry& g, const PointCl
     out.push_back(VisibilityGrid::filled(g, CellState::kOccluded));
   }
   const GroundLookup ground{ground_elevation, fallback_ground_z_m};
-  markBeams(g, polar, returns, sensor, ground, heights_m, o, marks, out);
+  thread_local ReturnBins rb;
+  thread_local std::vector<float> first_obstacle_m;
+  binReturns(polar, returns, sensor, ground, o, rb, first_obstacle_m);
+  markBeams(g, polar, returns, sensor, ground, heights_m, o, rb, first_obstacle_m, marks, out);
   thread_local std::vector<std::uint8_t> flags;
   polarFlags(polar, n_h, marks, flags);
   readBack(g, polar, sensor, flags, out);

@@ -132,6 +132,7 @@ TEST(VisibilityEvidence, KittiGroundEvidenceIsVisible) {
     std::size_t n = 0;
     const double share =
         groundEvidenceShare(cloud, Pose3d::Identity(), r.sensor_origin_map, -1.4, v, &n);
+    std::printf("KITTI frame %d: ground-evidence share %.4f of %zu cells\n", i, share, n);
     EXPECT_GT(n, 4000U) << "frame " << i;  // ~6k such cells in these street frames
     EXPECT_GE(share, 0.97) << "frame " << i << ": " << n << " ground-evidence cells";
   }
@@ -167,6 +168,7 @@ TEST_F(Av2Evidence, GroundEvidenceIsVisible) {
     // Ego frame: origin on the ground under the rear axle, so the ground band is z < 0.2 m.
     const double share = groundEvidenceShare(clouds_[k], av2Pose(kSweeps[k]),
                                              results_[k].sensor_origin_map, 0.2, rasters_[k], &n);
+    std::printf("AV2 %s: ground-evidence share %.4f of %zu cells\n", kSweeps[k].c_str(), share, n);
     EXPECT_GT(n, 3000U) << kSweeps[k];  // ~3.8k such cells
     EXPECT_GE(share, 0.97) << kSweeps[k] << ": " << n << " ground-evidence cells";
   }
@@ -185,6 +187,8 @@ TEST_F(Av2Evidence, ShadowsBehindAnnotatedVehiclesStay) {
   std::vector<double> fractions;
   std::size_t all_cells = 0;
   std::size_t all_hidden = 0;
+  std::set<std::string> mismatched;  // annotations whose box does not match the scan
+  double worst_matched = 1.0;        // the lowest fraction among the others
   for (std::size_t k = 0; k < kSweeps.size(); ++k) {
     const Pose3d pose = av2Pose(kSweeps[k]);
     const Eigen::Vector2d lidar = results_[k].sensor_origin_map.head<2>();
@@ -263,20 +267,44 @@ TEST_F(Av2Evidence, ShadowsBehindAnnotatedVehiclesStay) {
       fractions.push_back(f);
       all_cells += cells;
       all_hidden += hidden;
-      std::printf("shadow %s %s at %.1f m: %zu / %zu not visible (%.3f)\n", kSweeps[k].c_str(),
-                  c[1].substr(0, 8).c_str(), dist, hidden, cells, f);
+      // Does the box describe what the scan saw? The lidar sees an object's near side first, so
+      // some of its returns above the ground band lie nearer to the lidar than the box centre.
+      const double height = std::stod(c[5]);
+      const Eigen::Vector3d lidar_ego = av2UpLidarOrigin();
+      const double centre_dist_ego = (center_ego - lidar_ego).head<2>().norm();
+      std::size_t near_side = 0;
+      for (const Point3f& q : clouds_[k].xyz) {
+        const Eigen::Vector3d b = rot.transpose() * (q.cast<double>() - center_ego);
+        if (std::abs(b.x()) < hl && std::abs(b.y()) < hw && b.z() > 0.25 - 0.5 * height &&
+            b.z() < 0.5 * height &&
+            (q.cast<double>() - lidar_ego).head<2>().norm() < centre_dist_ego) {
+          ++near_side;
+        }
+      }
+      if (near_side == 0) {
+        mismatched.insert(c[1]);
+      } else {
+        worst_matched = std::min(worst_matched, f);
+      }
+      std::printf("shadow %s %s at %.1f m: %zu / %zu not visible (%.3f)%s\n", kSweeps[k].c_str(),
+                  c[1].substr(0, 8).c_str(), dist, hidden, cells, f,
+                  near_side == 0 ? ", box does not match the scan" : "");
     }
   }
   EXPECT_GE(vehicles, 10U);  // the check must not be vacuous
   std::sort(fractions.begin(), fractions.end());
   std::printf("shadow cells not visible: %zu / %zu, median vehicle %.3f\n", all_hidden, all_cells,
               fractions[fractions.size() / 2]);
-  // Measured: 20 of the 30 vehicle-sweeps reach 0.95, every one from 26 m on, the median 0.977;
-  // the 0.95-per-vehicle target is not met for near vehicles (6-13 m): low beams pass under their
-  // bodies (or through the empty corners of the boxes) and reach the ground behind, and the ground
-  // height behind them is estimated, not seen (docs/visibility.md, "Known gaps").
+  // Measured (behind_obstacle_margin_m 0.2): 20 of the 30 vehicle-sweeps reach 0.95, every one
+  // from 22 m on, the median 0.994, all cells 0.853. Near vehicles (6-13 m) keep 0.70-0.89: beams
+  // that graze over their roofs or pass through their windows come down below 0.8 m within 1-4 m
+  // behind them (docs/visibility.md, "Known gaps"). One annotation (a409f36b, 7.7 m, both
+  // sweeps) has no return on the lidar's side of its centre: its nearer half holds ground returns
+  // and the cells behind it are open road the lidar saw, so it is no shadow case.
   EXPECT_GE(fractions[fractions.size() / 2], 0.95);
-  EXPECT_GE(static_cast<double>(all_hidden) / static_cast<double>(all_cells), 0.75);
+  EXPECT_GE(static_cast<double>(all_hidden) / static_cast<double>(all_cells), 0.83);
+  EXPECT_LE(mismatched.size(), 1U);
+  EXPECT_GE(worst_matched, 0.65);
 }
 
 TEST(VisibilityEvidence, NearEmptyAndEmptyScansShowOnlyTheSensorCell) {

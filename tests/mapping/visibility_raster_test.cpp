@@ -168,19 +168,54 @@ TEST(EvidenceVisibility, GroundReturnSeesTheTailBelowTheTargetHeight) {
 }
 
 TEST(EvidenceVisibility, LowObstaclesDoNotHideTallerTargets) {
-  Beams b;
-  // A 0.5 m curb cell at x = 24 (footprint) hit at 0.4 m, and a beam over it to the ground at
-  // x = 34.5 (t0 = 7 m for H = 1 m): the cells behind the curb are seen; with 2D line of sight
-  // the curb would shadow all of them.
-  b.fp[b.g.linearIndex({24, 20})] = 1;
-  const auto v = b.run({Point3f(24.5F, 20.5F, 0.4F), Point3f(34.5F, 20.5F, 0.0F)}, {1.0});
-  EXPECT_EQ(v[0].at({24, 20}), CellState::kOccupied);
-  for (int x = 27; x <= 34; ++x) {
-    EXPECT_EQ(v[0].at({x, 20}), CellState::kVisible) << x;
+  // A 0.5 m curb cell at x = 24 (footprint) hit at 0.4 m, 4 m out, and a beam over it to the
+  // ground at x = 34.5 (14 m out): the cells behind the curb are seen; with 2D line of sight the
+  // curb would shadow all of them. Behind the curb's return the beam counts only below
+  // H - behind_obstacle_margin_m: from t0 = 14 * (2 - 0.8) / 2 = 8.4 m (cells 29..34); without
+  // the margin from t0 = 14 * (2 - 1) / 2 = 7 m (cells 27..34).
+  for (const double margin : {0.2, 0.0}) {
+    Beams b;
+    b.o.behind_obstacle_margin_m = margin;
+    b.fp[b.g.linearIndex({24, 20})] = 1;
+    const auto v = b.run({Point3f(24.5F, 20.5F, 0.4F), Point3f(34.5F, 20.5F, 0.0F)}, {1.0});
+    EXPECT_EQ(v[0].at({24, 20}), CellState::kOccupied);
+    const int first_seen = margin > 0.0 ? 29 : 27;
+    for (int x = 25; x <= 34; ++x) {
+      EXPECT_EQ(v[0].at({x, 20}), x >= first_seen ? CellState::kVisible : CellState::kOccluded)
+          << x << " margin " << margin;
+    }
+    // The curb's own beam ends on it (no obstacle return before it), so no margin: below 1 m
+    // from t0 = 4 * (2 - 1) / (2 - 0.4) = 2.5 m (cells 23..24).
+    EXPECT_EQ(v[0].at({23, 20}), CellState::kVisible);
+    EXPECT_EQ(v[0].at({22, 20}), CellState::kOccluded);
   }
-  // The curb's beam: below 1 m from t0 = 4 * (2 - 1) / (2 - 0.4) = 2.5 m (cells 23..24).
-  EXPECT_EQ(v[0].at({23, 20}), CellState::kVisible);
-  EXPECT_EQ(v[0].at({22, 20}), CellState::kOccluded);
+}
+
+TEST(EvidenceVisibility, BehindAnObstacleTheMarginApplies) {
+  // A car's side hit at 1.2 m, 5 m out (x = 25.5), and a beam that passed over its roof (through
+  // a window, in the scan) to the ground at x = 32.5, 12 m out. Below H = 1 m from
+  // t0 = 12 * (2 - 1) / 2 = 6 m, i.e. right behind the car (cells 26..32), but behind the car's
+  // return only below 0.8 m: from t0 = 12 * 1.2 / 2 = 7.2 m (cells 28..32). The ground return's
+  // own cell is seen either way (the beam ended on the ground there). A return one cell before
+  // the end is the same surface, not an obstacle passed: a beam to the ground at x = 26.5 next to
+  // the car's return keeps its whole interval (t0 = 6 * (2 - 1) / 2 = 3 m: cells 23..26).
+  Beams b;
+  b.fp[b.g.linearIndex({25, 20})] = 1;
+  const auto v = b.run({Point3f(25.5F, 20.5F, 1.2F), Point3f(32.5F, 20.5F, 0.0F)}, {1.0});
+  for (int x = 26; x <= 32; ++x) {
+    EXPECT_EQ(v[0].at({x, 20}), x >= 28 ? CellState::kVisible : CellState::kOccluded) << x;
+  }
+  EXPECT_EQ(v[0].at({33, 20}), CellState::kOccluded);
+  Beams near;
+  const auto w = near.run({Point3f(25.5F, 20.5F, 1.2F), Point3f(26.5F, 20.5F, 0.0F)}, {1.0});
+  for (int x = 23; x <= 26; ++x) {
+    EXPECT_EQ(w[0].at({x, 20}), CellState::kVisible) << x;
+  }
+  EXPECT_EQ(w[0].at({22, 20}), CellState::kOccluded);
+  // The margin must leave something of every target height.
+  Beams bad;
+  bad.o.behind_obstacle_margin_m = 1.0;
+  EXPECT_THROW(bad.run({}, {1.0}), InvalidArgument);
 }
 
 TEST(EvidenceVisibility, ReturnsAboveTheTargetGiveNoEvidence) {

@@ -60,6 +60,14 @@ struct VisibilityOptions : Validatable<VisibilityOptions> {
   /// [m] target height above the local ground of the vehicle raster: a low passenger car's roof
   /// (sports cars ~1.2 m; most cars and vans are taller, hence seen wherever this is).
   double vehicle_height_m = 1.2;
+  /// [m] behind the first obstacle return along a beam (a return height_min_m-height_max_m above
+  /// its ground, in the beam's azimuth bin or a neighbouring one, at least two cells before the
+  /// beam's end), the beam is evidence for a target only where it passes at least this far below
+  /// the target's top. Behind an obstacle the ground is not seen but inherited from in front of
+  /// it (preprocess), and the beams that get there graze over roofs or pass through car windows:
+  /// a beam claimed 3 cm under a child's head behind a parked car proves little. 0.2 m = the
+  /// tolerance of the ground estimate (preprocess ground_height_threshold_m). 0 = off.
+  double behind_obstacle_margin_m = 0.2;
   /// [points] a scan with fewer returns than this in range (after the ego box) is degenerate
   /// (blocked or failing lidar): every cell but the sensor's own stays OCCLUDED.
   int degenerate_min_points = 1000;
@@ -98,12 +106,13 @@ VisibilityGrid computeVisibility(const GridGeometry& geometry,
 /// from `ground_elevation` (fallback_ground_z_m where that is empty); the ground under a beam is
 /// taken as the lower of the ground under the sensor and under the return (unknown in between:
 /// the lower ground claims less), so the beam's height above it is linear and the part below H
-/// is one interval, marked in a polar grid (azimuth bins of one cell at max_range_m, radial bins of
-/// one cell) and read back at the cell centres. An azimuth bin without evidence between two bins
-/// with evidence at the same range is filled: the two beams are less than a cell apart at
-/// max_range_m, narrower than any target. Footprint cells are OCCUPIED; the sensor's cell is
-/// VISIBLE unless it is a footprint cell; cells farther than max_range_m are OCCLUDED. An empty
-/// cloud gives only the sensor's cell.
+/// is one interval (behind the first obstacle return in its azimuth, below
+/// H - behind_obstacle_margin_m: at most two intervals), marked in a polar grid (azimuth bins of
+/// one cell at max_range_m, radial bins of one cell) and read back at the cell centres. An azimuth
+/// bin without evidence between two bins with evidence at the same range is filled: the two beams
+/// are less than a cell apart at max_range_m, narrower than any target. Footprint cells are
+/// OCCUPIED; the sensor's cell is VISIBLE unless it is a footprint cell; cells farther than
+/// max_range_m are OCCLUDED. An empty cloud gives only the sensor's cell.
 /// @throws InvalidArgument as computeVisibility(), or if a target height is not > 0 or more than
 ///         8 heights are given
 std::vector<VisibilityGrid> evidenceVisibility(
