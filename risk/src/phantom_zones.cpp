@@ -265,11 +265,23 @@ class PedestrianReach {
       x1 = std::max(x1, cx);
       y1 = std::max(y1, cy);
     }
+    // The window: around the queries, within the route stretch's box (a walk of at most the limit
+    // stays within the limit of both its ends, in Chebyshev distance too).
+    int qx0 = gg.width;
+    int qy0 = gg.height;
+    int qx1 = -1;
+    int qy1 = -1;
+    for (const auto& [cx, cy] : queries) {
+      qx0 = std::min(qx0, cx);
+      qy0 = std::min(qy0, cy);
+      qx1 = std::max(qx1, cx);
+      qy1 = std::max(qy1, cy);
+    }
     const int pad = static_cast<int>(std::ceil(limit_cells_)) + 2;
-    wx0_ = std::max(0, x0 - pad);
-    wy0_ = std::max(0, y0 - pad);
-    ww_ = std::min(gg.width, x1 + pad + 1) - wx0_;
-    wh_ = std::min(gg.height, y1 + pad + 1) - wy0_;
+    wx0_ = std::max({0, x0 - pad, qx0 - pad});
+    wy0_ = std::max({0, y0 - pad, qy0 - pad});
+    ww_ = std::min({gg.width, x1 + pad + 1, qx1 + pad + 1}) - wx0_;
+    wh_ = std::min({gg.height, y1 + pad + 1, qy1 + pad + 1}) - wy0_;
     if (ww_ <= 0 || wh_ <= 0) {
       ww_ = wh_ = 0;
       return;
@@ -321,9 +333,28 @@ class PedestrianReach {
               const std::vector<std::pair<int, int>>& queries) {
     const float limit = limit_cells_;
     // Labels are <= limit, so bucket floor(d) is at most floor(limit).
-    std::vector<std::vector<std::uint32_t>> buckets(static_cast<std::size_t>(limit) + 1);
+    // Reused across calls (clear() keeps the capacity): the pushes would otherwise grow every
+    // bucket from nothing each frame.
+    thread_local std::vector<std::vector<std::uint32_t>> bucket_store;
+    std::vector<std::vector<std::uint32_t>>& buckets = bucket_store;
+    buckets.resize(static_cast<std::size_t>(limit) + 1);
+    for (auto& bucket : buckets) {
+      bucket.clear();
+    }
+    // A walk from a seed to a query is at least their Chebyshev distance apart, so seeds farther
+    // than the limit from every query cannot lead to one: the search starts only from the route
+    // cells near a query (with queries at a few parked cars, a fraction of the route). Checked
+    // seed by seed for up to kSeedFilterQueries queries; with more, every seed starts.
+    const bool filter = queries.size() <= kSeedFilterQueries;
+    const auto near_query = [&](int cx, int cy) {
+      return !filter ||
+             std::any_of(queries.begin(), queries.end(), [&](const std::pair<int, int>& q) {
+               return static_cast<float>(
+                          std::max(std::abs(q.first - cx), std::abs(q.second - cy))) <= limit;
+             });
+    };
     for (const auto& [cx, cy] : seeds) {
-      if (inWindow(cx, cy)) {
+      if (inWindow(cx, cy) && near_query(cx, cy)) {
         const std::uint32_t k = padded(cx - wx0_, cy - wy0_);
         if (dist_[k] != 0.0F) {
           dist_[k] = 0.0F;
@@ -375,9 +406,11 @@ class PedestrianReach {
           }
         }
       }
-      buckets[b] = {};
+      buckets[b].clear();
     }
   }
+
+  static constexpr std::size_t kSeedFilterQueries = 256;
 
   // Largest ratio of the 16-neighbour walk to the straight distance: 1.02749, rounded up.
   static constexpr double kWalkRatio = 1.0275;
