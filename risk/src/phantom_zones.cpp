@@ -365,9 +365,10 @@ class PedestrianReach {
     const std::array<Step, 16> steps = stepTable();
     // open[k]: the 5 x 5 block around padded cell k is all walkable, so no step from k is
     // blocked (most cells: it saves the three walkable tests per step).
-    const std::vector<std::uint8_t> open = openBlocks();
+    const std::vector<std::uint8_t>& open = openBlocks();
     // done: 0 open, 1 settled; 2 a query not yet settled (remaining counts them).
-    std::vector<std::uint8_t> done(walk_.size(), 0);
+    std::vector<std::uint8_t>& done = scratch_.done;
+    done.assign(walk_.size(), 0);
     std::size_t remaining = 0;
     for (const auto& [cx, cy] : queries) {
       if (inWindow(cx, cy)) {
@@ -443,10 +444,11 @@ class PedestrianReach {
 
   /// 1 where the 5 x 5 block centred on a padded cell is all walkable (box sums of walk_ along
   /// rows, then columns; the border cells, never settled, get 0).
-  std::vector<std::uint8_t> openBlocks() const {
+  const std::vector<std::uint8_t>& openBlocks() const {
     const int ph = static_cast<int>(walk_.size()) / pw_;
     const auto upw = static_cast<std::size_t>(pw_);
-    std::vector<std::uint8_t> rows(walk_.size(), 0);
+    std::vector<std::uint8_t>& rows = scratch_.rows;
+    rows.assign(walk_.size(), 0);
     for (int y = 0; y < ph; ++y) {
       const std::uint8_t* w = walk_.data() + static_cast<std::size_t>(y) * upw;
       std::uint8_t* r = rows.data() + static_cast<std::size_t>(y) * upw;
@@ -454,7 +456,8 @@ class PedestrianReach {
         r[x] = static_cast<std::uint8_t>(w[x - 2] + w[x - 1] + w[x] + w[x + 1] + w[x + 2]);
       }
     }
-    std::vector<std::uint8_t> open(walk_.size(), 0);
+    std::vector<std::uint8_t>& open = scratch_.open;
+    open.assign(walk_.size(), 0);
     for (int y = kBorder; y + kBorder < ph; ++y) {
       const std::uint8_t* r = rows.data() + static_cast<std::size_t>(y) * upw;
       std::uint8_t* o = open.data() + static_cast<std::size_t>(y) * upw;
@@ -469,8 +472,22 @@ class PedestrianReach {
   const VisibilityGrid& grid_;
   float limit_cells_;  ///< [cells] walks up to this long reach the route in time
   int wx0_ = 0, wy0_ = 0, ww_ = 0, wh_ = 0, pw_ = 0;
-  std::vector<std::uint8_t> walk_;
-  std::vector<float> dist_;
+  /// Per-thread buffers, reused from frame to frame (fresh window-sized buffers each frame cost
+  /// allocation and cold cache lines). One PedestrianReach per thread at a time uses them.
+  struct Scratch {
+    std::vector<std::uint8_t> walk;
+    std::vector<float> dist;
+    std::vector<std::uint8_t> done;
+    std::vector<std::uint8_t> rows;
+    std::vector<std::uint8_t> open;
+  };
+  static Scratch& scratch() {
+    thread_local Scratch s;
+    return s;
+  }
+  Scratch& scratch_ = scratch();
+  std::vector<std::uint8_t>& walk_ = scratch_.walk;
+  std::vector<float>& dist_ = scratch_.dist;
 };
 
 }  // namespace
