@@ -349,8 +349,9 @@ class PedestrianReach {
     const auto near_query = [&](int cx, int cy) {
       return !filter ||
              std::any_of(queries.begin(), queries.end(), [&](const std::pair<int, int>& q) {
-               return static_cast<float>(
-                          std::max(std::abs(q.first - cx), std::abs(q.second - cy))) <= limit;
+               const auto dx = static_cast<float>(q.first - cx);
+               const auto dy = static_cast<float>(q.second - cy);
+               return dx * dx + dy * dy <= limit * limit;
              });
     };
     for (const auto& [cx, cy] : seeds) {
@@ -370,13 +371,44 @@ class PedestrianReach {
     std::vector<std::uint8_t>& done = scratch_.done;
     done.assign(walk_.size(), 0);
     std::size_t remaining = 0;
+    std::vector<std::pair<float, float>> query_xy;  // [cells] padded window coordinates
     for (const auto& [cx, cy] : queries) {
       if (inWindow(cx, cy)) {
         std::uint8_t& q = done[padded(cx - wx0_, cy - wy0_)];
-        remaining += q == 0 ? 1 : 0;
+        if (q == 0) {
+          ++remaining;
+          query_xy.emplace_back(static_cast<float>(cx - wx0_ + kBorder),
+                                static_cast<float>(cy - wy0_ + kBorder));
+        }
         q = 2;
       }
     }
+    // A cell is labelled only if a walk through it can still reach a query within the limit:
+    // label + straight distance to the nearest query <= limit (a walk between cell centres is at
+    // least the straight line, so no walk within the limit is cut, and the queries' labels stay
+    // exact). For a few queries the bound is computed per cell on first use; it keeps the search
+    // to the lens between the route and the queries instead of every cell within reach of the
+    // route near them.
+    const bool bounded = query_xy.size() <= kBoundedQueries;
+    std::vector<float>& to_query = scratch_.to_query;
+    to_query.assign(bounded ? walk_.size() : 0, -1.0F);
+    const auto pw = static_cast<std::int64_t>(pw_);
+    const auto bound = [&](std::int64_t n) {
+      if (!bounded) {
+        return 0.0F;
+      }
+      float& h = to_query[static_cast<std::size_t>(n)];
+      if (h < 0.0F) {
+        const auto x = static_cast<float>(n % pw);
+        const auto y = static_cast<float>(n / pw);
+        float best2 = std::numeric_limits<float>::infinity();
+        for (const auto& [qx, qy] : query_xy) {
+          best2 = std::min(best2, (qx - x) * (qx - x) + (qy - y) * (qy - y));
+        }
+        h = std::sqrt(best2);
+      }
+      return h;
+    };
     for (std::size_t b = 0; b < buckets.size() && remaining > 0; ++b) {
       // Relaxations land in buckets > b (every step costs >= 1), so this bucket does not grow.
       for (const std::uint32_t k : buckets[b]) {
@@ -389,7 +421,7 @@ class PedestrianReach {
         done[k] = 1;
         const float d = dist_[k];
         const auto relax = [&](std::int64_t n, float nd) {
-          if (nd < dist_[n] && nd <= limit) {
+          if (nd < dist_[n] && nd + bound(n) <= limit) {
             dist_[n] = nd;
             buckets[static_cast<std::size_t>(nd)].push_back(static_cast<std::uint32_t>(n));
           }
@@ -412,6 +444,7 @@ class PedestrianReach {
   }
 
   static constexpr std::size_t kSeedFilterQueries = 256;
+  static constexpr std::size_t kBoundedQueries = 32;
 
   // Largest ratio of the 16-neighbour walk to the straight distance: 1.02749, rounded up.
   static constexpr double kWalkRatio = 1.0275;
@@ -480,6 +513,7 @@ class PedestrianReach {
     std::vector<std::uint8_t> done;
     std::vector<std::uint8_t> rows;
     std::vector<std::uint8_t> open;
+    std::vector<float> to_query;
   };
   static Scratch& scratch() {
     thread_local Scratch s;

@@ -196,7 +196,7 @@ TEST(DynamicPvs, NoneForASideLaneFlowingAway) {
 // Street parking with a gap (diagram in test_utils.hpp).
 TEST(PedestrianZone, BehindParkedCarsAheadOfTheEgoUpToTheFilterDistance) {
   test::Scene sc = test::streetParkingScene();
-  sc.options.pedestrian_geodesic_reach = false;  // the default: straight lines, walls or not
+  sc.options.pedestrian_geodesic_reach = false;  // straight lines, walls or not (as the paper draws them)
   const RiskScene scene(sc.map, sc.route, sc.grid, sc.ego, sc.options);
   const PedestrianZone z = phantomPedestrianZone(scene);
   const double reach = 6.0 / 3.6 * 3.0;
