@@ -399,8 +399,10 @@ class PedestrianReach {
       }
       float& h = to_query[static_cast<std::size_t>(n)];
       if (h < 0.0F) {
-        const auto x = static_cast<float>(n % pw);
-        const auto y = static_cast<float>(n / pw);
+        const std::int64_t col = n % pw;
+        const std::int64_t row = n / pw;
+        const auto x = static_cast<float>(col);
+        const auto y = static_cast<float>(row);
         float best2 = std::numeric_limits<float>::infinity();
         for (const auto& [qx, qy] : query_xy) {
           best2 = std::min(best2, (qx - x) * (qx - x) + (qy - y) * (qy - y));

@@ -195,7 +195,7 @@ TEST_F(Av2Evidence, ShadowsBehindAnnotatedVehiclesStay) {
     const VisibilityGrid& v = rasters_[k];
     const GridGeometry& g = v.geometry;
     for (const auto& c : readCsv(kAv2 + "/annotations_at_sweeps.csv")) {
-      if (c[0] != kSweeps[k] || kVehicles.count(c[2]) == 0 || std::stod(c[5]) < 1.4 ||
+      if (c[0] != kSweeps[k] || !kVehicles.contains(c[2]) || std::stod(c[5]) < 1.4 ||
           std::stoi(c[13]) < 20) {
         continue;
       }
@@ -212,7 +212,7 @@ TEST_F(Av2Evidence, ShadowsBehindAnnotatedVehiclesStay) {
       const double hw = 0.5 * std::stod(c[4]);
       std::vector<Eigen::Vector2d> poly;
       for (const auto& [sx, sy] : {std::pair{-1, -1}, {1, -1}, {1, 1}, {-1, 1}}) {
-        poly.push_back(
+        poly.emplace_back(
             (pose * (center_ego + rot * Eigen::Vector3d(sx * hl, sy * hw, 0.0))).head<2>());
       }
       // Angular width seen from the lidar, relative to the direction of the centre.

@@ -140,7 +140,7 @@ struct Beams {
   FloatGrid ground = FloatGrid::zeros(g);
   std::vector<std::uint8_t> fp = std::vector<std::uint8_t>(g.cellCount(), 0);
   VisibilityOptions o = plainOptions();
-  std::vector<VisibilityGrid> run(const std::vector<Point3f>& pts, std::vector<double> h) {
+  std::vector<VisibilityGrid> run(const std::vector<Point3f>& pts, std::vector<double> h) const {
     PointCloud c;
     c.xyz = pts;
     return evidenceVisibility(g, fp, c, sensor, ground, 0.0, h, o);
