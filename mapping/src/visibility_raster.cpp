@@ -418,6 +418,15 @@ PolarGrid polarGrid(const GridGeometry& g, const VisibilityOptions& o) {
   return p;
 }
 
+/// The azimuth bin of the direction (dx, dy) [m] from the sensor (returns and cell centres alike).
+/// Forced inline: the read-back calls it for each of the raster's cells.
+[[gnu::always_inline]] inline int azimuthBin(const PolarGrid& polar, double dx, double dy) {
+  const int a = static_cast<int>(
+      (detail::fastAtan2(static_cast<float>(dy), static_cast<float>(dx)) + std::numbers::pi) *
+      polar.az_scale);
+  return std::clamp(a, 0, polar.n_az - 1);
+}
+
 /// Per return: its azimuth bin and the ground height under it (computed once, read by both
 /// passes over the returns).
 struct ReturnBins {
@@ -448,11 +457,7 @@ void binReturns(const PolarGrid& polar, const PointCloud& returns, const Positio
     const Point3f& p = returns.xyz[i];
     const double dx = p.x() - sensor.x();
     const double dy = p.y() - sensor.y();
-    const int a = std::clamp(
-        static_cast<int>(
-            (detail::fastAtan2(static_cast<float>(dy), static_cast<float>(dx)) + std::numbers::pi) *
-            polar.az_scale),
-        0, n_az - 1);
+    const int a = azimuthBin(polar, dx, dy);
     const double g_p = ground.at(p.x(), p.y());
     az_of[i] = a;
     ground_of[i] = static_cast<float>(g_p);
@@ -605,7 +610,6 @@ void readBack(const GridGeometry& g, const PolarGrid& polar, const Position3d& s
   const double inv_res = polar.inv_res;
   const int n_az = polar.n_az;
   const int n_r = polar.n_r;
-  const double az_scale = polar.az_scale;
   const double max_r2 = polar.max_r2;
   const double su = sensor.x() - g.origin_m.x();
   const double sv = sensor.y() - g.origin_m.y();
@@ -618,10 +622,7 @@ void readBack(const GridGeometry& g, const PolarGrid& polar, const Position3d& s
         continue;
       }
       const int b = std::min(static_cast<int>(std::sqrt(d2) * inv_res), n_r - 1);
-      int a = static_cast<int>(
-          (detail::fastAtan2(static_cast<float>(cy), static_cast<float>(cx)) + std::numbers::pi) *
-          az_scale);
-      a = std::clamp(a, 0, n_az - 1);
+      const int a = azimuthBin(polar, cx, cy);
       const int a_lo = a == 0 ? n_az - 1 : a - 1;
       const int a_hi = a == n_az - 1 ? 0 : a + 1;
       const std::size_t idx = g.linearIndex({x, y});
