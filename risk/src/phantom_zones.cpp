@@ -341,28 +341,6 @@ class PedestrianReach {
     for (auto& bucket : buckets) {
       bucket.clear();
     }
-    // A walk from a seed to a query is at least their Chebyshev distance apart, so seeds farther
-    // than the limit from every query cannot lead to one: the search starts only from the route
-    // cells near a query (with queries at a few parked cars, a fraction of the route). Checked
-    // seed by seed for up to kSeedFilterQueries queries; with more, every seed starts.
-    const bool filter = queries.size() <= kSeedFilterQueries;
-    const auto near_query = [&](int cx, int cy) {
-      return !filter ||
-             std::any_of(queries.begin(), queries.end(), [&](const std::pair<int, int>& q) {
-               const auto dx = static_cast<float>(q.first - cx);
-               const auto dy = static_cast<float>(q.second - cy);
-               return dx * dx + dy * dy <= limit * limit;
-             });
-    };
-    for (const auto& [cx, cy] : seeds) {
-      if (inWindow(cx, cy) && near_query(cx, cy)) {
-        const std::uint32_t k = padded(cx - wx0_, cy - wy0_);
-        if (dist_[k] != 0.0F) {
-          dist_[k] = 0.0F;
-          buckets[0].push_back(k);
-        }
-      }
-    }
     const std::array<Step, 16> steps = stepTable();
     // open[k]: the 5 x 5 block around padded cell k is all walkable, so no step from k is
     // blocked (most cells: it saves the three walkable tests per step).
@@ -383,34 +361,49 @@ class PedestrianReach {
         q = 2;
       }
     }
-    // A cell is labelled only if a walk through it can still reach a query within the limit:
-    // label + straight distance to the nearest query <= limit (a walk between cell centres is at
-    // least the straight line, so no walk within the limit is cut, and the queries' labels stay
-    // exact). For a few queries the bound is computed per cell on first use; it keeps the search
-    // to the lens between the route and the queries instead of every cell within reach of the
-    // route near them.
+    // A walk between cell centres is at least the straight line, so a cell whose label plus its
+    // straight distance to the nearest query exceeds the limit cannot lie on a walk to a query
+    // within it: such cells are neither seeded nor labelled (the queries' labels stay exact).
+    // Seeds are tested for up to kSeedFilterQueries queries (with queries at a few parked cars
+    // the search then starts from a fraction of the route), labels for up to kBoundedQueries,
+    // with the distance computed per cell on first use: it keeps the search to the lens between
+    // the route and the queries instead of every cell within reach of the route near them.
+    const auto pw = static_cast<std::int64_t>(pw_);
+    const auto nearest_query2 = [&](std::int64_t n) {  // [cells^2]
+      const std::int64_t col = n % pw;
+      const std::int64_t row = n / pw;
+      const auto x = static_cast<float>(col);
+      const auto y = static_cast<float>(row);
+      float best2 = std::numeric_limits<float>::infinity();
+      for (const auto& [qx, qy] : query_xy) {
+        best2 = std::min(best2, (qx - x) * (qx - x) + (qy - y) * (qy - y));
+      }
+      return best2;
+    };
+    const bool seed_filter = query_xy.size() <= kSeedFilterQueries;
     const bool bounded = query_xy.size() <= kBoundedQueries;
     std::vector<float>& to_query = scratch_.to_query;
     to_query.assign(bounded ? walk_.size() : 0, -1.0F);
-    const auto pw = static_cast<std::int64_t>(pw_);
     const auto bound = [&](std::int64_t n) {
       if (!bounded) {
         return 0.0F;
       }
       float& h = to_query[static_cast<std::size_t>(n)];
       if (h < 0.0F) {
-        const std::int64_t col = n % pw;
-        const std::int64_t row = n / pw;
-        const auto x = static_cast<float>(col);
-        const auto y = static_cast<float>(row);
-        float best2 = std::numeric_limits<float>::infinity();
-        for (const auto& [qx, qy] : query_xy) {
-          best2 = std::min(best2, (qx - x) * (qx - x) + (qy - y) * (qy - y));
-        }
-        h = std::sqrt(best2);
+        h = std::sqrt(nearest_query2(n));
       }
       return h;
     };
+    for (const auto& [cx, cy] : seeds) {
+      if (!inWindow(cx, cy)) {
+        continue;
+      }
+      const std::uint32_t k = padded(cx - wx0_, cy - wy0_);
+      if (dist_[k] != 0.0F && (!seed_filter || nearest_query2(k) <= limit * limit)) {
+        dist_[k] = 0.0F;
+        buckets[0].push_back(k);
+      }
+    }
     for (std::size_t b = 0; b < buckets.size() && remaining > 0; ++b) {
       // Relaxations land in buckets > b (every step costs >= 1), so this bucket does not grow.
       for (const std::uint32_t k : buckets[b]) {
