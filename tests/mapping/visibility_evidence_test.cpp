@@ -189,6 +189,7 @@ TEST_F(Av2Evidence, ShadowsBehindAnnotatedVehiclesStay) {
   std::size_t all_hidden = 0;
   std::set<std::string> mismatched;  // annotations whose box does not match the scan
   double worst_matched = 1.0;        // the lowest fraction among the others
+  const Eigen::Vector3d lidar_ego = av2UpLidarOrigin();
   for (std::size_t k = 0; k < kSweeps.size(); ++k) {
     const Pose3d pose = av2Pose(kSweeps[k]);
     const Eigen::Vector2d lidar = results_[k].sensor_origin_map.head<2>();
@@ -270,7 +271,6 @@ TEST_F(Av2Evidence, ShadowsBehindAnnotatedVehiclesStay) {
       // Does the box describe what the scan saw? The lidar sees an object's near side first, so
       // some of its returns above the ground band lie nearer to the lidar than the box centre.
       const double height = std::stod(c[5]);
-      const Eigen::Vector3d lidar_ego = av2UpLidarOrigin();
       const double centre_dist_ego = (center_ego - lidar_ego).head<2>().norm();
       std::size_t near_side = 0;
       for (const Point3f& q : clouds_[k].xyz) {
