@@ -515,6 +515,7 @@ HeatmapLayout heatmapLayout(const VisibilityGrid& visibility, const FloatGrid& r
     const cv::Rect r = cv::boundingRect(pts);
     L.ego = inflate({r.x, r.y, r.width, r.height}, 2);  // line width and anti-aliasing
   }
+  L.node_radius_px = std::max(3, static_cast<int>(std::lround(0.6 * canvas.pxPerMeter())));
   if (options.draw_zones && result.static_pvs) {
     const double s = result.static_pvs->stop_route_s_m;
     HeatmapLabel l;
@@ -649,9 +650,8 @@ void drawMapOverlay(cv::Mat& img, const HeatmapLayout& L, const GridGeometry& g,
     cv::line(img, t.a, t.b, bgr(palette::kLimit), 2, cv::LINE_AA);
   }
   if (options.draw_nodes) {
-    const int r = std::max(3, static_cast<int>(std::lround(0.6 * canvas.pxPerMeter())));
     for (const risk::IntersectingNode& n : result.nodes) {
-      drawNode(img, canvas.px(n.position_m), r, n.is_static, n.is_relevant);
+      drawNode(img, canvas.px(n.position_m), L.node_radius_px, n.is_static, n.is_relevant);
     }
   }
   drawEgo(img, egoShape(canvas, ego));

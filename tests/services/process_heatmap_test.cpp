@@ -358,8 +358,9 @@ TEST(ProcessHeatmap, EgoAndNodesHaveTheirOwnColours) {
   const auto [ex, ey] = toPx(behind);
   EXPECT_TRUE(r.layout.ego.contains(ex, ey));
   EXPECT_EQ(r.with_risk.at(ex, ey), palette::kEgo);
-  // Relevant dynamic nodes (not under a label, and no other node's marker, 4 px in radius plus
-  // its outline, reaching their centre): filled with the node colour.
+  // Relevant dynamic nodes (not under a label, and no other node's marker, its outline and
+  // anti-aliasing one pixel beyond its radius, reaching their centre): filled with the node
+  // colour.
   std::size_t relevant = 0;
   for (const risk::IntersectingNode& n : s.o.risk.nodes) {
     // Not a structured binding: Clang 14 cannot capture one in the lambda below.
@@ -369,11 +370,14 @@ TEST(ProcessHeatmap, EgoAndNodesHaveTheirOwnColours) {
     const bool labelled =
         std::any_of(r.layout.labels.begin(), r.layout.labels.end(),
                     [&](const HeatmapLabel& l) { return l.box.contains(nx, ny); });
-    const bool crowded = std::any_of(
-        s.o.risk.nodes.begin(), s.o.risk.nodes.end(), [&](const risk::IntersectingNode& m) {
-          const std::pair<int, int> q = toPx(m.position_m);
-          return &m != &n && std::abs(q.first - nx) <= 6 && std::abs(q.second - ny) <= 6;
-        });
+    const bool crowded = std::any_of(s.o.risk.nodes.begin(), s.o.risk.nodes.end(),
+                                     [&](const risk::IntersectingNode& m) {
+                                       const std::pair<int, int> q = toPx(m.position_m);
+                                       const int dx = q.first - nx;
+                                       const int dy = q.second - ny;
+                                       const int reach = r.layout.node_radius_px + 2;
+                                       return &m != &n && dx * dx + dy * dy <= reach * reach;
+                                     });
     if (n.is_relevant && !n.is_static && !labelled && !crowded) {
       EXPECT_EQ(r.with_risk.at(nx, ny), palette::kDynamicNode);
       ++relevant;

@@ -118,10 +118,11 @@ struct HeatmapLayout {
   int width = 0;
   int height = 0;
   PixelBox title;
-  PixelBox map;       ///< the raster
-  PixelBox colorbar;  ///< the colour ramp itself
-  PixelBox legend;    ///< the legend rows (empty when draw_legend is false)
-  PixelBox ego;       ///< bounding box of the ego footprint and heading tick
+  PixelBox map;            ///< the raster
+  PixelBox colorbar;       ///< the colour ramp itself
+  PixelBox legend;         ///< the legend rows (empty when draw_legend is false)
+  PixelBox ego;            ///< bounding box of the ego footprint and heading tick
+  int node_radius_px = 0;  ///< [px] radius of an intersecting node's marker (0.6 m, >= 3 px)
   std::vector<HeatmapLabel> labels;
   std::vector<LegendRow> legend_rows;
   double risk_max = 0.0;        ///< [risk units] largest risk of the map
