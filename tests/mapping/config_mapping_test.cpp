@@ -61,6 +61,11 @@ TEST(ConfigMapping, BadKeysAndValuesAreConfigErrors) {
   // Out of range: the key path of the field Validate() names, then its message.
   expectConfigError("mapping:\n  visibility:\n    height_min_m: 3.0\n",
                     "mapping.visibility.height_min_m: must be < height_max_m");
+  expectConfigError("mapping:\n  visibility:\n    behind_obstacle_margin_m: 1.0\n",
+                    "mapping.visibility.behind_obstacle_margin_m: must be >= 0 and below "
+                    "pedestrian_height_m and vehicle_height_m");
+  expectConfigError("mapping:\n  visibility:\n    behind_obstacle_margin_m: -0.1\n",
+                    "mapping.visibility.behind_obstacle_margin_m");
   expectConfigError("mapping:\n  preprocess:\n    min_range_m: 60.0\n",
                     "mapping.preprocess.min_range_m: and max_range_m need 0 <= min_range_m");
   // A rule across subsections names the field with its subsection.
