@@ -81,6 +81,9 @@ std::optional<FieldError> VisibilityOptions::Validate() const {
     return FieldError{"behind_obstacle_margin_m",
                       "must be >= 0 and below pedestrian_height_m and vehicle_height_m"};
   }
+  if (!(through_obstacle_shadow_m >= 0.0)) {
+    return FieldError{"through_obstacle_shadow_m", "must be >= 0"};
+  }
   if (degenerate_min_points < 0 ||
       !(degenerate_min_azimuth_coverage >= 0.0 && degenerate_min_azimuth_coverage <= 1.0)) {
     return FieldError{"degenerate_min_points",
@@ -262,8 +265,11 @@ void removeSpeckle(const GridGeometry& g, std::vector<std::uint8_t>& fp, std::si
 
 }  // namespace
 
-void cleanFootprint(const GridGeometry& g, std::vector<std::uint8_t>& fp,
-                    const VisibilityOptions& o) {
+void cleanFootprint(const GridGeometry& geometry, std::vector<std::uint8_t>& footprint,
+                    const VisibilityOptions& options) {
+  const GridGeometry& g = geometry;
+  std::vector<std::uint8_t>& fp = footprint;
+  const VisibilityOptions& o = options;
   if (fp.size() != g.cellCount()) {
     throw InvalidArgument("cleanFootprint: footprint has " + std::to_string(fp.size()) +
                           " cells, geometry " + std::to_string(g.cellCount()));
@@ -282,8 +288,13 @@ void cleanFootprint(const GridGeometry& g, std::vector<std::uint8_t>& fp,
   removeSpeckle(g, fp, min_cells);
 }
 
-VisibilityGrid computeVisibility(const GridGeometry& g, const std::vector<std::uint8_t>& fp,
-                                 const Position2d& sensor, const VisibilityOptions& o) {
+VisibilityGrid computeVisibility(const GridGeometry& geometry,
+                                 const std::vector<std::uint8_t>& obstacle_footprint,
+                                 const Position2d& sensor_xy_m, const VisibilityOptions& options) {
+  const GridGeometry& g = geometry;
+  const std::vector<std::uint8_t>& fp = obstacle_footprint;
+  const Position2d& sensor = sensor_xy_m;
+  const VisibilityOptions& o = options;
   std::string why;
   if (!o.IsValid(&why)) {
     throw InvalidArgument(why);
@@ -353,15 +364,16 @@ struct GroundLookup {
   const FloatGrid& grid;
   double fallback_z_m = 0.0;
   double inv_res = grid.geometry.resolution_m > 0.0 ? 1.0 / grid.geometry.resolution_m : 0.0;
+  bool empty = grid.geometry.width <= 0 || grid.geometry.height <= 0 || grid.values.empty();
   double at(double x, double y) const {
-    const GridGeometry& g = grid.geometry;
-    if (g.width <= 0 || g.height <= 0 || grid.values.empty()) {
+    if (empty) {
       return fallback_z_m;
     }
-    const int i =
-        std::clamp(static_cast<int>(std::floor((x - g.origin_m.x()) * inv_res)), 0, g.width - 1);
-    const int j =
-        std::clamp(static_cast<int>(std::floor((y - g.origin_m.y()) * inv_res)), 0, g.height - 1);
+    const GridGeometry& g = grid.geometry;
+    // Truncation instead of floor: the two differ only below 0, which the clamp maps to 0
+    // either way (floor is a library call here, and this runs ~10^5 times per scan).
+    const int i = std::clamp(static_cast<int>((x - g.origin_m.x()) * inv_res), 0, g.width - 1);
+    const int j = std::clamp(static_cast<int>((y - g.origin_m.y()) * inv_res), 0, g.height - 1);
     return grid.values[static_cast<std::size_t>(j) * static_cast<std::size_t>(g.width) +
                        static_cast<std::size_t>(i)];
   }
@@ -437,10 +449,12 @@ struct ReturnBins {
 /// Fills rb for the returns, and first_obstacle_m: per azimuth bin, the horizontal distance [m] of
 /// the nearest obstacle return (height above its ground in [height_min_m, height_max_m]) in the
 /// bin or either neighbour (a beam's own bin may miss the object its neighbours hit); +inf if
-/// none.
+/// none. With through_obstacle_shadow_m > 0 also through_slope (radius-major, like the marks): the
+/// largest elevation slope (z - z_sensor) / t of an obstacle return of the bin at or before each
+/// radial bin (-inf before the first).
 void binReturns(const PolarGrid& polar, const PointCloud& returns, const Position3d& sensor,
                 const GroundLookup& ground, const VisibilityOptions& o, ReturnBins& rb,
-                std::vector<float>& first_obstacle_m) {
+                std::vector<float>& first_obstacle_m, std::vector<float>& through_slope) {
   const int n_az = polar.n_az;
   const std::size_t n = returns.xyz.size();
   rb.az.resize(n);
@@ -451,6 +465,12 @@ void binReturns(const PolarGrid& polar, const PointCloud& returns, const Positio
   // Plain pointers in the loop: thread_local vectors are re-read through the TLS block on every
   // access otherwise.
   float* own = own_bins.data();
+  const bool through = o.through_obstacle_shadow_m > 0.0;
+  const int n_r = polar.n_r;
+  if (through) {
+    through_slope.assign(static_cast<std::size_t>(n_az) * static_cast<std::size_t>(n_r), -kNone);
+  }
+  float* slope_of = through_slope.data();
   std::int32_t* az_of = rb.az.data();
   float* ground_of = rb.ground_z_m.data();
   for (std::size_t i = 0; i < n; ++i) {
@@ -463,8 +483,15 @@ void binReturns(const PolarGrid& polar, const PointCloud& returns, const Positio
     ground_of[i] = static_cast<float>(g_p);
     const double h = p.z() - g_p;
     if (h >= o.height_min_m && h <= o.height_max_m) {
+      const auto t = static_cast<float>(std::sqrt(dx * dx + dy * dy));
       float& f = own[a];
-      f = std::min(f, static_cast<float>(std::sqrt(dx * dx + dy * dy)));
+      f = std::min(f, t);
+      if (through && t > 1e-3F) {
+        const int b = std::min(static_cast<int>(t * polar.inv_res), n_r - 1);
+        float& e = slope_of[static_cast<std::size_t>(b) * static_cast<std::size_t>(n_az) +
+                            static_cast<std::size_t>(a)];
+        e = std::max(e, static_cast<float>((p.z() - sensor.z()) / t));
+      }
     }
   }
   first_obstacle_m.resize(own_bins.size());
@@ -473,6 +500,52 @@ void binReturns(const PolarGrid& polar, const PointCloud& returns, const Positio
     const int hi = a == n_az - 1 ? 0 : a + 1;
     first_obstacle_m[static_cast<std::size_t>(a)] = std::min({own[lo], own[a], own[hi]});
   }
+  if (!through) {
+    return;
+  }
+  // Per azimuth bin: the steepest obstacle return up to each radial bin, so "did the beam pass
+  // below an obstacle return before radius t" is one lookup, and where first, a binary search
+  // along the radius. Radius-major, like the marks: the running maximum vectorises across the
+  // azimuth bins. The beam's own bin only: the upper beams of one firing hit the roof its lower
+  // beams pass under; a neighbouring bin holds other firings, and at every building corner some
+  // of those pass beside the wall its own beams hit.
+  const auto n_az_s = static_cast<std::size_t>(n_az);
+  for (int b = 1; b < n_r; ++b) {
+    float* e = &slope_of[static_cast<std::size_t>(b) * n_az_s];
+    const float* prev = e - n_az_s;
+    for (std::size_t a = 0; a < n_az_s; ++a) {
+      e[a] = std::max(e[a], prev[a]);
+    }
+  }
+}
+
+/// The horizontal distance [m] at which a beam of azimuth bin az with elevation slope
+/// `slope` (dz / dt) first passed below an obstacle return (the near edge of that return's
+/// radial bin), looking no further than radial bin b_max; +inf if it did not.
+double throughDistance(const PolarGrid& polar, const float* max_slope, int az, double slope,
+                       int b_max) {
+  if (b_max < 0) {
+    return std::numeric_limits<double>::infinity();
+  }
+  const auto n_az = static_cast<std::size_t>(polar.n_az);
+  const float* col = max_slope + static_cast<std::size_t>(az);
+  b_max = std::min(b_max, polar.n_r - 1);
+  const auto s = static_cast<float>(slope);
+  if (!(col[static_cast<std::size_t>(b_max) * n_az] > s)) {
+    return std::numeric_limits<double>::infinity();
+  }
+  // Non-decreasing along the radius: the first bin above s, by bisection.
+  int lo = 0;  // col[hi * n_az] > s holds throughout
+  int hi = b_max;
+  while (lo < hi) {
+    const int mid = (lo + hi) / 2;
+    if (col[static_cast<std::size_t>(mid) * n_az] > s) {
+      hi = mid;
+    } else {
+      lo = mid + 1;
+    }
+  }
+  return static_cast<double>(lo) * polar.res;
 }
 
 /// One beam in one plane of the difference arrays: marks the radial bins of azimuth az where the
@@ -514,6 +587,51 @@ void binReturns(const PolarGrid& polar, const PointCloud& returns, const Positio
   --m[static_cast<std::size_t>(b1 + 1) * n_az + static_cast<std::size_t>(az)];
 }
 
+/// The lowest ground [m] along each azimuth bin's ray, from the sensor out to each radius. The
+/// ground between a beam's ends is unknown where the beam passed over something (behind a parked
+/// car it is inherited from the road in front, and a sidewalk or a gutter may lie in between):
+/// the lowest ground the ray crosses is the estimate that claims the least. Sampled once per
+/// ground cell along rays one ground cell apart at max range (the ground grid is coarser than the
+/// raster), every `bins_per_ray` azimuth bins; a bin takes the lower of the two rays around it.
+struct RayGroundMin {
+  double inv_step = 0.0;
+  int n_steps = 0;
+  int bins_per_ray = 1;
+  int n_rays = 0;
+  std::vector<float> min_z_m;  ///< ray-major: ray c, step i at c * n_steps + i
+  [[nodiscard]] float at(int az, double r) const {
+    const int i = std::min(static_cast<int>(r * inv_step), n_steps - 1);
+    const int c0 = az / bins_per_ray;
+    const int c1 = c0 + 1 == n_rays ? 0 : c0 + 1;
+    const auto n = static_cast<std::size_t>(n_steps);
+    return std::min(min_z_m[static_cast<std::size_t>(c0) * n + static_cast<std::size_t>(i)],
+                    min_z_m[static_cast<std::size_t>(c1) * n + static_cast<std::size_t>(i)]);
+  }
+};
+
+void rayGroundMin(const PolarGrid& polar, const Position3d& sensor, const GroundLookup& ground,
+                  double max_range_m, RayGroundMin& out) {
+  const double step = std::max(polar.res, ground.grid.geometry.resolution_m);
+  out.inv_step = 1.0 / step;
+  out.n_steps = static_cast<int>(std::ceil(max_range_m / step)) + 1;
+  out.bins_per_ray = std::max(1, static_cast<int>(step / polar.res));
+  out.n_rays = (polar.n_az + out.bins_per_ray - 1) / out.bins_per_ray;
+  out.min_z_m.resize(static_cast<std::size_t>(out.n_rays) * static_cast<std::size_t>(out.n_steps));
+  float* z = out.min_z_m.data();
+  const auto under_sensor = static_cast<float>(ground.at(sensor.x(), sensor.y()));
+  for (int c = 0; c < out.n_rays; ++c) {
+    // The ray along the centre direction of azimuth bin c * bins_per_ray.
+    const double theta = (c * out.bins_per_ray + 0.5) / polar.az_scale - std::numbers::pi;
+    const double ux = step * std::cos(theta);
+    const double uy = step * std::sin(theta);
+    float run = under_sensor;
+    for (int i = 0; i < out.n_steps; ++i, ++z) {
+      run = std::min(run, static_cast<float>(ground.at(sensor.x() + i * ux, sensor.y() + i * uy)));
+      *z = run;
+    }
+  }
+}
+
 /// Per return and target height: the return's cell is VISIBLE in out[k] if the beam ended below
 /// the target's top, and the radial bins of its azimuth where the beam was below the target's
 /// top (behind the first obstacle return: below the top minus behind_obstacle_margin_m) get a
@@ -522,10 +640,12 @@ void markBeams(const GridGeometry& g, const PolarGrid& polar, const PointCloud& 
                const Position3d& sensor, const GroundLookup& ground,
                const std::vector<double>& heights_m, const VisibilityOptions& o,
                const ReturnBins& rb, const std::vector<float>& first_obstacle_m,
+               const std::vector<float>& through_slope, const RayGroundMin& ray_ground,
                std::vector<std::int32_t>& marks, std::vector<VisibilityGrid>& out) {
   const std::size_t n_h = heights_m.size();
   const double max_r2 = polar.max_r2;
   const double margin = o.behind_obstacle_margin_m;
+  const double shadow_m = o.through_obstacle_shadow_m;
   const double g_s = ground.at(sensor.x(), sensor.y());  // [m] ground under the sensor
   const std::int32_t* az_of = rb.az.data();
   const float* ground_of = rb.ground_z_m.data();
@@ -541,10 +661,11 @@ void markBeams(const GridGeometry& g, const PolarGrid& polar, const PointCloud& 
     const double r = std::sqrt(r2);
     const double g_p = ground_of[i];
     // The ground between the sensor and the return is unknown where the beam passed over
-    // something: take the lower of the two ends as the ground under the whole beam (a lower ground
-    // makes the beam higher above it, so less is claimed seen; a ramp up to the return would
-    // otherwise let a beam over a car count as low behind it).
-    const double g_lo = std::min(g_s, g_p);
+    // something: take the lowest ground of the two ends and the ray between as the ground under
+    // the whole beam (a lower ground makes the beam higher above it, so less is claimed seen; a
+    // ramp up to the return, or a sidewalk behind a parked car, would otherwise let a beam over
+    // the car count as low behind it).
+    const double g_lo = std::min({g_s, g_p, static_cast<double>(ray_ground.at(az_of[i], r))});
     const double h_s = sensor.z() - g_lo;
     const double h_p = p.z() - g_lo;
     const double h_end = p.z() - g_p;  // the return above its own ground
@@ -557,6 +678,12 @@ void markBeams(const GridGeometry& g, const PolarGrid& polar, const PointCloud& 
     // through) an obstacle, not just onto its surface.
     const double t_obs = first_obstacle[az];
     const bool past_obstacle = margin > 0.0 && t_obs < r - 2.0 * polar.res;
+    // Under or through an obstacle: no evidence for shadow_m past it (the end cell aside).
+    const double t_through =
+        shadow_m > 0.0 ? throughDistance(polar, through_slope.data(), az, (p.z() - sensor.z()) / r,
+                                         static_cast<int>(r * polar.inv_res) - 2)
+                       : std::numeric_limits<double>::infinity();
+    const double t_resume = t_through + shadow_m;
     for (std::size_t k = 0; k < n_h; ++k) {
       const double hh = heights_m[k];
       // The beam ended below the target's top in this cell (on the ground, or on something a
@@ -567,9 +694,16 @@ void markBeams(const GridGeometry& g, const PolarGrid& polar, const PointCloud& 
       std::int32_t* m = &marks[k * polar.plane];
       if (past_obstacle) {
         markBelow(polar, m, az, r, h_s, h_p, hh, 0.0, t_obs, o.max_range_m);
-        markBelow(polar, m, az, r, h_s, h_p, hh - margin, t_obs, r, o.max_range_m);
+        markBelow(polar, m, az, r, h_s, h_p, hh - margin, t_obs, std::min(r, t_through),
+                  o.max_range_m);
+        if (t_resume < r) {
+          markBelow(polar, m, az, r, h_s, h_p, hh - margin, t_resume, r, o.max_range_m);
+        }
       } else {
-        markBelow(polar, m, az, r, h_s, h_p, hh, 0.0, r, o.max_range_m);
+        markBelow(polar, m, az, r, h_s, h_p, hh, 0.0, std::min(r, t_through), o.max_range_m);
+        if (t_resume < r) {
+          markBelow(polar, m, az, r, h_s, h_p, hh, t_resume, r, o.max_range_m);
+        }
       }
     }
   }
@@ -663,8 +797,12 @@ std::vector<VisibilityGrid> evidenceRasters(const GridGeometry& g, const PointCl
   const GroundLookup ground{ground_elevation, fallback_ground_z_m};
   thread_local ReturnBins rb;
   thread_local std::vector<float> first_obstacle_m;
-  binReturns(polar, returns, sensor, ground, o, rb, first_obstacle_m);
-  markBeams(g, polar, returns, sensor, ground, heights_m, o, rb, first_obstacle_m, marks, out);
+  thread_local std::vector<float> through_slope;
+  binReturns(polar, returns, sensor, ground, o, rb, first_obstacle_m, through_slope);
+  thread_local RayGroundMin ray_ground;
+  rayGroundMin(polar, sensor, ground, o.max_range_m, ray_ground);
+  markBeams(g, polar, returns, sensor, ground, heights_m, o, rb, first_obstacle_m, through_slope,
+            ray_ground, marks, out);
   thread_local std::vector<std::uint8_t> flags;
   polarFlags(polar, n_h, marks, flags);
   readBack(g, polar, sensor, flags, out);
@@ -675,7 +813,9 @@ std::vector<VisibilityGrid> evidenceRasters(const GridGeometry& g, const PointCl
   return out;
 }
 
-void overlayFootprint(const std::vector<std::uint8_t>& fp, std::vector<VisibilityGrid>& rasters) {
+void overlayFootprint(const std::vector<std::uint8_t>& obstacle_footprint,
+                      std::vector<VisibilityGrid>& rasters) {
+  const std::vector<std::uint8_t>& fp = obstacle_footprint;
   for (VisibilityGrid& v : rasters) {
     if (fp.size() != v.cells.size()) {
       throw InvalidArgument("overlayFootprint: footprint has " + std::to_string(fp.size()) +
@@ -690,15 +830,18 @@ void overlayFootprint(const std::vector<std::uint8_t>& fp, std::vector<Visibilit
 }
 
 std::vector<VisibilityGrid> evidenceVisibility(
-    const GridGeometry& g, const std::vector<std::uint8_t>& fp, const PointCloud& returns,
-    const Position3d& sensor, const FloatGrid& ground_elevation, double fallback_ground_z_m,
-    const std::vector<double>& heights_m, const VisibilityOptions& o) {
+    const GridGeometry& geometry, const std::vector<std::uint8_t>& obstacle_footprint,
+    const PointCloud& returns_map, const Position3d& sensor_map, const FloatGrid& ground_elevation,
+    double fallback_ground_z_m, const std::vector<double>& target_heights_m,
+    const VisibilityOptions& options) {
+  const GridGeometry& g = geometry;
+  const std::vector<std::uint8_t>& fp = obstacle_footprint;
   if (fp.size() != g.cellCount()) {
     throw InvalidArgument("evidenceVisibility: footprint has " + std::to_string(fp.size()) +
                           " cells, geometry " + std::to_string(g.cellCount()));
   }
-  std::vector<VisibilityGrid> out =
-      evidenceRasters(g, returns, sensor, ground_elevation, fallback_ground_z_m, heights_m, o);
+  std::vector<VisibilityGrid> out = evidenceRasters(g, returns_map, sensor_map, ground_elevation,
+                                                    fallback_ground_z_m, target_heights_m, options);
   overlayFootprint(fp, out);
   return out;
 }

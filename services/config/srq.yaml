@@ -40,6 +40,7 @@ mapping:
     pedestrian_height_m: 1.0         # [m] pedestrian target height above ground (a child): VISIBLE where a beam passed below it
     vehicle_height_m: 1.2            # [m] vehicle target height above ground (a low car): the dynamic PVS' raster
     behind_obstacle_margin_m: 0.2    # [m] behind an obstacle return a beam counts only this far below the target's top
+    through_obstacle_shadow_m: 5.0   # [m] a beam that passed under or through an obstacle is no evidence this far past it (0 = off)
     degenerate_min_points: 1000      # [points] fewer returns in range: degenerate scan, all OCCLUDED
     degenerate_min_azimuth_coverage: 0.5  # [-] returns in fewer azimuth bins than this fraction: degenerate
     min_occluder_area_m2: 0.08       # [m^2] smaller obstacle components are speckle (removed)

@@ -61,8 +61,8 @@ void readMappingOptions(Section& sec, mapping::MappingOptions& out) {
     mapping::VisibilityOptions& o = out.visibility;
     SRQ_SECTION_GET(s, o, size_x_m, size_y_m, resolution_m, height_min_m, height_max_m, max_range_m,
                     pedestrian_height_m, vehicle_height_m, behind_obstacle_margin_m,
-                    degenerate_min_points, degenerate_min_azimuth_coverage, min_occluder_area_m2,
-                    closing_radius_cells);
+                    through_obstacle_shadow_m, degenerate_min_points,
+                    degenerate_min_azimuth_coverage, min_occluder_area_m2, closing_radius_cells);
     s.finishValid(o);
   }
   sec.finishValid(out);  // the rules across its subsections

@@ -66,6 +66,8 @@ TEST(ConfigMapping, BadKeysAndValuesAreConfigErrors) {
                     "pedestrian_height_m and vehicle_height_m");
   expectConfigError("mapping:\n  visibility:\n    behind_obstacle_margin_m: -0.1\n",
                     "mapping.visibility.behind_obstacle_margin_m");
+  expectConfigError("mapping:\n  visibility:\n    through_obstacle_shadow_m: -1\n",
+                    "mapping.visibility.through_obstacle_shadow_m: must be >= 0");
   expectConfigError("mapping:\n  preprocess:\n    min_range_m: 60.0\n",
                     "mapping.preprocess.min_range_m: and max_range_m need 0 <= min_range_m");
   // A rule across subsections names the field with its subsection.

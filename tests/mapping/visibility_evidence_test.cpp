@@ -5,7 +5,8 @@
 //    there, so anything standing in the cell would have been hit);
 //  * shadows stay: behind annotated Argoverse 2 vehicles (>= 1.4 m tall, >= 20 points, 5-35 m
 //    away) the cells 1-4 m behind the far face, inside the central 70 % of the angular width, are
-//    not VISIBLE (median vehicle >= 0.95; near vehicles fall short, see the test);
+//    not VISIBLE (median vehicle >= 0.95, 22 of 30 vehicle-sweeps; some near vehicles fall
+//    short, see the test);
 //  * no evidence is no visibility: 3-point and empty clouds give only the sensor's cell.
 #include <gtest/gtest.h>
 
@@ -295,16 +296,23 @@ TEST_F(Av2Evidence, ShadowsBehindAnnotatedVehiclesStay) {
   std::sort(fractions.begin(), fractions.end());
   std::printf("shadow cells not visible: %zu / %zu, median vehicle %.3f\n", all_hidden, all_cells,
               fractions[fractions.size() / 2]);
-  // Measured (behind_obstacle_margin_m 0.2): 20 of the 30 vehicle-sweeps reach 0.95, every one
-  // from 22 m on, the median 0.994, all cells 0.853. Near vehicles (6-13 m) keep 0.70-0.89: beams
-  // that graze over their roofs or pass through their windows come down below 0.8 m within 1-4 m
-  // behind them (docs/visibility.md, "Known gaps"). One annotation (a409f36b, 7.7 m, both
+  // Measured (behind_obstacle_margin_m 0.2, through_obstacle_shadow_m 5 m): 22 of the 30
+  // vehicle-sweeps reach 0.95, every one from 22 m on and two of the four 6-13 m away, the median
+  // 1.000, all cells 0.898. Below 0.95 (docs/visibility.md, "Known gaps"): a car seen side-on 6 m
+  // away (385b295b, 0.76 / 0.79), whose hood and trunk are 1.0-1.3 m high, so the beams over them
+  // pass 0.5-0.8 m above the ground 1-4 m behind (a child there would be hit); a car passing at
+  // 8 m/s (d5bc0f50, 0.85 / 0.91), which moved during the sweep; a car 12.6 m away (3845efed, 0.85
+  // / 0.86) whose box reaches 3 deg beyond its returns. One annotation (a409f36b, 7.7 m, both
   // sweeps) has no return on the lidar's side of its centre: its nearer half holds ground returns
   // and the cells behind it are open road the lidar saw, so it is no shadow case.
+  const auto reached = static_cast<std::size_t>(
+      std::count_if(fractions.begin(), fractions.end(), [](double f) { return f >= 0.95; }));
+  std::printf("vehicle-sweeps with >= 0.95 not visible: %zu / %zu\n", reached, fractions.size());
+  EXPECT_GE(reached, 22U);
   EXPECT_GE(fractions[fractions.size() / 2], 0.95);
-  EXPECT_GE(static_cast<double>(all_hidden) / static_cast<double>(all_cells), 0.83);
+  EXPECT_GE(static_cast<double>(all_hidden) / static_cast<double>(all_cells), 0.89);
   EXPECT_LE(mismatched.size(), 1U);
-  EXPECT_GE(worst_matched, 0.65);
+  EXPECT_GE(worst_matched, 0.75);
 }
 
 TEST(VisibilityEvidence, NearEmptyAndEmptyScansShowOnlyTheSensorCell) {

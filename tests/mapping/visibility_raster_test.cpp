@@ -192,8 +192,8 @@ TEST(EvidenceVisibility, LowObstaclesDoNotHideTallerTargets) {
 }
 
 TEST(EvidenceVisibility, BehindAnObstacleTheMarginApplies) {
-  // A car's side hit at 1.2 m, 5 m out (x = 25.5), and a beam that passed over its roof (through
-  // a window, in the scan) to the ground at x = 32.5, 12 m out. Below H = 1 m from
+  // A car's hood hit at 1.0 m, 5 m out (x = 25.5), and a beam that passed over it (at
+  // 2 - 2 * 5 / 12 = 1.17 m) to the ground at x = 32.5, 12 m out. Below H = 1 m from
   // t0 = 12 * (2 - 1) / 2 = 6 m, i.e. right behind the car (cells 26..32), but behind the car's
   // return only below 0.8 m: from t0 = 12 * 1.2 / 2 = 7.2 m (cells 28..32). The ground return's
   // own cell is seen either way (the beam ended on the ground there). A return one cell before
@@ -201,7 +201,7 @@ TEST(EvidenceVisibility, BehindAnObstacleTheMarginApplies) {
   // the car's return keeps its whole interval (t0 = 6 * (2 - 1) / 2 = 3 m: cells 23..26).
   Beams b;
   b.fp[b.g.linearIndex({25, 20})] = 1;
-  const auto v = b.run({Point3f(25.5F, 20.5F, 1.2F), Point3f(32.5F, 20.5F, 0.0F)}, {1.0});
+  const auto v = b.run({Point3f(25.5F, 20.5F, 1.0F), Point3f(32.5F, 20.5F, 0.0F)}, {1.0});
   for (int x = 26; x <= 32; ++x) {
     EXPECT_EQ(v[0].at({x, 20}), x >= 28 ? CellState::kVisible : CellState::kOccluded) << x;
   }
@@ -216,6 +216,57 @@ TEST(EvidenceVisibility, BehindAnObstacleTheMarginApplies) {
   Beams bad;
   bad.o.behind_obstacle_margin_m = 1.0;
   EXPECT_THROW(bad.run({}, {1.0}), InvalidArgument);
+}
+
+TEST(EvidenceVisibility, UnderOrThroughAnObstacleTheBeamIsNoEvidenceForAWhile) {
+  // A car's roof hit at 1.5 m, 5 m out (x = 25.5), and a beam below it there (at
+  // 2 - 2 * 5 / 12 = 1.17 m: through the car's windows) to the ground at x = 32.5, 12 m out.
+  // Past the roof's radial bin (from 5 m) the beam is no evidence for through_obstacle_shadow_m
+  // (5 m): it counts again from 10 m, below 0.8 m (the margin, from 7.2 m): cells 30..32. With
+  // the rule off it counts from 7.2 m (cells 28..32), as a beam over the car would.
+  for (const double shadow_m : {5.0, 0.0}) {
+    Beams b;
+    b.o.through_obstacle_shadow_m = shadow_m;
+    b.fp[b.g.linearIndex({25, 20})] = 1;
+    const auto v = b.run({Point3f(25.5F, 20.5F, 1.5F), Point3f(32.5F, 20.5F, 0.0F)}, {1.0});
+    const int first_seen = shadow_m > 0.0 ? 30 : 28;
+    for (int x = 26; x <= 32; ++x) {
+      EXPECT_EQ(v[0].at({x, 20}), x >= first_seen ? CellState::kVisible : CellState::kOccluded)
+          << x << " shadow " << shadow_m;
+    }
+  }
+  // The ground return's own cell stays seen however short the beam's resumed part: to the
+  // ground at x = 28.5 (8 m), suspended from 5 m to 10 m, so only its end cell.
+  Beams c;
+  c.fp[c.g.linearIndex({25, 20})] = 1;
+  const auto w = c.run({Point3f(25.5F, 20.5F, 1.5F), Point3f(28.5F, 20.5F, 0.0F)}, {1.0});
+  EXPECT_EQ(w[0].at({28, 20}), CellState::kVisible);
+  for (int x = 26; x <= 27; ++x) {
+    EXPECT_EQ(w[0].at({x, 20}), CellState::kOccluded) << x;
+  }
+  Beams bad;
+  bad.o.through_obstacle_shadow_m = -1.0;
+  EXPECT_THROW(bad.run({}, {1.0}), InvalidArgument);
+}
+
+TEST(EvidenceVisibility, TheLowestGroundAlongTheBeamCounts) {
+  // Flat ground at 0 but a 0.5 m dip in the cell x = 25 (a gutter, or the road behind a parked
+  // car seen from a sidewalk). A ground return 10 m out (x = 30.5) whose beam crosses the dip:
+  // its height is taken above -0.5 m (h_s = 2.5, h_p = 0.5), so below H = 1 m only from
+  // t0 = 10 * 1.5 / 2 = 7.5 m (cells 28..30) instead of from 5 m (cells 25..30). A ground return
+  // 3 m out (x = 23.5), short of the dip, keeps its interval: from 1.5 m (cells 22..23).
+  Beams b;
+  b.ground.at({25, 20}) = -0.5F;
+  const auto v = b.run({Point3f(30.5F, 20.5F, 0.0F)}, {1.0});
+  for (int x = 21; x <= 30; ++x) {
+    EXPECT_EQ(v[0].at({x, 20}), x >= 28 ? CellState::kVisible : CellState::kOccluded) << x;
+  }
+  Beams s;
+  s.ground.at({25, 20}) = -0.5F;
+  const auto w = s.run({Point3f(23.5F, 20.5F, 0.0F)}, {1.0});
+  EXPECT_EQ(w[0].at({21, 20}), CellState::kOccluded);
+  EXPECT_EQ(w[0].at({22, 20}), CellState::kVisible);
+  EXPECT_EQ(w[0].at({23, 20}), CellState::kVisible);
 }
 
 TEST(EvidenceVisibility, ReturnsAboveTheTargetGiveNoEvidence) {

@@ -83,6 +83,7 @@ TEST(Config, ShippedFileLoadsAndEqualsTheDefaults) {
   SRQ_SAME(mapping.visibility.pedestrian_height_m);
   SRQ_SAME(mapping.visibility.vehicle_height_m);
   SRQ_SAME(mapping.visibility.behind_obstacle_margin_m);
+  SRQ_SAME(mapping.visibility.through_obstacle_shadow_m);
   SRQ_SAME(mapping.visibility.degenerate_min_points);
   SRQ_SAME(mapping.visibility.degenerate_min_azimuth_coverage);
   SRQ_SAME(mapping.visibility.min_occluder_area_m2);

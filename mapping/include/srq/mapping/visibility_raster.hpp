@@ -68,6 +68,14 @@ struct VisibilityOptions : Validatable<VisibilityOptions> {
   /// a beam claimed 3 cm under a child's head behind a parked car proves little. 0.2 m = the
   /// tolerance of the ground estimate (preprocess ground_height_threshold_m). 0 = off.
   double behind_obstacle_margin_m = 0.2;
+  /// [m] a beam that passed *below* an obstacle return nearer to the sensor in its azimuth bin
+  /// (at least two cells before its end: under or through an object, e.g. a car's windows, the
+  /// gap under its body or under a trailer) is no evidence for this distance past that return;
+  /// the cell it ends in still is. The cells right behind a parked car are where a pedestrian
+  /// steps out from, and the beams that reach them through glass or under the body are few and
+  /// refracted or grazing. Beams over an obstacle (a hedge, a car's hood) are not affected.
+  /// 5 m: the length of a car plus the 1-4 m behind it. 0 = off.
+  double through_obstacle_shadow_m = 5.0;
   /// [points] a scan with fewer returns than this in range (after the ego box) is degenerate
   /// (blocked or failing lidar): every cell but the sensor's own stays OCCLUDED.
   int degenerate_min_points = 1000;
@@ -104,15 +112,16 @@ VisibilityGrid computeVisibility(const GridGeometry& geometry,
 /// near the sensor a voxel grid would merge beams that each give evidence), ego body removed;
 /// returns beyond max_range_m count for the part of their beam within it. Heights above ground come
 /// from `ground_elevation` (fallback_ground_z_m where that is empty); the ground under a beam is
-/// taken as the lower of the ground under the sensor and under the return (unknown in between:
-/// the lower ground claims less), so the beam's height above it is linear and the part below H
-/// is one interval (behind the first obstacle return in its azimuth, below
-/// H - behind_obstacle_margin_m: at most two intervals), marked in a polar grid (azimuth bins of
-/// one cell at max_range_m, radial bins of one cell) and read back at the cell centres. An azimuth
-/// bin without evidence between two bins with evidence at the same range is filled: the two beams
-/// are less than a cell apart at max_range_m, narrower than any target. Footprint cells are
-/// OCCUPIED; the sensor's cell is VISIBLE unless it is a footprint cell; cells farther than
-/// max_range_m are OCCLUDED. An empty cloud gives only the sensor's cell.
+/// taken as the lowest of the ground under the sensor, under the return and along the ray between
+/// (unknown where the beam passed over something: the lower ground claims less), so the beam's
+/// height above it is linear and the part below H is one interval (behind the first obstacle
+/// return in its azimuth, below H - behind_obstacle_margin_m; none for
+/// through_obstacle_shadow_m past an obstacle it passed under: at most three intervals), marked
+/// in a polar grid (azimuth bins of one cell at max_range_m, radial bins of one cell) and read
+/// back at the cell centres. An azimuth bin without evidence between two bins with evidence at the
+/// same range is filled: the two beams are less than a cell apart at max_range_m, narrower than any
+/// target. Footprint cells are OCCUPIED; the sensor's cell is VISIBLE unless it is a footprint
+/// cell; cells farther than max_range_m are OCCLUDED. An empty cloud gives only the sensor's cell.
 /// @throws InvalidArgument as computeVisibility(), or if a target height is not > 0 or more than
 ///         8 heights are given
 std::vector<VisibilityGrid> evidenceVisibility(
