@@ -8,6 +8,7 @@
 #include <memory>
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
+#include <utility>
 
 #include "srq/base/errors.hpp"
 #include "srq/mapping/codecs.hpp"
@@ -50,7 +51,7 @@ bool sameGeometry(const GridGeometry& a, const GridGeometry& b) {
 
 class Canvas {
  public:
-  Canvas(const GridGeometry& g, int ppc, int title_h) : g_(g), k_(ppc), title_h_(title_h) {}
+  Canvas(GridGeometry g, int ppc, int title_h) : g_(std::move(g)), k_(ppc), title_h_(title_h) {}
   cv::Point2d pxd(const Position2d& p) const {
     const double cx = (p.x() - g_.origin_m.x()) / g_.resolution_m * k_;
     const double cy = title_h_ + (g_.height - (p.y() - g_.origin_m.y()) / g_.resolution_m) * k_;
@@ -893,7 +894,9 @@ void HeatmapVideo::write(const RgbImage& image) {
       image.rgb.size() != static_cast<std::size_t>(image.width) * image.height * 3) {
     throw IoError(path_ + ": cannot add an empty or inconsistent image to the video");
   }
-  cv::Mat rgb(image.height, image.width, CV_8UC3, const_cast<std::uint8_t*>(image.rgb.data()));
+  // cv::Mat has no constructor over const data; rgb is only read (cvtColor's source).
+  cv::Mat rgb(image.height, image.width, CV_8UC3,
+              const_cast<std::uint8_t*>(image.rgb.data()));  // NOLINT(*-const-cast)
   cv::Mat bgr;
   cv::cvtColor(rgb, bgr, cv::COLOR_RGB2BGR);
   if (!impl_->writer) {

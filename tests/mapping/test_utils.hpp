@@ -110,7 +110,7 @@ inline std::vector<Eigen::Vector2d> footprintCorners(const SimBox& b) {
   const double hy = 0.5 * b.size_m.y();
   std::vector<Eigen::Vector2d> c;
   for (const auto& [sx, sy] : {std::pair{-1, -1}, {1, -1}, {1, 1}, {-1, 1}}) {
-    c.push_back(b.center_m.head<2>() + r * Eigen::Vector2d(sx * hx, sy * hy));
+    c.emplace_back(b.center_m.head<2>() + r * Eigen::Vector2d(sx * hx, sy * hy));
   }
   return c;
 }

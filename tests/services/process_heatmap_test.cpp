@@ -14,6 +14,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -32,9 +33,9 @@ namespace srq::services {
 namespace {
 
 std::string fmtSpeed(double v_mps) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.1f m/s", v_mps);
-  return buf;
+  std::array<char, 32> buf{};
+  std::snprintf(buf.data(), buf.size(), "%.1f m/s", v_mps);
+  return buf.data();
 }
 
 /// Frame 0 of the bundled sample through the whole chain, once for all tests.
@@ -165,8 +166,11 @@ TEST(ProcessHeatmap, PixelsDifferFromTheBackgroundExactlyWhereRiskIsPositive) {
 
   const double T = r.layout.threshold;
   ASSERT_GT(T, r.options.risk_min_visible);
-  std::size_t raster_pixels = 0, risk_pixels = 0, overlay_pixels = 0;
-  std::size_t differ_without_risk = 0, same_with_risk = 0;
+  std::size_t raster_pixels = 0;
+  std::size_t risk_pixels = 0;
+  std::size_t overlay_pixels = 0;
+  std::size_t differ_without_risk = 0;
+  std::size_t same_with_risk = 0;
   for (int py = title; py < r.with_risk.height; ++py) {
     for (int px = 0; px < g.width * k; ++px) {
       if (2 * pixelDiff(r.all_visible, r.all_occupied, px, py) < full_diff) {
@@ -255,11 +259,12 @@ TEST(ProcessHeatmap, ThreeStatesReadUnderAnyRisk) {
     FloatGrid uniform = FloatGrid::zeros(g);
     std::fill(uniform.values.begin(), uniform.values.end(), static_cast<float>(level));
     uniform.values.front() = static_cast<float>(top);
-    std::map<CellState, Rgb> plain, stripe;
+    std::map<CellState, Rgb> plain;
+    std::map<CellState, Rgb> stripe;
     for (const CellState st : {CellState::kVisible, CellState::kOccluded, CellState::kOccupied}) {
       const RgbImage img = s.render(VisibilityGrid::filled(g, st), uniform);
       // A raster pixel far from everything: the most common plain and stripe colours.
-      std::map<std::tuple<int, int, int>, std::size_t> counts[2];
+      std::array<std::map<std::tuple<int, int, int>, std::size_t>, 2> counts;
       for (int py = r.layout.map.y; py < r.layout.map.y + r.layout.map.height; ++py) {
         for (int px = 0; px < r.layout.map.width; ++px) {
           if (raster[static_cast<std::size_t>(py) * img.width + px]) {
