@@ -55,6 +55,12 @@ void laneSpans(const Lane& lane, const GridGeometry& g, std::vector<Span>& out) 
     const double ay = (pts[k].y() - g.origin_m.y()) * inv;
     const double dx = (pts[k + 1].x() - g.origin_m.x()) * inv - ax;
     const double dy = (pts[k + 1].y() - g.origin_m.y()) * inv - ay;
+    if (std::max(ax, ax + dx) < 0.0 || std::min(ax, ax + dx) >= g.width ||
+        std::max(ay, ay + dy) < 0.0 || std::min(ay, ay + dy) >= g.height) {
+      // Wholly off the raster: one outside span, as the cell walk would merge its steps into.
+      emit(-1, -1, vs[k], vs[k] + len);
+      continue;
+    }
     int ix = static_cast<int>(std::floor(ax));
     int iy = static_cast<int>(std::floor(ay));
     const int step_x = dx > 0.0 ? 1 : -1;

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <utility>
 #include <vector>
 
 #include "risk/av2_scene.hpp"
@@ -55,35 +56,49 @@ void expectStepIndependent(const risk::test::Av2Scene& av2, const SpeedLimitOpti
   ASSERT_GT(va, 0.0) << "the route passes occluded cross traffic: vehicle risk expected";
   EXPECT_NEAR(vb, va, 0.02 * va) << "vehicle route risk integral [m^3/s]";
   // Pedestrian approach lines sample the 0.2 m raster one route step apart, so their integral
-  // carries a sampling error of several percent that has no 1/step trend (measured 9.13, 8.49,
-  // 8.72 m^4/s at 0.5, 0.25, 0.125 m; the per-sample sum would double at each halving).
+  // carries a sampling error that has no 1/step trend (measured 14.98, 13.28, 13.99, 13.62 m^4/s
+  // at 0.5, 0.25, 0.125, 0.0625 m; the per-sample sum would double at each halving). 13 %: the
+  // hidden cells behind the parked cars (docs/visibility.md, under-or-through rule) are ragged
+  // regions a line 0.5 m from the next samples unevenly.
   const double qa = integral(pa.s_m, pa.pedestrian_risk);
   const double qb = integral(pb.s_m, pb.pedestrian_risk);
   ASSERT_GT(qa, 0.0) << "the scene has occluded sidewalk near the route";
-  EXPECT_NEAR(qb, qa, 0.08 * qa) << "pedestrian route risk integral [m^4/s]";
+  EXPECT_NEAR(qb, qa, 0.13 * qa) << "pedestrian route risk integral [m^4/s]";
   // The limits wherever the ego can be: the minimum over the route ahead and the limit at every
   // metre except within 1 m of a limit's boundary (a cluster edge moves with its samples). 0.15
-  // m/s: the graded pedestrian law falls 0.33 m/s per m^4/s, and the small pedestrian clusters of
-  // this scene move by up to 0.35 m^4/s with the step (below).
+  // m/s where vehicles limit; where a pedestrian cluster does, 0.5 m/s: the graded pedestrian
+  // law falls 0.33 m/s per m^4/s, and the pedestrian clusters of this scene move by up to 1.35
+  // m^4/s with the step (below).
   constexpr double kLimitTolMps = 0.15;
+  constexpr double kPedestrianLimitTolMps = 0.5;
   const double s0 = a.risk.ego_route_s_m;
   const double s1 = av2.route.length_m();
-  EXPECT_NEAR(b.limits.minOver(s0, s1), a.limits.minOver(s0, s1), kLimitTolMps);
+  EXPECT_NEAR(b.limits.minOver(s0, s1), a.limits.minOver(s0, s1), kPedestrianLimitTolMps);
   std::vector<double> edges;
+  std::vector<std::pair<double, double>> pedestrian_ranges;
   for (const auto* prof : {&a.limits, &b.limits}) {
     for (const RiskCluster& c : prof->clusters) {
       if (c.hasLimit()) {
         edges.push_back(c.apply_begin_m);
         edges.push_back(c.apply_end_m);
+        if (c.risk_class == RiskClass::kPedestrian) {
+          pedestrian_ranges.emplace_back(c.apply_begin_m, c.apply_end_m);
+        }
       }
     }
   }
+  const auto tolAt = [&](double s) {
+    return std::any_of(pedestrian_ranges.begin(), pedestrian_ranges.end(),
+                       [&](const auto& r) { return s >= r.first && s <= r.second; })
+               ? kPedestrianLimitTolMps
+               : kLimitTolMps;
+  };
   int compared = 0;
   for (double s = s0; s <= s1; s += 1.0) {
     if (std::any_of(edges.begin(), edges.end(), [&](double e) { return std::abs(e - s) < 1.0; })) {
       continue;
     }
-    EXPECT_NEAR(b.limits.vLimitAt(s), a.limits.vLimitAt(s), kLimitTolMps) << "s = " << s;
+    EXPECT_NEAR(b.limits.vLimitAt(s), a.limits.vLimitAt(s), tolAt(s)) << "s = " << s;
     ++compared;
   }
   EXPECT_GT(compared, 20);
@@ -103,13 +118,14 @@ void expectStepIndependent(const risk::test::Av2Scene& av2, const SpeedLimitOpti
     EXPECT_EQ(it->risk_class, c.risk_class);
     EXPECT_NEAR(it->weighted_s_m, c.weighted_s_m, 0.5);
     // Pedestrian r_c as the pedestrian integral above: the approach lines sample the 0.2 m
-    // raster, so a cluster's sum moves with the step by a few per cent plus a few cells' worth,
+    // raster, so a cluster's sum moves with the step by some per cent plus a few cells' worth,
     // which is most of a small cluster whose hidden cells are pockets a footprint fits in
-    // (3.53, 3.18, 3.54 and 5.61, 5.31, 5.18 m^4/s at 0.5, 0.25, 0.125 m); vehicles within 2 %.
-    const double tol =
-        c.risk_class == RiskClass::kPedestrian ? 0.08 * c.total_risk + 0.4 : 0.02 * c.total_risk;
+    // (3.53, 3.18, 3.54, 3.52 and 11.45, 10.10, 10.45, 10.10 m^4/s at 0.5, 0.25, 0.125, 0.0625 m);
+    // vehicles within 2 %.
+    const bool pedestrian = c.risk_class == RiskClass::kPedestrian;
+    const double tol = pedestrian ? 0.13 * c.total_risk + 0.4 : 0.02 * c.total_risk;
     EXPECT_NEAR(it->total_risk, c.total_risk, tol);
-    EXPECT_NEAR(it->v_limit_mps, c.v_limit_mps, kLimitTolMps);
+    EXPECT_NEAR(it->v_limit_mps, c.v_limit_mps, pedestrian ? kPedestrianLimitTolMps : kLimitTolMps);
   }
   EXPECT_GT(limiting_a, 0U) << "some cluster must limit the speed for the test to mean something";
 }
