@@ -372,8 +372,11 @@ struct GroundLookup {
     const GridGeometry& g = grid.geometry;
     // Truncation instead of floor: the two differ only below 0, which the clamp maps to 0
     // either way, and the ~10^5 lookups per scan skip the rounding (BM_Raster 9.2 -> 8.7 ms).
-    const int i = std::clamp(static_cast<int>((x - g.origin_m.x()) * inv_res), 0, g.width - 1);
-    const int j = std::clamp(static_cast<int>((y - g.origin_m.y()) * inv_res), 0, g.height - 1);
+    // Clamped as doubles, then converted: a return far beyond the grid must not overflow int.
+    const auto i = static_cast<int>(
+        std::clamp((x - g.origin_m.x()) * inv_res, 0.0, static_cast<double>(g.width - 1)));
+    const auto j = static_cast<int>(
+        std::clamp((y - g.origin_m.y()) * inv_res, 0.0, static_cast<double>(g.height - 1)));
     return grid.values[static_cast<std::size_t>(j) * static_cast<std::size_t>(g.width) +
                        static_cast<std::size_t>(i)];
   }
@@ -487,7 +490,9 @@ void binReturns(const PolarGrid& polar, const PointCloud& returns, const Positio
       float& f = own[a];
       f = std::min(f, t);
       if (through && t > 1e-3F) {
-        const int b = std::min(static_cast<int>(t * polar.inv_res), n_r - 1);
+        // (Bounded before the conversion: returns beyond the range may lie any distance away.)
+        const int b = static_cast<int>(
+            std::min(t * static_cast<float>(polar.inv_res), static_cast<float>(n_r - 1)));
         float& e = slope_of[static_cast<std::size_t>(b) * static_cast<std::size_t>(n_az) +
                             static_cast<std::size_t>(a)];
         e = std::max(e, static_cast<float>((p.z() - sensor.z()) / t));
@@ -576,7 +581,9 @@ double throughDistance(const PolarGrid& polar, const float* max_slope, int az, d
   // the first one wholly below hb (never a cell the beam passed above it).
   const int n_r = polar.n_r;
   const int b0 = std::clamp(static_cast<int>(std::ceil(t0 * polar.inv_res - 1e-9)), 0, n_r - 1);
-  const int b1 = std::clamp(static_cast<int>(t1 * polar.inv_res), 0, n_r - 1);
+  // t1 may be a return far beyond the range: bounded before the conversion to int.
+  const int b1 = std::clamp(
+      static_cast<int>(std::min(t1 * polar.inv_res, static_cast<double>(n_r))), 0, n_r - 1);
   if (b1 < b0) {
     return;
   }
@@ -600,7 +607,7 @@ struct RayGroundMin {
   int n_rays = 0;
   std::vector<float> min_z_m;  ///< ray-major: ray c, step i at c * n_steps + i
   [[nodiscard]] float at(int az, double r) const {
-    const int i = std::min(static_cast<int>(r * inv_step), n_steps - 1);
+    const int i = static_cast<int>(std::min(r * inv_step, static_cast<double>(n_steps - 1)));
     const int c0 = az / bins_per_ray;
     const int c1 = c0 + 1 == n_rays ? 0 : c0 + 1;
     const auto n = static_cast<std::size_t>(n_steps);
@@ -680,9 +687,11 @@ void markBeams(const GridGeometry& g, const PolarGrid& polar, const PointCloud& 
     const bool past_obstacle = margin > 0.0 && t_obs < r - 2.0 * polar.res;
     // Under or through an obstacle: no evidence for shadow_m past it (the end cell aside).
     const double t_through =
-        shadow_m > 0.0 ? throughDistance(polar, through_slope.data(), az, (p.z() - sensor.z()) / r,
-                                         static_cast<int>(r * polar.inv_res) - 2)
-                       : std::numeric_limits<double>::infinity();
+        shadow_m > 0.0
+            ? throughDistance(
+                  polar, through_slope.data(), az, (p.z() - sensor.z()) / r,
+                  static_cast<int>(std::min(r * polar.inv_res, static_cast<double>(polar.n_r + 1))) - 2)
+            : std::numeric_limits<double>::infinity();
     const double t_resume = t_through + shadow_m;
     for (std::size_t k = 0; k < n_h; ++k) {
       const double hh = heights_m[k];

@@ -269,6 +269,24 @@ TEST(EvidenceVisibility, TheLowestGroundAlongTheBeamCounts) {
   EXPECT_EQ(w[0].at({23, 20}), CellState::kVisible);
 }
 
+TEST(EvidenceVisibility, ReturnsFarBeyondTheRangeAreBeamsThroughIt) {
+  // Returns beyond max_range_m are kept (their beams crossed the range), at any distance: 1e7 m
+  // and 1e30 m out (a spurious return), on the ground, must neither overflow a cell or bin
+  // index (the sanitizer build checks) nor claim more than their beams' part within the range.
+  // Both run along +x at 2 m, 1e-6 of a radian down: never below 1 m within 20 m, so only the
+  // sensor's cell; the 1e7 m one in the vehicle raster of H = 2.5 m (above the sensor) sees its
+  // whole row within the range.
+  Beams b;
+  b.o.max_range_m = 20.0;
+  const auto v = b.run({Point3f(1e7F, 20.5F, 0.0F), Point3f(1e30F, 20.5F, 0.0F),
+                        Point3f(-1e30F, -1e30F, 1e30F)},
+                       {1.0, 2.5});
+  EXPECT_EQ(v[0].count(CellState::kVisible), 1U);
+  for (int x = 21; x <= 40; ++x) {
+    EXPECT_EQ(v[1].at({x, 20}), CellState::kVisible) << x;
+  }
+}
+
 TEST(EvidenceVisibility, ReturnsAboveTheTargetGiveNoEvidence) {
   Beams b;
   // A wall hit at 1.8 m, 5 m out: the beam never came below 1 m; nothing behind or before is seen

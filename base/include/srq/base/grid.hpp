@@ -33,11 +33,14 @@ struct GridGeometry {
   }
   /// Cell containing p, or nullopt outside the grid.
   std::optional<CellIndex> cellOf(const Position2d& p) const {
-    const CellIndex c = cellOfUnchecked(p);
-    if (!contains(c)) {
+    // Tested before the conversion to int: a point far off the grid (a return kilometres away, a
+    // NaN) must not overflow it.
+    const double fx = std::floor((p.x() - origin_m.x()) / resolution_m);
+    const double fy = std::floor((p.y() - origin_m.y()) / resolution_m);
+    if (!(fx >= 0.0 && fy >= 0.0 && fx < width && fy < height)) {
       return std::nullopt;
     }
-    return c;
+    return CellIndex(static_cast<int>(fx), static_cast<int>(fy));
   }
   Position2d cellCenter(const CellIndex& c) const {
     return origin_m + resolution_m * Position2d(c.x() + 0.5, c.y() + 0.5);
