@@ -688,9 +688,10 @@ void markBeams(const GridGeometry& g, const PolarGrid& polar, const PointCloud& 
     // Under or through an obstacle: no evidence for shadow_m past it (the end cell aside).
     const double t_through =
         shadow_m > 0.0
-            ? throughDistance(
-                  polar, through_slope.data(), az, (p.z() - sensor.z()) / r,
-                  static_cast<int>(std::min(r * polar.inv_res, static_cast<double>(polar.n_r + 1))) - 2)
+            ? throughDistance(polar, through_slope.data(), az, (p.z() - sensor.z()) / r,
+                              static_cast<int>(
+                                  std::min(r * polar.inv_res, static_cast<double>(polar.n_r + 1))) -
+                                  2)
             : std::numeric_limits<double>::infinity();
     const double t_resume = t_through + shadow_m;
     for (std::size_t k = 0; k < n_h; ++k) {
