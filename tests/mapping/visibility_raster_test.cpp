@@ -272,7 +272,8 @@ TEST(EvidenceVisibility, TheLowestGroundAlongTheBeamCounts) {
 TEST(EvidenceVisibility, ReturnsFarBeyondTheRangeAreBeamsThroughIt) {
   // Returns beyond max_range_m are kept (their beams crossed the range), at any distance: 1e7 m
   // and 1e30 m out (a spurious return), on the ground, must neither overflow a cell or bin
-  // index (the sanitizer build checks) nor claim more than their beams' part within the range.
+  // index (undefined behaviour; x86 happens to give INT_MIN) nor claim more than their beams'
+  // part within the range.
   // Both run along +x at 2 m, 1e-6 of a radian down: never below 1 m within 20 m, so only the
   // sensor's cell; the 1e7 m one in the vehicle raster of H = 2.5 m (above the sensor) sees its
   // whole row within the range.
