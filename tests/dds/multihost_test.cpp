@@ -549,8 +549,12 @@ class Multihost : public ::testing::Test {
     EXPECT_EQ(perception->terminate(SIGTERM, 20s), 0) << perception->log();
     EXPECT_EQ(planner->terminate(SIGTERM, 20s), 0) << planner->log();
     // Count the boundary's rejection lines only (" s is stale, "), not the input monitor's stall
-    // warning ("the last output is stale").
-    EXPECT_EQ(test::countOf(planner->log(), " s is stale, "), planner_status.rejected)
+    // warning ("the last output is stale"); and limits that arrive before the planner has any ego
+    // state (on lossy links discovery of the ego-state writer can take a second or two of
+    // repairs, while perception's limits already flow) are rejected for that, also one line each.
+    EXPECT_EQ(test::countOf(planner->log(), " s is stale, ") +
+                  test::countOf(planner->log(), "no ego state received to plan from ("),
+              planner_status.rejected)
         << planner->log();
     std::cout << "multihost " << name << ": " << frames_ << " frames at " << kRateHz
               << " Hz: limits delivered/sent " << r.limits << "/" << r.sent
