@@ -370,9 +370,9 @@ struct GroundLookup {
       return fallback_z_m;
     }
     const GridGeometry& g = grid.geometry;
-    // Truncation instead of floor: the two differ only below 0, which the clamp maps to 0
-    // either way, and the ~10^5 lookups per scan skip the rounding (BM_Raster 9.2 -> 8.7 ms).
-    // Clamped as doubles, then converted: a return far beyond the grid must not overflow int.
+    // Clamped as doubles, then truncated: the same cell as floor-then-clamp (they differ only
+    // below 0, which the clamp maps to 0), no int overflow for a return far beyond the grid, and
+    // the ~10^5 lookups per scan skip the rounding (BM_Raster 9.2 -> 8.7 ms).
     const auto i = static_cast<int>(
         std::clamp((x - g.origin_m.x()) * inv_res, 0.0, static_cast<double>(g.width - 1)));
     const auto j = static_cast<int>(
@@ -644,16 +644,15 @@ void rayGroundMin(const PolarGrid& polar, const Position3d& sensor, const Ground
 /// top (behind the first obstacle return: below the top minus behind_obstacle_margin_m) get a
 /// +1 / -1 pair in marks (difference arrays along the radius).
 void markBeams(const GridGeometry& g, const PolarGrid& polar, const PointCloud& returns,
-               const Position3d& sensor, const GroundLookup& ground,
-               const std::vector<double>& heights_m, const VisibilityOptions& o,
-               const ReturnBins& rb, const std::vector<float>& first_obstacle_m,
-               const std::vector<float>& through_slope, const RayGroundMin& ray_ground,
-               std::vector<std::int32_t>& marks, std::vector<VisibilityGrid>& out) {
+               const Position3d& sensor, const std::vector<double>& heights_m,
+               const VisibilityOptions& o, const ReturnBins& rb,
+               const std::vector<float>& first_obstacle_m, const std::vector<float>& through_slope,
+               const RayGroundMin& ray_ground, std::vector<std::int32_t>& marks,
+               std::vector<VisibilityGrid>& out) {
   const std::size_t n_h = heights_m.size();
   const double max_r2 = polar.max_r2;
   const double margin = o.behind_obstacle_margin_m;
   const double shadow_m = o.through_obstacle_shadow_m;
-  const double g_s = ground.at(sensor.x(), sensor.y());  // [m] ground under the sensor
   const std::int32_t* az_of = rb.az.data();
   const float* ground_of = rb.ground_z_m.data();
   const float* first_obstacle = first_obstacle_m.data();
@@ -672,7 +671,8 @@ void markBeams(const GridGeometry& g, const PolarGrid& polar, const PointCloud& 
     // the whole beam (a lower ground makes the beam higher above it, so less is claimed seen; a
     // ramp up to the return, or a sidewalk behind a parked car, would otherwise let a beam over
     // the car count as low behind it).
-    const double g_lo = std::min({g_s, g_p, static_cast<double>(ray_ground.at(az_of[i], r))});
+    // (The ray's minimum starts from the ground under the sensor.)
+    const double g_lo = std::min(g_p, static_cast<double>(ray_ground.at(az_of[i], r)));
     const double h_s = sensor.z() - g_lo;
     const double h_p = p.z() - g_lo;
     const double h_end = p.z() - g_p;  // the return above its own ground
@@ -811,7 +811,7 @@ std::vector<VisibilityGrid> evidenceRasters(const GridGeometry& g, const PointCl
   binReturns(polar, returns, sensor, ground, o, rb, first_obstacle_m, through_slope);
   thread_local RayGroundMin ray_ground;
   rayGroundMin(polar, sensor, ground, o.max_range_m, ray_ground);
-  markBeams(g, polar, returns, sensor, ground, heights_m, o, rb, first_obstacle_m, through_slope,
+  markBeams(g, polar, returns, sensor, heights_m, o, rb, first_obstacle_m, through_slope,
             ray_ground, marks, out);
   thread_local std::vector<std::uint8_t> flags;
   polarFlags(polar, n_h, marks, flags);

@@ -147,6 +147,14 @@ struct Beams {
   }
 };
 
+/// Cells x_lo..x_hi of the beams' row 20: OCCLUDED before first_seen, VISIBLE from it on.
+void expectRowSeenFrom(const VisibilityGrid& v, int x_lo, int x_hi, int first_seen) {
+  for (int x = x_lo; x <= x_hi; ++x) {
+    EXPECT_EQ(v.at({x, 20}), x >= first_seen ? CellState::kVisible : CellState::kOccluded)
+        << "cell x = " << x;
+  }
+}
+
 TEST(EvidenceVisibility, GroundReturnSeesTheTailBelowTheTargetHeight) {
   Beams b;
   // A ground return 10 m out (x = 30.5): below H = 1 m from t0 = 10 * (2 - 1) / 2 = 5 m, i.e.
@@ -179,11 +187,8 @@ TEST(EvidenceVisibility, LowObstaclesDoNotHideTallerTargets) {
     b.fp[b.g.linearIndex({24, 20})] = 1;
     const auto v = b.run({Point3f(24.5F, 20.5F, 0.4F), Point3f(34.5F, 20.5F, 0.0F)}, {1.0});
     EXPECT_EQ(v[0].at({24, 20}), CellState::kOccupied);
-    const int first_seen = margin > 0.0 ? 29 : 27;
-    for (int x = 25; x <= 34; ++x) {
-      EXPECT_EQ(v[0].at({x, 20}), x >= first_seen ? CellState::kVisible : CellState::kOccluded)
-          << x << " margin " << margin;
-    }
+    SCOPED_TRACE("margin " + std::to_string(margin));
+    expectRowSeenFrom(v[0], 25, 34, margin > 0.0 ? 29 : 27);
     // The curb's own beam ends on it (no obstacle return before it), so no margin: below 1 m
     // from t0 = 4 * (2 - 1) / (2 - 0.4) = 2.5 m (cells 23..24).
     EXPECT_EQ(v[0].at({23, 20}), CellState::kVisible);
@@ -202,9 +207,7 @@ TEST(EvidenceVisibility, BehindAnObstacleTheMarginApplies) {
   Beams b;
   b.fp[b.g.linearIndex({25, 20})] = 1;
   const auto v = b.run({Point3f(25.5F, 20.5F, 1.0F), Point3f(32.5F, 20.5F, 0.0F)}, {1.0});
-  for (int x = 26; x <= 32; ++x) {
-    EXPECT_EQ(v[0].at({x, 20}), x >= 28 ? CellState::kVisible : CellState::kOccluded) << x;
-  }
+  expectRowSeenFrom(v[0], 26, 32, 28);
   EXPECT_EQ(v[0].at({33, 20}), CellState::kOccluded);
   Beams near;
   const auto w = near.run({Point3f(25.5F, 20.5F, 1.2F), Point3f(26.5F, 20.5F, 0.0F)}, {1.0});
@@ -229,11 +232,8 @@ TEST(EvidenceVisibility, UnderOrThroughAnObstacleTheBeamIsNoEvidenceForAWhile) {
     b.o.through_obstacle_shadow_m = shadow_m;
     b.fp[b.g.linearIndex({25, 20})] = 1;
     const auto v = b.run({Point3f(25.5F, 20.5F, 1.5F), Point3f(32.5F, 20.5F, 0.0F)}, {1.0});
-    const int first_seen = shadow_m > 0.0 ? 30 : 28;
-    for (int x = 26; x <= 32; ++x) {
-      EXPECT_EQ(v[0].at({x, 20}), x >= first_seen ? CellState::kVisible : CellState::kOccluded)
-          << x << " shadow " << shadow_m;
-    }
+    SCOPED_TRACE("shadow " + std::to_string(shadow_m));
+    expectRowSeenFrom(v[0], 26, 32, shadow_m > 0.0 ? 30 : 28);
   }
   // The ground return's own cell stays seen however short the beam's resumed part: to the
   // ground at x = 28.5 (8 m), suspended from 5 m to 10 m, so only its end cell.
@@ -258,9 +258,7 @@ TEST(EvidenceVisibility, TheLowestGroundAlongTheBeamCounts) {
   Beams b;
   b.ground.at({25, 20}) = -0.5F;
   const auto v = b.run({Point3f(30.5F, 20.5F, 0.0F)}, {1.0});
-  for (int x = 21; x <= 30; ++x) {
-    EXPECT_EQ(v[0].at({x, 20}), x >= 28 ? CellState::kVisible : CellState::kOccluded) << x;
-  }
+  expectRowSeenFrom(v[0], 21, 30, 28);
   Beams s;
   s.ground.at({25, 20}) = -0.5F;
   const auto w = s.run({Point3f(23.5F, 20.5F, 0.0F)}, {1.0});
@@ -279,9 +277,9 @@ TEST(EvidenceVisibility, ReturnsFarBeyondTheRangeAreBeamsThroughIt) {
   // whole row within the range.
   Beams b;
   b.o.max_range_m = 20.0;
-  const auto v = b.run({Point3f(1e7F, 20.5F, 0.0F), Point3f(1e30F, 20.5F, 0.0F),
-                        Point3f(-1e30F, -1e30F, 1e30F)},
-                       {1.0, 2.5});
+  const auto v = b.run(
+      {Point3f(1e7F, 20.5F, 0.0F), Point3f(1e30F, 20.5F, 0.0F), Point3f(-1e30F, -1e30F, 1e30F)},
+      {1.0, 2.5});
   EXPECT_EQ(v[0].count(CellState::kVisible), 1U);
   for (int x = 21; x <= 40; ++x) {
     EXPECT_EQ(v[1].at({x, 20}), CellState::kVisible) << x;
