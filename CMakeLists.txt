@@ -13,7 +13,7 @@ endif()
 # Off by default so that packagers, newer compilers and newer libraries are never broken by a new
 # warning; scripts/build and CI turn it on.
 option(SRQ_WERROR "Treat warnings in srq's own code as errors" OFF)
-option(SRQ_SANITIZE "Build with -fsanitize=address,undefined" OFF)
+option(SRQ_SANITIZE "Build with -fsanitize=address,undefined,float-cast-overflow" OFF)
 option(SRQ_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(SRQ_BUILD_BENCHMARKS "Build the Google Benchmark targets" ON)
 # libFuzzer targets of every parser of outside input (tests/fuzz, scripts/fuzz). Clang only: the

@@ -11,9 +11,12 @@ function(srq_target_defaults target)
     target_compile_options(${target} PRIVATE -Werror)
   endif()
   if(SRQ_SANITIZE)
-    target_compile_options(${target} PRIVATE -fsanitize=address,undefined -fno-omit-frame-pointer
-                                             -fno-sanitize-recover=undefined)
-    target_link_options(${target} PRIVATE -fsanitize=address,undefined)
+    # float-cast-overflow is not part of "undefined" in GCC or Clang: a double outside an int's
+    # range (a far lidar return, a NaN that slipped through) converted to a cell index.
+    target_compile_options(${target} PRIVATE -fsanitize=address,undefined,float-cast-overflow
+                                             -fno-omit-frame-pointer
+                                             -fno-sanitize-recover=undefined,float-cast-overflow)
+    target_link_options(${target} PRIVATE -fsanitize=address,undefined,float-cast-overflow)
   endif()
   if(SRQ_BUILD_FUZZERS)
     # Coverage for libFuzzer without its main(); the fuzz targets link -fsanitize=fuzzer.
