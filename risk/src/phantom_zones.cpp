@@ -47,7 +47,7 @@ double PedestrianZone::lineRisk(const PedestrianLine& line, double u_m) const {
       continue;
     }
     // Paper IV-D-3: o(s) of eq. o along the approach line, the run as [s_s, s_e].
-    r += (run.u_end_m - run.u_start_m) *
+    r += run.weight * (run.u_end_m - run.u_start_m) *
          detail::srqGUnchecked(u_m, run.u_start_m, run.u_end_m, v_max_mps, t_pred_s);
   }
   return r;
@@ -541,11 +541,26 @@ PedestrianZone pedestrianZone(RiskScene::Impl& m, bool set_based) {
   const auto per_line = static_cast<std::size_t>(n_u) + 1;
   const double s_end = std::min(route.length_m(), m.ego_s_m + m.filter_distance_m);
 
-  // Pass 1: the lines on the route-step grid (the same s as the route profile samples), and the
-  // raster cell under each sample. Paper eq. PPZ: occluded cells of the BRS of the route,
-  // sampled outward from the path at d = distance from the route (u = reach - d). Outside the
-  // raster counts as occluded: never observed.
+  // Paper IV-D-3 samples one approach line per route point. With
+  // pedestrian_transect_spacing_m below the step, each line stands for its route step instead:
+  // it averages transects spread evenly across the step, each weighted by its share, so the
+  // route risk integral no longer depends on where one transect per step happens to cross the
+  // raster (a van's corner, a gap between beams). The set-based indicator keeps one transect: it
+  // asks whether a sample is reachable, not how much is hidden.
+  const int transects =
+      set_based
+          ? 1
+          : std::max(1,
+                     static_cast<int>(std::ceil(step / opt.pedestrian_transect_spacing_m - 1e-9)));
+  z.transects_per_line = transects;
+
+  // Pass 1: the lines on the route-step grid (the same s as the route profile samples), their
+  // transects, and the raster cell under each transect sample. Paper eq. PPZ: occluded cells of
+  // the BRS of the route, sampled outward from the path at d = distance from the route
+  // (u = reach - d). Outside the raster counts as occluded: never observed.
   std::vector<PedestrianLine> lines;
+  std::vector<int> line_transects;       // transects sampled per line (its samples are contiguous)
+  std::vector<double> transect_weights;  // [-] each transect's share of its line's step
   std::vector<LineSample> samples;
   std::vector<std::pair<int, int>> queries;  // occluded samples behind an OCCUPIED cell
   const double inv_res = 1.0 / gg.resolution_m;
@@ -556,7 +571,10 @@ PedestrianZone pedestrianZone(RiskScene::Impl& m, bool set_based) {
   // route beside the body meets the ego's side, a conflict no speed limit can act on (slowing
   // down only keeps the body there longer). This is also where the lidar's blind ring lies (no
   // beam reaches the ground within a few metres of a roof sensor), so its unseen strip beside the
-  // doors is no phantom space; the strip ahead of the bumper still is.
+  // doors is no phantom space; the strip ahead of the bumper still is. Several transects per
+  // line: the parts of a step outside [front, s_end] are left out, so the first and last lines
+  // weigh only their share inside (one transect counts its whole step there, which moves the
+  // route risk integral with the step wherever a hidden pocket straddles the filter distance).
   for (long k = static_cast<long>(std::ceil(m.ego_front_s_m / step - 1e-9));
        static_cast<double>(k) * step <= s_end + 1e-9; ++k) {
     const double s = static_cast<double>(k) * step;
@@ -570,41 +588,59 @@ PedestrianZone pedestrianZone(RiskScene::Impl& m, bool set_based) {
       line.route_point_m = c;
       line.toward_route = -static_cast<double>(side) * left;
       line.reach_m = z.reach_m;
-      // No OCCUPIED cell yet between the route and this sample: the line itself is the walk.
-      bool line_clear = true;
-      // The last cell tested for the footprint (consecutive samples share cells).
-      int fit_x = -1;
-      int fit_y = -1;
-      bool fit_last = false;
-      const double fx0 = (c.x() - gg.origin_m.x()) * inv_res;
-      const double fy0 = (c.y() - gg.origin_m.y()) * inv_res;
-      const double dfx = static_cast<double>(side) * left.x() * inv_res;
-      const double dfy = static_cast<double>(side) * left.y() * inv_res;
-      for (int i = 0; i <= n_u; ++i) {
-        const double d = std::min(z.reach_m, i * du);
-        const double fx = std::floor(fx0 + d * dfx);
-        const double fy = std::floor(fy0 + d * dfy);
-        LineSample& smp = samples.emplace_back();
-        smp.cx = static_cast<int>(fx);
-        smp.cy = static_cast<int>(fy);
-        if (fx >= 0.0 && fy >= 0.0 && fx < gg.width && fy < gg.height) {
-          const CellState cell =
-              m.pedestrian_grid
-                  ->cells[static_cast<std::size_t>(fy) * static_cast<std::size_t>(gg.width) +
-                          static_cast<std::size_t>(fx)];
-          smp.hidden = cell == CellState::kOccluded;
-          line_clear = line_clear && cell != CellState::kOccupied;
-          if (smp.hidden && fit_cells > 1) {
-            if (smp.cx != fit_x || smp.cy != fit_y) {
-              fit_x = smp.cx;
-              fit_y = smp.cy;
-              fit_last = pedestrianFits(*m.pedestrian_grid, smp.cx, smp.cy, fit_cells);
+      int& in_range = line_transects.emplace_back(0);
+      for (int j = 0; j < transects; ++j) {
+        // Its share of the step, clipped to [front, s_end], and the middle of that share. One
+        // transect is the line itself, weighted 1 (the paper's sampling).
+        const double a =
+            std::max(m.ego_front_s_m, s + (static_cast<double>(j) / transects - 0.5) * step);
+        const double b = std::min(s_end, s + (static_cast<double>(j + 1) / transects - 0.5) * step);
+        if (transects > 1 && b - a <= 1e-9) {
+          continue;
+        }
+        const double s_j = transects == 1 ? s : 0.5 * (a + b);
+        transect_weights.push_back(transects == 1 ? 1.0 : (b - a) / step);
+        ++in_range;
+        const Position2d c_j = s_j == s ? c : route.path().pointAt(s_j);
+        const Vector2d t_j = s_j == s ? t : route.path().tangentAt(s_j);
+        const Vector2d left_j(-t_j.y(), t_j.x());
+        // No OCCUPIED cell yet between the route and this sample: the transect itself is the
+        // walk.
+        bool line_clear = true;
+        // The last cell tested for the footprint (consecutive samples share cells).
+        int fit_x = -1;
+        int fit_y = -1;
+        bool fit_last = false;
+        const double fx0 = (c_j.x() - gg.origin_m.x()) * inv_res;
+        const double fy0 = (c_j.y() - gg.origin_m.y()) * inv_res;
+        const double dfx = static_cast<double>(side) * left_j.x() * inv_res;
+        const double dfy = static_cast<double>(side) * left_j.y() * inv_res;
+        for (int i = 0; i <= n_u; ++i) {
+          const double d = std::min(z.reach_m, i * du);
+          const double fx = std::floor(fx0 + d * dfx);
+          const double fy = std::floor(fy0 + d * dfy);
+          LineSample& smp = samples.emplace_back();
+          smp.cx = static_cast<int>(fx);
+          smp.cy = static_cast<int>(fy);
+          if (fx >= 0.0 && fy >= 0.0 && fx < gg.width && fy < gg.height) {
+            const CellState cell =
+                m.pedestrian_grid
+                    ->cells[static_cast<std::size_t>(fy) * static_cast<std::size_t>(gg.width) +
+                            static_cast<std::size_t>(fx)];
+            smp.hidden = cell == CellState::kOccluded;
+            line_clear = line_clear && cell != CellState::kOccupied;
+            if (smp.hidden && fit_cells > 1) {
+              if (smp.cx != fit_x || smp.cy != fit_y) {
+                fit_x = smp.cx;
+                fit_y = smp.cy;
+                fit_last = pedestrianFits(*m.pedestrian_grid, smp.cx, smp.cy, fit_cells);
+              }
+              smp.hidden = fit_last;  // too narrow a sliver to stand in
             }
-            smp.hidden = fit_last;  // too narrow a sliver to stand in
-          }
-          smp.walled_test = smp.hidden && !line_clear;
-          if (smp.walled_test) {
-            queries.emplace_back(smp.cx, smp.cy);
+            smp.walled_test = smp.hidden && !line_clear;
+            if (smp.walled_test) {
+              queries.emplace_back(smp.cx, smp.cy);
+            }
           }
         }
       }
@@ -614,35 +650,45 @@ PedestrianZone pedestrianZone(RiskScene::Impl& m, bool set_based) {
   // The walk around walls, searched only as far as the queried cells need.
   std::optional<PedestrianReach> reach;
   if (opt.pedestrian_geodesic_reach && !queries.empty()) {
-    // The lines end on the route in [ego s, s_end]; a walk may reach the route a little outside.
+    // The transects end on the route in [ego s, s_end]; a walk may reach the route a little
+    // outside.
     reach.emplace(m, m.ego_s_m - z.reach_m, s_end + z.reach_m, z.reach_m, queries);
   }
 
-  // Pass 2: the hidden runs of each line.
+  // Pass 2: the hidden runs of each transect, into its line.
+  std::size_t first = 0;
+  std::size_t transect = 0;
   for (std::size_t l = 0; l < lines.size(); ++l) {
     PedestrianLine& line = lines[l];
-    bool in_run = false;
-    double run_d_near = 0.0;
-    for (int i = 0; i <= n_u; ++i) {
-      const double d = std::min(z.reach_m, i * du);
-      const LineSample& smp = samples[l * per_line + static_cast<std::size_t>(i)];
-      // Walled in: no walk to the route within v_ped T_pred.
-      const bool occ =
-          smp.hidden && !(smp.walled_test && reach && !reach->reachable(smp.cx, smp.cy));
-      if (occ && !in_run) {
-        in_run = true;
-        run_d_near = std::max(0.0, d - 0.5 * du);
-      } else if (!occ && in_run) {
-        in_run = false;
-        const double d_far = d - 0.5 * du;
-        line.runs.push_back({z.reach_m - d_far, z.reach_m - run_d_near});
+    for (int j = 0; j < line_transects[l]; ++j, first += per_line, ++transect) {
+      const double weight = transect_weights[transect];
+      bool in_run = false;
+      double run_d_near = 0.0;
+      for (int i = 0; i <= n_u; ++i) {
+        const double d = std::min(z.reach_m, i * du);
+        const LineSample& smp = samples[first + static_cast<std::size_t>(i)];
+        // Walled in: no walk to the route within v_ped T_pred.
+        const bool occ =
+            smp.hidden && !(smp.walled_test && reach && !reach->reachable(smp.cx, smp.cy));
+        if (occ && !in_run) {
+          in_run = true;
+          run_d_near = std::max(0.0, d - 0.5 * du);
+        } else if (!occ && in_run) {
+          in_run = false;
+          const double d_far = d - 0.5 * du;
+          line.runs.push_back({z.reach_m - d_far, z.reach_m - run_d_near, weight});
+        }
+      }
+      if (in_run) {
+        line.runs.push_back({0.0, z.reach_m - run_d_near, weight});
       }
     }
-    if (in_run) {
-      line.runs.push_back({0.0, z.reach_m - run_d_near});
-    }
     if (!line.runs.empty()) {
-      std::reverse(line.runs.begin(), line.runs.end());  // order by u
+      std::sort(line.runs.begin(), line.runs.end(),
+                [](const PedestrianRun& a, const PedestrianRun& b) {
+                  return a.u_start_m < b.u_start_m ||
+                         (a.u_start_m == b.u_start_m && a.u_end_m < b.u_end_m);
+                });
       z.lines.push_back(std::move(line));
     }
   }

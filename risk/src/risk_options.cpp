@@ -85,6 +85,9 @@ std::optional<FieldError> RiskOptions::Validate() const {
   if (!pos(route_step_m) || route_step_m > 5.0) {
     return FieldError{"route_step_m", "must be in (0, 5]"};
   }
+  if (!pos(pedestrian_transect_spacing_m) || pedestrian_transect_spacing_m > 5.0) {
+    return FieldError{"pedestrian_transect_spacing_m", "must be in (0, 5]"};
+  }
   if (particle_count < 1 || particle_count > 10000000) {
     return FieldError{"particle_count", "must be in [1, 1e7]"};
   }

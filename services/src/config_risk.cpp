@@ -10,7 +10,7 @@ void readRiskOptions(Section& sec, risk::RiskOptions& out) {
                   static_min_hidden_length_m, ego_max_accel_mps2, corridor_margin_m,
                   lateral_confidence, lateral_cutoff_sigma, filter_time_s, filter_min_distance_m,
                   pedestrians_enabled, pedestrian_geodesic_reach, pedestrian_footprint_m,
-                  route_step_m, particle_count, particle_seed);
+                  route_step_m, pedestrian_transect_spacing_m, particle_count, particle_seed);
   {
     // risk.memory: the occlusion memory across frames (docs/occlusion_memory.md).
     Section mem = sec.child("memory");

@@ -4,9 +4,11 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <vector>
 
 #include "risk/test_utils.hpp"
 #include "srq/base/errors.hpp"
+#include "srq/risk/risk_assessment.hpp"
 #include "srq/risk/srq.hpp"
 
 namespace srq::risk {
@@ -196,7 +198,8 @@ TEST(DynamicPvs, NoneForASideLaneFlowingAway) {
 // Street parking with a gap (diagram in test_utils.hpp).
 TEST(PedestrianZone, BehindParkedCarsAheadOfTheEgoUpToTheFilterDistance) {
   test::Scene sc = test::streetParkingScene();
-  sc.options.pedestrian_geodesic_reach = false;  // straight lines, walls or not (as the paper draws them)
+  sc.options.pedestrian_geodesic_reach =
+      false;  // straight lines, walls or not (as the paper draws them)
   const RiskScene scene(sc.map, sc.route, sc.grid, sc.ego, sc.options);
   const PedestrianZone z = phantomPedestrianZone(scene);
   const double reach = 6.0 / 3.6 * 3.0;
@@ -403,6 +406,76 @@ TEST(PedestrianZone, ANarrowHiddenSliverHoldsNoPedestrian) {
                                       29.0, 29.5, 40.0}));
   EXPECT_EQ(lineRange(0.25), off);  // k = 1 on 0.25 m cells: every hidden cell fits
   EXPECT_EQ(lineRange(0.5), (std::vector<double>{40.0}));
+}
+
+// Transects across a line's step weigh a hidden pocket by its length along the route, not by
+// whether the line itself crosses it. Street-parking scene (route s = x + 10, 0.25 m cells, ego
+// front at s 12.3), everything seen but two pockets 1-2 m right of the route, uniform across it,
+// so that every transect through one has the runs of the line through it and a line's risk is
+// its share of the step times that line's: x in [30, 30.75) (s [40, 40.75)) and x in [2, 2.75)
+// (s [12, 12.75), straddling the front). One transect per 0.5 m step: lines at s 40 and 40.5
+// (1.0 m of route for 0.75 m hidden) and 12.5 (0.5 m for the 0.45 m ahead of the front). Ten:
+// shares 0.5 and 1 at 40 and 40.5, and 0.9 at 12.5 (the part of [12.25, 12.75] behind the
+// front left out), which sum to the hidden lengths exactly.
+TEST(PedestrianZone, TransectsWeighAHiddenPocketByItsLengthAlongTheRoute) {
+  test::Scene sc = test::streetParkingScene();
+  VisibilityGrid& g = sc.grid;
+  for (CellState& c : g.cells) {
+    c = CellState::kVisible;
+  }
+  test::fillBox(g, Box{30.0, -2.0, 30.75, -1.0}, CellState::kOccluded);
+  test::fillBox(g, Box{2.0, -2.0, 2.75, -1.0}, CellState::kOccluded);
+  const auto zone = [&](double spacing_m) {
+    sc.options.pedestrian_transect_spacing_m = spacing_m;
+    return phantomPedestrianZone(RiskScene(sc.map, sc.route, sc.grid, sc.ego, sc.options));
+  };
+  const PedestrianZone one = zone(0.5);
+  const PedestrianZone ten = zone(0.05);
+  EXPECT_EQ(one.transects_per_line, 1);
+  EXPECT_EQ(ten.transects_per_line, 10);
+  const auto lineAt = [](const PedestrianZone& z, double s) -> const PedestrianLine* {
+    for (const PedestrianLine& l : z.lines) {
+      if (std::abs(l.route_s_m - s) < 1e-9) {
+        return &l;
+      }
+    }
+    return nullptr;
+  };
+  std::vector<double> s_one;
+  for (const PedestrianLine& l : one.lines) {
+    s_one.push_back(l.route_s_m);
+  }
+  ASSERT_EQ(s_one, (std::vector<double>{12.5, 40.0, 40.5}));
+  const double r_far = one.lineRisk(*lineAt(one, 40.0), one.reach_m);
+  const double r_front = one.lineRisk(*lineAt(one, 12.5), one.reach_m);
+  ASSERT_GT(r_far, 0.0);
+  EXPECT_NEAR(one.lineRisk(*lineAt(one, 40.5), one.reach_m), r_far, 1e-12);
+  // The transects' runs are the line's, weighted by their share.
+  for (const PedestrianLine& l : ten.lines) {
+    const PedestrianLine* ref = lineAt(one, l.route_s_m);
+    ASSERT_NE(ref, nullptr) << "route s " << l.route_s_m;
+    ASSERT_EQ(ref->runs.size(), 1U);
+    for (const PedestrianRun& run : l.runs) {
+      EXPECT_EQ(run.u_start_m, ref->runs[0].u_start_m);
+      EXPECT_EQ(run.u_end_m, ref->runs[0].u_end_m);
+      EXPECT_NEAR(run.weight, 0.1, 1e-12);
+    }
+  }
+  ASSERT_EQ(ten.lines.size(), 3U);
+  EXPECT_EQ(lineAt(ten, 40.0)->runs.size(), 5U);
+  EXPECT_EQ(lineAt(ten, 40.5)->runs.size(), 10U);
+  EXPECT_EQ(lineAt(ten, 12.5)->runs.size(), 9U);
+  const double step = sc.options.route_step_m;
+  EXPECT_NEAR(step * (one.lineRisk(*lineAt(one, 40.0), one.reach_m) +
+                      one.lineRisk(*lineAt(one, 40.5), one.reach_m)),
+              1.0 * r_far, 1e-12);
+  EXPECT_NEAR(step * (ten.lineRisk(*lineAt(ten, 40.0), ten.reach_m) +
+                      ten.lineRisk(*lineAt(ten, 40.5), ten.reach_m)),
+              0.75 * r_far, 1e-12);
+  EXPECT_NEAR(step * ten.lineRisk(*lineAt(ten, 12.5), ten.reach_m), 0.45 * r_front, 1e-12);
+  // The set-based indicator keeps one transect per line.
+  RiskScene scene(sc.map, sc.route, sc.grid, sc.ego, sc.options);
+  EXPECT_EQ(assessRisk(scene, RiskMethod::kSetBased).ppz.transects_per_line, 1);
 }
 
 // The zone starts at the ego's front: a pedestrian who reaches the route beside the body meets

@@ -196,6 +196,8 @@ TEST(RiskOptions, DefaultsAreValidAndEachBadFieldIsNamed) {
       {[](RiskOptions& o) { o.lateral_confidence = 1.0; }, "lateral_confidence"},
       {[](RiskOptions& o) { o.route_step_m = 0.0; }, "route_step_m"},
       {[](RiskOptions& o) { o.pedestrian_footprint_m = -0.1; }, "pedestrian_footprint_m"},
+      {[](RiskOptions& o) { o.pedestrian_transect_spacing_m = 0.0; },
+       "pedestrian_transect_spacing_m"},
       {[](RiskOptions& o) { o.particle_count = 0; }, "particle_count"},
   };
   for (const Case& c : cases) {

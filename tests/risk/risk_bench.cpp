@@ -10,6 +10,7 @@
 // previous frame 0.1 s earlier (steady state; the first sweep's rasters twice, the update's cost
 // does not depend on how much it clears), alone (0) or followed by the risk stage on its rasters
 // (1); compare with BM_Assess/scene:4/method:0 of the same run (the memoryless risk stage).
+// BM_AssessTransects/<spacing_cm>: the AV2 risk stage with pedestrian transects that far apart.
 // BM_AssessOnMemoryRasters: the risk stage alone on the memory's rasters of that frame.
 // BM_Paint: painting the RiskMap at 500 x 500 cells. BM_Scaling/<scale>/<method>: occluded area
 // grown with scale (1 = base, 10 = tenfold).
@@ -82,6 +83,20 @@ void BM_Assess(benchmark::State& state) {
 BENCHMARK(BM_Assess)
     ->ArgsProduct({{0, 1, 2, 3, 4}, {0, 1, 2}})
     ->ArgNames({"scene", "method"})
+    ->Unit(benchmark::kMicrosecond);
+
+// BM_AssessTransects/<spacing_cm>: BM_Assess/scene:4/method:0 with the pedestrian approach lines
+// averaging transects this far apart (50: one per 0.5 m step, the default; 10: five).
+void BM_AssessTransects(benchmark::State& state) {
+  Inputs in = sceneInputs(4);
+  in.options.pedestrian_transect_spacing_m = 0.01 * static_cast<double>(state.range(0));
+  run(state, in, RiskMethod::kSrq);
+}
+BENCHMARK(BM_AssessTransects)
+    ->Arg(50)
+    ->Arg(25)
+    ->Arg(10)
+    ->ArgName("spacing_cm")
     ->Unit(benchmark::kMicrosecond);
 
 // The AV2 inputs with the memory on, and the memory after the first sweep (the carried state).

@@ -107,6 +107,7 @@ TEST(Config, ShippedFileLoadsAndEqualsTheDefaults) {
   SRQ_SAME(risk.pedestrian_geodesic_reach);
   SRQ_SAME(risk.pedestrian_footprint_m);
   SRQ_SAME(risk.route_step_m);
+  SRQ_SAME(risk.pedestrian_transect_spacing_m);
   SRQ_SAME(risk.particle_count);
   SRQ_SAME(risk.particle_seed);
   SRQ_SAME(risk.memory.enabled);

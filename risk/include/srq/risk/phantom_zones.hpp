@@ -73,6 +73,9 @@ struct StaticPvs {
 struct PedestrianRun {
   double u_start_m = 0.0;  ///< [m]
   double u_end_m = 0.0;    ///< [m]
+  /// [-] share of the line's route step the run's transect stands for (1 / transects_per_line);
+  /// runs of different transects may overlap in u.
+  double weight = 1.0;
 };
 
 /// Straight line along which phantom pedestrians walk to their closest route point (paper IV-D-3):
@@ -83,22 +86,25 @@ struct PedestrianLine {
   Position2d route_point_m{0.0, 0.0};  ///< [m] target point on the route path
   Vector2d toward_route{0.0, -1.0};    ///< unit direction of walking
   double reach_m = 0.0;                ///< [m] v_ped_max * T_pred
-  std::vector<PedestrianRun> runs;     ///< occluded runs, ordered by u
+  std::vector<PedestrianRun> runs;     ///< occluded runs of all its transects, ordered by u start
   /// Map-frame point at line coordinate u.
   Position2d pointAt(double u_m) const { return route_point_m - (reach_m - u_m) * toward_route; }
 };
 
 /// Phantom pedestrian zone (paper eq. PPZ): occluded cells within v_ped T_pred of the route ahead
 /// of the ego's front (EgoState::length_m / 2 ahead of its route s) up to the filter distance,
-/// sampled as approach lines one route step apart.
+/// sampled as approach lines one route step apart, each the average of transects spread across
+/// its step (RiskOptions::pedestrian_transect_spacing_m).
 struct PedestrianZone {
   double v_max_mps = 0.0;             ///< [m/s]
   double t_pred_s = 0.0;              ///< [s]
   double reach_m = 0.0;               ///< [m] v_max * T_pred
   double line_spacing_m = 0.5;        ///< [m] route distance between lines
+  int transects_per_line = 1;         ///< transects each line averages over its route step
   bool set_based = false;             ///< risk 1 wherever reachable (set-based baseline)
   std::vector<PedestrianLine> lines;  ///< only lines with at least one occluded run
-  /// Risk along a line at u: sum over its runs of (u_e - u_s) g(u) (SRQ) or 1 if reachable.
+  /// Risk along a line at u: sum over its runs of weight (u_e - u_s) g(u) (SRQ) or 1 if
+  /// reachable.
   double lineRisk(const PedestrianLine& line, double u_m) const;
 };
 

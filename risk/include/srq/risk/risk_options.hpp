@@ -135,6 +135,16 @@ struct RiskOptions : Validatable<RiskOptions> {
   double pedestrian_footprint_m = 0.25;
   /// [m] step of the route risk profile and of the pedestrian approach lines (one per step).
   double route_step_m = 0.5;
+  /// [m] largest route distance between the transects a pedestrian approach line averages. One
+  /// transect per line (spacing >= route_step_m, the default: the paper's sampling) reads the
+  /// 0.2 m raster one step apart, so the pedestrian route risk integral carries a sampling error
+  /// that does not shrink with the step (AV2 sample: 14.98, 13.28, 13.99, 13.62 m^4/s at 0.5,
+  /// 0.25, 0.125, 0.0625 m). Below the step, each line stands for its step and averages
+  /// ceil(route_step_m / spacing) transects spread evenly across it, each weighted by its share
+  /// of the step inside [ego front, filter distance]; at 0.1 m the integral is 13.49, 13.48,
+  /// 13.47, 13.59 m^4/s at those steps (the risk-units test), for 2.1x the risk stage's time at
+  /// the 0.5 m step (srq_risk_bench). The set-based baseline keeps one transect (an indicator).
+  double pedestrian_transect_spacing_m = 0.5;
 
   /// [-] particle baseline: total number of particles N_k (paper V-D: N_k <= 4e4).
   int particle_count = 40000;
