@@ -20,9 +20,10 @@ function(srq_target_defaults target)
   endif()
   if(SRQ_BUILD_FUZZERS)
     # Coverage for libFuzzer without its main(); the fuzz targets link -fsanitize=fuzzer.
-    target_compile_options(${target} PRIVATE -fsanitize=fuzzer-no-link,address,undefined
-                                             -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
-    target_link_options(${target} PRIVATE -fsanitize=address,undefined)
+    target_compile_options(
+      ${target} PRIVATE -fsanitize=fuzzer-no-link,address,undefined,float-cast-overflow
+                        -fno-omit-frame-pointer -fno-sanitize-recover=undefined,float-cast-overflow)
+    target_link_options(${target} PRIVATE -fsanitize=address,undefined,float-cast-overflow)
   endif()
 endfunction()
 

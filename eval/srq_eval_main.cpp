@@ -1,5 +1,6 @@
 // srq-eval: closed-loop evaluation of the proposed method and the three baselines on the
-// scenario files: summary.csv, runs.csv, table1.md, table2.md and the scenario-1 plots.
+// scenario files: summary.csv, runs.csv, table1.md, table2.md, agent_free_runs.csv and every
+// scenario's plots.
 
 #include <unistd.h>
 

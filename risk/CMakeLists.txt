@@ -1,4 +1,4 @@
-# srq_lanes: the lane-map model (lanes, successors, a spatial index), its four loaders (srq YAML,
+# srq_lanes: the lane-map model (lanes, successors, a spatial index), its three loaders (srq YAML,
 # Lanelet2 OSM with its map projection, Argoverse 2 JSON) and routes on it (paper III: lane
 # centerlines). The parsers are private, so their headers never reach users of the library.
 srq_library(srq_lanes

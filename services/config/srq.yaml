@@ -87,9 +87,10 @@ planning:
     min_point_risk: 1.0e-9         # [risk] a route point has occlusion risk when its risk exceeds this (float noise filter)
     placement: cluster             # where a cluster limit holds: cluster (lead-in before p_c to the cluster's last point) or p_c (lead-in to p_c, the paper)
     # Paper eq. speed limit per class; r_c = sum r ds, vehicles [m^3/s], pedestrians [m^4/s]
-    # (docs/risk_units.md). Chosen on the closed-loop threshold sweep (eval/README.md "Threshold
-    # sweep"): the fastest of its 24 points without a collision in 50 runs of each scenario;
-    # eval/config/eval.yaml uses the same.
+    # (docs/risk_units.md). Vehicles: chosen on the closed-loop threshold sweep (eval/README.md
+    # "Threshold sweep"), the fastest of its 24 points without a collision in 50 runs of each
+    # scenario; pedestrians: chosen later with the geodesic reach (eval/README.md "One
+    # pedestrian model for both sensing modes"). eval/config/eval.yaml uses the same.
     vehicle:
       c_th_min: 50.0               # [m^3/s] no occlusion limit below this cluster risk r_c (tuning)
       c_th_max: 1000.0             # [m^3/s] the limit is v_occ_min above this r_c (cross-road clusters reach 1e3-5e4)

@@ -13,7 +13,7 @@ dds:
   ego_wait_s: 1.0                # [s] wall time a cloud waits for its ego state before rejection (1.0)
   status_period_s: 1.0           # [s] heartbeat period of rt/srq/status (1.0; also sent on every change)
   publish_heatmap: true          # [bool] publish rt/occlusion_risk/heatmap rgb8 every frame (true)
-  publish_grid_map: true         # [bool] publish rt/occlusion_risk/grid GridMap, ~3 MB, every frame (true)
+  publish_grid_map: true         # [bool] publish rt/occlusion_risk/grid GridMap, ~5 MB, every frame (true)
   history_depth: 10              # [frames] KEEP_LAST depth of every topic (10)
   sensor_reliability: best_effort  # [-] cloud/ego readers: best_effort (matches any writer) | reliable (repairs losses; reliable writers only) (best_effort)
   ego_input: ego_state           # [-] ego_state (srq_msgs/EgoState on rt/ego_state) | odometry (ego_state)

@@ -1,6 +1,7 @@
 # libFuzzer targets, one per parser of outside input (SRQ_BUILD_FUZZERS, clang only; run them
 # with scripts/fuzz). The project libraries are built with -fsanitize=fuzzer-no-link,address,
-# undefined in this build tree (srq_target_defaults); each target adds libFuzzer's main.
+# undefined,float-cast-overflow in this build tree (srq_target_defaults); each target adds
+# libFuzzer's main.
 # Seed corpora: corpus/<target>/, dictionaries: dict/<target>.dict (when one helps).
 
 add_custom_target(srq_fuzzers)
@@ -13,9 +14,9 @@ function(srq_fuzzer name)
   target_link_libraries(${target} PRIVATE ${ARG_DEPS})
   target_include_directories(${target} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic $<$<BOOL:${SRQ_WERROR}>:-Werror>
-                         -fsanitize=fuzzer,address,undefined -fno-omit-frame-pointer
-                         -fno-sanitize-recover=undefined)
-  target_link_options(${target} PRIVATE -fsanitize=fuzzer,address,undefined)
+                         -fsanitize=fuzzer,address,undefined,float-cast-overflow
+                         -fno-omit-frame-pointer -fno-sanitize-recover=undefined,float-cast-overflow)
+  target_link_options(${target} PRIVATE -fsanitize=fuzzer,address,undefined,float-cast-overflow)
   add_dependencies(srq_fuzzers ${target})
 endfunction()
 

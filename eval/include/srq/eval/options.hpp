@@ -1,6 +1,7 @@
 #pragma once
 // Parameters of the closed-loop simulator. Defaults are the frozen values of
-// eval/config/eval.yaml (which documents why each was chosen).
+// eval/config/eval.yaml (which documents why each was chosen), except ReactiveOptions::delay_s:
+// 0.3 s here, 0.5 s in eval.yaml (eval/README.md "Frozen parameters").
 
 #include <optional>
 #include <string>
@@ -60,7 +61,7 @@ struct LidarOptions : Validatable<LidarOptions> {
 struct SensingOptions : Validatable<SensingOptions> {
   SensingMode mode = SensingMode::kFast;
   double grid_size_m = 100.0;       ///< [m] side of the square raster centred on the ego
-  double resolution_m = 0.4;        ///< [m/cell] raster resolution (fast mode)
+  double resolution_m = 0.4;        ///< [m/cell] raster resolution (both modes)
   double range_m = 50.0;            ///< [m] sensor range for visibility and detection
   double min_block_height_m = 0.5;  ///< [m] shapes lower than this do not occlude (fast mode)
   LidarOptions lidar;

@@ -75,7 +75,7 @@ struct Scenario {
   std::string name;            ///< short id used in tables and file names
   std::string description;     ///< one line for humans
   int paper_scenario = 0;      ///< 1..5: the paper's Fig. 7 / Table 1 row it models; 0 = none
-  double time_limit_s = 40.0;  ///< [s] not through by then = freeze (paper V-B)
+  double time_limit_s = 40.0;  ///< [s] not through by then = timeout (counted apart from freezes)
   LaneMap lanes;
   Route route;
   EgoSpec ego;

@@ -2,9 +2,10 @@
 // "Risk map -> limits -> plan": the route risk profile sampled from a georeferenced risk raster,
 // clustered per class and combined with the stop point, curvature and lane limits (paper IV-E),
 // then the Ceres plan from the measured ego state. planRiskMapFrame() is the one chain: the
-// planner service runs it on rt/occlusion_risk/grid, the frame pipeline (`srq process`, the
-// perception service's rt/speed_limits) on the raster it paints itself, and the closed-loop eval
-// on its simulated frames, so the three agree for the same map (docs/route_sampling.md).
+// planner service runs it on its risk_map_topic (default rt/occlusion_risk/route_grid), the frame
+// pipeline (`srq process`, the perception service's rt/speed_limits) on the raster it paints
+// itself, and the closed-loop eval on its simulated frames, so the three agree for the same map
+// (docs/route_sampling.md).
 
 #include <cstddef>
 #include <optional>

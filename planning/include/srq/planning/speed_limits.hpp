@@ -23,9 +23,10 @@ const char* toString(RiskClass c);
 /// the class's cluster risk r_c = sum_k r_k ds_k (docs/risk_units.md): SRQ vehicles [m^3/s],
 /// SRQ pedestrians [m^4/s], set-based [m] (metres of route inside a reachable set).
 ///
-/// The defaults are the phantom vehicle law; SpeedLimitOptions::pedestrian has its own. Both were
-/// chosen on the closed-loop threshold sweep of eval/README.md ("Threshold sweep"): the
-/// fastest point of its 24 without a collision in 50 runs of each scenario.
+/// The defaults are the phantom vehicle law, chosen on the closed-loop threshold sweep of
+/// eval/README.md ("Threshold sweep"): the fastest point of its 24 without a collision in 50 runs
+/// of each scenario. SpeedLimitOptions::pedestrian has its own, chosen later with the geodesic
+/// pedestrian reach (eval/README.md "One pedestrian model for both sensing modes").
 struct OcclusionLaw {
   /// [r_c] c_th_min: below this cluster risk there is no occlusion limit.
   double c_th_min = 50.0;
@@ -62,10 +63,10 @@ std::optional<LimitPlacement> parseLimitPlacement(const std::string& name);
 /// Parameters of computeSpeedLimits(). The paper fixes none of the numbers; each default says
 /// where it comes from. The cluster risk is r_c = sum_k r_k ds_k (the paper's sum of point
 /// risks times the route length each point stands for), so thresholds do not depend on the
-/// route sampling step. Defaults: the previous per-sample thresholds (100 / 10^4 at a 0.5 m
-/// step) times 0.5 m, i.e. the same behaviour at the default route_step_m (SRQ vehicle: a
-/// phantom lane crossing the route gives r_c of roughly 50 [m^3/s] for a 5 m occluded stretch
-/// and 5000 for a 30 m one at v_max 12.5 m/s, T_pred 3 s; docs/risk_units.md).
+/// route sampling step (a former per-sample threshold times 0.5 m gives the same limits at the
+/// default route_step_m). Scale (SRQ vehicle): a phantom lane crossing the route gives r_c of
+/// roughly 50 [m^3/s] for a 5 m occluded stretch and 5000 for a 30 m one at v_max 12.5 m/s,
+/// T_pred 3 s (docs/risk_units.md).
 struct SpeedLimitOptions : Validatable<SpeedLimitOptions> {
   /// [m] two risk points farther apart than this along s belong to different clusters (paper
   /// IV-E: "these points should be clustered"; 2 m = 4 route samples of 0.5 m, tuning value).

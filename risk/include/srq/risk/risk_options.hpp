@@ -155,7 +155,8 @@ struct RiskOptions : Validatable<RiskOptions> {
   /// default. Its speed bounds are vehicle_v_max_mps and pedestrian_v_max_mps above.
   OcclusionMemoryOptions memory;
 
-  /// Speed at which the filter distance is evaluated [m].
+  /// [m] the filter distance at ego speed ego_speed_mps: max(filter_min_distance_m,
+  /// filter_time_s * speed).
   double filterDistance_m(double ego_speed_mps) const;
 
   /// The first field out of its documented range, or nullopt.

@@ -59,7 +59,7 @@ struct DdsServiceOptions : Validatable<DdsServiceOptions> {
   double status_period_s = 1.0;
   /// [bool] render and publish rt/occlusion_risk/heatmap (rgb8) every frame.
   bool publish_heatmap = true;
-  /// [bool] publish rt/occlusion_risk/grid (GridMap, ~3 MB a frame at 500 x 500) every frame.
+  /// [bool] publish rt/occlusion_risk/grid (GridMap, ~5 MB a frame at 500 x 500) every frame.
   bool publish_grid_map = true;
   /// [frames] KEEP_LAST depth of the inputs and outputs (RELIABLE: a slow reader holds this many
   /// before the writer blocks).

@@ -43,24 +43,14 @@ planning:
     dt_s: 0.2                 # [s] PJSO knot spacing (0.2 s: 40 intervals over 8 s, 3x cheaper than 0.1 s; re-planned every 0.1 s anyway)
 
 methods:
-  proposed:
-    # Tuned on these scenarios: SRQ cluster totals r_c are 1e4-1e5 near the occluded cross roads
-    # (s1-s4) but only 50-130 for phantom pedestrians behind the parked vans (s5: g scales with
-    # v_max^2, 56x smaller for 6 km/h). With the module defaults (100 / 10000) pedestrians never
-    # limit the speed; 10 / 150 lets pedestrian risk slow the ego (~5 m/s at r_c 100) while
-    # vehicle risk still saturates at v_occ_min.
-    # v_occ_min 1.5 m/s (5.4 km/h) instead of the module's 10 km/h: in the turns (s1, s2) the
-    # curvature limit is already ~3.2 m/s, so 10 km/h left the proposed method no slower than
-    # baseline 1 where the cross road comes into view (paper VI: "the differences between the
-    # velocity profiles ... were unclear" in turns); the paper names v_occ_min as the knob of this
-    # trade-off. At 1.5 m/s the ego can stop within ~1.5 m after the 0.5 s reaction delay.
-    planning:
-      speed_limits:
-        c_th_min: 10.0        # [risk] no limit below this cluster total
-        c_th_max: 150.0       # [risk] v_occ_min at and above this
-        v_occ_min_mps: 1.5    # [m/s] limit at and above c_th_max (see above)
+  proposed: {}                # the shipped calibration (services/config/srq.yaml): vehicle 50 / 1000 m^3/s (the
+                              # threshold sweep), pedestrian 1 / 20 m^4/s with the geodesic reach, 8.33 / 2 m/s (eval/README.md)
   baseline1: {}               # no risk: road + curvature limits only
-  baseline2: {}               # particle risk has the SRQ scale (it estimates the same g(s)): same limits
+  # The particle filter's risk has the SRQ scale (its g_hat estimates the measure of (x, v)
+  # reaching s, SRQ's g, on the beliefs' surviving part), so it takes the proposed method's
+  # thresholds: both blocks are empty and inherit the shared planning: section, the shipped
+  # calibration.
+  baseline2: {}
   baseline3:
     # Set-based risk is 0/1 per route sample, so any occluded reachable set gives a cluster with
     # r_c >= 1. Paper IV-E: c_th_min = 0 and v_occ_min = v_occ_max makes the speed-limit law an
@@ -74,7 +64,6 @@ methods:
       t_pred_s: 5.0           # [s] reachable-set horizon
     planning:
       speed_limits:
-        c_th_min: 0.0         # [risk] every cluster limits
-        c_th_max: 1.0         # [risk] ... at v_occ_min
-        v_occ_max_mps: 0.5    # [m/s] creep speed
-        v_occ_min_mps: 0.5    # [m/s] creep speed
+        # every cluster limits (c_th_min 0; r_c in metres of route), at the creep speed 0.5 m/s
+        vehicle: {c_th_min: 0.0, c_th_max: 0.5, v_occ_max_mps: 0.5, v_occ_min_mps: 0.5}
+        pedestrian: {c_th_min: 0.0, c_th_max: 0.5, v_occ_max_mps: 0.5, v_occ_min_mps: 0.5}

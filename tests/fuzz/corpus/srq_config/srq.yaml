@@ -2,6 +2,7 @@
 # Unknown keys are an error at start-up. Sections mirror the Options structs of each module.
 
 mapping:
+  parallel_evidence: true          # [bool] visibility evidence on a second thread while the OctoMap updates (same results)
   preprocess:
     min_range_m: 0.0                 # [m] drop points closer than this to the sensor (0 = off)
     max_range_m: 50.0                # [m] drop points farther than this from the sensor (= OctoMap range)
@@ -36,7 +37,12 @@ mapping:
     height_min_m: 0.3                # [m] obstacle height band above local ground, lower bound
     height_max_m: 2.5                # [m] obstacle height band above local ground, upper bound
     max_range_m: 50.0                # [m] line-of-sight range limit
-    no_return_visible_range_m: 20.0  # [m] visible range in azimuths with no lidar return at all
+    pedestrian_height_m: 1.0         # [m] pedestrian target height above ground (a child): VISIBLE where a beam passed below it
+    vehicle_height_m: 1.2            # [m] vehicle target height above ground (a low car): the dynamic PVS' raster
+    behind_obstacle_margin_m: 0.2    # [m] behind an obstacle return a beam counts only this far below the target's top
+    through_obstacle_shadow_m: 5.0   # [m] a beam that passed under or through an obstacle is no evidence this far past it (0 = off)
+    degenerate_min_points: 1000      # [points] fewer returns in range: degenerate scan, all OCCLUDED
+    degenerate_min_azimuth_coverage: 0.5  # [-] returns in fewer azimuth bins than this fraction: degenerate
     min_occluder_area_m2: 0.08       # [m^2] smaller obstacle components are speckle (removed)
     closing_radius_cells: 1          # [cells] morphological closing radius joining footprint fragments (0 = off)
 
@@ -49,6 +55,8 @@ risk:
   node_step_m: 0.5             # [m] centerline sampling step against the raster
   search_radius_m: 60.0        # [m] lanes passing within this distance of the ego are searched for nodes
   node_clearance_m: 0.5        # [m] nodes closer than this to an occupied cell are excluded (paper IV-A-1: no agent fits)
+  static_max_heading_deg: 45.0 # [deg] a static node's lane must run the route's way within this angle (else it stays dynamic)
+  static_min_hidden_length_m: 2.5 # [m] a static node needs this much hidden lane on its occluded side, room for a stopped car (else it stays dynamic)
   ego_max_accel_mps2: 2.0      # [m/s^2] ego max acceleration for FRS(x_ego, T_pred) along the route (static nodes, paper IV-A-2)
   corridor_margin_m: 0.0       # [m] added to half the route lane width: the corridor a phantom must enter to conflict
   lateral_confidence: 0.9      # [-] share of w(d) inside the lane: sigma = (w/2) / Z(0.95) (paper IV-D: 90 %)
@@ -56,9 +64,20 @@ risk:
   filter_time_s: 5.0           # [s] drop PVS / pedestrians whose conflict lies beyond this time at the ego speed (paper IV-D filter)
   filter_min_distance_m: 25.0  # [m] lower bound of that filter distance (a stopped ego still sees nearby risk)
   pedestrians_enabled: true    # [bool] assess phantom pedestrians (paper IV-B-3)
+  pedestrian_geodesic_reach: true   # [bool] true: a phantom pedestrian must walk to the route around OCCUPIED cells within v_ped T_pred; false: straight approach lines, walls or not, as the paper draws them (true)
+  pedestrian_footprint_m: 0.25     # [m] a phantom pedestrian needs an all-OCCLUDED block of ceil(this / resolution) cells square; 0.25 m: a small child (0: off)
   route_step_m: 0.5            # [m] step of the route risk profile and of the pedestrian approach lines
+  pedestrian_transect_spacing_m: 0.5  # [m] each pedestrian approach line averages transects at most this far apart across its route step; >= route_step_m: one per line (the paper), 0.1: the risk integral independent of the step at 2.1x the risk-stage time
   particle_count: 40000        # [-] particle baseline: N_k (paper V-D: N_k <= 4e4)
   particle_seed: 1             # [-] particle baseline: random seed (deterministic results)
+  memory:
+    # Occlusion memory across frames (docs/occlusion_memory.md): space seen empty stays free of
+    # phantoms until one could have reached it. Off: every frame memoryless (the paper's method).
+    enabled: false             # [bool] track phantom space across frames
+    max_gap_s: 0.5             # [s] a larger stamp gap restarts the memory (five lost frames at 10 Hz)
+    max_ego_speed_mps: 30.0    # [m/s] pose-jump rule: a move above this * dt + tolerance restarts it
+    pose_jump_tolerance_m: 1.0 # [m] pose-jump rule slack (localisation noise)
+    pedestrian_margin_m: 5.0   # [m] margin of the tracked pedestrian region around the route and the PPZ
 
 planning:
   # Driving strategy (paper IV-E). Values the paper does not fix carry the choice documented in
@@ -66,10 +85,22 @@ planning:
   speed_limits:
     cluster_gap_m: 2.0             # [m] risk points farther apart than this along s start a new cluster (paper IV-E clustering; tuning)
     min_point_risk: 1.0e-9         # [risk] a route point has occlusion risk when its risk exceeds this (float noise filter)
-    c_th_min: 100.0                # [risk] c_th_min: no occlusion limit below this cluster total r_c (paper eq. speed limit; tuned to the SRQ scale, 0.5 m route step)
-    c_th_max: 10000.0              # [risk] c_th_max: the limit is v_occ_min above this r_c (paper eq. speed limit; tuning)
-    v_occ_max_mps: 8.33            # [m/s] v_occ_max, the limit at r_c = c_th_min (30 km/h; tuning)
-    v_occ_min_mps: 2.78            # [m/s] v_occ_min, the limit for r_c >= c_th_max; > 0 avoids freezing (10 km/h; paper IV-E)
+    placement: cluster             # where a cluster limit holds: cluster (lead-in before p_c to the cluster's last point) or p_c (lead-in to p_c, the paper)
+    # Paper eq. speed limit per class; r_c = sum r ds, vehicles [m^3/s], pedestrians [m^4/s]
+    # (docs/risk_units.md). Vehicles: chosen on the closed-loop threshold sweep (eval/README.md
+    # "Threshold sweep"), the fastest of its 24 points without a collision in 50 runs of each
+    # scenario; pedestrians: chosen later with the geodesic reach (eval/README.md "One
+    # pedestrian model for both sensing modes"). eval/config/eval.yaml uses the same.
+    vehicle:
+      c_th_min: 50.0               # [m^3/s] no occlusion limit below this cluster risk r_c (tuning)
+      c_th_max: 1000.0             # [m^3/s] the limit is v_occ_min above this r_c (cross-road clusters reach 1e3-5e4)
+      v_occ_max_mps: 8.33          # [m/s] v_occ_max, the limit at r_c = c_th_min (30 km/h; tuning)
+      v_occ_min_mps: 2.0           # [m/s] v_occ_min, the limit for r_c >= c_th_max; > 0 avoids freezing (7.2 km/h; paper IV-E)
+    pedestrian:
+      c_th_min: 1.0                # [m^4/s] no occlusion limit below this cluster risk r_c (tuning)
+      c_th_max: 20.0               # [m^4/s] the limit is v_occ_min above this r_c (geodesic reach: clusters at a gap between parked cars ~5-8)
+      v_occ_max_mps: 8.33          # [m/s] the limit at r_c = c_th_min (30 km/h)
+      v_occ_min_mps: 2.0           # [m/s] the limit for r_c >= c_th_max (7.2 km/h)
     cluster_lead_time_s: 1.0       # [s] a cluster limit is in force from lead_time * v_c + lead_min before p_c (ego at or under it on arrival)
     cluster_lead_min_m: 2.0        # [m] constant part of that lead distance
     stop_decel_mps2: 2.0           # [m/s^2] comfortable deceleration of the stop-point limit sqrt(2 a (s_stop - margin - s))
@@ -99,3 +130,30 @@ planning:
     state_constraint_weight: 30.0  # [-] scale of the regularised penalty of the speed limit, v >= 0 and acceleration bounds
     bound_margin: 0.02             # [m/s, m/s^2] inner tightening of the speed limit and acceleration bounds (absorbs the penalty slack)
     kinematic_tolerance: 0.01      # [m, m/s, m/s^2] accepted difference between the solver's states and the exact integration of its jerks
+
+registration:
+  # A frame whose ego, route, lane map and cloud do not describe the same place (wrong map
+  # projection origin, poses in another frame, wrong route) is `misregistered`: it is not assessed
+  # and its speed limit is a stop (0 m/s along the route), never the road speed
+  # (risk/include/srq/risk/registration.hpp).
+  lateral_tolerance_m: 2.0           # [m] allowed distance from the route beyond half the lane width (a lane change stays within it)
+  max_heading_error_rad: 1.5707963267948966  # [rad] largest ego heading difference to the route (90 deg: more is against it)
+  max_start_ahead_m: 5.0             # [m] the route may start at most this far ahead of the ego
+  max_start_behind_m: 500.0          # [m] ... and at most this far behind it (one route for a whole recording)
+  max_past_end_m: 5.0                # [m] the ego may be at most this far past the route's end
+  overlap_radius_m: 30.0             # [m] lane centerline samples within this distance of the ego are tested against the raster
+  overlap_step_m: 1.0                # [m] step of those samples
+  min_observed_lane_fraction: 0.05   # [-] least share of them in observed (visible or occupied) cells: the cloud covers the lanes
+
+methods:
+  # Occlusion thresholds of the speed-limit law per risk method (paper IV-E eq. speed limit). Each
+  # method's route risk has its own unit: `srq` uses planning.speed_limits above; the baselines
+  # (srq risk/process --method) use these in place of its vehicle: and pedestrian: laws.
+  particles:                         # particle risk estimates SRQ's g(s) on the same samples: the SRQ scale
+    vehicle: {c_th_min: 50.0, c_th_max: 1000.0, v_occ_max_mps: 8.33, v_occ_min_mps: 2.0}
+    pedestrian: {c_th_min: 1.0, c_th_max: 20.0, v_occ_max_mps: 8.33, v_occ_min_mps: 2.0}
+  set-based:                         # risk 0/1 per route sample: r_c is the route length [m] of an occluded reachable set
+    # c_th_min 0: every cluster limits (over-approximating form of the law), at v_occ_min =
+    # v_occ_max = SRQ's floor (7.2 km/h), so the baseline is never faster than SRQ.
+    vehicle: {c_th_min: 0.0, c_th_max: 0.5, v_occ_max_mps: 2.0, v_occ_min_mps: 2.0}
+    pedestrian: {c_th_min: 0.0, c_th_max: 0.5, v_occ_max_mps: 2.0, v_occ_min_mps: 2.0}
