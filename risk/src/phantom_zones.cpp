@@ -575,8 +575,18 @@ PedestrianZone pedestrianZone(RiskScene::Impl& m, bool set_based) {
   // line: the parts of a step outside [front, s_end] are left out, so the first and last lines
   // weigh only their share inside (one transect counts its whole step there, which moves the
   // route risk integral with the step wherever a hidden pocket straddles the filter distance).
-  for (long k = static_cast<long>(std::ceil(m.ego_front_s_m / step - 1e-9));
-       static_cast<double>(k) * step <= s_end + 1e-9; ++k) {
+  const auto k_first = static_cast<long>(std::ceil(m.ego_front_s_m / step - 1e-9));
+  {
+    // Sized once: growing the sample buffer sample by sample copied it a dozen times a frame.
+    const long n_steps =
+        std::max(0L, static_cast<long>(std::floor(s_end / step + 1e-9)) - k_first + 1);
+    const auto n_lines = 2 * static_cast<std::size_t>(n_steps);
+    lines.reserve(n_lines);
+    line_transects.reserve(n_lines);
+    transect_weights.reserve(n_lines * static_cast<std::size_t>(transects));
+    samples.reserve(n_lines * static_cast<std::size_t>(transects) * per_line);
+  }
+  for (long k = k_first; static_cast<double>(k) * step <= s_end + 1e-9; ++k) {
     const double s = static_cast<double>(k) * step;
     const Position2d c = route.path().pointAt(s);
     const Vector2d t = route.path().tangentAt(s);

@@ -67,7 +67,7 @@ risk:
   pedestrian_geodesic_reach: true   # [bool] true: a phantom pedestrian must walk to the route around OCCUPIED cells within v_ped T_pred; false: straight approach lines, walls or not, as the paper draws them (true)
   pedestrian_footprint_m: 0.25     # [m] a phantom pedestrian needs an all-OCCLUDED block of ceil(this / resolution) cells square; 0.25 m: a small child (0: off)
   route_step_m: 0.5            # [m] step of the route risk profile and of the pedestrian approach lines
-  pedestrian_transect_spacing_m: 0.5  # [m] each pedestrian approach line averages transects at most this far apart across its route step; >= route_step_m: one per line (the paper), 0.1: the risk integral independent of the step at 2.1x the risk-stage time
+  pedestrian_transect_spacing_m: 0.5  # [m] each pedestrian approach line averages transects at most this far apart across its route step; >= route_step_m: one per line (the paper), 0.1: the risk integral independent of the step at 2x the risk-stage time
   particle_count: 40000        # [-] particle baseline: N_k (paper V-D: N_k <= 4e4)
   particle_seed: 1             # [-] particle baseline: random seed (deterministic results)
   memory:

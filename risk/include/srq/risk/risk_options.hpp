@@ -142,7 +142,7 @@ struct RiskOptions : Validatable<RiskOptions> {
   /// 0.25, 0.125, 0.0625 m). Below the step, each line stands for its step and averages
   /// ceil(route_step_m / spacing) transects spread evenly across it, each weighted by its share
   /// of the step inside [ego front, filter distance]; at 0.1 m the integral is 13.49, 13.48,
-  /// 13.47, 13.59 m^4/s at those steps (the risk-units test), for 2.1x the risk stage's time at
+  /// 13.47, 13.59 m^4/s at those steps (the risk-units test), for 2x the risk stage's time at
   /// the 0.5 m step (srq_risk_bench). The set-based baseline keeps one transect (an indicator).
   double pedestrian_transect_spacing_m = 0.5;
 
