@@ -358,6 +358,15 @@ VisibilityGrid computeVisibility(const GridGeometry& geometry,
 
 namespace {
 
+/// floor(v) clamped to [0, hi], with the clamp before the conversion to int: v may come from a
+/// return far beyond the range (kept at any distance, 1e30 m included), whose index would
+/// overflow an int. On the clamped, non-negative value truncation is floor, and skips the
+/// rounding call (these run ~10^5 times per scan).
+template <typename Real>
+int clampedIndex(Real v, int hi) {
+  return static_cast<int>(std::clamp(v, Real{0}, static_cast<Real>(hi)));
+}
+
 // Nearest-cell ground height (the evidence needs ~10^5 lookups per scan; the ground grid's 1 m
 // cells are far finer than the target heights, so bilinear interpolation buys nothing here).
 struct GroundLookup {
@@ -370,13 +379,9 @@ struct GroundLookup {
       return fallback_z_m;
     }
     const GridGeometry& g = grid.geometry;
-    // Clamped as doubles, then truncated: the same cell as floor-then-clamp (they differ only
-    // below 0, which the clamp maps to 0), no int overflow for a return far beyond the grid, and
-    // the ~10^5 lookups per scan skip the rounding (BM_Raster 9.2 -> 8.7 ms).
-    const auto i = static_cast<int>(
-        std::clamp((x - g.origin_m.x()) * inv_res, 0.0, static_cast<double>(g.width - 1)));
-    const auto j = static_cast<int>(
-        std::clamp((y - g.origin_m.y()) * inv_res, 0.0, static_cast<double>(g.height - 1)));
+    // The nearest cell of the grid (BM_Raster 9.2 -> 8.7 ms against floor-then-clamp).
+    const int i = clampedIndex((x - g.origin_m.x()) * inv_res, g.width - 1);
+    const int j = clampedIndex((y - g.origin_m.y()) * inv_res, g.height - 1);
     return grid.values[static_cast<std::size_t>(j) * static_cast<std::size_t>(g.width) +
                        static_cast<std::size_t>(i)];
   }
@@ -490,9 +495,7 @@ void binReturns(const PolarGrid& polar, const PointCloud& returns, const Positio
       float& f = own[a];
       f = std::min(f, t);
       if (through && t > 1e-3F) {
-        // (Bounded before the conversion: returns beyond the range may lie any distance away.)
-        const int b = static_cast<int>(
-            std::min(t * static_cast<float>(polar.inv_res), static_cast<float>(n_r - 1)));
+        const int b = clampedIndex(t * static_cast<float>(polar.inv_res), n_r - 1);
         float& e = slope_of[static_cast<std::size_t>(b) * static_cast<std::size_t>(n_az) +
                             static_cast<std::size_t>(a)];
         e = std::max(e, static_cast<float>((p.z() - sensor.z()) / t));
@@ -581,9 +584,7 @@ double throughDistance(const PolarGrid& polar, const float* max_slope, int az, d
   // the first one wholly below hb (never a cell the beam passed above it).
   const int n_r = polar.n_r;
   const int b0 = std::clamp(static_cast<int>(std::ceil(t0 * polar.inv_res - 1e-9)), 0, n_r - 1);
-  // t1 may be a return far beyond the range: bounded before the conversion to int.
-  const int b1 = std::clamp(
-      static_cast<int>(std::min(t1 * polar.inv_res, static_cast<double>(n_r))), 0, n_r - 1);
+  const int b1 = clampedIndex(t1 * polar.inv_res, n_r - 1);
   if (b1 < b0) {
     return;
   }
@@ -607,7 +608,7 @@ struct RayGroundMin {
   int n_rays = 0;
   std::vector<float> min_z_m;  ///< ray-major: ray c, step i at c * n_steps + i
   [[nodiscard]] float at(int az, double r) const {
-    const int i = static_cast<int>(std::min(r * inv_step, static_cast<double>(n_steps - 1)));
+    const int i = clampedIndex(r * inv_step, n_steps - 1);
     const int c0 = az / bins_per_ray;
     const int c1 = c0 + 1 == n_rays ? 0 : c0 + 1;
     const auto n = static_cast<std::size_t>(n_steps);
@@ -687,12 +688,9 @@ void markBeams(const GridGeometry& g, const PolarGrid& polar, const PointCloud& 
     const bool past_obstacle = margin > 0.0 && t_obs < r - 2.0 * polar.res;
     // Under or through an obstacle: no evidence for shadow_m past it (the end cell aside).
     const double t_through =
-        shadow_m > 0.0
-            ? throughDistance(polar, through_slope.data(), az, (p.z() - sensor.z()) / r,
-                              static_cast<int>(
-                                  std::min(r * polar.inv_res, static_cast<double>(polar.n_r + 1))) -
-                                  2)
-            : std::numeric_limits<double>::infinity();
+        shadow_m > 0.0 ? throughDistance(polar, through_slope.data(), az, (p.z() - sensor.z()) / r,
+                                         clampedIndex(r * polar.inv_res, polar.n_r + 1) - 2)
+                       : std::numeric_limits<double>::infinity();
     const double t_resume = t_through + shadow_m;
     for (std::size_t k = 0; k < n_h; ++k) {
       const double hh = heights_m[k];

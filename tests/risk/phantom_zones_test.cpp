@@ -21,6 +21,16 @@ PhantomZones zonesOf(const test::Scene& sc) {
   return inferPhantomZones(scene, findNodes(scene));
 }
 
+/// The zone's line at route s (lines are one route step apart), or nullptr.
+const PedestrianLine* lineAt(const PedestrianZone& z, double route_s) {
+  for (const PedestrianLine& l : z.lines) {
+    if (std::abs(l.route_s_m - route_s) < 1e-6) {
+      return &l;
+    }
+  }
+  return nullptr;
+}
+
 // T-junction (diagram in test_utils.hpp), v_max T = 37.5 m. The node at lane-2 s = 26.5 is
 // 1.75 m from the route corridor, so the PVS may reach 37.5 - 1.75 = 35.75 m upstream: all of
 // lane 2's occluded 26.5 m, then 9.25 m into its predecessor lane 4 (lane-4 s from 10.75 to 20).
@@ -225,22 +235,14 @@ TEST(PedestrianZone, BehindParkedCarsAheadOfTheEgoUpToTheFilterDistance) {
       EXPECT_LE(reach - run.u_start_m, reach + 1e-9);
     }
   }
-  auto lineAt = [&](double route_s) -> const PedestrianLine* {
-    for (const auto& l : z.lines) {
-      if (std::abs(l.route_s_m - route_s) < 1e-6) {
-        return &l;
-      }
-    }
-    return nullptr;
-  };
   // Behind car A (x = 8, route s = 18): hidden from 3.75 m (the car's far side) to 5 m.
-  const PedestrianLine* behind_a = lineAt(18.0);
+  const PedestrianLine* behind_a = lineAt(z, 18.0);
   ASSERT_NE(behind_a, nullptr);
   ASSERT_EQ(behind_a->runs.size(), 1U);
   EXPECT_NEAR(behind_a->runs[0].u_start_m, 0.0, 1e-9);
   EXPECT_NEAR(reach - behind_a->runs[0].u_end_m, 3.75, 0.15);
   // In the gap at x = 21 the sidewalk is seen through the gap down to about y = -4.2.
-  const PedestrianLine* gap = lineAt(31.0);
+  const PedestrianLine* gap = lineAt(z, 31.0);
   ASSERT_NE(gap, nullptr);
   EXPECT_GT(reach - gap->runs.back().u_end_m, 3.75 + 0.3);
   // Hand value of the risk on the route behind car A: o(reach) with [s_s, s_e] = [0, u_e].
@@ -249,7 +251,7 @@ TEST(PedestrianZone, BehindParkedCarsAheadOfTheEgoUpToTheFilterDistance) {
   // u_e = 5 - 3.8125 (first sample behind the car): o = 1.1875 * 0.2350 = 0.279.
   EXPECT_NEAR(z.lineRisk(*behind_a, reach), 0.279, 0.02);
   // Before the ego (x < 0) nothing is hidden, and no line starts behind the ego.
-  EXPECT_EQ(lineAt(8.0), nullptr);
+  EXPECT_EQ(lineAt(z, 8.0), nullptr);
 }
 
 // With the geodesic reach a phantom must walk around the parked cars (y in
@@ -266,14 +268,6 @@ TEST(PedestrianZone, GeodesicReachWalksAroundTheParkedCars) {
   sc.options.pedestrian_geodesic_reach = false;
   const RiskScene straight_scene(sc.map, sc.route, sc.grid, sc.ego, sc.options);
   const PedestrianZone straight = phantomPedestrianZone(straight_scene);
-  auto lineAt = [](const PedestrianZone& z, double route_s) -> const PedestrianLine* {
-    for (const auto& l : z.lines) {
-      if (std::abs(l.route_s_m - route_s) < 1e-6) {
-        return &l;
-      }
-    }
-    return nullptr;
-  };
   auto hidden = [](const PedestrianLine* l) {
     double sum = 0.0;
     for (const PedestrianRun& r : l != nullptr ? l->runs : std::vector<PedestrianRun>{}) {
@@ -433,14 +427,6 @@ TEST(PedestrianZone, TransectsWeighAHiddenPocketByItsLengthAlongTheRoute) {
   const PedestrianZone ten = zone(0.05);
   EXPECT_EQ(one.transects_per_line, 1);
   EXPECT_EQ(ten.transects_per_line, 10);
-  const auto lineAt = [](const PedestrianZone& z, double s) -> const PedestrianLine* {
-    for (const PedestrianLine& l : z.lines) {
-      if (std::abs(l.route_s_m - s) < 1e-9) {
-        return &l;
-      }
-    }
-    return nullptr;
-  };
   std::vector<double> s_one;
   for (const PedestrianLine& l : one.lines) {
     s_one.push_back(l.route_s_m);
