@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <utility>
 
@@ -49,6 +50,40 @@ std::uint64_t bucketKey(std::int64_t ix, std::int64_t iy) {
 }
 
 }  // namespace
+
+std::uint64_t LaneMap::fingerprintOf(const std::vector<Lane>& lanes) {
+  // A 64-bit mix (splitmix64's finaliser) over ids, links, vertex counts, lengths and end points.
+  std::uint64_t h = 0x9E3779B97F4A7C15ULL;
+  auto mix = [&](std::uint64_t v) {
+    h ^= v + 0x9E3779B97F4A7C15ULL + (h << 6) + (h >> 2);
+    h ^= h >> 30;
+    h *= 0xBF58476D1CE4E5B9ULL;
+    h ^= h >> 27;
+    h *= 0x94D049BB133111EBULL;
+    h ^= h >> 31;
+  };
+  auto mixD = [&](double d) {
+    std::uint64_t v = 0;
+    static_assert(sizeof(v) == sizeof(d));
+    std::memcpy(&v, &d, sizeof(d));
+    mix(v);
+  };
+  mix(lanes.size());
+  for (const Lane& l : lanes) {
+    mix(static_cast<std::uint64_t>(l.id));
+    for (LaneId s : l.successors) {
+      mix(static_cast<std::uint64_t>(s));
+    }
+    const auto& pts = l.centerline.points();
+    mix(pts.size());
+    mixD(l.centerline.length_m());
+    mixD(pts.front().x());
+    mixD(pts.front().y());
+    mixD(pts.back().x());
+    mixD(pts.back().y());
+  }
+  return h;
+}
 
 LaneMap::LaneMap(std::vector<Lane> lanes, const std::string& source) : lanes_(std::move(lanes)) {
   index_.reserve(lanes_.size());
@@ -120,6 +155,7 @@ LaneMap::LaneMap(std::vector<Lane> lanes, const std::string& source) : lanes_(st
       addUnique(lanes_[index_.at(p)].successors, id);
     }
   }
+  fingerprint_ = fingerprintOf(lanes_);  // of the final links
 }
 
 const Lane* LaneMap::find(LaneId id) const {

@@ -407,39 +407,7 @@ std::string_view toString(MemoryReset reset) {
   return "none";
 }
 
-std::uint64_t laneMapKey(const LaneMap& map) {
-  // A 64-bit mix (splitmix64's finaliser) over ids, links, vertex counts, lengths and end points.
-  std::uint64_t h = 0x9E3779B97F4A7C15ULL;
-  auto mix = [&](std::uint64_t v) {
-    h ^= v + 0x9E3779B97F4A7C15ULL + (h << 6) + (h >> 2);
-    h ^= h >> 30;
-    h *= 0xBF58476D1CE4E5B9ULL;
-    h ^= h >> 27;
-    h *= 0x94D049BB133111EBULL;
-    h ^= h >> 31;
-  };
-  auto mixD = [&](double d) {
-    std::uint64_t v = 0;
-    static_assert(sizeof(v) == sizeof(d));
-    std::memcpy(&v, &d, sizeof(d));
-    mix(v);
-  };
-  mix(map.size());
-  for (const Lane& l : map.lanes()) {
-    mix(static_cast<std::uint64_t>(l.id));
-    for (LaneId s : l.successors) {
-      mix(static_cast<std::uint64_t>(s));
-    }
-    const auto& pts = l.centerline.points();
-    mix(pts.size());
-    mixD(l.centerline.length_m());
-    mixD(pts.front().x());
-    mixD(pts.front().y());
-    mixD(pts.back().x());
-    mixD(pts.back().y());
-  }
-  return h;
-}
+std::uint64_t laneMapKey(const LaneMap& map) { return map.fingerprint(); }
 
 bool isPossible(const TrackedLane& lane, double s_m) {
   return std::any_of(lane.possible.begin(), lane.possible.end(),
@@ -620,18 +588,26 @@ void grownBound(const BandCells& b, const OcclusionMemory& previous, bool carry,
     const CellState* raw = pedestrian.cells.data() +
                            static_cast<std::size_t>(y + b.y0) * static_cast<std::size_t>(g.width) +
                            static_cast<std::size_t>(b.x0);
-    for (int x = b.rowLo(y); x < b.rowHi(y); ++x) {
-      const std::size_t i = r0 + static_cast<std::size_t>(x);
-      float d = 0.0F;
-      const long px = x + ox;
-      if (prev_row && px >= 0 && px < pg.width) {
-        d = std::max(0.0F, previous.pedestrian_clear_m[static_cast<std::size_t>(py) *
-                                                           static_cast<std::size_t>(pg.width) +
-                                                       static_cast<std::size_t>(px)] -
-                               r_grow);
-      }
-      dprime[i] = d;
-      in_s[i] = d == 0.0F && raw[x] != CellState::kVisible ? 1 : 0;
+    const int lo = b.rowLo(y);
+    const int hi = b.rowHi(y);
+    std::uint8_t* s = in_s.data() + r0;
+    // D' = 0 where the previous band has no cell; there S is every cell not VISIBLE now.
+    for (int x = lo; x < hi; ++x) {
+      s[x] = raw[x] != CellState::kVisible ? 1 : 0;
+    }
+    if (!prev_row) {
+      continue;
+    }
+    // The cells of this row that the previous band holds: x + ox in [0, pg.width).
+    const auto pa = static_cast<int>(std::clamp<long>(-ox, lo, hi));
+    const auto pb = static_cast<int>(std::clamp<long>(pg.width - ox, pa, hi));
+    const float* prev = previous.pedestrian_clear_m.data() +
+                        static_cast<std::size_t>(py) * static_cast<std::size_t>(pg.width);
+    float* dp = dprime.data() + r0;
+    for (int x = pa; x < pb; ++x) {
+      const float d = std::max(0.0F, prev[x + ox] - r_grow);
+      dp[x] = d;
+      s[x] = d == 0.0F ? s[x] : std::uint8_t{0};
     }
   }
 }
@@ -646,24 +622,35 @@ void seedDistances(const BandCells& b, const std::vector<std::uint8_t>& in_s,
   const int rw = b.rw;
   const int rh = b.rh;
   const std::size_t uw = b.uw;
+  // in_s holds 0 or 1, so the dilation is a bitwise or (branch-free, the compiler vectorises it).
   std::vector<std::uint8_t> row_or(b.rn, 1);
   for (int y = 0; y < rh; ++y) {
     const std::size_t r0 = static_cast<std::size_t>(y) * uw;
-    for (int x = b.rowLo(y); x < b.rowHi(y); ++x) {
-      const std::size_t i = r0 + static_cast<std::size_t>(x);
-      row_or[i] = static_cast<std::uint8_t>(x == 0 || x + 1 == rw || in_s[i - 1] != 0 ||
-                                            in_s[i] != 0 || in_s[i + 1] != 0);
+    const std::uint8_t* s = in_s.data() + r0;
+    std::uint8_t* o = row_or.data() + r0;
+    const int lo = b.rowLo(y);
+    const int hi = b.rowHi(y);
+    for (int x = std::max(lo, 1); x < std::min(hi, rw - 1); ++x) {
+      o[x] = s[x - 1] | s[x] | s[x + 1];
+    }
+    // The box's first and last columns (the all-possible outside is next to them) stay 1.
+    if (lo == 0 && hi > 0) {
+      o[0] = 1;
+    }
+    if (hi == rw && lo <= rw - 1) {
+      o[rw - 1] = 1;
     }
   }
   constexpr float kFar = 1e30F;
-  dist.assign(b.rn, 0.0F);
-  for (int y = 0; y < rh; ++y) {
+  dist.assign(b.rn, 0.0F);  // the first and last rows are next to the outside: 0
+  for (int y = 1; y + 1 < rh; ++y) {
     const std::size_t r0 = static_cast<std::size_t>(y) * uw;
-    const bool edge_row = y == 0 || y == rh - 1;
+    const std::uint8_t* o = row_or.data() + r0;
+    const std::uint8_t* up = o - uw;
+    const std::uint8_t* down = o + uw;
+    float* d = dist.data() + r0;
     for (int x = b.rowLo(y); x < b.rowHi(y); ++x) {
-      const std::size_t i = r0 + static_cast<std::size_t>(x);
-      const bool near = edge_row || row_or[i] != 0 || row_or[i - uw] != 0 || row_or[i + uw] != 0;
-      dist[i] = near ? 0.0F : kFar;
+      d[x] = (o[x] | up[x] | down[x]) != 0 ? 0.0F : kFar;
     }
   }
 }
@@ -741,16 +728,14 @@ std::size_t clearPedestrianCells(const BandCells& b, const std::vector<float>& c
   const GridGeometry& g = pedestrian.geometry;
   std::size_t cleared = 0;
   for (int y = 0; y < b.rh; ++y) {
+    const float* c = clear_m.data() + static_cast<std::size_t>(y) * static_cast<std::size_t>(b.rw);
+    CellState* cells = pedestrian.cells.data() +
+                       static_cast<std::size_t>(y + b.y0) * static_cast<std::size_t>(g.width) +
+                       static_cast<std::size_t>(b.x0);
     for (int x = b.rowLo(y); x < b.rowHi(y); ++x) {
-      const std::size_t i = static_cast<std::size_t>(y) * static_cast<std::size_t>(b.rw) +
-                            static_cast<std::size_t>(x);
-      const std::size_t gi =
-          static_cast<std::size_t>(y + b.y0) * static_cast<std::size_t>(g.width) +
-          static_cast<std::size_t>(x + b.x0);
-      if (clear_m[i] > 0.0F && pedestrian.cells[gi] == CellState::kOccluded) {
-        pedestrian.cells[gi] = CellState::kVisible;
-        ++cleared;
-      }
+      const bool set = c[x] > 0.0F && cells[x] == CellState::kOccluded;
+      cells[x] = set ? CellState::kVisible : cells[x];
+      cleared += set ? 1U : 0U;
     }
   }
   return cleared;

@@ -30,6 +30,30 @@ TEST(LaneMap, LinksAreMadeMutual) {
   EXPECT_THROW((void)map.at(99), ValidationError);
 }
 
+TEST(LaneMap, FingerprintFollowsTheFinalLinksAndGeometry) {
+  const LaneMap map = makeMap();
+  const LaneMap copy = map;
+  EXPECT_EQ(copy.fingerprint(), map.fingerprint());
+  EXPECT_NE(LaneMap().fingerprint(), map.fingerprint());
+  // The same links given from the other end: made mutual, the maps are the same.
+  std::vector<Lane> from_preds = makeMap().lanes();
+  from_preds[0].successors.clear();
+  from_preds[1].predecessors = {1};
+  from_preds[2].predecessors = {1};
+  EXPECT_EQ(LaneMap(from_preds).fingerprint(), map.fingerprint());
+  // One link less, one end point 1 cm off, one vertex more on the same line: other maps.
+  std::vector<Lane> fewer_links = makeMap().lanes();
+  fewer_links[0].successors = {2};
+  fewer_links[2].predecessors.clear();
+  EXPECT_NE(LaneMap(fewer_links).fingerprint(), map.fingerprint());
+  std::vector<Lane> moved = makeMap().lanes();
+  moved[3].centerline = Polyline({{50, 50}, {60, 50.01}});
+  EXPECT_NE(LaneMap(moved).fingerprint(), map.fingerprint());
+  std::vector<Lane> split = makeMap().lanes();
+  split[2].centerline = Polyline({{10, 0}, {20, 0}, {30, 0}});
+  EXPECT_NE(LaneMap(split).fingerprint(), map.fingerprint());
+}
+
 TEST(LaneMap, LanesNearSortsByDistance) {
   const LaneMap map = makeMap();
   const auto near = map.lanesNear({9.0, 1.0}, 1.5);

@@ -36,6 +36,11 @@ class LaneMap {
   const std::vector<Lane>& lanes() const { return lanes_; }
   std::size_t size() const { return lanes_.size(); }
 
+  /// A 64-bit hash of the lanes' ids, successor links, vertex counts, lengths and end points,
+  /// computed once here (the map is immutable): maps that differ in any of these differ in it
+  /// (up to hash collisions), so state built on one map is not carried over to another.
+  std::uint64_t fingerprint() const { return fingerprint_; }
+
   /// The lane with this id, or nullptr when there is none.
   const Lane* find(LaneId id) const;
   /// The lane with this id. @throws ValidationError naming the id when there is none.
@@ -62,6 +67,9 @@ class LaneMap {
   /// Lanes with a segment too long to index bucket by bucket (or too far out for bucket keys):
   /// candidates of every query.
   std::vector<std::size_t> wide_;
+  std::uint64_t fingerprint_ = fingerprintOf({});  ///< of lanes_, set last by the constructor
+
+  static std::uint64_t fingerprintOf(const std::vector<Lane>& lanes);
 };
 
 }  // namespace srq

@@ -105,7 +105,8 @@ struct OcclusionMemoryUpdate {
 };
 
 /// A fingerprint of a lane map (ids, links and centerline geometry), so a state built on one map
-/// is never carried over to another.
+/// is never carried over to another: LaneMap::fingerprint(), computed once when the map is built,
+/// so checking it every frame costs nothing on a city-sized map.
 std::uint64_t laneMapKey(const LaneMap& map);
 
 /// One step of the memory (see the file comment). `vehicle` and `pedestrian` are the frame's two
