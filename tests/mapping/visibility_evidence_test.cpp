@@ -6,7 +6,8 @@
 //  * shadows stay: behind annotated Argoverse 2 vehicles (>= 1.4 m tall, >= 20 points, 5-35 m
 //    away) the cells 1-4 m behind the far face, inside the central 70 % of the angular width, are
 //    not VISIBLE (median vehicle >= 0.95, 22 of 30 vehicle-sweeps; some near vehicles fall
-//    short, see the test);
+//    short, see the test), and at a 0.6 m target height every vehicle whose box matches the
+//    scan reaches 0.95;
 //  * no evidence is no visibility: 3-point and empty clouds give only the sensor's cell.
 #include <gtest/gtest.h>
 
@@ -139,36 +140,41 @@ TEST(VisibilityEvidence, KittiGroundEvidenceIsVisible) {
   }
 }
 
+/// The pipeline's results, clouds and written pedestrian rasters of both Argoverse 2 sweeps.
+struct Av2Sweeps {
+  std::vector<PointCloud> clouds;
+  std::vector<MappingFrameResult> results;
+  std::vector<VisibilityGrid> rasters;
+};
+
+Av2Sweeps processAv2Sweeps(const MappingOptions& options, const std::string& tag) {
+  Av2Sweeps out;
+  MappingPipeline pipeline{options};
+  for (const auto& ts : kSweeps) {
+    out.clouds.push_back(readCloud(kAv2 + "/" + ts + ".bin", CloudFormat::kKitti));
+    out.results.push_back(
+        pipeline.processFrame(out.clouds.back(), av2Pose(ts), av2UpLidarOrigin()));
+    out.rasters.push_back(writtenPedestrianRaster(out.results.back(), tag + ts));
+  }
+  return out;
+}
+
 class Av2Evidence : public ::testing::Test {
  protected:
-  static void SetUpTestSuite() {
-    MappingPipeline pipeline{MappingOptions{}};
-    for (const auto& ts : kSweeps) {
-      clouds_.push_back(readCloud(kAv2 + "/" + ts + ".bin", CloudFormat::kKitti));
-      results_.push_back(pipeline.processFrame(clouds_.back(), av2Pose(ts), av2UpLidarOrigin()));
-      rasters_.push_back(writtenPedestrianRaster(results_.back(), "vis_av2_" + ts));
-    }
-  }
-  static void TearDownTestSuite() {
-    clouds_.clear();
-    results_.clear();
-    rasters_.clear();
-  }
-  static std::vector<PointCloud> clouds_;
-  static std::vector<MappingFrameResult> results_;
-  static std::vector<VisibilityGrid> rasters_;
+  static void SetUpTestSuite() { sweeps_ = processAv2Sweeps(MappingOptions{}, "vis_av2_"); }
+  static void TearDownTestSuite() { sweeps_ = Av2Sweeps{}; }
+  static Av2Sweeps sweeps_;
 };
-std::vector<PointCloud> Av2Evidence::clouds_;
-std::vector<MappingFrameResult> Av2Evidence::results_;
-std::vector<VisibilityGrid> Av2Evidence::rasters_;
+Av2Sweeps Av2Evidence::sweeps_;
 
 TEST_F(Av2Evidence, GroundEvidenceIsVisible) {
   for (std::size_t k = 0; k < kSweeps.size(); ++k) {
-    EXPECT_FALSE(results_[k].scan_degenerate);
+    EXPECT_FALSE(sweeps_.results[k].scan_degenerate);
     std::size_t n = 0;
     // Ego frame: origin on the ground under the rear axle, so the ground band is z < 0.2 m.
-    const double share = groundEvidenceShare(clouds_[k], av2Pose(kSweeps[k]),
-                                             results_[k].sensor_origin_map, 0.2, rasters_[k], &n);
+    const double share =
+        groundEvidenceShare(sweeps_.clouds[k], av2Pose(kSweeps[k]),
+                            sweeps_.results[k].sensor_origin_map, 0.2, sweeps_.rasters[k], &n);
     std::printf("AV2 %s: ground-evidence share %.4f of %zu cells\n", kSweeps[k].c_str(), share, n);
     EXPECT_GT(n, 3000U) << kSweeps[k];  // ~3.8k such cells
     EXPECT_GE(share, 0.97) << kSweeps[k] << ": " << n << " ground-evidence cells";
@@ -180,21 +186,29 @@ double relAngle(const Eigen::Vector2d& v, const Eigen::Vector2d& ref) {
   return std::atan2(ref.x() * v.y() - ref.y() * v.x(), ref.dot(v));
 }
 
-TEST_F(Av2Evidence, ShadowsBehindAnnotatedVehiclesStay) {
+/// One annotated vehicle in one sweep: the share of the cells 1-4 m behind its far face (inside
+/// the central 70 % of its angular width) that the pedestrian raster does not call VISIBLE.
+struct Shadow {
+  std::string id;     ///< the annotation's track id
+  std::string sweep;  ///< the sweep's timestamp
+  double fraction = 0.0;
+  std::size_t cells = 0;
+  std::size_t hidden = 0;
+  bool matches_scan = true;  ///< some of its returns lie on the lidar's side of its centre
+};
+
+/// Every vehicle of the sample that the shadow check covers (>= 1.4 m tall, >= 20 points, 5-35 m
+/// from the lidar), measured on `s`'s rasters.
+std::vector<Shadow> measureShadows(const Av2Sweeps& s) {
   static const std::set<std::string> kVehicles = {
       "REGULAR_VEHICLE", "LARGE_VEHICLE",     "BUS",        "BOX_TRUCK",       "TRUCK",
       "TRUCK_CAB",       "VEHICULAR_TRAILER", "SCHOOL_BUS", "ARTICULATED_BUS", "MOTORCYCLE"};
-  std::size_t vehicles = 0;
-  std::vector<double> fractions;
-  std::size_t all_cells = 0;
-  std::size_t all_hidden = 0;
-  std::set<std::string> mismatched;  // annotations whose box does not match the scan
-  double worst_matched = 1.0;        // the lowest fraction among the others
+  std::vector<Shadow> out;
   const Eigen::Vector3d lidar_ego = av2UpLidarOrigin();
   for (std::size_t k = 0; k < kSweeps.size(); ++k) {
     const Pose3d pose = av2Pose(kSweeps[k]);
-    const Eigen::Vector2d lidar = results_[k].sensor_origin_map.head<2>();
-    const VisibilityGrid& v = rasters_[k];
+    const Eigen::Vector2d lidar = s.results[k].sensor_origin_map.head<2>();
+    const VisibilityGrid& v = s.rasters[k];
     const GridGeometry& g = v.geometry;
     for (const auto& c : readCsv(kAv2 + "/annotations_at_sweeps.csv")) {
       if (c[0] != kSweeps[k] || !kVehicles.contains(c[2]) || std::stod(c[5]) < 1.4 ||
@@ -227,8 +241,7 @@ TEST_F(Av2Evidence, ShadowsBehindAnnotatedVehiclesStay) {
       }
       const double a_mid = 0.5 * (a_lo + a_hi);
       const double half = 0.35 * (a_hi - a_lo);
-      std::size_t cells = 0;
-      std::size_t hidden = 0;
+      Shadow sh{c[1], kSweeps[k]};
       const double reach = dist + hl + hw + 4.5;
       const CellIndex c0 = g.cellOfUnchecked(lidar - Eigen::Vector2d(reach, reach));
       const CellIndex c1 = g.cellOfUnchecked(lidar + Eigen::Vector2d(reach, reach));
@@ -258,23 +271,20 @@ TEST_F(Av2Evidence, ShadowsBehindAnnotatedVehiclesStay) {
           }
           const double behind = d.norm() - t_exit;
           if (t_exit > 0.0 && behind >= 1.0 && behind <= 4.0) {
-            ++cells;
-            hidden += v.at({x, y}) != CellState::kVisible ? 1 : 0;
+            ++sh.cells;
+            sh.hidden += v.at({x, y}) != CellState::kVisible ? 1 : 0;
           }
         }
       }
-      ASSERT_GT(cells, 10U) << c[1];
-      ++vehicles;
-      const double f = static_cast<double>(hidden) / static_cast<double>(cells);
-      fractions.push_back(f);
-      all_cells += cells;
-      all_hidden += hidden;
+      EXPECT_GT(sh.cells, 10U) << c[1];
+      sh.fraction =
+          static_cast<double>(sh.hidden) / static_cast<double>(std::max<std::size_t>(1, sh.cells));
       // Does the box describe what the scan saw? The lidar sees an object's near side first, so
       // some of its returns above the ground band lie nearer to the lidar than the box centre.
       const double height = std::stod(c[5]);
       const double centre_dist_ego = (center_ego - lidar_ego).head<2>().norm();
       std::size_t near_side = 0;
-      for (const Point3f& q : clouds_[k].xyz) {
+      for (const Point3f& q : s.clouds[k].xyz) {
         const Eigen::Vector3d b = rot.transpose() * (q.cast<double>() - center_ego);
         if (std::abs(b.x()) < hl && std::abs(b.y()) < hw && b.z() > 0.25 - 0.5 * height &&
             b.z() < 0.5 * height &&
@@ -282,17 +292,34 @@ TEST_F(Av2Evidence, ShadowsBehindAnnotatedVehiclesStay) {
           ++near_side;
         }
       }
-      if (near_side == 0) {
-        mismatched.insert(c[1]);
-      } else {
-        worst_matched = std::min(worst_matched, f);
-      }
+      sh.matches_scan = near_side > 0;
       std::printf("shadow %s %s at %.1f m: %zu / %zu not visible (%.3f)%s\n", kSweeps[k].c_str(),
-                  c[1].substr(0, 8).c_str(), dist, hidden, cells, f,
-                  near_side == 0 ? ", box does not match the scan" : "");
+                  c[1].substr(0, 8).c_str(), dist, sh.hidden, sh.cells, sh.fraction,
+                  sh.matches_scan ? "" : ", box does not match the scan");
+      out.push_back(sh);
     }
   }
-  EXPECT_GE(vehicles, 10U);  // the check must not be vacuous
+  return out;
+}
+
+TEST_F(Av2Evidence, ShadowsBehindAnnotatedVehiclesStay) {
+  const std::vector<Shadow> shadows = measureShadows(sweeps_);
+  ASSERT_GE(shadows.size(), 10U);  // the check must not be vacuous
+  std::vector<double> fractions;
+  std::size_t all_cells = 0;
+  std::size_t all_hidden = 0;
+  std::set<std::string> mismatched;  // annotations whose box does not match the scan
+  double worst_matched = 1.0;        // the lowest fraction among the others
+  for (const Shadow& sh : shadows) {
+    fractions.push_back(sh.fraction);
+    all_cells += sh.cells;
+    all_hidden += sh.hidden;
+    if (sh.matches_scan) {
+      worst_matched = std::min(worst_matched, sh.fraction);
+    } else {
+      mismatched.insert(sh.id);
+    }
+  }
   std::sort(fractions.begin(), fractions.end());
   std::printf("shadow cells not visible: %zu / %zu, median vehicle %.3f\n", all_hidden, all_cells,
               fractions[fractions.size() / 2]);
@@ -313,6 +340,35 @@ TEST_F(Av2Evidence, ShadowsBehindAnnotatedVehiclesStay) {
   EXPECT_GE(static_cast<double>(all_hidden) / static_cast<double>(all_cells), 0.89);
   EXPECT_LE(mismatched.size(), 1U);
   EXPECT_GE(worst_matched, 0.75);
+}
+
+// The shadow check against the target height: at pedestrian_height_m 0.6 m (a crouching child)
+// instead of the shipped 1.0 m, every vehicle-sweep whose box matches the scan keeps >= 0.95 of
+// its shadow cells not VISIBLE, the beams over hoods and trunks no longer count as seeing such a
+// target 1-4 m behind, and the ground evidence is unchanged (a beam that ended on the ground saw
+// a target of any height). The price (docs/visibility.md, "Target height"): a 0.8 m hedge then
+// hides a target in a strip behind it.
+TEST(VisibilityEvidence, ACrouchingChildHeightKeepsEveryMatchedShadow) {
+  MappingOptions o;
+  o.visibility.pedestrian_height_m = 0.6;
+  const Av2Sweeps s = processAv2Sweeps(o, "vis_av2_h06_");
+  const std::vector<Shadow> shadows = measureShadows(s);
+  ASSERT_GE(shadows.size(), 10U);
+  std::set<std::string> mismatched;
+  for (const Shadow& sh : shadows) {
+    if (sh.matches_scan) {
+      EXPECT_GE(sh.fraction, 0.95) << sh.id << " in sweep " << sh.sweep;
+    } else {
+      mismatched.insert(sh.id);
+    }
+  }
+  EXPECT_LE(mismatched.size(), 1U);
+  for (std::size_t k = 0; k < kSweeps.size(); ++k) {
+    std::size_t n = 0;
+    const double share = groundEvidenceShare(s.clouds[k], av2Pose(kSweeps[k]),
+                                             s.results[k].sensor_origin_map, 0.2, s.rasters[k], &n);
+    EXPECT_GE(share, 0.97) << kSweeps[k];
+  }
 }
 
 TEST(VisibilityEvidence, NearEmptyAndEmptyScansShowOnlyTheSensorCell) {
