@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <functional>
 #include <memory>
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
@@ -623,6 +624,31 @@ void drawZones(cv::Mat& img, const Canvas& canvas, const risk::RiskResult& resul
   }
 }
 
+/// The lanes whose centerline comes within reach of the picture (img_w x img_h pixels over
+/// raster g at k pixels per cell, the title above), in map order. The spatial index's query keeps
+/// a frame's drawing to the lanes around it: drawing every lane of a city-sized map would cost
+/// each frame time in proportion to the map. The disc circumscribes the whole image, plus three
+/// cells for the line's width and anti-aliasing, so every lane that could touch a pixel is drawn,
+/// in the same order as before, and the picture is unchanged.
+std::vector<const Lane*> lanesInPicture(const LaneMap& map, const GridGeometry& g, int k,
+                                        int title_h, int img_w, int img_h) {
+  const double m_per_px = g.resolution_m / k;
+  // Image corners in the map frame (inverse of Canvas::pxd): x right, y up from the raster.
+  const Position2d lo(g.origin_m.x(),
+                      g.origin_m.y() + g.height * g.resolution_m - (img_h - title_h) * m_per_px);
+  const Position2d hi(g.origin_m.x() + img_w * m_per_px,
+                      g.origin_m.y() + g.height * g.resolution_m + title_h * m_per_px);
+  const Position2d centre = 0.5 * (lo + hi);
+  const double radius = 0.5 * (hi - lo).norm() + 3.0 * g.resolution_m;
+  std::vector<const Lane*> out;
+  for (const LaneId id : map.lanesNear(centre, radius)) {
+    out.push_back(&map.at(id));
+  }
+  // Pointers into map.lanes(): ascending is map order.
+  std::sort(out.begin(), out.end(), std::less<>());
+  return out;
+}
+
 /// The map area's drawing over the raster: lanes, route, zones, speed-limit ticks, nodes, the
 /// ego and the route labels.
 void drawMapOverlay(cv::Mat& img, const HeatmapLayout& L, const GridGeometry& g,
@@ -633,8 +659,9 @@ void drawMapOverlay(cv::Mat& img, const HeatmapLayout& L, const GridGeometry& g,
   const Canvas canvas(g, k, options.title_height_px);
   const int thin = std::max(1, k / 2);
   if (options.draw_lanes) {
-    for (const Lane& lane : map.lanes()) {
-      drawPolyline(img, canvas, lane.centerline, 0.0, lane.centerline.length_m(),
+    for (const Lane* lane :
+         lanesInPicture(map, g, k, options.title_height_px, img.cols, img.rows)) {
+      drawPolyline(img, canvas, lane->centerline, 0.0, lane->centerline.length_m(),
                    bgr(palette::kLane), thin);
     }
   }

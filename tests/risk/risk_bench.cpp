@@ -181,31 +181,7 @@ const LaneMap& cityMap(int tiles) {
   static std::map<int, std::unique_ptr<LaneMap>> cache;
   auto& slot = cache[tiles];
   if (!slot) {
-    const LaneMap& base = sceneInputs(4).map;
-    std::vector<Lane> lanes;
-    const LaneId stride = 1000000000;
-    for (int i = 0; i < tiles; ++i) {
-      for (int j = 0; j < tiles; ++j) {
-        const LaneId offset = stride * (i * tiles + j);
-        const Position2d shift(1000.0 * i, 1000.0 * j);
-        for (Lane lane : base.lanes()) {
-          std::vector<Position2d> pts = lane.centerline.points();
-          for (Position2d& q : pts) {
-            q += shift;
-          }
-          lane.centerline = Polyline(pts);
-          lane.id += offset;
-          for (LaneId& k : lane.successors) {
-            k += offset;
-          }
-          for (LaneId& k : lane.predecessors) {
-            k += offset;
-          }
-          lanes.push_back(std::move(lane));
-        }
-      }
-    }
-    slot = std::make_unique<LaneMap>(std::move(lanes));
+    slot = std::make_unique<LaneMap>(test::tiledCity(sceneInputs(4).map, tiles));
   }
   return *slot;
 }

@@ -15,6 +15,36 @@
 
 namespace srq::risk::test {
 
+/// A city of tiles x tiles copies of `base`, 1 km apart along x and y, each with fresh lane ids
+/// (offset by 10^9 per copy, links likewise): a map whose size grows while the lanes around any
+/// one place stay those of `base`.
+inline LaneMap tiledCity(const LaneMap& base, int tiles) {
+  std::vector<Lane> lanes;
+  const LaneId stride = 1000000000;
+  for (int i = 0; i < tiles; ++i) {
+    for (int j = 0; j < tiles; ++j) {
+      const LaneId offset = stride * (i * tiles + j);
+      const Position2d shift(1000.0 * i, 1000.0 * j);
+      for (Lane lane : base.lanes()) {
+        std::vector<Position2d> pts = lane.centerline.points();
+        for (Position2d& q : pts) {
+          q += shift;
+        }
+        lane.centerline = Polyline(pts);
+        lane.id += offset;
+        for (LaneId& k : lane.successors) {
+          k += offset;
+        }
+        for (LaneId& k : lane.predecessors) {
+          k += offset;
+        }
+        lanes.push_back(std::move(lane));
+      }
+    }
+  }
+  return LaneMap(std::move(lanes));
+}
+
 /// An axis-aligned occupied rectangle [m] (building, parked or lead vehicle).
 struct Box {
   double x0, y0, x1, y1;

@@ -92,3 +92,6 @@ endif()
 # The planner's added cost on the risk map (sampling + clustering) against the direct route
 # profile -> limits, on the bundled AV2 sample scene (docs/route_sampling.md).
 srq_benchmark(srq_chain_bench SOURCES chain_bench.cpp DEPS srq_pipeline srq_recording)
+
+# Heatmap rendering against the lane map's size (a city of copies of the sample map).
+srq_benchmark(srq_heatmap_bench SOURCES heatmap_bench.cpp DEPS srq_pipeline srq_recording srq_render)

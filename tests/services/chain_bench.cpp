@@ -16,6 +16,7 @@
 
 #include <vector>
 
+#include "services/sample_input.hpp"
 #include "srq/mapping/cloud_io.hpp"
 #include "srq/planning/risk_grid_limits.hpp"
 #include "srq/risk/lane_io.hpp"
@@ -39,14 +40,8 @@ struct SampleFrame {
     const Recording rec = loadRecording(SRQ_DATA_DIR "/samples/av2_7fab2350");
     pipeline = std::make_unique<FramePipeline>(defaultConfig(),
                                                services::loadSceneLaneMap(rec.lane_map), rec.route);
-    for (const RecordingFrame& f : rec.frames) {
-      FrameInput in;
-      in.cloud = f.loadCloud();
-      in.cloud_pose_map = rec.cloudPoseMap(f);
-      in.sensor_origin_cloud = rec.sensorOriginCloud();
-      in.ego = rec.egoState(f);
-      in.stamp_s = f.stamp_s;
-      out = pipeline->process(in);
+    for (std::size_t k = 0; k < rec.frames.size(); ++k) {
+      out = pipeline->process(test::inputOf(rec, k));
     }
     grid.geometry = out.visibility.geometry;
     grid.vehicle_risk = out.risk_layers.vehicle.values;

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <filesystem>
 
+#include "services/sample_input.hpp"
 #include "services/test_utils.hpp"
 #include "srq/base/errors.hpp"
 #include "srq/mapping/cloud_io.hpp"
@@ -19,16 +20,7 @@ namespace {
 
 const std::string kSample = SRQ_DATA_DIR "/samples/av2_7fab2350";
 
-FrameInput inputOf(const Recording& rec, std::size_t k) {
-  const RecordingFrame& f = rec.frames[k];
-  FrameInput in;
-  in.cloud = f.loadCloud();
-  in.cloud_pose_map = rec.cloudPoseMap(f);
-  in.sensor_origin_cloud = rec.sensorOriginCloud();
-  in.ego = rec.egoState(f);
-  in.stamp_s = f.stamp_s;
-  return in;
-}
+using test::inputOf;
 
 LaneMap sampleLanes(const Recording& rec) { return services::loadSceneLaneMap(rec.lane_map); }
 

@@ -22,6 +22,8 @@
 #include <memory>
 #include <tuple>
 
+#include "risk/test_utils.hpp"
+#include "services/sample_input.hpp"
 #include "srq/base/errors.hpp"
 #include "srq/mapping/cloud_io.hpp"
 #include "srq/risk/lane_io.hpp"
@@ -61,14 +63,7 @@ const Sample& sample() {
     Sample r;
     r.pipeline =
         std::make_unique<FramePipeline>(defaultConfig(), loadSceneLaneMap(rec.lane_map), rec.route);
-    const RecordingFrame& f = rec.frames.front();
-    FrameInput in;
-    in.cloud = f.loadCloud();
-    in.cloud_pose_map = rec.cloudPoseMap(f);
-    in.sensor_origin_cloud = rec.sensorOriginCloud();
-    in.ego = rec.egoState(f);
-    in.stamp_s = f.stamp_s;
-    r.o = r.pipeline->process(in);
+    r.o = r.pipeline->process(test::inputOf(rec, 0));
     r.overlay.speed_limits = {{r.o.ego_route_s_m, r.o.speed_limit_mps}};
     for (const auto& c : r.o.limits.clusters) {
       if (c.hasLimit()) {
@@ -487,6 +482,40 @@ TEST(ProcessHeatmap, ZeroRiskSaysNoRisk) {
   EXPECT_GT(darkBeside(b.y + b.height / 2 - 8, b.y + b.height / 2 + 8), 20);
   EXPECT_EQ(darkBeside(b.y - 6, b.y + 12), 0);
   EXPECT_EQ(darkBeside(b.y + b.height - 12, b.y + b.height + 6), 0);
+}
+
+// Lanes are drawn through the map's spatial index, only those that can reach the picture: in a
+// city of 5 x 5 copies of the sample map the picture is the sample map's, byte for byte, and a
+// lane that only clips the raster's top-left corner (a triangle of 0.6 m legs) is still drawn.
+TEST(ProcessHeatmap, LanesAreDrawnFromAroundThePictureOnly) {
+  const Sample& s = sample();
+  const LaneMap& base = s.pipeline->laneMap();
+  const RgbImage plain = s.render(s.o.visibility, s.o.risk_map);
+  const auto render = [&](const LaneMap& map) {
+    return renderHeatmap(s.o.visibility, s.o.risk_map, s.o.risk, map, s.pipeline->route(), s.o.ego,
+                         s.overlay, s.options);
+  };
+  const LaneMap city = risk::test::tiledCity(base, 5);
+  ASSERT_EQ(city.size(), 25 * base.size());
+  EXPECT_EQ(render(city).rgb, plain.rgb);
+
+  const GridGeometry& g = s.o.visibility.geometry;
+  const Position2d corner = g.origin_m + Position2d(0.0, g.height * g.resolution_m);
+  std::vector<Lane> lanes = base.lanes();
+  lanes.push_back(Lane{4242424242,
+                       Polyline({corner + Position2d(-1.5, -2.1), corner + Position2d(2.1, 1.5)}),
+                       3.5,
+                       13.89,
+                       {},
+                       {},
+                       false});
+  const RgbImage with_corner = render(LaneMap(std::move(lanes)));
+  ASSERT_EQ(with_corner.rgb.size(), plain.rgb.size());
+  std::size_t changed = 0;
+  for (std::size_t i = 0; i < plain.rgb.size(); ++i) {
+    changed += with_corner.rgb[i] != plain.rgb[i] ? 1 : 0;
+  }
+  EXPECT_GT(changed, 0U);
 }
 
 TEST(ProcessHeatmap, VisibilityImageUsesTheHeatmapPalette) {
