@@ -511,11 +511,7 @@ TEST(ProcessHeatmap, LanesAreDrawnFromAroundThePictureOnly) {
                        false});
   const RgbImage with_corner = render(LaneMap(std::move(lanes)));
   ASSERT_EQ(with_corner.rgb.size(), plain.rgb.size());
-  std::size_t changed = 0;
-  for (std::size_t i = 0; i < plain.rgb.size(); ++i) {
-    changed += with_corner.rgb[i] != plain.rgb[i] ? 1 : 0;
-  }
-  EXPECT_GT(changed, 0U);
+  EXPECT_NE(with_corner.rgb, plain.rgb);
 }
 
 TEST(ProcessHeatmap, VisibilityImageUsesTheHeatmapPalette) {
