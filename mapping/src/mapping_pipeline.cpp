@@ -196,8 +196,13 @@ MappingFrameResult MappingPipeline::processFrame(const PointCloud& cloud,
   r.sensor_origin_map = cloud_pose_map * sensor_origin_cloud;
 
   auto t0 = Clock::now();
+  // The worker is idle until the evidence job: it takes half of the range crop.
+  Offload offload;
+  if (worker_) {
+    offload = [this](std::function<void()> job) { return worker_->run(std::move(job)); };
+  }
   PreprocessResult pre =
-      preprocessFrame(cloud, cloud_pose_map, sensor_origin_cloud, options_.preprocess);
+      preprocessFrame(cloud, cloud_pose_map, sensor_origin_cloud, options_.preprocess, offload);
   r.preprocess = pre.stats;
   r.times.preprocess_ms = msSince(t0);
 
@@ -225,7 +230,7 @@ MappingFrameResult MappingPipeline::processFrame(const PointCloud& cloud,
   };
   std::future<std::vector<VisibilityGrid>> pending;
   if (worker_) {
-    pending = worker_->run(std::move(evidence));
+    pending = worker_->run(evidence);  // a copy: the job holds references only
   }
   std::vector<std::uint8_t> fp;
   try {

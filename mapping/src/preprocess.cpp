@@ -18,7 +18,9 @@
 #include <pcl/point_types.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <future>
 #include <limits>
 #include <numbers>
 
@@ -38,10 +40,7 @@ PointCloud voxelGrid(const PointCloud& in, double leaf_m) {
   thread_local pcl::PointCloud<pcl::PointXYZ> filtered;
   pc->resize(in.size());
   for (std::size_t i = 0; i < in.size(); ++i) {
-    auto& q = (*pc)[i];
-    q.x = in.xyz[i].x();
-    q.y = in.xyz[i].y();
-    q.z = in.xyz[i].z();
+    (*pc)[i].getVector3fMap() = in.xyz[i];
   }
   pcl::VoxelGrid<pcl::PointXYZ> grid;
   const auto leaf = static_cast<float>(leaf_m);
@@ -51,7 +50,7 @@ PointCloud voxelGrid(const PointCloud& in, double leaf_m) {
   PointCloud out;
   out.xyz.reserve(filtered.size());
   for (const auto& q : filtered) {
-    out.xyz.emplace_back(q.x, q.y, q.z);
+    out.xyz.emplace_back(q.getVector3fMap());
   }
   return out;
 }
@@ -88,7 +87,7 @@ float groundSeed(const std::vector<float>& min_z, const GridGeometry& g, const P
       }
     }
   }
-  float seed = static_cast<float>(sensor.z() - 1.7);  // nothing seen: a typical roof mount
+  auto seed = static_cast<float>(sensor.z() - 1.7);  // nothing seen: a typical roof mount
   if (!seeds.empty()) {
     const auto q = seeds.begin() + static_cast<std::ptrdiff_t>(seeds.size() / 4);
     std::nth_element(seeds.begin(), q, seeds.end());
@@ -102,7 +101,7 @@ const std::vector<std::pair<int, int>>& distanceOrder(const GridGeometry& g, con
   // The grid is centred on the sensor, so the order only depends on the grid size: cached per
   // thread.
   thread_local std::vector<std::pair<int, int>> order;  // (squared distance, linear index)
-  thread_local int order_key[3] = {-1, -1, -1};
+  thread_local std::array<int, 3> order_key = {-1, -1, -1};
   if (order_key[0] != g.width || order_key[1] != g.height ||
       order_key[2] != sc.y() * g.width + sc.x()) {
     order.clear();
@@ -269,72 +268,156 @@ double groundHeightAt(const FloatGrid& ground, const Position2d& p, double fallb
   return a * (1 - fy) + b * fy;
 }
 
+namespace {
+
+/// The frame of the range crop: the cloud's pose in the map and its box and range bounds.
+struct CropFrame {
+  Eigen::Matrix3f rot;
+  Eigen::Vector3f tr;
+  Eigen::Vector3f s_cloud;  ///< sensor origin, cloud frame
+  Eigen::Vector3f s_map;    ///< sensor origin, map frame
+  Eigen::Vector3f box_min;
+  Eigen::Vector3f box_max;
+  float min_r2 = 0.0F;
+  float max_r2 = 0.0F;
+  double bins_per_rad = 0.0;
+};
+
+/// What the range crop keeps of a run of the cloud's points, in their order.
+struct CropPart {
+  std::vector<Point3f> returns;  ///< see PreprocessResult::returns (unless written elsewhere)
+  PointCloud kept;               ///< returns within max_range_m (no intensity)
+  std::vector<float> azimuth_max_range_m;
+  std::size_t dropped_nonfinite = 0;
+  std::size_t dropped_ego = 0;
+  std::size_t dropped_range = 0;
+};
+
+/// Empties `part` and makes room for n kept points: the crop itself then allocates nothing,
+/// whichever thread runs it.
+void preparePart(std::size_t n, int azimuth_bins, CropPart& part) {
+  part.returns.clear();
+  part.kept.xyz.clear();
+  part.kept.intensity.clear();
+  part.kept.xyz.reserve(n);
+  part.azimuth_max_range_m.assign(static_cast<std::size_t>(azimuth_bins), 0.0F);
+  part.dropped_nonfinite = part.dropped_ego = part.dropped_range = 0;
+}
+
+/// The range crop of cloud points [begin, end) into `part`, prepared for them (preparePart),
+/// and their returns into `returns` (with room for them).
+void cropRun(const PointCloud& cloud, std::size_t begin, std::size_t end, const CropFrame& f,
+             const PreprocessOptions& o, std::vector<Point3f>& returns, CropPart& part) {
+  for (std::size_t i = begin; i < end; ++i) {
+    const Point3f& p = cloud.xyz[i];
+    if (!p.allFinite()) {
+      ++part.dropped_nonfinite;
+      continue;
+    }
+    const Eigen::Vector3f rel = p - f.s_cloud;
+    if (o.remove_ego_box && (rel.array() >= f.box_min.array()).all() &&
+        (rel.array() <= f.box_max.array()).all()) {
+      ++part.dropped_ego;
+      continue;
+    }
+    const Eigen::Vector3f pm = f.rot * p + f.tr;
+    const Eigen::Vector3f dm = pm - f.s_map;
+    // Farthest return per azimuth, before the range crop (azimuth coverage of the scan).
+    const float hr = std::sqrt(dm.x() * dm.x() + dm.y() * dm.y());
+    if (hr > 0.0F) {
+      int bin =
+          static_cast<int>((detail::fastAtan2(dm.y(), dm.x()) + std::numbers::pi) * f.bins_per_rad);
+      bin = std::clamp(bin, 0, o.azimuth_bins - 1);
+      float& best = part.azimuth_max_range_m[static_cast<std::size_t>(bin)];
+      best = std::max(best, hr);
+    }
+    const float d2 = rel.squaredNorm();
+    if (d2 < f.min_r2) {
+      ++part.dropped_range;
+      continue;
+    }
+    // Visibility evidence: a beam that ended beyond the range still passed through the cells
+    // within it.
+    returns.push_back(pm);
+    if (d2 > f.max_r2) {
+      ++part.dropped_range;
+      continue;
+    }
+    part.kept.xyz.push_back(pm);
+  }
+}
+
+/// Below this many points the crop runs on the calling thread alone: handing half of it over
+/// costs more than it saves.
+constexpr std::size_t kMinPointsToShare = 20000;
+
+}  // namespace
+
 PreprocessResult preprocessFrame(const PointCloud& cloud, const Pose3d& cloud_pose_map,
-                                 const Position3d& sensor_origin_cloud,
-                                 const PreprocessOptions& o) {
+                                 const Position3d& sensor_origin_cloud, const PreprocessOptions& o,
+                                 const Offload& offload) {
   std::string why;
   if (!o.IsValid(&why)) {
     throw InvalidArgument(why);
   }
   PreprocessResult r;
   r.stats.points_in = cloud.size();
-  r.azimuth_max_range_m.assign(static_cast<std::size_t>(o.azimuth_bins), 0.0F);
 
-  const Eigen::Matrix3f rot = cloud_pose_map.linear().cast<float>();
-  const Eigen::Vector3f tr = cloud_pose_map.translation().cast<float>();
-  const Eigen::Vector3f s_cloud = sensor_origin_cloud.cast<float>();
-  const Eigen::Vector3f s_map = rot * s_cloud + tr;
-  const Eigen::Vector3f box_min = o.ego_box_min_m.cast<float>();
-  const Eigen::Vector3f box_max = o.ego_box_max_m.cast<float>();
-  const auto min_r2 = static_cast<float>(o.min_range_m * o.min_range_m);
-  const auto max_r2 = static_cast<float>(o.max_range_m * o.max_range_m);
-  const double bins_per_rad = o.azimuth_bins / (2.0 * std::numbers::pi);
-  // Points that survive the crop; a thread_local scratch buffer (no page faults per frame).
-  thread_local PointCloud kept;
-  kept.xyz.clear();
-  kept.intensity.clear();
-  kept.xyz.reserve(cloud.size());
+  CropFrame f;
+  f.rot = cloud_pose_map.linear().cast<float>();
+  f.tr = cloud_pose_map.translation().cast<float>();
+  f.s_cloud = sensor_origin_cloud.cast<float>();
+  f.s_map = f.rot * f.s_cloud + f.tr;
+  f.box_min = o.ego_box_min_m.cast<float>();
+  f.box_max = o.ego_box_max_m.cast<float>();
+  f.min_r2 = static_cast<float>(o.min_range_m * o.min_range_m);
+  f.max_r2 = static_cast<float>(o.max_range_m * o.max_range_m);
+  f.bins_per_rad = o.azimuth_bins / (2.0 * std::numbers::pi);
+  const Eigen::Vector3f& s_map = f.s_map;
+
+  // The crop is independent per point: with a second thread this one takes the first half of
+  // the cloud and the other thread the second, and the halves are joined in order, so the result
+  // is the single-threaded one exactly. The first half's returns go straight into the result;
+  // the rest are scratch buffers of this thread (thread_local: no page faults per frame), sized
+  // here: a crop that allocated on the other thread would change that thread's heap under the
+  // scratch of its own jobs (a fresh pipeline's worker then faulted the evidence's buffers in at
+  // twice the frame time).
+  thread_local std::array<CropPart, 2> parts;
+  CropPart& first = parts[0];
+  CropPart& second = parts[1];
+  const bool shared = offload && cloud.size() >= kMinPointsToShare;
+  const std::size_t split = shared ? cloud.size() / 2 : cloud.size();
+  preparePart(cloud.size(), o.azimuth_bins, first);  // the second part's points join it
+  preparePart(cloud.size() - split, o.azimuth_bins, second);
+  second.returns.reserve(cloud.size() - split);
   r.returns.xyz.reserve(cloud.size());
-  for (std::size_t i = 0; i < cloud.size(); ++i) {
-    const Point3f& p = cloud.xyz[i];
-    if (!p.allFinite()) {
-      ++r.stats.points_dropped_nonfinite;
-      continue;
+  if (shared) {
+    std::future<void> pending =
+        offload([&] { cropRun(cloud, split, cloud.size(), f, o, second.returns, second); });
+    try {
+      cropRun(cloud, 0, split, f, o, r.returns.xyz, first);
+    } catch (...) {
+      pending.wait();  // the job reads this frame's locals
+      throw;
     }
-    const Eigen::Vector3f rel = p - s_cloud;
-    if (o.remove_ego_box && (rel.array() >= box_min.array()).all() &&
-        (rel.array() <= box_max.array()).all()) {
-      ++r.stats.points_dropped_ego;
-      continue;
-    }
-    const Eigen::Vector3f pm = rot * p + tr;
-    const Eigen::Vector3f dm = pm - s_map;
-    // Farthest return per azimuth, before the range crop (azimuth coverage of the scan).
-    const float hr = std::hypot(dm.x(), dm.y());
-    if (hr > 0.0F) {
-      int bin =
-          static_cast<int>((detail::fastAtan2(dm.y(), dm.x()) + std::numbers::pi) * bins_per_rad);
-      bin = std::clamp(bin, 0, o.azimuth_bins - 1);
-      float& best = r.azimuth_max_range_m[static_cast<std::size_t>(bin)];
-      best = std::max(best, hr);
-    }
-    const float d2 = rel.squaredNorm();
-    if (d2 < min_r2) {
-      ++r.stats.points_dropped_range;
-      continue;
-    }
-    // Visibility evidence: a beam that ended beyond the range still passed through the cells
-    // within it.
-    r.returns.xyz.push_back(pm);
-    if (d2 > max_r2) {
-      ++r.stats.points_dropped_range;
-      continue;
-    }
-    kept.xyz.push_back(pm);
+    pending.get();
+  } else {
+    cropRun(cloud, 0, split, f, o, r.returns.xyz, first);
   }
+  r.stats.points_dropped_nonfinite = first.dropped_nonfinite + second.dropped_nonfinite;
+  r.stats.points_dropped_ego = first.dropped_ego + second.dropped_ego;
+  r.stats.points_dropped_range = first.dropped_range + second.dropped_range;
+  r.azimuth_max_range_m.resize(first.azimuth_max_range_m.size());
+  std::transform(first.azimuth_max_range_m.begin(), first.azimuth_max_range_m.end(),
+                 second.azimuth_max_range_m.begin(), r.azimuth_max_range_m.begin(),
+                 [](float u, float v) { return std::max(u, v); });
+  r.returns.xyz.insert(r.returns.xyz.end(), second.returns.begin(), second.returns.end());
+  // Points that survive the crop.
+  first.kept.xyz.insert(first.kept.xyz.end(), second.kept.xyz.begin(), second.kept.xyz.end());
+  const PointCloud* kept = &first.kept;
   const PointCloud voxelized =
-      (o.voxel_leaf_m > 0.0 && !kept.empty()) ? voxelGrid(kept, o.voxel_leaf_m) : PointCloud{};
-  const PointCloud& pts = (o.voxel_leaf_m > 0.0 && !kept.empty()) ? voxelized : kept;
+      (o.voxel_leaf_m > 0.0 && !kept->empty()) ? voxelGrid(*kept, o.voxel_leaf_m) : PointCloud{};
+  const PointCloud& pts = (o.voxel_leaf_m > 0.0 && !kept->empty()) ? voxelized : *kept;
   r.stats.points_after_voxel = pts.size();
 
   if (!o.remove_ground) {

@@ -2,7 +2,7 @@
 # Unknown keys are an error at start-up. Sections mirror the Options structs of each module.
 
 mapping:
-  parallel_evidence: true          # [bool] visibility evidence on a second thread while the OctoMap updates (same results)
+  parallel_evidence: true          # [bool] visibility evidence (and half the range crop) on a second thread while the OctoMap updates (same results)
   preprocess:
     min_range_m: 0.0                 # [m] drop points closer than this to the sensor (0 = off)
     max_range_m: 50.0                # [m] drop points farther than this from the sensor (= OctoMap range)

@@ -1,12 +1,14 @@
 // Preprocessing: exact crop/ego-box accounting, ground removal on a simulated sloped street and on
-// a real KITTI frame, the per-azimuth farthest-return table.
+// a real KITTI frame, the per-azimuth farthest-return table, the crop shared with a second thread.
 #include "srq/mapping/preprocess.hpp"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <future>
 #include <limits>
 #include <numbers>
+#include <stdexcept>
 
 #include "mapping/test_utils.hpp"
 #include "srq/base/errors.hpp"
@@ -55,7 +57,7 @@ TEST(Preprocess, InvalidOptionsAreRejected) {
 TEST(Preprocess, VoxelGridKeepsOnePointPerLeaf) {
   PointCloud c;
   for (int i = 0; i < 10; ++i) {
-    c.xyz.emplace_back(10.01F + 0.01F * i, 0.05F, 0.05F);  // one 0.2 m leaf
+    c.xyz.emplace_back(10.01F + 0.01F * static_cast<float>(i), 0.05F, 0.05F);  // one 0.2 m leaf
   }
   c.xyz.emplace_back(20.1F, 0.1F, 0.1F);
   PreprocessOptions o;
@@ -139,12 +141,56 @@ TEST(Preprocess, AzimuthTableMarksBinsWithoutReturns) {
   }
 }
 
+// A crop shared with a second thread is the one-thread crop exactly: the KITTI frame, in a turned
+// and shifted cloud frame, with NaN and ego-box points among the first half's, gives the same
+// returns in the same order, the same kept, ground and non-ground points, the same azimuth
+// table and the same counts, and the job really ran elsewhere. A failed job fails the call.
+TEST(Preprocess, CropSharedWithAnotherThreadIsTheOneThreadCrop) {
+  PointCloud cloud = readCloud(test::dataDir() + "/kitti_raw/0000000000.bin", CloudFormat::kKitti);
+  for (std::size_t i = 100; i < 400; i += 3) {
+    cloud.xyz[i] = Point3f(std::numeric_limits<float>::quiet_NaN(), 0.0F, 0.0F);
+    cloud.xyz[i + 1] = Point3f(0.5F, 0.2F, -0.5F);  // inside the ego box
+  }
+  const Pose3d pose = poseFromXyzRpy(12.0, -3.0, 0.4, 0.0, 0.0, 0.7);
+  const Position3d sensor(0.2, 0.0, 0.1);
+  const PreprocessOptions o;
+  const PreprocessResult one = preprocessFrame(cloud, pose, sensor, o);
+  int jobs = 0;
+  const Offload async = [&jobs](std::function<void()> job) {
+    ++jobs;
+    return std::async(std::launch::async, std::move(job));
+  };
+  const PreprocessResult two = preprocessFrame(cloud, pose, sensor, o, async);
+  EXPECT_EQ(jobs, 1);
+  EXPECT_EQ(one.stats.points_dropped_nonfinite, 100U);
+  EXPECT_EQ(two.stats.points_dropped_nonfinite, one.stats.points_dropped_nonfinite);
+  EXPECT_GE(one.stats.points_dropped_ego, 100U);
+  EXPECT_EQ(two.stats.points_dropped_ego, one.stats.points_dropped_ego);
+  EXPECT_EQ(two.stats.points_dropped_range, one.stats.points_dropped_range);
+  EXPECT_EQ(two.stats.points_after_voxel, one.stats.points_after_voxel);
+  EXPECT_EQ(two.stats.points_ground, one.stats.points_ground);
+  EXPECT_EQ(two.stats.points_out, one.stats.points_out);
+  EXPECT_TRUE(two.returns.xyz == one.returns.xyz);
+  EXPECT_TRUE(two.non_ground.xyz == one.non_ground.xyz);
+  EXPECT_TRUE(two.ground.xyz == one.ground.xyz);
+  EXPECT_TRUE(two.ground_elevation.values == one.ground_elevation.values);
+  EXPECT_TRUE(two.azimuth_max_range_m == one.azimuth_max_range_m);
+  EXPECT_GT(one.returns.size(), 100000U);
+
+  const Offload failing = [](const std::function<void()>& /*job*/) {
+    std::promise<void> p;
+    p.set_exception(std::make_exception_ptr(std::runtime_error("worker gone")));
+    return p.get_future();
+  };
+  EXPECT_THROW(preprocessFrame(cloud, pose, sensor, o, failing), std::runtime_error);
+}
+
 TEST(Preprocess, KittiFrameGroundIsTheRoad) {
   const PointCloud cloud =
       readCloud(test::dataDir() + "/kitti_raw/0000000000.bin", CloudFormat::kKitti);
   const PreprocessResult r =
       preprocessFrame(cloud, Pose3d::Identity(), Position3d::Zero(), PreprocessOptions{});
-  const double n = static_cast<double>(r.stats.points_after_voxel);
+  const auto n = static_cast<double>(r.stats.points_after_voxel);
   // Plausible split of a street scene after the 0.2 m voxel grid.
   EXPECT_GT(r.stats.points_ground / n, 0.2);
   EXPECT_LT(r.stats.points_ground / n, 0.8);
@@ -156,12 +202,15 @@ TEST(Preprocess, KittiFrameGroundIsTheRoad) {
     }
   }
   ASSERT_GT(near_z.size(), 500U);
-  std::nth_element(near_z.begin(), near_z.begin() + near_z.size() / 2, near_z.end());
+  const auto mid = near_z.begin() + static_cast<std::ptrdiff_t>(near_z.size() / 2);
+  std::nth_element(near_z.begin(), mid, near_z.end());
   EXPECT_NEAR(near_z[near_z.size() / 2], -1.73, 0.12);
   // No non-ground point lies far below the estimated ground (that would be missed ground).
   std::size_t below = 0;
   for (const auto& p : r.non_ground.xyz) {
-    below += p.z() - groundHeightAt(r.ground_elevation, p.head<2>().cast<double>(), 0.0) < -0.5;
+    if (p.z() - groundHeightAt(r.ground_elevation, p.head<2>().cast<double>(), 0.0) < -0.5) {
+      ++below;
+    }
   }
   EXPECT_LT(below, r.non_ground.size() / 50);
 }

@@ -22,8 +22,9 @@ struct MappingOptions : Validatable<MappingOptions> {
   OctoMapOptions octomap;
   VisibilityOptions visibility;
   /// Compute the visibility evidence on a second thread while the OctoMap is updated and the
-  /// footprint extracted (it needs only the scan and the ground): the results are identical,
-  /// the frame's latency drops by the evidence's share (~a quarter on an HDL-64 frame) where a
+  /// footprint extracted (it needs only the scan and the ground), and let that thread take half
+  /// of the preprocessing's range crop before: the results are identical, the frame's latency
+  /// drops by the evidence's share and half the crop's (~a third on an HDL-64 frame) where a
   /// second core is free. Default true.
   bool parallel_evidence = true;
 
@@ -91,7 +92,7 @@ class MappingPipeline {
   std::size_t framesProcessed() const { return frames_; }
 
  private:
-  class Worker;  // the evidence thread (options.parallel_evidence)
+  class Worker;  // the evidence and crop thread (options.parallel_evidence)
 
   MappingOptions options_;
   OccupancyMap map_;

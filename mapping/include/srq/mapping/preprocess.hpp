@@ -4,6 +4,8 @@
 
 #include <Eigen/Core>
 #include <cstddef>
+#include <functional>
+#include <future>
 #include <optional>
 #include <string>
 #include <vector>
@@ -59,6 +61,10 @@ struct PreprocessOptions : Validatable<PreprocessOptions> {
   std::optional<FieldError> Validate() const;
 };
 
+/// Runs a job on another thread; the future is ready when it has finished (holding its
+/// exception, if any).
+using Offload = std::function<std::future<void>(std::function<void()>)>;
+
 struct PreprocessStats {
   std::size_t points_in = 0;                 ///< points given to preprocess
   std::size_t points_dropped_nonfinite = 0;  ///< NaN/Inf coordinates
@@ -91,10 +97,12 @@ struct PreprocessResult {
 /// The full preprocessing of one cloud. Range crop and ego box act in the cloud frame around
 /// `sensor_origin_cloud`; the cloud is then mapped into the map frame with `cloud_pose_map` (which
 /// must keep z roughly up) and voxel-grid and ground removal run there.
+/// `offload`, when given, runs a job on another thread (the result in the future): the range
+/// crop then shares the cloud with it. The result is the same either way.
 /// @throws InvalidArgument if !options.IsValid()
 PreprocessResult preprocessFrame(const PointCloud& cloud, const Pose3d& cloud_pose_map,
                                  const Position3d& sensor_origin_cloud,
-                                 const PreprocessOptions& options);
+                                 const PreprocessOptions& options, const Offload& offload = {});
 
 /// Non-ground points of a cloud whose frame is z-up with the sensor at `sensor_origin`.
 PointCloud preprocess(const PointCloud& cloud, const Position3d& sensor_origin,
