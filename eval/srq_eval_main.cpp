@@ -6,6 +6,7 @@
 
 #include <CLI/CLI.hpp>
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -14,6 +15,7 @@
 #include <sstream>
 
 #include "srq/base/errors.hpp"
+#include "srq/base/format.hpp"
 #include "srq/base/heap.hpp"
 #include "srq/eval/batch.hpp"
 #include "srq/eval/eval_config.hpp"
@@ -48,14 +50,15 @@ class ProgressBar {
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
     const int width = 30;
     const int fill = total > 0 ? static_cast<int>(width * done / total) : width;
-    const double eta = done > 0 ? el * static_cast<double>(total - done) / done : 0.0;
+    const double eta =
+        done > 0 ? el * static_cast<double>(total - done) / static_cast<double>(done) : 0.0;
     std::fprintf(stderr, "\r[%s%s] %zu/%zu runs  %.0fs  ETA %.0fs   ",
                  std::string(static_cast<std::size_t>(fill), '#').c_str(),
                  std::string(static_cast<std::size_t>(width - fill), '-').c_str(), done, total, el,
                  eta);
     std::fflush(stderr);
   }
-  void finish() {
+  void finish() const {
     if (tty_) {
       std::fprintf(stderr, "\n");
     }
@@ -85,11 +88,7 @@ std::vector<double> splitNumbers(const std::string& s, const std::string& option
   return out;
 }
 
-std::string fmtG(double x) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%g", x);
-  return buf;
-}
+std::string fmtG(double x) { return srq::formatted("%g", x); }
 
 /// Runs `methods` of `cfg` and renames their runs to `label` (when not empty).
 std::vector<RunResult> runLabelled(const std::vector<PreparedScenario>& scenarios, BatchSpec spec,
@@ -152,12 +151,10 @@ SummaryRow meanOverScenarios(const std::vector<SummaryRow>& rows, const std::str
 
 /// One row of sweep.csv.
 void writeSweepRow(std::ofstream& csv, int point, const SweepPoint& g, const SummaryRow& r) {
-  char buf[512];
-  std::snprintf(buf, sizeof buf, "%d,%g,%g,%g,%s,%s,%d,%.4f,%.3f,%.4f,%.4f,%.4f,%.5f\n", point,
-                g.c_th_min, g.c_th_max, g.v_occ_min, r.method.c_str(), r.scenario.c_str(), r.runs,
-                r.collision_rate, r.traversal_time_s, r.freeze_rate, r.timeout_rate, r.graded_share,
-                r.discomfort);
-  csv << buf;
+  csv << srq::formatted("%d,%g,%g,%g,%s,%s,%d,%.4f,%.3f,%.4f,%.4f,%.4f,%.5f\n", point, g.c_th_min,
+                        g.c_th_max, g.v_occ_min, r.method.c_str(), r.scenario.c_str(), r.runs,
+                        r.collision_rate, r.traversal_time_s, r.freeze_rate, r.timeout_rate,
+                        r.graded_share, r.discomfort);
   csv.flush();
 }
 
@@ -177,7 +174,7 @@ std::vector<PlotCurve> runSweepBaselines(const std::vector<PreparedScenario>& sc
     names.push_back(baseline3AltName(b3_alt_t_pred_s));
   }
   const auto rows = summarizeAll(scenarios, names, runs);
-  const int colours[] = {0x000000, 0x00a000, 0xff8000};
+  const std::array<int, 3> colours = {0x000000, 0x00a000, 0xff8000};
   for (std::size_t k = 0; k < names.size(); ++k) {
     for (const SummaryRow& r : rows) {
       if (r.method == names[k]) {

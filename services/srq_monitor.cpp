@@ -16,6 +16,7 @@
 #include <optional>
 #include <set>
 #include <string>
+#include <utility>
 
 #include "srq/base/errors.hpp"
 #include "srq/services/dds/convert.hpp"
@@ -56,8 +57,8 @@ std::string stampText(double stamp_s) { return fixed(stamp_s, 6); }
 class Monitor {
  public:
   /// @param domain a.domain_id checked (dds::domainOption)
-  Monitor(const MonitorArgs& a, std::optional<std::uint32_t> domain)
-      : args_(a),
+  Monitor(MonitorArgs a, std::optional<std::uint32_t> domain)
+      : args_(std::move(a)),
         participant_(domain),
         t_limits_(participant_, topics::kSpeedLimits),
         t_profile_(participant_, topics::kSpeedProfile),

@@ -26,7 +26,8 @@ LidarScan simulateLidar(const std::vector<ConvexPrism>& prisms, const Position3d
     centre[k] = c;
     radius[k] = r;
   }
-  scan.points_m.reserve(static_cast<std::size_t>(n_az * options.channels));
+  scan.points_m.reserve(static_cast<std::size_t>(n_az) *
+                        static_cast<std::size_t>(options.channels));
   for (int ch = 0; ch < options.channels; ++ch) {
     const double el =
         options.channels == 1
@@ -64,7 +65,7 @@ LidarScan simulateLidar(const std::vector<ConvexPrism>& prisms, const Position3d
         }
       }
       if (best_shape != -2) {
-        scan.points_m.push_back(origin_m + best * d);
+        scan.points_m.emplace_back(origin_m + best * d);
         scan.hit_shape.push_back(best_shape);
       }
     }

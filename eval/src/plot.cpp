@@ -1,7 +1,6 @@
 // Line plots with OpenCV (kept in this one file: OpenCV headers are heavy).
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 #include <cstdlib>
 #include <limits>
 #include <opencv2/core.hpp>
@@ -9,6 +8,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "srq/base/errors.hpp"
+#include "srq/base/format.hpp"
 #include "srq/eval/report.hpp"
 #include "srq/mapping/codecs.hpp"
 #include "srq/mapping/opencv_logging.hpp"
@@ -19,8 +19,13 @@ namespace {
 
 [[maybe_unused]] const bool kOpenCvQuietAtStart = mapping::quietOpenCvLogging();
 
-cv::Scalar colour(int bgr) { return cv::Scalar(bgr >> 16 & 0xff, bgr >> 8 & 0xff, bgr & 0xff); }
-cv::Scalar colour(services::Rgb c) { return cv::Scalar(c.b, c.g, c.r); }
+cv::Scalar colour(int bgr) {
+  return {static_cast<double>(bgr >> 16 & 0xff), static_cast<double>(bgr >> 8 & 0xff),
+          static_cast<double>(bgr & 0xff)};
+}
+cv::Scalar colour(services::Rgb c) {
+  return {static_cast<double>(c.b), static_cast<double>(c.g), static_cast<double>(c.r)};
+}
 
 // A "nice" tick step for a range.
 double niceStep(double range) {
@@ -83,21 +88,21 @@ PlotFrame plotFrame(const std::vector<PlotCurve>& curves, const std::vector<doub
 /// Grid lines with their tick labels, the axes' box and the horizontal guides.
 void drawAxes(cv::Mat& img, const PlotFrame& f, const std::vector<double>& guides_y) {
   namespace palette = services::palette;  // the colours of every srq picture
-  const cv::Scalar black = colour(palette::kText), grey = colour(palette::kGrid);
+  const cv::Scalar black = colour(palette::kText);
+  const cv::Scalar grey = colour(palette::kGrid);
   // Grid and ticks.
-  const double xs = niceStep(f.x1 - f.x0), ys = niceStep(f.y1 - f.y0);
-  char buf[32];
+  const double xs = niceStep(f.x1 - f.x0);
+  const double ys = niceStep(f.y1 - f.y0);
   for (double x = std::ceil(f.x0 / xs) * xs; x <= f.x1 + 1e-9; x += xs) {
     cv::line(img, {static_cast<int>(f.px(x)), T}, {static_cast<int>(f.px(x)), H - B}, grey, 1);
-    std::snprintf(buf, sizeof(buf), "%g", x);
-    cv::putText(img, buf, {static_cast<int>(f.px(x)) - 12, H - B + 20}, cv::FONT_HERSHEY_SIMPLEX,
-                0.45, black, 1, cv::LINE_AA);
+    cv::putText(img, formatted("%g", x), {static_cast<int>(f.px(x)) - 12, H - B + 20},
+                cv::FONT_HERSHEY_SIMPLEX, 0.45, black, 1, cv::LINE_AA);
   }
   for (double y = std::ceil(f.y0 / ys) * ys; y <= f.y1 + 1e-9; y += ys) {
     cv::line(img, {L, static_cast<int>(f.py(y))}, {W - R, static_cast<int>(f.py(y))}, grey, 1);
-    std::snprintf(buf, sizeof(buf), "%g", std::abs(y) < 1e-12 ? 0.0 : y);
-    cv::putText(img, buf, {L - 45, static_cast<int>(f.py(y)) + 5}, cv::FONT_HERSHEY_SIMPLEX, 0.45,
-                black, 1, cv::LINE_AA);
+    cv::putText(img, formatted("%g", std::abs(y) < 1e-12 ? 0.0 : y),
+                {L - 45, static_cast<int>(f.py(y)) + 5}, cv::FONT_HERSHEY_SIMPLEX, 0.45, black, 1,
+                cv::LINE_AA);
   }
   cv::rectangle(img, {L, T}, {W - R, H - B}, black, 1);
   for (double g : guides_y) {

@@ -1,12 +1,12 @@
 #include "srq/eval/report.hpp"
 
 #include <cmath>
-#include <cstdio>
 #include <fstream>
 #include <map>
 #include <sstream>
 
 #include "srq/base/errors.hpp"
+#include "srq/base/format.hpp"
 
 namespace srq::eval {
 namespace {
@@ -19,19 +19,15 @@ std::ofstream openOut(const std::string& file) {
   return f;
 }
 
-std::string fmt(const char* format, double v) {
-  char buf[64];
-  std::snprintf(buf, sizeof(buf), format, v);
-  return buf;
-}
-
 std::string prettyMethod(const std::string& m) {
-  if (m == "proposed") return "Proposed";
-  if (m == "baseline1") return "Baseline 1";
-  if (m == "baseline2") return "Baseline 2";
-  if (m == "baseline3") return "Baseline 3";
-  if (m == "baseline3_t3") return "Baseline 3 (T_pred 3 s)";
-  return m;
+  static const std::map<std::string, std::string> kPretty = {
+      {"proposed", "Proposed"},
+      {"baseline1", "Baseline 1"},
+      {"baseline2", "Baseline 2"},
+      {"baseline3", "Baseline 3"},
+      {"baseline3_t3", "Baseline 3 (T_pred 3 s)"}};
+  const auto it = kPretty.find(m);
+  return it != kPretty.end() ? it->second : m;
 }
 
 }  // namespace
@@ -99,11 +95,11 @@ void writeSummaryCsv(const std::string& file, const std::vector<SummaryRow>& row
   std::ofstream f = openOut(file);
   f << kSummaryHeader << "\n";
   for (const SummaryRow& r : rows) {
-    f << r.scenario << "," << r.method << "," << r.runs << "," << fmt("%.4f", r.collision_rate)
-      << "," << fmt("%.5f", r.discomfort) << "," << fmt("%.3f", r.traversal_time_s) << ","
-      << fmt("%.4f", r.freeze_rate) << "," << fmt("%.4f", r.risk_time_ms) << ","
-      << fmt("%.4f", r.timeout_rate) << "," << fmt("%.4f", r.graded_share) << ","
-      << fmt("%.3f", r.limited_s) << "\n";
+    f << r.scenario << "," << r.method << "," << r.runs << ","
+      << formatted("%.4f", r.collision_rate) << "," << formatted("%.5f", r.discomfort) << ","
+      << formatted("%.3f", r.traversal_time_s) << "," << formatted("%.4f", r.freeze_rate) << ","
+      << formatted("%.4f", r.risk_time_ms) << "," << formatted("%.4f", r.timeout_rate) << ","
+      << formatted("%.4f", r.graded_share) << "," << formatted("%.3f", r.limited_s) << "\n";
   }
 }
 
@@ -114,14 +110,14 @@ void writeRunsCsv(const std::string& file, const std::vector<RunResult>& runs) {
        "first_detect_s,min_speed_mps,max_decel_mps2,plan_failures,timed_out,limited_s,graded_s\n";
   for (const RunResult& r : runs) {
     f << r.scenario << "," << r.method << "," << r.run << "," << r.seed << "," << r.collided << ","
-      << r.frozen << "," << r.through << "," << fmt("%.3f", r.through_time_s) << ","
-      << fmt("%.3f", r.duration_s) << "," << fmt("%.5f", r.discomfort) << ","
-      << fmt("%.4f", r.risk_time_ms) << "," << r.frames << "," << r.computed_frames << ","
-      << fmt("%.3f", r.agent_speed_mps) << "," << fmt("%.3f", r.meet_offset_s) << ","
-      << fmt("%.2f", r.release_time_s) << "," << fmt("%.2f", r.first_detect_s) << ","
-      << fmt("%.3f", r.min_speed_mps) << "," << fmt("%.3f", r.max_decel_mps2) << ","
-      << r.plan_failures << "," << r.timed_out << "," << fmt("%.2f", r.limited_s) << ","
-      << fmt("%.2f", r.graded_s) << "\n";
+      << r.frozen << "," << r.through << "," << formatted("%.3f", r.through_time_s) << ","
+      << formatted("%.3f", r.duration_s) << "," << formatted("%.5f", r.discomfort) << ","
+      << formatted("%.4f", r.risk_time_ms) << "," << r.frames << "," << r.computed_frames << ","
+      << formatted("%.3f", r.agent_speed_mps) << "," << formatted("%.3f", r.meet_offset_s) << ","
+      << formatted("%.2f", r.release_time_s) << "," << formatted("%.2f", r.first_detect_s) << ","
+      << formatted("%.3f", r.min_speed_mps) << "," << formatted("%.3f", r.max_decel_mps2) << ","
+      << r.plan_failures << "," << r.timed_out << "," << formatted("%.2f", r.limited_s) << ","
+      << formatted("%.2f", r.graded_s) << "\n";
   }
 }
 
@@ -138,14 +134,17 @@ void writeTable1(const std::string& file, const std::vector<SummaryRow>& rows,
     };
     f << "| " << (r.paper_scenario > 0 ? std::to_string(r.paper_scenario) + " " : "") << r.scenario
       << " | " << prettyMethod(r.method) << " | " << r.runs << " | "
-      << cell(fmt("%.2f%%", 100.0 * r.collision_rate), fmt("%.2f%%", 100.0 * p.collision_rate))
-      << " | " << cell(fmt("%.4f", r.discomfort), fmt("%.4f", p.discomfort)) << " | "
-      << cell(fmt("%.2fs", r.traversal_time_s), fmt("%.2fs", p.traversal_time_s)) << " | "
-      << cell(fmt("%.2f%%", 100.0 * r.freeze_rate), fmt("%.2f%%", 100.0 * p.freeze_rate)) << " | "
-      << fmt("%.2f%%", 100.0 * r.timeout_rate) << " | "
-      << (r.limited_s > 0.0
-              ? fmt("%.1f%%", 100.0 * r.graded_share) + " of " + fmt("%.1fs", r.limited_s)
-              : std::string("-"))
+      << cell(formatted("%.2f%%", 100.0 * r.collision_rate),
+              formatted("%.2f%%", 100.0 * p.collision_rate))
+      << " | " << cell(formatted("%.4f", r.discomfort), formatted("%.4f", p.discomfort)) << " | "
+      << cell(formatted("%.2fs", r.traversal_time_s), formatted("%.2fs", p.traversal_time_s))
+      << " | "
+      << cell(formatted("%.2f%%", 100.0 * r.freeze_rate),
+              formatted("%.2f%%", 100.0 * p.freeze_rate))
+      << " | " << formatted("%.2f%%", 100.0 * r.timeout_rate) << " | "
+      << (r.limited_s > 0.0 ? formatted("%.1f%%", 100.0 * r.graded_share) + " of " +
+                                  formatted("%.1fs", r.limited_s)
+                            : std::string("-"))
       << " |\n";
   }
 }
@@ -183,8 +182,9 @@ void writeTable2(const std::string& file, const std::vector<SummaryRow>& rows,
     for (const auto& s : scen) {
       const SummaryRow* r = find(s.first, m);
       const PaperFigures p = paperFigures(s.second, m);
-      f << " " << (r ? fmt("%.3f ms", r->risk_time_ms) : std::string("-"))
-        << (p.has_table2 ? " (" + fmt("%.4f ms", p.risk_time_ms) + ")" : std::string()) << " |";
+      f << " " << (r != nullptr ? formatted("%.3f ms", r->risk_time_ms) : std::string("-"))
+        << (p.has_table2 ? " (" + formatted("%.4f ms", p.risk_time_ms) + ")" : std::string())
+        << " |";
     }
     f << "\n";
   }
@@ -195,10 +195,11 @@ void writeTable2(const std::string& file, const std::vector<SummaryRow>& rows,
     const PaperFigures pa = paperFigures(s.second, "proposed");
     const PaperFigures pb = paperFigures(s.second, "baseline2");
     f << " "
-      << (a && b && a->risk_time_ms > 0.0 ? fmt("%.1fx", b->risk_time_ms / a->risk_time_ms)
-                                          : std::string("-"))
+      << (a != nullptr && b != nullptr && a->risk_time_ms > 0.0
+              ? formatted("%.1fx", b->risk_time_ms / a->risk_time_ms)
+              : std::string("-"))
       << (pa.has_table2 && pb.has_table2
-              ? " (" + fmt("%.1fx", pb.risk_time_ms / pa.risk_time_ms) + ")"
+              ? " (" + formatted("%.1fx", pb.risk_time_ms / pa.risk_time_ms) + ")"
               : std::string())
       << " |";
   }

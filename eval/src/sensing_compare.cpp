@@ -2,10 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 #include <fstream>
 
 #include "srq/base/errors.hpp"
+#include "srq/base/format.hpp"
 #include "srq/eval/report.hpp"
 #include "srq/services/palette.hpp"
 
@@ -14,7 +14,9 @@ namespace srq::eval {
 GridAgreement compareGrids(const VisibilityGrid& a, const VisibilityGrid& b,
                            const Position2d& sensor_xy_m, double range_m) {
   GridAgreement g;
-  std::size_t same = 0, both = 0, either = 0;
+  std::size_t same = 0;
+  std::size_t both = 0;
+  std::size_t either = 0;
   for (int j = 0; j < a.geometry.height; ++j) {
     for (int i = 0; i < a.geometry.width; ++i) {
       const CellIndex c(i, j);
@@ -32,8 +34,8 @@ GridAgreement compareGrids(const VisibilityGrid& a, const VisibilityGrid& b,
       g.visible_b += vb ? 1 : 0;
     }
   }
-  g.agreement = g.cells > 0 ? static_cast<double>(same) / g.cells : 1.0;
-  g.visible_iou = either > 0 ? static_cast<double>(both) / either : 1.0;
+  g.agreement = g.cells > 0 ? static_cast<double>(same) / static_cast<double>(g.cells) : 1.0;
+  g.visible_iou = either > 0 ? static_cast<double>(both) / static_cast<double>(either) : 1.0;
   return g;
 }
 
@@ -103,7 +105,6 @@ AgreementSums agreementAlong(const Scenario& sc, const RunResult& af, const Eval
 /// The run-metrics table: each (scenario, method) in both modes, and how many runs end alike.
 void writeRunMetrics(std::ofstream& f, const std::vector<PreparedScenario>& scenarios,
                      const BatchSpec& s, const BatchResult& rf, const BatchResult& rl, int runs) {
-  char buf[512];
   f << "\n## Run metrics, same draws in both modes (" << runs << " runs each)\n\n"
     << "| Scenario | Method | collisions fast | collisions lidar | traversal fast [s] | "
        "traversal lidar [s] | discomfort fast | discomfort lidar | same outcome |\n"
@@ -115,7 +116,8 @@ void writeRunMetrics(std::ofstream& f, const std::vector<PreparedScenario>& scen
   const auto sf = summarizeAll(scenarios, names, rf.runs);
   const auto sl = summarizeAll(scenarios, names, rl.runs);
   for (std::size_t i = 0; i < sf.size() && i < sl.size(); ++i) {
-    int same = 0, total = 0;
+    int same = 0;
+    int total = 0;
     for (std::size_t k = 0; k < rf.runs.size(); ++k) {
       if (rf.runs[k].scenario == sf[i].scenario && rf.runs[k].method == sf[i].method) {
         ++total;
@@ -125,12 +127,10 @@ void writeRunMetrics(std::ofstream& f, const std::vector<PreparedScenario>& scen
                 : 0;
       }
     }
-    std::snprintf(buf, sizeof(buf),
-                  "| %s | %s | %.0f | %.0f | %.2f | %.2f | %.4f | %.4f | %d/%d |\n",
-                  sf[i].scenario.c_str(), sf[i].method.c_str(), sf[i].collision_rate * sf[i].runs,
-                  sl[i].collision_rate * sl[i].runs, sf[i].traversal_time_s, sl[i].traversal_time_s,
-                  sf[i].discomfort, sl[i].discomfort, same, total);
-    f << buf;
+    f << formatted("| %s | %s | %.0f | %.0f | %.2f | %.2f | %.4f | %.4f | %d/%d |\n",
+                   sf[i].scenario.c_str(), sf[i].method.c_str(), sf[i].collision_rate * sf[i].runs,
+                   sl[i].collision_rate * sl[i].runs, sf[i].traversal_time_s,
+                   sl[i].traversal_time_s, sf[i].discomfort, sl[i].discomfort, same, total);
   }
 }
 
@@ -151,7 +151,6 @@ void writeSensingComparison(const std::string& file, const std::vector<PreparedS
   s.trace_first_run = true;
   const BatchResult rf = runBatch(scenarios, s, fast);
   const BatchResult rl = runBatch(scenarios, s, lidar);
-  char buf[512];
   f << "# Fast sensing vs lidar sensing\n\n"
        "Fast: occluder footprints rasterised into mapping::computeVisibility. Lidar: "
     << lidar.eval.sensing.lidar.channels << "-beam simulated lidar ("
@@ -168,9 +167,8 @@ void writeSensingComparison(const std::string& file, const std::vector<PreparedS
     const Scenario& sc = scenarios[si].scenario;
     const AgreementSums a = agreementAlong(sc, rf.agent_free[si * n_m], fast, lidar, config);
     if (a.n > 0) {
-      std::snprintf(buf, sizeof(buf), "| %s | %d | %.3f | %.3f | %.0f | %.0f |\n", sc.name.c_str(),
-                    a.n, a.agree / a.n, a.iou / a.n, a.vis_f / a.n, a.vis_l / a.n);
-      f << buf;
+      f << formatted("| %s | %d | %.3f | %.3f | %.0f | %.0f |\n", sc.name.c_str(), a.n,
+                     a.agree / a.n, a.iou / a.n, a.vis_f / a.n, a.vis_l / a.n);
     }
   }
   writeRunMetrics(f, scenarios, s, rf, rl, runs);
@@ -200,7 +198,8 @@ void writeScenarioPlots(const std::string& out_dir, const std::vector<PreparedSc
     return 0;
   };
   for (std::size_t si = 0; si < scenarios.size(); ++si) {
-    std::vector<PlotCurve> vs, as;
+    std::vector<PlotCurve> vs;
+    std::vector<PlotCurve> as;
     for (std::size_t mi = 0; mi < n_m; ++mi) {
       const RunResult* r =
           n_runs > 0 ? &result.runs[(si * n_m + mi) * n_runs] : &result.agent_free[si * n_m + mi];

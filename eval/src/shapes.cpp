@@ -31,7 +31,10 @@ bool separatedByEdgesOf(const std::vector<Position2d>& a, const std::vector<Posi
   for (std::size_t i = 0; i < a.size(); ++i) {
     const Vector2d e = a[(i + 1) % a.size()] - a[i];
     const Vector2d axis(-e.y(), e.x());
-    double alo, ahi, blo, bhi;
+    double alo = 0.0;
+    double ahi = 0.0;
+    double blo = 0.0;
+    double bhi = 0.0;
     project(a, axis, alo, ahi);
     project(b, axis, blo, bhi);
     if (ahi < blo || bhi < alo) {
@@ -138,7 +141,8 @@ bool segmentBlocked(const Position2d& a, const Position2d& b,
 std::optional<double> rayPrism(const Position3d& o, const Position3d& d, const ConvexPrism& prism,
                                double t_min) {
   const auto iv = clipLineConvex(o.head<2>(), d.head<2>(), prism.polygon_m);
-  double t_in, t_out;
+  double t_in = 0.0;
+  double t_out = 0.0;
   if (iv) {
     t_in = iv->t_in;
     t_out = iv->t_out;

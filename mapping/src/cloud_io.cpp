@@ -72,40 +72,40 @@ PointCloud readBin(const std::string& path, std::size_t floats_per_record, Cloud
 float fieldValue(const std::uint8_t* p, std::uint8_t datatype) {
   switch (datatype) {
     case pcl::PCLPointField::INT8: {
-      std::int8_t v;
+      std::int8_t v = 0;
       std::memcpy(&v, p, 1);
       return static_cast<float>(v);
     }
     case pcl::PCLPointField::UINT8:
       return static_cast<float>(*p);
     case pcl::PCLPointField::INT16: {
-      std::int16_t v;
+      std::int16_t v = 0;
       std::memcpy(&v, p, 2);
       return static_cast<float>(v);
     }
     case pcl::PCLPointField::UINT16: {
-      std::uint16_t v;
+      std::uint16_t v = 0;
       std::memcpy(&v, p, 2);
       return static_cast<float>(v);
     }
     case pcl::PCLPointField::INT32: {
-      std::int32_t v;
+      std::int32_t v = 0;
       std::memcpy(&v, p, 4);
       return static_cast<float>(v);
     }
     case pcl::PCLPointField::UINT32: {
-      std::uint32_t v;
+      std::uint32_t v = 0;
       std::memcpy(&v, p, 4);
       return static_cast<float>(v);
     }
     case pcl::PCLPointField::FLOAT64: {
-      double v;
+      double v = 0;
       std::memcpy(&v, p, 8);
       return static_cast<float>(v);
     }
     case pcl::PCLPointField::FLOAT32:
     default: {
-      float v;
+      float v = 0;
       std::memcpy(&v, p, 4);
       return v;
     }
@@ -598,9 +598,9 @@ void writeKittiBin(const PointCloud& cloud, const std::string& path) {
     throw IoError(path + ": cannot open file for writing");
   }
   for (std::size_t i = 0; i < cloud.size(); ++i) {
-    const float rec[4] = {cloud.xyz[i].x(), cloud.xyz[i].y(), cloud.xyz[i].z(),
-                          cloud.hasIntensity() ? cloud.intensity[i] : 0.0F};
-    out.write(reinterpret_cast<const char*>(rec), sizeof(rec));
+    const std::array<float, 4> rec = {cloud.xyz[i].x(), cloud.xyz[i].y(), cloud.xyz[i].z(),
+                                      cloud.hasIntensity() ? cloud.intensity[i] : 0.0F};
+    out.write(reinterpret_cast<const char*>(rec.data()), sizeof(rec));
   }
   if (!out) {
     throw IoError(path + ": write failed");

@@ -214,7 +214,8 @@ VisibilityGrid fromOccupancyGridData(const GridGeometry& geometry,
   }
   VisibilityGrid grid = VisibilityGrid::filled(geometry, CellState::kOccluded);
   for (std::size_t i = 0; i < data.size(); ++i) {
-    const int v = data[i];
+    // Signed on purpose: -1 is "unknown" in nav_msgs/OccupancyGrid.
+    const int v = static_cast<int>(data[i]);  // NOLINT(bugprone-signed-char-misuse)
     if (v > 100) {
       throw InvalidArgument("fromOccupancyGridData: value " + std::to_string(v) + " at index " +
                             std::to_string(i) + " exceeds 100");

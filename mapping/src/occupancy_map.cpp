@@ -148,18 +148,19 @@ InsertStats OccupancyMap::insert(const PointCloud& cloud_map_frame,
   return insert(cloud_map_frame, sensor_origin_map, PointCloud{});
 }
 
-InsertStats OccupancyMap::insert(const PointCloud& cloud, const Position3d& origin_d,
-                                 const PointCloud& free_only) {
+InsertStats OccupancyMap::insert(const PointCloud& cloud_map_frame,
+                                 const Position3d& sensor_origin_map,
+                                 const PointCloud& free_space_only_map_frame) {
   octomap::OcTree& tree = impl_->tree;
   InsertStats stats;
-  stats.points = cloud.size();
-  const Eigen::Vector3f origin = origin_d.cast<float>();
+  stats.points = cloud_map_frame.size();
+  const Eigen::Vector3f origin = sensor_origin_map.cast<float>();
   const auto max_r2 = static_cast<float>(options_.max_range_m * options_.max_range_m);
 
   // Distinct end voxels within range (rays are deduplicated by end voxel).
   std::vector<std::uint64_t> hits;
-  hits.reserve(cloud.size());
-  for (const auto& p : cloud.xyz) {
+  hits.reserve(cloud_map_frame.size());
+  for (const auto& p : cloud_map_frame.xyz) {
     if ((p - origin).squaredNorm() > max_r2) {
       continue;
     }
@@ -174,10 +175,10 @@ InsertStats OccupancyMap::insert(const PointCloud& cloud, const Position3d& orig
 
   if (options_.free_space == FreeSpaceMode::kRangeImage) {
     RangeImage image(options_.range_image_azimuth_bin_rad, options_.range_image_elevation_bin_rad);
-    for (const auto& p : cloud.xyz) {
+    for (const auto& p : cloud_map_frame.xyz) {
       image.add(p - origin);
     }
-    for (const auto& p : free_only.xyz) {
+    for (const auto& p : free_space_only_map_frame.xyz) {
       image.add(p - origin);
     }
     const auto r = static_cast<float>(options_.max_range_m);
@@ -221,7 +222,7 @@ InsertStats OccupancyMap::insert(const PointCloud& cloud, const Position3d& orig
     const octomap::point3d o(origin.x(), origin.y(), origin.z());
     tree.computeUpdate(ends, o, free_keys, occupied_keys, options_.max_range_m);
     octomap::KeyRay ray;
-    for (const auto& p : free_only.xyz) {
+    for (const auto& p : free_space_only_map_frame.xyz) {
       const octomap::point3d e(p.x(), p.y(), p.z());
       if (tree.computeRayKeys(o, e, ray)) {
         free_keys.insert(ray.begin(), ray.end());

@@ -58,12 +58,10 @@ std::string tag(const pugi::xml_node& elem, const char* key) {
 }
 
 bool hasTag(const pugi::xml_node& elem, const char* key) {
-  for (const pugi::xml_node t : elem.children("tag")) {
-    if (std::string_view(t.attribute("k").value()) == key) {
-      return true;
-    }
-  }
-  return false;
+  const auto tags = elem.children("tag");
+  return std::any_of(tags.begin(), tags.end(), [key](const pugi::xml_node& t) {
+    return std::string_view(t.attribute("k").value()) == key;
+  });
 }
 
 double tagNumber(const pugi::xml_node& elem, const char* key, const std::string& element) {

@@ -126,7 +126,7 @@ Lane readLane(const YAML::Node& node, std::size_t index, const std::string& path
 std::string exact(double v) {
   std::array<char, 32> buf{};
   const auto res = std::to_chars(buf.data(), buf.data() + buf.size(), v);
-  return std::string(buf.data(), res.ptr);
+  return {buf.data(), res.ptr};
 }
 
 void writeIds(std::ostream& out, const char* key, const std::vector<LaneId>& ids) {

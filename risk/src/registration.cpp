@@ -2,19 +2,13 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 #include <numbers>
 
 #include "srq/base/errors.hpp"
+#include "srq/base/format.hpp"
 
 namespace srq::risk {
 namespace {
-
-std::string format(const char* fmt, double a, double b, double c = 0.0) {
-  char buf[256];
-  std::snprintf(buf, sizeof buf, fmt, a, b, c);
-  return buf;
-}
 
 /// |a| wrapped to [0, pi].
 double angleDistance(double a_rad) {
@@ -100,30 +94,30 @@ RegistrationCheck checkRegistration(const LaneMap& lanes, const Route& route,
   // before the route's start and s > length past its end.
   if (f.s_m < -options.max_start_ahead_m) {
     return fail(RegistrationIssue::kRouteStartsAhead,
-                format("the route starts %.1f m ahead of the ego (tolerance %.1f m)", -f.s_m,
-                       options.max_start_ahead_m));
+                formatted("the route starts %.1f m ahead of the ego (tolerance %.1f m)", -f.s_m,
+                          options.max_start_ahead_m));
   }
   if (f.s_m > route.length_m() + options.max_past_end_m) {
     return fail(RegistrationIssue::kPastRouteEnd,
-                format("the ego is %.1f m past the end of the %.1f m route (tolerance %.1f m)",
-                       f.s_m - route.length_m(), route.length_m(), options.max_past_end_m));
+                formatted("the ego is %.1f m past the end of the %.1f m route (tolerance %.1f m)",
+                          f.s_m - route.length_m(), route.length_m(), options.max_past_end_m));
   }
   if (f.s_m > options.max_start_behind_m) {
     return fail(RegistrationIssue::kRouteFarBehind,
-                format("the route starts %.1f m behind the ego (tolerance %.1f m)", f.s_m,
-                       options.max_start_behind_m));
+                formatted("the route starts %.1f m behind the ego (tolerance %.1f m)", f.s_m,
+                          options.max_start_behind_m));
   }
   if (std::abs(f.d_m) > c.half_width_m + options.lateral_tolerance_m) {
     return fail(RegistrationIssue::kOffRoute,
-                format("the ego is %.1f m beside its route (half lane width %.2f m + tolerance "
-                       "%.1f m)",
-                       std::abs(f.d_m), c.half_width_m, options.lateral_tolerance_m));
+                formatted("the ego is %.1f m beside its route (half lane width %.2f m + tolerance "
+                          "%.1f m)",
+                          std::abs(f.d_m), c.half_width_m, options.lateral_tolerance_m));
   }
   if (c.heading_error_rad > options.max_heading_error_rad) {
     return fail(RegistrationIssue::kAgainstRoute,
-                format("the ego heading is %.0f deg off its route's (tolerance %.0f deg)",
-                       c.heading_error_rad * 180.0 / std::numbers::pi,
-                       options.max_heading_error_rad * 180.0 / std::numbers::pi));
+                formatted("the ego heading is %.0f deg off its route's (tolerance %.0f deg)",
+                          c.heading_error_rad * 180.0 / std::numbers::pi,
+                          options.max_heading_error_rad * 180.0 / std::numbers::pi));
   }
   // Overlap of the raster with the lanes around the ego: cells outside the raster count as not
   // observed (VisibilityGrid::stateAt), so a raster centred elsewhere observes none of them.
@@ -146,11 +140,12 @@ RegistrationCheck checkRegistration(const LaneMap& lanes, const Route& route,
       c.lane_samples == 0 ? 0.0
                           : static_cast<double>(observed) / static_cast<double>(c.lane_samples);
   if (c.observed_lane_fraction < options.min_observed_lane_fraction) {
-    return fail(RegistrationIssue::kNoLaneOverlap,
-                format("only %.1f %% of the lane samples within %.0f m of the ego lie in observed "
-                       "raster cells (minimum %.1f %%): the cloud does not cover the map's lanes",
-                       100.0 * c.observed_lane_fraction, options.overlap_radius_m,
-                       100.0 * options.min_observed_lane_fraction));
+    return fail(
+        RegistrationIssue::kNoLaneOverlap,
+        formatted("only %.1f %% of the lane samples within %.0f m of the ego lie in observed "
+                  "raster cells (minimum %.1f %%): the cloud does not cover the map's lanes",
+                  100.0 * c.observed_lane_fraction, options.overlap_radius_m,
+                  100.0 * options.min_observed_lane_fraction));
   }
   return c;
 }

@@ -108,6 +108,8 @@ class MaxLayer {
   }
   MaxLayer(const MaxLayer&) = delete;
   MaxLayer& operator=(const MaxLayer&) = delete;
+  MaxLayer(MaxLayer&&) = delete;
+  MaxLayer& operator=(MaxLayer&&) = delete;
   void put(std::size_t i, float x) {
     if (x > v_[i]) {
       if (v_[i] == 0.0F) {

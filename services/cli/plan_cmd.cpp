@@ -115,10 +115,14 @@ void readRouteRisk(const std::string& file, std::vector<double>& s_m, std::vecto
   while (std::getline(in, line)) {
     ++line_no;
     const std::string where = file + ":" + std::to_string(line_no);
-    if (trim(line).empty()) continue;
+    if (trim(line).empty()) {
+      continue;
+    }
     if (!header) {
       std::string h = trim(line);
-      if (h.size() >= 3 && static_cast<unsigned char>(h[0]) == 0xEF) h = h.substr(3);  // UTF-8 BOM
+      if (h.size() >= 3 && static_cast<unsigned char>(h[0]) == 0xEF) {
+        h = h.substr(3);  // UTF-8 BOM
+      }
       if (h != kHeader && h != kPlain) {
         throw ParseError(where + ": expected header '" + kHeader + "' or '" + kPlain + "', got '" +
                          h + "'");
@@ -133,7 +137,9 @@ void readRouteRisk(const std::string& file, std::vector<double>& s_m, std::vecto
       const auto comma = line.find(',', pos);
       cols.push_back(
           line.substr(pos, comma == std::string::npos ? std::string::npos : comma - pos));
-      if (comma == std::string::npos) break;
+      if (comma == std::string::npos) {
+        break;
+      }
       pos = comma + 1;
     }
     const std::size_t want = classes ? 4 : 2;
@@ -331,7 +337,9 @@ void runPlan(const PlanArgs& a) {
     route = routeOfPlanInput(*input, input_file);
   }
   const bool misregistered = input && input->status == "misregistered";
-  std::vector<double> s_m, vehicle_risk, pedestrian_risk;
+  std::vector<double> s_m;
+  std::vector<double> vehicle_risk;
+  std::vector<double> pedestrian_risk;
   if (!misregistered) {
     readRouteRisk(a.route_risk, s_m, vehicle_risk, pedestrian_risk);
   }

@@ -62,6 +62,7 @@
 
 #include "srq/base/clock.hpp"
 #include "srq/base/errors.hpp"
+#include "srq/base/format.hpp"
 #include "srq/mapping/cloud_io.hpp"
 #include "srq/mapping/grid_io.hpp"
 #include "srq/risk/lane_io.hpp"
@@ -214,11 +215,7 @@ struct FrameRecord {
   double write_ms = 0.0;
 };
 
-std::string frameDirName(std::size_t index) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "frame_%06zu", index);
-  return buf;
-}
+std::string frameDirName(std::size_t index) { return formatted("frame_%06zu", index); }
 
 const char* kCsvHeader =
     "frame,stamp_s,status,points,nodes,pvs,speed_limit_mps,min_limit_ahead_mps,ego_speed_mps,"
@@ -228,11 +225,9 @@ const char* kCsvHeader =
     "tracked_pvs,tracked_ppz_lines,scan";
 
 std::string csvRow(const FrameRecord& r) {
-  char buf[1024];
   if (!r.ok) {
-    std::snprintf(buf, sizeof buf, "%zu,%.6f,failed,,,,,,,,,,,,,,%.3f,,,,,,,,,,,,,,,", r.index,
-                  r.stamp_s, r.read_ms);
-    return buf;
+    return formatted("%zu,%.6f,failed,,,,,,,,,,,,,,%.3f,,,,,,,,,,,,,,,", r.index, r.stamp_s,
+                     r.read_ms);
   }
   const double total = r.read_ms + r.times.total() + r.render_ms + r.write_ms;
   // The occlusion memory's columns (empty but its state when off).
@@ -241,23 +236,19 @@ std::string csvRow(const FrameRecord& r) {
     const std::string_view reset = r.memory.reset == risk::MemoryReset::kNone
                                        ? std::string_view("carried")
                                        : risk::toString(r.memory.reset);
-    std::array<char, 64> ms{};
-    std::snprintf(ms.data(), ms.size(), "%.3f", r.times.memory_ms);
-    memory = std::string(reset) + "," + ms.data() + "," +
+    memory = std::string(reset) + "," + formatted("%.3f", r.times.memory_ms) + "," +
              std::to_string(r.memory.vehicle_cells_cleared) + "," +
              std::to_string(r.memory.pedestrian_cells_cleared) + "," +
              std::to_string(r.tracked_pvs) + "," + std::to_string(r.tracked_ppz_lines);
   }
-  std::snprintf(buf, sizeof buf,
-                "%zu,%.6f,%s,%zu,%zu,%zu,%.4f,%.4f,%.4f,%.4f,%s,%.6g,%.6g,%.6g,%.4f,%.4f,%.3f,%.3f,"
-                "%.3f,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f,%s,%s",
-                r.index, r.stamp_s, r.status.c_str(), r.points, r.nodes, r.pvs, r.speed_limit_mps,
-                r.min_limit_ahead_mps, r.ego_speed_mps, r.plan_v_end_mps, r.plan_status.c_str(),
-                r.max_risk, r.vehicle_r_c, r.pedestrian_r_c, r.vehicle_limit_mps,
-                r.pedestrian_limit_mps, r.read_ms, r.times.mapping_ms, r.times.risk_ms,
-                r.times.paint_ms, r.times.limits_ms, r.times.plan_ms, r.render_ms, r.write_ms,
-                total, memory.c_str(), r.scan_degenerate ? "degenerate" : "ok");
-  return buf;
+  return formatted(
+      "%zu,%.6f,%s,%zu,%zu,%zu,%.4f,%.4f,%.4f,%.4f,%s,%.6g,%.6g,%.6g,%.4f,%.4f,%.3f,%.3f,"
+      "%.3f,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f,%s,%s",
+      r.index, r.stamp_s, r.status.c_str(), r.points, r.nodes, r.pvs, r.speed_limit_mps,
+      r.min_limit_ahead_mps, r.ego_speed_mps, r.plan_v_end_mps, r.plan_status.c_str(), r.max_risk,
+      r.vehicle_r_c, r.pedestrian_r_c, r.vehicle_limit_mps, r.pedestrian_limit_mps, r.read_ms,
+      r.times.mapping_ms, r.times.risk_ms, r.times.paint_ms, r.times.limits_ms, r.times.plan_ms,
+      r.render_ms, r.write_ms, total, memory.c_str(), r.scan_degenerate ? "degenerate" : "ok");
 }
 
 std::string htmlEscape(const std::string& s) {
@@ -281,12 +272,6 @@ std::string htmlEscape(const std::string& s) {
     }
   }
   return out;
-}
-
-std::string fmt(const char* f, double v) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, f, v);
-  return buf;
 }
 
 /// The static index page: a summary, the table of frames.csv and the heatmaps in order.
@@ -316,20 +301,22 @@ std::string indexHtml(const Recording& rec, const std::vector<FrameRecord>& reco
        "<th>paint [ms]</th><th>limits [ms]</th><th>plan [ms]</th><th>render [ms]</th></tr>\n";
   for (const auto& r : records) {
     if (!r.ok) {
-      h << "<tr class=\"failed\"><td>" << r.index << "</td><td>" << fmt("%.3f", r.stamp_s)
-        << "</td><td colspan=\"14\" style=\"text-align:left\">failed: " << htmlEscape(r.error)
+      h << "<tr class=\"failed\"><td>" << r.index << "</td><td>" << formatted("%.3f", r.stamp_s)
+        << R"(</td><td colspan="14" style="text-align:left">failed: )" << htmlEscape(r.error)
         << "</td></tr>\n";
       continue;
     }
     h << "<tr><td><a href=\"#f" << r.index << "\">" << r.index << "</a></td><td>"
-      << fmt("%.3f", r.stamp_s) << "</td><td>" << htmlEscape(r.status) << "</td><td>" << r.points
-      << "</td><td>" << r.nodes << "</td><td>" << r.pvs << "</td><td>"
-      << fmt("%.2f", r.speed_limit_mps) << "</td><td>" << fmt("%.2f", r.min_limit_ahead_mps)
-      << "</td><td>" << fmt("%.2f", r.ego_speed_mps) << "</td><td>" << fmt("%.3g", r.max_risk)
-      << "</td><td>" << fmt("%.1f", r.times.mapping_ms) << "</td><td>"
-      << fmt("%.2f", r.times.risk_ms) << "</td><td>" << fmt("%.2f", r.times.paint_ms) << "</td><td>"
-      << fmt("%.2f", r.times.limits_ms) << "</td><td>" << fmt("%.2f", r.times.plan_ms)
-      << "</td><td>" << fmt("%.1f", r.render_ms) << "</td></tr>\n";
+      << formatted("%.3f", r.stamp_s) << "</td><td>" << htmlEscape(r.status) << "</td><td>"
+      << r.points << "</td><td>" << r.nodes << "</td><td>" << r.pvs << "</td><td>"
+      << formatted("%.2f", r.speed_limit_mps) << "</td><td>"
+      << formatted("%.2f", r.min_limit_ahead_mps) << "</td><td>"
+      << formatted("%.2f", r.ego_speed_mps) << "</td><td>" << formatted("%.3g", r.max_risk)
+      << "</td><td>" << formatted("%.1f", r.times.mapping_ms) << "</td><td>"
+      << formatted("%.2f", r.times.risk_ms) << "</td><td>" << formatted("%.2f", r.times.paint_ms)
+      << "</td><td>" << formatted("%.2f", r.times.limits_ms) << "</td><td>"
+      << formatted("%.2f", r.times.plan_ms) << "</td><td>" << formatted("%.1f", r.render_ms)
+      << "</td></tr>\n";
   }
   h << "</table>\n";
   for (const auto& r : records) {
@@ -338,7 +325,7 @@ std::string indexHtml(const Recording& rec, const std::vector<FrameRecord>& reco
     }
     h << "<figure id=\"f" << r.index << "\"><img src=\"" << r.dir << "/heatmap.png\" alt=\"frame "
       << r.index << " heatmap\"><figcaption>frame " << r.index << ", stamp "
-      << fmt("%.3f", r.stamp_s) << " s: <a href=\"" << r.dir
+      << formatted("%.3f", r.stamp_s) << " s: <a href=\"" << r.dir
       << "/risk.tiff\">risk.tiff</a>, <a href=\"" << r.dir
       << "/visibility.pgm\">visibility.pgm</a></figcaption></figure>\n";
   }
@@ -522,18 +509,15 @@ FrameRecord assessAndWrite(const Recording& rec, const FramePipeline& pipeline, 
     const fs::path dir = out / r.dir;
     fs::create_directories(dir);
     auto t0 = Clock::now();
-    char title[256];
-    if (o.misregistered()) {
-      std::snprintf(title, sizeof title, "%s  frame %zu  t = %.3f s  |  MISREGISTERED: stop",
-                    rec.name.c_str(), r.index, r.stamp_s);
-    } else {
-      std::snprintf(title, sizeof title,
-                    "%s  frame %zu  t = %.3f s  |  limit %.1f m/s, min ahead %.1f m/s",
-                    rec.name.c_str(), r.index, r.stamp_s, r.speed_limit_mps, r.min_limit_ahead_mps);
-    }
     services::HeatmapOverlay overlay;
     overlay.speed_limits = speedLimitMarkers(o);
-    overlay.title = title;
+    overlay.title =
+        o.misregistered()
+            ? formatted("%s  frame %zu  t = %.3f s  |  MISREGISTERED: stop", rec.name.c_str(),
+                        r.index, r.stamp_s)
+            : formatted("%s  frame %zu  t = %.3f s  |  limit %.1f m/s, min ahead %.1f m/s",
+                        rec.name.c_str(), r.index, r.stamp_s, r.speed_limit_mps,
+                        r.min_limit_ahead_mps);
     const services::RgbImage image =
         services::renderHeatmap(o.visibility, o.risk_map, o.risk, pipeline.laneMap(),
                                 pipeline.route(), o.ego, overlay, services::HeatmapOptions{});
@@ -632,25 +616,23 @@ class FrameLog {
         progress_(n_, std::cerr, !a.quiet && services::Progress::isTerminal(STDERR_FILENO)) {}
 
   void finish(FrameRecord r) {
-    char line[256];
+    std::string line;
     if (r.ok) {
-      std::snprintf(line, sizeof line,
-                    "frame %zu/%zu stamp %.3f s: %zu points, %zu nodes, %zu PVS, limit %.2f m/s "
-                    "(%.0f ms)",
-                    r.index + 1, n_, r.stamp_s, r.points, r.nodes, r.pvs, r.speed_limit_mps,
-                    r.read_ms + r.times.total() + r.render_ms + r.write_ms);
+      line = formatted(
+          "frame %zu/%zu stamp %.3f s: %zu points, %zu nodes, %zu PVS, limit %.2f m/s (%.0f ms)",
+          r.index + 1, n_, r.stamp_s, r.points, r.nodes, r.pvs, r.speed_limit_mps,
+          r.read_ms + r.times.total() + r.render_ms + r.write_ms);
       if (r.status == "misregistered") {
         ++misregistered_;
-        std::snprintf(line, sizeof line,
-                      "frame %zu/%zu stamp %.3f s: MISREGISTERED, not assessed, limit 0 (stop): ",
+        line =
+            formatted("frame %zu/%zu stamp %.3f s: MISREGISTERED, not assessed, limit 0 (stop): ",
                       r.index + 1, n_, r.stamp_s);
-        progress_.message(std::string("srq process: ") + line + r.error);
+        progress_.message("srq process: " + line + r.error);
       }
     } else {
       ++failed_;
-      std::snprintf(line, sizeof line, "frame %zu/%zu stamp %.3f s: FAILED, skipped: ", r.index + 1,
-                    n_, r.stamp_s);
-      progress_.message(std::string("srq process: ") + line + r.error);
+      line = formatted("frame %zu/%zu stamp %.3f s: FAILED, skipped: ", r.index + 1, n_, r.stamp_s);
+      progress_.message("srq process: " + line + r.error);
     }
     outputs_.csv << csvRow(r) << "\n" << std::flush;
     records_.push_back(std::move(r));

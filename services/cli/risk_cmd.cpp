@@ -56,6 +56,7 @@
 
 #include "srq/base/clock.hpp"
 #include "srq/base/errors.hpp"
+#include "srq/base/format.hpp"
 #include "srq/mapping/cloud_io.hpp"
 #include "srq/mapping/grid_io.hpp"
 #include "srq/mapping/mapping_pipeline.hpp"
@@ -437,11 +438,10 @@ void writeRiskOutputs(const Scenario& sc, risk::RiskMethod method,
   services::HeatmapOptions hopt;
   hopt.pixels_per_cell = pixels_per_cell;
   services::HeatmapOverlay overlay;
-  char title[256];
-  std::snprintf(title, sizeof title, "srq risk  %s  |  %s  |  ego %.1f m/s at route s %.1f m",
+  overlay.title =
+      formatted("srq risk  %s  |  %s  |  ego %.1f m/s at route s %.1f m",
                 std::string(risk::toString(method)).c_str(),
                 fs::path(sc.file).filename().string().c_str(), sc.ego.speed_mps, r.ego_route_s_m);
-  overlay.title = title;
   const services::RgbImage img =
       services::renderHeatmap(sc.grid, risk_map, r, sc.map, sc.route, sc.ego, overlay, hopt);
   times.render_ms = msSince(t0);

@@ -2,7 +2,6 @@
 // YAML and a colour PNG, with a one-line summary.
 #include <CLI/CLI.hpp>
 #include <chrono>
-#include <cstdio>
 #include <filesystem>
 #include <iostream>
 #include <memory>
@@ -11,6 +10,7 @@
 #include <vector>
 
 #include "srq/base/errors.hpp"
+#include "srq/base/format.hpp"
 #include "srq/mapping/cloud_io.hpp"
 #include "srq/mapping/grid_io.hpp"
 #include "srq/mapping/mapping_pipeline.hpp"
@@ -103,16 +103,15 @@ void runVisibility(const VisibilityArgs& a) {
   if (!a.bt.empty()) {
     pipeline.map().writeBt(a.bt);
   }
-  char line[512];
-  std::snprintf(line, sizeof(line),
-                "visibility: points read %zu dropped_nonfinite %zu non_ground %zu | cells "
-                "occupied %zu visible %zu occluded %zu | read %.1f ms preprocess %.1f ms octomap "
-                "%.1f ms raster %.1f ms total %.1f ms",
-                read_stats.points_read, read_stats.points_dropped_nonfinite,
-                r.preprocess.points_out, r.cells_occupied, r.cells_visible, r.cells_occluded,
-                read_ms, r.times.preprocess_ms, r.times.octomap_ms, r.times.raster_ms,
-                read_ms + r.times.total_ms);
-  std::cout << line << "\n";
+  std::cout
+      << formatted(
+             "visibility: points read %zu dropped_nonfinite %zu non_ground %zu | cells "
+             "occupied %zu visible %zu occluded %zu | read %.1f ms preprocess %.1f ms octomap "
+             "%.1f ms raster %.1f ms total %.1f ms",
+             read_stats.points_read, read_stats.points_dropped_nonfinite, r.preprocess.points_out,
+             r.cells_occupied, r.cells_visible, r.cells_occluded, read_ms, r.times.preprocess_ms,
+             r.times.octomap_ms, r.times.raster_ms, read_ms + r.times.total_ms)
+      << "\n";
 }
 
 void addVisibilityCommand(CLI::App& app) {

@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
-#include <cstdio>
 #include <cstdlib>
 #include <functional>
 #include <memory>
@@ -12,6 +11,7 @@
 #include <utility>
 
 #include "srq/base/errors.hpp"
+#include "srq/base/format.hpp"
 #include "srq/mapping/codecs.hpp"
 #include "srq/mapping/opencv_logging.hpp"
 #include "srq/mapping/png_write.hpp"
@@ -85,19 +85,13 @@ void drawPolyline(cv::Mat& img, const Canvas& cv_, const Polyline& line, double 
   cv::polylines(img, pts, false, colour, thickness, cv::LINE_AA);
 }
 
-std::string fmt(const char* f, double v) {
-  std::array<char, 64> buf{};
-  std::snprintf(buf.data(), buf.size(), f, v);
-  return {buf.data()};
-}
-
 /// A risk value for a tick or a caption: no trailing zeros, at most 3 significant digits below
 /// 1000.
 std::string riskText(double v) {
   if (v == 0.0) {
     return "0";
   }
-  return std::abs(v) >= 1000.0 ? fmt("%.0f", v) : fmt("%.3g", v);
+  return std::abs(v) >= 1000.0 ? formatted("%.0f", v) : formatted("%.3g", v);
 }
 
 cv::Size textSize(const std::string& text, double scale) {
@@ -532,7 +526,8 @@ HeatmapLayout heatmapLayout(const VisibilityGrid& visibility, const FloatGrid& r
       continue;
     }
     HeatmapLabel l;
-    if (placeLabel(fmt("%.1f m/s", v), routeTick(canvas, route, s), L.map, L.ego, L.labels, &l)) {
+    if (placeLabel(formatted("%.1f m/s", v), routeTick(canvas, route, s), L.map, L.ego, L.labels,
+                   &l)) {
       l.route_s_m = s;
       L.labels.push_back(l);
     }
@@ -759,8 +754,9 @@ std::string heatmapTitle(const HeatmapLayout& L, const risk::RiskResult& result,
   return std::string(risk::toString(result.method)) + "  max risk " + riskText(L.risk_max) +
          " (route " + riskText(L.route_risk_max) + ")  |  " +
          std::to_string(result.dynamic_pvs.size()) + " PVS" +
-         (result.static_pvs ? ", stop at s=" + fmt("%.1f m", result.static_pvs->stop_route_s_m)
-                            : std::string());
+         (result.static_pvs
+              ? ", stop at s=" + formatted("%.1f m", result.static_pvs->stop_route_s_m)
+              : std::string());
 }
 
 RgbImage toRgbImage(const cv::Mat& bgr_img) {

@@ -4,10 +4,11 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <ostream>
+
+#include "srq/base/format.hpp"
 
 namespace srq::services {
 
@@ -19,18 +20,13 @@ std::string formatDuration(double seconds) {
   const long h = total / 3600;
   const long m = (total / 60) % 60;
   const long s = total % 60;
-  char buf[32];
-  if (h > 0) {
-    std::snprintf(buf, sizeof buf, "%ld:%02ld:%02ld", h, m, s);
-  } else {
-    std::snprintf(buf, sizeof buf, "%ld:%02ld", m, s);
-  }
-  return buf;
+  return h > 0 ? formatted("%ld:%02ld:%02ld", h, m, s) : formatted("%ld:%02ld", m, s);
 }
 
 std::string formatProgressBar(std::size_t done, std::size_t total, double elapsed_s,
                               int bar_width) {
-  const double frac = total == 0 ? 1.0 : std::min(1.0, static_cast<double>(done) / total);
+  const double frac =
+      total == 0 ? 1.0 : std::min(1.0, static_cast<double>(done) / static_cast<double>(total));
   const int filled = static_cast<int>(std::floor(frac * bar_width + 1e-9));
   std::string bar = "[";
   bar.append(static_cast<std::size_t>(filled), '#');
@@ -39,15 +35,12 @@ std::string formatProgressBar(std::size_t done, std::size_t total, double elapse
   const double rate = (done > 0 && elapsed_s > 0.0) ? static_cast<double>(done) / elapsed_s : NAN;
   const double remaining =
       std::isfinite(rate) ? static_cast<double>(total - std::min(done, total)) / rate : NAN;
-  char buf[128];
   const int digits = static_cast<int>(std::to_string(total).size());
   if (std::isfinite(rate)) {
-    std::snprintf(buf, sizeof buf, " %*zu/%zu frames  %.1f fps  ETA %s", digits, done, total, rate,
-                  formatDuration(remaining).c_str());
-  } else {
-    std::snprintf(buf, sizeof buf, " %*zu/%zu frames  -- fps  ETA --:--", digits, done, total);
+    return bar + formatted(" %*zu/%zu frames  %.1f fps  ETA %s", digits, done, total, rate,
+                           formatDuration(remaining).c_str());
   }
-  return bar + buf;
+  return bar + formatted(" %*zu/%zu frames  -- fps  ETA --:--", digits, done, total);
 }
 
 Progress::Progress(std::size_t total, std::ostream& out, bool interactive)

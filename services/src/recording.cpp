@@ -176,7 +176,9 @@ Eigen::Isometry3d poseOfRow(const CsvTable& t, std::size_t row) {
 
 /// Inline pose in a manifest section: x, y, z and either qw..qz or roll, pitch, yaw.
 Eigen::Isometry3d poseOfSection(config::Section& sec) {
-  double x = 0, y = 0, z = 0;
+  double x = 0;
+  double y = 0;
+  double z = 0;
   sec.get("x", x);
   sec.get("y", y);
   sec.get("z", z);
@@ -194,7 +196,9 @@ Eigen::Isometry3d poseOfSection(config::Section& sec) {
     pose.translation() = Eigen::Vector3d(x, y, z);
     return pose;
   }
-  double roll = 0, pitch = 0, yaw = 0;
+  double roll = 0;
+  double pitch = 0;
+  double yaw = 0;
   sec.get("roll", roll);
   sec.get("pitch", pitch);
   sec.get("yaw", yaw);
@@ -324,7 +328,7 @@ Eigen::Isometry3d readSensorSection(config::Section& sensor, const std::string& 
   Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
   if (sensor.has("file")) {
     const std::string file = sensor.requireFile(base, "file");
-    const std::string name = sensor.require<std::string>("name");
+    const auto name = sensor.require<std::string>("name");
     const CsvTable t = readCsv(file);
     const auto col = t.column({"sensor_name", "name"});
     if (!col) {

@@ -3,7 +3,6 @@
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
-#include <cstdio>
 #include <ctime>
 #include <filesystem>
 #include <fstream>
@@ -11,6 +10,7 @@
 #include <sstream>
 
 #include "srq/base/errors.hpp"
+#include "srq/base/format.hpp"
 #include "srq/services/files.hpp"
 
 namespace srq::bag {
@@ -144,16 +144,13 @@ void BagReader::readMessages(const std::vector<std::string>& topics, const Messa
 
 namespace {
 std::string formatTime(std::int64_t ns) {
-  const std::time_t s = static_cast<std::time_t>(ns / 1000000000LL);
+  const auto s = static_cast<std::time_t>(ns / 1000000000LL);
   std::tm tm{};
   gmtime_r(&s, &tm);
-  char buf[96];
-  std::snprintf(buf, sizeof buf, "%04d-%02d-%02d %02d:%02d:%02d.%09lld UTC (%lld.%09lld)",
-                tm.tm_year + 1900, tm.tm_mon + 1, tm.tm_mday, tm.tm_hour, tm.tm_min, tm.tm_sec,
-                static_cast<long long>(ns % 1000000000LL),
-                static_cast<long long>(ns / 1000000000LL),
-                static_cast<long long>(ns % 1000000000LL));
-  return buf;
+  return formatted(
+      "%04d-%02d-%02d %02d:%02d:%02d.%09lld UTC (%lld.%09lld)", tm.tm_year + 1900, tm.tm_mon + 1,
+      tm.tm_mday, tm.tm_hour, tm.tm_min, tm.tm_sec, static_cast<long long>(ns % 1000000000LL),
+      static_cast<long long>(ns / 1000000000LL), static_cast<long long>(ns % 1000000000LL));
 }
 }  // namespace
 
@@ -164,8 +161,7 @@ std::string formatBagInfo(const BagInfo& info) {
     std::error_code ec;
     bytes += fs::file_size(f, ec);
   }
-  char dur[64];
-  std::snprintf(dur, sizeof dur, "%.9fs", static_cast<double>(info.durationNs()) * 1e-9);
+  const std::string dur = formatted("%.9fs", static_cast<double>(info.durationNs()) * 1e-9);
   os << "Files:             ";
   for (std::size_t i = 0; i < info.files.size(); ++i) {
     os << (i == 0 ? "" : "\n                   ") << fs::path(info.files[i]).filename().string();

@@ -1,5 +1,7 @@
 #include "srq/services/bag/cdr.hpp"
 
+#include <algorithm>
+#include <array>
 #include <bit>
 #include <cstring>
 #include <limits>
@@ -13,12 +15,10 @@ constexpr std::size_t kHeaderBytes = 4;
 
 template <typename T>
 T byteSwap(T v) {
-  std::uint8_t b[sizeof(T)];
-  std::memcpy(b, &v, sizeof(T));
-  for (std::size_t i = 0; i < sizeof(T) / 2; ++i) {
-    std::swap(b[i], b[sizeof(T) - 1 - i]);
-  }
-  std::memcpy(&v, b, sizeof(T));
+  std::array<std::uint8_t, sizeof(T)> b{};
+  std::memcpy(b.data(), &v, sizeof(T));
+  std::reverse(b.begin(), b.end());
+  std::memcpy(&v, b.data(), sizeof(T));
   return v;
 }
 
@@ -80,15 +80,15 @@ bool CdrReader::boolean() {
   return v == 1;
 }
 
+// NOLINTBEGIN(cppcoreguidelines-macro-usage): six identical primitive readers
 #define SRQ_CDR_READ(name, type)                                  \
   type CdrReader::name() {                                        \
     align(sizeof(type));                                          \
     need(sizeof(type));                                           \
-    const type v = readPrimitive<type>(data_, pos_, big_endian_); \
+    const auto v = readPrimitive<type>(data_, pos_, big_endian_); \
     pos_ += sizeof(type);                                         \
     return v;                                                     \
   }
-// NOLINTBEGIN(cppcoreguidelines-macro-usage): six identical primitive readers
 SRQ_CDR_READ(u16, std::uint16_t)
 SRQ_CDR_READ(u32, std::uint32_t)
 SRQ_CDR_READ(u64, std::uint64_t)

@@ -156,7 +156,7 @@ class McapReader final : public StorageReader {
     for (const auto& [id, ch] : channels_) {
       TopicInfo t;
       t.name = ch.topic;
-      t.type = schemas_.count(ch.schema_id) != 0 ? schemas_[ch.schema_id] : "";
+      t.type = schemas_.contains(ch.schema_id) ? schemas_[ch.schema_id] : "";
       t.serialization_format = ch.encoding;
       if (auto it = ch.metadata.find("offered_qos_profiles"); it != ch.metadata.end()) {
         t.offered_qos_profiles = it->second;
@@ -220,7 +220,7 @@ class McapReader final : public StorageReader {
           r.num<std::uint32_t>();  // sequence
           const auto log_time = r.num<std::uint64_t>();
           r.num<std::uint64_t>();  // publish time
-          if (channels_.count(ch) == 0) {
+          if (!channels_.contains(ch)) {
             r.fail("message on channel " + std::to_string(ch) + " before its Channel record");
           }
           cb(ch, static_cast<std::int64_t>(log_time), r.bytes(r.left()));

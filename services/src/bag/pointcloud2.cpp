@@ -1,5 +1,7 @@
 #include "srq/services/bag/pointcloud2.hpp"
 
+#include <algorithm>
+#include <array>
 #include <bit>
 #include <cstring>
 #include <optional>
@@ -16,50 +18,48 @@ struct Slot {
 
 /// One element of `type` at p in the given byte order, as double.
 double readElement(const std::uint8_t* p, std::uint8_t type, bool big_endian) {
-  std::uint8_t b[8];
+  std::array<std::uint8_t, 8> b{};
   const std::size_t n = point_field::sizeOf(type);
-  std::memcpy(b, p, n);
+  std::memcpy(b.data(), p, n);
   if (big_endian != (std::endian::native == std::endian::big)) {
-    for (std::size_t i = 0; i < n / 2; ++i) {
-      std::swap(b[i], b[n - 1 - i]);
-    }
+    std::reverse(b.begin(), b.begin() + static_cast<std::ptrdiff_t>(n));
   }
   switch (type) {
     case point_field::kInt8: {
       std::int8_t v = 0;
-      std::memcpy(&v, b, 1);
+      std::memcpy(&v, b.data(), 1);
       return v;
     }
     case point_field::kUint8:
       return b[0];
     case point_field::kInt16: {
       std::int16_t v = 0;
-      std::memcpy(&v, b, 2);
+      std::memcpy(&v, b.data(), 2);
       return v;
     }
     case point_field::kUint16: {
       std::uint16_t v = 0;
-      std::memcpy(&v, b, 2);
+      std::memcpy(&v, b.data(), 2);
       return v;
     }
     case point_field::kInt32: {
       std::int32_t v = 0;
-      std::memcpy(&v, b, 4);
+      std::memcpy(&v, b.data(), 4);
       return v;
     }
     case point_field::kUint32: {
       std::uint32_t v = 0;
-      std::memcpy(&v, b, 4);
+      std::memcpy(&v, b.data(), 4);
       return v;
     }
     case point_field::kFloat32: {
       float v = 0;
-      std::memcpy(&v, b, 4);
+      std::memcpy(&v, b.data(), 4);
       return v;
     }
     default: {
       double v = 0;
-      std::memcpy(&v, b, 8);
+      std::memcpy(&v, b.data(), 8);
       return v;
     }
   }

@@ -1,5 +1,6 @@
 #include "srq/services/dds/convert_planning.hpp"
 
+#include <array>
 #include <cmath>
 #include <limits>
 
@@ -13,7 +14,7 @@ namespace {
   throw ValidationError(field + ": " + what);
 }
 
-std::string str(const char* s) { return s ? std::string(s) : std::string(); }
+std::string str(const char* s) { return s != nullptr ? std::string(s) : std::string(); }
 
 template <typename Seq>
 std::vector<double> toVector(const Seq& seq) {
@@ -150,11 +151,12 @@ planning::SpeedProfile fromSpeedProfile(const msg::SpeedProfile& m) {
   p.a_mps2 = toVector(m.a_mps2);
   p.j_mps3 = toVector(m.j_mps3);
   const std::size_t n = p.t_s.size();
-  const std::pair<const char*, const std::vector<double>*> arrays[] = {{"t_s", &p.t_s},
-                                                                       {"s_m", &p.s_m},
-                                                                       {"v_mps", &p.v_mps},
-                                                                       {"a_mps2", &p.a_mps2},
-                                                                       {"j_mps3", &p.j_mps3}};
+  const std::array<std::pair<const char*, const std::vector<double>*>, 5> arrays = {
+      {{"t_s", &p.t_s},
+       {"s_m", &p.s_m},
+       {"v_mps", &p.v_mps},
+       {"a_mps2", &p.a_mps2},
+       {"j_mps3", &p.j_mps3}}};
   for (const auto& [name, values] : arrays) {
     if (values->size() != n) {
       invalid(std::string("SpeedProfile.") + name,

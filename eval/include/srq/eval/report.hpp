@@ -27,7 +27,7 @@ struct PaperFigures {
   bool has_table2 = false;
   double risk_time_ms = 0.0;
 };
-PaperFigures paperFigures(int paper_scenario, const std::string& method);
+PaperFigures paperFigures(int sc, const std::string& method);
 
 /// One row per scenario (in order) and method (in order) with any runs.
 std::vector<SummaryRow> summarizeAll(const std::vector<PreparedScenario>& scenarios,
