@@ -61,7 +61,8 @@ TEST(DdsSpeedLimits, OneRoadEntryPerSampleKeepsTheGrid) {
 // static stop point at 50 m.
 //   s:    0 ........ 30 [cluster] 34 ........ 50 (stop) ........ 200
 TEST(DdsSpeedLimits, RoundTripOfComputedLimitsIsExact) {
-  std::vector<double> s, r;
+  std::vector<double> s;
+  std::vector<double> r;
   for (int k = 0; k <= 120; ++k) {
     s.push_back(0.5 * k);
     r.push_back(s.back() >= 30.0 && s.back() <= 34.0 ? 10.0 : 0.0);
@@ -75,10 +76,11 @@ TEST(DdsSpeedLimits, RoundTripOfComputedLimitsIsExact) {
   ASSERT_TRUE(orig.clusters[0].hasLimit());
 
   SpeedLimitsMessage m = toSpeedLimits(orig, 12.0, {5.0, "map"});
-  std::size_t occlusion = 0, stop = 0;
+  std::size_t occlusion = 0;
+  std::size_t stop = 0;
   for (const SpeedLimitValue& e : m.limits) {
-    occlusion += e.reason == "occlusion";
-    stop += e.reason == "stop";
+    occlusion += e.reason == "occlusion" ? 1 : 0;
+    stop += e.reason == "stop" ? 1 : 0;
     if (e.reason == "occlusion") {
       EXPECT_DOUBLE_EQ(e.risk, orig.clusters[0].total_risk);
       EXPECT_DOUBLE_EQ(e.v_max_mps, orig.clusters[0].v_limit_mps);

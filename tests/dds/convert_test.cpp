@@ -130,11 +130,12 @@ TEST(DdsRiskImage, EmptyImageOfAnEmptyGridIsEmpty) {
   g.resolution_m = 0.5;
   g.width = 0;
   g.height = 3;
+  std::string encoding = "32FC1";  // the C message holds a char*, as ImageMessage's own string
   msg::Image m{};
   m.height = 3;
   m.width = 0;
   m.step = 0;
-  m.encoding = const_cast<char*>("32FC1");
+  m.encoding = encoding.data();
   m.data._buffer = nullptr;
   m.data._length = 0;
   const FloatGrid out = fromRiskImage(m, g);
@@ -143,7 +144,7 @@ TEST(DdsRiskImage, EmptyImageOfAnEmptyGridIsEmpty) {
 }
 
 TEST(DdsRgbImage, StepAndSizeCheck) {
-  std::vector<std::uint8_t> rgb(4 * 3 * 3, 7);
+  std::vector<std::uint8_t> rgb(std::size_t{4} * 3 * 3, 7);
   ImageMessage img = toRgbImage(4, 3, rgb, {0.0, "map"});
   EXPECT_EQ(img.encoding, "rgb8");
   EXPECT_EQ(img.step, 12U);

@@ -40,7 +40,8 @@ std::vector<double> slotStamps(const services::Recording& rec, std::size_t total
   const double shift = span + span / static_cast<double>(n - 1);
   std::vector<double> out;
   for (std::size_t k = 0; k < total; ++k) {
-    out.push_back(rec.frames[k % n].stamp_s + shift * static_cast<double>(k / n));
+    const std::size_t loop = k / n;  // whole loops played before slot k (truncation intended)
+    out.push_back(rec.frames[k % n].stamp_s + shift * static_cast<double>(loop));
   }
   return out;
 }
@@ -112,7 +113,7 @@ class DdsFaults : public ::testing::Test {
                                      "--domain-id", std::to_string(domain_),
                                      "--partition", partition_};
     for (const std::string& f : faults) {
-      args.push_back("--fault");
+      args.emplace_back("--fault");
       args.push_back(f);
     }
     replay_ = start(SRQ_REPLAY_BIN, args, "replay.log");
@@ -329,7 +330,8 @@ TEST_F(DdsFaults, HalfCloudLeavesItsDarkSideOccluded) {
   const Eigen::Isometry3d ego_map = rec_.frames[0].ego_pose_map;
   const Eigen::Vector3d sensor_ego = rec_.sensorOriginCloud();
   const double sensor_z_map = (ego_map * sensor_ego).z();  // city frames are not level
-  std::size_t visible = 0, dark_visible = 0;
+  std::size_t visible = 0;
+  std::size_t dark_visible = 0;
   for (int y = 0; y < vis->grid.geometry.height; ++y) {
     for (int x = 0; x < vis->grid.geometry.width; ++x) {
       const CellIndex c(x, y);

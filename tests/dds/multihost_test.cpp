@@ -510,7 +510,7 @@ class Multihost : public ::testing::Test {
     std::size_t profiles_without_limits = 0;
     for (const Collector::Profile& p : out.profiles) {
       profile_keys.insert(Collector::key(p.stamp_s));
-      if (limit_keys.count(Collector::key(p.stamp_s)) == 0) {
+      if (!limit_keys.contains(Collector::key(p.stamp_s))) {
         EXPECT_TRUE(killedFrame(p.stamp_s)) << "profile " << p.stamp_s;
         ++profiles_without_limits;
       }
@@ -518,7 +518,7 @@ class Multihost : public ::testing::Test {
     std::size_t killed_limits_without_profile = 0;
     for (const double st : out.limit_stamps) {
       killed_limits_without_profile +=
-          killedFrame(st) && profile_keys.count(Collector::key(st)) == 0 ? 1 : 0;
+          killedFrame(st) && !profile_keys.contains(Collector::key(st)) ? 1 : 0;
     }
     const Collector::Status& planner_status = out.status["srq_planner"];
     r.limits = out.limit_stamps.size();

@@ -9,6 +9,7 @@
 
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -47,9 +48,9 @@ std::string readmeBlock(const std::string& section) {
 }
 
 std::string stampText(double stamp_s) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.6f", stamp_s);
-  return buf;
+  std::array<char, 64> buf{};
+  std::snprintf(buf.data(), buf.size(), "%.6f", stamp_s);
+  return buf.data();
 }
 
 class ReadmeDds : public ::testing::Test {

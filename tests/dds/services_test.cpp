@@ -156,7 +156,8 @@ TEST_F(DdsServices, ReplayPerceptionPlannerMatchTheOfflinePipeline) {
           overlay.speed_limits.emplace_back(c.weighted_s_m, c.v_limit_mps);
         }
       }
-      int hw = 0, hh = 0;
+      int hw = 0;
+      int hh = 0;
       const std::vector<std::uint8_t> want = services::renderHeatmapRgb(
           e.visibility, e.risk_map, e.risk, lanes, route, e.ego, overlay, opts, &hw, &hh);
       EXPECT_EQ(heat->image.width, static_cast<std::uint32_t>(hw));
@@ -316,7 +317,7 @@ TEST_F(DdsServices, PlannerRejectsMalformedRiskMapsAndPlansTheConservativeLimit)
     stop.header = {stamp, "map"};
     stop.assessed = assessed;
     w_stop.write(stop.view());
-    const GridGeometry& gg = geometry ? *geometry : g;
+    const GridGeometry& gg = geometry != nullptr ? *geometry : g;
     const VisibilityGrid v = VisibilityGrid::filled(gg, CellState::kVisible);
     const FloatGrid z = FloatGrid::zeros(gg);
     GridMapMessage m = toGridMap(v, z, {stamp, "map"}, &z, &z);
@@ -780,12 +781,9 @@ TEST_F(DdsServices, RouteAtRunTimeReplacesTheOldOneAndInvalidRoutesAreRejected) 
     w_points.write(cm.view());
     return out.spinUntil(
         [&] {
-          for (const StampedLimits& l : out.limits) {
-            if (test::sameStamp(l.header.stamp_s, stamp)) {
-              return true;
-            }
-          }
-          return false;
+          return std::ranges::any_of(out.limits, [&](const StampedLimits& l) {
+            return test::sameStamp(l.header.stamp_s, stamp);
+          });
         },
         kServiceTimeout);
   };
@@ -830,7 +828,8 @@ TEST_F(DdsServices, RouteAtRunTimeReplacesTheOldOneAndInvalidRoutesAreRejected) 
 // Limits published by the test; the planner is killed (SIGKILL, a crash) and restarted.
 TEST_F(DdsServices, PlannerResumesWithTheNextLimitsAfterARestart) {
   // Limits without a route: a risk cluster at s 30..34 m (see convert_planning_test).
-  std::vector<double> s, r;
+  std::vector<double> s;
+  std::vector<double> r;
   for (int k = 0; k <= 120; ++k) {
     s.push_back(0.5 * k);
     r.push_back(s.back() >= 30.0 && s.back() <= 34.0 ? 10.0 : 0.0);

@@ -9,6 +9,7 @@
 #include "srq/eval/report.hpp"
 
 #ifndef SRQ_EVAL_TEST_RUNS
+// NOLINTNEXTLINE(cppcoreguidelines-macro-usage): -D overridable (fewer runs under the sanitizers)
 #define SRQ_EVAL_TEST_RUNS 16
 #endif
 

@@ -47,7 +47,8 @@ TEST(LidarTest, WallOccludesAndLevelBeamMissesGround) {
 
 // The nearest of two shapes wins; the yaw rotates the azimuth origin.
 TEST(LidarTest, NearestShapeWinsAndYawRotates) {
-  ConvexPrism near, far;
+  ConvexPrism near;
+  ConvexPrism far;
   near.polygon_m = {{-1, 4}, {1, 4}, {1, 5}, {-1, 5}};
   far.polygon_m = {{-1, 8}, {1, 8}, {1, 9}, {-1, 9}};
   near.height_m = far.height_m = 3.0;

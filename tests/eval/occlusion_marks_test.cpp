@@ -13,7 +13,8 @@ namespace {
 // Vehicle risk r on s [20, 24] (r_c = 9 x 0.5 x r) under the law 1 / 10 / 8 / 2 m/s.
 planning::SpeedLimitProfile limitsWith(double r, std::optional<double> stop_s,
                                        const planning::SpeedLimitOptions& o) {
-  std::vector<double> s, v;
+  std::vector<double> s;
+  std::vector<double> v;
   for (int k = 0; k <= 200; ++k) {
     s.push_back(0.5 * k);
     v.push_back(s.back() >= 20.0 && s.back() <= 24.0 ? r : 0.0);

@@ -23,7 +23,9 @@ TEST(SensingTest, RasterizeConvexMarksTouchedCells) {
   const GridGeometry g = unitGrid(6);
   std::vector<std::uint8_t> fp(g.cellCount(), 0);
   rasterizeConvex(g, {{1, 1}, {4, 1}, {1, 4}}, fp);
-  auto at = [&](int i, int j) { return fp[static_cast<std::size_t>(j * 6 + i)]; };
+  auto at = [&](int i, int j) {
+    return fp[static_cast<std::size_t>(j) * 6 + static_cast<std::size_t>(i)];
+  };
   EXPECT_EQ(at(0, 1), 0);
   EXPECT_EQ(at(1, 1), 1);
   EXPECT_EQ(at(3, 1), 1);

@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
@@ -110,8 +111,8 @@ TEST(CloudIo, BinaryPcdWithoutIntensityAndDoubleFields) {
   std::string bytes =
       "VERSION 0.7\nFIELDS x y z\nSIZE 8 8 8\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 2\nHEIGHT 1\n"
       "VIEWPOINT 0 0 0 1 0 0 0\nPOINTS 2\nDATA binary\n";
-  const double v[6] = {1.5, 2.5, -3.5, 10, 20, 30};
-  bytes.append(reinterpret_cast<const char*>(v), sizeof(v));
+  const std::array<double, 6> v = {1.5, 2.5, -3.5, 10, 20, 30};
+  bytes.append(reinterpret_cast<const char*>(v.data()), v.size() * sizeof(double));
   test::writeBytes(path, bytes);
   const PointCloud c = readCloud(path.string(), CloudFormat::kPcd);
   ASSERT_EQ(c.size(), 2U);
@@ -201,9 +202,9 @@ TEST(CloudIo, PcdCompressedSizesMustMatchTheHeader) {
                       "shorter than its compressed size");
   expectPcdParseError("nosizes.pcd", head + "abc", "no size header");
   // A literal-only LZF stream of the 24 bytes is read back exactly.
-  const float xyz[6] = {1, 3, 2, 4, -1, 5};  // field-major: x0 x1 y0 y1 z0 z1
+  const std::array<float, 6> xyz = {1, 3, 2, 4, -1, 5};  // field-major: x0 x1 y0 y1 z0 z1
   std::string lzf(1, static_cast<char>(23));
-  lzf.append(reinterpret_cast<const char*>(xyz), sizeof(xyz));
+  lzf.append(reinterpret_cast<const char*>(xyz.data()), xyz.size() * sizeof(float));
   const auto dir = test::tempDir("pcd_compressed");
   const auto path = dir / "ok.pcd";
   test::writeBytes(path, head + sizes(25, 24) + lzf);
@@ -263,8 +264,8 @@ TEST(CloudIo, PcdHeaderKeywordAfterDataIsAParseError) {
   }
   // A binary body whose first bytes are '\n' and '#' (x0 = 0x0a2300.. as little-endian bytes) is
   // a valid file: PCL skips those "lines" and reads the body from the byte after DATA.
-  const float xyz[6] = {1, 2, 3, 4, 5, 6};
-  std::string body(reinterpret_cast<const char*>(xyz), sizeof(xyz));
+  const std::array<float, 6> xyz = {1, 2, 3, 4, 5, 6};
+  std::string body(reinterpret_cast<const char*>(xyz.data()), xyz.size() * sizeof(float));
   body[0] = '\n';
   body[1] = '#';
   const auto dir = test::tempDir("pcd_binary_ok");

@@ -225,8 +225,8 @@ TEST_F(KittiFrame, PlausibleFractionsWithinRange) {
       occupied += s == CellState::kOccupied ? 1 : 0;
     }
   }
-  const double fv = static_cast<double>(visible) / in_range;
-  const double fo = static_cast<double>(occupied) / in_range;
+  const double fv = static_cast<double>(visible) / static_cast<double>(in_range);
+  const double fo = static_cast<double>(occupied) / static_cast<double>(in_range);
   // A residential street with parked cars and house fronts (see docs): a few percent of the disc
   // is obstacle footprint, and line of sight reaches a minority of it.
   EXPECT_GT(fv, 0.04);
@@ -326,7 +326,7 @@ class Av2Sweeps : public ::testing::Test {
     std::size_t n = 0;
     std::size_t hit = 0;
     for (const auto& c : readCsv(kAv2 + "/annotations_at_sweeps.csv")) {
-      if (c[0] != ts || kVehicles.count(c[2]) == 0 || std::stoi(c[13]) < 20) {
+      if (c[0] != ts || !kVehicles.contains(c[2]) || std::stoi(c[13]) < 20) {
         continue;
       }
       const Eigen::Vector3d center_ego(std::stod(c[10]), std::stod(c[11]), std::stod(c[12]));
@@ -341,7 +341,7 @@ class Av2Sweeps : public ::testing::Test {
       const double hw = 0.5 * std::stod(c[4]);
       std::vector<Eigen::Vector2d> poly;
       for (const auto& [sx, sy] : {std::pair{-1, -1}, {1, -1}, {1, 1}, {-1, 1}}) {
-        poly.push_back(
+        poly.emplace_back(
             (pose * (center_ego + rot * Eigen::Vector3d(sx * hl, sy * hw, 0.0))).head<2>());
       }
       ++n;
@@ -358,7 +358,7 @@ class Av2Sweeps : public ::testing::Test {
       hit += found ? 1 : 0;
     }
     *n_out = n;
-    return n > 0 ? static_cast<double>(hit) / n : 0.0;
+    return n > 0 ? static_cast<double>(hit) / static_cast<double>(n) : 0.0;
   }
 
   static std::map<std::string, MappingFrameResult> results_;
@@ -379,7 +379,7 @@ TEST_F(Av2Sweeps, SensorOriginFromCalibrationAndPlausibleFractions) {
   const MappingFrameResult& r = results_.at(kSweeps[1]);
   const Position3d expected = av2Pose(kSweeps[1]) * av2UpLidarOrigin();
   EXPECT_NEAR((r.sensor_origin_map - expected).norm(), 0.0, 1e-9);
-  const double cells = static_cast<double>(r.visibility.geometry.cellCount());
+  const auto cells = static_cast<double>(r.visibility.geometry.cellCount());
   EXPECT_GT(r.cells_visible / cells, 0.05);
   EXPECT_LT(r.cells_visible / cells, 0.7);
   EXPECT_GT(r.cells_occupied / cells, 0.005);

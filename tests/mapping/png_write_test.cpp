@@ -158,7 +158,7 @@ TEST(ImageWrite, WriteFailuresAreIoErrors) {
   } catch (const IoError& e) {
     EXPECT_EQ(std::string(e.what()).rfind("/dev/full: cannot write PNG", 0), 0U) << e.what();
   }
-  const std::vector<float> risk(500 * 500, 0.5F);
+  const std::vector<float> risk(std::size_t{500} * 500, 0.5F);
   try {
     writeFloatTiff32("/dev/full", risk.data(), 500, 500);
     FAIL() << "expected IoError";

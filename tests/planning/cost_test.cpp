@@ -39,7 +39,9 @@ class WrongJacobian final : public ceres::SizedCostFunction<1, 1> {
  public:
   bool Evaluate(double const* const* p, double* r, double** j) const override {
     r[0] = 3.0 * p[0][0];
-    if (j != nullptr && j[0] != nullptr) j[0][0] = 6.0;
+    if (j != nullptr && j[0] != nullptr) {
+      j[0][0] = 6.0;
+    }
     return true;
   }
 };
@@ -97,7 +99,8 @@ TEST(ActiveBoundResidual, ValueAndGradient) {
 }
 
 TEST(KinematicResidual, ZeroOnExactPiecewiseJerkStep) {
-  const double dt = 0.1, j = 1.5;
+  const double dt = 0.1;
+  const double j = 1.5;
   std::unique_ptr<ceres::CostFunction> cost(KinematicResidual::Create(dt, 100.0));
   Knot x0{5.0, 10.0, -2.0, 0.0};
   Knot x1{x0[kS] + x0[kV] * dt + x0[kA] * dt * dt / 2 + j * dt * dt * dt / 6,
@@ -105,7 +108,9 @@ TEST(KinematicResidual, ZeroOnExactPiecewiseJerkStep) {
   std::array<double, 3> r{};
   std::vector<double*> params{x0.data(), x1.data()};
   ASSERT_TRUE(cost->Evaluate(params.data(), r.data(), nullptr));
-  for (double ri : r) EXPECT_NEAR(ri, 0.0, 1e-12);
+  for (double ri : r) {
+    EXPECT_NEAR(ri, 0.0, 1e-12);
+  }
   // Off the manifold: a 0.01 m/s^2 error in a1 shows up scaled by the weight.
   x1[kA] += 0.01;
   ASSERT_TRUE(cost->Evaluate(params.data(), r.data(), nullptr));

@@ -33,7 +33,8 @@ TEST(OcclusionSpeedLimit, PaperLinearLaw) {
 //  s [m]        5 5.5 6                     10 10.5
 //  gap 6 -> 10 = 4 m > 2 m: two clusters.
 TEST(ClusterRisk, HandComputedClusters) {
-  std::vector<double> s, r;
+  std::vector<double> s;
+  std::vector<double> r;
   for (int i = 0; i <= 40; ++i) {
     s.push_back(0.5 * i);
     r.push_back(0.0);
@@ -72,7 +73,8 @@ TEST(ClusterRisk, ClusterRiskIsTheIntegralOfTheDensity) {
   o.vehicle.c_th_min = 1.0;
   o.vehicle.c_th_max = 7.0;
   for (const double step : {0.5, 0.25}) {
-    std::vector<double> s, r;
+    std::vector<double> s;
+    std::vector<double> r;
     for (int i = 0; i * step <= 20.0; ++i) {
       s.push_back(i * step);
       // samples strictly inside (5, 7): 2 m / step points, each standing for step metres
@@ -91,7 +93,9 @@ TEST(ClusterRisk, ClusterRiskIsTheIntegralOfTheDensity) {
 //   vehicle:    r = 4 on s 10..11   (r_c = 4 x 0.5 x 3 = 6)
 //   pedestrian: r = 4 on s 10.5..11 (r_c = 4 x 0.5 x 2 = 4)
 TEST(ComputeSpeedLimits, VehicleAndPedestrianHaveTheirOwnLaws) {
-  std::vector<double> s, veh, ped;
+  std::vector<double> s;
+  std::vector<double> veh;
+  std::vector<double> ped;
   for (int i = 0; i <= 80; ++i) {
     s.push_back(0.5 * i);
     veh.push_back(s.back() >= 10.0 && s.back() <= 11.0 ? 4.0 : 0.0);
@@ -116,7 +120,8 @@ TEST(ComputeSpeedLimits, VehicleAndPedestrianHaveTheirOwnLaws) {
 // Placement at p_c (the paper): from the lead-in before p_c to p_c, not to the cluster's end.
 //   r = 1 on s 10..20 (p_c = 15, r_c = 0.5 x 21 = 10.5 -> v_c)
 TEST(ClusterRisk, PlacementAtPcEndsAtPc) {
-  std::vector<double> s, r;
+  std::vector<double> s;
+  std::vector<double> r;
   for (int i = 0; i <= 80; ++i) {
     s.push_back(0.5 * i);
     r.push_back(s.back() >= 10.0 && s.back() <= 20.0 ? 1.0 : 0.0);

@@ -96,12 +96,16 @@ TEST(PlanSpeedProfile, RiskClusterAheadSlowsBeforeWeightedPosition) {
   // Slows before p_c, not at it: already at the cluster limit well before p_c, and braking
   // starts before the limit's range begins.
   std::size_t first_slow = 0;
-  while (first_slow < p.t_s.size() && p.v_mps[first_slow] > c.v_limit_mps + 0.05) ++first_slow;
+  while (first_slow < p.t_s.size() && p.v_mps[first_slow] > c.v_limit_mps + 0.05) {
+    ++first_slow;
+  }
   ASSERT_LT(first_slow, p.t_s.size());
   EXPECT_LT(p.s_m[first_slow], c.weighted_s_m - 5.0);
   EXPECT_LE(p.s_m[first_slow], c.apply_begin_m + 1e-6);
   std::size_t first_brake = 0;
-  while (first_brake < p.t_s.size() && p.a_mps2[first_brake] > -0.1) ++first_brake;
+  while (first_brake < p.t_s.size() && p.a_mps2[first_brake] > -0.1) {
+    ++first_brake;
+  }
   ASSERT_LT(first_brake, p.t_s.size());
   EXPECT_LT(p.s_m[first_brake], c.apply_begin_m - 10.0);
 }
@@ -225,7 +229,9 @@ TEST(PlanSpeedProfile, StoppingStartEasesOffToStandstill) {
   const auto p = planSpeedProfile(openRoad(), PlannerState{0.0, 0.34, -1.94}, 5.0, o);
   EXPECT_EQ(p.summary.status, PlanStatus::kOk) << p.summary.termination;
   EXPECT_NEAR(p.a_mps2[1], -1.94 + 2.0 * 0.1, 1e-9);
-  for (std::size_t k = 0; k < p.t_s.size(); ++k) EXPECT_GE(p.v_mps[k], 0.0);
+  for (std::size_t k = 0; k < p.t_s.size(); ++k) {
+    EXPECT_GE(p.v_mps[k], 0.0);
+  }
   EXPECT_DOUBLE_EQ(p.v_mps.back(), 0.0);
 }
 
@@ -280,7 +286,9 @@ TEST(ConstantDecelerationProfile, HandComputed) {
   c.weighted_s_m = 35.0;
   c.v_limit_mps = 5.0;
   limits.clusters.push_back(c);
-  for (double s : limits.s_m) limits.v_limit_mps.push_back(limits.vLimitAt(s));
+  for (double s : limits.s_m) {
+    limits.v_limit_mps.push_back(limits.vLimitAt(s));
+  }
   const auto p =
       constantDecelerationProfile(limits, PlannerState{0.0, 10.0, 0.0}, 12.0, PlannerOptions{});
   EXPECT_NEAR(p.v_mps[20], 10.0 - 1.25 * 2.0, 1e-9);

@@ -68,7 +68,9 @@ inline void expectFiniteWithinBounds(const SpeedProfile& p, const PlannerOptions
 inline void expectExactKinematics(const SpeedProfile& p, double dt, double tol = 1e-9) {
   for (std::size_t k = 0; k + 1 < p.t_s.size(); ++k) {
     const double j = p.j_mps3[k];
-    const double a = p.a_mps2[k], v = p.v_mps[k], s = p.s_m[k];
+    const double a = p.a_mps2[k];
+    const double v = p.v_mps[k];
+    const double s = p.s_m[k];
     EXPECT_NEAR(p.a_mps2[k + 1], a + j * dt, tol) << "knot " << k;
     EXPECT_NEAR(p.v_mps[k + 1], v + a * dt + j * dt * dt / 2, tol) << "knot " << k;
     EXPECT_NEAR(p.s_m[k + 1], s + v * dt + a * dt * dt / 2 + j * dt * dt * dt / 6, tol)

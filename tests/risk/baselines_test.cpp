@@ -36,7 +36,7 @@ TEST(Particles, ApproachTheSrqShapeForASinglePvs) {
   const DynamicPvs& p = par.dynamic_pvs[0];
   const double g_peak = srqG(p.s_end_m, p.s_start_m, p.s_end_m, 12.5, 3.0);
   for (std::size_t i = 0; i < p.particle_g.size(); ++i) {
-    const double s = p.s_start_m + (i + 0.5) * p.particle_bin_m;
+    const double s = p.s_start_m + (static_cast<double>(i) + 0.5) * p.particle_bin_m;
     EXPECT_NEAR(p.particle_g[i], srqG(s, p.s_start_m, p.s_end_m, 12.5, 3.0), 0.03 * g_peak)
         << "s=" << s;
   }

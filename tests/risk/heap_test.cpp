@@ -37,13 +37,14 @@ TEST(Heap, FreedFrameBuffersStayInTheHeap) {
   keepFreedHeapMemory();
   constexpr std::size_t kBytes = 8U << 20U;
   const struct mallinfo2 before = mallinfo2();
+  // NOLINTNEXTLINE(cppcoreguidelines-no-malloc): the test is about glibc malloc's heap itself
   auto* p = static_cast<char*>(std::malloc(kBytes));
   ASSERT_NE(p, nullptr);
   std::memset(p, 1, kBytes);
   const struct mallinfo2 during = mallinfo2();
   EXPECT_EQ(during.hblkhd, before.hblkhd) << "the buffer got an mmap of its own";
   EXPECT_GE(during.arena, before.arena + kBytes);
-  std::free(p);
+  std::free(p);  // NOLINT(cppcoreguidelines-no-malloc): the malloc above, back to glibc's heap
   const struct mallinfo2 after = mallinfo2();
   EXPECT_EQ(after.arena, during.arena) << "the heap was trimmed: the pages went back";
   EXPECT_GE(after.fordblks, kBytes) << "the freed buffer is not free heap for the next one";

@@ -58,6 +58,8 @@ class TempDir {
   }
   TempDir(const TempDir&) = delete;
   TempDir& operator=(const TempDir&) = delete;
+  TempDir(TempDir&&) = delete;
+  TempDir& operator=(TempDir&&) = delete;
 
   std::string write(const std::string& name, const std::string& text) const {
     const std::string path = (dir_ / name).string();
@@ -545,7 +547,7 @@ TEST(Av2MapJson, BrokenCopiesNameFileAndSegment) {
   for (const auto& item : closed["lane_segments"].items()) {
     keys.insert(item.key());
   }
-  for (auto& item : closed["lane_segments"].items()) {
+  for (const auto& item : closed["lane_segments"].items()) {
     for (const char* key : {"successors", "predecessors"}) {
       nlohmann::json kept = nlohmann::json::array();
       for (const auto& id : item.value()[key]) {

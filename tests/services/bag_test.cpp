@@ -7,6 +7,8 @@
 #include <gtest/gtest.h>
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
+#include <array>
 #include <bit>
 #include <cstdlib>
 #include <cstring>
@@ -47,7 +49,7 @@ void expectMatchesMetadata(const std::string& file, const std::string& metadata)
   const YAML::Node topics = m["topics_with_message_count"];
   ASSERT_EQ(info.topics.size(), topics.size());
   for (const auto& t : topics) {
-    const std::string name = t["topic_metadata"]["name"].as<std::string>();
+    const auto name = t["topic_metadata"]["name"].as<std::string>();
     const TopicInfo* got = info.topic(name);
     ASSERT_NE(got, nullptr) << name;
     EXPECT_EQ(got->type, t["topic_metadata"]["type"].as<std::string>());
@@ -293,12 +295,14 @@ PointCloud2 cloudMessage(std::vector<PointField> fields, std::uint32_t point_ste
 
 template <typename T>
 void put(PointCloud2& m, std::uint32_t row, std::uint32_t col, std::uint32_t offset, T v) {
-  std::uint8_t b[sizeof(T)];
-  std::memcpy(b, &v, sizeof(T));
+  std::array<std::uint8_t, sizeof(T)> b{};
+  std::memcpy(b.data(), &v, sizeof(T));
   if (m.is_bigendian != (std::endian::native == std::endian::big)) {
-    std::reverse(b, b + sizeof(T));
+    std::reverse(b.begin(), b.end());
   }
-  std::memcpy(m.data.data() + row * m.row_step + col * m.point_step + offset, b, sizeof(T));
+  std::memcpy(m.data.data() + static_cast<std::size_t>(row) * static_cast<std::size_t>(m.row_step) +
+                  static_cast<std::size_t>(col) * static_cast<std::size_t>(m.point_step) + offset,
+              b.data(), sizeof(T));
 }
 
 TEST(PointCloud2Decode, Float64FieldsPaddedPointStep) {

@@ -155,7 +155,7 @@ TEST(ConfigHygiene, VisibilityRejectsUnknownKeysInEverySection) {
 
   // The shipped config passes, and the .bt write prints nothing of OctoMap's.
   r = runSrq({"visibility", "--cloud", kSweep0, "--out", dir.file("o"), "--config",
-              SRQ_SOURCE_DIR "/services/config/srq.yaml", "--bt", dir.file("o/map.bt")},
+              (SRQ_SOURCE_DIR "/services/config/srq.yaml"), "--bt", dir.file("o/map.bt")},
              dir);
   EXPECT_EQ(r.status, 0) << r.err;
   EXPECT_TRUE(fs::exists(dir.file("o/map.bt")));
@@ -194,7 +194,7 @@ TEST(ConfigHygiene, MethodNamesAreExact) {
                                        dir.file("o"), "--method",    "particle"}
             : std::vector<std::string>{"risk",
                                        "--scenario",
-                                       SRQ_SOURCE_DIR "/tests/risk/scenarios/av2_7fab2350.yaml",
+                                       (SRQ_SOURCE_DIR "/tests/risk/scenarios/av2_7fab2350.yaml"),
                                        "--out",
                                        dir.file("o"),
                                        "--method",

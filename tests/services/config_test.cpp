@@ -44,6 +44,7 @@ TEST(Config, ShippedFileLoadsAndEqualsTheDefaults) {
   EXPECT_EQ(cfg.source, kShipped);
   std::string why;
   EXPECT_TRUE(cfg.IsValid(&why)) << why;
+// NOLINTNEXTLINE(cppcoreguidelines-macro-usage): stringifies the field and wraps EXPECT_TRUE
 #define SRQ_SAME(field) \
   EXPECT_TRUE(same(cfg.field, def.field)) << #field " differs from its default"
   // mapping.preprocess (PreprocessOptions)

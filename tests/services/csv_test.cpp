@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <limits>
@@ -42,9 +43,9 @@ TEST(SrqCurveCommand, PrintedColumnsAreConsistentToTheLastBit) {
   std::FILE* pipe = popen(cmd.c_str(), "r");
   ASSERT_NE(pipe, nullptr);
   std::string text;
-  char buf[4096];
-  while (std::fgets(buf, sizeof buf, pipe) != nullptr) {
-    text += buf;
+  std::array<char, 4096> buf{};
+  while (std::fgets(buf.data(), static_cast<int>(buf.size()), pipe) != nullptr) {
+    text += buf.data();
   }
   ASSERT_EQ(pclose(pipe), 0) << text;
   std::istringstream in(text);

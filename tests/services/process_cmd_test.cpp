@@ -1,11 +1,11 @@
 // `srq process` end to end: the real srq binary (SRQ_BINARY) on the bundled Argoverse 2 sample and
 // on recordings written by the tests.
 #include <gtest/gtest.h>
-#include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
+#include <csignal>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>

@@ -3,6 +3,7 @@
 // the documented `srq risk` example runs as written from the repository root.
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -26,9 +27,9 @@ CliRun runInSourceDir(const std::string& args) {
   if (pipe == nullptr) {
     return r;
   }
-  char buf[4096];
-  while (std::fgets(buf, sizeof buf, pipe) != nullptr) {
-    r.output += buf;
+  std::array<char, 4096> buf{};
+  while (std::fgets(buf.data(), static_cast<int>(buf.size()), pipe) != nullptr) {
+    r.output += buf.data();
   }
   const int w = pclose(pipe);
   r.status = WIFEXITED(w) ? WEXITSTATUS(w) : -1;

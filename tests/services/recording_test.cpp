@@ -31,7 +31,7 @@ struct RecordingFixture : ::testing::Test {
               "10.6,3.0,0,0,0,0,1.5707963267948966\n");
   }
   void writeManifest(const std::string& extra_frames = "", const std::string& route = "[1, 2]",
-                     const std::string& sensor = "{x: 1.0, z: 2.0, yaw: 0.5}") {
+                     const std::string& sensor = "{x: 1.0, z: 2.0, yaw: 0.5}") const {
     writeText(dir.file("recording.yaml"),
               "name: unit\n"
               "clouds:\n"
@@ -49,7 +49,7 @@ struct RecordingFixture : ::testing::Test {
                   "route: " +
                   route + "\n");
   }
-  std::string loadError() {
+  std::string loadError() const {
     try {
       loadRecording(dir.path().string());
     } catch (const Error& e) {

@@ -7,6 +7,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -404,8 +405,8 @@ double minLimit(const std::string& file, double s0, double s1) {
 }
 
 TEST(PlanInput, EveryMethodGetsMeaningfulLimits) {
-  double v_min[3] = {};
-  const char* methods[3] = {"srq", "particles", "set-based"};
+  std::array<double, 3> v_min{};
+  const std::array<const char*, 3> methods = {"srq", "particles", "set-based"};
   for (int m = 0; m < 3; ++m) {
     TempDir dir(std::string("plan_method_") + methods[m]);
     riskInto(dir, methods[m]);

@@ -2,10 +2,10 @@
 // Runs a command-line tool of the project (a real binary) with stdout and stderr captured in
 // files, optionally sending a signal once a text appears in its output.
 
-#include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <csignal>
 #include <cstdio>
 #include <string>
 #include <vector>
