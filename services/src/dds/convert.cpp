@@ -388,7 +388,12 @@ namespace {
 Eigen::Isometry3d poseFrom(const msg::Pose& pose, const std::string& what) {
   const msg::Point& p = pose.position;
   if (!finite3(p.x, p.y, p.z)) {
-    const std::string axis = !std::isfinite(p.x) ? "x" : (!std::isfinite(p.y) ? "y" : "z");
+    std::string axis = "z";
+    if (!std::isfinite(p.x)) {
+      axis = "x";
+    } else if (!std::isfinite(p.y)) {
+      axis = "y";
+    }
     invalid(what + ".position." + axis, "is not finite");
   }
   const msg::Quaternion& q = pose.orientation;
