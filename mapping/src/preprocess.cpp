@@ -293,13 +293,14 @@ struct CropPart {
   std::size_t dropped_range = 0;
 };
 
-/// Empties `part` and makes room for n kept points: the crop itself then allocates nothing,
-/// whichever thread runs it.
-void preparePart(std::size_t n, int azimuth_bins, CropPart& part) {
+/// Empties `part` and makes room for n_kept kept points and n_returns returns: the crop itself
+/// then allocates nothing, whichever thread runs it.
+void preparePart(std::size_t n_kept, std::size_t n_returns, int azimuth_bins, CropPart& part) {
   part.returns.clear();
   part.kept.xyz.clear();
   part.kept.intensity.clear();
-  part.kept.xyz.reserve(n);
+  part.kept.xyz.reserve(n_kept);
+  part.returns.reserve(n_returns);
   part.azimuth_max_range_m.assign(static_cast<std::size_t>(azimuth_bins), 0.0F);
   part.dropped_nonfinite = part.dropped_ego = part.dropped_range = 0;
 }
@@ -373,7 +374,6 @@ PreprocessResult preprocessFrame(const PointCloud& cloud, const Pose3d& cloud_po
   f.min_r2 = static_cast<float>(o.min_range_m * o.min_range_m);
   f.max_r2 = static_cast<float>(o.max_range_m * o.max_range_m);
   f.bins_per_rad = o.azimuth_bins / (2.0 * std::numbers::pi);
-  const Eigen::Vector3f& s_map = f.s_map;
 
   // The crop is independent per point: with a second thread this one takes the first half of
   // the cloud and the other thread the second, and the halves are joined in order, so the result
@@ -387,9 +387,9 @@ PreprocessResult preprocessFrame(const PointCloud& cloud, const Pose3d& cloud_po
   CropPart& second = parts[1];
   const bool shared = offload && cloud.size() >= kMinPointsToShare;
   const std::size_t split = shared ? cloud.size() / 2 : cloud.size();
-  preparePart(cloud.size(), o.azimuth_bins, first);  // the second part's points join it
-  preparePart(cloud.size() - split, o.azimuth_bins, second);
-  second.returns.reserve(cloud.size() - split);
+  // The first part's kept points are joined by the second's; its returns go into the result.
+  preparePart(cloud.size(), 0, o.azimuth_bins, first);
+  preparePart(cloud.size() - split, cloud.size() - split, o.azimuth_bins, second);
   r.returns.xyz.reserve(cloud.size());
   if (shared) {
     std::future<void> pending =
@@ -414,21 +414,21 @@ PreprocessResult preprocessFrame(const PointCloud& cloud, const Pose3d& cloud_po
   r.returns.xyz.insert(r.returns.xyz.end(), second.returns.begin(), second.returns.end());
   // Points that survive the crop.
   first.kept.xyz.insert(first.kept.xyz.end(), second.kept.xyz.begin(), second.kept.xyz.end());
-  const PointCloud* kept = &first.kept;
-  const PointCloud voxelized =
-      (o.voxel_leaf_m > 0.0 && !kept->empty()) ? voxelGrid(*kept, o.voxel_leaf_m) : PointCloud{};
-  const PointCloud& pts = (o.voxel_leaf_m > 0.0 && !kept->empty()) ? voxelized : *kept;
+  const PointCloud& kept = first.kept;
+  const bool voxelize = o.voxel_leaf_m > 0.0 && !kept.empty();
+  const PointCloud voxelized = voxelize ? voxelGrid(kept, o.voxel_leaf_m) : PointCloud{};
+  const PointCloud& pts = voxelize ? voxelized : kept;
   r.stats.points_after_voxel = pts.size();
 
   if (!o.remove_ground) {
     r.non_ground = pts;
   } else {
-    r.ground_elevation = estimateGround(pts, s_map.cast<double>(), o);
+    r.ground_elevation = estimateGround(pts, f.s_map.cast<double>(), o);
     const auto thr = static_cast<float>(o.ground_height_threshold_m);
     r.non_ground.xyz.reserve(pts.size());
     for (const Point3f& p : pts.xyz) {
       const auto gz = static_cast<float>(
-          groundHeightAt(r.ground_elevation, Position2d(p.x(), p.y()), s_map.z()));
+          groundHeightAt(r.ground_elevation, Position2d(p.x(), p.y()), f.s_map.z()));
       ((p.z() - gz < thr) ? r.ground : r.non_ground).xyz.push_back(p);
     }
   }
