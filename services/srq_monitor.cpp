@@ -7,7 +7,6 @@
 // passed first, 2 on a usage or DDS error.
 #include <CLI/CLI.hpp>
 #include <algorithm>
-#include <array>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -19,6 +18,7 @@
 #include <utility>
 
 #include "srq/base/errors.hpp"
+#include "srq/base/format.hpp"
 #include "srq/services/dds/convert.hpp"
 #include "srq/services/dds/convert_planning.hpp"
 #include "srq/services/dds/reader.hpp"
@@ -46,11 +46,7 @@ struct MonitorArgs {
 /// Stamps as printed and as keys: nanoseconds (the Time message's resolution).
 long long stampKey(double stamp_s) { return std::llround(stamp_s * 1e9); }
 
-std::string fixed(double v, int decimals) {
-  std::array<char, 64> buf{};
-  std::snprintf(buf.data(), buf.size(), "%.*f", decimals, v);
-  return buf.data();
-}
+std::string fixed(double v, int decimals) { return srq::formatted("%.*f", decimals, v); }
 
 std::string stampText(double stamp_s) { return fixed(stamp_s, 6); }
 

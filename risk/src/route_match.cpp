@@ -1,9 +1,7 @@
 #include "srq/risk/route_match.hpp"
 
 #include <algorithm>
-#include <array>
 #include <cmath>
-#include <cstdio>
 #include <deque>
 #include <limits>
 #include <numbers>
@@ -12,6 +10,7 @@
 #include <unordered_set>
 
 #include "srq/base/errors.hpp"
+#include "srq/base/format.hpp"
 
 namespace srq {
 namespace {
@@ -30,9 +29,7 @@ double degrees(double rad) { return rad * 180.0 / std::numbers::pi; }
 
 /// "frame 3 (stamp 12.300 s)": how errors name a pose.
 std::string poseName(std::size_t k, const RoutePose& p) {
-  std::array<char, 96> buf{};
-  std::snprintf(buf.data(), buf.size(), "frame %zu (stamp %.3f s)", k, p.stamp_s);
-  return buf.data();
+  return formatted("frame %zu (stamp %.3f s)", k, p.stamp_s);
 }
 
 std::string idList(const std::vector<LaneId>& ids) {
@@ -59,23 +56,23 @@ std::optional<Candidate> fit(const Lane& lane, const RoutePose& pose, const Rout
   const double lateral_m = std::abs(f.d_m);
   const double heading_err =
       std::abs(wrapAngle(pose.yaw_rad - lane.centerline.headingAt(std::clamp(f.s_m, 0.0, length))));
-  std::array<char, 200> buf{};
+  std::string why;
   if (outside_m > o.end_tolerance_m) {
-    std::snprintf(buf.data(), buf.size(), "lane %lld: %.2f m beyond its %s",
-                  static_cast<long long>(lane.id), outside_m, f.s_m < 0.0 ? "start" : "end");
+    why = formatted("lane %lld: %.2f m beyond its %s", static_cast<long long>(lane.id), outside_m,
+                    f.s_m < 0.0 ? "start" : "end");
   } else if (lateral_m > 0.5 * lane.width_m + o.lateral_margin_m) {
-    std::snprintf(buf.data(), buf.size(), "lane %lld: %.2f m to the side (half width %.2f m)",
-                  static_cast<long long>(lane.id), lateral_m, 0.5 * lane.width_m);
+    why = formatted("lane %lld: %.2f m to the side (half width %.2f m)",
+                    static_cast<long long>(lane.id), lateral_m, 0.5 * lane.width_m);
   } else if (heading_err > o.max_heading_error_rad) {
-    std::snprintf(buf.data(), buf.size(), "lane %lld: heading %.0f deg off (at most %.0f)",
-                  static_cast<long long>(lane.id), degrees(heading_err),
-                  degrees(o.max_heading_error_rad));
+    why =
+        formatted("lane %lld: heading %.0f deg off (at most %.0f)", static_cast<long long>(lane.id),
+                  degrees(heading_err), degrees(o.max_heading_error_rad));
   } else {
     return Candidate{&lane, f.s_m,
                      lateral_m + o.heading_weight_m_per_rad * heading_err + outside_m};
   }
   if (reason != nullptr) {
-    *reason = buf.data();
+    *reason = why;
   }
   return std::nullopt;
 }
@@ -163,10 +160,9 @@ std::vector<Candidate> poseCandidates(const LaneMap& map, std::size_t k, const R
     }
   }
   if (cand.empty()) {
-    std::array<char, 96> at{};
-    std::snprintf(at.data(), at.size(), " at (%.2f, %.2f) m, heading %.0f deg", p.position_m.x(),
-                  p.position_m.y(), degrees(p.yaw_rad));
-    throw RouteError("route auto: " + poseName(k, p) + at.data() + " lies on no lane (" +
+    const std::string at = formatted(" at (%.2f, %.2f) m, heading %.0f deg", p.position_m.x(),
+                                     p.position_m.y(), degrees(p.yaw_rad));
+    throw RouteError("route auto: " + poseName(k, p) + at + " lies on no lane (" +
                      (nearest_reason.empty()
                           ? "no lane within " + std::to_string(options.search_radius_m) + " m"
                           : "nearest " + nearest_reason) +
@@ -399,12 +395,11 @@ void checkAmbiguity(const std::vector<RoutePose>& poses, const RouteMatchOptions
       const double total = t.fwd[k][i] + t.bwd[k][i];
       if (!on_route.contains(t.cand[k][i].lane->id) &&
           total <= best_cost + options.ambiguity_margin_m) {
-        std::array<char, 96> costs{};
-        std::snprintf(costs.data(), costs.size(), " (cost %.3f vs %.3f m)", best_cost, total);
+        const std::string costs = formatted(" (cost %.3f vs %.3f m)", best_cost, total);
         throw RouteError("route auto: " + poseName(k, poses[k]) + ": lanes " +
                          std::to_string(m.pose_lane_ids[k]) + " and " +
                          std::to_string(t.cand[k][i].lane->id) + " fit the drive equally well" +
-                         costs.data() +
+                         costs +
                          "; the poses do not tell which was driven; give the route by hand");
       }
     }

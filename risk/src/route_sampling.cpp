@@ -1,27 +1,17 @@
 #include "srq/risk/route_sampling.hpp"
 
 #include <algorithm>
-#include <array>
 #include <bit>
 #include <cmath>
 #include <cstdint>
-#include <cstdio>
 #include <limits>
 #include <optional>
 
 #include "srq/base/errors.hpp"
+#include "srq/base/format.hpp"
 
 namespace srq::risk {
 namespace {
-
-// printf-style message (GCC 12's library has no std::format).
-template <typename... A>
-std::string format(const char* fmt, A... a) {
-  std::array<char, 256> buf{};
-  // NOLINTNEXTLINE(cppcoreguidelines-pro-type-vararg): printf-style by design (see above)
-  std::snprintf(buf.data(), buf.size(), fmt, a...);
-  return {buf.data()};
-}
 
 // Reads one layer at map points (nearest cell or bilinear between cell centres).
 class LayerReader {
@@ -66,8 +56,8 @@ void checkLayer(const RiskGridLayers& grid, const std::vector<float>& v, const c
   }
   const GridGeometry& g = grid.geometry;
   if (v.size() != g.cellCount()) {
-    throw ValidationError(format("risk grid layer %s: %zu values, the geometry has %zu cells", name,
-                                 v.size(), g.cellCount()));
+    throw ValidationError(formatted("risk grid layer %s: %zu values, the geometry has %zu cells",
+                                    name, v.size(), g.cellCount()));
   }
   // One branch-free pass first (the planner reads a 500 x 500 map every frame): as IEEE-754
   // bits, the floats in [+0, FLT_MAX] are exactly the words <= 0x7F7FFFFF (sign clear, exponent
@@ -85,8 +75,8 @@ void checkLayer(const RiskGridLayers& grid, const std::vector<float>& v, const c
     if (!(std::isfinite(x) && x >= 0.0F)) {
       const auto w = static_cast<std::size_t>(g.width);
       throw ValidationError(
-          format("risk grid layer %s: cell (%zu, %zu) is %g (risk must be finite and >= 0)", name,
-                 i % w, i / w, static_cast<double>(x)));
+          formatted("risk grid layer %s: cell (%zu, %zu) is %g (risk must be finite and >= 0)",
+                    name, i % w, i / w, static_cast<double>(x)));
     }
   }
 }
@@ -153,10 +143,11 @@ std::optional<FieldError> RouteSamplingOptions::Validate() const {
 void validateRiskGrid(const RiskGridLayers& grid) {
   const GridGeometry& g = grid.geometry;
   if (g.width <= 0 || g.height <= 0) {
-    throw ValidationError(format("risk grid: size %d x %d cells (must be > 0)", g.width, g.height));
+    throw ValidationError(
+        formatted("risk grid: size %d x %d cells (must be > 0)", g.width, g.height));
   }
   if (!(std::isfinite(g.resolution_m) && g.resolution_m > 0.0)) {
-    throw ValidationError(format("risk grid: resolution %g m (must be > 0)", g.resolution_m));
+    throw ValidationError(formatted("risk grid: resolution %g m (must be > 0)", g.resolution_m));
   }
   if (!g.origin_m.allFinite()) {
     throw ValidationError("risk grid: origin is not finite");
@@ -212,13 +203,13 @@ RouteRiskProfile sampleRouteRisk(const RiskGridLayers& grid, const Polyline& pat
         break;
       }
       if (!a || !b) {
-        throw ValidationError(
-            format("risk grid: route s %.2f m (offset %.2f m) at (%.2f, %.2f) is outside the grid "
-                   "[%.2f, %.2f] x [%.2f, %.2f]",
-                   s, corridor.offsets()[j], q.x(), q.y(), grid.geometry.origin_m.x(),
-                   grid.geometry.origin_m.x() + grid.geometry.width * grid.geometry.resolution_m,
-                   grid.geometry.origin_m.y(),
-                   grid.geometry.origin_m.y() + grid.geometry.height * grid.geometry.resolution_m));
+        throw ValidationError(formatted(
+            "risk grid: route s %.2f m (offset %.2f m) at (%.2f, %.2f) is outside the grid "
+            "[%.2f, %.2f] x [%.2f, %.2f]",
+            s, corridor.offsets()[j], q.x(), q.y(), grid.geometry.origin_m.x(),
+            grid.geometry.origin_m.x() + grid.geometry.width * grid.geometry.resolution_m,
+            grid.geometry.origin_m.y(),
+            grid.geometry.origin_m.y() + grid.geometry.height * grid.geometry.resolution_m));
       }
       v = std::max(v, *a);
       p = std::max(p, *b);

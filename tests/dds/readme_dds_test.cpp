@@ -9,14 +9,13 @@
 
 #include <gtest/gtest.h>
 
-#include <array>
-#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <string>
 
 #include "dds/process_utils.hpp"
+#include "srq/base/format.hpp"
 #include "srq/services/recording.hpp"
 
 namespace srq::dds {
@@ -47,11 +46,7 @@ std::string readmeBlock(const std::string& section) {
   return readme.substr(b + 6, e - b - 6 + 1);
 }
 
-std::string stampText(double stamp_s) {
-  std::array<char, 64> buf{};
-  std::snprintf(buf.data(), buf.size(), "%.6f", stamp_s);
-  return buf.data();
-}
+std::string stampText(double stamp_s) { return srq::formatted("%.6f", stamp_s); }
 
 class ReadmeDds : public ::testing::Test {
  protected:

@@ -16,7 +16,6 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
-#include <cstdio>
 #include <cstdlib>
 #include <map>
 #include <memory>
@@ -25,6 +24,7 @@
 #include "risk/test_utils.hpp"
 #include "services/sample_input.hpp"
 #include "srq/base/errors.hpp"
+#include "srq/base/format.hpp"
 #include "srq/mapping/cloud_io.hpp"
 #include "srq/risk/lane_io.hpp"
 #include "srq/services/frame_pipeline.hpp"
@@ -34,11 +34,7 @@
 namespace srq::services {
 namespace {
 
-std::string fmtSpeed(double v_mps) {
-  std::array<char, 32> buf{};
-  std::snprintf(buf.data(), buf.size(), "%.1f m/s", v_mps);
-  return buf.data();
-}
+std::string fmtSpeed(double v_mps) { return formatted("%.1f m/s", v_mps); }
 
 /// Frame 0 of the bundled sample through the whole chain, once for all tests.
 struct Sample {
